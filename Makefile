@@ -1,0 +1,64 @@
+# libhdp: one non-recursive Makefile. Each part of the tree adds its targets in
+# its own module.mk (found anywhere under libhdp/, runtime/, sim/, tools/,
+# tests/, bench/, bindings/); this file holds only what they share.
+#
+#   make            build everything (build/)
+#   make test       install missing dependencies, build, run every test
+#   make bench      run the benchmarks; they fail when a budget is missed
+#   make demo       the end-to-end demo
+#   make install    PREFIX=/usr/local: headers, libhdp.a, hdp.pc
+#   make clean
+
+PREFIX ?= /usr/local
+BUILD  ?= build
+REAL   ?= double
+CC     ?= cc
+CXX    ?= c++
+
+ifeq ($(REAL),float)
+REAL_DEF := -DHDP_REAL_FLOAT=1
+else
+REAL_DEF :=
+endif
+
+WARN     := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wconversion -Wno-sign-conversion
+CFLAGS   ?= -O2 -g
+CXXFLAGS ?= -O2 -g
+CFLAGS_ALL   = -std=c11 $(WARN) $(REAL_DEF) -Iinclude $(CFLAGS)
+CXXFLAGS_ALL = -std=c++17 -Wall -Wextra $(REAL_DEF) -Iinclude $(CXXFLAGS)
+
+# Filled in by the modules.
+ALL_TARGETS :=
+TEST_PROGS  :=
+BENCH_PROGS :=
+
+.PHONY: all test test-only deps bench demo install clean
+all:
+
+# Every module.mk in the tree, in a fixed order.
+MODULES := $(sort $(shell find libhdp runtime sim tools tests bench bindings -name module.mk 2>/dev/null))
+include $(MODULES)
+
+all: $(ALL_TARGETS)
+
+deps:
+	@tools/install-deps
+
+test: deps
+	@$(MAKE) --no-print-directory test-only
+
+test-only: all $(TEST_PROGS)
+	@tests/run $(TEST_PROGS)
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS_ALL) -MMD -MP -c $< -o $@
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,188 @@
+/*
+ * libhdp - open-ended object category learning with Local-HDP in fixed memory.
+ *
+ * One online-variational hierarchical Dirichlet process per object category
+ * (Ayoobi et al., "Local-HDP", after Wang, Paisley & Blei 2011). A view of an
+ * object is a bag of visual words; teaching a view updates only its category's
+ * model; asking scores the view against every category and ranks them.
+ *
+ * Memory: the caller asks hdp_arena_bytes() for the exact size, hands a buffer
+ * of that size to hdp_init(), and the library never allocates after that. It
+ * never prints, exits or aborts: every call returns an hdp_status, and a call
+ * that fails leaves the model exactly as it was.
+ *
+ * Threads: a model is not thread-safe; use one model per thread, or a lock.
+ *
+ * Names follow the paper's roles, not Wang's code: max_topics is K, the
+ * category-level truncation (gensim's T); max_view_topics is T, the view-level
+ * truncation (gensim's K).
+ */
+#ifndef HDP_HDP_H
+#define HDP_HDP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The real type of the whole core, chosen at build time (HDP_REAL_FLOAT=1 for float). */
+#if defined(HDP_REAL_FLOAT) && HDP_REAL_FLOAT
+typedef float hdp_real;
+#else
+typedef double hdp_real;
+#endif
+
+#define HDP_LABEL_MAX 32u /* bytes of a label, including the terminating NUL */
+
+typedef enum hdp_status {
+    HDP_OK = 0,
+    HDP_ERR_NULL,                 /* a required pointer argument is NULL */
+    /* configuration, one per field */
+    HDP_ERR_CFG_MAX_CATEGORIES,   /* max_categories must be 1..4096 */
+    HDP_ERR_CFG_MAX_TOPICS,       /* max_topics (K) must be 2..1000 */
+    HDP_ERR_CFG_MAX_VIEW_TOPICS,  /* max_view_topics (T) must be 2..max_topics */
+    HDP_ERR_CFG_VOCAB,            /* vocab_size (V) must be 2..1000000 */
+    HDP_ERR_CFG_MAX_VIEW_WORDS,   /* max_view_words must be 1..vocab_size */
+    HDP_ERR_CFG_MAX_STORED_VIEWS, /* max_stored_views must be 1..1000 */
+    HDP_ERR_CFG_ALPHA0,           /* alpha0 must be finite and > 0 */
+    HDP_ERR_CFG_GAMMA,            /* gamma must be finite and > 0 */
+    HDP_ERR_CFG_ETA,              /* eta must be finite and > 0 */
+    HDP_ERR_CFG_TAU0,             /* tau0 must be finite and > 0 */
+    HDP_ERR_CFG_KAPPA,            /* kappa must be in (0.5, 1] */
+    HDP_ERR_CFG_TOLERANCE,        /* estep_tolerance and ask_tolerance must be finite and > 0 */
+    HDP_ERR_CFG_MAX_ITER,         /* estep_max_iter and ask_max_iter must be 1..10000 */
+    HDP_ERR_CFG_REPLAY,           /* replay_views must be 0..max_stored_views */
+    HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and ask_prune_weight must be in [0, 1) */
+    HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value */
+    /* init */
+    HDP_ERR_ARENA_SMALL,          /* the arena is smaller than hdp_arena_bytes() */
+    HDP_ERR_ARENA_ALIGN,          /* the arena is not aligned to HDP_ARENA_ALIGN bytes */
+    /* views */
+    HDP_ERR_VIEW_EMPTY,           /* a view with no words */
+    HDP_ERR_VIEW_TOO_MANY_WORDS,  /* more distinct words than max_view_words */
+    HDP_ERR_WORD_ID,              /* a word id >= vocab_size */
+    HDP_ERR_WORD_DUPLICATE,       /* a word id appears twice in one view */
+    HDP_ERR_COUNT,                /* a count that is zero, negative, NaN or infinite */
+    /* labels and categories */
+    HDP_ERR_LABEL_EMPTY,          /* an empty label */
+    HDP_ERR_LABEL_TOO_LONG,       /* a label of HDP_LABEL_MAX bytes or more */
+    HDP_ERR_TABLE_FULL,           /* a new label but all max_categories slots are taken */
+    HDP_ERR_UNKNOWN_LABEL,        /* correct() to a label that was never taught */
+    HDP_ERR_NO_CATEGORIES,        /* ask() before anything was taught */
+    HDP_ERR_CATEGORY_INDEX,       /* a category index >= hdp_num_categories() */
+    HDP_ERR_NUMERIC,              /* a result was not finite; the update was not applied */
+    /* buffers and snapshots */
+    HDP_ERR_BUFFER_SMALL,         /* an output buffer is too small */
+    HDP_ERR_SNAP_TRUNCATED,       /* snapshot shorter than its header or its stated size */
+    HDP_ERR_SNAP_MAGIC,           /* not a libhdp snapshot */
+    HDP_ERR_SNAP_VERSION,         /* a snapshot format version this build does not read */
+    HDP_ERR_SNAP_CHECKSUM,        /* checksum mismatch: the bytes are corrupt */
+    HDP_ERR_SNAP_CONFIG,          /* snapshot taken with another configuration or real type */
+    HDP_ERR_SNAP_CORRUPT,         /* checksum ok but the content is inconsistent */
+    HDP_STATUS_COUNT
+} hdp_status;
+
+/* A short English reason for a status; never NULL. */
+const char *hdp_status_str(hdp_status status);
+
+/* How ask() scores a view against a category. */
+typedef enum hdp_score {
+    HDP_SCORE_LDA = 0,  /* the paper's default: convert the category to an LDA, bound of its E-step */
+    HDP_SCORE_HDP_BOUND /* the view-level HDP lower bound of the category's E-step */
+} hdp_score;
+
+typedef struct hdp_config {
+    uint32_t max_categories;   /* C_max: category slots, preallocated */
+    uint32_t max_topics;       /* K: topics per category (gensim's T) */
+    uint32_t max_view_topics;  /* T: topics per view (gensim's K) */
+    uint32_t vocab_size;       /* V: dictionary size (visual words) */
+    uint32_t max_view_words;   /* distinct words per view */
+    uint32_t max_stored_views; /* ring of stored views per category (oldest evicted) */
+    double alpha0;             /* view-level concentration */
+    double gamma;              /* category-level concentration */
+    double eta;                /* topic Dirichlet prior */
+    double tau0;               /* learning-rate offset: rho_t = (tau0 + t)^-kappa, t = 1, 2, ... */
+    double kappa;              /* learning-rate decay, in (0.5, 1] */
+    double estep_tolerance;    /* stop the view E-step when the bound's relative change is below */
+    uint32_t estep_max_iter;   /* and after at most this many iterations */
+    uint32_t replay_views;     /* stored views of the category replayed after each teach */
+    double topic_threshold;    /* a topic is "used" when E[sigma_k] exceeds this */
+    hdp_score score;           /* ask() score */
+    double ask_tolerance;      /* LDA E-step of ask(): stop when mean |d gamma| is below */
+    uint32_t ask_max_iter;     /* and after at most this many iterations */
+    double ask_prune_weight;   /* ask() skips topics with E[sigma_k] below this; 0 = exact */
+    uint64_t seed;             /* seeds the random initialisation of each category slot */
+} hdp_config;
+
+/* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and Wang's. */
+void hdp_config_default(hdp_config *cfg);
+
+/* HDP_OK, or the status naming the first invalid field. */
+hdp_status hdp_config_check(const hdp_config *cfg);
+
+#define HDP_ARENA_ALIGN 64u
+
+/* Exact arena size for a valid configuration, in bytes; 0 when cfg is invalid. */
+size_t hdp_arena_bytes(const hdp_config *cfg);
+
+typedef struct hdp_model hdp_model; /* lives at the start of the arena */
+
+/* Lays out the arena and returns the model inside it. The arena must be
+ * HDP_ARENA_ALIGN-aligned and at least hdp_arena_bytes(cfg) long, and it must
+ * outlive the model; there is nothing to free. */
+hdp_status hdp_init(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out);
+
+/* One view: n distinct word ids with positive counts (two arrays of n). */
+typedef struct hdp_bow {
+    const uint32_t *ids;
+    const hdp_real *counts;
+    uint32_t n;
+} hdp_bow;
+
+/* Teach a view of the category named label, creating the category when new. */
+hdp_status hdp_teach(hdp_model *m, const char *label, const hdp_bow *view);
+
+/* Corrective feedback: the view belongs to the already known category true_label. */
+hdp_status hdp_correct(hdp_model *m, const char *true_label, const hdp_bow *view);
+
+/* The answer of ask(): arrays of `capacity` entries supplied by the caller. */
+typedef struct hdp_answer {
+    uint32_t *ranked;   /* category indices, best first */
+    hdp_real *scores;   /* score of ranked[i]: log-likelihood bound, higher is better */
+    uint32_t capacity;  /* entries of ranked and scores; >= hdp_num_categories() */
+    uint32_t n;         /* out: entries written (= hdp_num_categories()) */
+    uint32_t best;      /* out: ranked[0] */
+} hdp_answer;
+
+/* Score the view against every category and rank them. Does not change what
+ * the model has learned (it uses only scratch memory in the arena). */
+hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *answer);
+
+typedef struct hdp_category_info {
+    const char *label;     /* points into the model; valid until the next decode */
+    uint32_t views_taught; /* |c|: views taught or corrected into this category */
+    uint32_t corrections;  /* of which corrections */
+    uint32_t views_stored; /* views held in the category's ring */
+    uint32_t updates;      /* t_c: M-steps applied (views taught plus replays) */
+    uint32_t topics_used;  /* topics with E[sigma_k] > topic_threshold */
+} hdp_category_info;
+
+uint32_t hdp_num_categories(const hdp_model *m);
+hdp_status hdp_category(const hdp_model *m, uint32_t index, hdp_category_info *info);
+/* HDP_OK and *index for a known label, HDP_ERR_UNKNOWN_LABEL otherwise. */
+hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index);
+const hdp_config *hdp_model_config(const hdp_model *m);
+
+/* Snapshots: the whole learned state, versioned and checksummed (CRC-32),
+ * little-endian whatever the host. */
+size_t hdp_encoded_bytes(const hdp_model *m);
+hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
+/* Replaces m's learned state with the snapshot's. On any error m is unchanged. */
+hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* HDP_HDP_H */

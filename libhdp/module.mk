@@ -1,0 +1,30 @@
+# The C core: libhdp.a (no dependencies beyond libm) and libhdp.so for the
+# Python tools and reference tests.
+CORE_SRCS := $(wildcard libhdp/*.c)
+CORE_OBJS := $(CORE_SRCS:%.c=$(BUILD)/%.o)
+CORE_PIC_OBJS := $(CORE_SRCS:%.c=$(BUILD)/pic/%.o)
+LIBHDP    := $(BUILD)/libhdp.a
+LIBHDP_SO := $(BUILD)/libhdp.so
+
+$(LIBHDP): $(CORE_OBJS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/pic/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -fPIC -MMD -MP -c $< -o $@
+
+$(LIBHDP_SO): $(CORE_PIC_OBJS)
+	$(CC) -shared -o $@ $^ -lm
+
+$(BUILD)/hdp.pc: libhdp/hdp.pc.in
+	@mkdir -p $(dir $@)
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@CFLAGS@|$(REAL_DEF)|g' $< > $@
+
+ALL_TARGETS += $(LIBHDP) $(LIBHDP_SO) $(BUILD)/hdp.pc
+
+install: $(LIBHDP) $(BUILD)/hdp.pc
+	install -d $(DESTDIR)$(PREFIX)/include/hdp $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 include/hdp/hdp.h $(DESTDIR)$(PREFIX)/include/hdp/
+	install -m 644 $(LIBHDP) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 $(BUILD)/hdp.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
