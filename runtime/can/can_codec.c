@@ -1,0 +1,210 @@
+/* CAN frame codec: bounds-checked encode/decode and a sequence-checking receiver. */
+#include "hdp/can.h"
+
+#include <math.h>
+#include <string.h>
+
+static const char *const status_str[HDP_CAN_STATUS_COUNT] = {
+    "ok", "null pointer", "unknown frame id", "wrong data length",
+    "value out of range", "stale sequence counter", "node id out of range",
+    "socket error", "timeout", "peer not listening", "no SocketCAN",
+};
+
+const char *hdp_can_status_str(hdp_can_status s)
+{
+    return (unsigned)s < HDP_CAN_STATUS_COUNT ? status_str[s] : "unknown status";
+}
+
+static void put_i32(uint8_t *p, int32_t v)
+{
+    uint32_t u = (uint32_t)v;
+    for (int i = 0; i < 4; i++)
+        p[i] = (uint8_t)(u >> (8 * i));
+}
+
+static int32_t get_i32(const uint8_t *p)
+{
+    uint32_t u = 0;
+    for (int i = 0; i < 4; i++)
+        u |= (uint32_t)p[i] << (8 * i);
+    return (int32_t)u;
+}
+
+static void put_u16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static uint16_t get_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
+
+static int is_node(uint8_t node) { return node >= 1 && node <= HDP_CAN_NODES; }
+
+static double pos_max(uint8_t node)
+{
+    return node == HDP_CAN_GRIPPER_NODE ? HDP_CAN_GRIPPER_POS_MAX : HDP_CAN_JOINT_POS_MAX;
+}
+
+static int pos_ok(uint8_t node, double pos)
+{
+    if (!isfinite(pos))
+        return 0;
+    if (node == HDP_CAN_GRIPPER_NODE)
+        return pos >= 0.0 && pos <= HDP_CAN_GRIPPER_POS_MAX;
+    return fabs(pos) <= pos_max(node);
+}
+
+static int vel_ok(double vel) { return isfinite(vel) && fabs(vel) <= HDP_CAN_VEL_MAX; }
+
+static void frame_init(struct can_frame *f, uint32_t id, uint8_t len)
+{
+    memset(f, 0, sizeof *f);
+    f->can_id = id;
+    f->len = len;
+}
+
+static hdp_can_status encode_pdo(const hdp_can_msg *m, uint32_t base, struct can_frame *f)
+{
+    if (!is_node(m->node))
+        return HDP_CAN_ERR_NODE;
+    if (!pos_ok(m->node, m->position) || !vel_ok(m->velocity))
+        return HDP_CAN_ERR_RANGE;
+    frame_init(f, base + m->node, 8);
+    put_i32(f->data, (int32_t)lround(m->position * HDP_CAN_POS_SCALE));
+    put_u16(f->data + 4, (uint16_t)(int16_t)lround(m->velocity * HDP_CAN_VEL_SCALE));
+    f->data[6] = m->flags;
+    f->data[7] = m->seq;
+    return HDP_CAN_OK;
+}
+
+hdp_can_status hdp_can_encode(const hdp_can_msg *m, struct can_frame *f)
+{
+    if (!m || !f)
+        return HDP_CAN_ERR_NULL;
+    switch (m->kind) {
+    case HDP_CAN_SYNC:
+        frame_init(f, HDP_CAN_ID_SYNC, 1);
+        f->data[0] = m->seq;
+        return HDP_CAN_OK;
+    case HDP_CAN_COMMAND:
+        return encode_pdo(m, HDP_CAN_ID_COMMAND, f);
+    case HDP_CAN_STATE:
+        return encode_pdo(m, HDP_CAN_ID_STATE, f);
+    case HDP_CAN_HEARTBEAT:
+        if (!is_node(m->node) && m->node != HDP_CAN_MASTER_NODE)
+            return HDP_CAN_ERR_NODE;
+        frame_init(f, HDP_CAN_ID_HEARTBEAT + m->node, 1);
+        f->data[0] = m->nmt;
+        return HDP_CAN_OK;
+    case HDP_CAN_EMCY:
+        if (!is_node(m->node))
+            return HDP_CAN_ERR_NODE;
+        frame_init(f, HDP_CAN_ID_EMCY + m->node, 3);
+        put_u16(f->data, m->emcy);
+        f->data[2] = m->seq;
+        return HDP_CAN_OK;
+    default:
+        return HDP_CAN_ERR_ID;
+    }
+}
+
+static hdp_can_status decode_pdo(const struct can_frame *f, hdp_can_kind kind, uint8_t node,
+                                 hdp_can_msg *m)
+{
+    if (f->len != 8)
+        return HDP_CAN_ERR_LENGTH;
+    m->kind = kind;
+    m->node = node;
+    m->position = get_i32(f->data) / HDP_CAN_POS_SCALE;
+    m->velocity = (int16_t)get_u16(f->data + 4) / HDP_CAN_VEL_SCALE;
+    m->flags = f->data[6];
+    m->seq = f->data[7];
+    return pos_ok(node, m->position) ? HDP_CAN_OK : HDP_CAN_ERR_RANGE;
+}
+
+static hdp_can_status decode_small(const struct can_frame *f, uint32_t fn, uint8_t node,
+                                   hdp_can_msg *m)
+{
+    if (fn == HDP_CAN_ID_SYNC && node == 0) {
+        if (f->len != 1)
+            return HDP_CAN_ERR_LENGTH;
+        m->kind = HDP_CAN_SYNC;
+        m->seq = f->data[0];
+        return HDP_CAN_OK;
+    }
+    if (fn == HDP_CAN_ID_EMCY && is_node(node)) {
+        if (f->len != 3)
+            return HDP_CAN_ERR_LENGTH;
+        m->kind = HDP_CAN_EMCY;
+        m->node = node;
+        m->emcy = get_u16(f->data);
+        m->seq = f->data[2];
+        return HDP_CAN_OK;
+    }
+    if (fn == HDP_CAN_ID_HEARTBEAT && (is_node(node) || node == HDP_CAN_MASTER_NODE)) {
+        if (f->len != 1)
+            return HDP_CAN_ERR_LENGTH;
+        m->kind = HDP_CAN_HEARTBEAT;
+        m->node = node;
+        m->nmt = f->data[0];
+        return HDP_CAN_OK;
+    }
+    return HDP_CAN_ERR_ID;
+}
+
+hdp_can_status hdp_can_decode(const struct can_frame *f, hdp_can_msg *m)
+{
+    if (!f || !m)
+        return HDP_CAN_ERR_NULL;
+    if (f->can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG) || f->can_id > CAN_SFF_MASK)
+        return HDP_CAN_ERR_ID;
+    memset(m, 0, sizeof *m);
+    uint32_t fn = f->can_id & 0x780u;
+    uint8_t node = (uint8_t)(f->can_id & 0x7Fu);
+    if (fn == HDP_CAN_ID_STATE && is_node(node))
+        return decode_pdo(f, HDP_CAN_STATE, node, m);
+    if (fn == HDP_CAN_ID_COMMAND && is_node(node))
+        return decode_pdo(f, HDP_CAN_COMMAND, node, m);
+    return decode_small(f, fn, node, m);
+}
+
+void hdp_can_rx_init(hdp_can_rx *rx) { memset(rx, 0, sizeof *rx); }
+
+void hdp_can_rx_resync(hdp_can_rx *rx, hdp_can_kind kind, uint8_t node)
+{
+    if ((unsigned)kind < HDP_CAN_KINDS && node <= HDP_CAN_MASTER_NODE)
+        rx->seen[kind][node] = 0;
+}
+
+static int has_seq(hdp_can_kind k) { return k != HDP_CAN_HEARTBEAT; }
+
+hdp_can_status hdp_can_rx_accept(hdp_can_rx *rx, const struct can_frame *f, hdp_can_msg *m)
+{
+    if (!rx)
+        return HDP_CAN_ERR_NULL;
+    hdp_can_status s = hdp_can_decode(f, m);
+    if (s == HDP_CAN_OK && has_seq(m->kind)) {
+        uint8_t *last = &rx->last_seq[m->kind][m->node];
+        uint8_t *seen = &rx->seen[m->kind][m->node];
+        uint8_t delta = (uint8_t)(m->seq - *last);
+        if (*seen && (delta == 0 || delta >= 128))
+            s = HDP_CAN_ERR_STALE;
+        else {
+            *last = m->seq;
+            *seen = 1;
+        }
+    }
+    if (s == HDP_CAN_OK)
+        rx->accepted++;
+    else
+        rx->rejected[s]++;
+    return s;
+}
+
+uint32_t hdp_can_rx_rejected_total(const hdp_can_rx *rx)
+{
+    uint32_t n = 0;
+    for (int i = 0; i < HDP_CAN_STATUS_COUNT; i++)
+        n += rx->rejected[i];
+    return n;
+}

@@ -1,0 +1,8 @@
+# Robot tests: CAN, kinematics, trajectories, collision, sim, controller, end to end.
+ROBOT_TEST_DIR := $(BUILD)/tests/robot
+
+$(ROBOT_TEST_DIR)/test_can: $(BUILD)/tests/robot/test_can.o $(CAN_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -o $@ $^ -lm
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_can
