@@ -6,3 +6,9 @@ $(ROBOT_TEST_DIR)/test_can: $(BUILD)/tests/robot/test_can.o $(CAN_LIB)
 	$(CC) -o $@ $^ -lm
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_can
+
+$(ROBOT_TEST_DIR)/test_ur5e: $(BUILD)/tests/robot/test_ur5e.o $(ARM_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -o $@ $^ -lm
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_ur5e

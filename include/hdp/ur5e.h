@@ -1,0 +1,105 @@
+/*
+ * UR5e arm: parameters, forward and analytic inverse kinematics, and joint
+ * trajectories within the arm's limits. Lengths in metres, angles in radians,
+ * time in seconds. Nothing here allocates, prints or exits.
+ *
+ * Kinematics follow the public standard-DH table of the UR5e:
+ *   i   d_i      a_i      alpha_i
+ *   1   0.1625   0        +pi/2
+ *   2   0       -0.425    0
+ *   3   0       -0.3922   0
+ *   4   0.1333   0        +pi/2
+ *   5   0.0997   0        -pi/2
+ *   6   0.0996   0        0
+ * with T_{i-1,i} = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); the pose returned is the
+ * flange (tool0) in the arm's base frame.
+ */
+#ifndef HDP_UR5E_H
+#define HDP_UR5E_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One status type for the robot libraries (kinematics, trajectories, collision, scene). */
+typedef enum hdp_rb_status {
+    HDP_RB_OK = 0,
+    HDP_RB_ERR_NULL,        /* a required pointer is NULL */
+    HDP_RB_ERR_UNREACHABLE, /* no inverse-kinematics solution: the pose is out of reach */
+    HDP_RB_ERR_JOINT_LIMIT, /* a position outside the joint range */
+    HDP_RB_ERR_COLLISION,   /* the motion collides with the world */
+    HDP_RB_ERR_RANGE,       /* an argument outside its valid range (NaN, too many items) */
+    HDP_RB_ERR_FULL,        /* a fixed-capacity container is full */
+    HDP_RB_ERR_EMPTY,       /* nothing found (no plane, no cluster) */
+    HDP_RB_STATUS_COUNT
+} hdp_rb_status;
+
+const char *hdp_rb_status_str(hdp_rb_status s);
+
+#define HDP_UR5E_DOF 6
+
+extern const double hdp_ur5e_d[HDP_UR5E_DOF];        /* metres */
+extern const double hdp_ur5e_a[HDP_UR5E_DOF];        /* metres */
+extern const double hdp_ur5e_alpha[HDP_UR5E_DOF];    /* radians */
+extern const double hdp_ur5e_mass[HDP_UR5E_DOF];     /* kg, links 1..6 */
+extern const double hdp_ur5e_q_max[HDP_UR5E_DOF];    /* radians, |q| range (elbow pi, others 2 pi) */
+extern const double hdp_ur5e_v_max[HDP_UR5E_DOF];    /* rad/s (180 deg/s) */
+extern const double hdp_ur5e_a_max[HDP_UR5E_DOF];    /* rad/s^2 (this project's planning limit) */
+extern const double hdp_ur5e_torque_max[HDP_UR5E_DOF]; /* N m */
+
+/* A rigid transform: rotation r (row-major 3x3) and translation p (metres). */
+typedef struct hdp_pose {
+    double r[9];
+    double p[3];
+} hdp_pose;
+
+void hdp_pose_identity(hdp_pose *t);
+void hdp_pose_mul(const hdp_pose *a, const hdp_pose *b, hdp_pose *out);   /* out = a * b */
+void hdp_pose_inverse(const hdp_pose *a, hdp_pose *out);
+void hdp_pose_apply(const hdp_pose *t, const double v[3], double out[3]); /* t * v */
+
+/* Flange pose for joint positions q. */
+void hdp_ur5e_fk(const double q[HDP_UR5E_DOF], hdp_pose *flange);
+/* frames[0] = base, frames[i] = DH frame i (frames[6] = flange). */
+void hdp_ur5e_fk_frames(const double q[HDP_UR5E_DOF], hdp_pose frames[HDP_UR5E_DOF + 1]);
+
+/* Every analytic solution (up to 8) whose forward kinematics reproduce the pose
+ * within 1e-7 m / 1e-7 rad; angles in (-pi, pi]. Returns the count (0 = unreachable). */
+int hdp_ur5e_ik_all(const hdp_pose *flange, double sols[8][HDP_UR5E_DOF]);
+/* The solution nearest q_ref (each angle shifted by 2 pi when that is nearer and
+ * within range). HDP_RB_ERR_UNREACHABLE when none exists. */
+hdp_rb_status hdp_ur5e_ik(const hdp_pose *flange, const double q_ref[HDP_UR5E_DOF],
+                          double q_out[HDP_UR5E_DOF]);
+int hdp_ur5e_in_range(const double q[HDP_UR5E_DOF]);
+
+/* ---- joint trajectories: rest-to-rest trapezoidal segments, all joints in step ---- */
+#define HDP_TRAJ_MAX_SEGMENTS 16
+
+typedef struct hdp_traj_segment {
+    double q0[HDP_UR5E_DOF]; /* radians, start */
+    double dq[HDP_UR5E_DOF]; /* radians, end - start */
+    double t_acc;            /* seconds of acceleration (= deceleration) */
+    double duration;         /* seconds */
+    double s_vel;            /* peak of ds/dt, 1/s, s in [0,1] */
+    double s_acc;            /* d2s/dt2 while accelerating, 1/s^2 */
+} hdp_traj_segment;
+
+typedef struct hdp_traj {
+    hdp_traj_segment seg[HDP_TRAJ_MAX_SEGMENTS];
+    int count;
+    double duration; /* seconds, all segments */
+} hdp_traj;
+
+/* speed_scale in (0, 1] scales the velocity and acceleration limits. */
+void hdp_traj_init(hdp_traj *t);
+hdp_rb_status hdp_traj_append(hdp_traj *t, const double q_from[HDP_UR5E_DOF],
+                              const double q_to[HDP_UR5E_DOF], double speed_scale);
+/* Position and velocity at time t_s (clamped to [0, duration]). */
+void hdp_traj_eval(const hdp_traj *t, double t_s, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
