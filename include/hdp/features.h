@@ -7,7 +7,8 @@
  * a dictionary of V words (k-means++ over training spin images).
  *
  * Built as build/libhdp_features.a (C++17 over PCL 1.13 and Eigen; link with
- * `pkg-config --libs pcl_common-1.13 pcl_kdtree-1.13 pcl_features-1.13` and
+ * `pkg-config --libs pcl_common pcl_kdtree pcl_features` (the
+ * PCL_LIBS of libhdp/features/module.mk) and
  * the C++ runtime). Unlike the core (hdp.h), this part allocates memory: the
  * objects it returns are owned by the caller and freed with the matching
  * *_free function. It never prints, exits or lets an exception escape: every

@@ -1,0 +1,206 @@
+// Normals and spin images at the key-points of one view.
+// Normals: PCL's plane fit (pcl::computePointNormal) over a radius
+// neighbourhood. Spin images: the rectangular, non-angular spin image of
+// pcl::SpinImageEstimation (same bins, bilinear weights and normalisation),
+// written here so that any image width works (PCL 1.13 precompiles only
+// width 8) and the key-point normals are the rotation axes without PCL's
+// search-surface normal trap; tests/features checks it equals PCL's.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "internal.hpp"
+
+namespace {
+
+using cloud_t = pcl::PointCloud<pcl::PointXYZ>;
+
+cloud_t::Ptr make_cloud(const float *xyz, size_t n)
+{
+    cloud_t::Ptr c(new cloud_t);
+    c->resize(n);
+    for (size_t i = 0; i < n; i++)
+        (*c)[i] = pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    return c;
+}
+
+// Unit normal at point i towards the viewpoint; the direction to the viewpoint
+// when the neighbourhood is too small for a plane.
+Eigen::Vector3f normal_at(const cloud_t &cloud, const pcl::KdTreeFLANN<pcl::PointXYZ> &tree, size_t i,
+                          double radius, const Eigen::Vector3f &vp)
+{
+    pcl::Indices nn;
+    std::vector<float> d2;
+    const pcl::PointXYZ &p = cloud[i];
+    Eigen::Vector3f towards = vp - p.getVector3fMap();
+    Eigen::Vector4f plane;
+    float curvature;
+    if (tree.radiusSearch(p, radius, nn, d2) < 3 || !pcl::computePointNormal(cloud, nn, plane, curvature) ||
+        !std::isfinite(plane[0])) {
+        float len = towards.norm();
+        return len > 0.f ? Eigen::Vector3f(towards / len) : Eigen::Vector3f(0.f, 0.f, -1.f);
+    }
+    Eigen::Vector3f nrm = plane.head<3>();
+    if (nrm.dot(towards) < 0.f)
+        nrm = -nrm;
+    return nrm.normalized();
+}
+
+struct spin_geometry {
+    int width;          // IW
+    double bin;         // bin edge, metres
+    double cos_support; // support angle cosine (0 = all)
+};
+
+// One neighbour's contribution to the image m [IW+1][2IW+1], as PCL's computeSiForPoint.
+void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir_f, const Eigen::Vector3f &axis,
+                   std::vector<double> &m)
+{
+    const double norm = dir_f.norm();
+    if (norm < 10 * std::numeric_limits<double>::epsilon())
+        return; // the key-point itself
+    double c = std::max(-1.0, std::min(1.0, double(dir_f.dot(axis)) / norm));
+    double beta = norm * c;
+    double alpha = norm * std::sqrt(1.0 - c * c);
+    const double extent = g.bin * g.width;
+    if (std::fabs(beta) >= extent || alpha >= extent)
+        return; // outside the cylinder
+    int bb = int(std::floor(beta / g.bin)) + g.width;
+    int ab = int(std::floor(alpha / g.bin));
+    if (ab == g.width) {
+        ab--;
+        alpha = g.bin * (ab + 1) - std::numeric_limits<double>::epsilon();
+    }
+    if (bb == 2 * g.width) {
+        bb--;
+        beta = g.bin * (bb - g.width + 1) - std::numeric_limits<double>::epsilon();
+    }
+    const double a = alpha / g.bin - ab, b = beta / g.bin - (bb - g.width);
+    const int cols = 2 * g.width + 1;
+    m[ab * cols + bb] += (1 - a) * (1 - b);
+    m[(ab + 1) * cols + bb] += a * (1 - b);
+    m[ab * cols + bb + 1] += (1 - a) * b;
+    m[(ab + 1) * cols + bb + 1] += a * b;
+}
+
+// Whether neighbour j passes the support-angle test (normals of both signs count).
+bool within_support(const spin_geometry &g, const Eigen::Vector3f &axis, const float *nj)
+{
+    if (g.cos_support <= 0.0)
+        return true;
+    double c = axis.x() * nj[0] + axis.y() * nj[1] + axis.z() * nj[2];
+    return std::fabs(c) >= g.cos_support;
+}
+
+void spin_image(const spin_geometry &g, const cloud_t &cloud, const pcl::Indices &nn, size_t centre,
+                const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<double> &m,
+                float *out)
+{
+    std::fill(m.begin(), m.end(), 0.0);
+    const Eigen::Vector3f o = cloud[centre].getVector3fMap();
+    for (pcl::index_t j : nn) {
+        if (!all_normals.empty() && !within_support(g, axis, &all_normals[3 * size_t(j)]))
+            continue;
+        add_neighbour(g, Eigen::Vector3f(cloud[j].getVector3fMap() - o), axis, m);
+    }
+    double sum = 0.0;
+    for (double x : m)
+        sum += x;
+    const double scale = (nn.size() > 1 && sum > 0.0) ? 1.0 / sum : 1.0;
+    for (size_t k = 0; k < m.size(); k++)
+        out[k] = float(m[k] * scale);
+}
+
+hdp_feat_status check_cloud(const float *xyz, size_t n)
+{
+    if (n == 0)
+        return HDP_FEAT_ERR_CLOUD_EMPTY;
+    if (n > UINT32_MAX)
+        return HDP_FEAT_ERR_PARAM;
+    for (size_t i = 0; i < 3 * n; i++)
+        if (!std::isfinite(xyz[i]))
+            return HDP_FEAT_ERR_CLOUD_NONFINITE;
+    return HDP_FEAT_OK;
+}
+
+void describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, const hdp_feat_params &p, hdp_feat_view &v)
+{
+    cloud_t::Ptr cloud = make_cloud(xyz, n);
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree(false); // unsorted radius results
+    tree.setInputCloud(cloud);
+    const size_t K = v.keypoints.size();
+    // Neighbour normals are needed only for a support angle.
+    std::vector<float> all_normals;
+    if (p.support_angle_cos > 0.0) {
+        all_normals.resize(3 * n);
+        for (size_t i = 0; i < n; i++) {
+            Eigen::Vector3f nrm = normal_at(*cloud, tree, i, p.normal_radius_m, vp);
+            std::copy(nrm.data(), nrm.data() + 3, &all_normals[3 * i]);
+        }
+    }
+    v.dim = hdp_feat_descriptor_len(&p);
+    v.normals.resize(3 * K);
+    v.descriptors.resize(size_t(v.dim) * K);
+    const spin_geometry g{int(p.image_width), p.support_length_m / p.image_width / std::sqrt(2.0),
+                          p.support_angle_cos};
+    std::vector<double> m(v.dim);
+    pcl::Indices nn;
+    std::vector<float> d2;
+    for (size_t k = 0; k < K; k++) {
+        size_t i = v.keypoints[k];
+        Eigen::Vector3f axis = all_normals.empty() ? normal_at(*cloud, tree, i, p.normal_radius_m, vp)
+                                                   : Eigen::Vector3f(Eigen::Map<Eigen::Vector3f>(&all_normals[3 * i]));
+        std::copy(axis.data(), axis.data() + 3, &v.normals[3 * k]);
+        tree.radiusSearch((*cloud)[i], p.support_length_m, nn, d2);
+        spin_image(g, *cloud, nn, i, axis, all_normals, m, &v.descriptors[size_t(v.dim) * k]);
+    }
+}
+
+} // namespace
+
+extern "C" hdp_feat_status hdp_feat_describe(const float *xyz, size_t n_points, const float *viewpoint,
+                                             const hdp_feat_params *p, hdp_feat_view **out)
+{
+    if (!xyz || !p || !out)
+        return HDP_FEAT_ERR_NULL;
+    hdp_feat_status st = hdp_feat_params_check(p);
+    if (st == HDP_FEAT_OK)
+        st = check_cloud(xyz, n_points);
+    if (st != HDP_FEAT_OK)
+        return st;
+    return hdp_feat::guard([&] {
+        std::unique_ptr<hdp_feat_view> v(new hdp_feat_view);
+        hdp_feat_status s = hdp_feat::keypoints(xyz, n_points, p->voxel_size_m, v->keypoints);
+        if (s != HDP_FEAT_OK)
+            return s;
+        Eigen::Vector3f vp = viewpoint ? Eigen::Vector3f(viewpoint[0], viewpoint[1], viewpoint[2])
+                                       : Eigen::Vector3f::Zero();
+        describe(xyz, n_points, vp, *p, *v);
+        *out = v.release();
+        return HDP_FEAT_OK;
+    });
+}
+
+extern "C" void hdp_feat_view_free(hdp_feat_view *v) { delete v; }
+
+extern "C" uint32_t hdp_feat_view_keypoints(const hdp_feat_view *v)
+{
+    return v ? uint32_t(v->keypoints.size()) : 0;
+}
+
+extern "C" const uint32_t *hdp_feat_view_keypoint_index(const hdp_feat_view *v)
+{
+    return v ? v->keypoints.data() : nullptr;
+}
+
+extern "C" const float *hdp_feat_view_normals(const hdp_feat_view *v) { return v ? v->normals.data() : nullptr; }
+
+extern "C" const float *hdp_feat_view_descriptors(const hdp_feat_view *v)
+{
+    return v ? v->descriptors.data() : nullptr;
+}

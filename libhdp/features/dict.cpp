@@ -1,0 +1,233 @@
+// The dictionary of visual words: seeded k-means++ and Lloyd iterations,
+// nearest-word search, and the checksummed file.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "internal.hpp"
+
+namespace {
+
+using mat_t = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using cmap_t = Eigen::Map<const mat_t>;
+
+// splitmix64: a portable generator, so a seed gives the same words everywhere.
+struct rng {
+    uint64_t s;
+    uint64_t next()
+    {
+        uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); } // [0, 1)
+};
+
+double norm2(const float *a, uint32_t dim)
+{
+    double s = 0.0;
+    for (uint32_t k = 0; k < dim; k++)
+        s += double(a[k]) * a[k];
+    return s;
+}
+
+double dist2(const float *a, const float *b, uint32_t dim)
+{
+    double s = 0.0;
+    for (uint32_t k = 0; k < dim; k++) {
+        double d = double(a[k]) - double(b[k]);
+        s += d * d;
+    }
+    return s;
+}
+
+// k-means++ seeding: each next centre drawn with probability proportional to
+// the squared distance to the nearest centre chosen so far.
+hdp_feat_status seed_centres(const float *x, size_t n, uint32_t dim, uint32_t words, rng &r,
+                             std::vector<float> &centres)
+{
+    centres.assign(size_t(words) * dim, 0.f);
+    std::vector<double> d2(n, HUGE_VAL);
+    size_t pick = size_t(r.next() % n);
+    for (uint32_t c = 0; c < words; c++) {
+        std::copy(x + pick * dim, x + (pick + 1) * dim, &centres[size_t(c) * dim]);
+        double total = 0.0;
+        for (size_t i = 0; i < n; i++) {
+            d2[i] = std::min(d2[i], dist2(x + i * dim, &centres[size_t(c) * dim], dim));
+            total += d2[i];
+        }
+        if (c + 1 == words)
+            break;
+        if (!(total > 0.0))
+            return HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS;
+        double target = r.uniform() * total, acc = 0.0;
+        pick = n - 1;
+        for (size_t i = 0; i < n; i++) {
+            acc += d2[i];
+            if (acc > target && d2[i] > 0.0) {
+                pick = i;
+                break;
+            }
+        }
+        while (d2[pick] <= 0.0) // rounding at the end of the sum
+            pick--;
+    }
+    return HDP_FEAT_OK;
+}
+
+// Nearest centre of each row of x, lowest index on ties: argmin |c|^2 - 2 x.c
+// with the products as one matrix product (vectorised by Eigen).
+void nearest(const float *x, size_t n, uint32_t dim, const std::vector<float> &centres,
+             const std::vector<float> &norms2, std::vector<uint32_t> &word, std::vector<float> *best_d)
+{
+    const size_t words = norms2.size();
+    cmap_t C(centres.data(), Eigen::Index(words), dim);
+    const size_t block = 256;
+    mat_t dots;
+    word.resize(n);
+    if (best_d)
+        best_d->resize(n);
+    for (size_t b = 0; b < n; b += block) {
+        size_t m = std::min(block, n - b);
+        cmap_t X(x + b * dim, Eigen::Index(m), dim);
+        dots.noalias() = X * C.transpose();
+        for (size_t i = 0; i < m; i++) {
+            const float *row = dots.data() + i * words;
+            uint32_t best = 0;
+            float bd = norms2[0] - 2.f * row[0];
+            for (size_t w = 1; w < words; w++) {
+                float d = norms2[w] - 2.f * row[w];
+                if (d < bd)
+                    bd = d, best = uint32_t(w);
+            }
+            word[b + i] = best;
+            if (best_d)
+                (*best_d)[b + i] = bd;
+        }
+    }
+}
+
+void compute_norms(const std::vector<float> &centres, uint32_t dim, std::vector<float> &norms2)
+{
+    size_t words = centres.size() / dim;
+    norms2.resize(words);
+    for (size_t w = 0; w < words; w++) {
+        norms2[w] = float(norm2(&centres[w * dim], dim));
+    }
+}
+
+// Means of the assigned points; an empty cluster takes the point farthest
+// from its centre (deterministic), so no word is wasted.
+void update_centres(const float *x, size_t n, uint32_t dim, const std::vector<uint32_t> &word,
+                    std::vector<float> best_d, std::vector<float> &centres)
+{
+    size_t words = centres.size() / dim;
+    std::vector<double> sum(centres.size(), 0.0);
+    std::vector<size_t> count(words, 0);
+    for (size_t i = 0; i < n; i++) {
+        count[word[i]]++;
+        for (uint32_t k = 0; k < dim; k++)
+            sum[size_t(word[i]) * dim + k] += x[i * dim + k];
+    }
+    for (size_t w = 0; w < words; w++) {
+        if (count[w] == 0) {
+            size_t far = size_t(std::max_element(best_d.begin(), best_d.end()) - best_d.begin());
+            best_d[far] = -HUGE_VALF;
+            std::copy(x + far * dim, x + (far + 1) * dim, &centres[w * dim]);
+            continue;
+        }
+        for (uint32_t k = 0; k < dim; k++)
+            centres[w * dim + k] = float(sum[w * dim + k] / double(count[w]));
+    }
+}
+
+void lloyd(const float *x, size_t n, uint32_t dim, uint32_t max_iter, hdp_dict &d)
+{
+    std::vector<float> xnorm2(n);
+    for (size_t i = 0; i < n; i++)
+        xnorm2[i] = float(norm2(x + i * dim, dim));
+    std::vector<uint32_t> word, prev;
+    std::vector<float> best_d;
+    for (uint32_t it = 0; it < max_iter; it++) {
+        compute_norms(d.centres, dim, d.norms2);
+        nearest(x, n, dim, d.centres, d.norms2, word, &best_d);
+        if (word == prev)
+            break;
+        for (size_t i = 0; i < n; i++) // |x|^2 - 2 x.c + |c|^2: the squared distance
+            best_d[i] += xnorm2[i];
+        update_centres(x, n, dim, word, best_d, d.centres);
+        prev.swap(word);
+    }
+}
+
+bool all_finite(const float *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!std::isfinite(x[i]))
+            return false;
+    return true;
+}
+
+} // namespace
+
+extern "C" hdp_feat_status hdp_dict_build(const float *descriptors, size_t n, uint32_t dim,
+                                          const hdp_feat_params *p, uint32_t words, uint64_t seed,
+                                          uint32_t max_iter, hdp_dict **out)
+{
+    if (!descriptors || !p || !out)
+        return HDP_FEAT_ERR_NULL;
+    hdp_feat_status st = hdp_feat_params_check(p);
+    if (st != HDP_FEAT_OK)
+        return st;
+    if (dim != hdp_feat_descriptor_len(p))
+        return HDP_FEAT_ERR_DIM;
+    if (words < 2 || words > 100000 || max_iter < 1)
+        return HDP_FEAT_ERR_PARAM;
+    if (n < words)
+        return HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS;
+    if (!all_finite(descriptors, n * dim))
+        return HDP_FEAT_ERR_PARAM;
+    return hdp_feat::guard([&] {
+        std::unique_ptr<hdp_dict> d(new hdp_dict);
+        d->params = *p;
+        d->words = words;
+        d->dim = dim;
+        rng r{seed};
+        hdp_feat_status s = seed_centres(descriptors, n, dim, words, r, d->centres);
+        if (s != HDP_FEAT_OK)
+            return s;
+        lloyd(descriptors, n, dim, max_iter, *d);
+        hdp_feat::dict_finish(*d);
+        *out = d.release();
+        return HDP_FEAT_OK;
+    });
+}
+
+extern "C" void hdp_dict_free(hdp_dict *d) { delete d; }
+extern "C" uint32_t hdp_dict_words(const hdp_dict *d) { return d ? d->words : 0; }
+extern "C" uint32_t hdp_dict_dim(const hdp_dict *d) { return d ? d->dim : 0; }
+extern "C" const float *hdp_dict_centres(const hdp_dict *d) { return d ? d->centres.data() : nullptr; }
+extern "C" uint64_t hdp_dict_checksum(const hdp_dict *d) { return d ? d->checksum : 0; }
+
+extern "C" void hdp_dict_params(const hdp_dict *d, hdp_feat_params *p)
+{
+    if (d && p)
+        *p = d->params;
+}
+
+extern "C" hdp_feat_status hdp_dict_nearest(const hdp_dict *d, const float *descriptors, size_t n,
+                                            uint32_t *word)
+{
+    if (!d || (!descriptors && n) || (!word && n))
+        return HDP_FEAT_ERR_NULL;
+    return hdp_feat::guard([&] {
+        std::vector<uint32_t> w;
+        nearest(descriptors, n, d->dim, d->centres, d->norms2, w, nullptr);
+        std::copy(w.begin(), w.end(), word);
+        return HDP_FEAT_OK;
+    });
+}

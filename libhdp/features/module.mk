@@ -1,0 +1,31 @@
+# The feature pipeline (issue 3): build/libhdp_features.a, C++17 over PCL 1.13
+# and Eigen behind include/hdp/features.h; and the depth-sensor model,
+# build/libhdp_sensor.a, plain C (libm) behind include/hdp/depth_sensor.h, kept
+# out of libhdp.a so the core stays dependency-free and the sim can link the
+# sensor without PCL.
+PCL_PKGS     := pcl_common pcl_kdtree pcl_features eigen3
+PCL_CFLAGS   := $(shell pkg-config --cflags $(PCL_PKGS) 2>/dev/null)
+PCL_LIBS     := $(shell pkg-config --libs $(PCL_PKGS) 2>/dev/null)
+# What a program linking libhdp_features.a needs after it.
+FEATURES_LIBS := $(PCL_LIBS) -lstdc++ -lm
+
+FEATURES_SRCS := $(wildcard libhdp/features/*.cpp)
+FEATURES_OBJS := $(FEATURES_SRCS:%.cpp=$(BUILD)/%.o)
+LIBHDP_FEATURES := $(BUILD)/libhdp_features.a
+
+# -O3 for the spin-image and nearest-word loops; PCL headers are noisy under -Wextra.
+$(FEATURES_OBJS): CXXFLAGS_ALL += -O3 $(PCL_CFLAGS) -Wno-deprecated-declarations
+
+$(LIBHDP_FEATURES): $(FEATURES_OBJS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+SENSOR_SRCS := $(wildcard libhdp/sensor/*.c)
+SENSOR_OBJS := $(SENSOR_SRCS:%.c=$(BUILD)/%.o)
+LIBHDP_SENSOR := $(BUILD)/libhdp_sensor.a
+
+$(LIBHDP_SENSOR): $(SENSOR_OBJS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+ALL_TARGETS += $(LIBHDP_FEATURES) $(LIBHDP_SENSOR)
