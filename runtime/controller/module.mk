@@ -1,9 +1,15 @@
 # Controller: UR5e kinematics and trajectories (C), FCL collision checks (C++),
 # and the controller process.
-ARM_C_SRCS   := runtime/controller/ur5e_kin.c runtime/controller/ur5e_traj.c
-ARM_LIB      := $(BUILD)/runtime/libhdp_arm.a
+ARM_SRCS := runtime/controller/ur5e_kin.c runtime/controller/ur5e_traj.c \
+            runtime/controller/collision.cpp
+ARM_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(patsubst %.cpp,$(BUILD)/%.o,$(ARM_SRCS)))
+ARM_LIB  := $(BUILD)/runtime/libhdp_arm.a
+ARM_LIBS := -lfcl -lccd -lm
+EIGEN_CFLAGS := -I/usr/include/eigen3
 
-$(ARM_LIB): $(ARM_C_SRCS:%.c=$(BUILD)/%.o)
+$(BUILD)/runtime/controller/collision.o: CXXFLAGS_ALL += $(EIGEN_CFLAGS)
+
+$(ARM_LIB): $(ARM_OBJS)
 	@mkdir -p $(dir $@)
 	@rm -f $@
 	$(AR) rcs $@ $^

@@ -13,6 +13,7 @@ const double hdp_ur5e_mass[HDP_UR5E_DOF] = {3.761, 8.058, 2.846, 1.37, 1.3, 0.36
 const double hdp_ur5e_q_max[HDP_UR5E_DOF] = {2 * PI, 2 * PI, PI, 2 * PI, 2 * PI, 2 * PI};
 const double hdp_ur5e_v_max[HDP_UR5E_DOF] = {PI, PI, PI, PI, PI, PI};
 const double hdp_ur5e_a_max[HDP_UR5E_DOF] = {8.0, 8.0, 8.0, 8.0, 8.0, 8.0};
+const double hdp_ur5e_link_radius[HDP_UR5E_DOF] = {0.075, 0.06, 0.05, 0.045, 0.045, 0.04};
 const double hdp_ur5e_torque_max[HDP_UR5E_DOF] = {150, 150, 150, 28, 28, 28};
 
 static const char *const rb_str[HDP_RB_STATUS_COUNT] = {

@@ -12,3 +12,9 @@ $(ROBOT_TEST_DIR)/test_ur5e: $(BUILD)/tests/robot/test_ur5e.o $(ARM_LIB)
 	$(CC) -o $@ $^ -lm
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_ur5e
+
+$(ROBOT_TEST_DIR)/test_collision: $(BUILD)/tests/robot/test_collision.o $(ARM_LIB)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_collision
