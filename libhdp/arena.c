@@ -1,0 +1,108 @@
+/* The arena: one caller buffer holding the model struct, every category's
+ * learned state and derived caches, and the per-view scratch. The same walk
+ * measures (base == NULL) and places, so hdp_arena_bytes() is exact. */
+#include "internal.h"
+
+typedef struct cursor {
+    unsigned char *base; /* NULL: measure only */
+    size_t used;
+} cursor;
+
+static void *take(cursor *c, size_t bytes)
+{
+    c->used = (c->used + HDP_ARENA_ALIGN - 1) & ~(size_t)(HDP_ARENA_ALIGN - 1);
+    void *p = c->base ? c->base + c->used : NULL;
+    c->used += bytes;
+    return p;
+}
+
+#define TAKE(c, type, count) ((type *)take((c), sizeof(type) * (size_t)(count)))
+
+static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat)
+{
+    const size_t K = cfg->max_topics, V = cfg->vocab_size;
+    const size_t S = cfg->max_stored_views, W = cfg->max_view_words;
+    hdpi_category tmp;
+    hdpi_category *d = cat ? cat : &tmp;
+    d->lambda = TAKE(c, hdp_real, K * V);
+    d->lambda_sum = TAKE(c, hdp_real, K);
+    d->stick_ss = TAKE(c, hdp_real, K);
+    d->ring_n = TAKE(c, uint32_t, S);
+    d->ring_ids = TAKE(c, uint32_t, S * W);
+    d->ring_counts = TAKE(c, hdp_real, S * W);
+    d->lda_alpha = TAKE(c, hdp_real, K);
+    d->active = TAKE(c, uint32_t, K);
+    d->lda_beta_t = TAKE(c, hdp_real, V * K);
+}
+
+static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
+{
+    const size_t K = cfg->max_topics, T = cfg->max_view_topics, N = cfg->max_view_words;
+    const size_t V = cfg->vocab_size, C = cfg->max_categories;
+    hdp_scratch tmp;
+    hdp_scratch *d = s ? s : &tmp;
+    d->elogbeta = TAKE(c, hdp_real, N * K);
+    d->elog_top = TAKE(c, hdp_real, K);
+    d->elog_view = TAKE(c, hdp_real, T);
+    d->varphi = TAKE(c, hdp_real, T * K);
+    d->log_varphi = TAKE(c, hdp_real, T * K);
+    d->zeta = TAKE(c, hdp_real, N * T);
+    d->log_zeta = TAKE(c, hdp_real, N * T);
+    d->data = TAKE(c, hdp_real, N * T);
+    d->a = TAKE(c, hdp_real, T);
+    d->b = TAKE(c, hdp_real, T);
+    d->ss_lambda = TAKE(c, hdp_real, K * N);
+    d->ss_sticks = TAKE(c, hdp_real, K);
+    d->gamma = TAKE(c, hdp_real, K);
+    d->last_gamma = TAKE(c, hdp_real, K);
+    d->exp_theta = TAKE(c, hdp_real, K);
+    d->elog_theta = TAKE(c, hdp_real, K);
+    d->phinorm = TAKE(c, hdp_real, N);
+    d->scores = TAKE(c, hdp_real, C);
+    d->order = TAKE(c, uint32_t, C);
+    d->perm = TAKE(c, uint32_t, K);
+    d->row = TAKE(c, hdp_real, K > V ? K : V);
+    d->seen = TAKE(c, uint32_t, V);
+    d->label_at = TAKE(c, size_t, C);
+}
+
+size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m)
+{
+    cursor c = {base, 0};
+    take(&c, sizeof(hdp_model));
+    hdpi_category *cats = TAKE(&c, hdpi_category, cfg->max_categories);
+    if (m)
+        m->cat = cats;
+    for (uint32_t i = 0; i < cfg->max_categories; i++)
+        layout_category(&c, cfg, m ? &cats[i] : NULL);
+    layout_scratch(&c, cfg, m ? &m->s : NULL);
+    return c.used;
+}
+
+size_t hdp_arena_bytes(const hdp_config *cfg)
+{
+    if (hdp_config_check(cfg) != HDP_OK)
+        return 0;
+    return hdpi_layout(cfg, NULL, NULL);
+}
+
+hdp_status hdp_init(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out)
+{
+    if (!cfg || !arena || !out)
+        return HDP_ERR_NULL;
+    const hdp_status st = hdp_config_check(cfg);
+    if (st != HDP_OK)
+        return st;
+    if ((uintptr_t)arena % HDP_ARENA_ALIGN)
+        return HDP_ERR_ARENA_ALIGN;
+    if (arena_bytes < hdpi_layout(cfg, NULL, NULL))
+        return HDP_ERR_ARENA_SMALL;
+    hdp_model *m = arena;
+    *m = (hdp_model){.cfg = *cfg};
+    hdpi_layout(cfg, arena, m);
+    m->s.seen_epoch = 0;
+    for (uint32_t v = 0; v < cfg->vocab_size; v++)
+        m->s.seen[v] = 0;
+    *out = m;
+    return HDP_OK;
+}

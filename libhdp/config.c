@@ -1,0 +1,73 @@
+/* Configuration defaults and validation. */
+#include "internal.h"
+
+void hdp_config_default(hdp_config *cfg)
+{
+    if (!cfg)
+        return;
+    *cfg = (hdp_config){
+        .max_categories = 64,
+        .max_topics = 100,
+        .max_view_topics = 10,
+        .vocab_size = 90,
+        .max_view_words = 90,
+        .max_stored_views = 20,
+        .alpha0 = 1.0,
+        .gamma = 1.0,
+        .eta = 0.01,
+        .tau0 = 1.0,
+        .kappa = 0.6,
+        .estep_tolerance = 1e-4,
+        .estep_max_iter = 100,
+        .replay_views = 2,
+        .topic_threshold = 1e-3,
+        .score = HDP_SCORE_LDA,
+        .ask_tolerance = 1e-5,
+        .ask_max_iter = 100,
+        .ask_prune_weight = 1e-3,
+        .seed = 1,
+    };
+}
+
+static bool positive(double x) { return isfinite(x) && x > 0.0; }
+static bool unit_interval(double x) { return isfinite(x) && x >= 0.0 && x < 1.0; }
+static bool iter_cap(uint32_t n) { return n >= 1 && n <= 10000; }
+
+hdp_status hdp_config_check(const hdp_config *c)
+{
+    if (!c)
+        return HDP_ERR_NULL;
+    if (c->max_categories < 1 || c->max_categories > 4096)
+        return HDP_ERR_CFG_MAX_CATEGORIES;
+    if (c->max_topics < 2 || c->max_topics > 1000)
+        return HDP_ERR_CFG_MAX_TOPICS;
+    if (c->max_view_topics < 2 || c->max_view_topics > c->max_topics)
+        return HDP_ERR_CFG_MAX_VIEW_TOPICS;
+    if (c->vocab_size < 2 || c->vocab_size > 1000000)
+        return HDP_ERR_CFG_VOCAB;
+    if (c->max_view_words < 1 || c->max_view_words > c->vocab_size)
+        return HDP_ERR_CFG_MAX_VIEW_WORDS;
+    if (c->max_stored_views < 1 || c->max_stored_views > 1000)
+        return HDP_ERR_CFG_MAX_STORED_VIEWS;
+    if (!positive(c->alpha0))
+        return HDP_ERR_CFG_ALPHA0;
+    if (!positive(c->gamma))
+        return HDP_ERR_CFG_GAMMA;
+    if (!positive(c->eta))
+        return HDP_ERR_CFG_ETA;
+    if (!positive(c->tau0))
+        return HDP_ERR_CFG_TAU0;
+    if (!(isfinite(c->kappa) && c->kappa > 0.5 && c->kappa <= 1.0))
+        return HDP_ERR_CFG_KAPPA;
+    if (!positive(c->estep_tolerance) || !positive(c->ask_tolerance))
+        return HDP_ERR_CFG_TOLERANCE;
+    if (!iter_cap(c->estep_max_iter) || !iter_cap(c->ask_max_iter))
+        return HDP_ERR_CFG_MAX_ITER;
+    if (c->replay_views > c->max_stored_views)
+        return HDP_ERR_CFG_REPLAY;
+    if (!unit_interval(c->topic_threshold) || !unit_interval(c->ask_prune_weight))
+        return HDP_ERR_CFG_THRESHOLD;
+    if (c->score != HDP_SCORE_LDA && c->score != HDP_SCORE_HDP_BOUND)
+        return HDP_ERR_CFG_SCORE;
+    return HDP_OK;
+}

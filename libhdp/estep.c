@@ -1,0 +1,185 @@
+/* The view E-step of online HDP (Wang, Paisley & Blei 2011, as in gensim's
+ * HdpModel.doc_e_step): coordinate ascent on the view's topic map varphi
+ * [T][K], word map zeta [N][T] and stick parameters (a, b), against one
+ * category's expectations. All loops over K run over contiguous memory. */
+#include "internal.h"
+
+/* Wang's code leaves the prior terms out of the first iterations so the view
+ * does not collapse onto the first sticks before the data has spoken. */
+#define PRIOR_FREE_ITERATIONS 3u
+
+void hdpi_category_expectations(const hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+{
+    const hdp_config *cfg = &m->cfg;
+    const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
+    const hdp_scratch *s = &m->s;
+    hdp_real *dig_row_sum = s->row;
+    for (uint32_t k = 0; k < K; k++)
+        dig_row_sum[k] = (hdp_real)hm_digamma(V * cfg->eta + c->lambda_sum[k]);
+    for (uint32_t n = 0; n < view->n; n++) {
+        const uint32_t w = view->ids[n];
+        hdp_real *eb = &s->elogbeta[(size_t)n * K];
+        for (uint32_t k = 0; k < K; k++)
+            eb[k] = (hdp_real)hm_digamma(c->lambda[(size_t)k * V + w] + cfg->eta) - dig_row_sum[k];
+    }
+    /* category sticks: u_k = 1 + ss_k, v_k = gamma + sum_{l>k} ss_l */
+    hdp_real *u = s->gamma, *v = s->last_gamma;
+    double tail = 0.0;
+    for (uint32_t k = K; k-- > 0;) {
+        u[k] = 1 + c->stick_ss[k];
+        v[k] = (hdp_real)(cfg->gamma + tail);
+        tail += c->stick_ss[k];
+    }
+    hm_expect_log_sticks(u, v, K, s->elog_top);
+}
+
+static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
+{
+    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    hdp_scratch *s = &m->s;
+    for (uint32_t t = 0; t < T; t++)
+        for (uint32_t k = 0; k < K; k++)
+            s->log_varphi[t * K + k] = with_prior ? s->elog_top[k] : 0;
+    for (uint32_t n = 0; n < view->n; n++) {
+        const hdp_real *eb = &s->elogbeta[(size_t)n * K];
+        for (uint32_t t = 0; t < T; t++) {
+            const hdp_real weight = s->zeta[n * T + t] * view->counts[n];
+            hdp_real *row = &s->log_varphi[t * K];
+            for (uint32_t k = 0; k < K; k++)
+                row[k] += weight * eb[k];
+        }
+    }
+    for (uint32_t t = 0; t < T; t++) {
+        hdp_real *row = &s->log_varphi[t * K];
+        hm_log_normalize(row, K);
+        for (uint32_t k = 0; k < K; k++)
+            s->varphi[t * K + k] = (hdp_real)exp(row[k]);
+    }
+}
+
+static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
+{
+    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    hdp_scratch *s = &m->s;
+    for (uint32_t n = 0; n < view->n; n++) {
+        const hdp_real *eb = &s->elogbeta[(size_t)n * K];
+        hdp_real *lz = &s->log_zeta[n * T];
+        for (uint32_t t = 0; t < T; t++) {
+            const hdp_real *vp = &s->varphi[t * K];
+            hdp_real dot = 0;
+            for (uint32_t k = 0; k < K; k++)
+                dot += vp[k] * eb[k];
+            s->data[n * T + t] = dot;
+            lz[t] = dot + (with_prior ? s->elog_view[t] : 0);
+        }
+        hm_log_normalize(lz, T);
+        for (uint32_t t = 0; t < T; t++)
+            s->zeta[n * T + t] = (hdp_real)exp(lz[t]);
+    }
+}
+
+/* a_t = 1 + sum_n count_n zeta_nt; b_t = alpha0 + sum_n count_n sum_{s>t} zeta_ns */
+static void update_view_sticks(hdp_model *m, const hdp_bow *view)
+{
+    const uint32_t T = m->cfg.max_view_topics;
+    hdp_scratch *s = &m->s;
+    hdp_real *mass = s->row;
+    for (uint32_t t = 0; t < T; t++)
+        mass[t] = 0;
+    for (uint32_t n = 0; n < view->n; n++)
+        for (uint32_t t = 0; t < T; t++)
+            mass[t] += view->counts[n] * s->zeta[n * T + t];
+    double tail = 0.0;
+    for (uint32_t t = T; t-- > 0;) {
+        s->a[t] = 1 + mass[t];
+        s->b[t] = (hdp_real)(m->cfg.alpha0 + tail);
+        tail += mass[t];
+    }
+    hm_expect_log_sticks(s->a, s->b, T, s->elog_view);
+}
+
+static double entropy_term(const hdp_real *p, const hdp_real *logp, const hdp_real *prior, uint32_t n)
+{
+    double sum = 0.0;
+    for (uint32_t i = 0; i < n; i++)
+        sum += (prior[i] - logp[i]) * p[i];
+    return sum;
+}
+
+/* The view's lower bound (ELBO), term by term as gensim's doc_e_step, with one
+ * difference: Wang's code and gensim leave the counts out of the word-topic
+ * term E[log p(z | pi)] + H(q(z)), although every one of a word's count_n
+ * tokens has it (the a, b update counts them). Their value is not the
+ * objective the updates ascend and can fall; this one cannot. gensim's value
+ * is returned in *gensim_bound for the reference test. */
+static double view_bound(const hdp_model *m, const hdp_bow *view, double *gensim_bound)
+{
+    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    const double alpha = m->cfg.alpha0;
+    const hdp_scratch *s = &m->s;
+    double bound = 0.0;
+    for (uint32_t t = 0; t < T; t++)
+        bound += entropy_term(&s->varphi[t * K], &s->log_varphi[t * K], s->elog_top, K);
+    bound += (T - 1) * log(alpha);
+    for (uint32_t t = 0; t + 1 < T; t++) {
+        const double a = s->a[t], b = s->b[t], dig_sum = hm_digamma(a + b);
+        bound += (1 - a) * (hm_digamma(a) - dig_sum) + (alpha - b) * (hm_digamma(b) - dig_sum);
+        bound -= hm_lgamma(a + b) - hm_lgamma(a) - hm_lgamma(b);
+    }
+    for (uint32_t n = 0; n < view->n; n++) {
+        const double words = entropy_term(&s->zeta[n * T], &s->log_zeta[n * T], s->elog_view, T);
+        bound += view->counts[n] * words;
+        *gensim_bound += (1 - view->counts[n]) * words;
+        for (uint32_t t = 0; t < T; t++)
+            bound += s->zeta[n * T + t] * s->data[n * T + t] * view->counts[n];
+    }
+    *gensim_bound += bound;
+    return bound;
+}
+
+static void sufficient_stats(hdp_model *m, const hdp_bow *view)
+{
+    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics, N = view->n;
+    hdp_scratch *s = &m->s;
+    for (uint32_t k = 0; k < K; k++) {
+        hdp_real sticks = 0;
+        for (uint32_t t = 0; t < T; t++)
+            sticks += s->varphi[t * K + k];
+        s->ss_sticks[k] = sticks;
+        for (uint32_t n = 0; n < N; n++) {
+            hdp_real sum = 0;
+            for (uint32_t t = 0; t < T; t++)
+                sum += s->varphi[t * K + k] * s->zeta[n * T + t];
+            s->ss_lambda[(size_t)k * N + n] = sum * view->counts[n];
+        }
+    }
+}
+
+hdpi_estep_out hdpi_view_estep(hdp_model *m, const hdp_bow *view, hdp_real *bound_trace)
+{
+    const uint32_t T = m->cfg.max_view_topics;
+    hdp_scratch *s = &m->s;
+    for (uint32_t i = 0; i < view->n * T; i++)
+        s->zeta[i] = (hdp_real)(1.0 / T);
+    hdpi_estep_out out = {0};
+    double bound = 0.0, old_bound = -1e200, converge = 1.0;
+    uint32_t iter = 0;
+    while (iter < m->cfg.estep_max_iter && (converge < 0.0 || converge > m->cfg.estep_tolerance)) {
+        const bool with_prior = iter >= PRIOR_FREE_ITERATIONS;
+        update_varphi(m, view, with_prior);
+        update_zeta(m, view, with_prior);
+        update_view_sticks(m, view);
+        double gensim_bound = 0.0;
+        bound = view_bound(m, view, &gensim_bound);
+        out.gensim_bound = (hdp_real)gensim_bound;
+        if (bound_trace)
+            bound_trace[iter] = (hdp_real)bound;
+        converge = (bound - old_bound) / fabs(old_bound);
+        old_bound = bound;
+        iter++;
+    }
+    sufficient_stats(m, view);
+    out.bound = (hdp_real)bound;
+    out.iterations = iter;
+    return out;
+}

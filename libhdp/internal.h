@@ -1,0 +1,118 @@
+/* Private to the core: the model's layout in the arena and the math kernels.
+ * Names: hdp_ public API, hdpi_ internal functions, hm_ math utilities. */
+#ifndef HDP_INTERNAL_H
+#define HDP_INTERNAL_H
+
+#include "hdp/hdp.h"
+
+#include <math.h>
+#include <stdbool.h>
+
+#define HDP_SNAPSHOT_VERSION 1u
+
+/* ---- math (hmath.c) ---- */
+double hm_digamma(double x);              /* x > 0 */
+double hm_lgamma(double x);               /* x > 0 */
+double hm_logsumexp(const hdp_real *x, uint32_t n);
+/* x <- x - logsumexp(x) in place (log of a normalised distribution); returns
+ * the log normaliser. */
+hdp_real hm_log_normalize(hdp_real *x, uint32_t n);
+/* Stick expectations of Beta(p_i, q_i), i < n-1, into elog[n]:
+ * E[log sigma_i] = E[log W_i] + sum_{l<i} E[log(1-W_l)], W_{n-1} = 1. */
+void hm_expect_log_sticks(const hdp_real *p, const hdp_real *q, uint32_t n, hdp_real *elog);
+
+/* ---- random numbers (rng.c): splitmix64, deterministic per seed ---- */
+uint64_t hdpi_rng_next(uint64_t *state);
+double hdpi_rng_exponential(uint64_t *state); /* Gamma(1, 1) */
+
+/* ---- one category (model.c owns the state, snapshot.c encodes it) ---- */
+typedef struct hdpi_category {
+    char label[HDP_LABEL_MAX];
+    uint32_t views_taught;  /* |c| */
+    uint32_t corrections;
+    uint32_t updates;       /* t_c: M-steps applied */
+    uint32_t ring_count;    /* stored views, <= max_stored_views */
+    uint32_t ring_next;     /* ring slot the next stored view goes to */
+    /* learned state */
+    hdp_real *lambda;       /* [K][V] row-major: lambda_kw - eta (gensim's convention) */
+    hdp_real *lambda_sum;   /* [K]: sum_w of the stored row */
+    hdp_real *stick_ss;     /* [K]: running average of |c| sum_t varphi_tk;
+                               u_k = 1 + ss_k, v_k = gamma + sum_{l>k} ss_l */
+    uint32_t *ring_n;       /* [S]: words of each stored view */
+    uint32_t *ring_ids;     /* [S][W] */
+    hdp_real *ring_counts;  /* [S][W] */
+    /* derived from the learned state by hdpi_refresh(), never encoded */
+    hdp_real *lda_alpha;    /* [K]: alpha0 E[sigma_k] */
+    uint32_t *active;       /* [K]: topics ask() evaluates, in order */
+    uint32_t n_active;
+    hdp_real *lda_beta_t;   /* [V][n_active]: beta of active topic a for word w at w*n_active + a */
+    uint32_t topics_used;
+} hdpi_category;
+
+/* Per-view scratch, reused by every call (the "data" of the MuJoCo split). */
+typedef struct hdp_scratch {
+    hdp_real *elogbeta;   /* [N][K]: E[log beta_{k, w_n}] for the view's words */
+    hdp_real *elog_top;   /* [K]: E[log sigma_k(u, v)] */
+    hdp_real *elog_view;  /* [T]: E[log pi_t(a, b)] */
+    hdp_real *varphi;     /* [T][K] */
+    hdp_real *log_varphi; /* [T][K] */
+    hdp_real *zeta;       /* [N][T] */
+    hdp_real *log_zeta;   /* [N][T] */
+    hdp_real *data;       /* [N][T]: sum_k varphi_tk E[log beta_{k, w_n}] */
+    hdp_real *a, *b;      /* [T] */
+    hdp_real *ss_lambda;  /* [K][N] */
+    hdp_real *ss_sticks;  /* [K] */
+    hdp_real *gamma, *last_gamma, *exp_theta, *elog_theta; /* [K] */
+    hdp_real *phinorm;    /* [N] */
+    hdp_real *scores;     /* [C] */
+    uint32_t *order;      /* [C] */
+    uint32_t *perm;       /* [K] */
+    hdp_real *row;        /* [max(K, V)] */
+    uint32_t *seen;       /* [V]: duplicate-word check, epoch-stamped */
+    size_t *label_at;     /* [C]: snapshot offsets of labels, for the duplicate check */
+    uint32_t seen_epoch;
+} hdp_scratch;
+
+struct hdp_model {
+    hdp_config cfg;
+    uint32_t n_categories;
+    hdpi_category *cat;    /* [C] */
+    hdp_scratch s;
+};
+
+/* ---- arena (arena.c) ---- */
+/* Places every region of the model for cfg at base (or only measures when
+ * base is NULL) and returns the bytes used. */
+size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m);
+
+/* ---- view E-step (estep.c) ---- */
+typedef struct hdpi_estep_out {
+    hdp_real bound;        /* the view's lower bound (ELBO) after the last iteration */
+    hdp_real gensim_bound; /* the same as gensim computes it (see estep.c) */
+    uint32_t iterations;
+} hdpi_estep_out;
+
+/* E[log beta] of the view's words and E[log sigma] of the category into scratch. */
+void hdpi_category_expectations(const hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+/* Coordinate ascent on (varphi, zeta, a, b) for the view, from scratch's
+ * expectations; bound_trace (NULL or [estep_max_iter]) receives the bound per
+ * iteration. Fills ss_lambda and ss_sticks. */
+hdpi_estep_out hdpi_view_estep(hdp_model *m, const hdp_bow *view, hdp_real *bound_trace);
+
+/* ---- ask scores (lda.c) ---- */
+/* Converted LDA of the category: lda_alpha, active, lda_beta_t, topics_used. */
+void hdpi_refresh(const hdp_model *m, hdpi_category *c);
+/* Bound of the LDA E-step of the view against category c. */
+hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t *iterations);
+
+/* ---- model (model.c) ---- */
+void hdpi_category_init(const hdp_model *m, uint32_t index);
+hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
+hdp_status hdpi_check_label(const char *label);
+/* A fresh stamp for the scratch seen[] array (duplicate checks). */
+uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
+
+/* ---- snapshot (snapshot.c) ---- */
+uint32_t hdpi_crc32(const void *data, size_t bytes);
+
+#endif

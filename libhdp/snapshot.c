@@ -1,0 +1,383 @@
+/* Snapshots: the whole learned state as little-endian bytes.
+ *
+ *   "HDPS" | u32 version | u64 total bytes | config | u32 categories |
+ *   per category: label[32] u32 views_taught corrections updates ring_count
+ *   ring_next | stick_ss[K] lambda_sum[K] lambda[K][V] | ring_count stored
+ *   views (u32 n, u32 ids[n], real counts[n]) | u32 CRC-32 of all before it
+ *
+ * Reals are IEEE 754 of the build's hdp_real (the config block records its
+ * width). Decoding validates everything in a first pass that writes nothing,
+ * then applies the same bytes in a second pass that cannot fail. */
+#include "internal.h"
+
+#include <string.h>
+
+static const unsigned char magic[4] = {'H', 'D', 'P', 'S'};
+#define HEADER_BYTES 16u
+#define CRC_BYTES 4u
+
+/* ---- writer: measures when p is NULL ---- */
+typedef struct writer {
+    unsigned char *p;
+    size_t len;
+} writer;
+
+static void put_bytes(writer *w, const void *src, size_t n)
+{
+    if (w->p)
+        memcpy(w->p + w->len, src, n);
+    w->len += n;
+}
+
+static void put_u64(writer *w, uint64_t x)
+{
+    unsigned char b[8];
+    for (int i = 0; i < 8; i++)
+        b[i] = (unsigned char)(x >> (8 * i));
+    put_bytes(w, b, 8);
+}
+
+static void put_u32(writer *w, uint32_t x)
+{
+    unsigned char b[4];
+    for (int i = 0; i < 4; i++)
+        b[i] = (unsigned char)(x >> (8 * i));
+    put_bytes(w, b, 4);
+}
+
+static void put_f64(writer *w, double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, 8);
+    put_u64(w, bits);
+}
+
+static void put_reals(writer *w, const hdp_real *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (sizeof(hdp_real) == 8) {
+            put_f64(w, (double)x[i]);
+        } else {
+            uint32_t bits;
+            memcpy(&bits, &x[i], 4);
+            put_u32(w, bits);
+        }
+    }
+}
+
+/* ---- reader: a short read sets bad and returns zeros ---- */
+typedef struct reader {
+    const unsigned char *p;
+    size_t len, pos;
+    bool bad;
+} reader;
+
+static const unsigned char *get_bytes(reader *r, size_t n)
+{
+    if (r->bad || r->len - r->pos < n) {
+        r->bad = true;
+        return NULL;
+    }
+    const unsigned char *at = r->p + r->pos;
+    r->pos += n;
+    return at;
+}
+
+static uint64_t get_u64(reader *r)
+{
+    const unsigned char *b = get_bytes(r, 8);
+    uint64_t x = 0;
+    for (int i = 0; b && i < 8; i++)
+        x |= (uint64_t)b[i] << (8 * i);
+    return x;
+}
+
+static uint32_t get_u32(reader *r)
+{
+    const unsigned char *b = get_bytes(r, 4);
+    uint32_t x = 0;
+    for (int i = 0; b && i < 4; i++)
+        x |= (uint32_t)b[i] << (8 * i);
+    return x;
+}
+
+static double get_f64(reader *r)
+{
+    const uint64_t bits = get_u64(r);
+    double x;
+    memcpy(&x, &bits, 8);
+    return x;
+}
+
+static hdp_real get_real(reader *r)
+{
+    if (sizeof(hdp_real) == 8)
+        return (hdp_real)get_f64(r);
+    const uint32_t bits = get_u32(r);
+    float x;
+    memcpy(&x, &bits, 4);
+    return (hdp_real)x;
+}
+
+/* ---- config block ---- */
+static void put_config(writer *w, const hdp_config *c)
+{
+    put_u32(w, (uint32_t)sizeof(hdp_real));
+    put_u32(w, c->max_categories);
+    put_u32(w, c->max_topics);
+    put_u32(w, c->max_view_topics);
+    put_u32(w, c->vocab_size);
+    put_u32(w, c->max_view_words);
+    put_u32(w, c->max_stored_views);
+    put_f64(w, c->alpha0);
+    put_f64(w, c->gamma);
+    put_f64(w, c->eta);
+    put_f64(w, c->tau0);
+    put_f64(w, c->kappa);
+    put_f64(w, c->estep_tolerance);
+    put_u32(w, c->estep_max_iter);
+    put_u32(w, c->replay_views);
+    put_f64(w, c->topic_threshold);
+    put_u32(w, (uint32_t)c->score);
+    put_f64(w, c->ask_tolerance);
+    put_u32(w, c->ask_max_iter);
+    put_f64(w, c->ask_prune_weight);
+    put_u64(w, c->seed);
+}
+
+/* True when the block equals cfg field by field (bit-equal reals). */
+static bool config_matches(reader *r, const hdp_config *c)
+{
+    bool same = get_u32(r) == sizeof(hdp_real);
+    same &= get_u32(r) == c->max_categories;
+    same &= get_u32(r) == c->max_topics;
+    same &= get_u32(r) == c->max_view_topics;
+    same &= get_u32(r) == c->vocab_size;
+    same &= get_u32(r) == c->max_view_words;
+    same &= get_u32(r) == c->max_stored_views;
+    same &= get_f64(r) == c->alpha0;
+    same &= get_f64(r) == c->gamma;
+    same &= get_f64(r) == c->eta;
+    same &= get_f64(r) == c->tau0;
+    same &= get_f64(r) == c->kappa;
+    same &= get_f64(r) == c->estep_tolerance;
+    same &= get_u32(r) == c->estep_max_iter;
+    same &= get_u32(r) == c->replay_views;
+    same &= get_f64(r) == c->topic_threshold;
+    same &= get_u32(r) == (uint32_t)c->score;
+    same &= get_f64(r) == c->ask_tolerance;
+    same &= get_u32(r) == c->ask_max_iter;
+    same &= get_f64(r) == c->ask_prune_weight;
+    same &= get_u64(r) == c->seed;
+    return same && !r->bad;
+}
+
+/* ---- categories ---- */
+static void put_category(writer *w, const hdp_config *cfg, const hdpi_category *c)
+{
+    const size_t K = cfg->max_topics, V = cfg->vocab_size, W = cfg->max_view_words;
+    put_bytes(w, c->label, HDP_LABEL_MAX);
+    put_u32(w, c->views_taught);
+    put_u32(w, c->corrections);
+    put_u32(w, c->updates);
+    put_u32(w, c->ring_count);
+    put_u32(w, c->ring_next);
+    put_reals(w, c->stick_ss, K);
+    put_reals(w, c->lambda_sum, K);
+    put_reals(w, c->lambda, K * V);
+    for (uint32_t i = 0; i < c->ring_count; i++) {
+        put_u32(w, c->ring_n[i]);
+        for (uint32_t n = 0; n < c->ring_n[i]; n++)
+            put_u32(w, c->ring_ids[i * W + n]);
+        put_reals(w, &c->ring_counts[i * W], c->ring_n[i]);
+    }
+}
+
+static size_t walk_encode(const hdp_model *m, unsigned char *out)
+{
+    writer w = {out, 0};
+    put_bytes(&w, magic, 4);
+    put_u32(&w, HDP_SNAPSHOT_VERSION);
+    put_u64(&w, 0); /* total bytes, patched below */
+    put_config(&w, &m->cfg);
+    put_u32(&w, m->n_categories);
+    for (uint32_t i = 0; i < m->n_categories; i++)
+        put_category(&w, &m->cfg, &m->cat[i]);
+    const size_t total = w.len + CRC_BYTES;
+    if (out) {
+        writer patch = {out + 8, 0};
+        put_u64(&patch, total);
+        put_u32(&w, hdpi_crc32(out, w.len));
+    }
+    return total;
+}
+
+size_t hdp_encoded_bytes(const hdp_model *m)
+{
+    return m ? walk_encode(m, NULL) : 0;
+}
+
+hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written)
+{
+    if (!m || !buf)
+        return HDP_ERR_NULL;
+    const size_t need = walk_encode(m, NULL);
+    if (capacity < need)
+        return HDP_ERR_BUFFER_SMALL;
+    walk_encode(m, buf);
+    if (written)
+        *written = need;
+    return HDP_OK;
+}
+
+/* ---- decoding ---- */
+static bool reals_ok(reader *r, hdp_real *dst, size_t n, double lower_excl, bool apply)
+{
+    bool ok = true;
+    for (size_t i = 0; i < n; i++) {
+        const hdp_real x = get_real(r);
+        ok &= isfinite(x) && x > lower_excl;
+        if (apply)
+            dst[i] = x;
+    }
+    return ok && !r->bad;
+}
+
+static bool counters_ok(const hdp_config *cfg, const hdpi_category *c)
+{
+    const uint32_t S = cfg->max_stored_views;
+    return c->corrections <= c->views_taught && c->views_taught >= 1 &&
+           c->updates >= c->views_taught && c->ring_count >= 1 &&
+           c->ring_count <= S && c->ring_count <= c->views_taught && c->ring_next < S &&
+           (c->ring_count == S || c->ring_next == c->ring_count);
+}
+
+/* One stored view into slot of dst, or only validated when dst is NULL. */
+static bool stored_view_ok(hdp_model *m, reader *r, hdpi_category *dst, uint32_t slot)
+{
+    const uint32_t W = m->cfg.max_view_words;
+    const uint32_t n = get_u32(r);
+    if (r->bad || n < 1 || n > W)
+        return false;
+    reader ids = {r->p, r->len, r->pos, false};
+    if (!get_bytes(r, (size_t)n * 4))
+        return false;
+    if (!reals_ok(r, dst ? &dst->ring_counts[(size_t)slot * W] : NULL, n, 0.0, dst != NULL))
+        return false;
+    if (dst) {
+        dst->ring_n[slot] = n;
+        for (uint32_t i = 0; i < n; i++)
+            dst->ring_ids[(size_t)slot * W + i] = get_u32(&ids);
+        return true;
+    }
+    const uint32_t epoch = hdpi_next_epoch(&m->s, m->cfg.vocab_size);
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t id = get_u32(&ids);
+        if (id >= m->cfg.vocab_size || m->s.seen[id] == epoch)
+            return false;
+        m->s.seen[id] = epoch;
+    }
+    return true;
+}
+
+/* Labels are unique: compared with the earlier ones' offsets in the buffer. */
+static bool label_ok(hdp_model *m, const reader *r, size_t at, uint32_t index)
+{
+    const unsigned char *label = r->p + at;
+    if (label[0] == '\0' || memchr(label, '\0', HDP_LABEL_MAX) == NULL)
+        return false;
+    for (uint32_t i = 0; i < index; i++)
+        if (memcmp(r->p + m->s.label_at[i], label, HDP_LABEL_MAX) == 0)
+            return false;
+    m->s.label_at[index] = at;
+    return true;
+}
+
+/* Reads category index into the model when apply, or only validates it. */
+static bool category_ok(hdp_model *m, reader *r, uint32_t index, bool apply)
+{
+    const hdp_config *cfg = &m->cfg;
+    const size_t K = cfg->max_topics, V = cfg->vocab_size;
+    hdpi_category *dst = apply ? &m->cat[index] : NULL;
+    const size_t label_at = r->pos;
+    if (!get_bytes(r, HDP_LABEL_MAX) || (!apply && !label_ok(m, r, label_at, index)))
+        return false;
+    hdpi_category hdr = {0};
+    hdr.views_taught = get_u32(r);
+    hdr.corrections = get_u32(r);
+    hdr.updates = get_u32(r);
+    hdr.ring_count = get_u32(r);
+    hdr.ring_next = get_u32(r);
+    if (r->bad || !counters_ok(cfg, &hdr))
+        return false;
+    if (dst) {
+        memcpy(dst->label, r->p + label_at, HDP_LABEL_MAX);
+        dst->views_taught = hdr.views_taught;
+        dst->corrections = hdr.corrections;
+        dst->updates = hdr.updates;
+        dst->ring_count = hdr.ring_count;
+        dst->ring_next = hdr.ring_next;
+    }
+    /* lower bounds: sticks >= 0, lambda + eta > 0 (and so its row sums) */
+    bool ok = reals_ok(r, dst ? dst->stick_ss : NULL, K, -1e-300, apply) &&
+              reals_ok(r, dst ? dst->lambda_sum : NULL, K, -(double)V * cfg->eta, apply) &&
+              reals_ok(r, dst ? dst->lambda : NULL, K * V, -cfg->eta, apply);
+    for (uint32_t i = 0; ok && i < hdr.ring_count; i++)
+        ok = stored_view_ok(m, r, dst, i);
+    return ok;
+}
+
+static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *total)
+{
+    if (bytes < HEADER_BYTES)
+        return HDP_ERR_SNAP_TRUNCATED;
+    if (memcmp(p, magic, 4) != 0)
+        return HDP_ERR_SNAP_MAGIC;
+    reader r = {p, bytes, 4, false};
+    if (get_u32(&r) != HDP_SNAPSHOT_VERSION)
+        return HDP_ERR_SNAP_VERSION;
+    const uint64_t stated = get_u64(&r);
+    if (stated > bytes)
+        return HDP_ERR_SNAP_TRUNCATED;
+    if (stated < bytes || stated < HEADER_BYTES + CRC_BYTES)
+        return HDP_ERR_SNAP_CORRUPT;
+    reader crc = {p, bytes, bytes - CRC_BYTES, false};
+    if (get_u32(&crc) != hdpi_crc32(p, bytes - CRC_BYTES))
+        return HDP_ERR_SNAP_CHECKSUM;
+    *total = (size_t)stated;
+    return HDP_OK;
+}
+
+static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total, bool apply)
+{
+    reader r = {p, total - CRC_BYTES, HEADER_BYTES, false};
+    if (!config_matches(&r, &m->cfg))
+        return HDP_ERR_SNAP_CONFIG;
+    const uint32_t n = get_u32(&r);
+    if (r.bad || n > m->cfg.max_categories)
+        return HDP_ERR_SNAP_CORRUPT;
+    for (uint32_t i = 0; i < n; i++)
+        if (!category_ok(m, &r, i, apply))
+            return HDP_ERR_SNAP_CORRUPT;
+    if (r.pos != r.len)
+        return HDP_ERR_SNAP_CORRUPT;
+    if (apply) {
+        m->n_categories = n;
+        for (uint32_t i = 0; i < n; i++)
+            hdpi_refresh(m, &m->cat[i]);
+    }
+    return HDP_OK;
+}
+
+hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes)
+{
+    if (!m || !buf)
+        return HDP_ERR_NULL;
+    size_t total = 0;
+    hdp_status st = check_header(buf, bytes, &total);
+    if (st == HDP_OK)
+        st = walk_decode(m, buf, total, false);
+    if (st == HDP_OK)
+        st = walk_decode(m, buf, total, true);
+    return st;
+}

@@ -1,0 +1,11 @@
+# Core tests: each program links the core archive and tests/support.
+TEST_SUPPORT_OBJS := $(BUILD)/tests/support/synth.o
+CORE_TESTS := $(BUILD)/tests/test_math $(BUILD)/tests/test_core $(BUILD)/tests/test_noheap
+
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJS) $(LIBHDP)
+	$(CC) -o $@ $^ -lm
+
+# the counting allocator must not be treated as the builtin malloc
+$(BUILD)/tests/test_noheap.o: CFLAGS_ALL += -fno-builtin
+
+TEST_PROGS += $(CORE_TESTS) tests/test_gensim_reference.sh

@@ -1,0 +1,552 @@
+/* The core's behaviour: configuration, arena, E-step, learning, failure
+ * atomicity, determinism and snapshots. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../libhdp/internal.h"
+#include "check.h"
+#include "support/synth.h"
+
+/* ---- helpers ---- */
+typedef struct fixture {
+    hdp_config cfg;
+    void *arena;
+    hdp_model *m;
+} fixture;
+
+static hdp_config small_config(void)
+{
+    hdp_config c;
+    hdp_config_default(&c);
+    c.max_categories = 12;
+    c.max_topics = 30;
+    c.vocab_size = 90;
+    c.max_view_words = 90;
+    c.max_stored_views = 6;
+    return c;
+}
+
+static int fixture_init(fixture *f, const hdp_config *cfg)
+{
+    f->cfg = *cfg;
+    const size_t bytes = hdp_arena_bytes(cfg);
+    f->arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    return f->arena && hdp_init(cfg, f->arena, bytes, &f->m) == HDP_OK ? 0 : -1;
+}
+
+static void fixture_free(fixture *f)
+{
+    free(f->arena);
+}
+
+/* The encoded model, for byte comparisons; caller frees. */
+static unsigned char *encode(const hdp_model *m, size_t *bytes)
+{
+    *bytes = hdp_encoded_bytes(m);
+    unsigned char *buf = malloc(*bytes);
+    if (buf && hdp_encode(m, buf, *bytes, bytes) != HDP_OK) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+static int same_bytes(const unsigned char *a, size_t na, const unsigned char *b, size_t nb)
+{
+    return na == nb && memcmp(a, b, na) == 0;
+}
+
+/* Teaches `per` views of each of `n` shapes, labelled c0, c1, ... */
+static hdp_status teach_shapes(hdp_model *m, synth_world *w, const synth_shape *shapes, uint32_t n,
+                               uint32_t per, synth_view *v)
+{
+    for (uint32_t r = 0; r < per; r++)
+        for (uint32_t i = 0; i < n; i++) {
+            char label[16];
+            snprintf(label, sizeof label, "c%u", i);
+            synth_draw_view(w, &shapes[i], 150 + synth_uniform(w, 250), m->cfg.max_view_words, v);
+            const hdp_bow bow = synth_bow(v);
+            const hdp_status st = hdp_teach(m, label, &bow);
+            if (st != HDP_OK)
+                return st;
+        }
+    return HDP_OK;
+}
+
+static synth_view view_a, view_b; /* large: kept off the stack */
+
+/* ---- configuration and arena ---- */
+static void config_rejects_each_invalid_field(void)
+{
+    hdp_config base = small_config();
+    CHECK(hdp_config_check(&base) == HDP_OK);
+#define EXPECT(field_expr, status)                                                     \
+    do {                                                                               \
+        hdp_config c = base;                                                           \
+        c.field_expr;                                                                  \
+        CHECK_MSG(hdp_config_check(&c) == (status), "%s: got %s", #field_expr,         \
+                  hdp_status_str(hdp_config_check(&c)));                               \
+        CHECK_MSG(hdp_arena_bytes(&c) == 0, "%s: arena size for a bad config", #field_expr); \
+    } while (0)
+    EXPECT(max_categories = 0, HDP_ERR_CFG_MAX_CATEGORIES);
+    EXPECT(max_topics = 1, HDP_ERR_CFG_MAX_TOPICS);
+    EXPECT(max_view_topics = 31, HDP_ERR_CFG_MAX_VIEW_TOPICS);
+    EXPECT(vocab_size = 1, HDP_ERR_CFG_VOCAB);
+    EXPECT(max_view_words = 91, HDP_ERR_CFG_MAX_VIEW_WORDS);
+    EXPECT(max_stored_views = 0, HDP_ERR_CFG_MAX_STORED_VIEWS);
+    EXPECT(alpha0 = 0, HDP_ERR_CFG_ALPHA0);
+    EXPECT(gamma = NAN, HDP_ERR_CFG_GAMMA);
+    EXPECT(eta = -1, HDP_ERR_CFG_ETA);
+    EXPECT(tau0 = INFINITY, HDP_ERR_CFG_TAU0);
+    EXPECT(kappa = 0.5, HDP_ERR_CFG_KAPPA);
+    EXPECT(estep_tolerance = 0, HDP_ERR_CFG_TOLERANCE);
+    EXPECT(ask_tolerance = NAN, HDP_ERR_CFG_TOLERANCE);
+    EXPECT(estep_max_iter = 0, HDP_ERR_CFG_MAX_ITER);
+    EXPECT(ask_max_iter = 20000, HDP_ERR_CFG_MAX_ITER);
+    EXPECT(replay_views = 7, HDP_ERR_CFG_REPLAY);
+    EXPECT(topic_threshold = 1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(ask_prune_weight = -0.1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(score = (hdp_score)7, HDP_ERR_CFG_SCORE);
+#undef EXPECT
+}
+
+static void status_strings_are_distinct(void)
+{
+    for (int a = 0; a < HDP_STATUS_COUNT; a++) {
+        CHECK_MSG(strcmp(hdp_status_str((hdp_status)a), "unknown status") != 0, "status %d has no text", a);
+        for (int b = 0; b < a; b++)
+            CHECK_MSG(strcmp(hdp_status_str((hdp_status)a), hdp_status_str((hdp_status)b)) != 0,
+                      "statuses %d and %d share a text", a, b);
+    }
+    CHECK(strcmp(hdp_status_str(HDP_STATUS_COUNT), "unknown status") == 0);
+}
+
+static void arena_size_is_exact_and_respected(void)
+{
+    const hdp_config cfg = small_config();
+    const size_t bytes = hdp_arena_bytes(&cfg);
+    const size_t guard = 4096;
+    unsigned char *buf = aligned_alloc(HDP_ARENA_ALIGN, bytes + guard + HDP_ARENA_ALIGN);
+    CHECK(buf);
+    memset(buf, 0xA5, bytes + guard);
+    hdp_model *m = NULL;
+    CHECK(hdp_init(&cfg, buf, bytes - 1, &m) == HDP_ERR_ARENA_SMALL);
+    CHECK(hdp_init(&cfg, buf + 8, bytes, &m) == HDP_ERR_ARENA_ALIGN);
+    CHECK(hdp_init(&cfg, buf, bytes, &m) == HDP_OK);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 20, 0.1, 0, 7) == 0);
+    synth_shape shapes[12];
+    for (int i = 0; i < 12; i++)
+        shapes[i] = synth_random_shape(&w, 2);
+    CHECK(teach_shapes(m, &w, shapes, 12, 8, &view_a) == HDP_OK);
+    uint32_t ranked[12];
+    hdp_real scores[12];
+    hdp_answer ans = {ranked, scores, 12, 0, 0};
+    const hdp_bow bow = synth_bow(&view_a);
+    CHECK(hdp_ask(m, &bow, &ans) == HDP_OK);
+    synth_world_free(&w);
+    for (size_t i = bytes; i < bytes + guard; i++)
+        CHECK_MSG(buf[i] == 0xA5, "byte %zu past the arena was written", i - bytes);
+    free(buf);
+}
+
+/* ---- E-step ---- */
+static void bound_never_decreases_after_third_iteration(void)
+{
+    hdp_config cfg = small_config();
+    cfg.estep_tolerance = 1e-14; /* run many iterations */
+    cfg.estep_max_iter = 200;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 15, 0.2, 0, 11) == 0);
+    static hdp_real trace[200];
+    uint32_t checked = 0;
+    for (uint32_t trial = 0; trial < 60; trial++) {
+        /* a fresh random model: a new slot, plus a few views for half the trials */
+        hdpi_category_init(f.m, 0);
+        hdpi_category *c = &f.m->cat[0];
+        for (uint32_t k = 0; k < cfg.max_topics; k++)
+            c->stick_ss[k] = (hdp_real)(trial % 2 ? 0 : 50 * synth_unit(&w));
+        const synth_shape shape = synth_random_shape(&w, 1 + trial % 3);
+        synth_draw_view(&w, &shape, 50 + synth_uniform(&w, 350), cfg.max_view_words, &view_a);
+        const hdp_bow bow = synth_bow(&view_a);
+        hdpi_category_expectations(f.m, c, &bow);
+        const hdpi_estep_out out = hdpi_view_estep(f.m, &bow, trace);
+        CHECK(isfinite(out.bound));
+        for (uint32_t i = 3; i < out.iterations; i++) {
+            const double slack = 1e-10 * fabs(trace[i - 1]);
+            CHECK_MSG(trace[i] >= trace[i - 1] - slack, "trial %u: bound fell at iteration %u: %.17g -> %.17g",
+                      trial, i, trace[i - 1], trace[i]);
+            checked++;
+        }
+    }
+    CHECK_MSG(checked > 300, "too few iterations checked (%u)", checked);
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+/* The category sticks enter the updates only from the 4th iteration on. */
+static void prior_terms_left_out_for_three_iterations(void)
+{
+    hdp_config cfg = small_config();
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 5) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    synth_draw_view(&w, &shape, 6, cfg.max_view_words, &view_a); /* few tokens: the prior matters */
+    const hdp_bow bow = synth_bow(&view_a);
+    const size_t TK = (size_t)cfg.max_view_topics * cfg.max_topics;
+    static hdp_real varphi[2][3000];
+    for (uint32_t iters = 1; iters <= 4; iters++) {
+        f.m->cfg.estep_max_iter = iters;
+        f.m->cfg.estep_tolerance = -1; /* below any change: exactly `iters` iterations */
+        for (int variant = 0; variant < 2; variant++) {
+            hdpi_category_init(f.m, 0); /* same slot, same seed: same lambda */
+            for (uint32_t k = 0; k < cfg.max_topics; k++)
+                f.m->cat[0].stick_ss[k] = (hdp_real)(variant ? 1000.0 / (k + 1) : 0.0);
+            hdpi_category_expectations(f.m, &f.m->cat[0], &bow);
+            hdpi_view_estep(f.m, &bow, NULL);
+            memcpy(varphi[variant], f.m->s.varphi, sizeof(hdp_real) * TK);
+        }
+        const int same = memcmp(varphi[0], varphi[1], sizeof(hdp_real) * TK) == 0;
+        CHECK_MSG(iters <= 3 ? same : !same, "after %u iterations the sticks %s the result", iters,
+                  same ? "did not change" : "changed");
+    }
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+/* ---- learning ---- */
+static void learns_ten_synthetic_categories(void)
+{
+    hdp_config cfg = small_config();
+    cfg.max_topics = 100;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 30, 0.1, 0, 2024) == 0);
+    synth_shape shapes[10];
+    for (int i = 0; i < 10; i++)
+        shapes[i] = synth_random_shape(&w, 2);
+    CHECK(teach_shapes(f.m, &w, shapes, 10, 4, &view_a) == HDP_OK);
+    CHECK(hdp_num_categories(f.m) == 10);
+    uint32_t ranked[12], right = 0, asked = 0;
+    hdp_real scores[12];
+    for (int r = 0; r < 20; r++)
+        for (uint32_t i = 0; i < 10; i++) {
+            synth_draw_view(&w, &shapes[i], 150 + synth_uniform(&w, 250), cfg.max_view_words, &view_a);
+            const hdp_bow bow = synth_bow(&view_a);
+            hdp_answer ans = {ranked, scores, 12, 0, 0};
+            CHECK(hdp_ask(f.m, &bow, &ans) == HDP_OK);
+            CHECK(ans.n == 10 && ans.best == ranked[0]);
+            for (uint32_t j = 1; j < ans.n; j++)
+                CHECK(scores[j - 1] >= scores[j]);
+            hdp_category_info info;
+            CHECK(hdp_category(f.m, ans.best, &info) == HDP_OK);
+            char want[16];
+            snprintf(want, sizeof want, "c%u", i);
+            right += strcmp(info.label, want) == 0;
+            asked++;
+        }
+    const double accuracy = (double)right / asked;
+    CHECK_MSG(accuracy >= 0.95, "accuracy %.3f on %u fresh views", accuracy, asked);
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+static void three_shapes_use_more_topics_than_one(void)
+{
+    hdp_config cfg = small_config();
+    cfg.max_topics = 100;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 3, 0.3, 1, 99) == 0); /* 3 disjoint topics */
+    synth_shape one[3];
+    for (uint32_t i = 0; i < 3; i++)
+        one[i] = (synth_shape){.n = 1, .topic = {i}, .weight = {1.0}};
+    for (uint32_t r = 0; r < 9; r++) {
+        synth_draw_view(&w, &one[r % 3], 300, cfg.max_view_words, &view_a);
+        hdp_bow bow = synth_bow(&view_a);
+        CHECK(hdp_teach(f.m, "three", &bow) == HDP_OK);
+        synth_draw_view(&w, &one[0], 300, cfg.max_view_words, &view_b);
+        bow = synth_bow(&view_b);
+        CHECK(hdp_teach(f.m, "single", &bow) == HDP_OK);
+    }
+    hdp_category_info three, single;
+    CHECK(hdp_category(f.m, 0, &three) == HDP_OK && hdp_category(f.m, 1, &single) == HDP_OK);
+    CHECK_MSG(three.topics_used > single.topics_used, "three shapes: %u topics, one shape: %u",
+              three.topics_used, single.topics_used);
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+static void stored_views_are_a_bounded_ring(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 3) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    for (uint32_t i = 0; i < cfg.max_stored_views + 4; i++) {
+        synth_draw_view(&w, &shape, 200, cfg.max_view_words, &view_a);
+        const hdp_bow bow = synth_bow(&view_a);
+        CHECK(hdp_teach(f.m, "ring", &bow) == HDP_OK);
+        hdp_category_info info;
+        CHECK(hdp_category(f.m, 0, &info) == HDP_OK);
+        const uint32_t stored = i + 1 < cfg.max_stored_views ? i + 1 : cfg.max_stored_views;
+        CHECK(info.views_stored == stored && info.views_taught == i + 1);
+        /* one M-step for the view plus at most replay_views replays */
+        const uint32_t replays = (stored - 1) < cfg.replay_views ? stored - 1 : cfg.replay_views;
+        CHECK(info.updates >= i + 1 && info.updates <= (i + 1) * (1 + cfg.replay_views));
+        (void)replays;
+    }
+    /* the newest view sits just before ring_next */
+    const hdpi_category *c = &f.m->cat[0];
+    const uint32_t newest = (c->ring_next + cfg.max_stored_views - 1) % cfg.max_stored_views;
+    CHECK(c->ring_n[newest] == view_a.n);
+    CHECK(memcmp(&c->ring_ids[newest * cfg.max_view_words], view_a.ids, view_a.n * sizeof(uint32_t)) == 0);
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+/* ---- failure atomicity ---- */
+static void bad_input_changes_nothing(void)
+{
+    hdp_config cfg = small_config();
+    cfg.max_categories = 3;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 8) == 0);
+    synth_shape shapes[3];
+    for (int i = 0; i < 3; i++)
+        shapes[i] = synth_random_shape(&w, 2);
+    CHECK(teach_shapes(f.m, &w, shapes, 3, 2, &view_a) == HDP_OK);
+    size_t n0;
+    unsigned char *before = encode(f.m, &n0);
+    CHECK(before);
+    synth_draw_view(&w, &shapes[0], 200, cfg.max_view_words, &view_b);
+    uint32_t ids[100];
+    hdp_real counts[100];
+    memcpy(ids, view_b.ids, sizeof(uint32_t) * view_b.n);
+    memcpy(counts, view_b.counts, sizeof(hdp_real) * view_b.n);
+    const uint32_t n = view_b.n;
+    CHECK(n >= 3);
+    struct {
+        const char *what;
+        hdp_status want;
+        hdp_status got;
+    } r[16];
+    int k = 0;
+#define TRY(desc, want_status, call)                     \
+    do {                                                 \
+        r[k].what = desc;                                \
+        r[k].want = want_status;                         \
+        r[k].got = call;                                 \
+        k++;                                             \
+    } while (0)
+    hdp_bow bow = {ids, counts, n};
+    ids[1] = cfg.vocab_size;
+    TRY("word id >= V", HDP_ERR_WORD_ID, hdp_teach(f.m, "c0", &bow));
+    ids[1] = view_b.ids[1];
+    counts[2] = 0;
+    TRY("zero count", HDP_ERR_COUNT, hdp_teach(f.m, "c0", &bow));
+    counts[2] = -1;
+    TRY("negative count", HDP_ERR_COUNT, hdp_correct(f.m, "c1", &bow));
+    counts[2] = NAN;
+    TRY("NaN count", HDP_ERR_COUNT, hdp_teach(f.m, "c0", &bow));
+    counts[2] = view_b.counts[2];
+    ids[2] = ids[0];
+    TRY("duplicate word", HDP_ERR_WORD_DUPLICATE, hdp_teach(f.m, "c0", &bow));
+    ids[2] = view_b.ids[2];
+    static uint32_t many_ids[91];
+    static hdp_real many_counts[91];
+    for (uint32_t i = 0; i < 91; i++) {
+        many_ids[i] = i;
+        many_counts[i] = 1;
+    }
+    const hdp_bow too_many = {many_ids, many_counts, 91};
+    TRY("more words than the cap", HDP_ERR_VIEW_TOO_MANY_WORDS, hdp_teach(f.m, "c0", &too_many));
+    const hdp_bow empty = {ids, counts, 0};
+    TRY("empty view", HDP_ERR_VIEW_EMPTY, hdp_teach(f.m, "c0", &empty));
+    TRY("label too long", HDP_ERR_LABEL_TOO_LONG, hdp_teach(f.m, "a-label-of-thirty-two-characters", &bow));
+    TRY("empty label", HDP_ERR_LABEL_EMPTY, hdp_teach(f.m, "", &bow));
+    TRY("full category table", HDP_ERR_TABLE_FULL, hdp_teach(f.m, "fourth", &bow));
+    TRY("correct to an unknown label", HDP_ERR_UNKNOWN_LABEL, hdp_correct(f.m, "never-taught", &bow));
+    TRY("NULL view", HDP_ERR_NULL, hdp_teach(f.m, "c0", NULL));
+    uint32_t ranked[1];
+    hdp_real scores[1];
+    hdp_answer small = {ranked, scores, 1, 0, 0};
+    TRY("answer too small", HDP_ERR_BUFFER_SMALL, hdp_ask(f.m, &bow, &small));
+    for (int i = 0; i < k; i++)
+        CHECK_MSG(r[i].got == r[i].want, "%s: got \"%s\", want \"%s\"", r[i].what, hdp_status_str(r[i].got),
+                  hdp_status_str(r[i].want));
+    size_t n1;
+    unsigned char *after = encode(f.m, &n1);
+    CHECK(after && same_bytes(before, n0, after, n1));
+    free(before);
+    free(after);
+    synth_world_free(&w);
+    fixture_free(&f);
+#undef TRY
+}
+
+/* ---- determinism and snapshots ---- */
+static void same_seed_same_calls_same_bytes(void)
+{
+    const hdp_config cfg = small_config();
+    fixture a, b;
+    CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
+    synth_world wa, wb;
+    CHECK(synth_world_init(&wa, cfg.vocab_size, 12, 0.1, 0, 77) == 0);
+    CHECK(synth_world_init(&wb, cfg.vocab_size, 12, 0.1, 0, 77) == 0);
+    synth_shape sa[4], sb[4];
+    for (int i = 0; i < 4; i++) {
+        sa[i] = synth_random_shape(&wa, 2);
+        sb[i] = synth_random_shape(&wb, 2);
+    }
+    CHECK(teach_shapes(a.m, &wa, sa, 4, 3, &view_a) == HDP_OK);
+    CHECK(teach_shapes(b.m, &wb, sb, 4, 3, &view_b) == HDP_OK);
+    size_t na, nb;
+    unsigned char *ea = encode(a.m, &na), *eb = encode(b.m, &nb);
+    CHECK(ea && eb && same_bytes(ea, na, eb, nb));
+    free(ea);
+    free(eb);
+    synth_world_free(&wa);
+    synth_world_free(&wb);
+    fixture_free(&a);
+    fixture_free(&b);
+}
+
+static void restored_model_continues_exactly(void)
+{
+    const hdp_config cfg = small_config();
+    fixture a, b;
+    CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 12, 0.1, 0, 31) == 0);
+    synth_shape s[5];
+    for (int i = 0; i < 5; i++)
+        s[i] = synth_random_shape(&w, 2);
+    CHECK(teach_shapes(a.m, &w, s, 4, 3, &view_a) == HDP_OK);
+    size_t n;
+    unsigned char *snap = encode(a.m, &n);
+    CHECK(snap && hdp_decode(b.m, snap, n) == HDP_OK);
+    size_t n2;
+    unsigned char *again = encode(b.m, &n2);
+    CHECK(again && same_bytes(snap, n, again, n2));
+    free(again);
+    /* the same further calls on both, including a new category */
+    const uint64_t rng = w.rng;
+    CHECK(teach_shapes(a.m, &w, s, 5, 2, &view_a) == HDP_OK);
+    w.rng = rng;
+    CHECK(teach_shapes(b.m, &w, s, 5, 2, &view_a) == HDP_OK);
+    uint32_t ra[8], rb[8];
+    hdp_real sa[8], sb[8];
+    hdp_answer aa = {ra, sa, 8, 0, 0}, ab = {rb, sb, 8, 0, 0};
+    const hdp_bow bow = synth_bow(&view_a);
+    CHECK(hdp_ask(a.m, &bow, &aa) == HDP_OK && hdp_ask(b.m, &bow, &ab) == HDP_OK);
+    CHECK(memcmp(ra, rb, sizeof ra[0] * aa.n) == 0 && memcmp(sa, sb, sizeof sa[0] * aa.n) == 0);
+    size_t na, nb;
+    unsigned char *ea = encode(a.m, &na), *eb = encode(b.m, &nb);
+    CHECK(ea && eb && same_bytes(ea, na, eb, nb));
+    free(ea);
+    free(eb);
+    free(snap);
+    synth_world_free(&w);
+    fixture_free(&a);
+    fixture_free(&b);
+}
+
+static void write_u32_le(unsigned char *p, uint32_t x)
+{
+    for (int i = 0; i < 4; i++)
+        p[i] = (unsigned char)(x >> (8 * i));
+}
+
+static void bad_snapshots_are_rejected_and_change_nothing(void)
+{
+    const hdp_config cfg = small_config();
+    fixture src, dst, other;
+    hdp_config other_cfg = cfg;
+    other_cfg.eta = 0.02;
+    CHECK(fixture_init(&src, &cfg) == 0 && fixture_init(&dst, &cfg) == 0 && fixture_init(&other, &other_cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 12, 0.1, 0, 13) == 0);
+    synth_shape s[3];
+    for (int i = 0; i < 3; i++)
+        s[i] = synth_random_shape(&w, 2);
+    CHECK(teach_shapes(src.m, &w, s, 3, 2, &view_a) == HDP_OK);
+    CHECK(teach_shapes(dst.m, &w, s, 2, 1, &view_a) == HDP_OK);
+    size_t n, n0;
+    unsigned char *snap = encode(src.m, &n), *before = encode(dst.m, &n0);
+    unsigned char *bad = malloc(n);
+    CHECK(snap && before && bad);
+    struct {
+        const char *what;
+        hdp_status want;
+        size_t len;
+    } cases[8];
+    int k = 0;
+    hdp_status got[8];
+#define CASE(desc, status, length, mutate)                    \
+    do {                                                      \
+        memcpy(bad, snap, n);                                 \
+        mutate;                                               \
+        cases[k].what = desc;                                 \
+        cases[k].want = status;                               \
+        cases[k].len = length;                                \
+        got[k] = hdp_decode(dst.m, bad, length);              \
+        k++;                                                  \
+    } while (0)
+    CASE("truncated", HDP_ERR_SNAP_TRUNCATED, n - 100, (void)0);
+    CASE("shorter than a header", HDP_ERR_SNAP_TRUNCATED, 7, (void)0);
+    CASE("bad magic", HDP_ERR_SNAP_MAGIC, n, bad[0] = 'X');
+    CASE("wrong version", HDP_ERR_SNAP_VERSION, n, bad[4] = 99);
+    CASE("flipped payload byte", HDP_ERR_SNAP_CHECKSUM, n, bad[n / 2] ^= 0x10);
+    /* a view count of 0 with a valid checksum: inconsistent content */
+    const size_t ring_count_at = 16 + 4 * 7 + 8 * 6 + 4 * 2 + 8 + 4 + 8 + 4 + 8 + 8 + 4 + HDP_LABEL_MAX + 12;
+    CASE("inconsistent content, valid checksum", HDP_ERR_SNAP_CORRUPT, n,
+         (write_u32_le(bad + ring_count_at, 0), write_u32_le(bad + n - 4, hdpi_crc32(bad, n - 4))));
+    CASE("stated size below the length", HDP_ERR_SNAP_CORRUPT, n, write_u32_le(bad + 8, (uint32_t)n - 1));
+#undef CASE
+    for (int i = 0; i < k; i++)
+        CHECK_MSG(got[i] == cases[i].want, "%s: got \"%s\", want \"%s\"", cases[i].what, hdp_status_str(got[i]),
+                  hdp_status_str(cases[i].want));
+    CHECK(hdp_decode(other.m, snap, n) == HDP_ERR_SNAP_CONFIG);
+    CHECK(hdp_num_categories(other.m) == 0);
+    size_t n1;
+    unsigned char *after = encode(dst.m, &n1);
+    CHECK(after && same_bytes(before, n0, after, n1));
+    CHECK(hdp_decode(dst.m, snap, n) == HDP_OK && hdp_num_categories(dst.m) == 3);
+    free(after);
+    free(bad);
+    free(snap);
+    free(before);
+    synth_world_free(&w);
+    fixture_free(&src);
+    fixture_free(&dst);
+    fixture_free(&other);
+}
+
+int main(void)
+{
+    RUN(config_rejects_each_invalid_field);
+    RUN(status_strings_are_distinct);
+    RUN(arena_size_is_exact_and_respected);
+    RUN(bound_never_decreases_after_third_iteration);
+    RUN(prior_terms_left_out_for_three_iterations);
+    RUN(learns_ten_synthetic_categories);
+    RUN(three_shapes_use_more_topics_than_one);
+    RUN(stored_views_are_a_bounded_ring);
+    RUN(bad_input_changes_nothing);
+    RUN(same_seed_same_calls_same_bytes);
+    RUN(restored_model_continues_exactly);
+    RUN(bad_snapshots_are_rejected_and_change_nothing);
+    CHECK_EXIT();
+}

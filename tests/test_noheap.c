@@ -1,0 +1,111 @@
+/* No heap after init: the allocation functions are interposed and counted
+ * while teach, ask, correct, encode and decode run. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "hdp/hdp.h"
+#include "support/synth.h"
+
+extern void *__libc_malloc(size_t);
+extern void *__libc_calloc(size_t, size_t);
+extern void *__libc_realloc(void *, size_t);
+extern void *__libc_memalign(size_t, size_t);
+extern void __libc_free(void *);
+
+static int counting;
+static unsigned long heap_calls;
+
+void *malloc(size_t n)
+{
+    heap_calls += counting;
+    return __libc_malloc(n);
+}
+void *calloc(size_t n, size_t size)
+{
+    heap_calls += counting;
+    return __libc_calloc(n, size);
+}
+void *realloc(void *p, size_t n)
+{
+    heap_calls += counting;
+    return __libc_realloc(p, n);
+}
+void free(void *p)
+{
+    heap_calls += counting && p;
+    __libc_free(p);
+}
+void *aligned_alloc(size_t align, size_t n)
+{
+    heap_calls += counting;
+    return __libc_memalign(align, n);
+}
+int posix_memalign(void **out, size_t align, size_t n);
+int posix_memalign(void **out, size_t align, size_t n)
+{
+    heap_calls += counting;
+    *out = __libc_memalign(align, n);
+    return *out ? 0 : 12;
+}
+
+static synth_view view;
+
+static void interposition_counts_calls(void)
+{
+    counting = 1;
+    heap_calls = 0;
+    void *volatile p = malloc(16);
+    free(p);
+    counting = 0;
+    CHECK_MSG(heap_calls == 2, "the counter saw %lu of 2 calls", heap_calls);
+}
+
+static void no_heap_during_inference_and_snapshots(void)
+{
+    hdp_config cfg;
+    hdp_config_default(&cfg);
+    cfg.max_categories = 8;
+    const size_t bytes = hdp_arena_bytes(&cfg);
+    void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + 63) / 64 * 64);
+    hdp_model *m = NULL, *copy = NULL;
+    void *arena2 = aligned_alloc(HDP_ARENA_ALIGN, (bytes + 63) / 64 * 64);
+    CHECK(arena && arena2 && hdp_init(&cfg, arena, bytes, &m) == HDP_OK && hdp_init(&cfg, arena2, bytes, &copy) == HDP_OK);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 20, 0.1, 0, 5) == 0);
+    synth_shape shapes[8];
+    for (int i = 0; i < 8; i++)
+        shapes[i] = synth_random_shape(&w, 2);
+    static unsigned char snap[4 << 20];
+    uint32_t ranked[8];
+    hdp_real scores[8];
+    size_t n = 0;
+    int ok = 1;
+    heap_calls = 0;
+    for (int round = 0; round < 4; round++)
+        for (int i = 0; i < 8; i++) {
+            char label[8] = {'c', (char)('0' + i), 0};
+            synth_draw_view(&w, &shapes[i], 250, cfg.max_view_words, &view);
+            const hdp_bow bow = synth_bow(&view);
+            hdp_answer ans = {ranked, scores, 8, 0, 0};
+            counting = 1;
+            ok &= hdp_teach(m, label, &bow) == HDP_OK;
+            ok &= hdp_ask(m, &bow, &ans) == HDP_OK;
+            ok &= hdp_correct(m, label, &bow) == HDP_OK;
+            ok &= hdp_encode(m, snap, sizeof snap, &n) == HDP_OK;
+            ok &= hdp_decode(copy, snap, n) == HDP_OK;
+            counting = 0;
+        }
+    CHECK(ok);
+    CHECK_MSG(heap_calls == 0, "%lu heap calls during inference", heap_calls);
+    synth_world_free(&w);
+    free(arena);
+    free(arena2);
+}
+
+int main(void)
+{
+    RUN(interposition_counts_calls);
+    RUN(no_heap_during_inference_and_snapshots);
+    CHECK_EXIT();
+}
