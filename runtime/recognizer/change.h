@@ -1,0 +1,58 @@
+/* A change to the model: one teach or correct, as journaled and replayed.
+ * The live path and the journal replay both apply changes with
+ * rec_change_apply, so a replayed model is the model that was acknowledged. */
+#ifndef REC_CHANGE_H
+#define REC_CHANGE_H
+
+#include <stdint.h>
+
+#include "hdp/hdp.h"
+
+#define REC_MAX_WORDS 1024u /* distinct words of a view; = hdpmsg_bow_t.MAX_WORDS */
+
+typedef enum rec_op {
+    REC_OP_TEACH = 1,   /* = hdpmsg_request_header_t.OP_TEACH */
+    REC_OP_ASK = 2,
+    REC_OP_CORRECT = 3
+} rec_op;
+
+typedef struct rec_change {
+    uint64_t seq;         /* 1, 2, ...: changes applied since the model was empty */
+    int64_t client_id;
+    int64_t request_id;
+    uint8_t op;           /* REC_OP_TEACH or REC_OP_CORRECT */
+    char label[HDP_LABEL_MAX];
+    uint32_t n;           /* distinct words, 1..REC_MAX_WORDS */
+    uint32_t ids[REC_MAX_WORDS];
+    hdp_real counts[REC_MAX_WORDS];
+} rec_change;
+
+/* A bounded memory of applied (client id, request id) pairs, so that a retry
+ * is acknowledged again and not applied twice. A ring: when full the oldest
+ * pair is forgotten. Entries live in caller-supplied storage. */
+typedef struct rec_dedup_entry {
+    int64_t client_id;
+    int64_t request_id;
+    uint64_t seq; /* the change that applied it */
+} rec_dedup_entry;
+
+typedef struct rec_dedup {
+    rec_dedup_entry *entries; /* [capacity] */
+    uint32_t capacity;
+    uint32_t count;           /* entries used, <= capacity */
+    uint32_t next;            /* slot written next (the oldest when full) */
+} rec_dedup;
+
+void rec_dedup_init(rec_dedup *d, rec_dedup_entry *storage, uint32_t capacity);
+void rec_dedup_clear(rec_dedup *d);
+/* The entry of (client, request), or NULL. */
+const rec_dedup_entry *rec_dedup_find(const rec_dedup *d, int64_t client_id, int64_t request_id);
+void rec_dedup_add(rec_dedup *d, int64_t client_id, int64_t request_id, uint64_t seq);
+/* The i-th entry, oldest first, i < count. */
+const rec_dedup_entry *rec_dedup_at(const rec_dedup *d, uint32_t i);
+
+/* Applies c to the model (hdp_teach or hdp_correct) and, on success, records
+ * it in d. On failure neither changes. */
+hdp_status rec_change_apply(hdp_model *m, rec_dedup *d, const rec_change *c);
+
+#endif

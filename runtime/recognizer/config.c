@@ -1,0 +1,220 @@
+#include "config.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+enum kind { K_U32, K_U64, K_F64, K_SCORE };
+
+typedef struct field {
+    const char *key;
+    enum kind kind;
+    size_t offset;
+} field;
+
+#define CORE(name, kind) {#name, kind, offsetof(hdp_config, name)}
+static const field core_fields[] = {
+    CORE(max_categories, K_U32), CORE(max_topics, K_U32),      CORE(max_view_topics, K_U32),
+    CORE(vocab_size, K_U32),     CORE(max_view_words, K_U32),  CORE(max_stored_views, K_U32),
+    CORE(alpha0, K_F64),         CORE(gamma, K_F64),           CORE(eta, K_F64),
+    CORE(tau0, K_F64),           CORE(kappa, K_F64),           CORE(estep_tolerance, K_F64),
+    CORE(estep_max_iter, K_U32), CORE(replay_views, K_U32),    CORE(topic_threshold, K_F64),
+    CORE(score, K_SCORE),        CORE(ask_tolerance, K_F64),   CORE(ask_max_iter, K_U32),
+    CORE(ask_prune_weight, K_F64), CORE(seed, K_U64),
+};
+
+void rec_config_default(rec_config *c)
+{
+    memset(c, 0, sizeof *c);
+    strcpy(c->model_dir, "hdp-model");
+    c->snapshot_every = 100;
+    c->dedup_entries = 4096;
+    hdp_config_default(&c->core);
+    c->core.vocab_size = 90;
+    if (c->core.max_view_words > c->core.vocab_size)
+        c->core.max_view_words = c->core.vocab_size;
+}
+
+static int parse_u64(const char *v, uint64_t max, uint64_t *out)
+{
+    char *end;
+    errno = 0;
+    unsigned long long x = strtoull(v, &end, 0);
+    if (errno || end == v || *end || v[0] == '-' || x > max)
+        return -1;
+    *out = x;
+    return 0;
+}
+
+static rec_status set_core(hdp_config *core, const char *key, const char *v, rec_why *why)
+{
+    for (size_t i = 0; i < sizeof core_fields / sizeof core_fields[0]; i++) {
+        const field *f = &core_fields[i];
+        if (strcmp(f->key, key) != 0)
+            continue;
+        char *p = (char *)core + f->offset, *end;
+        uint64_t x;
+        double d;
+        switch (f->kind) {
+        case K_U32:
+            if (parse_u64(v, UINT32_MAX, &x) == 0) {
+                *(uint32_t *)(void *)p = (uint32_t)x;
+                return REC_OK;
+            }
+            break;
+        case K_U64:
+            if (parse_u64(v, UINT64_MAX, &x) == 0) {
+                *(uint64_t *)(void *)p = x;
+                return REC_OK;
+            }
+            break;
+        case K_F64:
+            d = strtod(v, &end);
+            if (end != v && !*end && isfinite(d)) {
+                *(double *)(void *)p = d;
+                return REC_OK;
+            }
+            break;
+        case K_SCORE:
+            if (strcmp(v, "lda") == 0 || strcmp(v, "hdp_bound") == 0) {
+                *(hdp_score *)(void *)p = v[0] == 'l' ? HDP_SCORE_LDA : HDP_SCORE_HDP_BOUND;
+                return REC_OK;
+            }
+            break;
+        }
+        return rec_fail(why, REC_ERR_CONFIG, "core.%s: bad value \"%s\"", key, v);
+    }
+    return rec_fail(why, REC_ERR_CONFIG, "core.%s: unknown key", key);
+}
+
+static rec_status set_string(char *dst, size_t cap, const char *key, const char *v, rec_why *why)
+{
+    if (strlen(v) >= cap)
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: longer than %zu bytes", key, cap - 1);
+    strcpy(dst, v);
+    return REC_OK;
+}
+
+static rec_status set_count(uint32_t *dst, const char *key, const char *v, rec_why *why)
+{
+    uint64_t x;
+    if (parse_u64(v, 1u << 24, &x) != 0 || x == 0)
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: want 1..16777216, got \"%s\"", key, v);
+    *dst = (uint32_t)x;
+    return REC_OK;
+}
+
+rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
+                          rec_why *why)
+{
+    if (strcmp(section, "core") == 0)
+        return set_core(&c->core, key, value, why);
+    if (strcmp(section, "recognizer") != 0)
+        return rec_fail(why, REC_ERR_CONFIG, "unknown section [%s]", section);
+    if (strcmp(key, "lcm_url") == 0)
+        return set_string(c->lcm_url, sizeof c->lcm_url, key, value, why);
+    if (strcmp(key, "model_dir") == 0)
+        return set_string(c->model_dir, sizeof c->model_dir, key, value, why);
+    if (strcmp(key, "dictionary") == 0)
+        return set_string(c->dictionary, sizeof c->dictionary, key, value, why);
+    if (strcmp(key, "snapshot_every") == 0)
+        return set_count(&c->snapshot_every, key, value, why);
+    if (strcmp(key, "dedup_entries") == 0)
+        return set_count(&c->dedup_entries, key, value, why);
+    return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: unknown key", key);
+}
+
+typedef struct load_ctx {
+    rec_config *c;
+    const char *only;
+    rec_why *why;
+    rec_status st;
+} load_ctx;
+
+static int on_ini(void *user, const char *section, const char *key, const char *value)
+{
+    load_ctx *l = user;
+    if (l->st != REC_OK || (l->only && strcmp(section, l->only) != 0))
+        return 1;
+    l->st = rec_config_set(l->c, section, key, value, l->why);
+    return l->st == REC_OK;
+}
+
+rec_status rec_config_load(rec_config *c, const char *path, const char *only_section,
+                           rec_why *why)
+{
+    rec_why inner = {""};
+    load_ctx l = {c, only_section, &inner, REC_OK};
+    int line = ini_parse(path, on_ini, &l);
+    if (line == -1)
+        return rec_fail(why, REC_ERR_CONFIG, "config %s: cannot open: %s", path, strerror(errno));
+    if (l.st != REC_OK)
+        return rec_fail(why, l.st, "config %s line %d: %s", path, line, inner.text);
+    if (line != 0)
+        return rec_fail(why, REC_ERR_CONFIG, "config %s line %d: syntax error", path, line);
+    return REC_OK;
+}
+
+/* --set section.key=value */
+static rec_status set_dotted(rec_config *c, const char *arg, rec_why *why)
+{
+    char buf[768];
+    char *dot, *eq;
+    if (strlen(arg) >= sizeof buf)
+        return rec_fail(why, REC_ERR_CONFIG, "--set %s: too long", arg);
+    strcpy(buf, arg);
+    dot = strchr(buf, '.');
+    eq = strchr(buf, '=');
+    if (!dot || !eq || eq < dot)
+        return rec_fail(why, REC_ERR_CONFIG, "--set wants SECTION.KEY=VALUE, got \"%s\"", arg);
+    *dot = *eq = '\0';
+    return rec_config_set(c, buf, dot + 1, eq + 1, why);
+}
+
+static rec_status one_flag(rec_config *c, const char *flag, const char *v, int files, rec_why *why)
+{
+    int is_file = strcmp(flag, "--config") == 0 || strcmp(flag, "--core-config") == 0;
+    if (is_file != files)
+        return REC_OK;
+    if (strcmp(flag, "--config") == 0)
+        return rec_config_load(c, v, NULL, why);
+    if (strcmp(flag, "--core-config") == 0)
+        return rec_config_load(c, v, "core", why);
+    if (strcmp(flag, "--lcm-url") == 0)
+        return rec_config_set(c, "recognizer", "lcm_url", v, why);
+    if (strcmp(flag, "--model-dir") == 0)
+        return rec_config_set(c, "recognizer", "model_dir", v, why);
+    if (strcmp(flag, "--dictionary") == 0)
+        return rec_config_set(c, "recognizer", "dictionary", v, why);
+    if (strcmp(flag, "--set") == 0)
+        return set_dotted(c, v, why);
+    return rec_fail(why, REC_ERR_CONFIG, "unknown flag %s", flag);
+}
+
+rec_status rec_config_args(rec_config *c, int argc, char **argv, int first, rec_why *why)
+{
+    for (int files = 1; files >= 0; files--) {
+        for (int i = first; i < argc; i += 2) {
+            if (i + 1 >= argc)
+                return rec_fail(why, REC_ERR_CONFIG, "flag %s wants a value", argv[i]);
+            rec_status st = one_flag(c, argv[i], argv[i + 1], files, why);
+            if (st != REC_OK)
+                return st;
+        }
+    }
+    return rec_config_check(c, why);
+}
+
+rec_status rec_config_check(const rec_config *c, rec_why *why)
+{
+    hdp_status hs = hdp_config_check(&c->core);
+    if (hs != HDP_OK)
+        return rec_fail(why, REC_ERR_CONFIG, "core configuration: %s", hdp_status_str(hs));
+    if (!c->model_dir[0])
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.model_dir is empty");
+    return REC_OK;
+}

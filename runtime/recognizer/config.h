@@ -1,0 +1,40 @@
+/* The recognizer's configuration: an INI file (inih) and command-line flags.
+ *
+ *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries
+ *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
+ *
+ * Flags: --config FILE (all sections), --core-config FILE ([core] only),
+ * --lcm-url URL, --model-dir DIR, --dictionary FILE, --set SECTION.KEY=VALUE.
+ * Files are read first, in the order given, then the other flags in order. */
+#ifndef REC_CONFIG_H
+#define REC_CONFIG_H
+
+#include <stdint.h>
+
+#include "hdp/hdp.h"
+#include "status.h"
+
+typedef struct rec_config {
+    char lcm_url[256];       /* "" = LCM's default (udpm://239.255.76.67:7667?ttl=0 or $LCM_DEFAULT_URL) */
+    char model_dir[512];     /* snapshots and journal */
+    char dictionary[512];    /* visual-word dictionary for clouds; "" = clouds refused */
+    uint32_t snapshot_every; /* changes between snapshots, >= 1 */
+    uint32_t dedup_entries;  /* (client, request) pairs remembered for retries, >= 1 */
+    hdp_config core;
+} rec_config;
+
+/* Defaults: LCM's URL, model_dir "hdp-model", no dictionary, a snapshot every
+ * 100 changes, 4096 dedup entries, hdp_config_default() with V = 90. */
+void rec_config_default(rec_config *c);
+/* One setting; REC_ERR_CONFIG names an unknown key or a bad value. */
+rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
+                          rec_why *why);
+/* Reads an INI file; only_section NULL reads every section. */
+rec_status rec_config_load(rec_config *c, const char *path, const char *only_section,
+                           rec_why *why);
+/* Applies argv[first..argc) as described above; then checks the result. */
+rec_status rec_config_args(rec_config *c, int argc, char **argv, int first, rec_why *why);
+/* Checks the recognizer settings and the core configuration. */
+rec_status rec_config_check(const rec_config *c, rec_why *why);
+
+#endif

@@ -1,0 +1,65 @@
+/* hdp-recognizer: serves teach / ask / correct / status over LCM.
+ * Usage: hdp-recognizer [--config FILE] [--core-config FILE] [--lcm-url URL]
+ *        [--model-dir DIR] [--dictionary FILE] [--set SECTION.KEY=VALUE]...
+ * SIGTERM or SIGINT: write a snapshot and exit 0. */
+#include <signal.h>
+#include <string.h>
+
+#include "log.h"
+#include "rec_lcm.h"
+
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal; /* no SA_RESTART: the LCM wait returns at once */
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+}
+
+int main(int argc, char **argv)
+{
+    static rec_server server; /* large: scratch buffers for the biggest messages */
+    rec_config cfg;
+    rec_lcm lcm;
+    rec_why why;
+    rt_log_init("recognizer");
+    rec_config_default(&cfg);
+    if (rec_config_args(&cfg, argc, argv, 1, &why) != REC_OK) {
+        rt_log("%s", why.text);
+        rt_log("usage: hdp-recognizer [--config FILE] [--core-config FILE] [--lcm-url URL] "
+               "[--model-dir DIR] [--dictionary FILE] [--set SECTION.KEY=VALUE]...");
+        return 2;
+    }
+    catch_stop_signals();
+    if (rec_server_open(&server, &cfg, rt_log_sink, NULL, &why) != REC_OK) {
+        rt_log("cannot start: %s", why.text);
+        return 1;
+    }
+    if (rec_lcm_open(&lcm, &server, cfg.lcm_url, &why) != REC_OK) {
+        rt_log("cannot start: %s", why.text);
+        rec_server_close(&server);
+        return 1;
+    }
+    rt_log("serving: model %s, %u categories, change %llu, V %u", cfg.model_dir,
+           hdp_num_categories(server.model), (unsigned long long)server.state.seq,
+           cfg.core.vocab_size);
+    while (!stop_requested)
+        rec_lcm_serve(&lcm, 200);
+    int rc = rec_server_snapshot(&server, &why) == REC_OK ? 0 : 1;
+    if (rc)
+        rt_log("stopping: snapshot failed: %s", why.text);
+    else
+        rt_log("stopping: snapshot at change %llu written", (unsigned long long)server.state.seq);
+    rec_lcm_close(&lcm);
+    rec_server_close(&server);
+    return rc;
+}

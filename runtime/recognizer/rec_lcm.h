@@ -1,0 +1,27 @@
+/* The recognizer on LCM: subscribes the request channels (channels.h) and
+ * publishes each result from a buffer sized at open. */
+#ifndef REC_LCM_H
+#define REC_LCM_H
+
+#include <lcm/lcm.h>
+
+#include "server.h"
+
+typedef struct rec_lcm {
+    lcm_t *lcm;
+    rec_server *server;
+    hdpmsg_result_t result;
+    hdpmsg_model_status_t status;
+    uint8_t *out; /* encoded result or status */
+    size_t out_cap;
+    int publish_errors;
+} rec_lcm;
+
+/* url "" = LCM's default. */
+rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why *why);
+/* Serves the messages that arrive within timeout_ms; < 0 on an LCM error
+ * (or an interrupting signal), else the number handled (0 or 1). */
+int rec_lcm_serve(rec_lcm *l, int timeout_ms);
+void rec_lcm_close(rec_lcm *l);
+
+#endif

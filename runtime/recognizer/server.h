@@ -1,0 +1,79 @@
+/* The recognizer: a libhdp model behind request messages, made durable by a
+ * store (store.h). Transport-free: it takes the raw bytes of a message and
+ * fills the one result to send; rec_lcm.h binds it to LCM channels.
+ *
+ * Bounded decoding: request types are fixed-size (no strings, no
+ * variable-length arrays), so a message must be exactly the type's encoded
+ * size; its LCM fingerprint is checked first, and the generated decoder,
+ * which then never allocates, fills a buffer held by the server. */
+#ifndef REC_SERVER_H
+#define REC_SERVER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "change.h"
+#include "config.h"
+#include "hdpmsg_model_status_t.h"
+#include "hdpmsg_request_bow_t.h"
+#include "hdpmsg_request_cloud_t.h"
+#include "hdpmsg_result_t.h"
+#include "status.h"
+#include "store.h"
+
+struct hdp_dict;
+
+typedef struct rec_server {
+    rec_config cfg;
+    void *arena;
+    hdp_model *model;
+    rec_dedup dedup;
+    rec_dedup_entry *dedup_storage;
+    rec_state state;
+    rec_store store;
+    struct hdp_dict *dict;   /* NULL: clouds are refused */
+    int store_broken;        /* a journal write failed and the reload did too: changes refused */
+    uint32_t since_snapshot; /* changes since the last snapshot */
+    int64_t requests;        /* answered since start */
+    int64_t rejected;        /* of which not OK */
+    size_t bow_bytes;        /* encoded size of the fixed-size request types */
+    size_t cloud_bytes;
+    size_t status_req_bytes;
+    rec_log_fn log;
+    void *log_user;
+    /* scratch, sized at open so that serving never allocates (clouds aside) */
+    rec_change change;
+    uint32_t *ranked;        /* [max_categories] */
+    hdp_real *scores;        /* [max_categories] */
+    hdpmsg_request_bow_t bow_msg;
+    hdpmsg_request_cloud_t cloud_msg;
+    hdpmsg_category_status_t *cat_status; /* [max_categories] */
+    uint8_t *model_buf;      /* status: the encoded model, for its CRC */
+    size_t model_cap;
+} rec_server;
+
+/* Sets up the model, loads the dictionary (when configured) and restores the
+ * model directory. log receives start-up events (journal cuts, fall-backs). */
+rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log, void *log_user,
+                           rec_why *why);
+void rec_server_close(rec_server *s);
+
+/* One message from HDP_REQUEST_BOW / HDP_REQUEST_CLOUD; *out is the result
+ * to publish (always exactly one). recv_ns is the receipt time on
+ * CLOCK_MONOTONIC (rec_now_ns), from which elapsed_us is measured. */
+void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
+                           hdpmsg_result_t *out);
+void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
+                             hdpmsg_result_t *out);
+
+/* One message from HDP_STATUS_REQUEST; 0 and *out filled (its categories
+ * point into the server), or -1 when the message is not a status request. */
+int rec_server_status(rec_server *s, const void *data, size_t bytes, hdpmsg_model_status_t *out);
+
+/* Writes a snapshot now (SIGTERM). */
+rec_status rec_server_snapshot(rec_server *s, rec_why *why);
+
+int64_t rec_now_ns(void);    /* CLOCK_MONOTONIC, nanoseconds */
+int64_t rec_utime_now(void); /* CLOCK_REALTIME, microseconds since the Unix epoch */
+
+#endif

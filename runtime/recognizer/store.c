@@ -1,0 +1,404 @@
+#include "store.h"
+
+#include <dirent.h>
+#include <stdarg.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "bytes.h"
+
+#define SNAP_MAGIC 0x31534448u /* "HDS1" */
+#define SNAP_VERSION 1u
+#define SNAP_HEAD 20u          /* magic, version, seq, dedup count */
+#define DEDUP_ENTRY 24u
+#define MAX_FILES 64           /* snapshots or segments considered at start-up */
+#define NAME_BYTES 48
+
+static void say(const rec_store *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void say(const rec_store *s, const char *fmt, ...)
+{
+    char msg[384];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (s->log)
+        s->log(s->log_user, msg);
+}
+
+static void snap_name(char *out, uint64_t seq)
+{
+    snprintf(out, NAME_BYTES, "snap-%016" PRIx64 ".hdps", seq);
+}
+
+static void journal_name(char *out, uint64_t seq)
+{
+    snprintf(out, NAME_BYTES, "journal-%016" PRIx64 ".hdpj", seq);
+}
+
+/* ---- listing ------------------------------------------------------------ */
+
+typedef struct seq_list {
+    uint64_t seq[MAX_FILES];
+    int n;
+} seq_list;
+
+static int cmp_seq(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The seqs of files named prefix<16 hex>suffix, ascending; stray .tmp files
+ * (a snapshot write cut short) are removed. */
+static rec_status list_files(int dirfd, const char *prefix, const char *suffix, seq_list *out,
+                             rec_why *why)
+{
+    int fd = dup(dirfd);
+    DIR *d = fd >= 0 ? fdopendir(fd) : NULL;
+    if (!d) {
+        if (fd >= 0)
+            close(fd);
+        return rec_fail(why, REC_ERR_IO, "list model directory: %s", strerror(errno));
+    }
+    rewinddir(d);
+    out->n = 0;
+    size_t lp = strlen(prefix), ls = strlen(suffix);
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        size_t len = strlen(e->d_name);
+        if (len > 4 && strcmp(e->d_name + len - 4, ".tmp") == 0) {
+            unlinkat(dirfd, e->d_name, 0);
+            continue;
+        }
+        if (len != lp + 16 + ls || strncmp(e->d_name, prefix, lp) != 0 ||
+            strcmp(e->d_name + lp + 16, suffix) != 0 || out->n == MAX_FILES)
+            continue;
+        char hex[17];
+        memcpy(hex, e->d_name + lp, 16);
+        hex[16] = '\0';
+        char *end;
+        uint64_t seq = strtoull(hex, &end, 16);
+        if (*end == '\0')
+            out->seq[out->n++] = seq;
+    }
+    closedir(d);
+    qsort(out->seq, (size_t)out->n, sizeof out->seq[0], cmp_seq);
+    return REC_OK;
+}
+
+/* ---- snapshots ---------------------------------------------------------- */
+
+static rec_status read_file(int dirfd, const char *name, uint8_t **buf, size_t *bytes,
+                            rec_why *why)
+{
+    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC);
+    struct stat sb;
+    if (fd < 0 || fstat(fd, &sb) != 0) {
+        if (fd >= 0)
+            close(fd);
+        return rec_fail(why, REC_ERR_IO, "open %s: %s", name, strerror(errno));
+    }
+    *bytes = (size_t)sb.st_size;
+    *buf = malloc(*bytes ? *bytes : 1);
+    ssize_t got = *buf ? pread(fd, *buf, *bytes, 0) : -1;
+    close(fd);
+    if (got != (ssize_t)*bytes) {
+        free(*buf);
+        return rec_fail(why, REC_ERR_IO, "read %s", name);
+    }
+    return REC_OK;
+}
+
+/* Checks a snapshot's framing; "" or why it is bad. */
+static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_dedup,
+                                  uint64_t *model_bytes)
+{
+    if (bytes < SNAP_HEAD + 12u)
+        return "shorter than its header";
+    if (rec_get_u32(b) != SNAP_MAGIC)
+        return "not a recognizer snapshot (bad magic)";
+    if (rec_get_u32(b + 4) != SNAP_VERSION)
+        return "unknown snapshot version";
+    if ((uint32_t)crc32(0L, b, (uInt)(bytes - 4)) != rec_get_u32(b + bytes - 4))
+        return "checksum mismatch";
+    *n_dedup = rec_get_u32(b + 16);
+    size_t at = SNAP_HEAD + (size_t)*n_dedup * DEDUP_ENTRY;
+    if (at + 12u > bytes)
+        return "dedup table runs past the end";
+    *model_bytes = rec_get_u64(b + at);
+    if (*model_bytes != bytes - at - 12u)
+        return "model size disagrees with the file size";
+    return "";
+}
+
+rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why *why)
+{
+    uint8_t *b = NULL;
+    size_t bytes = 0;
+    rec_status rs = read_file(dirfd, name, &b, &bytes, why);
+    if (rs != REC_OK)
+        return rs;
+    uint32_t n_dedup = 0;
+    uint64_t model_bytes = 0;
+    const char *bad = check_snapshot(b, bytes, &n_dedup, &model_bytes);
+    size_t at = SNAP_HEAD + (size_t)n_dedup * DEDUP_ENTRY;
+    hdp_status hs = *bad ? HDP_OK : hdp_decode(st->model, b + at + 8, (size_t)model_bytes);
+    if (!*bad && hs != HDP_OK)
+        bad = hdp_status_str(hs);
+    if (*bad) {
+        free(b);
+        return rec_fail(why, REC_ERR_CORRUPT, "snapshot %s: %s", name, bad);
+    }
+    st->seq = rec_get_u64(b + 8);
+    rec_dedup_clear(st->dedup);
+    for (uint32_t i = 0; i < n_dedup; i++) {
+        const uint8_t *e = b + SNAP_HEAD + (size_t)i * DEDUP_ENTRY;
+        rec_dedup_add(st->dedup, (int64_t)rec_get_u64(e), (int64_t)rec_get_u64(e + 8),
+                      rec_get_u64(e + 16));
+    }
+    free(b);
+    return REC_OK;
+}
+
+static rec_status encode_snapshot(rec_store *s, const rec_state *st, size_t *bytes, rec_why *why)
+{
+    size_t model = hdp_encoded_bytes(st->model);
+    size_t at = SNAP_HEAD + (size_t)st->dedup->count * DEDUP_ENTRY;
+    *bytes = at + 8u + model + 4u;
+    if (*bytes > s->snap_cap) {
+        uint8_t *nb = realloc(s->snap_buf, *bytes);
+        if (!nb)
+            return rec_fail(why, REC_ERR_NO_MEMORY, "snapshot buffer of %zu bytes", *bytes);
+        s->snap_buf = nb;
+        s->snap_cap = *bytes;
+    }
+    uint8_t *b = s->snap_buf;
+    rec_put_u32(b, SNAP_MAGIC);
+    rec_put_u32(b + 4, SNAP_VERSION);
+    rec_put_u64(b + 8, st->seq);
+    rec_put_u32(b + 16, st->dedup->count);
+    for (uint32_t i = 0; i < st->dedup->count; i++) {
+        const rec_dedup_entry *e = rec_dedup_at(st->dedup, i);
+        uint8_t *p = b + SNAP_HEAD + (size_t)i * DEDUP_ENTRY;
+        rec_put_u64(p, (uint64_t)e->client_id);
+        rec_put_u64(p + 8, (uint64_t)e->request_id);
+        rec_put_u64(p + 16, e->seq);
+    }
+    rec_put_u64(b + at, (uint64_t)model);
+    size_t written = 0;
+    hdp_status hs = hdp_encode(st->model, b + at + 8, model, &written);
+    if (hs != HDP_OK || written != model)
+        return rec_fail(why, REC_ERR_CORE, "hdp_encode: %s", hdp_status_str(hs));
+    rec_put_u32(b + *bytes - 4, (uint32_t)crc32(0L, b, (uInt)(*bytes - 4)));
+    return REC_OK;
+}
+
+static rec_status write_durably(int dirfd, const char *name, const uint8_t *b, size_t bytes,
+                                rec_why *why)
+{
+    char tmp[NAME_BYTES + 4];
+    snprintf(tmp, sizeof tmp, "%s.tmp", name);
+    int fd = openat(dirfd, tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    int ok = fd >= 0 && write(fd, b, bytes) == (ssize_t)bytes && fsync(fd) == 0;
+    int err = errno;
+    if (fd >= 0)
+        close(fd);
+    ok = ok && renameat(dirfd, tmp, dirfd, name) == 0 && fsync(dirfd) == 0;
+    if (!ok) {
+        err = err ? err : errno;
+        unlinkat(dirfd, tmp, 0);
+        return rec_fail(why, REC_ERR_IO, "write snapshot %s: %s", name, strerror(err));
+    }
+    return REC_OK;
+}
+
+/* Keeps the two newest snapshots and the segments from the older one on. */
+static void drop_old_files(rec_store *s)
+{
+    seq_list snaps, segs;
+    if (list_files(s->dirfd, "snap-", ".hdps", &snaps, NULL) != REC_OK || snaps.n < 2 ||
+        list_files(s->dirfd, "journal-", ".hdpj", &segs, NULL) != REC_OK)
+        return;
+    uint64_t keep = snaps.seq[snaps.n - 2];
+    char name[NAME_BYTES];
+    for (int i = 0; i < snaps.n - 2; i++) {
+        snap_name(name, snaps.seq[i]);
+        unlinkat(s->dirfd, name, 0);
+    }
+    for (int i = 0; i < segs.n; i++) {
+        if (segs.seq[i] >= keep)
+            continue;
+        journal_name(name, segs.seq[i]);
+        unlinkat(s->dirfd, name, 0);
+    }
+    fsync(s->dirfd);
+}
+
+rec_status rec_store_snapshot(rec_store *s, const rec_state *st, rec_why *why)
+{
+    size_t bytes;
+    char name[NAME_BYTES];
+    rec_status rs = encode_snapshot(s, st, &bytes, why);
+    snap_name(name, st->seq);
+    if (rs == REC_OK)
+        rs = write_durably(s->dirfd, name, s->snap_buf, bytes, why);
+    if (rs != REC_OK)
+        return rs;
+    rec_journal_close(&s->journal);
+    journal_name(name, st->seq);
+    rs = rec_journal_open(&s->journal, s->dirfd, name, 0, why);
+    if (rs == REC_OK && fsync(s->dirfd) != 0)
+        rs = rec_fail(why, REC_ERR_IO, "fsync model directory: %s", strerror(errno));
+    if (rs != REC_OK)
+        return rs;
+    s->snapshot_seq = st->seq;
+    drop_old_files(s);
+    return REC_OK;
+}
+
+/* ---- start-up ----------------------------------------------------------- */
+
+/* Loads the newest good snapshot; a bad one is renamed *.corrupt. *fell_back
+ * tells whether one was skipped. With none good, st stays the empty model. */
+static rec_status load_newest(rec_store *s, rec_state *st, int *fell_back, rec_why *why)
+{
+    seq_list snaps;
+    rec_status rs = list_files(s->dirfd, "snap-", ".hdps", &snaps, why);
+    *fell_back = 0;
+    for (int i = snaps.n - 1; rs == REC_OK && i >= 0; i--) {
+        char name[NAME_BYTES], bad[NAME_BYTES + 8];
+        rec_why w;
+        snap_name(name, snaps.seq[i]);
+        if (rec_snapshot_load(s->dirfd, name, st, &w) == REC_OK) {
+            s->snapshot_seq = st->seq;
+            say(s, "loaded %s (%" PRIu64 " changes)", name, st->seq);
+            return REC_OK;
+        }
+        snprintf(bad, sizeof bad, "%s.corrupt", name);
+        renameat(s->dirfd, name, s->dirfd, bad);
+        say(s, "%s; renamed to %s, falling back", w.text, bad);
+        *fell_back = 1;
+    }
+    return rs;
+}
+
+typedef struct replay_ctx {
+    rec_state *st;
+    rec_why *why;
+    uint32_t applied;
+} replay_ctx;
+
+static rec_status replay_one(void *user, const rec_change *c)
+{
+    replay_ctx *r = user;
+    if (c->seq <= r->st->seq)
+        return REC_OK; /* already in the snapshot */
+    hdp_status hs = rec_change_apply(r->st->model, r->st->dedup, c);
+    if (hs != HDP_OK)
+        return rec_fail(r->why, REC_ERR_CORE, "journal change %" PRIu64 " does not apply: %s",
+                        c->seq, hdp_status_str(hs));
+    r->st->seq = c->seq;
+    r->applied++;
+    return REC_OK;
+}
+
+static rec_status cut_file(rec_store *s, const char *name, uint64_t bytes, rec_why *why)
+{
+    int fd = openat(s->dirfd, name, O_WRONLY | O_CLOEXEC);
+    int ok = fd >= 0 && ftruncate(fd, (off_t)bytes) == 0 && fsync(fd) == 0;
+    int err = errno;
+    if (fd >= 0)
+        close(fd);
+    return ok ? REC_OK : rec_fail(why, REC_ERR_IO, "cut %s: %s", name, strerror(err));
+}
+
+/* Replays the segments after st->seq in order (segment X holds changes X+1,
+ * X+2, ...); cuts a bad tail of the last one. A bad tail anywhere else, or a
+ * gap between segments, means acknowledged changes are lost: an error. */
+static rec_status replay(rec_store *s, rec_state *st, uint32_t *applied, int *cut, rec_why *why)
+{
+    seq_list segs;
+    rec_status rs = list_files(s->dirfd, "journal-", ".hdpj", &segs, why);
+    replay_ctx r = {st, why, 0};
+    *cut = 0;
+    for (int i = 0; rs == REC_OK && i < segs.n; i++) {
+        char name[NAME_BYTES];
+        rec_journal_scan_info info;
+        journal_name(name, segs.seq[i]);
+        if (i + 1 < segs.n && segs.seq[i + 1] <= st->seq)
+            continue; /* wholly inside the snapshot */
+        if (segs.seq[i] > st->seq) {
+            rs = rec_fail(why, REC_ERR_CORRUPT,
+                          "%s starts after change %" PRIu64 ": changes in between are missing",
+                          name, st->seq);
+            break;
+        }
+        rs = rec_journal_scan(s->dirfd, name, segs.seq[i] + 1, &s->scratch, s->journal.buf,
+                              replay_one, &r, &info, why);
+        if (rs != REC_OK || !info.tail[0])
+            continue;
+        if (i + 1 < segs.n)
+            return rec_fail(why, REC_ERR_CORRUPT, "%s: %s, and later segments exist", name,
+                            info.tail);
+        say(s, "%s: %s; cut to %" PRIu64 " bytes", name, info.tail, info.valid_bytes);
+        *cut = 1;
+        rs = cut_file(s, name, info.valid_bytes, why);
+    }
+    *applied = r.applied;
+    return rs;
+}
+
+rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_fn log,
+                          void *log_user, rec_why *why)
+{
+    memset(s, 0, sizeof *s);
+    s->dirfd = -1;
+    s->journal.fd = -1;
+    s->log = log;
+    s->log_user = log_user;
+    if (mkdir(dir, 0755) != 0 && errno != EEXIST)
+        return rec_fail(why, REC_ERR_IO, "create model directory %s: %s", dir, strerror(errno));
+    s->dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (s->dirfd < 0)
+        return rec_fail(why, REC_ERR_IO, "open model directory %s: %s", dir, strerror(errno));
+    int fell_back = 0, cut = 0;
+    uint32_t applied = 0;
+    rec_status rs = load_newest(s, st, &fell_back, why);
+    if (rs == REC_OK)
+        rs = replay(s, st, &applied, &cut, why);
+    if (rs == REC_OK && applied)
+        say(s, "replayed %u journal changes, now at change %" PRIu64, applied, st->seq);
+    if (rs == REC_OK && (applied || cut || fell_back))
+        rs = rec_store_snapshot(s, st, why);
+    else if (rs == REC_OK) {
+        char name[NAME_BYTES];
+        journal_name(name, st->seq);
+        rs = rec_journal_open(&s->journal, s->dirfd, name, 0, why);
+    }
+    if (rs != REC_OK)
+        rec_store_close(s);
+    return rs;
+}
+
+rec_status rec_store_append(rec_store *s, const rec_change *c, rec_why *why)
+{
+    return rec_journal_append(&s->journal, c, why);
+}
+
+void rec_store_close(rec_store *s)
+{
+    rec_journal_close(&s->journal);
+    if (s->dirfd >= 0)
+        close(s->dirfd);
+    s->dirfd = -1;
+    free(s->snap_buf);
+    s->snap_buf = NULL;
+    s->snap_cap = 0;
+}
