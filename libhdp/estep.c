@@ -164,7 +164,12 @@ hdpi_estep_out hdpi_view_estep(hdp_model *m, const hdp_bow *view, hdp_real *boun
     hdpi_estep_out out = {0};
     double bound = 0.0, old_bound = -1e200, converge = 1.0;
     uint32_t iter = 0;
-    while (iter < m->cfg.estep_max_iter && (converge < 0.0 || converge > m->cfg.estep_tolerance)) {
+    /* Unlike Wang's code, convergence is not tested during the prior-free
+     * iterations: from the uniform zeta they keep every view topic identical,
+     * the bound repeats exactly, and Wang's test stops there, before the
+     * priors ever enter (what gensim does for most views). */
+    while (iter < m->cfg.estep_max_iter &&
+           (iter <= PRIOR_FREE_ITERATIONS || converge < 0.0 || converge > m->cfg.estep_tolerance)) {
         const bool with_prior = iter >= PRIOR_FREE_ITERATIONS;
         update_varphi(m, view, with_prior);
         update_zeta(m, view, with_prior);

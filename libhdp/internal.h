@@ -109,6 +109,8 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
 void hdpi_category_init(const hdp_model *m, uint32_t index);
 hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
 hdp_status hdpi_check_label(const char *label);
+/* E-step and M-step of one view with the scale |c|; nothing changes on error. */
+hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
 /* A fresh stamp for the scratch seen[] array (duplicate checks). */
 uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
 

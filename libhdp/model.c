@@ -157,7 +157,7 @@ static void m_step(const hdp_model *m, hdpi_category *c, const hdp_bow *view, do
 }
 
 /* One E-step and M-step of the view; on a non-finite result nothing changes. */
-static hdp_status update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
+hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     const uint32_t K = m->cfg.max_topics;
     hdpi_category_expectations(m, c, view);
@@ -190,7 +190,7 @@ static void replay(hdp_model *m, hdpi_category *c)
     for (uint32_t r = 1; r <= m->cfg.replay_views && r < c->ring_count; r++) {
         const uint32_t slot = (c->ring_next + 2 * S - 1 - r) % S;
         const hdp_bow stored = {&c->ring_ids[(size_t)slot * W], &c->ring_counts[(size_t)slot * W], c->ring_n[slot]};
-        if (update(m, c, &stored, c->views_taught) != HDP_OK)
+        if (hdpi_update(m, c, &stored, c->views_taught) != HDP_OK)
             break; /* the model is still the valid one before this replay */
     }
 }
@@ -215,7 +215,7 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
         hdpi_category_init(m, index); /* a free slot: not part of the model until committed */
     }
     hdpi_category *c = &m->cat[index];
-    st = update(m, c, view, c->views_taught + 1.0);
+    st = hdpi_update(m, c, view, c->views_taught + 1.0);
     if (st != HDP_OK)
         return st;
     if (is_new) {

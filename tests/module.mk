@@ -9,3 +9,7 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJS) $(LIBHDP)
 $(BUILD)/tests/test_noheap.o: CFLAGS_ALL += -fno-builtin
 
 TEST_PROGS += $(CORE_TESTS) tests/test_gensim_reference.sh
+
+$(BUILD)/tests/ref/estep_driver: $(BUILD)/tests/ref/estep_driver.o $(LIBHDP)
+	$(CC) -o $@ $^ -lm
+test-only: $(BUILD)/tests/ref/estep_driver

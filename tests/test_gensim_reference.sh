@@ -8,4 +8,4 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import gensim" 2>/dev
     python3 -m venv "$venv" >/dev/null
     "$venv/bin/pip" install -q "gensim==4.4.0" "numpy<3" "scipy" >/dev/null
 fi
-exec "$venv/bin/python" tests/ref/gensim_reference.py build/libhdp.so
+exec "$venv/bin/python" tests/ref/gensim_reference.py
