@@ -1,0 +1,352 @@
+// hdp-dataset: partial depth views of real meshes -> binary PCD files + manifest.
+// See docs/dataset.md. Deterministic for a seed (and any --jobs).
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "bvh.hpp"
+#include "catalog.hpp"
+#include "hdp/features.h"
+#include "mesh.hpp"
+#include "tsv.hpp"
+#include "views.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct options {
+    std::string furniture_dir = "/usr/share/sweethome3d/furniture";
+    std::string classes_tsv = "tools/dataset/classes.tsv";
+    std::string mesh_manifest; // user meshes instead of the catalogue
+    std::string out = "data/views";
+    std::set<std::string> only; // restrict to these classes
+    uint32_t views = 12, max_instances = 0, min_instances = 4, jobs = 2, min_points = 30;
+    uint64_t seed = 1;
+    double object_size_m = 0.3;
+    bool z_up = false; // user meshes: z is up (default: y up, as OBJ usually is)
+    view_ranges ranges;
+    hdp_depth_camera cam;
+};
+
+struct instance {
+    std::string cls, id;
+    model_entry src;       // catalogue models
+    std::string mesh_path; // user meshes
+};
+
+struct result {
+    std::vector<std::string> rows; // manifest rows
+    std::vector<std::string> files;
+    std::string error;
+};
+
+void usage()
+{
+    std::fprintf(stderr,
+                 "usage: hdp-dataset [--out DIR] [--views N] [--seed S] [--jobs J] [--classes-tsv F]\n"
+                 "         [--furniture-dir D] [--only c1,c2] [--max-instances N] [--min-instances N]\n"
+                 "         [--object-size M] [--distance LO:HI] [--elevation LO:HI] [--resolution WxH]\n"
+                 "         [--mesh-manifest F [--up y|z]]\n");
+}
+
+bool parse_pair(const char *s, char sep, double &a, double &b)
+{
+    char *end = nullptr;
+    a = std::strtod(s, &end);
+    if (!end || *end != sep)
+        return false;
+    b = std::strtod(end + 1, &end);
+    return end && *end == '\0';
+}
+
+bool parse_args(int argc, char **argv, options &o)
+{
+    hdp_depth_camera_default(&o.cam);
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : nullptr;
+        if (!v)
+            return false;
+        double lo, hi;
+        if (a == "--out") o.out = v;
+        else if (a == "--views") o.views = uint32_t(std::atoi(v));
+        else if (a == "--seed") o.seed = std::strtoull(v, nullptr, 10);
+        else if (a == "--jobs") o.jobs = uint32_t(std::max(1, std::atoi(v)));
+        else if (a == "--classes-tsv") o.classes_tsv = v;
+        else if (a == "--furniture-dir") o.furniture_dir = v;
+        else if (a == "--mesh-manifest") o.mesh_manifest = v;
+        else if (a == "--up") o.z_up = std::string(v) == "z";
+        else if (a == "--max-instances") o.max_instances = uint32_t(std::atoi(v));
+        else if (a == "--min-instances") o.min_instances = uint32_t(std::atoi(v));
+        else if (a == "--object-size") o.object_size_m = std::atof(v);
+        else if (a == "--only") {
+            std::istringstream in(v);
+            for (std::string c; std::getline(in, c, ',');)
+                o.only.insert(c);
+        } else if (a == "--distance" && parse_pair(v, ':', lo, hi)) o.ranges.dist_lo_m = lo, o.ranges.dist_hi_m = hi;
+        else if (a == "--elevation" && parse_pair(v, ':', lo, hi)) o.ranges.elev_lo_deg = lo, o.ranges.elev_hi_deg = hi;
+        else if (a == "--resolution" && parse_pair(v, 'x', lo, hi)) o.cam.width_px = uint32_t(lo), o.cam.height_px = uint32_t(hi);
+        else return false;
+        i++;
+    }
+    o.cam.seed = o.seed;
+    return o.views > 0 && o.object_size_m > 0 && hdp_depth_camera_check(&o.cam) == HDP_DEPTH_OK;
+}
+
+// Catalogue models that the mapping keeps, in archive and catalogue order.
+std::string collect_catalog(const options &o, std::vector<instance> &out, std::vector<std::string> &skipped)
+{
+    class_map map;
+    std::string err = read_class_map(o.classes_tsv, map);
+    if (!err.empty())
+        return err;
+    std::vector<std::string> archives;
+    std::error_code ec;
+    for (const auto &e : fs::directory_iterator(o.furniture_dir, ec))
+        if (e.path().extension() == ".sh3f")
+            archives.push_back(e.path().string());
+    if (archives.empty())
+        return o.furniture_dir + ": no .sh3f archives (install the Debian package sweethome3d-furniture: make deps)";
+    std::sort(archives.begin(), archives.end());
+    for (const std::string &a : archives) {
+        std::vector<model_entry> models;
+        err = read_catalog(a, models);
+        if (!err.empty()) {
+            skipped.push_back(err);
+            continue;
+        }
+        for (const model_entry &m : models) {
+            std::string cls = m.door_or_window ? "" : map.classify(m.name);
+            if (!cls.empty() && (o.only.empty() || o.only.count(cls)))
+                out.push_back(instance{cls, "", m, ""});
+        }
+    }
+    return "";
+}
+
+// User meshes: a TSV with columns class, instance, path (relative to it), and optional creator, licence.
+std::string collect_user(const options &o, std::vector<instance> &out)
+{
+    tsv t;
+    std::string err = read_tsv(o.mesh_manifest, t);
+    if (!err.empty())
+        return err;
+    int c = t.column("class"), i = t.column("instance"), p = t.column("path");
+    int cr = t.column("creator"), li = t.column("licence");
+    if (c < 0 || i < 0 || p < 0)
+        return o.mesh_manifest + ": needs columns class, instance, path";
+    for (const auto &r : t.rows) {
+        instance in;
+        in.cls = r[size_t(c)];
+        in.id = r[size_t(i)];
+        in.mesh_path = fs::path(r[size_t(p)]).is_absolute() ? r[size_t(p)] : dir_of(o.mesh_manifest) + "/" + r[size_t(p)];
+        in.src.model = r[size_t(p)];
+        in.src.name = in.id;
+        in.src.creator = cr >= 0 ? r[size_t(cr)] : "";
+        in.src.licence = li >= 0 ? r[size_t(li)] : "";
+        if (o.only.empty() || o.only.count(in.cls))
+            out.push_back(in);
+    }
+    return "";
+}
+
+// Instance ids <class>_<NNN> in catalogue order, at most max_instances per class.
+void assign_ids(const options &o, std::vector<instance> &all)
+{
+    std::map<std::string, uint32_t> seen;
+    std::vector<instance> kept;
+    for (instance &in : all) {
+        uint32_t k = seen[in.cls]++;
+        if (o.max_instances && k >= o.max_instances)
+            continue;
+        if (in.id.empty()) {
+            char buf[16];
+            std::snprintf(buf, sizeof buf, "_%03u", k);
+            in.id = in.cls + buf;
+        }
+        kept.push_back(in);
+    }
+    all.swap(kept);
+}
+
+// Y-up (Sweet Home 3D, OBJ) to this tool's z-up frame: (x, y, z) -> (x, -z, y).
+const std::array<double, 9> y_up_to_z_up{{1, 0, 0, 0, 0, -1, 0, 1, 0}};
+
+std::string load_instance_mesh(const options &o, const instance &in, mesh &m)
+{
+    std::string err;
+    if (!in.mesh_path.empty()) {
+        err = load_obj_file(in.mesh_path, m);
+        if (err.empty() && !o.z_up)
+            mesh_rotate(m, y_up_to_z_up);
+        if (err.empty())
+            mesh_normalise(m, std::array<double, 3>{{0, 0, 0}}.data(), o.object_size_m);
+        return err;
+    }
+    std::string text;
+    err = read_archive_file(in.src.archive, in.src.model, text);
+    if (err.empty())
+        err = load_obj_text(text, m);
+    if (!err.empty())
+        return in.src.archive + ":" + in.src.model + ": " + err;
+    mesh_rotate(m, in.src.rotation);
+    mesh_rotate(m, y_up_to_z_up);
+    mesh_normalise(m, in.src.size_m, o.object_size_m);
+    return "";
+}
+
+std::string clean(std::string s)
+{
+    std::replace(s.begin(), s.end(), '\t', ' ');
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    return s;
+}
+
+result build_instance(const options &o, const instance &in)
+{
+    result r;
+    mesh m;
+    r.error = load_instance_mesh(o, in, m);
+    if (!r.error.empty())
+        return r;
+    double lo[3], hi[3];
+    mesh_bounds(m, lo, hi);
+    bvh tree(m);
+    const std::string dir = o.out + "/views/" + in.cls;
+    fs::create_directories(dir);
+    const uint64_t key = string_key(in.id);
+    std::vector<float> xyz;
+    for (uint32_t j = 0; j < o.views; j++) {
+        viewpoint vp = pick_viewpoint(o.ranges, o.seed, key, j, o.views);
+        render_view(o.cam, tree, hi[2] - lo[2], vp, key ^ j, xyz);
+        if (xyz.size() / 3 < o.min_points)
+            continue;
+        char vid[16];
+        std::snprintf(vid, sizeof vid, "_v%02u", j);
+        const std::string view_id = in.id + vid, rel = "views/" + in.cls + "/" + view_id + ".pcd";
+        hdp_cloud c{xyz.data(), nullptr, xyz.size() / 3, {0, 0, 0}};
+        hdp_feat_status st = hdp_pcd_write((o.out + "/" + rel).c_str(), &c, 1);
+        if (st != HDP_FEAT_OK) {
+            r.error = o.out + "/" + rel + ": " + hdp_feat_status_str(st);
+            return r;
+        }
+        r.files.push_back(o.out + "/" + rel);
+        char geo[96];
+        std::snprintf(geo, sizeof geo, "%.2f\t%.2f\t%.3f\t%zu", vp.azimuth_deg, vp.elevation_deg, vp.distance_m,
+                      xyz.size() / 3);
+        const std::string source = in.mesh_path.empty()
+                                       ? fs::path(in.src.archive).filename().string() + ":" + in.src.model
+                                       : in.src.model;
+        r.rows.push_back(view_id + "\t" + rel + "\t" + in.id + "\t" + in.cls + "\t" + geo + "\t" + clean(source) +
+                         "\t" + clean(in.src.name) + "\t" + clean(in.src.creator) + "\t" + clean(in.src.licence));
+    }
+    if (r.rows.empty())
+        r.error = in.id + ": no view has " + std::to_string(o.min_points) + " points";
+    return r;
+}
+
+void progress(size_t done, size_t total)
+{
+    if (!isatty(STDERR_FILENO))
+        return;
+    const int width = 40;
+    int filled = total ? int(double(width) * double(done) / double(total)) : width;
+    std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu instances", filled, "########################################",
+                 width - filled, "", done, total);
+    if (done == total)
+        std::fputc('\n', stderr);
+    std::fflush(stderr);
+}
+
+std::vector<result> build_all(const options &o, const std::vector<instance> &all)
+{
+    std::vector<result> res(all.size());
+    std::atomic<size_t> next{0}, done{0};
+    std::mutex mu;
+    auto work = [&] {
+        for (size_t i; (i = next++) < all.size();) {
+            res[i] = build_instance(o, all[i]);
+            std::lock_guard<std::mutex> lock(mu);
+            progress(++done, all.size());
+        }
+    };
+    std::vector<std::thread> pool;
+    for (uint32_t j = 0; j < o.jobs; j++)
+        pool.emplace_back(work);
+    for (std::thread &t : pool)
+        t.join();
+    return res;
+}
+
+// Writes the manifest of the classes with enough good instances; removes the rest's files.
+size_t write_outputs(const options &o, const std::vector<instance> &all, std::vector<result> &res,
+                     const std::vector<std::string> &skipped)
+{
+    std::map<std::string, uint32_t> good;
+    for (size_t i = 0; i < all.size(); i++)
+        if (res[i].error.empty())
+            good[all[i].cls]++;
+    const uint32_t min_inst = o.mesh_manifest.empty() ? o.min_instances : 1;
+    std::ofstream man(o.out + "/manifest.tsv"), skip(o.out + "/skipped.tsv");
+    man << "view_id\tpath\tinstance\tclass\tazimuth_deg\televation_deg\tdistance_m\tpoints\tsource\tname\tcreator\tlicence\n";
+    skip << "what\twhy\n";
+    for (const std::string &s : skipped)
+        skip << "archive\t" << clean(s) << "\n";
+    size_t views = 0;
+    for (size_t i = 0; i < all.size(); i++) {
+        if (!res[i].error.empty()) {
+            std::fprintf(stderr, "hdp-dataset: skipped %s (%s): %s\n", all[i].id.c_str(), all[i].src.name.c_str(),
+                         res[i].error.c_str());
+            skip << all[i].id << "\t" << clean(res[i].error) << "\n";
+        } else if (good[all[i].cls] < min_inst) {
+            for (const std::string &f : res[i].files)
+                fs::remove(f);
+            skip << all[i].id << "\tclass " << all[i].cls << " has fewer than " << min_inst << " instances\n";
+        } else {
+            for (const std::string &row : res[i].rows)
+                man << row << "\n";
+            views += res[i].rows.size();
+        }
+    }
+    return man.good() ? views : 0;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    options o;
+    if (!parse_args(argc, argv, o)) {
+        usage();
+        return 2;
+    }
+    std::vector<instance> all;
+    std::vector<std::string> skipped;
+    std::string err = o.mesh_manifest.empty() ? collect_catalog(o, all, skipped) : collect_user(o, all);
+    if (!err.empty()) {
+        std::fprintf(stderr, "hdp-dataset: %s\n", err.c_str());
+        return 1;
+    }
+    for (const std::string &s : skipped)
+        std::fprintf(stderr, "hdp-dataset: skipped %s\n", s.c_str());
+    assign_ids(o, all);
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    std::vector<result> res = build_all(o, all);
+    size_t views = write_outputs(o, all, res, skipped);
+    std::printf("hdp-dataset: %zu views of %zu candidate instances in %s/manifest.tsv\n", views, all.size(),
+                o.out.c_str());
+    return views > 0 ? 0 : 1;
+}
