@@ -1,0 +1,198 @@
+#include "client.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "channels.h"
+#include "hdpmsg_request_header_t.h"
+#include "hdpmsg_status_request_t.h"
+
+static int64_t utime_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t mono_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static void on_result(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_result_t *r,
+                      void *user)
+{
+    tc_client *c = user;
+    (void)rbuf;
+    (void)ch;
+    int mine = r->client_id == c->client_id && r->request_id == c->want_request;
+    int unreadable = r->client_id == 0 && r->request_id == 0 && c->want_request < 0;
+    if (!c->got && (mine || unreadable)) {
+        c->result = *r;
+        c->got = 1;
+    }
+}
+
+static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_model_status_t *s,
+                      void *user)
+{
+    tc_client *c = user;
+    (void)rbuf;
+    (void)ch;
+    if (c->got || s->client_id != c->client_id || s->request_id != c->want_request)
+        return;
+    if (c->status)
+        hdpmsg_model_status_t_destroy(c->status);
+    c->status = hdpmsg_model_status_t_copy(s);
+    c->got = 1;
+}
+
+static uint64_t random_id(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    uint64_t x = (uint64_t)ts.tv_nsec ^ ((uint64_t)ts.tv_sec << 30) ^ (uint64_t)clock();
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    return x >> 1;
+}
+
+int tc_open(tc_client *c, const char *url, int64_t client_id)
+{
+    memset(c, 0, sizeof *c);
+    c->client_id = client_id ? client_id : (int64_t)random_id() | 1;
+    c->next_request = 1;
+    c->timeout_ms = 2000;
+    c->tries = 3;
+    memset(&c->bow, 0, sizeof c->bow);
+    memset(&c->cloud, 0, sizeof c->cloud);
+    size_t a = (size_t)hdpmsg_request_bow_t_encoded_size(&c->bow);
+    size_t b = (size_t)hdpmsg_request_cloud_t_encoded_size(&c->cloud);
+    c->buf_cap = a > b ? a : b;
+    c->buf = malloc(c->buf_cap);
+    c->lcm = lcm_create(url && url[0] ? url : NULL);
+    if (!c->buf || !c->lcm || !hdpmsg_result_t_subscribe(c->lcm, REC_CH_RESULT, on_result, c) ||
+        !hdpmsg_model_status_t_subscribe(c->lcm, REC_CH_STATUS, on_status, c)) {
+        tc_close(c);
+        return -1;
+    }
+    return 0;
+}
+
+void tc_close(tc_client *c)
+{
+    if (c->lcm)
+        lcm_destroy(c->lcm);
+    if (c->status)
+        hdpmsg_model_status_t_destroy(c->status);
+    free(c->buf);
+    memset(c, 0, sizeof *c);
+}
+
+/* Waits up to timeout_ms for c->got. */
+static int wait_reply(tc_client *c)
+{
+    int64_t end = mono_ms() + c->timeout_ms;
+    for (int64_t now = mono_ms(); !c->got && now < end; now = mono_ms())
+        lcm_handle_timeout(c->lcm, (int)(end - now));
+    return c->got ? 0 : -1;
+}
+
+/* Publishes buf[0..n) on channel up to c->tries times until a reply to
+ * want_request arrives. */
+static int exchange(tc_client *c, const char *channel, size_t n, int64_t want_request)
+{
+    c->want_request = want_request;
+    for (int t = 0; t < c->tries; t++) {
+        c->got = 0;
+        if (lcm_publish(c->lcm, channel, c->buf, (unsigned)n) == 0 && wait_reply(c) == 0)
+            return 0;
+    }
+    return -1;
+}
+
+static void fill_header(tc_client *c, hdpmsg_request_header_t *h, int8_t op, const char *label,
+                        int64_t request_id)
+{
+    memset(h, 0, sizeof *h);
+    h->utime = utime_now();
+    h->client_id = c->client_id;
+    h->request_id = request_id ? request_id : c->next_request++;
+    h->op = op;
+    if (label)
+        memcpy(h->label, label, strnlen(label, HDP_LABEL_MAX - 1));
+}
+
+int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
+                int64_t request_id, hdpmsg_result_t *out)
+{
+    hdpmsg_request_bow_t *m = &c->bow;
+    uint32_t n = view->n < HDPMSG_BOW_T_MAX_WORDS ? view->n : HDPMSG_BOW_T_MAX_WORDS;
+    fill_header(c, &m->header, op, label, request_id);
+    memset(&m->view, 0, sizeof m->view);
+    m->view.n = (int32_t)view->n; /* an oversize n is the recognizer's to reject */
+    for (uint32_t i = 0; i < n; i++) {
+        m->view.ids[i] = (int32_t)view->ids[i];
+        m->view.counts[i] = (double)view->counts[i];
+    }
+    int bytes = hdpmsg_request_bow_t_encode(c->buf, 0, (int)c->buf_cap, m);
+    if (bytes < 0 || exchange(c, REC_CH_REQUEST_BOW, (size_t)bytes, m->header.request_id) != 0)
+        return -1;
+    *out = c->result;
+    return 0;
+}
+
+int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, size_t n,
+                  const float *viewpoint, int64_t request_id, hdpmsg_result_t *out)
+{
+    hdpmsg_request_cloud_t *m = &c->cloud;
+    size_t used = n < HDPMSG_POINT_CLOUD_T_MAX_POINTS ? n : HDPMSG_POINT_CLOUD_T_MAX_POINTS;
+    fill_header(c, &m->header, op, label, request_id);
+    memset(&m->view, 0, sizeof m->view);
+    m->view.utime = m->header.utime;
+    memcpy(m->view.frame, "camera", 6);
+    m->view.n = (int32_t)n;
+    if (viewpoint)
+        memcpy(m->view.viewpoint, viewpoint, sizeof m->view.viewpoint);
+    memcpy(m->view.xyz, xyz, used * 3 * sizeof(float));
+    int bytes = hdpmsg_request_cloud_t_encode(c->buf, 0, (int)c->buf_cap, m);
+    if (bytes < 0 || exchange(c, REC_CH_REQUEST_CLOUD, (size_t)bytes, m->header.request_id) != 0)
+        return -1;
+    *out = c->result;
+    return 0;
+}
+
+int tc_status(tc_client *c, const hdpmsg_model_status_t **out)
+{
+    hdpmsg_status_request_t q = {utime_now(), c->client_id, c->next_request++};
+    int bytes = hdpmsg_status_request_t_encode(c->buf, 0, (int)c->buf_cap, &q);
+    if (bytes < 0 || exchange(c, REC_CH_STATUS_REQUEST, (size_t)bytes, q.request_id) != 0)
+        return -1;
+    *out = c->status;
+    return 0;
+}
+
+int tc_call_raw(tc_client *c, const char *channel, const void *bytes, size_t n, int64_t request_id,
+                hdpmsg_result_t *out)
+{
+    if (n > c->buf_cap) {
+        uint8_t *nb = realloc(c->buf, n);
+        if (!nb)
+            return -1;
+        c->buf = nb;
+        c->buf_cap = n;
+    }
+    memcpy(c->buf, bytes, n);
+    int tries = c->tries;
+    c->tries = 1; /* a broken message may not be idempotent to its sender's eyes */
+    int rc = exchange(c, channel, n, request_id);
+    c->tries = tries;
+    if (rc == 0)
+        *out = c->result;
+    return rc;
+}

@@ -1,0 +1,54 @@
+/* A client of the recognizer over LCM: sends requests and waits for the
+ * matching result (same client id and request id). Retries resend the same
+ * request id, which the recognizer treats as the same request. */
+#ifndef TC_CLIENT_H
+#define TC_CLIENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <lcm/lcm.h>
+
+#include "hdp/hdp.h"
+#include "hdpmsg_model_status_t.h"
+#include "hdpmsg_request_bow_t.h"
+#include "hdpmsg_request_cloud_t.h"
+#include "hdpmsg_result_t.h"
+
+typedef struct tc_client {
+    lcm_t *lcm;
+    int64_t client_id;
+    int64_t next_request;   /* request id of the next new request */
+    int timeout_ms;         /* wait for one reply */
+    int tries;              /* sends of one request before giving up */
+    int64_t want_request;   /* the reply being waited for */
+    int got;
+    hdpmsg_result_t result;
+    hdpmsg_model_status_t *status; /* last status received, owned */
+    hdpmsg_request_bow_t bow;
+    hdpmsg_request_cloud_t cloud;
+    uint8_t *buf;           /* encoded request */
+    size_t buf_cap;
+} tc_client;
+
+/* url "" or NULL = LCM's default; client_id 0 = random. 0 or -1. */
+int tc_open(tc_client *c, const char *url, int64_t client_id);
+void tc_close(tc_client *c);
+
+/* Sends op (hdpmsg_request_header_t.OP_*) with a bag of words; 0 and *out on
+ * a reply (whatever its status), -1 when no reply came after all tries.
+ * request_id 0 = the next new id. */
+int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
+                int64_t request_id, hdpmsg_result_t *out);
+/* The same with a cloud of n points xyz [n][3] metres; viewpoint may be NULL. */
+int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, size_t n,
+                  const float *viewpoint, int64_t request_id, hdpmsg_result_t *out);
+/* Asks for the model status; 0 and *out (valid until the next call or
+ * tc_close), or -1 on no reply. */
+int tc_status(tc_client *c, const hdpmsg_model_status_t **out);
+/* Publishes raw bytes (tests of malformed messages) and waits for any result
+ * of this client id or of an unreadable message; 0 and *out, or -1. */
+int tc_call_raw(tc_client *c, const char *channel, const void *bytes, size_t n, int64_t request_id,
+                hdpmsg_result_t *out);
+
+#endif

@@ -1,0 +1,30 @@
+/* The two learners of the simulated teacher: a libhdp model in this process,
+ * and a recognizer over LCM. */
+#ifndef TP_LEARNERS_H
+#define TP_LEARNERS_H
+
+#include "client.h"
+#include "protocol.h"
+
+/* In process: calls hdp_teach / hdp_correct / hdp_ask on m. The answer
+ * arrays hold max_categories entries each. */
+typedef struct tp_inproc {
+    hdp_model *m;
+    uint32_t *ranked;
+    hdp_real *scores;
+    hdp_status last;  /* status of the last failed call */
+} tp_inproc;
+
+int tp_inproc_init(tp_inproc *p, hdp_model *m);
+void tp_inproc_free(tp_inproc *p);
+void tp_inproc_learner(tp_inproc *p, tp_learner *out);
+
+/* Over LCM through a tc_client; a reply that is not OK fails the call. */
+typedef struct tp_remote {
+    tc_client *client;
+    hdpmsg_result_t last; /* the last reply */
+} tp_remote;
+
+void tp_remote_learner(tp_remote *r, tp_learner *out);
+
+#endif
