@@ -110,9 +110,9 @@ hdp_feat_status parse(const std::vector<unsigned char> &b, hdp_dict &d)
 
 hdp_feat_status check_frame(const std::vector<unsigned char> &b)
 {
-    if (b.size() < 12)
-        return std::memcmp(b.data(), magic, std::min<size_t>(b.size(), 8)) ? HDP_FEAT_ERR_DICT_MAGIC
-                                                                           : HDP_FEAT_ERR_DICT_TRUNCATED;
+    if (b.size() < 12) // a prefix of the magic is a truncated dictionary; anything else is not one
+        return (b.empty() || std::memcmp(b.data(), magic, std::min<size_t>(b.size(), 8))) ? HDP_FEAT_ERR_DICT_MAGIC
+                                                                                       : HDP_FEAT_ERR_DICT_TRUNCATED;
     if (std::memcmp(b.data(), magic, 8) != 0)
         return HDP_FEAT_ERR_DICT_MAGIC;
     if (get_u(&b[8], 4) != version)

@@ -1,0 +1,10 @@
+# Tests of the perception part (issue 3): features, PCD files, depth sensor, dataset tools.
+FEATURES_TEST_CXXFLAGS := $(PCL_CFLAGS) $(shell pkg-config --cflags tinyobjloader libzip 2>/dev/null)
+FEATURES_TEST_LIBS := $(shell pkg-config --libs pcl_io 2>/dev/null)
+
+$(BUILD)/tests/features/%.o: CXXFLAGS_ALL += $(FEATURES_TEST_CXXFLAGS) -Wno-deprecated-declarations -DHDP_BUILD_DIR='"$(BUILD)"'
+
+$(BUILD)/tests/features/test_features: $(BUILD)/tests/features/test_features.o $(DATASET_COMMON) $(LIBHDP_FEATURES) $(LIBHDP_SENSOR)
+	$(CXX) -o $@ $^ $(DATASET_LIBS) $(FEATURES_LIBS)
+
+TEST_PROGS += $(BUILD)/tests/features/test_features

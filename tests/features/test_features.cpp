@@ -1,0 +1,447 @@
+// Feature pipeline: key-points, normals and spin images against PCL on real
+// rendered views, bag of words, dictionary determinism and its file.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/features/spin_image.h>
+#include <pcl/point_types.h>
+
+#include "../check.h"
+#include "hdp/features.h"
+#include "real_views.hpp"
+
+namespace {
+
+std::vector<std::vector<float>> g_views; // real views of a chair, a bottle and a cup
+
+const std::vector<std::vector<float>> &views()
+{
+    if (g_views.empty())
+        for (const char *name : {"Oak chair", "Wine bottle", "Coffee cup"})
+            for (auto &v : real_views(name, 3, 11))
+                g_views.push_back(v);
+    return g_views;
+}
+
+size_t n_points(const std::vector<float> &v) { return v.size() / 3; }
+
+// A seeded pseudo-random cloud in a 0.4 m cube, off the origin.
+std::vector<float> random_cloud(size_t n, uint64_t seed)
+{
+    std::vector<float> x(3 * n);
+    for (float &c : x) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        c = 0.4f * float(seed >> 40) / float(1 << 24) - 0.05f;
+    }
+    return x;
+}
+
+void check_keypoints_on(const std::vector<float> &xyz, double vs, const char **why)
+{
+    size_t n = n_points(xyz), k = 0;
+    std::vector<uint32_t> idx(n);
+    *why = nullptr;
+    if (hdp_feat_keypoints(xyz.data(), n, vs, idx.data(), n, &k) != HDP_FEAT_OK) {
+        *why = "status";
+        return;
+    }
+    // brute force: the occupied voxels and the nearest point to each centre
+    std::map<std::array<long, 3>, std::pair<double, size_t>> best;
+    for (size_t i = 0; i < n; i++) {
+        std::array<long, 3> v;
+        double d2 = 0;
+        for (int a = 0; a < 3; a++) {
+            v[size_t(a)] = long(std::floor(double(xyz[3 * i + size_t(a)]) / vs));
+            double c = (double(v[size_t(a)]) + 0.5) * vs - xyz[3 * i + size_t(a)];
+            d2 += c * c;
+        }
+        auto it = best.find(v);
+        if (it == best.end() || d2 < it->second.first)
+            best[v] = {d2, i};
+    }
+    if (k != best.size()) {
+        *why = "count differs from the occupied voxels";
+        return;
+    }
+    std::set<size_t> want, got(idx.begin(), idx.begin() + long(k));
+    for (auto &b : best)
+        want.insert(b.second.second);
+    if (want != got)
+        *why = "a key-point is not the point nearest its voxel centre";
+}
+
+void keypoints_one_per_voxel_nearest_centre(void)
+{
+    const char *why;
+    check_keypoints_on(random_cloud(5000, 3), 0.03, &why);
+    CHECK_MSG(!why, "random cloud: %s", why);
+    CHECK(!views().empty());
+    for (const auto &v : views()) {
+        check_keypoints_on(v, 0.03, &why);
+        CHECK_MSG(!why, "rendered view: %s", why);
+        check_keypoints_on(v, 0.011, &why);
+        CHECK_MSG(!why, "rendered view, VS 0.011: %s", why);
+    }
+}
+
+void keypoints_voxel_too_small_is_an_error(void)
+{
+    std::vector<float> xyz = {0, 0, 0, 1e5f, 1e5f, 1e5f, 1, 2, 3};
+    std::vector<uint32_t> idx(3);
+    size_t k = 99;
+    CHECK(hdp_feat_keypoints(xyz.data(), 3, 0.01, idx.data(), 3, &k) == HDP_FEAT_ERR_VOXEL_RANGE);
+    CHECK(k == 99);
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    hdp_feat_view *v = nullptr;
+    CHECK(hdp_feat_describe(xyz.data(), 3, nullptr, &p, &v) == HDP_FEAT_ERR_VOXEL_RANGE && !v);
+    CHECK(hdp_feat_keypoints(xyz.data(), 3, 0.01, idx.data(), 3, nullptr) == HDP_FEAT_ERR_NULL);
+    CHECK(hdp_feat_keypoints(xyz.data(), 0, 0.01, idx.data(), 3, &k) == HDP_FEAT_ERR_CLOUD_EMPTY);
+    CHECK(hdp_feat_keypoints(xyz.data(), 3, 0.0, idx.data(), 3, &k) == HDP_FEAT_ERR_PARAM);
+    CHECK(hdp_feat_keypoints(xyz.data(), 3, 1.0, idx.data(), 1, &k) == HDP_FEAT_ERR_BUFFER_SMALL);
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const float *xyz, size_t n)
+{
+    pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
+    for (size_t i = 0; i < n; i++)
+        c->push_back(pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));
+    return c;
+}
+
+void normals_equal_pcl_on_real_views(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    for (const auto &xyz : views()) {
+        hdp_feat_view *v = nullptr;
+        CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
+        auto cloud = to_pcl(xyz.data(), n_points(xyz));
+        pcl::IndicesPtr kp(new pcl::Indices(hdp_feat_view_keypoint_index(v),
+                                            hdp_feat_view_keypoint_index(v) + hdp_feat_view_keypoints(v)));
+        pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+        ne.setInputCloud(cloud);
+        ne.setIndices(kp);
+        ne.setRadiusSearch(p.normal_radius_m);
+        pcl::PointCloud<pcl::Normal> ref;
+        ne.compute(ref);
+        size_t compared = 0;
+        for (size_t k = 0; k < ref.size(); k++) {
+            if (!std::isfinite(ref[k].normal_x))
+                continue; // too few neighbours: ours falls back to the view direction
+            const float *n = hdp_feat_view_normals(v) + 3 * k;
+            double dot = n[0] * ref[k].normal_x + n[1] * ref[k].normal_y + n[2] * ref[k].normal_z;
+            CHECK_MSG(dot > 0.9999, "key-point %zu: dot with PCL's normal %f", k, dot);
+            compared++;
+        }
+        CHECK(compared > ref.size() / 2);
+        hdp_feat_view_free(v);
+    }
+}
+
+void spin_images_equal_pcl_on_real_views(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    CHECK(hdp_feat_descriptor_len(&p) == 153);
+    size_t compared = 0;
+    for (const auto &xyz : views()) {
+        hdp_feat_view *v = nullptr;
+        CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
+        const uint32_t K = hdp_feat_view_keypoints(v);
+        auto surface = to_pcl(xyz.data(), n_points(xyz));
+        pcl::PointCloud<pcl::PointXYZ>::Ptr kp(new pcl::PointCloud<pcl::PointXYZ>);
+        pcl::PointCloud<pcl::Normal>::Ptr kn(new pcl::PointCloud<pcl::Normal>);
+        for (uint32_t k = 0; k < K; k++) {
+            kp->push_back((*surface)[hdp_feat_view_keypoint_index(v)[k]]);
+            const float *n = hdp_feat_view_normals(v) + 3 * k;
+            kn->push_back(pcl::Normal(n[0], n[1], n[2]));
+        }
+        pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, pcl::Histogram<153>> si(8, 0.0, 0);
+        si.setInputCloud(kp);
+        si.setInputNormals(kn);
+        si.setSearchSurface(surface);
+        si.setRadiusSearch(p.support_length_m);
+        pcl::PointCloud<pcl::Histogram<153>> ref;
+        si.compute(ref);
+        CHECK(ref.size() == K);
+        const float *ours = hdp_feat_view_descriptors(v);
+        for (uint32_t k = 0; k < K; k++) {
+            double sum = 0;
+            for (int b = 0; b < 153; b++) {
+                float d = std::fabs(ours[153 * k + uint32_t(b)] - ref[k].histogram[b]);
+                CHECK_MSG(d < 1e-5f, "key-point %u bin %d: ours %g, PCL %g", k, b, ours[153 * k + uint32_t(b)],
+                          ref[k].histogram[b]);
+                sum += ours[153 * k + uint32_t(b)];
+            }
+            CHECK_MSG(std::fabs(sum - 1.0) < 1e-4, "image %u sums to %g", k, sum);
+            compared++;
+        }
+        hdp_feat_view_free(v);
+    }
+    CHECK(compared > 200);
+}
+
+// Descriptors of all views (for dictionaries).
+std::vector<float> all_descriptors(const hdp_feat_params &p)
+{
+    std::vector<float> all;
+    for (const auto &xyz : views()) {
+        hdp_feat_view *v = nullptr;
+        if (hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) != HDP_FEAT_OK)
+            continue;
+        const float *d = hdp_feat_view_descriptors(v);
+        all.insert(all.end(), d, d + size_t(hdp_feat_view_keypoints(v)) * hdp_feat_descriptor_len(&p));
+        hdp_feat_view_free(v);
+    }
+    return all;
+}
+
+void dictionary_identical_for_same_seed_and_data(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> d = all_descriptors(p);
+    const size_t n = d.size() / 153;
+    CHECK(n > 200);
+    hdp_dict *a = nullptr, *b = nullptr, *c = nullptr;
+    CHECK(hdp_dict_build(d.data(), n, 153, &p, 40, 5, 20, &a) == HDP_FEAT_OK);
+    CHECK(hdp_dict_build(d.data(), n, 153, &p, 40, 5, 20, &b) == HDP_FEAT_OK);
+    CHECK(hdp_dict_build(d.data(), n, 153, &p, 40, 6, 20, &c) == HDP_FEAT_OK);
+    CHECK(hdp_dict_words(a) == 40 && hdp_dict_dim(a) == 153);
+    CHECK(std::memcmp(hdp_dict_centres(a), hdp_dict_centres(b), 40 * 153 * sizeof(float)) == 0);
+    CHECK(hdp_dict_checksum(a) == hdp_dict_checksum(b));
+    CHECK(hdp_dict_checksum(a) != hdp_dict_checksum(c));
+    // every word is used: k-means++ seeds on distinct points and empty clusters are re-seeded
+    std::vector<uint32_t> w(n);
+    CHECK(hdp_dict_nearest(a, d.data(), n, w.data()) == HDP_FEAT_OK);
+    CHECK(std::set<uint32_t>(w.begin(), w.end()).size() == 40);
+    hdp_dict_free(a);
+    hdp_dict_free(b);
+    hdp_dict_free(c);
+}
+
+void dictionary_rejects_bad_input(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> same(153 * 50, 0.01f);
+    hdp_dict *d = nullptr;
+    CHECK(hdp_dict_build(same.data(), 50, 153, &p, 10, 1, 5, &d) == HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS && !d);
+    CHECK(hdp_dict_build(same.data(), 5, 153, &p, 10, 1, 5, &d) == HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS);
+    CHECK(hdp_dict_build(same.data(), 50, 152, &p, 10, 1, 5, &d) == HDP_FEAT_ERR_DIM);
+    CHECK(hdp_dict_build(same.data(), 50, 153, &p, 1, 1, 5, &d) == HDP_FEAT_ERR_PARAM);
+    same[7] = NAN;
+    CHECK(hdp_dict_build(same.data(), 50, 153, &p, 10, 1, 5, &d) == HDP_FEAT_ERR_PARAM);
+    p.image_width = 1;
+    CHECK(hdp_dict_build(same.data(), 50, 153, &p, 10, 1, 5, &d) == HDP_FEAT_ERR_PARAM);
+}
+
+void bag_of_words_counts_sum_to_keypoints(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> d = all_descriptors(p);
+    hdp_dict *dict = nullptr;
+    CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 60, 2, 20, &dict) == HDP_FEAT_OK);
+    for (const auto &xyz : views()) {
+        std::vector<uint32_t> ids(60);
+        std::vector<hdp_real> counts(60);
+        uint32_t n = 0, kp = 0;
+        CHECK(hdp_feat_cloud_bow(dict, xyz.data(), n_points(xyz), nullptr, ids.data(), counts.data(), 60, &n, &kp) ==
+              HDP_FEAT_OK);
+        double sum = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            CHECK(counts[i] >= 1 && (i == 0 || ids[i] > ids[i - 1]) && ids[i] < 60);
+            sum += counts[i];
+        }
+        CHECK_MSG(sum == kp && kp > 0, "counts sum to %g, %u key-points", sum, kp);
+        // each key-point's word is the nearest centre (brute force, double precision)
+        hdp_feat_view *v = nullptr;
+        CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
+        std::vector<uint32_t> w(kp);
+        CHECK(hdp_dict_nearest(dict, hdp_feat_view_descriptors(v), kp, w.data()) == HDP_FEAT_OK);
+        for (uint32_t k = 0; k < kp; k++) {
+            const float *x = hdp_feat_view_descriptors(v) + 153 * k;
+            double best = HUGE_VAL, got = 0;
+            for (uint32_t c = 0; c < 60; c++) {
+                double s = 0;
+                for (int b = 0; b < 153; b++) {
+                    double e = double(x[b]) - hdp_dict_centres(dict)[153 * c + uint32_t(b)];
+                    s += e * e;
+                }
+                best = std::min(best, s);
+                if (c == w[k])
+                    got = s;
+            }
+            CHECK_MSG(got <= best + 1e-6, "key-point %u: word at %g, nearest at %g", k, got, best);
+        }
+        hdp_feat_view_free(v);
+        CHECK(hdp_feat_cloud_bow(dict, xyz.data(), n_points(xyz), nullptr, ids.data(), counts.data(), 1, &n, &kp) ==
+              HDP_FEAT_ERR_BUFFER_SMALL);
+    }
+    hdp_dict_free(dict);
+}
+
+std::vector<unsigned char> slurp(const char *path)
+{
+    std::vector<unsigned char> b;
+    if (FILE *f = std::fopen(path, "rb")) {
+        int c;
+        while ((c = std::fgetc(f)) != EOF)
+            b.push_back((unsigned char)c);
+        std::fclose(f);
+    }
+    return b;
+}
+
+void spit(const char *path, const std::vector<unsigned char> &b)
+{
+    FILE *f = std::fopen(path, "wb");
+    if (!b.empty())
+        std::fwrite(b.data(), 1, b.size(), f);
+    std::fclose(f);
+}
+
+hdp_feat_status load_status(const char *path)
+{
+    hdp_dict *d = nullptr;
+    hdp_feat_status st = hdp_dict_load(path, &d);
+    hdp_dict_free(d);
+    return st;
+}
+
+void dictionary_file_roundtrip_and_corruption(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    p.voxel_size_m = 0.025;
+    std::vector<float> d = all_descriptors(p);
+    hdp_dict *a = nullptr, *b = nullptr;
+    CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 30, 9, 10, &a) == HDP_FEAT_OK);
+    const char *path = "build/test-features-dict.bin";
+    CHECK(hdp_dict_save(a, path) == HDP_FEAT_OK);
+    CHECK(hdp_dict_load(path, &b) == HDP_FEAT_OK);
+    CHECK(hdp_dict_checksum(a) == hdp_dict_checksum(b));
+    CHECK(std::memcmp(hdp_dict_centres(a), hdp_dict_centres(b), 30 * 153 * sizeof(float)) == 0);
+    hdp_feat_params q;
+    hdp_dict_params(b, &q);
+    CHECK(q.voxel_size_m == 0.025 && q.image_width == 8 && q.support_length_m == 0.1);
+    hdp_dict_free(a);
+    hdp_dict_free(b);
+    const std::vector<unsigned char> good = slurp(path);
+    const char *bad = "build/test-features-bad.bin";
+    std::vector<unsigned char> x = good;
+    x[100] ^= 0x40;
+    spit(bad, x);
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_CHECKSUM);
+    spit(bad, std::vector<unsigned char>(good.begin(), good.begin() + long(good.size() / 2)));
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_TRUNCATED);
+    spit(bad, std::vector<unsigned char>(good.begin(), good.begin() + 20));
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_TRUNCATED);
+    x = good;
+    x[0] = 'X';
+    spit(bad, x);
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_MAGIC);
+    x = good;
+    x[8] = 9;
+    spit(bad, x);
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_VERSION);
+    x = good;
+    x.push_back(0);
+    spit(bad, x);
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_CORRUPT);
+    spit(bad, {});
+    CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_MAGIC);
+    CHECK(load_status("build/no-such-dictionary.bin") == HDP_FEAT_ERR_IO_OPEN);
+    CHECK(hdp_dict_save(nullptr, path) == HDP_FEAT_ERR_NULL);
+    std::remove(bad);
+    std::remove(path);
+}
+
+void describe_rejects_bad_clouds(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    hdp_feat_view *v = nullptr;
+    std::vector<float> xyz = random_cloud(100, 1);
+    CHECK(hdp_feat_describe(xyz.data(), 0, nullptr, &p, &v) == HDP_FEAT_ERR_CLOUD_EMPTY && !v);
+    xyz[40] = INFINITY;
+    CHECK(hdp_feat_describe(xyz.data(), 100, nullptr, &p, &v) == HDP_FEAT_ERR_CLOUD_NONFINITE && !v);
+    xyz[40] = 0.1f;
+    p.support_length_m = -1;
+    CHECK(hdp_feat_describe(xyz.data(), 100, nullptr, &p, &v) == HDP_FEAT_ERR_PARAM && !v);
+    hdp_feat_params_default(&p);
+    p.image_width = 5; // any width works, not only PCL's precompiled 8
+    CHECK(hdp_feat_describe(xyz.data(), 100, nullptr, &p, &v) == HDP_FEAT_OK);
+    CHECK(hdp_feat_descriptor_len(&p) == 66 && hdp_feat_view_keypoints(v) > 0);
+    hdp_feat_view_free(v);
+    for (int s = 0; s < HDP_FEAT_STATUS_COUNT + 1; s++)
+        CHECK(hdp_feat_status_str(hdp_feat_status(s)) != nullptr);
+}
+
+void support_angle_keeps_only_aligned_neighbours(void)
+{
+    // two perpendicular planes meeting at x = 0: at a key-point far from the
+    // edge with a support angle of 45 degrees, the other plane drops out
+    std::vector<float> xyz;
+    for (int i = 0; i < 40; i++)
+        for (int j = 0; j < 40; j++) {
+            float a = float(i) * 0.005f, b = float(j) * 0.005f - 0.1f;
+            xyz.insert(xyz.end(), {a, b, 1.0f});        // plane z = 1
+            xyz.insert(xyz.end(), {0.0f, b, 1.0f - a}); // plane x = 0
+        }
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    hdp_feat_view *all = nullptr, *aligned = nullptr;
+    CHECK(hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &all) == HDP_FEAT_OK);
+    p.support_angle_cos = std::cos(M_PI / 4);
+    CHECK(hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &aligned) == HDP_FEAT_OK);
+    size_t differ = 0;
+    const uint32_t K = hdp_feat_view_keypoints(all);
+    for (size_t i = 0; i < size_t(K) * 153; i++)
+        differ += std::fabs(hdp_feat_view_descriptors(all)[i] - hdp_feat_view_descriptors(aligned)[i]) > 1e-6f;
+    CHECK(differ > 0);
+    // a key-point on a plane, over 0.1 m from the other: its image has no out-of-plane mass
+    for (uint32_t k = 0; k < K; k++) {
+        const float *q = &xyz[3 * size_t(hdp_feat_view_keypoint_index(aligned)[k])];
+        const float *d = hdp_feat_view_descriptors(aligned) + 153 * k;
+        if (!(q[2] == 1.0f && q[0] > 0.06f && q[0] < 0.14f))
+            continue;
+        double off = 0; // columns beta != 0 (|beta| beyond one bin) hold the other plane
+        for (int r = 0; r < 9; r++)
+            for (int c = 0; c < 17; c++)
+                if (c < 7 || c > 9)
+                    off += d[r * 17 + c];
+        CHECK_MSG(off < 1e-6, "key-point %u keeps %g of the other plane", k, off);
+    }
+    hdp_feat_view_free(all);
+    hdp_feat_view_free(aligned);
+}
+
+} // namespace
+
+int main(void)
+{
+    if (furniture_archives().empty()) {
+        std::printf("SKIP features: sweethome3d-furniture is not installed (make deps)\n");
+        return 0;
+    }
+    RUN(keypoints_one_per_voxel_nearest_centre);
+    RUN(keypoints_voxel_too_small_is_an_error);
+    RUN(normals_equal_pcl_on_real_views);
+    RUN(spin_images_equal_pcl_on_real_views);
+    RUN(dictionary_identical_for_same_seed_and_data);
+    RUN(dictionary_rejects_bad_input);
+    RUN(bag_of_words_counts_sum_to_keypoints);
+    RUN(dictionary_file_roundtrip_and_corruption);
+    RUN(describe_rejects_bad_clouds);
+    RUN(support_angle_keeps_only_aligned_neighbours);
+    CHECK_EXIT();
+}
