@@ -8,3 +8,13 @@ $(BUILD)/tests/features/test_features: $(BUILD)/tests/features/test_features.o $
 	$(CXX) -o $@ $^ $(DATASET_LIBS) $(FEATURES_LIBS)
 
 TEST_PROGS += $(BUILD)/tests/features/test_features
+
+$(BUILD)/tests/features/test_depth_sensor: $(BUILD)/tests/features/test_depth_sensor.o $(LIBHDP_SENSOR)
+	$(CC) -o $@ $^ -lm
+
+TEST_PROGS += $(BUILD)/tests/features/test_depth_sensor
+
+$(BUILD)/tests/features/test_pcd: $(BUILD)/tests/features/test_pcd.o $(LIBHDP_FEATURES)
+	$(CXX) -o $@ $^ $(FEATURES_TEST_LIBS) $(FEATURES_LIBS)
+
+TEST_PROGS += $(BUILD)/tests/features/test_pcd
