@@ -18,3 +18,9 @@ $(ROBOT_TEST_DIR)/test_collision: $(BUILD)/tests/robot/test_collision.o $(ARM_LI
 	$(CXX) -o $@ $^ $(ARM_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_collision
+
+$(ROBOT_TEST_DIR)/test_sim: $(BUILD)/tests/robot/test_sim.o $(SIM_LIB) $(ARM_LIB) $(CAN_LIB) | $(SIM_MESHES)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_sim

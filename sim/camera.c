@@ -1,0 +1,179 @@
+/* The depth camera: mj_ray per pixel for the true hit, the shared sensor model
+ * (include/hdp/depth_sensor.h) for noise, quantisation and drop-outs, and PNG
+ * pictures of the scene and of the depth image. mj_ray gives no surface
+ * normal, so each pixel's normal comes from its neighbours' hit points. */
+#include "sim.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stb/stb_image_write.h>
+
+#include "hdp/workcell.h"
+
+static void normalise(double v[3])
+{
+    double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (n > 0)
+        for (int i = 0; i < 3; i++)
+            v[i] /= n;
+}
+
+static void cross(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Camera-to-world rotation looking from the work cell's camera position at its target. */
+static void look_at(double R[9], double t[3])
+{
+    double z[3] = {HDP_WC_CAM_LOOK_X - HDP_WC_CAM_X, HDP_WC_CAM_LOOK_Y - HDP_WC_CAM_Y,
+                   HDP_WC_CAM_LOOK_Z - HDP_WC_CAM_Z};
+    double up[3] = {0, 0, 1}, x[3], y[3];
+    normalise(z);
+    cross(z, up, x);
+    normalise(x);
+    cross(z, x, y);
+    for (int i = 0; i < 3; i++) {
+        R[3 * i] = x[i];
+        R[3 * i + 1] = y[i];
+        R[3 * i + 2] = z[i];
+    }
+    t[0] = HDP_WC_CAM_X;
+    t[1] = HDP_WC_CAM_Y;
+    t[2] = HDP_WC_CAM_Z;
+}
+
+int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
+{
+    memset(c, 0, sizeof *c);
+    hdp_depth_camera_default(&c->cam);
+    c->cam.width_px = width_px;
+    c->cam.height_px = height_px;
+    if (hdp_depth_camera_check(&c->cam) != HDP_DEPTH_OK)
+        return -1;
+    look_at(c->R, c->t);
+    size_t n = (size_t)width_px * height_px;
+    c->hit_dist = malloc(n * sizeof *c->hit_dist);
+    c->hit_geom = malloc(n * sizeof *c->hit_geom);
+    c->xyz = malloc(3 * n * sizeof *c->xyz);
+    c->depth = malloc(n * sizeof *c->depth);
+    if (!c->hit_dist || !c->hit_geom || !c->xyz || !c->depth) {
+        sim_camera_free(c);
+        return -1;
+    }
+    return 0;
+}
+
+void sim_camera_free(sim_camera *c)
+{
+    free(c->hit_dist);
+    free(c->hit_geom);
+    free(c->xyz);
+    free(c->depth);
+    memset(c, 0, sizeof *c);
+}
+
+static void world_ray(const sim_camera *c, uint32_t u, uint32_t v, double cam_dir[3], double dir[3])
+{
+    hdp_depth_ray(&c->cam, u, v, cam_dir);
+    for (int i = 0; i < 3; i++)
+        dir[i] = c->R[3 * i] * cam_dir[0] + c->R[3 * i + 1] * cam_dir[1] + c->R[3 * i + 2] * cam_dir[2];
+}
+
+static int hit_point(const sim_camera *c, int u, int v, double p[3])
+{
+    int w = (int)c->cam.width_px, h = (int)c->cam.height_px;
+    if (u < 0 || v < 0 || u >= w || v >= h || c->hit_dist[v * w + u] <= 0)
+        return 0;
+    double cd[3], dir[3];
+    world_ray(c, (uint32_t)u, (uint32_t)v, cd, dir);
+    for (int i = 0; i < 3; i++)
+        p[i] = c->t[i] + c->hit_dist[v * w + u] * dir[i];
+    return 1;
+}
+
+/* |cos| of the incidence angle at pixel (u, v) from neighbouring hits on the same geom. */
+static double incidence(const sim_camera *c, int u, int v, const double dir[3])
+{
+    int w = (int)c->cam.width_px, g = c->hit_geom[v * w + u];
+    double p[3], a[3], b[3];
+    if (!hit_point(c, u, v, p))
+        return 1;
+    for (int s = 1; s >= -1; s -= 2) {
+        int ua = u + s, vb = v + s;
+        if (!hit_point(c, ua, v, a) || !hit_point(c, u, vb, b) || c->hit_geom[v * w + ua] != g ||
+            c->hit_geom[vb * w + u] != g)
+            continue;
+        double da[3], db[3], n[3];
+        for (int i = 0; i < 3; i++) {
+            da[i] = a[i] - p[i];
+            db[i] = b[i] - p[i];
+        }
+        cross(da, db, n);
+        normalise(n);
+        return fabs(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]);
+    }
+    return 1;
+}
+
+void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame)
+{
+    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    for (uint32_t v = 0; v < h; v++)
+        for (uint32_t u = 0; u < w; u++) {
+            double cd[3], dir[3];
+            int geom = -1;
+            world_ray(c, u, v, cd, dir);
+            mjtNum dist = mj_ray(m, d, c->t, dir, NULL, 1, -1, &geom);
+            c->hit_dist[v * w + u] = (float)dist;
+            c->hit_geom[v * w + u] = geom;
+        }
+    c->n = 0;
+    for (uint32_t v = 0; v < h; v++)
+        for (uint32_t u = 0; u < w; u++) {
+            size_t px = (size_t)v * w + u;
+            c->depth[px] = 0;
+            if (c->hit_dist[px] <= 0)
+                continue;
+            double cd[3], dir[3], z;
+            world_ray(c, u, v, cd, dir);
+            double cos_inc = incidence(c, (int)u, (int)v, dir);
+            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, frame * w * h + px, &z))
+                continue;
+            c->depth[px] = (float)z;
+            for (int i = 0; i < 3; i++) /* along the ray to depth z */
+                c->xyz[3 * c->n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
+            c->n++;
+        }
+}
+
+int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,
+                         const char *depth_path)
+{
+    int w = (int)c->cam.width_px, h = (int)c->cam.height_px;
+    unsigned char *rgb = malloc((size_t)w * h * 3), *gray = malloc((size_t)w * h);
+    if (!rgb || !gray) {
+        free(rgb);
+        free(gray);
+        return -1;
+    }
+    for (int v = 0; v < h; v++)
+        for (int u = 0; u < w; u++) {
+            int px = v * w + u, g = c->hit_geom[px];
+            double cd[3], dir[3];
+            world_ray(c, (uint32_t)u, (uint32_t)v, cd, dir);
+            double shade = g >= 0 && c->hit_dist[px] > 0 ? 0.25 + 0.75 * incidence(c, u, v, dir) : 0;
+            for (int k = 0; k < 3; k++)
+                rgb[3 * px + k] = g >= 0 ? (unsigned char)(255 * shade * m->geom_rgba[4 * g + k])
+                                         : (unsigned char)(k == 2 ? 230 : 200);
+            double z = c->depth[px]; /* near is bright, no return is black */
+            gray[px] = z > 0 ? (unsigned char)(255 * fmax(0, fmin(1, 1.0 - (z - 0.4) / 1.2))) : 0;
+        }
+    int ok = stbi_write_png(scene_path, w, h, 3, rgb, w * 3) && stbi_write_png(depth_path, w, h, 1, gray, w);
+    free(rgb);
+    free(gray);
+    return ok ? 0 : -1;
+}

@@ -1,0 +1,23 @@
+# The MuJoCo 2.2 sim: build/sim/libhdp_sim.a (world, drives, camera), the
+# sim process build/sim/hdp_sim, and the objects' meshes exported at build time
+# from sweethome3d-furniture into build/sim/meshes (never committed).
+SIM_SRCS   := sim/mjcf.c sim/world.c sim/drives.c sim/camera.c
+SIM_LIB    := $(BUILD)/sim/libhdp_sim.a
+SIM_SENSOR := $(BUILD)/libhdp/sensor/depth_sensor.o
+SIM_LIBS   := -lmujoco -lstb -lpthread -lm
+SIM_MESHES := $(BUILD)/sim/meshes/inventory.tsv
+FURNITURE  ?= /usr/share/sweethome3d/furniture
+
+$(SIM_LIB): $(SIM_SRCS:%.c=$(BUILD)/%.o) $(SIM_SENSOR)
+	@mkdir -p $(dir $@)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/sim/mesh_export: $(BUILD)/sim/mesh_export.o $(BUILD)/tools/dataset/catalog.o $(BUILD)/tools/dataset/mesh.o
+	$(CXX) -o $@ $^ -lzip -ltinyobjloader
+
+$(SIM_MESHES): sim/objects.tsv $(BUILD)/sim/mesh_export
+	@mkdir -p $(dir $@)
+	$(BUILD)/sim/mesh_export sim/objects.tsv $(FURNITURE) $(abspath $(dir $@))
+
+ALL_TARGETS += $(SIM_LIB) $(SIM_MESHES)

@@ -1,0 +1,108 @@
+/* The MuJoCo 2.2 world of the robot: UR5e, gripper, table, bin, objects;
+ * the CAN drive nodes; the ray-cast depth camera. Internal to sim/. */
+#ifndef HDP_SIM_SIM_H
+#define HDP_SIM_SIM_H
+
+#include <mujoco/mujoco.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hdp/can.h"
+#include "hdp/depth_sensor.h"
+#include "hdp/ur5e.h"
+
+#define SIM_MAX_OBJECTS 24
+#define SIM_NAME_MAX 32
+#define SIM_TIMESTEP_S 0.001 /* physics at 1 kHz: two steps per 2 ms control cycle */
+
+typedef struct sim_object {
+    char name[SIM_NAME_MAX];
+    char label[SIM_NAME_MAX];
+    char stl[256];
+    double size[3];    /* metres, bounding box at zero yaw */
+    double mass;       /* kg */
+    int body, qadr, dofadr, geom;
+    int contype, conaffinity; /* saved while grasped */
+} sim_object;
+
+typedef struct sim_world {
+    mjModel *m;
+    mjData *d;
+    int qadr[HDP_UR5E_DOF], dofadr[HDP_UR5E_DOF], act[HDP_UR5E_DOF];
+    int finger_qadr[2], finger_act[2];
+    int gripper_body;
+    sim_object obj[SIM_MAX_OBJECTS];
+    int nobj;
+    int grasped;              /* object index, -1 when none */
+    double grasp_pos[3];      /* object pose in the gripper body frame while grasped */
+    double grasp_quat[4];
+    double grasp_width;       /* finger opening when the grasp closed, metres */
+} sim_world;
+
+/* Reads the inventory (mesh_export's inventory.tsv). */
+int sim_read_inventory(const char *path, sim_object *obj, int cap, int *n, char *err, size_t errlen);
+/* The MJCF of the whole world into buf; returns bytes written (0: too small). */
+size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap);
+/* Builds and loads the world with the arm at q0; err gets MuJoCo's message. */
+int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[HDP_UR5E_DOF],
+                   char *err, size_t errlen);
+void sim_world_free(sim_world *w);
+
+/* One physics step driving the joints to (q, qd) and the fingers to width. */
+void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[HDP_UR5E_DOF],
+                    double width_m);
+void sim_world_joints(const sim_world *w, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF]);
+double sim_world_gripper_width(const sim_world *w);
+int sim_world_find(const sim_world *w, const char *name);
+/* Puts object i on the table at (x, y) with yaw, or parks it off the table. */
+void sim_world_place(sim_world *w, int i, double x, double y, double yaw);
+void sim_world_park(sim_world *w, int i);
+/* The torque the PD drive applies for joint j (N m), for the tests. */
+double sim_world_torque(const sim_world *w, int j);
+
+/* ---- CAN drive nodes: commands latched on SYNC, watchdog hold ---- */
+#define SIM_WATCHDOG_NS 100000000LL /* 100 ms */
+
+typedef struct sim_drives {
+    hdp_can_rx rx;
+    double pend_q[HDP_CAN_NODES], pend_v[HDP_CAN_NODES];
+    uint8_t pend_flags[HDP_CAN_NODES], pend_have[HDP_CAN_NODES];
+    double q[HDP_CAN_NODES], v[HDP_CAN_NODES]; /* active targets (radians, rad/s; gripper metres) */
+    uint8_t enabled[HDP_CAN_NODES], fault[HDP_CAN_NODES], emcy_due[HDP_CAN_NODES];
+    int64_t last_cmd_ns[HDP_CAN_NODES];
+    uint8_t seq_state[HDP_CAN_NODES], seq_emcy[HDP_CAN_NODES];
+    uint32_t watchdog_faults;
+} sim_drives;
+
+void sim_drives_init(sim_drives *dr, const double pos[HDP_CAN_NODES]);
+/* Feeds one received frame; returns 1 for a SYNC (reply with state frames). */
+int sim_drives_on_frame(sim_drives *dr, const struct can_frame *f, int64_t now_ns);
+/* Holds every node whose watchdog expired at its measured position pos. */
+void sim_drives_watchdog(sim_drives *dr, const double pos[HDP_CAN_NODES], int64_t now_ns);
+/* State frames of all nodes (measured pos, vel) into out; returns the count. */
+int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
+                            const double vel[HDP_CAN_NODES], int grasped, struct can_frame *out);
+/* EMCY frames due (one per new fault); returns the count. */
+int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out);
+int sim_drives_any_fault(const sim_drives *dr);
+
+/* ---- depth camera by mj_ray ---- */
+typedef struct sim_camera {
+    hdp_depth_camera cam;
+    double R[9], t[3];        /* camera to world (camera x right, y down, z forward) */
+    float *hit_dist;          /* [h][w] metres along each ray, <= 0: no hit */
+    int *hit_geom;            /* [h][w] */
+    float *xyz;               /* [h][w][3] world-frame returns */
+    float *depth;             /* [h][w] measured depth (m), 0: no return */
+    size_t n;                 /* returns in xyz */
+} sim_camera;
+
+int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);
+void sim_camera_free(sim_camera *c);
+/* Casts every pixel in the data d (kinematics done) and applies the sensor model. */
+void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame);
+/* A Lambert-shaded picture and a depth picture of the last render (PNG). */
+int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,
+                         const char *depth_path);
+
+#endif

@@ -1,0 +1,275 @@
+/* The MuJoCo world: loading, joint drives, grasping, placing objects. */
+#include "sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hdp/workcell.h"
+
+/* PD drive gains per joint: N m/rad and N m s/rad. */
+static const double kp[HDP_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};
+static const double kd[HDP_UR5E_DOF] = {150, 150, 100, 20, 20, 10};
+#define OBJECT_MASS_KG 0.15
+
+int sim_read_inventory(const char *path, sim_object *obj, int cap, int *n, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "cannot read inventory %s", path);
+        return -1;
+    }
+    char line[1024];
+    *n = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == '\n')
+            continue;
+        if (*n >= cap) {
+            snprintf(err, errlen, "%s: more than %d objects", path, cap);
+            fclose(f);
+            return -1;
+        }
+        sim_object *o = &obj[*n];
+        memset(o, 0, sizeof *o);
+        if (sscanf(line, "%31s %31s %255s %lf %lf %lf", o->name, o->label, o->stl, &o->size[0],
+                   &o->size[1], &o->size[2]) != 6) {
+            snprintf(err, errlen, "%s: bad line: %.60s", path, line);
+            fclose(f);
+            return -1;
+        }
+        o->mass = OBJECT_MASS_KG;
+        (*n)++;
+    }
+    fclose(f);
+    return 0;
+}
+
+static int id_of(const mjModel *m, int type, const char *name)
+{
+    return mj_name2id(m, type, name);
+}
+
+static int bind_ids(sim_world *w)
+{
+    const mjModel *m = w->m;
+    char name[48];
+    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+        snprintf(name, sizeof name, "j%d", j + 1);
+        int jid = id_of(m, mjOBJ_JOINT, name);
+        snprintf(name, sizeof name, "m%d", j + 1);
+        w->act[j] = id_of(m, mjOBJ_ACTUATOR, name);
+        if (jid < 0 || w->act[j] < 0)
+            return -1;
+        w->qadr[j] = m->jnt_qposadr[jid];
+        w->dofadr[j] = m->jnt_dofadr[jid];
+    }
+    for (int s = 0; s < 2; s++) {
+        snprintf(name, sizeof name, "finger%d", s);
+        int jid = id_of(m, mjOBJ_JOINT, name);
+        snprintf(name, sizeof name, "f%d", s);
+        w->finger_act[s] = id_of(m, mjOBJ_ACTUATOR, name);
+        if (jid < 0 || w->finger_act[s] < 0)
+            return -1;
+        w->finger_qadr[s] = m->jnt_qposadr[jid];
+    }
+    w->gripper_body = id_of(m, mjOBJ_BODY, "gripper");
+    for (int i = 0; i < w->nobj; i++) {
+        sim_object *o = &w->obj[i];
+        snprintf(name, sizeof name, "obj_%s", o->name);
+        o->body = id_of(m, mjOBJ_BODY, name);
+        o->geom = id_of(m, mjOBJ_GEOM, name);
+        int jid = id_of(m, mjOBJ_JOINT, name);
+        if (o->body < 0 || o->geom < 0 || jid < 0)
+            return -1;
+        o->qadr = m->jnt_qposadr[jid];
+        o->dofadr = m->jnt_dofadr[jid];
+        o->contype = m->geom_contype[o->geom];
+        o->conaffinity = m->geom_conaffinity[o->geom];
+    }
+    return w->gripper_body < 0 ? -1 : 0;
+}
+
+int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[HDP_UR5E_DOF],
+                   char *err, size_t errlen)
+{
+    memset(w, 0, sizeof *w);
+    w->grasped = -1;
+    if (n > SIM_MAX_OBJECTS) {
+        snprintf(err, errlen, "too many objects");
+        return -1;
+    }
+    memcpy(w->obj, obj, (size_t)n * sizeof *obj);
+    w->nobj = n;
+    size_t cap = 1 << 20;
+    char *xml = malloc(cap);
+    mjVFS *vfs = malloc(sizeof *vfs);
+    if (!xml || !vfs) {
+        free(xml);
+        free(vfs);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    size_t len = sim_mjcf(obj, n, xml, cap);
+    mj_defaultVFS(vfs);
+    int rc = -1;
+    if (len && mj_makeEmptyFileVFS(vfs, "workcell.xml", (int)len) == 0) {
+        memcpy(vfs->filedata[mj_findFileVFS(vfs, "workcell.xml")], xml, len);
+        w->m = mj_loadXML("workcell.xml", vfs, err, (int)errlen);
+    }
+    mj_deleteVFS(vfs);
+    free(vfs);
+    free(xml);
+    if (w->m && (w->d = mj_makeData(w->m)) && bind_ids(w) == 0) {
+        for (int j = 0; j < HDP_UR5E_DOF; j++)
+            w->d->qpos[w->qadr[j]] = q0[j];
+        for (int i = 0; i < n; i++)
+            sim_world_park(w, i);
+        mj_forward(w->m, w->d);
+        rc = 0;
+    } else if (w->m) {
+        snprintf(err, errlen, "model lacks an expected joint, actuator or body");
+    }
+    return rc;
+}
+
+void sim_world_free(sim_world *w)
+{
+    if (w->d)
+        mj_deleteData(w->d);
+    if (w->m)
+        mj_deleteModel(w->m);
+    w->d = NULL;
+    w->m = NULL;
+}
+
+void sim_world_joints(const sim_world *w, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF])
+{
+    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+        q[j] = w->d->qpos[w->qadr[j]];
+        qd[j] = w->d->qvel[w->dofadr[j]];
+    }
+}
+
+double sim_world_gripper_width(const sim_world *w)
+{
+    return w->d->qpos[w->finger_qadr[0]] + w->d->qpos[w->finger_qadr[1]];
+}
+
+int sim_world_find(const sim_world *w, const char *name)
+{
+    for (int i = 0; i < w->nobj; i++)
+        if (strcmp(w->obj[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+static void set_free_pose(sim_world *w, int i, const double pos[3], const double quat[4])
+{
+    mjtNum *q = w->d->qpos + w->obj[i].qadr;
+    for (int k = 0; k < 3; k++)
+        q[k] = pos[k];
+    for (int k = 0; k < 4; k++)
+        q[3 + k] = quat[k];
+    for (int k = 0; k < 6; k++)
+        w->d->qvel[w->obj[i].dofadr + k] = 0;
+}
+
+static void release(sim_world *w)
+{
+    if (w->grasped < 0)
+        return;
+    sim_object *o = &w->obj[w->grasped];
+    w->m->geom_contype[o->geom] = o->contype;
+    w->m->geom_conaffinity[o->geom] = o->conaffinity;
+    w->grasped = -1;
+}
+
+void sim_world_place(sim_world *w, int i, double x, double y, double yaw)
+{
+    if (i == w->grasped)
+        release(w);
+    double pos[3] = {x, y, 0.002}, quat[4] = {cos(yaw / 2), 0, 0, sin(yaw / 2)};
+    set_free_pose(w, i, pos, quat);
+    mj_forward(w->m, w->d);
+}
+
+void sim_world_park(sim_world *w, int i)
+{
+    if (i == w->grasped)
+        release(w);
+    double pos[3] = {3.0 + 0.3 * i, 3.0, -0.745}, quat[4] = {1, 0, 0, 0};
+    set_free_pose(w, i, pos, quat);
+}
+
+double sim_world_torque(const sim_world *w, int j)
+{
+    return w->d->ctrl[w->act[j]];
+}
+
+/* The object index touched by both fingers, or -1. */
+static int pinched_object(const sim_world *w)
+{
+    const mjModel *m = w->m;
+    const mjData *d = w->d;
+    int f0 = mj_name2id(m, mjOBJ_GEOM, "finger0"), f1 = mj_name2id(m, mjOBJ_GEOM, "finger1");
+    for (int i = 0; i < w->nobj; i++) {
+        int g = w->obj[i].geom, touch0 = 0, touch1 = 0;
+        for (int c = 0; c < d->ncon; c++) {
+            int a = d->contact[c].geom1, b = d->contact[c].geom2;
+            touch0 |= (a == f0 && b == g) || (b == f0 && a == g);
+            touch1 |= (a == f1 && b == g) || (b == f1 && a == g);
+        }
+        if (touch0 && touch1)
+            return i;
+    }
+    return -1;
+}
+
+/* Grasped objects follow the gripper rigidly (kinematic attachment): the
+ * fingers close physically until both touch the object, then it is held. */
+static void grasp_update(sim_world *w, double width_cmd)
+{
+    mjData *d = w->d;
+    const mjtNum *gp = d->xpos + 3 * w->gripper_body, *gq = d->xquat + 4 * w->gripper_body;
+    if (w->grasped < 0) {
+        int i = width_cmd < sim_world_gripper_width(w) ? pinched_object(w) : -1;
+        if (i < 0)
+            return;
+        sim_object *o = &w->obj[i];
+        mjtNum inv[4], dp[3];
+        mju_negQuat(inv, gq);
+        mju_sub3(dp, d->xpos + 3 * o->body, gp);
+        mju_rotVecQuat(w->grasp_pos, dp, inv);
+        mju_mulQuat(w->grasp_quat, inv, d->xquat + 4 * o->body);
+        w->m->geom_contype[o->geom] = 0;
+        w->m->geom_conaffinity[o->geom] = 0;
+        w->grasped = i;
+        w->grasp_width = sim_world_gripper_width(w);
+        return;
+    }
+    mjtNum pos[3], quat[4];
+    mju_rotVecQuat(pos, w->grasp_pos, gq);
+    mju_addTo3(pos, gp);
+    mju_mulQuat(quat, gq, w->grasp_quat);
+    set_free_pose(w, w->grasped, pos, quat);
+}
+
+void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[HDP_UR5E_DOF],
+                    double width_m)
+{
+    mjData *d = w->d;
+    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+        double tau = kp[j] * (q[j] - d->qpos[w->qadr[j]]) + kd[j] * (qd[j] - d->qvel[w->dofadr[j]]) +
+                     d->qfrc_bias[w->dofadr[j]];
+        d->ctrl[w->act[j]] = fmax(-hdp_ur5e_torque_max[j], fmin(hdp_ur5e_torque_max[j], tau));
+    }
+    /* the fingers stay on a held object until commanded wider than it */
+    if (w->grasped >= 0 && width_m > w->grasp_width + 0.005)
+        release(w);
+    double target = w->grasped >= 0 ? w->grasp_width : width_m;
+    for (int s = 0; s < 2; s++)
+        d->ctrl[w->finger_act[s]] = fmax(0.0, fmin(HDP_GRIPPER_OPEN_MAX, target)) / 2;
+    mj_step(w->m, d);
+    grasp_update(w, width_m);
+}

@@ -1,0 +1,285 @@
+/* The MuJoCo world: the MJCF matches the DH kinematics, the drives hold and
+ * track, grasping, the CAN drive nodes' watchdog, the depth camera. */
+#include "../../sim/sim.h"
+#include "../check.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "hdp/workcell.h"
+
+#define PI 3.14159265358979323846
+
+static sim_object inv[SIM_MAX_OBJECTS];
+static int ninv;
+static sim_world W;
+static const double home[6] = HDP_WC_HOME_Q;
+
+static void run_steps(sim_world *w, const double q[6], double width, int steps)
+{
+    double zero[6] = {0};
+    for (int k = 0; k < steps; k++)
+        sim_world_step(w, q, zero, width);
+}
+
+static void mjcf_matches_dh_kinematics(void)
+{
+    unsigned s = 99;
+    int tcp = mj_name2id(W.m, mjOBJ_SITE, "tcp");
+    CHECK(tcp >= 0);
+    for (int k = 0; k < 50; k++) {
+        double q[6];
+        for (int j = 0; j < 6; j++) {
+            s = s * 1103515245u + 12345u;
+            q[j] = ((s >> 8) / 16777216.0 * 2 - 1) * PI;
+            W.d->qpos[W.qadr[j]] = q[j];
+        }
+        mj_kinematics(W.m, W.d);
+        hdp_pose f;
+        hdp_ur5e_fk(q, &f);
+        double tcp_dh[3], local[3] = {0, 0, HDP_GRIPPER_TCP_Z};
+        hdp_pose_apply(&f, local, tcp_dh);
+        for (int i = 0; i < 3; i++)
+            CHECK_MSG(fabs(W.d->site_xpos[3 * tcp + i] - tcp_dh[i]) < 1e-6, "axis %d: %g vs %g", i,
+                      W.d->site_xpos[3 * tcp + i], tcp_dh[i]);
+        for (int i = 0; i < 9; i++)
+            CHECK(fabs(W.d->site_xmat[9 * tcp + i] - f.r[i]) < 1e-6);
+    }
+    for (int j = 0; j < 6; j++)
+        W.d->qpos[W.qadr[j]] = home[j];
+    memset(W.d->qvel, 0, sizeof(mjtNum) * (size_t)W.m->nv);
+    mj_forward(W.m, W.d);
+}
+
+static void drives_hold_against_gravity_within_torque_limits(void)
+{
+    double q[6] = {0.2, -1.0, 1.2, -1.5, -1.57, 0.3};
+    double qd[6] = {0};
+    for (int k = 0; k < 3000; k++) { /* 3 s */
+        double a = fmin(1.0, k / 1500.0), t[6];
+        for (int j = 0; j < 6; j++)
+            t[j] = home[j] + a * (q[j] - home[j]);
+        sim_world_step(&W, t, qd, 0.08);
+        for (int j = 0; j < 6; j++)
+            CHECK(fabs(sim_world_torque(&W, j)) <= hdp_ur5e_torque_max[j] + 1e-9);
+    }
+    double now[6], v[6];
+    sim_world_joints(&W, now, v);
+    for (int j = 0; j < 6; j++)
+        CHECK_MSG(fabs(now[j] - q[j]) < 2e-3, "joint %d off by %g rad", j, now[j] - q[j]);
+    CHECK(fabs(sim_world_gripper_width(&W) - 0.08) < 2e-3);
+}
+
+/* Gripper pointing down, TCP at (x, y, z), fingers closing along yaw. */
+static int down_at(double x, double y, double z, double yaw, const double ref[6], double q[6])
+{
+    hdp_pose p;
+    hdp_pose_identity(&p);
+    double c = cos(yaw), s = sin(yaw);
+    double r[9] = {c, s, 0, s, -c, 0, 0, 0, -1};
+    memcpy(p.r, r, sizeof r);
+    p.p[0] = x;
+    p.p[1] = y;
+    p.p[2] = z + HDP_GRIPPER_TCP_Z;
+    /* the elbow-up solution (elbow above the shoulder) nearest ref */
+    double sols[8][6], best = INFINITY;
+    int n = hdp_ur5e_ik_all(&p, sols);
+    for (int i = 0; i < n; i++) {
+        hdp_pose f[7];
+        hdp_ur5e_fk_frames(sols[i], f);
+        double d = 0;
+        for (int j = 0; j < 6; j++)
+            d += (sols[i][j] - ref[j]) * (sols[i][j] - ref[j]);
+        if (f[2].p[2] > f[1].p[2] + 0.1 && d < best) {
+            best = d;
+            memcpy(q, sols[i], sizeof sols[i]);
+        }
+    }
+    return isfinite(best);
+}
+
+static void move_to(const double q_to[6], double width)
+{
+    double q0[6], v[6], q[6], qd[6];
+    sim_world_joints(&W, q0, v);
+    hdp_traj t;
+    hdp_traj_init(&t);
+    if (hdp_traj_append(&t, q0, q_to, 0.5) != HDP_RB_OK)
+        return;
+    int steps = (int)(t.duration / SIM_TIMESTEP_S) + 300;
+    for (int k = 0; k < steps; k++) {
+        hdp_traj_eval(&t, k * SIM_TIMESTEP_S, q, qd);
+        sim_world_step(&W, q, qd, width);
+    }
+}
+
+static void grasp_lift_and_release(void)
+{
+    int i = sim_world_find(&W, "rubiks_cube");
+    CHECK(i >= 0);
+    sim_world_place(&W, i, 0.5, 0.1, 0.3);
+    run_steps(&W, (double[6])HDP_WC_HOME_Q, 0.1, 200);
+    const double *p = W.d->xpos + 3 * W.obj[i].body;
+    CHECK_MSG(fabs(p[2]) < 0.005 && fabs(p[0] - 0.5) < 0.005, "settled at %g %g %g", p[0], p[1], p[2]);
+    double ref[6] = {0, -PI / 2, PI / 2, -PI / 2, -PI / 2, 0}, above[6], at[6];
+    double h = W.obj[i].size[2];
+    CHECK(down_at(0.5, 0.1, h / 2 + 0.15, 0.3, ref, above));
+    CHECK(down_at(0.5, 0.1, h / 2, 0.3, above, at));
+    move_to(above, 0.1);
+    move_to(at, 0.1);
+    CHECK(W.grasped < 0);
+    run_steps(&W, at, 0.0, 400);
+    CHECK_MSG(W.grasped == i, "grasped %d", W.grasped);
+    CHECK(fabs(sim_world_gripper_width(&W) - W.obj[i].size[0]) < 0.01);
+    move_to(above, 0.0);
+    CHECK_MSG(p[2] > 0.12, "lifted to %g", p[2]);
+    run_steps(&W, above, 0.1, 800);
+    CHECK(W.grasped < 0);
+    CHECK_MSG(p[2] < 0.01, "dropped to %g", p[2]);
+    sim_world_park(&W, i);
+}
+
+static struct can_frame cmd(uint8_t node, uint8_t seq, double pos, uint8_t flags)
+{
+    hdp_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = HDP_CAN_COMMAND;
+    m.node = node;
+    m.seq = seq;
+    m.position = pos;
+    m.flags = flags;
+    struct can_frame f;
+    hdp_can_encode(&m, &f);
+    return f;
+}
+
+static struct can_frame sync_frame(uint8_t seq)
+{
+    hdp_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = HDP_CAN_SYNC;
+    m.seq = seq;
+    struct can_frame f;
+    hdp_can_encode(&m, &f);
+    return f;
+}
+
+static void drives_latch_on_sync_and_hold_on_watchdog(void)
+{
+    sim_drives dr;
+    double pos[7] = {0.1, -1.0, 1.0, -1.0, -1.5, 0.0, 0.05};
+    sim_drives_init(&dr, pos);
+    int64_t t = 1000000000;
+    uint8_t seq = 0;
+    for (int k = 0; k < 10; k++, t += 2000000) { /* controller alive at 500 Hz */
+        seq++;
+        for (uint8_t n = 1; n <= 7; n++) {
+            struct can_frame f = cmd(n, seq, n == 7 ? 0.02 : 0.5, HDP_CAN_CTL_ENABLE);
+            CHECK(sim_drives_on_frame(&dr, &f, t) == 0);
+            CHECK(k > 0 || dr.q[n - 1] == pos[n - 1]); /* not before the first SYNC */
+        }
+        struct can_frame s = sync_frame(seq);
+        CHECK(sim_drives_on_frame(&dr, &s, t) == 1);
+        CHECK(dr.q[0] == 0.5 && dr.q[6] == 0.02 && dr.enabled[0]);
+        sim_drives_watchdog(&dr, pos, t);
+        CHECK(!sim_drives_any_fault(&dr));
+    }
+    /* Silence: nothing for up to the watchdog time, then a hold at the measured position. */
+    double measured[7] = {0.45, -0.9, 0.9, -1.1, -1.4, 0.1, 0.03};
+    sim_drives_watchdog(&dr, measured, t + SIM_WATCHDOG_NS - 2000000);
+    CHECK(!sim_drives_any_fault(&dr));
+    sim_drives_watchdog(&dr, measured, t + SIM_WATCHDOG_NS + 1000000);
+    CHECK(sim_drives_any_fault(&dr) && dr.watchdog_faults == 7);
+    for (int n = 0; n < 7; n++)
+        CHECK(dr.q[n] == measured[n] && dr.v[n] == 0);
+    struct can_frame out[8];
+    CHECK(sim_drives_emcy_frames(&dr, out) == 7);
+    hdp_can_msg m;
+    CHECK(hdp_can_decode(&out[2], &m) == HDP_CAN_OK && m.kind == HDP_CAN_EMCY && m.emcy == HDP_CAN_EMCY_HEARTBEAT);
+    CHECK(sim_drives_emcy_frames(&dr, out) == 0); /* once per fault */
+    CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
+    CHECK(hdp_can_decode(&out[0], &m) == HDP_CAN_OK && (m.flags & HDP_CAN_ST_FAULT));
+    /* A restarted controller: counters from 1 again; without fault reset nothing moves. */
+    t += SIM_WATCHDOG_NS * 3;
+    struct can_frame f = cmd(1, 1, 0.7, HDP_CAN_CTL_ENABLE), s = sync_frame(1);
+    sim_drives_on_frame(&dr, &f, t);
+    sim_drives_on_frame(&dr, &s, t);
+    CHECK(dr.q[0] == measured[0] && dr.fault[0]);
+    for (uint8_t n = 1; n <= 7; n++) {
+        f = cmd(n, 2, n == 7 ? 0.03 : measured[n - 1], HDP_CAN_CTL_ENABLE | HDP_CAN_CTL_FAULT_RESET);
+        sim_drives_on_frame(&dr, &f, t);
+    }
+    s = sync_frame(2);
+    CHECK(sim_drives_on_frame(&dr, &s, t) == 1);
+    CHECK(!sim_drives_any_fault(&dr) && dr.enabled[0] && dr.q[0] == measured[0]);
+    CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
+    CHECK(hdp_can_decode(&out[0], &m) == HDP_CAN_OK && !(m.flags & HDP_CAN_ST_FAULT));
+}
+
+static void camera_sees_the_object_on_the_table(void)
+{
+    sim_camera cam;
+    CHECK(sim_camera_init(&cam, 320, 240) == 0);
+    int i = sim_world_find(&W, "yogurt_bottle");
+    CHECK(i >= 0);
+    for (int j = 0; j < 6; j++) /* the arm out of the way */
+        W.d->qpos[W.qadr[j]] = home[j];
+    mj_forward(W.m, W.d);
+    sim_camera_render(&cam, W.m, W.d, 1);
+    size_t above_empty = 0, table = 0;
+    for (size_t k = 0; k < cam.n; k++) {
+        const float *p = cam.xyz + 3 * k;
+        int in_roi = p[0] > 0.4 && p[0] < 0.6 && p[1] > -0.1 && p[1] < 0.1;
+        above_empty += in_roi && p[2] > 0.01;
+        table += in_roi && fabs(p[2]) < 0.01;
+    }
+    CHECK_MSG(above_empty == 0 && table > 500, "empty table: %zu above, %zu on", above_empty, table);
+    sim_world_place(&W, i, 0.5, 0.0, 0.0);
+    sim_camera_render(&cam, W.m, W.d, 2);
+    size_t on = 0, off = 0;
+    double r = W.obj[i].size[0] / 2, h = W.obj[i].size[2];
+    for (size_t k = 0; k < cam.n; k++) {
+        const float *p = cam.xyz + 3 * k;
+        if (p[2] < 0.01 || p[0] < 0.4 || p[0] > 0.6 || fabs(p[1]) > 0.1)
+            continue;
+        double rho = hypot(p[0] - 0.5, p[1]);
+        if (rho <= r + 0.01 && p[2] <= h + 0.01)
+            on++;
+        else
+            off++;
+    }
+    CHECK_MSG(on > 100 && off < on / 50, "%zu points on the bottle, %zu elsewhere", on, off);
+    char scene[64], depth[64];
+    snprintf(scene, sizeof scene, "/tmp/test_sim_%d_scene.png", (int)getpid());
+    snprintf(depth, sizeof depth, "/tmp/test_sim_%d_depth.png", (int)getpid());
+    CHECK(sim_camera_write_png(&cam, W.m, scene, depth) == 0);
+    FILE *f = fopen(scene, "rb");
+    unsigned char sig[8] = {0};
+    CHECK(f && fread(sig, 1, 8, f) == 8 && sig[1] == 'P' && sig[2] == 'N' && sig[3] == 'G');
+    fclose(f);
+    unlink(scene);
+    unlink(depth);
+    sim_world_park(&W, i);
+    sim_camera_free(&cam);
+}
+
+int main(int argc, char **argv)
+{
+    const char *inventory = argc > 1 ? argv[1] : "build/sim/meshes/inventory.tsv";
+    char err[512] = "";
+    if (sim_read_inventory(inventory, inv, SIM_MAX_OBJECTS, &ninv, err, sizeof err) != 0 ||
+        sim_world_load(&W, inv, ninv, home, err, sizeof err) != 0) {
+        printf("FAIL sim_world_loads: %s\n", err);
+        return 1;
+    }
+    printf("PASS sim_world_loads\n");
+    RUN(mjcf_matches_dh_kinematics);
+    RUN(drives_hold_against_gravity_within_torque_limits);
+    RUN(grasp_lift_and_release);
+    RUN(drives_latch_on_sync_and_hold_on_watchdog);
+    RUN(camera_sees_the_object_on_the_table);
+    sim_world_free(&W);
+    CHECK_EXIT();
+}
