@@ -18,3 +18,9 @@ $(BUILD)/tests/features/test_pcd: $(BUILD)/tests/features/test_pcd.o $(LIBHDP_FE
 	$(CXX) -o $@ $^ $(FEATURES_TEST_LIBS) $(FEATURES_LIBS)
 
 TEST_PROGS += $(BUILD)/tests/features/test_pcd
+
+# runs build/hdp-dataset, so it depends on it
+$(BUILD)/tests/features/test_dataset: $(BUILD)/tests/features/test_dataset.o $(DATASET_COMMON) $(LIBHDP_FEATURES) $(LIBHDP_SENSOR) | $(HDP_DATASET)
+	$(CXX) -o $@ $(filter-out $(HDP_DATASET),$^) $(DATASET_LIBS) $(FEATURES_LIBS)
+
+TEST_PROGS += $(BUILD)/tests/features/test_dataset

@@ -11,10 +11,10 @@
 #include "../../tools/dataset/mesh.hpp"
 #include "../../tools/dataset/views.hpp"
 
-static const char *const furniture_dir = "/usr/share/sweethome3d/furniture";
+inline const char *const furniture_dir = "/usr/share/sweethome3d/furniture";
 
 // Archives of the Debian package; empty when it is not installed.
-static std::vector<std::string> furniture_archives()
+inline std::vector<std::string> furniture_archives()
 {
     std::vector<std::string> out;
     for (const char *a : {"BlendSwap-CC-0.sh3f", "BlendSwap-CC-BY.sh3f", "KatorLegaz.sh3f", "Reallusion.sh3f", "Scopia.sh3f"}) {
@@ -28,7 +28,7 @@ static std::vector<std::string> furniture_archives()
 }
 
 // The first catalogue model whose name is exactly name, loaded and normalised as the builder does.
-static std::string load_real_model(const std::string &name, mesh &m, std::string *source = nullptr)
+inline std::string load_real_model(const std::string &name, mesh &m, std::string *source = nullptr)
 {
     for (const std::string &a : furniture_archives()) {
         std::vector<model_entry> models;
@@ -54,7 +54,7 @@ static std::string load_real_model(const std::string &name, mesh &m, std::string
 }
 
 // n views of a real model (points in the camera frame, metres).
-static std::vector<std::vector<float>> real_views(const std::string &name, unsigned n, uint64_t seed)
+inline std::vector<std::vector<float>> real_views(const std::string &name, unsigned n, uint64_t seed)
 {
     std::vector<std::vector<float>> out;
     mesh m;
