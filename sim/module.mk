@@ -21,3 +21,13 @@ $(SIM_MESHES): sim/objects.tsv $(BUILD)/sim/mesh_export
 	$(BUILD)/sim/mesh_export sim/objects.tsv $(FURNITURE) $(abspath $(dir $@))
 
 ALL_TARGETS += $(SIM_LIB) $(SIM_MESHES)
+
+SIM_BIN := $(BUILD)/sim/hdp_sim
+SIM_PROC_OBJS := $(BUILD)/sim/sim_proc.o $(BUILD)/sim/sim_main.o
+$(SIM_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(SIM_PROC_OBJS): $(LIBHDPMSG)
+
+$(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(LCM_LIBS)
+
+ALL_TARGETS += $(SIM_BIN)

@@ -1,0 +1,62 @@
+/* hdp_sim: the MuJoCo work cell driven over CAN, publishing over LCM.
+ *   hdp_sim [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] [--camera-hz F]
+ *           [--size WxH] [--duration S] */
+#include "sim_proc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static sim_proc proc;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    proc.stop = 1;
+}
+
+static int parse(int argc, char **argv, sim_proc_config *c)
+{
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const char *k = argv[i], *v = argv[i + 1];
+        if (!strcmp(k, "--inventory"))
+            c->inventory = v;
+        else if (!strcmp(k, "--can"))
+            c->can_bus = v;
+        else if (!strcmp(k, "--lcm"))
+            c->lcm_url = v;
+        else if (!strcmp(k, "--cloud-lcm"))
+            c->cloud_url = v;
+        else if (!strcmp(k, "--camera-hz"))
+            c->camera_hz = atof(v);
+        else if (!strcmp(k, "--size"))
+            sscanf(v, "%ux%u", &c->width_px, &c->height_px);
+        else if (!strcmp(k, "--duration"))
+            c->duration_s = atof(v);
+        else
+            return -1;
+    }
+    return argc % 2 == 1 && c->camera_hz > 0 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    sim_proc_config cfg;
+    sim_proc_config_default(&cfg);
+    if (parse(argc, argv, &cfg) != 0) {
+        fprintf(stderr, "usage: %s [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] "
+                        "[--camera-hz F] [--size WxH] [--duration S]\n", argv[0]);
+        return 2;
+    }
+    char err[512] = "";
+    if (sim_proc_open(&proc, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "hdp_sim: %s\n", err);
+        sim_proc_close(&proc);
+        return 1;
+    }
+    signal(SIGTERM, on_signal);
+    signal(SIGINT, on_signal);
+    sim_proc_run(&proc);
+    sim_proc_close(&proc);
+    return 0;
+}

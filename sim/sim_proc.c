@@ -1,0 +1,281 @@
+/* The sim process: a 500 Hz cycle (two 1 ms physics steps) paced by absolute
+ * sleeps, the CAN drive nodes, LCM commands and state, and a camera thread that
+ * ray-casts a copy of the world at the configured rate. */
+#define _GNU_SOURCE
+#include "sim_proc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hdpmsg_robot_scene_cloud_t.h"
+#include "hdpmsg_robot_sim_cmd_t.h"
+#include "hdpmsg_robot_sim_state_t.h"
+#include "hdp/workcell.h"
+
+#define CYCLE_NS 2000000LL
+#define GRIPPER_OPEN_START 0.08 /* metres */
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+void sim_proc_config_default(sim_proc_config *c)
+{
+    c->inventory = "build/sim/meshes/inventory.tsv";
+    c->can_bus = "auto:vcan0";
+    c->lcm_url = NULL;
+    c->cloud_url = "udpm://239.255.76.68:7668?ttl=0";
+    c->camera_hz = 1.0;
+    c->width_px = 640;
+    c->height_px = 480;
+    c->duration_s = 0;
+}
+
+static void measured(const sim_proc *p, double pos[HDP_CAN_NODES], double vel[HDP_CAN_NODES])
+{
+    sim_world_joints(&p->w, pos, vel);
+    pos[HDP_CAN_NODES - 1] = sim_world_gripper_width(&p->w);
+    vel[HDP_CAN_NODES - 1] = 0;
+}
+
+static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_cmd_t *msg, void *user)
+{
+    (void)rb;
+    (void)ch;
+    sim_proc *p = user;
+    pthread_mutex_lock(&p->mu);
+    int i = sim_world_find(&p->w, msg->name);
+    if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE && i >= 0)
+        sim_world_place(&p->w, i, msg->pos[0], msg->pos[1], msg->yaw);
+    else if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_PARK && i >= 0)
+        sim_world_park(&p->w, i);
+    else if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_PNG) {
+        snprintf(p->png_prefix, sizeof p->png_prefix, "%s", msg->path);
+        p->png_due = 1;
+    }
+    if (msg->seq > p->applied_seq)
+        p->applied_seq = msg->seq;
+    pthread_mutex_unlock(&p->mu);
+}
+
+static void publish_state(sim_proc *p)
+{
+    hdpmsg_robot_sim_object_t objs[SIM_MAX_OBJECTS];
+    hdpmsg_robot_sim_state_t s;
+    memset(&s, 0, sizeof s);
+    pthread_mutex_lock(&p->mu);
+    s.utime = (p->now_ns - p->t0_ns) / 1000;
+    sim_world_joints(&p->w, s.q, s.qd);
+    s.gripper_width = sim_world_gripper_width(&p->w);
+    s.fault = (int8_t)sim_drives_any_fault(&p->dr);
+    s.watchdog_faults = (int32_t)p->dr.watchdog_faults;
+    s.can_frames_rx = p->dr.rx.accepted + hdp_can_rx_rejected_total(&p->dr.rx);
+    s.can_frames_ok = p->dr.rx.accepted;
+    s.can_frames_rejected = hdp_can_rx_rejected_total(&p->dr.rx);
+    s.cloud_frame = p->cloud_frame;
+    s.applied_cmd_seq = p->applied_seq;
+    s.n = p->w.nobj;
+    for (int i = 0; i < p->w.nobj; i++) {
+        const sim_object *o = &p->w.obj[i];
+        objs[i].name = (char *)o->name;
+        objs[i].label = (char *)o->label;
+        memcpy(objs[i].pos, p->w.d->xpos + 3 * o->body, sizeof objs[i].pos);
+        memcpy(objs[i].quat, p->w.d->xquat + 4 * o->body, sizeof objs[i].quat);
+        memcpy(objs[i].size, o->size, sizeof objs[i].size);
+        objs[i].grasped = (int8_t)(p->w.grasped == i);
+    }
+    s.objects = objs;
+    pthread_mutex_unlock(&p->mu);
+    hdpmsg_robot_sim_state_t_publish(p->lcm, "ROBOT_SIM_STATE", &s);
+}
+
+/* Keeps the returns inside the work cell's region of interest, 10 cm wider:
+ * the table around the objects stays in (for plane removal), the room does not. */
+static size_t crop(const sim_camera *c, float *out)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        const float *q = c->xyz + 3 * i;
+        if (q[0] < HDP_WC_ROI_XMIN - 0.1 || q[0] > HDP_WC_ROI_XMAX + 0.1 || q[1] < HDP_WC_ROI_YMIN - 0.1 ||
+            q[1] > HDP_WC_ROI_YMAX + 0.1 || q[2] < -0.1 || q[2] > HDP_WC_ROI_ZMAX)
+            continue;
+        memcpy(out + 3 * n++, q, 3 * sizeof *q);
+    }
+    return n;
+}
+
+static void *camera_main(void *arg)
+{
+    sim_proc *p = arg;
+    int64_t period = (int64_t)(1e9 / p->cfg.camera_hz), next = now_ns();
+    while (!p->stop) {
+        next += period;
+        struct timespec ts = {next / 1000000000LL, next % 1000000000LL};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        char prefix[256] = "";
+        pthread_mutex_lock(&p->mu);
+        mj_copyData(p->dcam, p->w.m, p->w.d);
+        int32_t seq = p->applied_seq, frame = ++p->cloud_frame;
+        int64_t utime = (p->now_ns - p->t0_ns) / 1000;
+        if (p->png_due)
+            memcpy(prefix, p->png_prefix, sizeof prefix);
+        p->png_due = 0;
+        pthread_mutex_unlock(&p->mu);
+        sim_camera_render(&p->cam, p->w.m, p->dcam, (uint64_t)frame);
+        if (prefix[0]) {
+            char a[300], b[300];
+            snprintf(a, sizeof a, "%s_scene.png", prefix);
+            snprintf(b, sizeof b, "%s_depth.png", prefix);
+            if (sim_camera_write_png(&p->cam, p->w.m, a, b) != 0)
+                fprintf(stderr, "sim: cannot write %s\n", a);
+        }
+        hdpmsg_robot_scene_cloud_t c;
+        c.utime = utime;
+        c.frame = frame;
+        c.width_px = (int32_t)p->cam.cam.width_px;
+        c.height_px = (int32_t)p->cam.cam.height_px;
+        memcpy(c.camera_pos, p->cam.t, sizeof c.camera_pos);
+        memcpy(c.camera_rot, p->cam.R, sizeof c.camera_rot);
+        c.applied_cmd_seq = seq;
+        c.n = (int32_t)crop(&p->cam, p->crop);
+        c.xyz = p->rows;
+        hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, "ROBOT_SCENE_CLOUD", &c);
+    }
+    return NULL;
+}
+
+int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen)
+{
+    memset(p, 0, sizeof *p);
+    p->cfg = *cfg;
+    const double home[HDP_UR5E_DOF] = HDP_WC_HOME_Q;
+    if (sim_read_inventory(cfg->inventory, p->inv, SIM_MAX_OBJECTS, &p->ninv, err, errlen) != 0 ||
+        sim_world_load(&p->w, p->inv, p->ninv, home, err, errlen) != 0)
+        return -1;
+    double pos[HDP_CAN_NODES] = {0}, vel[HDP_CAN_NODES];
+    measured(p, pos, vel);
+    pos[HDP_CAN_NODES - 1] = GRIPPER_OPEN_START;
+    sim_drives_init(&p->dr, pos);
+    hdp_can_status cs = hdp_can_open(&p->bus, cfg->can_bus, HDP_CAN_SIDE_DRIVES);
+    if (cs != HDP_CAN_OK) {
+        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, hdp_can_status_str(cs));
+        return -1;
+    }
+    p->lcm = lcm_create(cfg->lcm_url);
+    p->lcm_cam = lcm_create(cfg->cloud_url);
+    if (!p->lcm || !p->lcm_cam) {
+        snprintf(err, errlen, "cannot open LCM %s", cfg->lcm_url ? cfg->lcm_url : "(default)");
+        return -1;
+    }
+    if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
+        snprintf(err, errlen, "camera: bad size or out of memory");
+        return -1;
+    }
+    size_t npx = (size_t)cfg->width_px * cfg->height_px;
+    p->rows = malloc(npx * sizeof *p->rows);
+    if (!p->rows) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    p->crop = malloc(3 * npx * sizeof *p->crop);
+    if (!p->crop) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < npx; i++)
+        p->rows[i] = p->crop + 3 * i;
+    hdpmsg_robot_sim_cmd_t_subscribe(p->lcm, "ROBOT_SIM_CMD", on_cmd, p);
+    pthread_mutex_init(&p->mu, NULL);
+    p->t0_ns = p->now_ns = now_ns();
+    if (pthread_create(&p->cam_thread, NULL, camera_main, p) != 0) {
+        snprintf(err, errlen, "cannot start the camera thread");
+        return -1;
+    }
+    p->cam_started = 1;
+    return 0;
+}
+
+static void send_all(sim_proc *p, const struct can_frame *f, int n)
+{
+    for (int i = 0; i < n; i++)
+        hdp_can_send(&p->bus, &f[i]); /* no listener yet is not an error for a drive */
+}
+
+static void heartbeat(sim_proc *p)
+{
+    struct can_frame f[HDP_CAN_NODES];
+    int n = 0;
+    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
+        hdp_can_msg m;
+        memset(&m, 0, sizeof m);
+        m.kind = HDP_CAN_HEARTBEAT;
+        m.node = node;
+        m.nmt = p->dr.enabled[node - 1] ? HDP_CAN_NMT_OPERATIONAL : HDP_CAN_NMT_PREOP;
+        if (hdp_can_encode(&m, &f[n]) == HDP_CAN_OK)
+            n++;
+    }
+    send_all(p, f, n);
+}
+
+/* One 2 ms cycle: CAN in, watchdog, physics, CAN out. */
+static void cycle(sim_proc *p)
+{
+    struct can_frame f, out[HDP_CAN_NODES];
+    double pos[HDP_CAN_NODES], vel[HDP_CAN_NODES];
+    pthread_mutex_lock(&p->mu);
+    p->now_ns = now_ns();
+    while (hdp_can_recv(&p->bus, &f, 0) == HDP_CAN_OK) {
+        if (sim_drives_on_frame(&p->dr, &f, p->now_ns)) {
+            measured(p, pos, vel);
+            send_all(p, out, sim_drives_state_frames(&p->dr, pos, vel, p->w.grasped >= 0, out));
+        }
+    }
+    measured(p, pos, vel);
+    sim_drives_watchdog(&p->dr, pos, p->now_ns);
+    send_all(p, out, sim_drives_emcy_frames(&p->dr, out));
+    for (int k = 0; k < (int)(CYCLE_NS / (SIM_TIMESTEP_S * 1e9) + 0.5); k++)
+        sim_world_step(&p->w, p->dr.q, p->dr.v, p->dr.q[HDP_CAN_NODES - 1]);
+    pthread_mutex_unlock(&p->mu);
+}
+
+int sim_proc_run(sim_proc *p)
+{
+    int64_t next = now_ns(), end = p->cfg.duration_s > 0 ? next + (int64_t)(p->cfg.duration_s * 1e9) : 0;
+    for (uint64_t k = 0; !p->stop && (!end || next < end); k++) {
+        cycle(p);
+        if (k % 50 == 0) {
+            heartbeat(p);
+            publish_state(p);
+        }
+        while (lcm_handle_timeout(p->lcm, 0) > 0)
+            ;
+        next += CYCLE_NS;
+        struct timespec ts = {next / 1000000000LL, next % 1000000000LL};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+    }
+    return 0;
+}
+
+void sim_proc_close(sim_proc *p)
+{
+    p->stop = 1;
+    if (p->cam_started)
+        pthread_join(p->cam_thread, NULL);
+    if (p->dcam)
+        mj_deleteData(p->dcam);
+    free(p->rows);
+    free(p->crop);
+    sim_camera_free(&p->cam);
+    if (p->lcm)
+        lcm_destroy(p->lcm);
+    if (p->lcm_cam)
+        lcm_destroy(p->lcm_cam);
+    hdp_can_close(&p->bus);
+    sim_world_free(&p->w);
+}

@@ -1,0 +1,50 @@
+/* The sim process: physics loop, CAN drive nodes, LCM, camera thread. */
+#ifndef HDP_SIM_SIM_PROC_H
+#define HDP_SIM_SIM_PROC_H
+
+#include <lcm/lcm.h>
+#include <pthread.h>
+#include <signal.h>
+
+#include "sim.h"
+
+typedef struct sim_proc_config {
+    const char *inventory;  /* mesh_export's inventory.tsv */
+    const char *can_bus;    /* hdp_can_open name, e.g. "auto:vcan0" */
+    const char *lcm_url;    /* NULL: LCM's default */
+    const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
+    double camera_hz;       /* scene clouds per second */
+    uint32_t width_px, height_px;
+    double duration_s;      /* 0: until SIGTERM / SIGINT */
+} sim_proc_config;
+
+void sim_proc_config_default(sim_proc_config *c);
+
+typedef struct sim_proc {
+    sim_proc_config cfg;
+    sim_object inv[SIM_MAX_OBJECTS];
+    int ninv;
+    sim_world w;
+    sim_drives dr;
+    hdp_can_bus bus;
+    lcm_t *lcm, *lcm_cam;
+    pthread_mutex_t mu;
+    pthread_t cam_thread;
+    int cam_started;
+    sim_camera cam;
+    mjData *dcam;
+    float *crop;            /* [n][3] returns inside the work-cell box */
+    float **rows;           /* row pointers into crop for the LCM message */
+    volatile sig_atomic_t stop;
+    int32_t applied_seq, cloud_frame;
+    char png_prefix[256];
+    int png_due;
+    int64_t t0_ns, now_ns;
+} sim_proc;
+
+int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen);
+/* Runs until p->stop is set or the configured duration has passed. */
+int sim_proc_run(sim_proc *p);
+void sim_proc_close(sim_proc *p);
+
+#endif
