@@ -43,6 +43,15 @@ void rec_dedup_add(rec_dedup *d, int64_t client_id, int64_t request_id, uint64_t
         d->count++;
 }
 
+uint64_t rec_hash64(const void *bytes, size_t n)
+{
+    const uint8_t *p = bytes;
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ p[i]) * 0x100000001b3ULL;
+    return h;
+}
+
 hdp_status rec_change_apply(hdp_model *m, rec_dedup *d, const rec_change *c)
 {
     hdp_bow view = {c->ids, c->counts, c->n};

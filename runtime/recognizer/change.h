@@ -4,6 +4,7 @@
 #ifndef REC_CHANGE_H
 #define REC_CHANGE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "hdp/hdp.h"
@@ -50,6 +51,11 @@ const rec_dedup_entry *rec_dedup_find(const rec_dedup *d, int64_t client_id, int
 void rec_dedup_add(rec_dedup *d, int64_t client_id, int64_t request_id, uint64_t seq);
 /* The i-th entry, oldest first, i < count. */
 const rec_dedup_entry *rec_dedup_at(const rec_dedup *d, uint32_t i);
+
+/* FNV-1a 64-bit hash of bytes: identifies an encoded model in status
+ * messages. (Not a CRC-32: the CRC of bytes that end with their own CRC, as
+ * hdp_encode's do, is the same constant for every model.) */
+uint64_t rec_hash64(const void *bytes, size_t n);
 
 /* Applies c to the model (hdp_teach or hdp_correct) and, on success, records
  * it in d. On failure neither changes. */

@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <zlib.h>
 
 #include "hdp/features.h"
 #include "hdpmsg_bow_t.h"
@@ -362,7 +361,7 @@ void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes, int6
 
 /* ---- status ------------------------------------------------------------- */
 
-static uint32_t model_crc(rec_server *s, size_t *bytes)
+static uint64_t model_hash(rec_server *s, size_t *bytes)
 {
     *bytes = hdp_encoded_bytes(s->model);
     if (*bytes > s->model_cap) {
@@ -375,7 +374,7 @@ static uint32_t model_crc(rec_server *s, size_t *bytes)
     size_t written = 0;
     if (hdp_encode(s->model, s->model_buf, s->model_cap, &written) != HDP_OK)
         return 0;
-    return (uint32_t)crc32(0L, s->model_buf, (uInt)written);
+    return rec_hash64(s->model_buf, written);
 }
 
 int rec_server_status(rec_server *s, const void *data, size_t bytes, hdpmsg_model_status_t *out)
@@ -394,7 +393,7 @@ int rec_server_status(rec_server *s, const void *data, size_t bytes, hdpmsg_mode
     out->vocab_size = (int32_t)s->cfg.core.vocab_size;
     out->arena_bytes = (int64_t)hdp_arena_bytes(&s->cfg.core);
     size_t model_bytes = 0;
-    out->model_crc32 = model_crc(s, &model_bytes);
+    out->model_hash = (int64_t)model_hash(s, &model_bytes);
     out->model_bytes = (int64_t)model_bytes;
     out->journal_seq = (int64_t)s->state.seq;
     out->snapshot_seq = (int64_t)s->store.snapshot_seq;

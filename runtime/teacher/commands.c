@@ -113,9 +113,9 @@ int tt_status(const tt_options *o)
     }
     printf("categories %d of %d, V %d, change %" PRId64 ", snapshot at %" PRId64 "\n",
            s->n_categories, s->max_categories, s->vocab_size, s->journal_seq, s->snapshot_seq);
-    printf("arena %" PRId64 " bytes, model %" PRId64 " bytes, crc32 %08" PRIx64
+    printf("arena %" PRId64 " bytes, model %" PRId64 " bytes, hash %016" PRIx64
            ", requests %" PRId64 " (%" PRId64 " not ok), dedup %d, clouds %s\n",
-           s->arena_bytes, s->model_bytes, s->model_crc32, s->requests, s->rejected,
+           s->arena_bytes, s->model_bytes, (uint64_t)s->model_hash, s->requests, s->rejected,
            s->dedup_entries, s->features ? "yes" : "no");
     for (int32_t i = 0; i < s->n_categories; i++) {
         const hdpmsg_category_status_t *k = &s->categories[i];

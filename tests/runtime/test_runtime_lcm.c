@@ -1,0 +1,511 @@
+/* Multi-process tests: the recognizer as a process, driven over LCM by this
+ * test, inside a private network namespace the test makes itself (so no
+ * packet leaves the machine). Processes started here are ended by pid. */
+#include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "../check.h"
+#include "hdp/features.h"
+#include "hdpmsg_request_header_t.h"
+#include "hdpmsg_status_request_t.h"
+#include "learners.h"
+#include "store.h"
+#include "support.h"
+
+#define TEACH HDPMSG_REQUEST_HEADER_T_OP_TEACH
+#define ASK HDPMSG_REQUEST_HEADER_T_OP_ASK
+#define CORRECT HDPMSG_REQUEST_HEADER_T_OP_CORRECT
+
+/* A recognizer process with its own model directory and config. */
+typedef struct proc {
+    char dir[64], cfg_path[128], log_path[128], model_dir[128];
+    rec_config cfg;
+    pid_t pid;
+} proc;
+
+static int proc_setup(proc *p, uint32_t snapshot_every, const char *dictionary)
+{
+    if (tmp_dir(p->dir, sizeof p->dir) != 0)
+        return -1;
+    snprintf(p->cfg_path, sizeof p->cfg_path, "%s/recognizer.ini", p->dir);
+    snprintf(p->log_path, sizeof p->log_path, "%s/recognizer.log", p->dir);
+    snprintf(p->model_dir, sizeof p->model_dir, "%s/model", p->dir);
+    test_config(&p->cfg, p->model_dir, snapshot_every);
+    if (dictionary)
+        snprintf(p->cfg.dictionary, sizeof p->cfg.dictionary, "%s", dictionary);
+    p->pid = -1;
+    return write_config(p->cfg_path, &p->cfg);
+}
+
+static int proc_start(proc *p, tc_client *c)
+{
+    p->pid = rec_start(p->cfg_path, p->log_path);
+    return p->pid > 0 && rec_wait_ready(c, 5000) == 0 ? 0 : -1;
+}
+
+static void proc_done(proc *p, int passed)
+{
+    if (p->pid > 0)
+        rec_stop(p->pid, SIGKILL);
+    if (passed)
+        tmp_remove(p->dir);
+    else
+        printf("# kept %s (recognizer.log)\n", p->dir);
+}
+
+/* The model in the newest snapshot of a stopped recognizer's directory. */
+static int load_final(const proc *p, uint64_t seq, ref_model *out, rec_dedup *d)
+{
+    char name[64];
+    rec_why why;
+    snprintf(name, sizeof name, "snap-%016llx.hdps", (unsigned long long)seq);
+    int dfd = open(p->model_dir, O_RDONLY | O_DIRECTORY);
+    if (dfd < 0 || ref_init(out, &p->cfg.core) != 0)
+        return -1;
+    rec_state st = {out->m, d, 0};
+    rec_status rs = rec_snapshot_load(dfd, name, &st, &why);
+    close(dfd);
+    if (rs != REC_OK)
+        printf("# %s\n", why.text);
+    return rs == REC_OK && st.seq == seq ? 0 : -1;
+}
+
+/* ---- restart after SIGTERM, real rendered views -------------------------- */
+
+typedef struct real_views {
+    char dir[64], dict[128], tsv[128], manifest[128];
+    tp_owned_dataset bow;
+} real_views;
+
+/* Renders 5 classes x 4 instances x 3 views with the perception tools, builds
+ * a 90-word dictionary and the bags of words (a few seconds). */
+static int build_real_views(real_views *rv)
+{
+    char cmd[1024];
+    char err[256];
+    if (tmp_dir(rv->dir, sizeof rv->dir) != 0)
+        return -1;
+    snprintf(rv->dict, sizeof rv->dict, "%s/dict-90.bin", rv->dir);
+    snprintf(rv->tsv, sizeof rv->tsv, "%s/bow-90.tsv", rv->dir);
+    snprintf(rv->manifest, sizeof rv->manifest, "%s/manifest.tsv", rv->dir);
+    snprintf(cmd, sizeof cmd,
+             "%s --out %s --only chair,table,lamp,sofa,bed --max-instances 4 --views 3 --seed 1 "
+             "--jobs 2 && %s --manifest %s --words 90 --out %s && %s --manifest %s --dict %s "
+             "--out %s",
+             DATASET_BIN, rv->dir, DICT_BIN, rv->manifest, rv->dict, BOW_BIN, rv->manifest,
+             rv->dict, rv->tsv);
+    static char quiet[1200];
+    snprintf(quiet, sizeof quiet, "(%s) >%s/build.log 2>&1", cmd, rv->dir);
+    if (system(quiet) != 0) {
+        printf("# building real views failed: see %s/build.log\n", rv->dir);
+        return -1;
+    }
+    if (tp_read_dataset(rv->tsv, &rv->bow, err, sizeof err) != 0) {
+        printf("# %s\n", err);
+        return -1;
+    }
+    return rv->bow.data.n_categories == 5 ? 0 : -1;
+}
+
+/* The PCD path of view k of category c, from the manifest's order. */
+static int view_pcd(const real_views *rv, const char *label, uint32_t k, char *out, size_t bytes)
+{
+    FILE *f = fopen(rv->manifest, "r");
+    char line[1024];
+    uint32_t seen = 0;
+    int found = -1;
+    while (f && found && fgets(line, sizeof line, f)) {
+        char *id = strtok(line, "\t"), *path = strtok(NULL, "\t"), *inst = strtok(NULL, "\t");
+        char *cls = strtok(NULL, "\t");
+        (void)id;
+        (void)inst;
+        if (cls && strcmp(cls, label) == 0 && seen++ == k) {
+            snprintf(out, bytes, "%s/%s", rv->dir, path);
+            found = 0;
+        }
+    }
+    if (f)
+        fclose(f);
+    return found;
+}
+
+static int send_pcd(tc_client *c, int8_t op, const char *label, const char *path,
+                    hdpmsg_result_t *r)
+{
+    hdp_cloud cloud;
+    if (hdp_pcd_read(path, &cloud) != HDP_FEAT_OK)
+        return -1;
+    int rc = tc_call_cloud(c, op, label, cloud.xyz, cloud.n, cloud.viewpoint, 0, r);
+    hdp_cloud_free(&cloud);
+    return rc;
+}
+
+typedef struct snapshot_of {
+    hdpmsg_model_status_t *status;
+    hdpmsg_result_t answers[5][12];
+} snapshot_of;
+
+/* Status and the answers to every bag of words of the data set. */
+static int observe(tc_client *c, const tp_owned_dataset *d, snapshot_of *s)
+{
+    const hdpmsg_model_status_t *st;
+    if (tc_status(c, &st) != 0)
+        return -1;
+    s->status = hdpmsg_model_status_t_copy(st);
+    for (uint32_t k = 0; k < 5; k++)
+        for (uint32_t v = 0; v < d->categories[k].n_views && v < 12; v++)
+            if (tc_call_bow(c, ASK, "", &d->categories[k].views[v], 0, &s->answers[k][v]) != 0)
+                return -1;
+    return 0;
+}
+
+static int same_answers(const hdpmsg_result_t *a, const hdpmsg_result_t *b)
+{
+    return a->status == b->status && strcmp((char *)a->label, (char *)b->label) == 0 &&
+           a->n_ranked == b->n_ranked &&
+           memcmp(a->scores, b->scores, sizeof a->scores[0] * (size_t)a->n_ranked) == 0;
+}
+
+static void restart_after_sigterm_keeps_model_and_answers(void)
+{
+    static real_views rv;
+    static snapshot_of before, after;
+    proc p;
+    tc_client c;
+    hdpmsg_result_t r;
+    char pcd[256];
+    int passed = 0;
+    CHECK(build_real_views(&rv) == 0);
+    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    for (uint32_t k = 0; k < 5; k++) { /* teach: 2 clouds and 1 bag of words per class */
+        const tp_category *cat = &rv.bow.categories[k];
+        for (uint32_t v = 0; v < 2; v++) {
+            CHECK(view_pcd(&rv, cat->label, v, pcd, sizeof pcd) == 0);
+            CHECK(send_pcd(&c, TEACH, cat->label, pcd, &r) == 0);
+            CHECK_MSG(r.status == 0, "teach %s from %s: %s", cat->label, pcd, (char *)r.reason);
+        }
+        CHECK(tc_call_bow(&c, TEACH, cat->label, &cat->views[2], 0, &r) == 0 && r.status == 0);
+    }
+    uint32_t corrected = 0;
+    for (uint32_t k = 0; k < 5; k++) { /* ask unseen clouds, correct the wrong answers */
+        const char *label = rv.bow.categories[k].label;
+        for (uint32_t v = 3; v < 6; v++) {
+            CHECK(view_pcd(&rv, label, v, pcd, sizeof pcd) == 0);
+            CHECK(send_pcd(&c, ASK, "", pcd, &r) == 0 && r.status == 0 && r.n_categories == 5);
+            if (strcmp((char *)r.label, label) == 0)
+                continue;
+            CHECK(send_pcd(&c, CORRECT, label, pcd, &r) == 0 && r.status == 0);
+            corrected++;
+        }
+    }
+    CHECK(observe(&c, &rv.bow, &before) == 0);
+    CHECK(before.status->n_categories == 5 && before.status->features == 1);
+    CHECK(before.status->journal_seq == 15 + corrected);
+    CHECK_MSG(rec_stop(p.pid, SIGTERM) == 0, "recognizer did not exit 0 on SIGTERM");
+    p.pid = -1;
+    CHECK(proc_start(&p, &c) == 0);
+    CHECK(observe(&c, &rv.bow, &after) == 0);
+    CHECK(after.status->model_hash == before.status->model_hash);
+    CHECK(after.status->model_bytes == before.status->model_bytes);
+    CHECK(after.status->journal_seq == before.status->journal_seq);
+    for (int32_t i = 0; i < 5; i++) {
+        const hdpmsg_category_status_t *x = &before.status->categories[i],
+                                       *y = &after.status->categories[i];
+        CHECK(strcmp((char *)x->label, (char *)y->label) == 0 && x->views_taught == y->views_taught &&
+              x->corrections == y->corrections && x->views_stored == y->views_stored &&
+              x->topics_used == y->topics_used);
+    }
+    for (uint32_t k = 0; k < 5; k++)
+        for (uint32_t v = 0; v < rv.bow.categories[k].n_views && v < 12; v++)
+            CHECK_MSG(same_answers(&before.answers[k][v], &after.answers[k][v]),
+                      "answer to %s view %u changed", rv.bow.categories[k].label, v);
+    printf("# restart: 5 classes, %u corrections, model %lld bytes hash %016llx\n", corrected,
+           (long long)after.status->model_bytes, (unsigned long long)after.status->model_hash);
+    passed = 1;
+    hdpmsg_model_status_t_destroy(before.status);
+    hdpmsg_model_status_t_destroy(after.status);
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&rv.bow);
+    tmp_remove(rv.dir);
+}
+
+/* ---- crash safety --------------------------------------------------------- */
+
+typedef struct killer {
+    pthread_mutex_t lock;
+    pid_t pid;          /* the recognizer running now; -1 while restarting */
+    int kills, planned;
+    uint64_t rng;
+    int done;
+} killer;
+
+static uint64_t next_rand(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return *s >> 33;
+}
+
+static void *kill_loop(void *arg)
+{
+    killer *k = arg;
+    while (k->kills < k->planned) {
+        struct timespec ts = {0, (long)(20 + next_rand(&k->rng) % 150) * 1000000L};
+        nanosleep(&ts, NULL);
+        pthread_mutex_lock(&k->lock);
+        int stop = k->done;
+        if (!stop && k->pid > 0) {
+            kill(k->pid, SIGKILL);
+            k->pid = -1;
+            k->kills++;
+        }
+        pthread_mutex_unlock(&k->lock);
+        if (stop)
+            break;
+    }
+    return NULL;
+}
+
+/* Reaps a killed recognizer and starts a new one. */
+static int restart_if_killed(proc *p, killer *k, tc_client *c)
+{
+    pthread_mutex_lock(&k->lock);
+    int killed = k->pid < 0;
+    pthread_mutex_unlock(&k->lock);
+    if (!killed)
+        return 0;
+    int status;
+    waitpid(p->pid, &status, 0);
+    rec_reaped(p->pid);
+    if (proc_start(p, c) != 0)
+        return -1;
+    pthread_mutex_lock(&k->lock);
+    k->pid = p->pid;
+    pthread_mutex_unlock(&k->lock);
+    return 0;
+}
+
+typedef struct stream {
+    proc *p;
+    killer *k;
+    tc_client *c;
+    const tp_owned_dataset *d;
+    int duplicates, resent;
+    char why[160];
+} stream;
+
+/* Teaches view i / 10 of category i % 10 as request i + 1, for i < 200, each
+ * until acknowledged, restarting the recognizer whenever it was killed. */
+static int teach_stream(stream *s)
+{
+    for (uint32_t i = 0; i < 200; i++) {
+        const tp_category *cat = &s->d->categories[i % 10];
+        hdpmsg_result_t r;
+        int attempt = 0;
+        for (;; attempt++) {
+            if (attempt == 100 || restart_if_killed(s->p, s->k, s->c) != 0) {
+                snprintf(s->why, sizeof s->why, "teach %u: no acknowledgement", i);
+                return -1;
+            }
+            if (tc_call_bow(s->c, TEACH, cat->label, &cat->views[i / 10], (int64_t)i + 1, &r) == 0)
+                break;
+        }
+        if (r.status != HDPMSG_RESULT_T_STATUS_OK) {
+            snprintf(s->why, sizeof s->why, "teach %u: %s", i, (char *)r.reason);
+            return -1;
+        }
+        s->duplicates += r.duplicate;
+        s->resent += attempt > 0;
+    }
+    return 0;
+}
+
+static void crash_safety_sigkill_during_200_teaches(void)
+{
+    static tp_owned_dataset d;
+    proc p;
+    tc_client c;
+    killer k = {PTHREAD_MUTEX_INITIALIZER, -1, 0, 5, 0, 0};
+    pthread_t th;
+    uint64_t seed = getenv("HDP_TEST_SEED") ? strtoull(getenv("HDP_TEST_SEED"), NULL, 0)
+                                            : (uint64_t)time(NULL);
+    printf("# crash seed %llu (HDP_TEST_SEED reproduces the kill times)\n", (unsigned long long)seed);
+    k.rng = seed;
+    CHECK(syn_make(&d, seed, 10, 20, 90, 60) == 0);
+    CHECK(proc_setup(&p, 16, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    k.pid = p.pid;
+    c.timeout_ms = 150;
+    c.tries = 1;
+    stream s = {&p, &k, &c, &d, 0, 0, ""};
+    CHECK(pthread_create(&th, NULL, kill_loop, &k) == 0);
+    int streamed = teach_stream(&s);
+    pthread_mutex_lock(&k.lock);
+    k.done = 1;
+    pthread_mutex_unlock(&k.lock);
+    pthread_join(th, NULL);
+    CHECK_MSG(streamed == 0, "%s", s.why);
+    CHECK(restart_if_killed(&p, &k, &c) == 0);
+    const hdpmsg_model_status_t *st;
+    c.timeout_ms = 2000;
+    CHECK(tc_status(&c, &st) == 0);
+    CHECK_MSG(st->journal_seq == 200, "%lld changes applied", (long long)st->journal_seq);
+    CHECK_MSG(rec_stop(p.pid, SIGTERM) == 0, "no clean exit on SIGTERM");
+    p.pid = -1;
+    ref_model got, want;
+    static rec_dedup_entry entries[512];
+    rec_dedup dd;
+    rec_dedup_init(&dd, entries, 512);
+    CHECK(load_final(&p, 200, &got, &dd) == 0);
+    CHECK(ref_init(&want, &p.cfg.core) == 0);
+    for (uint32_t i = 0; i < 200; i++)
+        CHECK(hdp_teach(want.m, d.categories[i % 10].label, &d.categories[i % 10].views[i / 10]) ==
+              HDP_OK);
+    CHECK_MSG(same_model(got.m, want.m), "the recognizer's model differs from the acknowledged teaches");
+    CHECK(dd.count == 200);
+    printf("# crash: %d kills, %d requests resent, %d acknowledged as duplicates\n", k.kills,
+           s.resent, s.duplicates);
+    CHECK_MSG(k.kills == k.planned, "only %d of %d kills landed", k.kills, k.planned);
+    ref_free(&got);
+    ref_free(&want);
+    tc_close(&c);
+    proc_done(&p, 1);
+    tp_free_dataset(&d);
+}
+
+/* ---- bad messages over LCM ------------------------------------------------ */
+
+static void bad_messages_over_lcm_get_reasons_and_change_nothing(void)
+{
+    static tp_owned_dataset d;
+    static uint8_t buf[70000];
+    static hdpmsg_request_bow_t req;
+    proc p;
+    tc_client c;
+    hdpmsg_result_t r;
+    const hdpmsg_model_status_t *st;
+    int passed = 0;
+    CHECK(syn_make(&d, 3, 3, 5, 90, 60) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    for (uint32_t k = 0; k < 3; k++)
+        CHECK(tc_call_bow(&c, TEACH, d.categories[k].label, &d.categories[k].views[0], 0, &r) == 0);
+    CHECK(tc_status(&c, &st) == 0);
+    int64_t hash = st->model_hash, seq = st->journal_seq;
+    /* wrong type: unreadable, answered with ids 0 */
+    hdpmsg_status_request_t q = {0, c.client_id, 900};
+    int n = hdpmsg_status_request_t_encode(buf, 0, sizeof buf, &q);
+    CHECK(tc_call_raw(&c, "HDP_REQUEST_BOW", buf, (size_t)n, -1, &r) == 0);
+    CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && strstr((char *)r.reason, "wrong type"),
+              "%s", (char *)r.reason);
+    /* oversize and out of range: answered with the request's ids */
+    memset(&req, 0, sizeof req);
+    req.header.client_id = c.client_id;
+    req.header.request_id = 901;
+    req.header.op = TEACH;
+    strcpy((char *)req.header.label, "syn00");
+    req.view.n = 1;
+    req.view.ids[0] = 3;
+    req.view.counts[0] = 1;
+    n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
+    CHECK(tc_call_raw(&c, "HDP_REQUEST_BOW", buf, (size_t)n + 100, 901, &r) == 0);
+    CHECK(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && strstr((char *)r.reason, "oversize"));
+    req.header.request_id = 902;
+    req.view.ids[0] = 1000;
+    n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
+    CHECK(tc_call_raw(&c, "HDP_REQUEST_BOW", buf, (size_t)n, 902, &r) == 0);
+    CHECK(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && r.core_status == HDP_ERR_WORD_ID);
+    /* a cloud without a dictionary */
+    float xyz[3] = {0.1f, 0.2f, 0.9f};
+    CHECK(tc_call_cloud(&c, ASK, "", xyz, 1, NULL, 903, &r) == 0);
+    CHECK(r.status == HDPMSG_RESULT_T_STATUS_UNAVAILABLE && strstr((char *)r.reason, "dictionary"));
+    /* it still serves, and nothing changed */
+    CHECK(tc_call_bow(&c, ASK, "", &d.categories[1].views[3], 0, &r) == 0 && r.status == 0);
+    CHECK(tc_status(&c, &st) == 0 && st->model_hash == hash && st->journal_seq == seq);
+    CHECK(st->rejected == 4);
+    passed = 1;
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&d);
+}
+
+/* ---- simulated teacher: over LCM = in process ----------------------------- */
+
+typedef struct trace {
+    uint32_t n;
+    char answers[2000][HDP_LABEL_MAX];
+} trace;
+
+static void record(void *user, uint32_t iteration, const char *truth, const char *predicted)
+{
+    trace *t = user;
+    (void)iteration;
+    (void)truth;
+    if (t->n < 2000)
+        snprintf(t->answers[t->n++], HDP_LABEL_MAX, "%s", predicted);
+}
+
+static void simulated_teacher_over_lcm_equals_in_process(void)
+{
+    static tp_owned_dataset d;
+    static trace local, remote;
+    proc p;
+    tc_client c;
+    ref_model ref;
+    tp_inproc ip;
+    tp_learner L;
+    tp_result a, b;
+    const hdpmsg_model_status_t *st;
+    int passed = 0;
+    CHECK(syn_make(&d, 21, 12, 25, 90, 12) == 0); /* few draws: answers go wrong */
+    CHECK(proc_setup(&p, 25, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(ref_init(&ref, &p.cfg.core) == 0 && tp_inproc_init(&ip, ref.m) == 0);
+    tp_inproc_learner(&ip, &L);
+    CHECK(tp_run(&d.data, 99, &L, record, &local, &a) == 0 && a.stop != TP_STOP_LEARNER_ERROR);
+    CHECK(proc_start(&p, &c) == 0);
+    tp_remote rem = {&c, {0}};
+    tp_remote_learner(&rem, &L);
+    CHECK(tp_run(&d.data, 99, &L, record, &remote, &b) == 0 && b.stop != TP_STOP_LEARNER_ERROR);
+    CHECK(a.stop == b.stop && a.learned == b.learned && a.iterations == b.iterations);
+    CHECK(a.correct == b.correct && a.trace_hash == b.trace_hash && a.aic == b.aic);
+    CHECK(local.n == remote.n && memcmp(local.answers, remote.answers, sizeof local.answers[0] * local.n) == 0);
+    size_t bytes;
+    uint8_t *enc = encode_model(ref.m, &bytes);
+    CHECK(enc && tc_status(&c, &st) == 0);
+    CHECK(st->model_bytes == (int64_t)bytes);
+    CHECK((uint64_t)st->model_hash == rec_hash64(enc, bytes));
+    free(enc);
+    printf("# simulate: stop \"%s\", learned %u, %u iterations, gca %.3f, apa %.3f, aic %.2f\n",
+           tp_stop_str(a.stop), a.learned, a.iterations, a.gca, a.apa, a.aic);
+    passed = 1;
+    tp_inproc_free(&ip);
+    ref_free(&ref);
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&d);
+}
+
+int main(int argc, char **argv)
+{
+    if (netns_enter(argc, argv) != 0) {
+        printf("SKIP runtime_lcm: cannot make a private network namespace (needs unshare -n)\n");
+        return 0;
+    }
+    signal(SIGPIPE, SIG_IGN);
+    RUN(restart_after_sigterm_keeps_model_and_answers);
+    rec_kill_started();
+    RUN(crash_safety_sigkill_during_200_teaches);
+    rec_kill_started();
+    RUN(bad_messages_over_lcm_get_reasons_and_change_nothing);
+    rec_kill_started();
+    RUN(simulated_teacher_over_lcm_equals_in_process);
+    rec_kill_started();
+    CHECK_EXIT();
+}
