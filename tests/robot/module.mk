@@ -24,3 +24,9 @@ $(ROBOT_TEST_DIR)/test_sim: $(BUILD)/tests/robot/test_sim.o $(SIM_LIB) $(ARM_LIB
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_sim
+
+$(ROBOT_TEST_DIR)/test_scene: $(BUILD)/tests/robot/test_scene.o $(SCENE_LIB) $(ARM_LIB)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(SCENE_LIBS) $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_scene

@@ -1,0 +1,14 @@
+# Scene perception: table-plane removal and Euclidean clustering (PCL), and the
+# scene process that sends each object's cloud to the recognizer over LCM.
+SCENE_LIB    := $(BUILD)/runtime/libhdp_scene.a
+SCENE_PCL_CFLAGS := $(shell pkg-config --cflags pcl_segmentation pcl_search 2>/dev/null || echo -I/usr/include/pcl-1.13 -I/usr/include/eigen3)
+SCENE_LIBS   := -lpcl_segmentation -lpcl_sample_consensus -lpcl_search -lpcl_kdtree -lpcl_filters -lpcl_common -lm
+
+$(BUILD)/runtime/scene/segment.o: CXXFLAGS_ALL += $(SCENE_PCL_CFLAGS) -Wno-deprecated-declarations
+
+$(SCENE_LIB): $(BUILD)/runtime/scene/segment.o
+	@mkdir -p $(dir $@)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+ALL_TARGETS += $(SCENE_LIB)
