@@ -22,7 +22,7 @@ REAL_DEF :=
 endif
 
 WARN     := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wconversion -Wno-sign-conversion
-CFLAGS   ?= -O2 -g
+CFLAGS   ?= -O3 -g -fno-math-errno
 CXXFLAGS ?= -O2 -g
 CFLAGS_ALL   = -std=c11 $(WARN) $(REAL_DEF) -Iinclude $(CFLAGS)
 CXXFLAGS_ALL = -std=c++17 -Wall -Wextra $(REAL_DEF) -Iinclude $(CXXFLAGS)
@@ -35,8 +35,12 @@ BENCH_PROGS :=
 .PHONY: all test test-only deps bench demo install clean
 all:
 
-# Every module.mk in the tree, in a fixed order.
-MODULES := $(sort $(shell find libhdp runtime sim tools tests bench bindings -name module.mk 2>/dev/null))
+# Every module.mk in the tree, libraries before their users: a module may use
+# the variables (LIBHDP, ...) of the modules listed before it.
+find_modules = $(sort $(shell find $(1) -name module.mk 2>/dev/null))
+MODULES := libhdp/module.mk $(filter-out libhdp/module.mk,$(call find_modules,libhdp)) \
+           $(call find_modules,runtime sim tools bindings) tests/module.mk \
+           $(filter-out tests/module.mk,$(call find_modules,tests)) $(call find_modules,bench)
 include $(MODULES)
 
 all: $(ALL_TARGETS)

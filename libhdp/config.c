@@ -15,16 +15,18 @@ void hdp_config_default(hdp_config *cfg)
         .alpha0 = 1.0,
         .gamma = 1.0,
         .eta = 0.01,
-        .tau0 = 1.0,
-        .kappa = 0.6,
+        .tau0 = 64.0,
+        .kappa = 1.0,
         .estep_tolerance = 1e-4,
         .estep_max_iter = 100,
+        .estep_prune_weight = 1e-5,
         .replay_views = 2,
         .topic_threshold = 1e-3,
         .score = HDP_SCORE_LDA,
         .ask_tolerance = 1e-5,
         .ask_max_iter = 100,
-        .ask_prune_weight = 1e-3,
+        .ask_score_tolerance = 1e-6,
+        .ask_prune_weight = 3e-2,
         .seed = 1,
     };
 }
@@ -59,13 +61,15 @@ hdp_status hdp_config_check(const hdp_config *c)
         return HDP_ERR_CFG_TAU0;
     if (!(isfinite(c->kappa) && c->kappa > 0.5 && c->kappa <= 1.0))
         return HDP_ERR_CFG_KAPPA;
-    if (!positive(c->estep_tolerance) || !positive(c->ask_tolerance))
+    if (!positive(c->estep_tolerance) || !positive(c->ask_tolerance) ||
+        !(isfinite(c->ask_score_tolerance) && c->ask_score_tolerance >= 0.0))
         return HDP_ERR_CFG_TOLERANCE;
     if (!iter_cap(c->estep_max_iter) || !iter_cap(c->ask_max_iter))
         return HDP_ERR_CFG_MAX_ITER;
     if (c->replay_views > c->max_stored_views)
         return HDP_ERR_CFG_REPLAY;
-    if (!unit_interval(c->topic_threshold) || !unit_interval(c->ask_prune_weight))
+    if (!unit_interval(c->topic_threshold) || !unit_interval(c->ask_prune_weight) ||
+        !unit_interval(c->estep_prune_weight))
         return HDP_ERR_CFG_THRESHOLD;
     if (c->score != HDP_SCORE_LDA && c->score != HDP_SCORE_HDP_BOUND)
         return HDP_ERR_CFG_SCORE;

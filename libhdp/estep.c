@@ -8,18 +8,55 @@
  * does not collapse onto the first sticks before the data has spoken. */
 #define PRIOR_FREE_ITERATIONS 3u
 
-void hdpi_category_expectations(const hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+void hdpi_stick_weights(const hdp_model *m, const hdpi_category *c, hdp_real *weight)
+{
+    const uint32_t K = m->cfg.max_topics;
+    double tail = 0.0; /* sum_{l>k} ss_l, then the stick left after topic k */
+    for (uint32_t k = K; k-- > 0;) {
+        weight[k] = (hdp_real)(m->cfg.gamma + tail); /* v_k for now */
+        tail += c->stick_ss[k];
+    }
+    double left = 1.0;
+    for (uint32_t k = 0; k + 1 < K; k++) {
+        const double u = 1.0 + c->stick_ss[k];
+        const double w = u / (u + weight[k]) * left;
+        weight[k] = (hdp_real)w;
+        left -= w;
+    }
+    weight[K - 1] = (hdp_real)left;
+}
+
+/* The E-step's truncation: topics up to the last whose expected weight
+ * reaches estep_prune_weight (all K when it is 0). Topics are kept sorted by
+ * mass, so this is the used topics and a tail of spare ones, the spares being
+ * where a new topic can start. */
+static uint32_t live_topics(const hdp_model *m, const hdpi_category *c)
+{
+    const uint32_t K = m->cfg.max_topics;
+    if (m->cfg.estep_prune_weight <= 0.0)
+        return K;
+    hdp_real *weight = m->s.exp_theta;
+    hdpi_stick_weights(m, c, weight);
+    uint32_t live = 1;
+    for (uint32_t k = 0; k < K; k++)
+        if (weight[k] >= m->cfg.estep_prune_weight)
+            live = k + 1;
+    return live;
+}
+
+void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
-    const hdp_scratch *s = &m->s;
+    hdp_scratch *s = &m->s;
+    const uint32_t KE = s->live = live_topics(m, c);
     hdp_real *dig_row_sum = s->row;
-    for (uint32_t k = 0; k < K; k++)
+    for (uint32_t k = 0; k < KE; k++)
         dig_row_sum[k] = (hdp_real)hm_digamma(V * cfg->eta + c->lambda_sum[k]);
     for (uint32_t n = 0; n < view->n; n++) {
         const uint32_t w = view->ids[n];
         hdp_real *eb = &s->elogbeta[(size_t)n * K];
-        for (uint32_t k = 0; k < K; k++)
+        for (uint32_t k = 0; k < KE; k++)
             eb[k] = (hdp_real)hm_digamma(c->lambda[(size_t)k * V + w] + cfg->eta) - dig_row_sum[k];
     }
     /* category sticks: u_k = 1 + ss_k, v_k = gamma + sum_{l>k} ss_l */
@@ -35,31 +72,31 @@ void hdpi_category_expectations(const hdp_model *m, const hdpi_category *c, cons
 
 static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
 {
-    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics;
     hdp_scratch *s = &m->s;
     for (uint32_t t = 0; t < T; t++)
-        for (uint32_t k = 0; k < K; k++)
+        for (uint32_t k = 0; k < KE; k++)
             s->log_varphi[t * K + k] = with_prior ? s->elog_top[k] : 0;
     for (uint32_t n = 0; n < view->n; n++) {
         const hdp_real *eb = &s->elogbeta[(size_t)n * K];
         for (uint32_t t = 0; t < T; t++) {
             const hdp_real weight = s->zeta[n * T + t] * view->counts[n];
             hdp_real *row = &s->log_varphi[t * K];
-            for (uint32_t k = 0; k < K; k++)
+            for (uint32_t k = 0; k < KE; k++)
                 row[k] += weight * eb[k];
         }
     }
     for (uint32_t t = 0; t < T; t++) {
         hdp_real *row = &s->log_varphi[t * K];
-        hm_log_normalize(row, K);
-        for (uint32_t k = 0; k < K; k++)
+        hm_log_normalize(row, KE);
+        for (uint32_t k = 0; k < KE; k++)
             s->varphi[t * K + k] = (hdp_real)exp(row[k]);
     }
 }
 
 static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
 {
-    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics;
     hdp_scratch *s = &m->s;
     for (uint32_t n = 0; n < view->n; n++) {
         const hdp_real *eb = &s->elogbeta[(size_t)n * K];
@@ -67,7 +104,7 @@ static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
         for (uint32_t t = 0; t < T; t++) {
             const hdp_real *vp = &s->varphi[t * K];
             hdp_real dot = 0;
-            for (uint32_t k = 0; k < K; k++)
+            for (uint32_t k = 0; k < KE; k++)
                 dot += vp[k] * eb[k];
             s->data[n * T + t] = dot;
             lz[t] = dot + (with_prior ? s->elog_view[t] : 0);
@@ -114,12 +151,12 @@ static double entropy_term(const hdp_real *p, const hdp_real *logp, const hdp_re
  * is returned in *gensim_bound for the reference test. */
 static double view_bound(const hdp_model *m, const hdp_bow *view, double *gensim_bound)
 {
-    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics;
+    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics;
     const double alpha = m->cfg.alpha0;
     const hdp_scratch *s = &m->s;
     double bound = 0.0;
     for (uint32_t t = 0; t < T; t++)
-        bound += entropy_term(&s->varphi[t * K], &s->log_varphi[t * K], s->elog_top, K);
+        bound += entropy_term(&s->varphi[t * K], &s->log_varphi[t * K], s->elog_top, KE);
     bound += (T - 1) * log(alpha);
     for (uint32_t t = 0; t + 1 < T; t++) {
         const double a = s->a[t], b = s->b[t], dig_sum = hm_digamma(a + b);
@@ -139,16 +176,16 @@ static double view_bound(const hdp_model *m, const hdp_bow *view, double *gensim
 
 static void sufficient_stats(hdp_model *m, const hdp_bow *view)
 {
-    const uint32_t K = m->cfg.max_topics, T = m->cfg.max_view_topics, N = view->n;
+    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics, N = view->n;
     hdp_scratch *s = &m->s;
     for (uint32_t k = 0; k < K; k++) {
         hdp_real sticks = 0;
-        for (uint32_t t = 0; t < T; t++)
+        for (uint32_t t = 0; k < KE && t < T; t++)
             sticks += s->varphi[t * K + k];
         s->ss_sticks[k] = sticks;
         for (uint32_t n = 0; n < N; n++) {
             hdp_real sum = 0;
-            for (uint32_t t = 0; t < T; t++)
+            for (uint32_t t = 0; k < KE && t < T; t++)
                 sum += s->varphi[t * K + k] * s->zeta[n * T + t];
             s->ss_lambda[(size_t)k * N + n] = sum * view->counts[n];
         }

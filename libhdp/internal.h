@@ -71,6 +71,7 @@ typedef struct hdp_scratch {
     uint32_t *seen;       /* [V]: duplicate-word check, epoch-stamped */
     size_t *label_at;     /* [C]: snapshot offsets of labels, for the duplicate check */
     uint32_t seen_epoch;
+    uint32_t live;        /* topics in the current E-step: k < live */
 } hdp_scratch;
 
 struct hdp_model {
@@ -92,8 +93,11 @@ typedef struct hdpi_estep_out {
     uint32_t iterations;
 } hdpi_estep_out;
 
-/* E[log beta] of the view's words and E[log sigma] of the category into scratch. */
-void hdpi_category_expectations(const hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+/* E[sigma_k] of the category's sticks into weight[K]. */
+void hdpi_stick_weights(const hdp_model *m, const hdpi_category *c, hdp_real *weight);
+/* The E-step's topics (scratch.live), E[log beta] of the view's words and
+ * E[log sigma] of the category into scratch. */
+void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
 /* Coordinate ascent on (varphi, zeta, a, b) for the view, from scratch's
  * expectations; bound_trace (NULL or [estep_max_iter]) receives the bound per
  * iteration. Fills ss_lambda and ss_sticks. */

@@ -10,22 +10,8 @@
 
 static void lda_alpha(const hdp_model *m, hdpi_category *c)
 {
-    const uint32_t K = m->cfg.max_topics;
-    double tail = 0.0; /* sum_{l>k} ss_l */
-    hdp_real *v = m->s.row;
-    for (uint32_t k = K; k-- > 0;) {
-        v[k] = (hdp_real)(m->cfg.gamma + tail);
-        tail += c->stick_ss[k];
-    }
-    double left = 1.0;
-    for (uint32_t k = 0; k + 1 < K; k++) {
-        const double u = 1.0 + c->stick_ss[k];
-        const double weight = u / (u + v[k]) * left;
-        c->lda_alpha[k] = (hdp_real)weight;
-        left -= weight;
-    }
-    c->lda_alpha[K - 1] = (hdp_real)left;
-    for (uint32_t k = 0; k < K; k++)
+    hdpi_stick_weights(m, c, c->lda_alpha);
+    for (uint32_t k = 0; k < m->cfg.max_topics; k++)
         c->lda_alpha[k] *= (hdp_real)m->cfg.alpha0;
 }
 
@@ -126,14 +112,19 @@ static double lda_bound(const hdp_scratch *s, const hdpi_category *c, const hdp_
     return bound + hm_lgamma(alpha_total) - hm_lgamma(gamma_total);
 }
 
+/* How often the score-based stop looks at the bound, in iterations. */
+#define SCORE_CHECK_EVERY 4u
+
 hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t *iterations)
 {
     hdp_scratch *s = &m->s;
     const uint32_t na = c->n_active;
+    const double score_tol = m->cfg.ask_score_tolerance;
     for (uint32_t a = 0; a < na; a++)
         s->gamma[a] = 1;
     expect_theta(s, na);
     word_norms(s, c, view);
+    double last_score = -INFINITY;
     uint32_t it = 0;
     while (it < m->cfg.ask_max_iter) {
         const double change = update_gamma(s, c, view);
@@ -142,6 +133,14 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
         it++;
         if (change < m->cfg.ask_tolerance)
             break;
+        /* Near-identical topics (the unused tail: almost uniform beta) drift
+         * apart for hundreds of iterations after the score has settled. */
+        if (score_tol > 0.0 && it % SCORE_CHECK_EVERY == 0) {
+            const double score = lda_bound(s, c, view);
+            if (fabs(score - last_score) <= score_tol * fabs(score))
+                break;
+            last_score = score;
+        }
     }
     if (iterations)
         *iterations = it;

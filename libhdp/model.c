@@ -3,10 +3,11 @@
 
 #include <string.h>
 
-/* gensim's initial scale of lambda, 100 / (K V) per view, taken with one view
- * (its D = 0 default would start every topic at exactly eta - the trap of
- * ALGORITHM.md). */
-#define LAMBDA_INIT_SCALE 100.0
+/* gensim's random initial lambda, Gamma(1, 1) D 100 / (K V) per entry, with
+ * the corpus size D taken as the category's capacity, max_stored_views (its
+ * D = 0 default would start every topic at exactly eta: the trap of
+ * ALGORITHM.md). This mass is also the smoothing a young category gets. */
+#define LAMBDA_INIT_WORDS_PER_VIEW 100.0
 
 void hdpi_category_init(const hdp_model *m, uint32_t index)
 {
@@ -14,7 +15,7 @@ void hdpi_category_init(const hdp_model *m, uint32_t index)
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
     hdpi_category *c = &m->cat[index];
     uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
-    const double scale = LAMBDA_INIT_SCALE / ((double)K * V);
+    const double scale = LAMBDA_INIT_WORDS_PER_VIEW * cfg->max_stored_views / ((double)K * V);
     memset(c->label, 0, sizeof c->label);
     c->views_taught = c->corrections = c->updates = 0;
     c->ring_count = c->ring_next = 0;

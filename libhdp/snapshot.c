@@ -136,11 +136,13 @@ static void put_config(writer *w, const hdp_config *c)
     put_f64(w, c->kappa);
     put_f64(w, c->estep_tolerance);
     put_u32(w, c->estep_max_iter);
+    put_f64(w, c->estep_prune_weight);
     put_u32(w, c->replay_views);
     put_f64(w, c->topic_threshold);
     put_u32(w, (uint32_t)c->score);
     put_f64(w, c->ask_tolerance);
     put_u32(w, c->ask_max_iter);
+    put_f64(w, c->ask_score_tolerance);
     put_f64(w, c->ask_prune_weight);
     put_u64(w, c->seed);
 }
@@ -162,11 +164,13 @@ static bool config_matches(reader *r, const hdp_config *c)
     same &= get_f64(r) == c->kappa;
     same &= get_f64(r) == c->estep_tolerance;
     same &= get_u32(r) == c->estep_max_iter;
+    same &= get_f64(r) == c->estep_prune_weight;
     same &= get_u32(r) == c->replay_views;
     same &= get_f64(r) == c->topic_threshold;
     same &= get_u32(r) == (uint32_t)c->score;
     same &= get_f64(r) == c->ask_tolerance;
     same &= get_u32(r) == c->ask_max_iter;
+    same &= get_f64(r) == c->ask_score_tolerance;
     same &= get_f64(r) == c->ask_prune_weight;
     same &= get_u64(r) == c->seed;
     return same && !r->bad;

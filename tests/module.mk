@@ -6,7 +6,8 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJS) $(LIBHDP)
 	$(CC) -o $@ $^ -lm
 
 # the counting allocator must not be treated as the builtin malloc
-$(BUILD)/tests/test_noheap.o: CFLAGS_ALL += -fno-builtin
+$(BUILD)/tests/test_noheap.o $(BUILD)/tests/support/heapcount.o: CFLAGS_ALL += -fno-builtin
+$(BUILD)/tests/test_noheap: $(BUILD)/tests/support/heapcount.o
 
 TEST_PROGS += $(CORE_TESTS) tests/test_gensim_reference.sh
 

@@ -1,3 +1,4 @@
+#define _GNU_SOURCE /* memmem */
 /* The core's behaviour: configuration, arena, E-step, learning, failure
  * atomicity, determinism and snapshots. */
 #include <math.h>
@@ -102,11 +103,13 @@ static void config_rejects_each_invalid_field(void)
     EXPECT(kappa = 0.5, HDP_ERR_CFG_KAPPA);
     EXPECT(estep_tolerance = 0, HDP_ERR_CFG_TOLERANCE);
     EXPECT(ask_tolerance = NAN, HDP_ERR_CFG_TOLERANCE);
+    EXPECT(ask_score_tolerance = -1e-6, HDP_ERR_CFG_TOLERANCE);
     EXPECT(estep_max_iter = 0, HDP_ERR_CFG_MAX_ITER);
     EXPECT(ask_max_iter = 20000, HDP_ERR_CFG_MAX_ITER);
     EXPECT(replay_views = 7, HDP_ERR_CFG_REPLAY);
     EXPECT(topic_threshold = 1, HDP_ERR_CFG_THRESHOLD);
     EXPECT(ask_prune_weight = -0.1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(estep_prune_weight = 2, HDP_ERR_CFG_THRESHOLD);
     EXPECT(score = (hdp_score)7, HDP_ERR_CFG_SCORE);
 #undef EXPECT
 }
@@ -191,6 +194,7 @@ static void bound_never_decreases_after_third_iteration(void)
 static void prior_terms_left_out_for_three_iterations(void)
 {
     hdp_config cfg = small_config();
+    cfg.estep_prune_weight = 0; /* the same topics in both variants */
     fixture f;
     CHECK(fixture_init(&f, &cfg) == 0);
     synth_world w;
@@ -510,7 +514,10 @@ static void bad_snapshots_are_rejected_and_change_nothing(void)
     CASE("wrong version", HDP_ERR_SNAP_VERSION, n, bad[4] = 99);
     CASE("flipped payload byte", HDP_ERR_SNAP_CHECKSUM, n, bad[n / 2] ^= 0x10);
     /* a view count of 0 with a valid checksum: inconsistent content */
-    const size_t ring_count_at = 16 + 4 * 7 + 8 * 6 + 4 * 2 + 8 + 4 + 8 + 4 + 8 + 8 + 4 + HDP_LABEL_MAX + 12;
+    /* the first category record: its label, then views_taught, corrections, updates, ring_count */
+    const unsigned char *label = memmem(snap, n, "c0\0\0\0\0", 6);
+    CHECK(label);
+    const size_t ring_count_at = (size_t)(label - snap) + HDP_LABEL_MAX + 12;
     CASE("inconsistent content, valid checksum", HDP_ERR_SNAP_CORRUPT, n,
          (write_u32_le(bad + ring_count_at, 0), write_u32_le(bad + n - 4, hdpi_crc32(bad, n - 4))));
     CASE("stated size below the length", HDP_ERR_SNAP_CORRUPT, n, write_u32_le(bad + 8, (uint32_t)n - 1));

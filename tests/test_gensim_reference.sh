@@ -1,11 +1,6 @@
 #!/usr/bin/env bash
-# Reference equivalence with gensim's HdpModel, in a virtual environment of
-# its own (build/venv-ref, made once from PyPI).
+# Reference equivalence with gensim's HdpModel (tests/ref/gensim_reference.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-venv=build/venv-ref
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import gensim" 2>/dev/null; then
-    python3 -m venv "$venv" >/dev/null
-    "$venv/bin/pip" install -q "gensim==4.4.0" "numpy<3" "scipy" >/dev/null
-fi
-exec "$venv/bin/python" tests/ref/gensim_reference.py
+python=$(tools/pyenv)
+exec "$python" tests/ref/gensim_reference.py

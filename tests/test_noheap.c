@@ -5,60 +5,19 @@
 
 #include "check.h"
 #include "hdp/hdp.h"
+#include "support/heapcount.h"
 #include "support/synth.h"
-
-extern void *__libc_malloc(size_t);
-extern void *__libc_calloc(size_t, size_t);
-extern void *__libc_realloc(void *, size_t);
-extern void *__libc_memalign(size_t, size_t);
-extern void __libc_free(void *);
-
-static int counting;
-static unsigned long heap_calls;
-
-void *malloc(size_t n)
-{
-    heap_calls += counting;
-    return __libc_malloc(n);
-}
-void *calloc(size_t n, size_t size)
-{
-    heap_calls += counting;
-    return __libc_calloc(n, size);
-}
-void *realloc(void *p, size_t n)
-{
-    heap_calls += counting;
-    return __libc_realloc(p, n);
-}
-void free(void *p)
-{
-    heap_calls += counting && p;
-    __libc_free(p);
-}
-void *aligned_alloc(size_t align, size_t n)
-{
-    heap_calls += counting;
-    return __libc_memalign(align, n);
-}
-int posix_memalign(void **out, size_t align, size_t n);
-int posix_memalign(void **out, size_t align, size_t n)
-{
-    heap_calls += counting;
-    *out = __libc_memalign(align, n);
-    return *out ? 0 : 12;
-}
 
 static synth_view view;
 
 static void interposition_counts_calls(void)
 {
-    counting = 1;
-    heap_calls = 0;
+    heapcount_on = 1;
+    heapcount_calls = 0;
     void *volatile p = malloc(16);
     free(p);
-    counting = 0;
-    CHECK_MSG(heap_calls == 2, "the counter saw %lu of 2 calls", heap_calls);
+    heapcount_on = 0;
+    CHECK_MSG(heapcount_calls == 2, "the counter saw %lu of 2 calls", heapcount_calls);
 }
 
 static void no_heap_during_inference_and_snapshots(void)
@@ -81,23 +40,23 @@ static void no_heap_during_inference_and_snapshots(void)
     hdp_real scores[8];
     size_t n = 0;
     int ok = 1;
-    heap_calls = 0;
+    heapcount_calls = 0;
     for (int round = 0; round < 4; round++)
         for (int i = 0; i < 8; i++) {
             char label[8] = {'c', (char)('0' + i), 0};
             synth_draw_view(&w, &shapes[i], 250, cfg.max_view_words, &view);
             const hdp_bow bow = synth_bow(&view);
             hdp_answer ans = {ranked, scores, 8, 0, 0};
-            counting = 1;
+            heapcount_on = 1;
             ok &= hdp_teach(m, label, &bow) == HDP_OK;
             ok &= hdp_ask(m, &bow, &ans) == HDP_OK;
             ok &= hdp_correct(m, label, &bow) == HDP_OK;
             ok &= hdp_encode(m, snap, sizeof snap, &n) == HDP_OK;
             ok &= hdp_decode(copy, snap, n) == HDP_OK;
-            counting = 0;
+            heapcount_on = 0;
         }
     CHECK(ok);
-    CHECK_MSG(heap_calls == 0, "%lu heap calls during inference", heap_calls);
+    CHECK_MSG(heapcount_calls == 0, "%lu heap calls during inference", heapcount_calls);
     synth_world_free(&w);
     free(arena);
     free(arena2);

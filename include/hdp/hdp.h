@@ -51,10 +51,10 @@ typedef enum hdp_status {
     HDP_ERR_CFG_ETA,              /* eta must be finite and > 0 */
     HDP_ERR_CFG_TAU0,             /* tau0 must be finite and > 0 */
     HDP_ERR_CFG_KAPPA,            /* kappa must be in (0.5, 1] */
-    HDP_ERR_CFG_TOLERANCE,        /* estep_tolerance and ask_tolerance must be finite and > 0 */
+    HDP_ERR_CFG_TOLERANCE,        /* estep_, ask_ tolerances > 0, ask_score_tolerance >= 0, finite */
     HDP_ERR_CFG_MAX_ITER,         /* estep_max_iter and ask_max_iter must be 1..10000 */
     HDP_ERR_CFG_REPLAY,           /* replay_views must be 0..max_stored_views */
-    HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and ask_prune_weight must be in [0, 1) */
+    HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and the prune weights must be in [0, 1) */
     HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value */
     /* init */
     HDP_ERR_ARENA_SMALL,          /* the arena is smaller than hdp_arena_bytes() */
@@ -107,11 +107,15 @@ typedef struct hdp_config {
     double kappa;              /* learning-rate decay, in (0.5, 1] */
     double estep_tolerance;    /* stop the view E-step when the bound's relative change is below */
     uint32_t estep_max_iter;   /* and after at most this many iterations */
+    double estep_prune_weight; /* teach's E-step truncates after the last topic with
+                                  E[sigma_k] >= this (used ones and spares); 0 = all K */
     uint32_t replay_views;     /* stored views of the category replayed after each teach */
     double topic_threshold;    /* a topic is "used" when E[sigma_k] exceeds this */
     hdp_score score;           /* ask() score */
     double ask_tolerance;      /* LDA E-step of ask(): stop when mean |d gamma| is below */
     uint32_t ask_max_iter;     /* and after at most this many iterations */
+    double ask_score_tolerance; /* or when the score's relative change over 4 iterations
+                                   is below this; 0 = off (gensim's rule only) */
     double ask_prune_weight;   /* ask() skips topics with E[sigma_k] below this; 0 = exact */
     uint64_t seed;             /* seeds the random initialisation of each category slot */
 } hdp_config;

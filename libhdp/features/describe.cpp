@@ -7,6 +7,7 @@
 // search-surface normal trap; tests/features checks it equals PCL's.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <pcl/features/normal_3d.h>
@@ -57,19 +58,23 @@ struct spin_geometry {
     double cos_support; // support angle cosine (0 = all)
 };
 
-// One neighbour's contribution to the image m [IW+1][2IW+1], as PCL's computeSiForPoint.
+// One neighbour's contribution to the image m [IW+1][2IW+1], as PCL's
+// computeSiForPoint (the same bins and weights), with the cylinder test done
+// on squared lengths first: about half of the support sphere lies outside it.
 void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir_f, const Eigen::Vector3f &axis,
                    std::vector<double> &m)
 {
-    const double norm = dir_f.norm();
-    if (norm < 10 * std::numeric_limits<double>::epsilon())
+    const double n2 = double(dir_f.squaredNorm());
+    if (n2 < 100 * std::numeric_limits<double>::epsilon() * std::numeric_limits<double>::epsilon())
         return; // the key-point itself
-    double c = std::max(-1.0, std::min(1.0, double(dir_f.dot(axis)) / norm));
-    double beta = norm * c;
-    double alpha = norm * std::sqrt(1.0 - c * c);
     const double extent = g.bin * g.width;
-    if (std::fabs(beta) >= extent || alpha >= extent)
+    double beta = double(dir_f.dot(axis));
+    if (std::fabs(beta) >= extent)
         return; // outside the cylinder
+    const double a2 = n2 - beta * beta;
+    if (a2 >= extent * extent)
+        return;
+    double alpha = std::sqrt(std::max(a2, 0.0));
     int bb = int(std::floor(beta / g.bin)) + g.width;
     int ab = int(std::floor(alpha / g.bin));
     if (ab == g.width) {
@@ -82,10 +87,11 @@ void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir_f, const E
     }
     const double a = alpha / g.bin - ab, b = beta / g.bin - (bb - g.width);
     const int cols = 2 * g.width + 1;
-    m[ab * cols + bb] += (1 - a) * (1 - b);
-    m[(ab + 1) * cols + bb] += a * (1 - b);
-    m[ab * cols + bb + 1] += (1 - a) * b;
-    m[(ab + 1) * cols + bb + 1] += a * b;
+    double *row = &m[size_t(ab * cols + bb)];
+    row[0] += (1 - a) * (1 - b);
+    row[1] += (1 - a) * b;
+    row[cols] += a * (1 - b);
+    row[cols + 1] += a * b;
 }
 
 // Whether neighbour j passes the support-angle test (normals of both signs count).

@@ -35,45 +35,36 @@ double norm2(const float *a, uint32_t dim)
     return s;
 }
 
-double dist2(const float *a, const float *b, uint32_t dim)
-{
-    double s = 0.0;
-    for (uint32_t k = 0; k < dim; k++) {
-        double d = double(a[k]) - double(b[k]);
-        s += d * d;
-    }
-    return s;
-}
-
 // k-means++ seeding: each next centre drawn with probability proportional to
 // the squared distance to the nearest centre chosen so far.
 hdp_feat_status seed_centres(const float *x, size_t n, uint32_t dim, uint32_t words, rng &r,
                              std::vector<float> &centres)
 {
+    cmap_t X(x, Eigen::Index(n), dim);
     centres.assign(size_t(words) * dim, 0.f);
-    std::vector<double> d2(n, HUGE_VAL);
+    Eigen::VectorXf d2 = Eigen::VectorXf::Constant(Eigen::Index(n), HUGE_VALF);
     size_t pick = size_t(r.next() % n);
     for (uint32_t c = 0; c < words; c++) {
         std::copy(x + pick * dim, x + (pick + 1) * dim, &centres[size_t(c) * dim]);
-        double total = 0.0;
-        for (size_t i = 0; i < n; i++) {
-            d2[i] = std::min(d2[i], dist2(x + i * dim, &centres[size_t(c) * dim], dim));
-            total += d2[i];
-        }
+        // vectorised by Eigen: |x_i - c|^2 for every row
+        d2 = d2.cwiseMin((X.rowwise() - X.row(Eigen::Index(pick))).rowwise().squaredNorm());
         if (c + 1 == words)
             break;
+        double total = 0.0;
+        for (Eigen::Index i = 0; i < d2.size(); i++)
+            total += d2[i];
         if (!(total > 0.0))
             return HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS;
         double target = r.uniform() * total, acc = 0.0;
         pick = n - 1;
         for (size_t i = 0; i < n; i++) {
-            acc += d2[i];
-            if (acc > target && d2[i] > 0.0) {
+            acc += d2[Eigen::Index(i)];
+            if (acc > target && d2[Eigen::Index(i)] > 0.f) {
                 pick = i;
                 break;
             }
         }
-        while (d2[pick] <= 0.0) // rounding at the end of the sum
+        while (d2[Eigen::Index(pick)] <= 0.f) // rounding at the end of the sum
             pick--;
     }
     return HDP_FEAT_OK;

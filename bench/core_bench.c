@@ -1,0 +1,176 @@
+/* Core benchmark: C categories taught with `per` views each, then held-out
+ * views asked, on one core. Prints and writes latency figures as JSON, and
+ * writes the views so that the gensim peer (bench/peer_gensim.py) runs on the
+ * same data. Budgets are checked by bench/report_core.py.
+ *
+ *   core_bench VOCAB VIEWS_OUT JSON_OUT [SEED] */
+#define _GNU_SOURCE
+#include <sched.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../tests/support/heapcount.h"
+#include "../tests/support/synth.h"
+#include "hdp/hdp.h"
+
+/* Categories look like objects seen from several sides: 1 to 3 "shapes"
+ * each, a shape mixing 1 or 2 topics of a shared pool, a view showing one
+ * shape. */
+enum { CATEGORIES = 51, TAUGHT = 7, HELD_OUT = 5, POOL_TOPICS = 40, MAX_SHAPES = 3 };
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec / 1e3;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double percentile(double *x, size_t n, double p)
+{
+    qsort(x, n, sizeof *x, by_value);
+    size_t i = (size_t)(p / 100.0 * (double)(n - 1) + 0.5);
+    return x[i < n ? i : n - 1];
+}
+
+static void write_view(FILE *f, const char *split, uint32_t cat, const synth_view *v)
+{
+    fprintf(f, "%s\tc%u\t", split, cat);
+    for (uint32_t i = 0; i < v->n; i++)
+        fprintf(f, "%s%u:%g", i ? " " : "", v->ids[i], (double)v->counts[i]);
+    fputc('\n', f);
+}
+
+static synth_view views[CATEGORIES][TAUGHT + HELD_OUT];
+
+int main(int argc, char **argv)
+{
+    if (argc < 4) {
+        fprintf(stderr, "usage: %s VOCAB VIEWS_OUT JSON_OUT [SEED]\n", argv[0]);
+        return 2;
+    }
+    const uint32_t vocab = (uint32_t)atoi(argv[1]);
+    const uint64_t seed = argc > 4 ? strtoull(argv[4], NULL, 10) : 51;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(0, &one);
+    sched_setaffinity(0, sizeof one, &one);
+
+    hdp_config cfg;
+    hdp_config_default(&cfg);
+    const char *tol = getenv("HDP_BENCH_ASK_TOLERANCE"), *prune = getenv("HDP_BENCH_ASK_PRUNE");
+    const char *eprune = getenv("HDP_BENCH_ESTEP_PRUNE"), *replay = getenv("HDP_BENCH_REPLAY");
+    if (tol)
+        cfg.ask_tolerance = atof(tol);
+    if (prune)
+        cfg.ask_prune_weight = atof(prune);
+    if (eprune)
+        cfg.estep_prune_weight = atof(eprune);
+    if (replay)
+        cfg.replay_views = (uint32_t)atoi(replay);
+    const char *tau0 = getenv("HDP_BENCH_TAU0"), *kappa = getenv("HDP_BENCH_KAPPA");
+    const char *score = getenv("HDP_BENCH_SCORE");
+    if (tau0)
+        cfg.tau0 = atof(tau0);
+    if (kappa)
+        cfg.kappa = atof(kappa);
+    if (score)
+        cfg.score = (hdp_score)atoi(score);
+    cfg.max_categories = CATEGORIES;
+    cfg.vocab_size = vocab;
+    cfg.max_view_words = vocab < 400 ? vocab : 400;
+    const size_t bytes = hdp_arena_bytes(&cfg);
+    void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    hdp_model *m;
+    if (!arena || hdp_init(&cfg, arena, bytes, &m) != HDP_OK)
+        return 3;
+
+    synth_world w;
+    if (synth_world_init(&w, vocab, POOL_TOPICS, 0.1, 0, seed))
+        return 3;
+    FILE *vf = fopen(argv[2], "w");
+    if (!vf)
+        return 4;
+    for (uint32_t c = 0; c < CATEGORIES; c++) {
+        synth_shape shapes[MAX_SHAPES];
+        const uint32_t n_shapes = 1 + c % MAX_SHAPES;
+        for (uint32_t s = 0; s < n_shapes; s++)
+            shapes[s] = synth_random_shape(&w, 1 + synth_uniform(&w, 2));
+        for (uint32_t i = 0; i < TAUGHT + HELD_OUT; i++) {
+            const synth_shape *shape = &shapes[i % n_shapes];
+            synth_draw_view(&w, shape, 150 + synth_uniform(&w, 251), cfg.max_view_words, &views[c][i]);
+            write_view(vf, i < TAUGHT ? "teach" : "test", c, &views[c][i]);
+        }
+    }
+    fclose(vf);
+
+    static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT];
+    size_t nt = 0, na = 0, right = 0;
+    heapcount_calls = 0;
+    for (uint32_t r = 0; r < TAUGHT; r++)
+        for (uint32_t c = 0; c < CATEGORIES; c++) {
+            char label[8];
+            snprintf(label, sizeof label, "c%u", c);
+            const hdp_bow bow = synth_bow(&views[c][r]);
+            heapcount_on = 1;
+            const double t0 = now_us();
+            const hdp_status st = hdp_teach(m, label, &bow);
+            teach_us[nt++] = now_us() - t0;
+            heapcount_on = 0;
+            if (st != HDP_OK) {
+                fprintf(stderr, "teach: %s\n", hdp_status_str(st));
+                return 5;
+            }
+        }
+    uint32_t ranked[CATEGORIES];
+    hdp_real scores[CATEGORIES];
+    for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
+        for (uint32_t c = 0; c < CATEGORIES; c++) {
+            const hdp_bow bow = synth_bow(&views[c][i]);
+            hdp_answer ans = {ranked, scores, CATEGORIES, 0, 0};
+            heapcount_on = 1;
+            const double t0 = now_us();
+            const hdp_status st = hdp_ask(m, &bow, &ans);
+            ask_us[na++] = now_us() - t0;
+            heapcount_on = 0;
+            if (st != HDP_OK)
+                return 5;
+            hdp_category_info info;
+            hdp_category(m, ans.best, &info);
+            char want[8];
+            snprintf(want, sizeof want, "c%u", c);
+            right += strcmp(info.label, want) == 0;
+        }
+    uint32_t topics_min = 1000, topics_max = 0;
+    double topics_mean = 0;
+    for (uint32_t c = 0; c < CATEGORIES; c++) {
+        hdp_category_info info;
+        hdp_category(m, c, &info);
+        topics_min = info.topics_used < topics_min ? info.topics_used : topics_min;
+        topics_max = info.topics_used > topics_max ? info.topics_used : topics_max;
+        topics_mean += info.topics_used / (double)CATEGORIES;
+    }
+    const double teach_p50 = percentile(teach_us, nt, 50), teach_p99 = percentile(teach_us, nt, 99);
+    const double ask_p50 = percentile(ask_us, na, 50), ask_p99 = percentile(ask_us, na, 99);
+    FILE *jf = fopen(argv[3], "w");
+    if (!jf)
+        return 4;
+    fprintf(jf,
+            "{\"vocab\": %u, \"categories\": %d, \"views_taught\": %d, \"views_asked\": %zu,\n"
+            " \"teach_p50_us\": %.1f, \"teach_p99_us\": %.1f, \"ask_p50_us\": %.1f, \"ask_p99_us\": %.1f,\n"
+            " \"arena_bytes\": %zu, \"heap_calls_inference\": %lu, \"accuracy\": %.4f,\n"
+            " \"topics_used_min\": %u, \"topics_used_mean\": %.2f, \"topics_used_max\": %u}\n",
+            vocab, CATEGORIES, CATEGORIES * TAUGHT, na, teach_p50, teach_p99, ask_p50, ask_p99, bytes,
+            heapcount_calls, (double)right / (double)na, topics_min, topics_mean, topics_max);
+    fclose(jf);
+    synth_world_free(&w);
+    free(arena);
+    return 0;
+}
