@@ -1,0 +1,241 @@
+/* The runtime benchmark (issue 4): the recognizer as a process over LCM, in
+ * a private network namespace, with 51 categories learned (synthetic bags of
+ * words, 3 views each, V = 90) and the paper's core settings (K 100, T 10).
+ * Measures, client side, from request published to result received:
+ *   ask_rtt_p50_ms, ask_rtt_p99_ms   ask with a bag of words (budget p99 <= 5 ms)
+ *   ask_cloud_rtt_p99_ms             ask with a rendered object cloud (~3000 points)
+ *   asks_per_s                       sustained asks per second, 8 in flight, none lost
+ *   teach_rtt_p99_ms                 teach with durability on (journal fsync before the ack)
+ *   rss_mb                           the recognizer's peak resident set (VmHWM)
+ * Writes bench/out/runtime.json; exits 1 when the budget is missed. */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "hdp/features.h"
+#include "hdpmsg_request_header_t.h"
+#include "support.h"
+
+#define CATEGORIES 51
+#define BUDGET_ASK_P99_MS 5.0
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double quantile(double *v, int n, double q)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    int i = (int)(q * (n - 1) + 0.5);
+    return v[i];
+}
+
+/* Round trips of n calls of op over the views of d; -1 on a lost reply. */
+static int rtt_bow(tc_client *c, int8_t op, const tp_owned_dataset *d, int n, double *ms)
+{
+    for (int i = 0; i < n; i++) {
+        const tp_category *cat = &d->categories[i % d->data.n_categories];
+        const hdp_bow *v = &cat->views[3 + (i / d->data.n_categories) % (cat->n_views - 3)];
+        hdpmsg_result_t r;
+        double t0 = now_ms();
+        if (tc_call_bow(c, op, cat->label, v, 0, &r) != 0 || r.status != 0)
+            return -1;
+        ms[i] = now_ms() - t0;
+    }
+    return 0;
+}
+
+static int rtt_cloud(tc_client *c, const char *dir, int n, double *ms, double *points)
+{
+    char cmd[512], path[512];
+    snprintf(cmd, sizeof cmd, "cut -f2 %s/manifest.tsv | grep pcd", dir);
+    FILE *f = popen(cmd, "r");
+    int done = 0;
+    *points = 0;
+    while (f && done < n && fgets(path, sizeof path, f)) {
+        char full[1024];
+        hdp_cloud cloud;
+        path[strcspn(path, "\n")] = '\0';
+        snprintf(full, sizeof full, "%s/%s", dir, path);
+        if (hdp_pcd_read(full, &cloud) != HDP_FEAT_OK)
+            continue;
+        hdpmsg_result_t r;
+        double t0 = now_ms();
+        int rc = tc_call_cloud(c, HDPMSG_REQUEST_HEADER_T_OP_ASK, "", cloud.xyz, cloud.n,
+                               cloud.viewpoint, 0, &r);
+        double dt = now_ms() - t0;
+        *points += (double)cloud.n;
+        hdp_cloud_free(&cloud);
+        if (rc != 0 || r.status != 0) {
+            printf("# cloud ask: %s\n", rc ? "no reply" : (char *)r.reason);
+            break;
+        }
+        ms[done++] = dt;
+    }
+    if (f)
+        pclose(f);
+    *points /= done ? done : 1;
+    return done;
+}
+
+/* ---- throughput --------------------------------------------------------- */
+
+typedef struct counter {
+    int64_t client_id;
+    int received;
+} counter;
+
+static void on_any_result(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_result_t *r,
+                          void *user)
+{
+    counter *k = user;
+    (void)rbuf;
+    (void)ch;
+    k->received += r->client_id == k->client_id && r->status == 0;
+}
+
+/* Keeps `window` asks in flight for seconds; asks/s, or -1 when replies were lost. */
+static double throughput(tc_client *c, const tp_owned_dataset *d, int window, double seconds)
+{
+    static hdpmsg_request_bow_t req;
+    static uint8_t buf[65536];
+    counter k = {c->client_id, 0};
+    hdpmsg_result_t_subscription_t *sub = hdpmsg_result_t_subscribe(c->lcm, "HDP_RESULT", on_any_result, &k);
+    int sent = 0;
+    double t0 = now_ms(), end = t0 + seconds * 1e3;
+    memset(&req, 0, sizeof req);
+    req.header.client_id = c->client_id;
+    req.header.op = HDPMSG_REQUEST_HEADER_T_OP_ASK;
+    while (now_ms() < end) {
+        while (sent - k.received < window) {
+            const hdp_bow *v = &d->categories[sent % CATEGORIES].views[4];
+            req.header.request_id = 1000000 + sent;
+            req.view.n = (int32_t)v->n;
+            for (uint32_t i = 0; i < v->n; i++) {
+                req.view.ids[i] = (int32_t)v->ids[i];
+                req.view.counts[i] = v->counts[i];
+            }
+            int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
+            lcm_publish(c->lcm, "HDP_REQUEST_BOW", buf, (unsigned)n);
+            sent++;
+        }
+        if (lcm_handle_timeout(c->lcm, 1000) <= 0)
+            break; /* a reply was lost: the window never drains */
+    }
+    double elapsed_s = (now_ms() - t0) / 1e3;
+    while (k.received < sent && lcm_handle_timeout(c->lcm, 500) > 0)
+        ;
+    hdpmsg_result_t_unsubscribe(c->lcm, sub);
+    printf("# throughput: %d sent, %d answered in %.2f s\n", sent, k.received, elapsed_s);
+    return k.received == sent ? sent / elapsed_s : -1;
+}
+
+static double peak_rss_mb(pid_t pid)
+{
+    char path[64], line[256];
+    double kb = 0;
+    snprintf(path, sizeof path, "/proc/%d/status", (int)pid);
+    FILE *f = fopen(path, "r");
+    while (f && fgets(line, sizeof line, f))
+        if (strncmp(line, "VmHWM:", 6) == 0)
+            kb = atof(line + 6);
+    if (f)
+        fclose(f);
+    return kb / 1024;
+}
+
+/* ---- set-up ------------------------------------------------------------- */
+
+static int build_views(const char *dir)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "(%s --out %s --only chair,table,lamp,sofa,bed --max-instances 4 --views 3 --seed 1 "
+             "--jobs 2 && %s --manifest %s/manifest.tsv --words 90 --out %s/dict-90.bin) "
+             ">%s/build.log 2>&1",
+             DATASET_BIN, dir, DICT_BIN, dir, dir, dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static void paper_config(rec_config *cfg, const char *dir)
+{
+    test_config(cfg, "", 1000000);
+    snprintf(cfg->model_dir, sizeof cfg->model_dir, "%s/model", dir);
+    snprintf(cfg->dictionary, sizeof cfg->dictionary, "%s/dict-90.bin", dir);
+    hdp_config_default(&cfg->core);
+    cfg->core.max_categories = 64;
+    cfg->core.vocab_size = 90;
+    cfg->core.max_view_words = 90;
+}
+
+int main(int argc, char **argv)
+{
+    static double ask[2000], cloud[100], teach[300];
+    char dir[64], cfg_path[128], log_path[128];
+    rec_config cfg;
+    tp_owned_dataset d;
+    tc_client c;
+    if (netns_enter(argc, argv) != 0) {
+        printf("runtime_bench: cannot make a private network namespace (needs unshare -n)\n");
+        return 1;
+    }
+    if (tmp_dir(dir, sizeof dir) != 0 || build_views(dir) != 0) {
+        printf("runtime_bench: building the views failed (%s/build.log)\n", dir);
+        return 1;
+    }
+    paper_config(&cfg, dir);
+    snprintf(cfg_path, sizeof cfg_path, "%s/recognizer.ini", dir);
+    snprintf(log_path, sizeof log_path, "%s/recognizer.log", dir);
+    if (write_config(cfg_path, &cfg) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
+        tc_open(&c, "", 0) != 0)
+        return 1;
+    pid_t pid = rec_start(cfg_path, log_path);
+    int ok = pid > 0 && rec_wait_ready(&c, 5000) == 0;
+    for (uint32_t k = 0; ok && k < CATEGORIES; k++)
+        for (uint32_t v = 0; ok && v < 3; v++) {
+            hdpmsg_result_t r;
+            ok = tc_call_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, d.categories[k].label,
+                             &d.categories[k].views[v], 0, &r) == 0 && r.status == 0;
+        }
+    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_ASK, &d, 2000, ask) == 0;
+    double points = 0;
+    int n_cloud = ok ? rtt_cloud(&c, dir, 100, cloud, &points) : 0;
+    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, &d, 300, teach) == 0;
+    double per_s = ok ? throughput(&c, &d, 8, 3.0) : -1;
+    double rss = peak_rss_mb(pid);
+    rec_stop(pid, SIGTERM);
+    if (!ok || n_cloud < 10) {
+        printf("runtime_bench: a request failed (log %s)\n", log_path);
+        return 1;
+    }
+    double p50 = quantile(ask, 2000, 0.5), p99 = quantile(ask, 2000, 0.99);
+    double cloud_p99 = quantile(cloud, n_cloud, 0.99), teach_p99 = quantile(teach, 300, 0.99);
+    FILE *f = fopen("bench/out/runtime.json", "w");
+    if (!f)
+        return 1;
+    fprintf(f, "{\n  \"categories\": %d,\n  \"vocab_size\": 90,\n  \"ask_rtt_p50_ms\": %.3f,\n"
+               "  \"ask_rtt_p99_ms\": %.3f,\n  \"budget_ask_rtt_p99_ms\": %.1f,\n"
+               "  \"ask_cloud_rtt_p99_ms\": %.3f,\n  \"cloud_points_mean\": %.0f,\n"
+               "  \"asks_per_s\": %.0f,\n  \"teach_rtt_p99_ms\": %.3f,\n  \"rss_mb\": %.1f\n}\n",
+            CATEGORIES, p50, p99, BUDGET_ASK_P99_MS, cloud_p99, points, per_s, teach_p99, rss);
+    fclose(f);
+    printf("runtime_bench: ask p50 %.3f ms p99 %.3f ms (budget %.1f), cloud ask p99 %.3f ms "
+           "(%.0f points), %.0f asks/s, teach p99 %.3f ms, rss %.1f MB -> bench/out/runtime.json\n",
+           p50, p99, BUDGET_ASK_P99_MS, cloud_p99, points, per_s, teach_p99, rss);
+    tc_close(&c);
+    tp_free_dataset(&d);
+    tmp_remove(dir);
+    return p99 <= BUDGET_ASK_P99_MS && per_s > 0 ? 0 : 1;
+}
