@@ -15,3 +15,13 @@ $(ARM_LIB): $(ARM_OBJS)
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(ARM_LIB)
+
+CTL_SRCS := runtime/controller/ctl_loop.c runtime/controller/plan.c
+CTL_LIB  := $(BUILD)/runtime/libhdp_ctl.a
+
+$(CTL_LIB): $(CTL_SRCS:%.c=$(BUILD)/%.o)
+	@mkdir -p $(dir $@)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+ALL_TARGETS += $(CTL_LIB)

@@ -30,3 +30,9 @@ $(ROBOT_TEST_DIR)/test_scene: $(BUILD)/tests/robot/test_scene.o $(SCENE_LIB) $(A
 	$(CXX) -o $@ $^ $(SCENE_LIBS) $(ARM_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_scene
+
+$(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_controller

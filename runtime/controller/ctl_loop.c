@@ -1,0 +1,209 @@
+/* The 500 Hz CAN master loop: reads the drives' state frames, follows the
+ * current trajectory, and sends one command per node and a SYNC each cycle.
+ * Nothing in ctl_loop_cycle allocates, locks or blocks. */
+#define _GNU_SOURCE
+#include "ctl.h"
+
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "hdp/workcell.h"
+
+void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m)
+{
+    memset(l, 0, sizeof *l);
+    l->bus = bus;
+    hdp_can_rx_init(&l->rx);
+    atomic_store(&l->width_um, lround(width_m * 1e6));
+}
+
+static void publish_begin(ctl_state *s) { atomic_fetch_add(&s->seq, 1); }
+static void publish_end(ctl_state *s) { atomic_fetch_add(&s->seq, 1); }
+
+void ctl_loop_read_state(ctl_loop *l, ctl_state *out)
+{
+    unsigned a, b;
+    do {
+        a = atomic_load(&l->state.seq);
+        memcpy((char *)out + sizeof out->seq, (const char *)&l->state + sizeof out->seq,
+               sizeof *out - sizeof out->seq);
+        b = atomic_load(&l->state.seq);
+    } while (a != b || (a & 1u));
+}
+
+static void on_state(ctl_loop *l, const hdp_can_msg *m)
+{
+    int i = m->node - 1;
+    publish_begin(&l->state);
+    if (m->node == HDP_CAN_GRIPPER_NODE) {
+        l->state.width = m->position;
+    } else {
+        l->state.q[i] = m->position;
+        l->state.qd[i] = m->velocity;
+    }
+    l->state.status[i] = m->flags;
+    l->seen[i] = 1;
+    int all = 1;
+    for (int k = 0; k < (int)HDP_CAN_NODES; k++)
+        all &= l->seen[k];
+    l->state.valid = all;
+    publish_end(&l->state);
+}
+
+static int any_fault(const ctl_loop *l)
+{
+    for (int i = 0; i < (int)HDP_CAN_NODES; i++)
+        if (l->state.status[i] & HDP_CAN_ST_FAULT)
+            return 1;
+    return 0;
+}
+
+static void receive(ctl_loop *l)
+{
+    struct can_frame f;
+    hdp_can_msg m;
+    while (hdp_can_recv(l->bus, &f, 0) == HDP_CAN_OK) {
+        l->frames_received++;
+        if (hdp_can_rx_accept(&l->rx, &f, &m) == HDP_CAN_OK && m.kind == HDP_CAN_STATE)
+            on_state(l, &m);
+    }
+}
+
+static void send_msg(ctl_loop *l, const hdp_can_msg *m)
+{
+    struct can_frame f;
+    if (hdp_can_encode(m, &f) == HDP_CAN_OK && hdp_can_send(l->bus, &f) == HDP_CAN_OK)
+        l->frames_sent++;
+}
+
+/* The command of this cycle: the trajectory, or holding the last target. */
+static void follow(ctl_loop *l, int64_t now_ns)
+{
+    int p = atomic_exchange(&l->pending, 0);
+    if (p) {
+        l->active = p - 1;
+        l->t_start_ns = now_ns;
+        atomic_store(&l->busy, 1);
+    }
+    if (atomic_load(&l->busy)) {
+        const hdp_traj *t = &l->traj[l->active];
+        double ts = (double)(now_ns - l->t_start_ns) * 1e-9;
+        hdp_traj_eval(t, ts, l->q_cmd, l->qd_cmd);
+        if (ts >= t->duration)
+            atomic_store(&l->busy, 0);
+    } else {
+        memset(l->qd_cmd, 0, sizeof l->qd_cmd);
+    }
+}
+
+static void command(ctl_loop *l, uint8_t flags)
+{
+    hdp_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = HDP_CAN_COMMAND;
+    m.flags = flags;
+    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
+        m.node = (uint8_t)(i + 1);
+        m.seq = ++l->seq_cmd[i];
+        if (m.node == HDP_CAN_GRIPPER_NODE) {
+            m.position = (double)atomic_load(&l->width_um) * 1e-6;
+            m.velocity = 0;
+        } else {
+            m.position = l->q_cmd[i];
+            m.velocity = l->qd_cmd[i];
+        }
+        send_msg(l, &m);
+    }
+}
+
+static void heartbeat(ctl_loop *l, int64_t now_ns)
+{
+    if (now_ns - l->last_heartbeat_ns < 100000000LL)
+        return;
+    l->last_heartbeat_ns = now_ns;
+    hdp_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = HDP_CAN_HEARTBEAT;
+    m.node = HDP_CAN_MASTER_NODE;
+    m.nmt = HDP_CAN_NMT_OPERATIONAL;
+    send_msg(l, &m);
+}
+
+void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
+{
+    l->cycles++;
+    receive(l);
+    if (l->state.valid) {
+        uint8_t flags = HDP_CAN_CTL_ENABLE;
+        if (!l->holding_init || any_fault(l)) {
+            /* start, or a drive holds after a watchdog fault: take over from
+             * where the arm is, without a jump, and reset the fault */
+            if (l->holding_init && atomic_exchange(&l->busy, 0)) {
+                atomic_store(&l->aborted, 1);
+            }
+            if (l->holding_init)
+                l->faults_seen += any_fault(l);
+            memcpy(l->q_cmd, l->state.q, sizeof l->q_cmd);
+            memset(l->qd_cmd, 0, sizeof l->qd_cmd);
+            l->holding_init = 1;
+            flags |= HDP_CAN_CTL_FAULT_RESET;
+        } else {
+            follow(l, now_ns);
+        }
+        command(l, flags);
+    }
+    hdp_can_msg sync;
+    memset(&sync, 0, sizeof sync);
+    sync.kind = HDP_CAN_SYNC;
+    sync.seq = ++l->seq_sync;
+    send_msg(l, &sync);
+    heartbeat(l, now_ns);
+}
+
+void ctl_loop_record_lateness(ctl_loop *l, int64_t late_ns)
+{
+    if (late_ns > CTL_PERIOD_NS)
+        l->missed++;
+    int64_t us = late_ns < 0 ? 0 : late_ns / 1000;
+    l->jitter_hist[us < CTL_JITTER_BINS ? us : CTL_JITTER_BINS - 1]++;
+}
+
+double ctl_loop_jitter_us(const ctl_loop *l, double p)
+{
+    uint64_t total = 0, acc = 0;
+    for (int i = 0; i < CTL_JITTER_BINS; i++)
+        total += l->jitter_hist[i];
+    if (!total)
+        return 0;
+    for (int i = 0; i < CTL_JITTER_BINS; i++) {
+        acc += l->jitter_hist[i];
+        if ((double)acc >= p * (double)total)
+            return i + 1; /* upper edge of the bin */
+    }
+    return CTL_JITTER_BINS;
+}
+
+static void sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+int ctl_loop_run_traj(ctl_loop *l, const hdp_traj *t)
+{
+    while (atomic_load(&l->pending) || atomic_load(&l->busy))
+        sleep_ms(2);
+    int k = 1 - l->active;
+    l->traj[k] = *t;
+    atomic_store(&l->aborted, 0);
+    atomic_store(&l->pending, k + 1);
+    while (atomic_load(&l->pending) || atomic_load(&l->busy))
+        sleep_ms(2);
+    return atomic_load(&l->aborted) ? -1 : 0;
+}
+
+void ctl_loop_set_gripper(ctl_loop *l, double width_m)
+{
+    atomic_store(&l->width_um, lround(width_m * 1e6));
+}

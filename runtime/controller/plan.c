@@ -1,0 +1,236 @@
+/* Pick-and-place planning: top-down grasps, analytic IK with the solution
+ * chosen among collision-free ones, joint trajectories within the arm's
+ * limits, every motion checked against the world with FCL. */
+#include "ctl.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "hdp/workcell.h"
+
+#define PI 3.14159265358979323846
+#define CHECK_STEP_RAD 0.01   /* no joint moves more than this between collision samples */
+#define OPEN_WIDTH 0.10       /* metres, approach opening */
+#define TRANSIT_Z 0.32        /* metres, TCP height for moves across the table */
+#define APPROACH_DZ 0.12      /* metres above the grasp */
+#define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
+#define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
+#define TABLE_ID 1000
+#define BIN_ID 1001
+
+static void pose_at(double x, double y, double z, double yaw, hdp_pose *p)
+{
+    hdp_pose_identity(p);
+    /* flange z down, flange x (finger closing axis) along yaw */
+    double c = cos(yaw), s = sin(yaw);
+    double r[9] = {c, s, 0, s, -c, 0, 0, 0, -1};
+    memcpy(p->r, r, sizeof r);
+    p->p[0] = x;
+    p->p[1] = y;
+    p->p[2] = z + HDP_GRIPPER_TCP_Z;
+}
+
+static hdp_rb_status box(hdp_cl_world *w, int id, double x, double y, double z, double hx, double hy,
+                         double hz, double yaw)
+{
+    hdp_pose p;
+    hdp_pose_identity(&p);
+    p.r[0] = cos(yaw);
+    p.r[1] = -sin(yaw);
+    p.r[3] = sin(yaw);
+    p.r[4] = cos(yaw);
+    p.p[0] = x;
+    p.p[1] = y;
+    p.p[2] = z;
+    double half[3] = {hx, hy, hz};
+    return hdp_cl_add_box(w, id, &p, half);
+}
+
+hdp_rb_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n)
+{
+    hdp_rb_status s = box(w, TABLE_ID, HDP_WC_TABLE_CX, HDP_WC_TABLE_CY, -HDP_WC_TABLE_HZ, HDP_WC_TABLE_HX,
+                          HDP_WC_TABLE_HY, HDP_WC_TABLE_HZ, 0);
+    double in = HDP_WC_BIN_HALF, t = HDP_WC_BIN_WALL / 2, h = HDP_WC_BIN_HEIGHT / 2, off = in + t;
+    double cx = HDP_WC_BIN_CX, cy = HDP_WC_BIN_CY;
+    if (s == HDP_RB_OK)
+        s = box(w, BIN_ID, cx + off, cy, h, t, in + 2 * t, h, 0);
+    if (s == HDP_RB_OK)
+        s = box(w, BIN_ID, cx - off, cy, h, t, in + 2 * t, h, 0);
+    if (s == HDP_RB_OK)
+        s = box(w, BIN_ID, cx, cy + off, h, in, t, h, 0);
+    if (s == HDP_RB_OK)
+        s = box(w, BIN_ID, cx, cy - off, h, in, t, h, 0);
+    for (int i = 0; s == HDP_RB_OK && i < n; i++)
+        s = box(w, objs[i].id, objs[i].center[0], objs[i].center[1], objs[i].center[2], objs[i].half[0],
+                objs[i].half[1], objs[i].half[2], objs[i].yaw);
+    return s;
+}
+
+static double joint_dist(const double a[HDP_UR5E_DOF], const double b[HDP_UR5E_DOF])
+{
+    double d = 0;
+    for (int j = 0; j < HDP_UR5E_DOF; j++)
+        d = fmax(d, fabs(a[j] - b[j]));
+    return d;
+}
+
+/* The angle a + 2 pi k nearest ref within the joint's range (a itself if none is). */
+static double near_turn(double a, double ref, double q_max)
+{
+    double best = a;
+    for (int k = -2; k <= 2; k++) {
+        double c = a + 2 * PI * k;
+        if (fabs(c) <= q_max && (fabs(best) > q_max || fabs(c - ref) < fabs(best - ref)))
+            best = c;
+    }
+    return best;
+}
+
+typedef struct motion_ctx {
+    hdp_cl_world *w;
+    double width;   /* gripper opening during the motion */
+    int ignore;     /* obstacle id not checked (the object being grasped) */
+    double speed;
+    int *rejected;
+} motion_ctx;
+
+/* A checked joint motion from q to the flange pose p (trying both finger
+ * directions and every IK branch, nearest first); q_out gets the end. */
+static hdp_rb_status move_to_pose(const motion_ctx *c, const double q[HDP_UR5E_DOF], const hdp_pose *p0,
+                                  hdp_traj *t, double q_out[HDP_UR5E_DOF])
+{
+    double cand[16][HDP_UR5E_DOF], cost[16];
+    int n = 0;
+    for (int flip = 0; flip < 2; flip++) {
+        hdp_pose p = *p0;
+        if (flip) /* the same grasp with the fingers swapped: rotate pi about the flange z */
+            for (int i = 0; i < 3; i++) {
+                p.r[3 * i] = -p.r[3 * i];
+                p.r[3 * i + 1] = -p.r[3 * i + 1];
+            }
+        double sols[8][HDP_UR5E_DOF];
+        int k = hdp_ur5e_ik_all(&p, sols);
+        for (int i = 0; i < k; i++) {
+            hdp_pose f[HDP_UR5E_DOF + 1];
+            for (int j = 0; j < HDP_UR5E_DOF; j++)
+                cand[n][j] = near_turn(sols[i][j], q[j], hdp_ur5e_q_max[j]);
+            hdp_ur5e_fk_frames(cand[n], f);
+            if (!hdp_ur5e_in_range(cand[n]) || f[2].p[2] < f[1].p[2]) /* elbow up only */
+                continue;
+            cost[n] = joint_dist(cand[n], q);
+            n++;
+        }
+    }
+    if (n == 0)
+        return HDP_RB_ERR_UNREACHABLE;
+    for (int tries = 0; tries < n; tries++) {
+        int best = -1;
+        for (int i = 0; i < n; i++)
+            if (cost[i] >= 0 && (best < 0 || cost[i] < cost[best]))
+                best = i;
+        cost[best] = -1;
+        hdp_traj_init(t);
+        int hit = -1;
+        if (hdp_traj_append(t, q, cand[best], c->speed) != HDP_RB_OK)
+            continue;
+        if (hdp_cl_check_traj(c->w, t, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL) == HDP_RB_OK) {
+            memcpy(q_out, cand[best], sizeof cand[best]);
+            return HDP_RB_OK;
+        }
+        (*c->rejected)++;
+    }
+    return HDP_RB_ERR_COLLISION;
+}
+
+static ctl_step *next_step(ctl_plan *plan, double width)
+{
+    if (plan->n >= CTL_PLAN_MAX_STEPS)
+        return NULL;
+    ctl_step *s = &plan->step[plan->n++];
+    hdp_traj_init(&s->traj);
+    s->width = width;
+    return s;
+}
+
+/* Appends a motion to pose p (x, y, tcp z, yaw) as a step. */
+static hdp_rb_status step_to(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF], double x,
+                             double y, double z, double yaw, double width)
+{
+    hdp_pose p;
+    pose_at(x, y, z, yaw, &p);
+    ctl_step *s = next_step(plan, width);
+    if (!s)
+        return HDP_RB_ERR_FULL;
+    return move_to_pose(c, q, &p, &s->traj, q);
+}
+
+static hdp_rb_status step_home(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF])
+{
+    const double home[HDP_UR5E_DOF] = HDP_WC_HOME_Q;
+    ctl_step *s = next_step(plan, OPEN_WIDTH);
+    if (!s)
+        return HDP_RB_ERR_FULL;
+    hdp_rb_status st = hdp_traj_append(&s->traj, q, home, c->speed);
+    int hit;
+    if (st == HDP_RB_OK)
+        st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
+    if (st == HDP_RB_ERR_COLLISION)
+        (*c->rejected)++;
+    memcpy(q, home, sizeof home);
+    return st;
+}
+
+hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
+                            ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    double q[HDP_UR5E_DOF];
+    memcpy(q, q_now, sizeof q);
+    motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, &plan->rejected};
+    return step_home(plan, &c, q);
+}
+
+hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
+                                  const ctl_object *o, int slot, double speed, ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    if (2 * o->half[1] > OPEN_WIDTH - 0.015)
+        return HDP_RB_ERR_RANGE; /* wider than the open gripper */
+    double q[HDP_UR5E_DOF];
+    memcpy(q, q_now, sizeof q);
+    double table = o->center[2] - o->half[2], top = o->center[2] + o->half[2];
+    /* TCP as low as the fingertips allow, but the palm above the object's top */
+    double z = fmax(table + TIP_BELOW_TCP + 0.006, top - PALM_BELOW_TCP + 0.012);
+    z = fmin(z, o->center[2] + o->half[2] * 0.5 + 0.02);
+    double yaw = o->yaw + PI / 2; /* fingers close across the minor axis */
+    double x = o->center[0], y = o->center[1];
+    double lift = z - table; /* grasp height above the object's bottom */
+    motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, &plan->rejected};
+    hdp_rb_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, OPEN_WIDTH);
+    c.ignore = o->id; /* the fingers go around the target */
+    if (s == HDP_RB_OK)
+        s = step_to(plan, &c, q, x, y, z, yaw, OPEN_WIDTH);
+    /* close, then carry the object: checked as a box held by the gripper */
+    hdp_pose held;
+    hdp_pose_identity(&held);
+    /* flange z points down; the box is kept 1 cm clear of the table it stands on */
+    held.p[2] = HDP_GRIPPER_TCP_Z + (lift - o->half[2]) - 0.005;
+    double half[3] = {o->half[1], o->half[0], o->half[2] - 0.005};
+    hdp_cl_set_carried(w, &held, half);
+    c.width = 2 * o->half[1];
+    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
+    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift;
+    if (s == HDP_RB_OK)
+        s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+    if (s == HDP_RB_OK)
+        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+    if (s == HDP_RB_OK)
+        s = step_to(plan, &c, q, bx, by, drop_z, yaw, 0.0);
+    hdp_cl_set_carried(w, NULL, NULL);
+    c.width = OPEN_WIDTH;
+    if (s == HDP_RB_OK) /* open over the bin, then up and home */
+        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, OPEN_WIDTH);
+    if (s == HDP_RB_OK)
+        s = step_home(plan, &c, q);
+    return s;
+}
