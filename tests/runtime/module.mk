@@ -11,7 +11,12 @@ $(RT_TEST_OBJS): CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS) -DREC_BIN='"$(REC
 $(RT_TEST_OBJS): | $(LCMTYPES_STAMP)
 
 $(RT_TEST_DIR)/%: $(RT_TEST_DIR)/%.o $(RT_SUPPORT) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
-	$(CXX) -o $@ $< $(RT_SUPPORT) $(LIBTEACHER) $(REC_LIBS)
+	$(CXX) -o $@ $(filter %.o,$^) $(LIBTEACHER) $(REC_LIBS)
+
+# The unit test counts allocations on the serving path with the core tests'
+# counting allocator.
+$(RT_TEST_DIR)/test_runtime_unit: $(BUILD)/tests/support/heapcount.o
+$(RT_TEST_DIR)/test_runtime_unit.o: CFLAGS_ALL += -fno-builtin -Itests/support
 
 # The LCM test runs the recognizer and the dataset tools.
 $(RT_TEST_DIR)/test_runtime_lcm: | $(REC_BIN) $(BUILD)/hdp-dataset $(BUILD)/hdp-dict $(BUILD)/hdp-bow

@@ -6,10 +6,13 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "../check.h"
+#include "heapcount.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"
 #include "journal.h"
@@ -554,6 +557,66 @@ static void server_falls_back_from_a_corrupt_snapshot(void)
     tmp_remove(dir);
 }
 
+static void server_serves_bags_of_words_without_allocating(void)
+{
+    char dir[64];
+    const tp_category *c = &data.categories[3];
+    CHECK(tmp_dir(dir, sizeof dir) == 0);
+    CHECK(open_server(dir, 1000) == 0);
+    CHECK(teach_some(3, 2, NULL) == 0);
+    size_t teach_n = encode_request(HDPMSG_REQUEST_HEADER_T_OP_TEACH, c->label, &c->views[0], 500);
+    static uint8_t teach_msg[65536];
+    memcpy(teach_msg, msg_buf, teach_n);
+    hdpmsg_result_t r[5];
+    heapcount_calls = 0;
+    heapcount_on = 1;
+    rec_server_handle_bow(&srv, teach_msg, teach_n, rec_now_ns(), &r[0]);       /* new category */
+    rec_server_handle_bow(&srv, teach_msg, teach_n, rec_now_ns(), &r[1]);       /* its retry */
+    rec_server_handle_bow(&srv, teach_msg, teach_n - 5, rec_now_ns(), &r[2]);   /* truncated */
+    size_t ask_n = encode_request(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &c->views[4], 501);
+    rec_server_handle_bow(&srv, msg_buf, ask_n, rec_now_ns(), &r[3]);
+    size_t fix_n = encode_request(HDPMSG_REQUEST_HEADER_T_OP_CORRECT, c->label, &c->views[5], 502);
+    rec_server_handle_bow(&srv, msg_buf, fix_n, rec_now_ns(), &r[4]);
+    heapcount_on = 0;
+    CHECK_MSG(heapcount_calls == 0, "%lu allocations while serving", heapcount_calls);
+    CHECK(r[0].status == 0 && r[1].duplicate == 1 && r[2].status == HDPMSG_RESULT_T_STATUS_REJECTED);
+    CHECK(r[3].status == 0 && r[4].status == 0 && srv.state.seq == 8);
+    rec_server_close(&srv);
+    tmp_remove(dir);
+}
+
+static void server_journal_write_failure_is_not_acknowledged(void)
+{
+    char dir[64];
+    const tp_category *c = &data.categories[1];
+    struct rlimit old, small;
+    CHECK(tmp_dir(dir, sizeof dir) == 0);
+    CHECK(open_server(dir, 1000) == 0);
+    CHECK(teach_some(2, 2, NULL) == 0);
+    size_t before_n;
+    uint8_t *before = encode_model(srv.model, &before_n);
+    CHECK(getrlimit(RLIMIT_FSIZE, &old) == 0);
+    small = old;
+    small.rlim_cur = (rlim_t)srv.store.journal.bytes + 100; /* the next record does not fit */
+    signal(SIGXFSZ, SIG_IGN);
+    CHECK(setrlimit(RLIMIT_FSIZE, &small) == 0);
+    hdpmsg_result_t r = send(HDPMSG_REQUEST_HEADER_T_OP_TEACH, c->label, &c->views[7], 300);
+    setrlimit(RLIMIT_FSIZE, &old);
+    signal(SIGXFSZ, SIG_DFL);
+    CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_UNAVAILABLE && strstr((char *)r.reason, "journal"),
+              "%d %s", r.status, (char *)r.reason);
+    size_t after_n;
+    uint8_t *after = encode_model(srv.model, &after_n);
+    CHECK(before && after && before_n == after_n && memcmp(before, after, before_n) == 0);
+    CHECK(srv.state.seq == 4);
+    free(before);
+    free(after);
+    r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &c->views[7], 301); /* still answers */
+    CHECK(r.status == 0 && r.n_categories == 2);
+    rec_server_close(&srv);
+    tmp_remove(dir);
+}
+
 int main(void)
 {
     if (syn_make(&data, 1, 6, 12, 90, 60) != 0)
@@ -574,6 +637,8 @@ int main(void)
     RUN(server_restart_replays_journal_and_snapshots);
     RUN(server_cuts_a_torn_journal_tail);
     RUN(server_falls_back_from_a_corrupt_snapshot);
+    RUN(server_serves_bags_of_words_without_allocating);
+    RUN(server_journal_write_failure_is_not_acknowledged);
     tp_free_dataset(&data);
     CHECK_EXIT();
 }
