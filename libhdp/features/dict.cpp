@@ -27,14 +27,6 @@ struct rng {
     double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); } // [0, 1)
 };
 
-double norm2(const float *a, uint32_t dim)
-{
-    double s = 0.0;
-    for (uint32_t k = 0; k < dim; k++)
-        s += double(a[k]) * a[k];
-    return s;
-}
-
 // k-means++ seeding: each next centre drawn with probability proportional to
 // the squared distance to the nearest centre chosen so far.
 hdp_feat_status seed_centres(const float *x, size_t n, uint32_t dim, uint32_t words, rng &r,
@@ -70,47 +62,6 @@ hdp_feat_status seed_centres(const float *x, size_t n, uint32_t dim, uint32_t wo
     return HDP_FEAT_OK;
 }
 
-// Nearest centre of each row of x, lowest index on ties: argmin |c|^2 - 2 x.c
-// with the products as one matrix product (vectorised by Eigen).
-void nearest(const float *x, size_t n, uint32_t dim, const std::vector<float> &centres,
-             const std::vector<float> &norms2, std::vector<uint32_t> &word, std::vector<float> *best_d)
-{
-    const size_t words = norms2.size();
-    cmap_t C(centres.data(), Eigen::Index(words), dim);
-    const size_t block = 256;
-    mat_t dots;
-    word.resize(n);
-    if (best_d)
-        best_d->resize(n);
-    for (size_t b = 0; b < n; b += block) {
-        size_t m = std::min(block, n - b);
-        cmap_t X(x + b * dim, Eigen::Index(m), dim);
-        dots.noalias() = X * C.transpose();
-        for (size_t i = 0; i < m; i++) {
-            const float *row = dots.data() + i * words;
-            uint32_t best = 0;
-            float bd = norms2[0] - 2.f * row[0];
-            for (size_t w = 1; w < words; w++) {
-                float d = norms2[w] - 2.f * row[w];
-                if (d < bd)
-                    bd = d, best = uint32_t(w);
-            }
-            word[b + i] = best;
-            if (best_d)
-                (*best_d)[b + i] = bd;
-        }
-    }
-}
-
-void compute_norms(const std::vector<float> &centres, uint32_t dim, std::vector<float> &norms2)
-{
-    size_t words = centres.size() / dim;
-    norms2.resize(words);
-    for (size_t w = 0; w < words; w++) {
-        norms2[w] = float(norm2(&centres[w * dim], dim));
-    }
-}
-
 // Means of the assigned points; an empty cluster takes the point farthest
 // from its centre (deterministic), so no word is wasted.
 void update_centres(const float *x, size_t n, uint32_t dim, const std::vector<uint32_t> &word,
@@ -138,20 +89,15 @@ void update_centres(const float *x, size_t n, uint32_t dim, const std::vector<ui
 
 void lloyd(const float *x, size_t n, uint32_t dim, uint32_t max_iter, hdp_dict &d)
 {
-    std::vector<float> xnorm2(n);
-    for (size_t i = 0; i < n; i++)
-        xnorm2[i] = float(norm2(x + i * dim, dim));
-    std::vector<uint32_t> word, prev;
-    std::vector<float> best_d;
+    std::vector<uint32_t> word(n), prev;
+    std::vector<float> best_d(n);
     for (uint32_t it = 0; it < max_iter; it++) {
-        compute_norms(d.centres, dim, d.norms2);
-        nearest(x, n, dim, d.centres, d.norms2, word, &best_d);
+        hdp_feat::index_build(d.centres.data(), d.words, dim, d.index);
+        hdp_feat::index_nearest(d.index, d.centres.data(), x, n, word.data(), best_d.data());
         if (word == prev)
             break;
-        for (size_t i = 0; i < n; i++) // |x|^2 - 2 x.c + |c|^2: the squared distance
-            best_d[i] += xnorm2[i];
         update_centres(x, n, dim, word, best_d, d.centres);
-        prev.swap(word);
+        prev = word;
     }
 }
 
@@ -216,9 +162,7 @@ extern "C" hdp_feat_status hdp_dict_nearest(const hdp_dict *d, const float *desc
     if (!d || (!descriptors && n) || (!word && n))
         return HDP_FEAT_ERR_NULL;
     return hdp_feat::guard([&] {
-        std::vector<uint32_t> w;
-        nearest(descriptors, n, d->dim, d->centres, d->norms2, w, nullptr);
-        std::copy(w.begin(), w.end(), word);
+        hdp_feat::index_nearest(d->index, d->centres.data(), descriptors, n, word, nullptr);
         return HDP_FEAT_OK;
     });
 }

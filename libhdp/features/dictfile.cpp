@@ -145,13 +145,7 @@ uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
 
 void dict_finish(hdp_dict &d)
 {
-    d.norms2.resize(d.words);
-    for (uint32_t w = 0; w < d.words; w++) {
-        double s = 0.0;
-        for (uint32_t k = 0; k < d.dim; k++)
-            s += double(d.centres[size_t(w) * d.dim + k]) * d.centres[size_t(w) * d.dim + k];
-        d.norms2[w] = float(s);
-    }
+    index_build(d.centres.data(), d.words, d.dim, d.index);
     std::vector<unsigned char> b = serialise(d);
     d.checksum = fnv1a(fnv_init, b.data(), b.size());
 }

@@ -15,12 +15,22 @@ struct hdp_feat_view {
     uint32_t dim = 0;
 };
 
+namespace hdp_feat {
+// The nearest-word search structure of a set of words (nearest.cpp).
+struct word_index {
+    uint32_t dim = 0, words = 0, rank = 0;
+    std::vector<float> basis; // [rank][dim] orthonormal principal axes of the words
+    std::vector<float> mean;  // [dim] mean word
+    std::vector<float> proj;  // [words][rank] the words projected on the axes
+};
+} // namespace hdp_feat
+
 struct hdp_dict {
     hdp_feat_params params{};
     uint32_t words = 0;
     uint32_t dim = 0;
     std::vector<float> centres; // [words][dim]
-    std::vector<float> norms2;  // [words] squared norm of each centre
+    hdp_feat::word_index index; // for hdp_dict_nearest
     uint64_t checksum = 0;      // FNV-1a of the saved bytes before the checksum
 };
 
@@ -41,7 +51,12 @@ template <class F> hdp_feat_status guard(F &&f) noexcept
 // Key-point indices of a cloud (keypoints.cpp).
 hdp_feat_status keypoints(const float *xyz, size_t n, double voxel, std::vector<uint32_t> &out);
 
-// Squared norms of the centres and the content checksum (dict.cpp).
+void index_build(const float *centres, uint32_t words, uint32_t dim, word_index &ix);
+// Nearest word of each of n rows of x [n][dim] (lowest id on ties) and its squared distance (may be NULL).
+void index_nearest(const word_index &ix, const float *centres, const float *x, size_t n, uint32_t *word,
+                   float *dist2);
+
+// The search index of the centres and the content checksum (dictfile.cpp).
 void dict_finish(hdp_dict &d);
 
 // FNV-1a 64 over bytes, continuing from h (start with fnv_init).

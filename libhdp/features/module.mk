@@ -14,7 +14,7 @@ FEATURES_OBJS := $(FEATURES_SRCS:%.cpp=$(BUILD)/%.o)
 LIBHDP_FEATURES := $(BUILD)/libhdp_features.a
 
 # -O3 for the spin-image and nearest-word loops; PCL headers are noisy under -Wextra.
-$(FEATURES_OBJS): CXXFLAGS_ALL += -O3 $(PCL_CFLAGS) -Wno-deprecated-declarations
+$(FEATURES_OBJS): CXXFLAGS_ALL += -O3 $(PCL_CFLAGS) -Wno-deprecated-declarations -Wno-maybe-uninitialized
 
 $(LIBHDP_FEATURES): $(FEATURES_OBJS)
 	@rm -f $@

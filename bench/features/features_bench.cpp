@@ -1,0 +1,180 @@
+// Feature pipeline benchmark (issue 3): cloud -> bag of words per view at the
+// default parameters (V = 90) and at V = 2000, over real rendered views, and
+// the wall time of the full default dataset build. Prints a JSON summary and
+// writes it to bench/out/features.json; exits 1 when a budget is missed.
+//   usage: features_bench [--runs N] [--no-dataset]
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "../../tests/features/real_views.hpp"
+#include "../../tools/dataset/tsv.hpp"
+#include "hdp/features.h"
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+const double budget_bow_p99_ms = 20.0, budget_dataset_s = 600.0;
+
+double ms_since(clock_type::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
+}
+
+double percentile(std::vector<double> v, double q)
+{
+    std::sort(v.begin(), v.end());
+    size_t i = size_t(q * double(v.size() - 1) + 0.5);
+    return v[std::min(i, v.size() - 1)];
+}
+
+double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
+
+// Views of one model of each of several classes, as the dataset renders them.
+std::vector<std::vector<float>> bench_views()
+{
+    std::vector<std::vector<float>> all;
+    for (const char *name : {"Oak chair", "Wine bottle", "Coffee cup", "Armchair", "Bookcase", "Vase", "Sofa",
+                             "Bed", "Desk", "Stool", "Box", "Plant", "Lamp", "Bench", "Washbasin", "Fridge",
+                             "Wardrobe", "Radiator", "Table", "Cabinet"})
+        for (auto &v : real_views(name, 10, 17))
+            if (v.size() / 3 >= 30)
+                all.push_back(std::move(v));
+    return all;
+}
+
+hdp_dict *build_dict(const std::vector<std::vector<float>> &views, uint32_t words)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> d;
+    for (const auto &xyz : views) {
+        hdp_feat_view *v = nullptr;
+        if (hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &v) != HDP_FEAT_OK)
+            continue;
+        d.insert(d.end(), hdp_feat_view_descriptors(v),
+                 hdp_feat_view_descriptors(v) + size_t(hdp_feat_view_keypoints(v)) * 153);
+        hdp_feat_view_free(v);
+    }
+    hdp_dict *dict = nullptr;
+    hdp_dict_build(d.data(), d.size() / 153, 153, &p, words, 1, 10, &dict);
+    return dict;
+}
+
+struct timing {
+    double p50, p99;               // cloud -> bag of words
+    double describe_p50, describe_p99; // of which key-points, normals, spin images
+};
+
+// Per-view milliseconds, p50 and p99 of each run, then the median over runs.
+timing time_bow(const hdp_dict *d, const std::vector<std::vector<float>> &views, int runs)
+{
+    hdp_feat_params p;
+    hdp_dict_params(d, &p);
+    std::vector<uint32_t> ids(hdp_dict_words(d));
+    std::vector<hdp_real> counts(ids.size());
+    std::vector<double> p50, p99, dp50, dp99;
+    for (int r = 0; r < runs; r++) {
+        std::vector<double> ms, dms;
+        for (const auto &xyz : views) {
+            uint32_t n;
+            hdp_feat_view *v = nullptr;
+            auto t0 = clock_type::now();
+            hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &v);
+            dms.push_back(ms_since(t0));
+            hdp_feat_view_bow(d, v, ids.data(), counts.data(), uint32_t(ids.size()), &n);
+            ms.push_back(ms_since(t0));
+            hdp_feat_view_free(v);
+        }
+        p50.push_back(percentile(ms, 0.5));
+        p99.push_back(percentile(ms, 0.99));
+        dp50.push_back(percentile(dms, 0.5));
+        dp99.push_back(percentile(dms, 0.99));
+    }
+    return {median(p50), median(p99), median(dp50), median(dp99)};
+}
+
+struct dataset_stats {
+    double seconds = -1;
+    size_t classes = 0, instances = 0, views = 0;
+};
+
+dataset_stats time_dataset()
+{
+    dataset_stats s;
+    const std::string out = HDP_BUILD_DIR "/bench-dataset";
+    std::string cmd = "rm -rf " + out + " && " HDP_BUILD_DIR "/hdp-dataset --out " + out +
+                      " --views 12 --seed 1 --jobs 2 >/dev/null 2>&1";
+    auto t0 = clock_type::now();
+    if (std::system(cmd.c_str()) != 0)
+        return s;
+    s.seconds = ms_since(t0) / 1000.0;
+    tsv t;
+    if (!read_tsv(out + "/manifest.tsv", t).empty())
+        return s;
+    std::set<std::string> cls, inst;
+    for (const auto &r : t.rows)
+        cls.insert(r[3]), inst.insert(r[2]);
+    s.classes = cls.size();
+    s.instances = inst.size();
+    s.views = t.rows.size();
+    return s;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    int runs = 5;
+    bool dataset = true;
+    for (int i = 1; i < argc; i++) {
+        if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+            runs = std::max(1, std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--no-dataset"))
+            dataset = false;
+    }
+    std::vector<std::vector<float>> views = bench_views();
+    if (views.empty()) {
+        std::fprintf(stderr, "features_bench: no views (is sweethome3d-furniture installed?)\n");
+        return 1;
+    }
+    std::vector<double> pts;
+    for (const auto &v : views)
+        pts.push_back(double(v.size() / 3));
+    hdp_dict *d90 = build_dict(views, 90), *d2000 = build_dict(views, 2000);
+    if (!d90 || !d2000)
+        return 1;
+    timing t90 = time_bow(d90, views, runs), t2000 = time_bow(d2000, views, runs);
+    dataset_stats ds = dataset ? time_dataset() : dataset_stats{};
+    char json[1024];
+    std::snprintf(json, sizeof json,
+                  "{\n  \"views\": %zu,\n  \"points_p50\": %.0f,\n  \"runs\": %d,\n"
+                  "  \"bow_p50_ms\": %.3f,\n  \"bow_p99_ms\": %.3f,\n"
+                  "  \"describe_p50_ms\": %.3f,\n  \"describe_p99_ms\": %.3f,\n"
+                  "  \"bow_v2000_p50_ms\": %.3f,\n  \"bow_v2000_p99_ms\": %.3f,\n"
+                  "  \"budget_bow_p99_ms\": %.1f,\n  \"dataset_build_s\": %.2f,\n  \"budget_dataset_build_s\": %.0f,\n"
+                  "  \"dataset_classes\": %zu,\n  \"dataset_instances\": %zu,\n  \"dataset_views\": %zu\n}\n",
+                  views.size(), median(pts), runs, t90.p50, t90.p99, t90.describe_p50, t90.describe_p99, t2000.p50, t2000.p99, budget_bow_p99_ms,
+                  ds.seconds, budget_dataset_s, ds.classes, ds.instances, ds.views);
+    std::fputs(json, stdout);
+    mkdir("bench/out", 0755);
+    if (FILE *f = std::fopen("bench/out/features.json", "w")) {
+        std::fputs(json, f);
+        std::fclose(f);
+    }
+    hdp_dict_free(d90);
+    hdp_dict_free(d2000);
+    bool ok = t90.p99 <= budget_bow_p99_ms && (!dataset || (ds.seconds >= 0 && ds.seconds <= budget_dataset_s));
+    if (!ok)
+        std::fprintf(stderr, "features_bench: a budget is missed\n");
+    return ok ? 0 : 1;
+}

@@ -1,0 +1,12 @@
+# make bench-features: the feature pipeline and dataset-build benchmark (issue 3);
+# writes bench/out/features.json. See docs/features.md.
+$(BUILD)/bench/features/%.o: CXXFLAGS_ALL += $(FEATURES_TEST_CXXFLAGS) -Wno-deprecated-declarations -DHDP_BUILD_DIR='"$(BUILD)"'
+
+$(BUILD)/bench/features/features_bench: $(BUILD)/bench/features/features_bench.o $(DATASET_COMMON) $(LIBHDP_FEATURES) $(LIBHDP_SENSOR) | $(HDP_DATASET)
+	$(CXX) -o $@ $(filter-out $(HDP_DATASET),$^) $(DATASET_LIBS) $(FEATURES_LIBS)
+
+BENCH_PROGS += $(BUILD)/bench/features/features_bench
+.PHONY: bench-features
+bench-features: $(BUILD)/bench/features/features_bench $(HDP_DATASET)
+	$(BUILD)/bench/features/features_bench
+bench: bench-features
