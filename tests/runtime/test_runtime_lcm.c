@@ -492,6 +492,173 @@ static void simulated_teacher_over_lcm_equals_in_process(void)
     tp_free_dataset(&d);
 }
 
+/* ---- recovery of a damaged model directory, end to end ------------------- */
+
+static int file_has(const char *path, const char *needle)
+{
+    char buf[16384];
+    FILE *f = fopen(path, "r");
+    size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+    if (f)
+        fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, needle) != NULL;
+}
+
+static int flip_byte(const char *path, long at)
+{
+    FILE *f = fopen(path, "r+b");
+    int c = f && fseek(f, at, SEEK_SET) == 0 ? fgetc(f) : EOF;
+    int ok = c != EOF && fseek(f, at, SEEK_SET) == 0 && fputc(c ^ 0x40, f) != EOF;
+    if (f)
+        fclose(f);
+    return ok ? 0 : -1;
+}
+
+static void restart_survives_corrupt_snapshot_and_torn_journal(void)
+{
+    static tp_owned_dataset d;
+    proc p;
+    tc_client c;
+    hdpmsg_result_t r;
+    const hdpmsg_model_status_t *st;
+    char path[256];
+    CHECK(syn_make(&d, 8, 4, 5, 90, 60) == 0);
+    CHECK(proc_setup(&p, 8, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    for (uint32_t i = 0; i < 20; i++) /* snapshots at 8 and 16, changes 17..20 in the journal */
+        CHECK(tc_call_bow(&c, TEACH, d.categories[i % 4].label, &d.categories[i % 4].views[i / 4],
+                          (int64_t)i + 1, &r) == 0 && r.status == 0);
+    rec_stop(p.pid, SIGKILL);
+    p.pid = -1;
+    snprintf(path, sizeof path, "%s/snap-0000000000000010.hdps", p.model_dir);
+    CHECK(flip_byte(path, 1000) == 0);
+    snprintf(path, sizeof path, "%s/journal-0000000000000010.hdpj", p.model_dir);
+    FILE *f = fopen(path, "r");
+    CHECK(f && fseek(f, 0, SEEK_END) == 0);
+    long size = ftell(f);
+    fclose(f);
+    CHECK(truncate(path, size - 10) == 0); /* change 20 torn */
+    CHECK(proc_start(&p, &c) == 0);
+    CHECK(tc_status(&c, &st) == 0);
+    CHECK_MSG(st->journal_seq == 19, "at change %lld", (long long)st->journal_seq);
+    ref_model want;
+    CHECK(ref_init(&want, &p.cfg.core) == 0);
+    for (uint32_t i = 0; i < 19; i++)
+        CHECK(hdp_teach(want.m, d.categories[i % 4].label, &d.categories[i % 4].views[i / 4]) == HDP_OK);
+    size_t bytes;
+    uint8_t *enc = encode_model(want.m, &bytes);
+    CHECK(enc && (uint64_t)st->model_hash == rec_hash64(enc, bytes));
+    free(enc);
+    ref_free(&want);
+    CHECK_MSG(file_has(p.log_path, "checksum mismatch") && file_has(p.log_path, "falling back"),
+              "no snapshot fall-back in the log");
+    CHECK_MSG(file_has(p.log_path, "torn record") && file_has(p.log_path, "cut to"),
+              "no journal cut in the log");
+    /* the cut change was lost with its record: resending it applies it */
+    CHECK(tc_call_bow(&c, TEACH, d.categories[3].label, &d.categories[3].views[4], 20, &r) == 0);
+    CHECK(r.status == 0 && r.duplicate == 0 && r.journal_seq == 20);
+    tc_close(&c);
+    proc_done(&p, 1);
+    tp_free_dataset(&d);
+}
+
+static void missing_dictionary_stops_the_start_with_its_name(void)
+{
+    proc p;
+    CHECK(proc_setup(&p, 100, "/nonexistent/dict-90.bin") == 0);
+    p.pid = rec_start(p.cfg_path, p.log_path);
+    int status = 0;
+    CHECK(p.pid > 0 && waitpid(p.pid, &status, 0) == p.pid);
+    rec_reaped(p.pid);
+    p.pid = -1;
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+    CHECK_MSG(file_has(p.log_path, "cannot start: dictionary /nonexistent/dict-90.bin"),
+              "log does not name the dictionary");
+    proc_done(&p, 1);
+}
+
+/* ---- the command-line tool ---------------------------------------------- */
+
+/* Runs the teacher with args; its exit status, stdout into out. */
+static int teacher(const char *args, char *out, size_t bytes)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s --timeout-ms 1000 %s 2>/dev/null", TEACHER_BIN, args);
+    FILE *f = popen(cmd, "r");
+    size_t n = f ? fread(out, 1, bytes - 1, f) : 0;
+    out[n] = '\0';
+    int status = f ? pclose(f) : -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+static int write_view(const char *path, const hdp_bow *v)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "# a synthetic view\n");
+    for (uint32_t i = 0; i < v->n; i++)
+        fprintf(f, "%u:%g%c", v->ids[i], (double)v->counts[i], i % 8 == 7 ? '\n' : ' ');
+    return fclose(f);
+}
+
+static int write_tsv(const char *path, const tp_owned_dataset *d)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "# hdp-bow 1\twords 90\nview_id\tclass\tinstance\tkeypoints\twords\n");
+    for (uint32_t c = 0; c < d->data.n_categories; c++)
+        for (uint32_t v = 0; v < d->categories[c].n_views; v++) {
+            const hdp_bow *b = &d->categories[c].views[v];
+            fprintf(f, "%s_%u\t%s\t%s_i\t0\t", d->categories[c].label, v, d->categories[c].label,
+                    d->categories[c].label);
+            for (uint32_t i = 0; i < b->n; i++)
+                fprintf(f, "%s%u:%g", i ? " " : "", b->ids[i], (double)b->counts[i]);
+            fprintf(f, "\n");
+        }
+    return fclose(f);
+}
+
+static void teacher_tool_commands(void)
+{
+    static tp_owned_dataset d;
+    static char out[65536], local[65536];
+    proc p;
+    tc_client c;
+    char view[160], args[512], tsv[160];
+    CHECK(syn_make(&d, 13, 6, 20, 90, 15) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    snprintf(view, sizeof view, "%s/view.bow", p.dir);
+    CHECK(write_view(view, &d.categories[0].views[0]) == 0);
+    snprintf(args, sizeof args, "teach syn00 %s", view);
+    CHECK(teacher(args, out, sizeof out) == 0 && strstr(out, "ok taught syn00 change 1"));
+    snprintf(args, sizeof args, "ask %s", view);
+    CHECK_MSG(teacher(args, out, sizeof out) == 0 && strncmp(out, "syn00\n", 6) == 0, "%s", out);
+    snprintf(args, sizeof args, "correct unicorn %s", view);
+    CHECK(teacher(args, out, sizeof out) == 1);
+    CHECK(teacher("status", out, sizeof out) == 0 && strstr(out, "categories 1 of 16"));
+    CHECK(strstr(out, "syn00") && strstr(out, "taught 1"));
+    CHECK(teacher("--lcm-url udpm://239.255.76.67:7699?ttl=0 status", out, sizeof out) == 3);
+    /* simulate: over LCM (a fresh recognizer) and in process give the same run */
+    rec_stop(p.pid, SIGTERM);
+    tmp_remove(p.model_dir);
+    CHECK(proc_start(&p, &c) == 0);
+    snprintf(tsv, sizeof tsv, "%s/bow.tsv", p.dir);
+    CHECK(write_tsv(tsv, &d) == 0);
+    snprintf(args, sizeof args, "simulate %s --seed 4", tsv);
+    CHECK(teacher(args, out, sizeof out) == 0 && strstr(out, "trace "));
+    snprintf(args, sizeof args, "simulate %s --seed 4 --inproc --config %s", tsv, p.cfg_path);
+    CHECK(teacher(args, local, sizeof local) == 0);
+    CHECK_MSG(strcmp(out, local) == 0, "over LCM:\n%s\nin process:\n%s", out, local);
+    printf("# teacher simulate: %s", strstr(out, "learned"));
+    tc_close(&c);
+    proc_done(&p, 1);
+    tp_free_dataset(&d);
+}
+
 int main(int argc, char **argv)
 {
     if (netns_enter(argc, argv) != 0) {
@@ -506,6 +673,12 @@ int main(int argc, char **argv)
     RUN(bad_messages_over_lcm_get_reasons_and_change_nothing);
     rec_kill_started();
     RUN(simulated_teacher_over_lcm_equals_in_process);
+    rec_kill_started();
+    RUN(restart_survives_corrupt_snapshot_and_torn_journal);
+    rec_kill_started();
+    RUN(missing_dictionary_stops_the_start_with_its_name);
+    rec_kill_started();
+    RUN(teacher_tool_commands);
     rec_kill_started();
     CHECK_EXIT();
 }
