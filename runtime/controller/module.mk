@@ -25,3 +25,16 @@ $(CTL_LIB): $(CTL_SRCS:%.c=$(BUILD)/%.o)
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(CTL_LIB)
+
+# runtime/lcmtypes/module.mk (the message library) is read after this file:
+# name its archive directly, the flags are expanded late.
+ROBOT_MSG_LIB := $(BUILD)/libhdpmsg.a
+CTL_BIN := $(BUILD)/runtime/hdp_controller
+CTL_PROC_OBJS := $(BUILD)/runtime/controller/ctl_proc.o $(BUILD)/runtime/controller/ctl_main.o
+$(CTL_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(CTL_PROC_OBJS): $(ROBOT_MSG_LIB)
+
+$(CTL_BIN): $(CTL_PROC_OBJS) $(CTL_LIB) $(ARM_LIB) $(CAN_LIB) $(ROBOT_MSG_LIB)
+	$(CXX) -o $@ $^ $(ARM_LIBS) $(LCM_LIBS) -lpthread
+
+ALL_TARGETS += $(CTL_BIN)

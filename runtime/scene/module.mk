@@ -12,3 +12,13 @@ $(SCENE_LIB): $(BUILD)/runtime/scene/segment.o
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(SCENE_LIB)
+
+SCENE_BIN := $(BUILD)/runtime/hdp_scene
+SCENE_PROC_OBJS := $(BUILD)/runtime/scene/scene_proc.o $(BUILD)/runtime/scene/scene_main.o
+$(SCENE_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(SCENE_PROC_OBJS): $(BUILD)/libhdpmsg.a
+
+$(SCENE_BIN): $(SCENE_PROC_OBJS) $(SCENE_LIB) $(ARM_LIB) $(BUILD)/libhdpmsg.a
+	$(CXX) -o $@ $^ $(SCENE_LIBS) $(ARM_LIBS) $(LCM_LIBS)
+
+ALL_TARGETS += $(SCENE_BIN)

@@ -1,0 +1,306 @@
+/* The controller process: a real-time thread runs the 500 Hz CAN loop with
+ * absolute-time sleeps; the main thread takes LCM task commands and object
+ * lists, plans each pick and place, and hands trajectories to the loop. */
+#define _GNU_SOURCE
+#include "ctl_proc.h"
+
+#include <math.h>
+#include <sched.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include "hdpmsg_robot_object_list_t.h"
+#include "hdpmsg_robot_task_cmd_t.h"
+#include "hdpmsg_robot_task_status_t.h"
+#include "hdp/workcell.h"
+
+#define FINGER_SETTLE_MS 600
+#define FRESH_WAIT_MS 15000
+
+static int64_t mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+void ctl_proc_config_default(ctl_proc_config *c)
+{
+    c->can_bus = "auto:vcan0";
+    c->lcm_url = NULL;
+    c->speed = 0.6;
+    c->duration_s = 0;
+    c->stats_path = NULL;
+}
+
+static void *rt_main(void *arg)
+{
+    ctl_proc *p = arg;
+    int64_t next = mono_ns();
+    while (!p->stop) {
+        next += CTL_PERIOD_NS;
+        struct timespec ts = {next / 1000000000LL, next % 1000000000LL};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        int64_t now = mono_ns();
+        ctl_loop_record_lateness(&p->loop, now - next);
+        ctl_loop_cycle(&p->loop, now);
+        if (now - next > 50 * CTL_PERIOD_NS) /* stalled (stopped process): start a new schedule */
+            next = now;
+    }
+    return NULL;
+}
+
+static void on_objects(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *m, void *user)
+{
+    (void)rb;
+    (void)ch;
+    ctl_proc *p = user;
+    p->nseen = 0;
+    for (int i = 0; i < m->n && p->nseen < CTL_MAX_OBJECTS; i++) {
+        const hdpmsg_robot_object_t *o = &m->objects[i];
+        ctl_seen *s = &p->seen[p->nseen++];
+        s->o.id = o->id;
+        memcpy(s->o.center, o->center, sizeof s->o.center);
+        memcpy(s->o.half, o->half_extent, sizeof s->o.half);
+        s->o.yaw = o->yaw;
+        snprintf(s->label, sizeof s->label, "%s", o->label);
+        s->source = o->source;
+    }
+    p->seen_frame = m->frame;
+}
+
+static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_cmd_t *m, void *user)
+{
+    (void)rb;
+    (void)ch;
+    ctl_proc *p = user;
+    p->task_id = m->id;
+    snprintf(p->task_verb, sizeof p->task_verb, "%s", m->verb);
+    snprintf(p->task_label, sizeof p->task_label, "%s", m->label);
+    p->task_due = 1;
+}
+
+int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t errlen)
+{
+    memset(p, 0, sizeof *p);
+    p->cfg = *cfg;
+    hdp_can_status cs = hdp_can_open(&p->bus, cfg->can_bus, HDP_CAN_SIDE_CONTROLLER);
+    if (cs != HDP_CAN_OK) {
+        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, hdp_can_status_str(cs));
+        return -1;
+    }
+    if (!(p->lcm = lcm_create(cfg->lcm_url))) {
+        snprintf(err, errlen, "cannot open LCM");
+        return -1;
+    }
+    hdpmsg_robot_object_list_t_subscribe(p->lcm, "ROBOT_OBJECTS", on_objects, p);
+    hdpmsg_robot_task_cmd_t_subscribe(p->lcm, "ROBOT_TASK", on_task, p);
+    ctl_loop_init(&p->loop, &p->bus, 0.08);
+    mlockall(MCL_CURRENT | MCL_FUTURE); /* best effort: no page faults in the loop */
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    struct sched_param sp = {.sched_priority = 80};
+    pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+    pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+    pthread_attr_setschedparam(&attr, &sp);
+    p->rt_fifo = pthread_create(&p->rt, &attr, rt_main, p) == 0;
+    if (!p->rt_fifo && pthread_create(&p->rt, NULL, rt_main, p) != 0) { /* no real-time rights */
+        pthread_attr_destroy(&attr);
+        snprintf(err, errlen, "cannot start the control thread");
+        return -1;
+    }
+    pthread_attr_destroy(&attr);
+    p->rt_started = 1;
+    return 0;
+}
+
+static void status(ctl_proc *p, int8_t state, int moved, int skipped, int rejected, const char *msg)
+{
+    hdpmsg_robot_task_status_t s = {p->task_id, state, moved, skipped, rejected, (char *)msg};
+    hdpmsg_robot_task_status_t_publish(p->lcm, "ROBOT_TASK_STATUS", &s);
+}
+
+/* Handles LCM for up to ms milliseconds (or until stop). */
+static void pump(ctl_proc *p, int ms)
+{
+    int64_t end = mono_ns() + (int64_t)ms * 1000000LL;
+    while (!p->stop && mono_ns() < end)
+        lcm_handle_timeout(p->lcm, (int)fmax(1, (double)(end - mono_ns()) / 1e6));
+}
+
+/* Waits for an object list from a cloud cast after now: returns 0 or -1. */
+static int fresh_objects(ctl_proc *p)
+{
+    int32_t before = p->seen_frame;
+    int64_t end = mono_ns() + FRESH_WAIT_MS * 1000000LL;
+    while (!p->stop && mono_ns() < end && p->seen_frame < before + 2)
+        lcm_handle_timeout(p->lcm, 50);
+    return p->seen_frame >= before + 2 ? 0 : -1;
+}
+
+static int grasped(ctl_proc *p)
+{
+    ctl_state st;
+    ctl_loop_read_state(&p->loop, &st);
+    return (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0;
+}
+
+/* Runs a plan; returns 1 when the object was held through it, 0 when the grasp
+ * missed (the arm went home), -1 on a drive fault. */
+static int execute(ctl_proc *p, const ctl_plan *plan)
+{
+    double width = -1;
+    for (int k = 0; k < plan->n; k++) {
+        const ctl_step *s = &plan->step[k];
+        if (s->width != width) {
+            ctl_loop_set_gripper(&p->loop, s->width);
+            pump(p, FINGER_SETTLE_MS);
+            if (width > 0 && s->width < width && !grasped(p)) { /* a missed grasp */
+                ctl_loop_set_gripper(&p->loop, plan->step[0].width);
+                return 0;
+            }
+            width = s->width;
+        }
+        if (ctl_loop_run_traj(&p->loop, &s->traj) != 0)
+            return -1;
+    }
+    return 1;
+}
+
+static int go_home(ctl_proc *p)
+{
+    ctl_state st;
+    ctl_loop_read_state(&p->loop, &st);
+    hdp_cl_world *w = NULL;
+    ctl_plan plan;
+    int ok = hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, NULL, 0) == HDP_RB_OK &&
+             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == HDP_RB_OK && execute(p, &plan) == 1;
+    hdp_cl_destroy(w);
+    return ok ? 0 : -1;
+}
+
+static int is_skipped(const double skip[][2], int n, const double c[3])
+{
+    for (int i = 0; i < n; i++)
+        if (hypot(skip[i][0] - c[0], skip[i][1] - c[1]) < 0.03)
+            return 1;
+    return 0;
+}
+
+/* The nearest object carrying label, not skipped; -1 when none. */
+static int next_target(const ctl_proc *p, const char *label, const double skip[][2], int nskip)
+{
+    int best = -1;
+    for (int i = 0; i < p->nseen; i++) {
+        const ctl_seen *s = &p->seen[i];
+        if (strcmp(s->label, label) != 0 || is_skipped(skip, nskip, s->o.center))
+            continue;
+        if (best < 0 || hypot(s->o.center[0], s->o.center[1]) <
+                            hypot(p->seen[best].o.center[0], p->seen[best].o.center[1]))
+            best = i;
+    }
+    return best;
+}
+
+/* One pick and place of seen[t]: 1 moved, 0 skipped, -1 fault. */
+static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
+{
+    ctl_object others[CTL_MAX_OBJECTS];
+    int n = 0;
+    for (int i = 0; i < p->nseen; i++)
+        if (i != t)
+            others[n++] = p->seen[i].o;
+    ctl_object target = p->seen[t].o;
+    others[n++] = target; /* in the world too: ignored only near the grasp */
+    hdp_cl_world *w = NULL;
+    ctl_plan plan;
+    ctl_state st;
+    ctl_loop_read_state(&p->loop, &st);
+    int r = 0;
+    if (hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, others, n) == HDP_RB_OK &&
+        ctl_plan_pick_place(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
+        r = execute(p, &plan);
+    *rejected += plan.rejected;
+    hdp_cl_destroy(w);
+    if (r == 0)
+        go_home(p);
+    return r;
+}
+
+static void clear_label(ctl_proc *p, const char *label)
+{
+    double skip[CTL_MAX_OBJECTS][2];
+    int nskip = 0, moved = 0, rejected = 0;
+    status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
+    for (int round = 0; round < 2 * CTL_MAX_OBJECTS && !p->stop; round++) {
+        if (fresh_objects(p) != 0) {
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "no object list");
+            return;
+        }
+        int t = next_target(p, label, skip, nskip);
+        if (t < 0) {
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, "done");
+            return;
+        }
+        int r = pick_place(p, t, moved, &rejected);
+        if (r < 0) {
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive fault");
+            return;
+        }
+        if (r == 1)
+            moved++;
+        else if (nskip < CTL_MAX_OBJECTS) {
+            skip[nskip][0] = p->seen[t].o.center[0];
+            skip[nskip++][1] = p->seen[t].o.center[1];
+        }
+        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, "clearing");
+    }
+    status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "too many rounds");
+}
+
+static void write_stats(const ctl_proc *p)
+{
+    FILE *f = p->cfg.stats_path ? fopen(p->cfg.stats_path, "w") : NULL;
+    if (!f)
+        return;
+    const ctl_loop *l = &p->loop;
+    fprintf(f, "{\"cycles\": %llu, \"missed_cycles\": %llu, \"jitter_p50_us\": %.0f, "
+               "\"jitter_p99_us\": %.0f, \"jitter_max_us\": %.0f, \"frames_sent\": %llu, "
+               "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu}\n",
+            (unsigned long long)l->cycles, (unsigned long long)l->missed, ctl_loop_jitter_us(l, 0.5),
+            ctl_loop_jitter_us(l, 0.99), ctl_loop_jitter_us(l, 1.0), (unsigned long long)l->frames_sent,
+            (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)l->faults_seen);
+    fclose(f);
+}
+
+int ctl_proc_run(ctl_proc *p)
+{
+    int64_t end = p->cfg.duration_s > 0 ? mono_ns() + (int64_t)(p->cfg.duration_s * 1e9) : 0;
+    while (!p->stop && (!end || mono_ns() < end)) {
+        lcm_handle_timeout(p->lcm, 50);
+        if (!p->task_due)
+            continue;
+        p->task_due = 0;
+        if (!strcmp(p->task_verb, "clear"))
+            clear_label(p, p->task_label);
+        else if (!strcmp(p->task_verb, "home"))
+            status(p, go_home(p) == 0 ? HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE : HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED,
+                   0, 0, 0, "home");
+        else
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, 0, 0, 0, "unknown verb");
+    }
+    return 0;
+}
+
+void ctl_proc_close(ctl_proc *p)
+{
+    p->stop = 1;
+    if (p->rt_started)
+        pthread_join(p->rt, NULL);
+    write_stats(p);
+    if (p->lcm)
+        lcm_destroy(p->lcm);
+    hdp_can_close(&p->bus);
+}

@@ -1,0 +1,46 @@
+/* hdp_scene: scene clouds -> objects -> recognizer, over LCM.
+ *   hdp_scene [--lcm URL] [--cloud-lcm URL] [--timeout S] */
+#include "scene_proc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static scene_proc proc;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    proc.stop = 1;
+}
+
+int main(int argc, char **argv)
+{
+    scene_proc_config cfg;
+    scene_proc_config_default(&cfg);
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--lcm"))
+            cfg.lcm_url = argv[i + 1];
+        else if (!strcmp(argv[i], "--cloud-lcm"))
+            cfg.cloud_url = argv[i + 1];
+        else if (!strcmp(argv[i], "--timeout"))
+            cfg.result_timeout_s = atof(argv[i + 1]);
+        else
+            argc = 0;
+    }
+    if (argc % 2 != 1) {
+        fprintf(stderr, "usage: %s [--lcm URL] [--cloud-lcm URL] [--timeout S]\n", argv[0]);
+        return 2;
+    }
+    char err[256] = "";
+    if (scene_proc_open(&proc, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "hdp_scene: %s\n", err);
+        scene_proc_close(&proc);
+        return 1;
+    }
+    signal(SIGTERM, on_signal);
+    signal(SIGINT, on_signal);
+    scene_proc_run(&proc);
+    scene_proc_close(&proc);
+    return 0;
+}

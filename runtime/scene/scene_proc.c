@@ -1,0 +1,274 @@
+/* The scene process: each scene cloud is segmented (table plane removed,
+ * Euclidean clusters); objects are tracked by position; every new object's
+ * cloud goes to the recognizer as an ask, and a user's teach or correction of
+ * an object goes to it as a teach or correct request with that object's
+ * cloud. The object list, with labels, is published after every frame. */
+#define _GNU_SOURCE
+#include "scene_proc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/select.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "hdpmsg_request_cloud_t.h"
+#include "hdpmsg_result_t.h"
+#include "hdpmsg_robot_object_list_t.h"
+#include "hdpmsg_robot_scene_cloud_t.h"
+#include "hdpmsg_robot_teach_t.h"
+
+#define TRACK_RADIUS_M 0.03
+#define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
+
+static hdpmsg_request_cloud_t request; /* 200 kB: not on the stack */
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+void scene_proc_config_default(scene_proc_config *c)
+{
+    c->lcm_url = NULL;
+    c->cloud_url = "udpm://239.255.76.68:7668?ttl=0&recv_buf_size=4194304";
+    c->result_timeout_s = 10.0;
+}
+
+static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_result_t *r, void *user)
+{
+    (void)rb;
+    (void)ch;
+    scene_proc *p = user;
+    if (r->client_id != p->client_id || r->request_id != p->request_id)
+        return;
+    p->have_result = 1;
+    p->result_status = r->status;
+    snprintf(p->result_label, sizeof p->result_label, "%.31s", (const char *)r->label);
+    p->result_score = r->n_ranked > 0 ? r->scores[0] : 0;
+}
+
+/* Sends the track's cloud (in the camera frame) as op with label, waits for the
+ * answer; returns 1 when it came back OK. */
+static int ask_recognizer(scene_proc *p, const scene_track *t, int8_t op, const char *label)
+{
+    memset(&request, 0, sizeof request);
+    request.header.utime = wall_us();
+    request.header.client_id = p->client_id;
+    request.header.request_id = ++p->request_id;
+    request.header.op = op;
+    snprintf((char *)request.header.label, sizeof request.header.label, "%s", label ? label : "");
+    request.view.utime = p->utime;
+    snprintf((char *)request.view.frame, sizeof request.view.frame, "camera");
+    request.view.n = (int32_t)t->n;
+    for (uint32_t i = 0; i < t->n; i++) {
+        double d[3] = {t->xyz[i][0] - p->cam_t[0], t->xyz[i][1] - p->cam_t[1], t->xyz[i][2] - p->cam_t[2]};
+        for (int a = 0; a < 3; a++) /* p_cam = R^T (p - t) */
+            request.view.xyz[i][a] = (float)(p->cam_R[a] * d[0] + p->cam_R[3 + a] * d[1] + p->cam_R[6 + a] * d[2]);
+    }
+    p->have_result = 0;
+    if (hdpmsg_request_cloud_t_publish(p->lcm, "HDP_REQUEST_CLOUD", &request) != 0)
+        return 0;
+    double waited = 0;
+    while (!p->have_result && !p->stop && waited < p->cfg.result_timeout_s) {
+        lcm_handle_timeout(p->lcm, 100);
+        waited += 0.1; /* an upper bound: each call waits at most 100 ms */
+    }
+    return p->have_result && p->result_status == HDPMSG_RESULT_T_STATUS_OK;
+}
+
+/* Keeps at most SCENE_MAX_POINTS points, evenly spread. */
+static void keep_points(scene_track *t, const float *xyz, size_t n)
+{
+    size_t stride = (n + SCENE_MAX_POINTS - 1) / SCENE_MAX_POINTS;
+    t->n = 0;
+    for (size_t i = 0; i < n && t->n < SCENE_MAX_POINTS; i += stride) {
+        memcpy(t->xyz[t->n], xyz + 3 * i, 3 * sizeof(float));
+        t->n++;
+    }
+}
+
+static scene_track *match(scene_proc *p, const hdp_scene_object *o)
+{
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (!t->matched && hypot(t->box.center[0] - o->center[0], t->box.center[1] - o->center[1]) < TRACK_RADIUS_M)
+            return t;
+    }
+    return NULL;
+}
+
+/* New objects become tracks, seen ones are updated, vanished ones dropped. */
+static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
+{
+    for (int i = 0; i < p->ntracks; i++)
+        p->tracks[i].matched = 0;
+    for (int k = 0; k < n; k++) {
+        scene_track *t = match(p, &objs[k]);
+        if (!t && p->ntracks < SCENE_MAX_TRACKS) {
+            t = &p->tracks[p->ntracks++];
+            memset(t->label, 0, sizeof t->label);
+            t->id = ++p->next_id;
+            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE;
+            t->score = 0;
+        }
+        if (!t)
+            continue;
+        t->matched = 1;
+        t->box = objs[k];
+        keep_points(t, p->seg_xyz + 3 * objs[k].first, objs[k].n);
+    }
+    int w = 0;
+    for (int i = 0; i < p->ntracks; i++)
+        if (p->tracks[i].matched) {
+            if (w != i)
+                p->tracks[w] = p->tracks[i];
+            w++;
+        }
+    p->ntracks = w;
+}
+
+static void recognise_new(scene_proc *p)
+{
+    for (int i = 0; i < p->ntracks && !p->stop; i++) {
+        scene_track *t = &p->tracks[i];
+        if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
+            continue;
+        if (ask_recognizer(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) {
+            snprintf(t->label, sizeof t->label, "%s", p->result_label);
+            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
+            t->score = p->result_score;
+            p->asked++;
+        }
+    }
+}
+
+static void publish_objects(scene_proc *p)
+{
+    static hdpmsg_robot_object_t objs[SCENE_MAX_TRACKS];
+    static float *rows[SCENE_MAX_TRACKS][SCENE_MAX_POINTS];
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        hdpmsg_robot_object_t *o = &objs[i];
+        o->id = t->id;
+        memcpy(o->centroid, t->box.centroid, sizeof o->centroid);
+        memcpy(o->center, t->box.center, sizeof o->center);
+        memcpy(o->half_extent, t->box.half, sizeof o->half_extent);
+        o->yaw = t->box.yaw;
+        o->label = t->label;
+        o->source = t->source;
+        o->score = t->score;
+        o->n = (int32_t)t->n;
+        for (uint32_t k = 0; k < t->n; k++)
+            rows[i][k] = t->xyz[k];
+        o->xyz = rows[i];
+    }
+    hdpmsg_robot_object_list_t list = {p->utime, p->frame, p->applied_seq, p->asked, p->taught, p->ntracks, objs};
+    hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
+}
+
+static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_scene_cloud_t *c, void *user)
+{
+    (void)rb;
+    (void)ch;
+    scene_proc *p = user;
+    if (c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
+        return; /* inconsistent size: ignored */
+    if ((size_t)c->n > p->seg_cap) {
+        free(p->seg_xyz);
+        p->seg_cap = (size_t)c->n;
+        if (!(p->seg_xyz = malloc(3 * p->seg_cap * sizeof(float)))) {
+            p->seg_cap = 0;
+            return;
+        }
+    }
+    static float flat[MAX_SCENE_POINTS * 3];
+    for (int i = 0; i < c->n; i++)
+        memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
+    hdp_scene_object objs[SCENE_MAX_TRACKS];
+    int n = 0;
+    memcpy(p->params.viewpoint, c->camera_pos, sizeof p->params.viewpoint);
+    if (hdp_scene_segment(&p->params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != HDP_RB_OK)
+        n = 0;
+    p->frame = c->frame;
+    p->applied_seq = c->applied_cmd_seq;
+    p->utime = c->utime;
+    memcpy(p->cam_R, c->camera_rot, sizeof p->cam_R);
+    memcpy(p->cam_t, c->camera_pos, sizeof p->cam_t);
+    update_tracks(p, objs, n);
+    recognise_new(p);
+    publish_objects(p);
+}
+
+static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_teach_t *m, void *user)
+{
+    (void)rb;
+    (void)ch;
+    scene_proc *p = user;
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (t->id != m->object_id)
+            continue;
+        int8_t op = m->correct ? HDPMSG_REQUEST_HEADER_T_OP_CORRECT : HDPMSG_REQUEST_HEADER_T_OP_TEACH;
+        if (ask_recognizer(p, t, op, m->label)) {
+            snprintf(t->label, sizeof t->label, "%s", m->label);
+            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_USER;
+            t->score = 0;
+            p->taught++;
+        }
+        publish_objects(p);
+        return;
+    }
+}
+
+int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size_t errlen)
+{
+    memset(p, 0, sizeof *p);
+    p->cfg = *cfg;
+    hdp_scene_params_default(&p->params);
+    p->client_id = ((int64_t)getpid() << 20) ^ (wall_us() & 0xFFFFF);
+    p->lcm = lcm_create(cfg->lcm_url);
+    p->lcm_cloud = lcm_create(cfg->cloud_url);
+    if (!p->lcm || !p->lcm_cloud) {
+        snprintf(err, errlen, "cannot open LCM");
+        return -1;
+    }
+    hdpmsg_result_t_subscribe(p->lcm, "HDP_RESULT", on_result, p);
+    hdpmsg_robot_teach_t_subscribe(p->lcm, "ROBOT_TEACH", on_teach, p);
+    hdpmsg_robot_scene_cloud_t_subscription_t *s =
+        hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD", on_cloud, p);
+    hdpmsg_robot_scene_cloud_t_subscription_set_queue_capacity(s, 1); /* only the newest frame */
+    return 0;
+}
+
+int scene_proc_run(scene_proc *p)
+{
+    int a = lcm_get_fileno(p->lcm), b = lcm_get_fileno(p->lcm_cloud);
+    while (!p->stop) {
+        fd_set fds;
+        FD_ZERO(&fds);
+        FD_SET(a, &fds);
+        FD_SET(b, &fds);
+        struct timeval tv = {0, 200000};
+        if (select((a > b ? a : b) + 1, &fds, NULL, NULL, &tv) <= 0)
+            continue;
+        if (FD_ISSET(a, &fds))
+            lcm_handle(p->lcm);
+        if (FD_ISSET(b, &fds))
+            lcm_handle(p->lcm_cloud);
+    }
+    return 0;
+}
+
+void scene_proc_close(scene_proc *p)
+{
+    if (p->lcm)
+        lcm_destroy(p->lcm);
+    if (p->lcm_cloud)
+        lcm_destroy(p->lcm_cloud);
+    free(p->seg_xyz);
+}
