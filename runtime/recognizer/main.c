@@ -59,6 +59,8 @@ int main(int argc, char **argv)
         rt_log("stopping: snapshot failed: %s", why.text);
     else
         rt_log("stopping: snapshot at change %llu written", (unsigned long long)server.state.seq);
+    if (lcm.publish_errors)
+        rt_log("%d results or statuses could not be published", lcm.publish_errors);
     rec_lcm_close(&lcm);
     rec_server_close(&server);
     return rc;

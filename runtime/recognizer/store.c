@@ -154,7 +154,8 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         bad = hdp_status_str(hs);
     if (*bad) {
         free(b);
-        return rec_fail(why, REC_ERR_CORRUPT, "snapshot %s: %s", name, bad);
+        return rec_fail(why, hs == HDP_ERR_SNAP_CONFIG ? REC_ERR_CONFIG : REC_ERR_CORRUPT,
+                        "snapshot %s: %s", name, bad);
     }
     st->seq = rec_get_u64(b + 8);
     rec_dedup_clear(st->dedup);
@@ -276,11 +277,15 @@ static rec_status load_newest(rec_store *s, rec_state *st, int *fell_back, rec_w
         char name[NAME_BYTES], bad[NAME_BYTES + 8];
         rec_why w;
         snap_name(name, snaps.seq[i]);
-        if (rec_snapshot_load(s->dirfd, name, st, &w) == REC_OK) {
+        rs = rec_snapshot_load(s->dirfd, name, st, &w);
+        if (rs == REC_OK) {
             s->snapshot_seq = st->seq;
             say(s, "loaded %s (%" PRIu64 " changes)", name, st->seq);
             return REC_OK;
         }
+        if (rs == REC_ERR_CONFIG) /* a good model of another configuration: keep it, stop */
+            return rec_fail(why, rs, "%s; start with the configuration it was taken with", w.text);
+        rs = REC_OK;
         snprintf(bad, sizeof bad, "%s.corrupt", name);
         renameat(s->dirfd, name, s->dirfd, bad);
         say(s, "%s; renamed to %s, falling back", w.text, bad);

@@ -10,7 +10,8 @@
  * Two snapshots are kept, with the journal segments from the older one on, so
  * a corrupt newest snapshot falls back to the older one plus the journal.
  * Start-up (rec_store_open) loads the newest snapshot that passes its checks
- * (a corrupt one is renamed *.corrupt), replays the segments after it in
+ * (a corrupt one is renamed *.corrupt; one taken with another core
+ * configuration stops the start with REC_ERR_CONFIG), replays the segments after it in
  * order, cuts a torn or corrupt tail of the last segment, and, when it
  * replayed or cut anything, writes a fresh snapshot. */
 #ifndef REC_STORE_H
@@ -56,7 +57,8 @@ rec_status rec_store_snapshot(rec_store *s, const rec_state *st, rec_why *why);
 void rec_store_close(rec_store *s);
 
 /* Reads snapshot file dir/name into st (model, dedup, seq); on failure st is
- * unchanged. Exposed for tests and tools. */
+ * unchanged: REC_ERR_CONFIG for a snapshot of another core configuration,
+ * REC_ERR_CORRUPT or REC_ERR_IO otherwise. Exposed for tests and tools. */
 rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why *why);
 
 #endif

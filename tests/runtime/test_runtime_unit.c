@@ -73,7 +73,7 @@ static void journal_torn_tail_is_cut_at_the_last_whole_record(void)
     CHECK(tmp_dir(dir, sizeof dir) == 0);
     write_changes(dir, 5, end);
     snprintf(path, sizeof path, "%s/j", dir);
-    CHECK(scan_dir(dir, &k, &info) == REC_OK && k.n == 5 && info.tail[0] == '\0');
+    CHECK(scan_dir(dir, &k, &info) == REC_OK && k.n == 5 && info.records == 5 && info.tail[0] == '\0');
     CHECK(truncate(path, (off_t)(end[3] + 7)) == 0); /* part of the 5th record */
     CHECK(scan_dir(dir, &k, &info) == REC_OK);
     CHECK_MSG(k.n == 4 && k.seqs[3] == 4, "read %u records", k.n);
@@ -617,6 +617,27 @@ static void server_journal_write_failure_is_not_acknowledged(void)
     tmp_remove(dir);
 }
 
+static void server_refuses_a_snapshot_of_another_configuration(void)
+{
+    char dir[64], path[128];
+    rec_config cfg;
+    rec_why why;
+    CHECK(tmp_dir(dir, sizeof dir) == 0);
+    CHECK(open_server(dir, 2) == 0);
+    CHECK(teach_some(2, 2, NULL) == 0); /* snapshots at 2 and 4 */
+    rec_server_close(&srv);
+    test_config(&cfg, dir, 2);
+    cfg.core.max_topics = 30;
+    CHECK(rec_server_open(&srv, &cfg, capture, NULL, &why) == REC_ERR_CONFIG);
+    CHECK_MSG(strstr(why.text, "snap-0000000000000004") && strstr(why.text, "configuration"), "%s",
+              why.text);
+    snprintf(path, sizeof path, "%s/snap-0000000000000004.hdps", dir);
+    CHECK(access(path, F_OK) == 0); /* kept as it was */
+    CHECK(open_server(dir, 2) == 0 && srv.state.seq == 4);
+    rec_server_close(&srv);
+    tmp_remove(dir);
+}
+
 int main(void)
 {
     if (syn_make(&data, 1, 6, 12, 90, 60) != 0)
@@ -637,6 +658,7 @@ int main(void)
     RUN(server_restart_replays_journal_and_snapshots);
     RUN(server_cuts_a_torn_journal_tail);
     RUN(server_falls_back_from_a_corrupt_snapshot);
+    RUN(server_refuses_a_snapshot_of_another_configuration);
     RUN(server_serves_bags_of_words_without_allocating);
     RUN(server_journal_write_failure_is_not_acknowledged);
     tp_free_dataset(&data);
