@@ -45,6 +45,18 @@ include $(MODULES)
 
 all: $(ALL_TARGETS)
 
+# The robot's module sets DEMO_CMD to the end-to-end robot demo; until then the
+# best end-to-end job is the open-ended demo on real rendered views.
+DEMO_CMD ?= tools/demo-open-ended.sh
+demo: deps
+	@$(MAKE) --no-print-directory all
+	@$(if $(filter tools/demo-open-ended.sh,$(DEMO_CMD)),echo "demo: the robot demo is not built yet; running the open-ended demo on real views")
+	@$(DEMO_CMD)
+
+.PHONY: demo-open-ended
+demo-open-ended: all
+	tools/demo-open-ended.sh
+
 deps:
 	@tools/install-deps
 

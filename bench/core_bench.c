@@ -1,7 +1,8 @@
 /* Core benchmark: C categories taught with `per` views each, then held-out
  * views asked, on one core. Prints and writes latency figures as JSON, and
  * writes the views so that the gensim peer (bench/peer_gensim.py) runs on the
- * same data. Budgets are checked by bench/report_core.py.
+ * same data. Budgets are checked by bench/report_core.py. HDP_BENCH_* variables
+ * override configuration fields for the ablations in docs/core.md.
  *
  *   core_bench VOCAB VIEWS_OUT JSON_OUT [SEED] */
 #define _GNU_SOURCE
@@ -19,6 +20,7 @@
  * each, a shape mixing 1 or 2 topics of a shared pool, a view showing one
  * shape. */
 enum { CATEGORIES = 51, TAUGHT = 7, HELD_OUT = 5, POOL_TOPICS = 40, MAX_SHAPES = 3 };
+enum { TEACH_PASSES = 3, ASK_PASSES = 5 };
 
 static double now_us(void)
 {
@@ -76,7 +78,9 @@ int main(int argc, char **argv)
     if (replay)
         cfg.replay_views = (uint32_t)atoi(replay);
     const char *tau0 = getenv("HDP_BENCH_TAU0"), *kappa = getenv("HDP_BENCH_KAPPA");
-    const char *score = getenv("HDP_BENCH_SCORE");
+    const char *score = getenv("HDP_BENCH_SCORE"), *score_tol = getenv("HDP_BENCH_ASK_SCORE_TOL");
+    if (score_tol)
+        cfg.ask_score_tolerance = atof(score_tol);
     if (tau0)
         cfg.tau0 = atof(tau0);
     if (kappa)
@@ -111,37 +115,51 @@ int main(int argc, char **argv)
     }
     fclose(vf);
 
+    /* The machine is shared and noisy: every teach is timed in TEACH_PASSES
+     * identical runs from a fresh model, every ask ASK_PASSES times, and each
+     * one's median is its latency. */
     static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT];
+    static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES : ASK_PASSES];
     size_t nt = 0, na = 0, right = 0;
     heapcount_calls = 0;
-    for (uint32_t r = 0; r < TAUGHT; r++)
-        for (uint32_t c = 0; c < CATEGORIES; c++) {
-            char label[8];
-            snprintf(label, sizeof label, "c%u", c);
-            const hdp_bow bow = synth_bow(&views[c][r]);
-            heapcount_on = 1;
-            const double t0 = now_us();
-            const hdp_status st = hdp_teach(m, label, &bow);
-            teach_us[nt++] = now_us() - t0;
-            heapcount_on = 0;
-            if (st != HDP_OK) {
-                fprintf(stderr, "teach: %s\n", hdp_status_str(st));
-                return 5;
+    for (uint32_t pass = 0; pass < TEACH_PASSES; pass++) {
+        if (hdp_init(&cfg, arena, bytes, &m) != HDP_OK)
+            return 3;
+        nt = 0;
+        for (uint32_t r = 0; r < TAUGHT; r++)
+            for (uint32_t c = 0; c < CATEGORIES; c++) {
+                char label[8];
+                snprintf(label, sizeof label, "c%u", c);
+                const hdp_bow bow = synth_bow(&views[c][r]);
+                heapcount_on = 1;
+                const double t0 = now_us();
+                const hdp_status st = hdp_teach(m, label, &bow);
+                runs[nt++][pass] = now_us() - t0;
+                heapcount_on = 0;
+                if (st != HDP_OK) {
+                    fprintf(stderr, "teach: %s\n", hdp_status_str(st));
+                    return 5;
+                }
             }
-        }
+    }
+    for (size_t i = 0; i < nt; i++)
+        teach_us[i] = percentile(runs[i], TEACH_PASSES, 50);
     uint32_t ranked[CATEGORIES];
     hdp_real scores[CATEGORIES];
     for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
         for (uint32_t c = 0; c < CATEGORIES; c++) {
             const hdp_bow bow = synth_bow(&views[c][i]);
             hdp_answer ans = {ranked, scores, CATEGORIES, 0, 0};
-            heapcount_on = 1;
-            const double t0 = now_us();
-            const hdp_status st = hdp_ask(m, &bow, &ans);
-            ask_us[na++] = now_us() - t0;
-            heapcount_on = 0;
-            if (st != HDP_OK)
-                return 5;
+            for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
+                heapcount_on = 1;
+                const double t0 = now_us();
+                const hdp_status st = hdp_ask(m, &bow, &ans);
+                runs[0][pass] = now_us() - t0;
+                heapcount_on = 0;
+                if (st != HDP_OK)
+                    return 5;
+            }
+            ask_us[na++] = percentile(runs[0], ASK_PASSES, 50);
             hdp_category_info info;
             hdp_category(m, ans.best, &info);
             char want[8];

@@ -1,0 +1,59 @@
+"""Merges the core benchmark's parts into bench/out/core.json, prints a table
+and exits non-zero when a budget is missed.
+
+    report_core.py PARTS_DIR JSON_OUT
+"""
+import json
+import os
+import sys
+
+BUDGETS = [  # key, limit, unit (V=90)
+    ("ask_p99_us", 2000.0, "us"),
+    ("teach_p99_us", 10000.0, "us"),
+    ("heap_calls_inference", 0, "calls"),
+]
+
+
+def load(parts, name):
+    return json.load(open(os.path.join(parts, name)))
+
+
+def main():
+    parts, out_path = sys.argv[1], sys.argv[2]
+    v90, v2000, peer = load(parts, "ours_90.json"), load(parts, "ours_2000.json"), load(parts, "peer_90.json")
+    out = {
+        "ask_p50_us": v90["ask_p50_us"], "ask_p99_us": v90["ask_p99_us"],
+        "teach_p50_us": v90["teach_p50_us"], "teach_p99_us": v90["teach_p99_us"],
+        "ask_p50_us_v2000": v2000["ask_p50_us"], "ask_p99_us_v2000": v2000["ask_p99_us"],
+        "teach_p50_us_v2000": v2000["teach_p50_us"], "teach_p99_us_v2000": v2000["teach_p99_us"],
+        "arena_bytes": v90["arena_bytes"], "arena_bytes_v2000": v2000["arena_bytes"],
+        "heap_calls_inference": v90["heap_calls_inference"] + v2000["heap_calls_inference"],
+        "peer_ask_p50_us": peer["peer_ask_p50_us"], "peer_teach_p50_us": peer["peer_teach_p50_us"],
+        "peer_ask_ratio": peer["peer_ask_p50_us"] / v90["ask_p50_us"],
+        "peer_teach_ratio": peer["peer_teach_p50_us"] / v90["teach_p50_us"],
+        "accuracy": v90["accuracy"], "accuracy_v2000": v2000["accuracy"], "peer_accuracy": peer["peer_accuracy"],
+        "categories": v90["categories"], "views_taught": v90["views_taught"], "views_asked": v90["views_asked"],
+        "topics_used_mean": v90["topics_used_mean"],
+    }
+    json.dump(out, open(out_path, "w"), indent=1)
+    print("core benchmark: %d categories x 7 views taught, %d held-out views asked, K=100 T=10, one core"
+          % (out["categories"], out["views_asked"]))
+    print("%-34s %14s %14s" % ("", "V=90", "V=2000"))
+    for name, key in [("ask, all categories, p50 (us)", "ask_p50_us"), ("ask p99 (us)", "ask_p99_us"),
+                      ("teach one view, p50 (us)", "teach_p50_us"), ("teach p99 (us)", "teach_p99_us"),
+                      ("arena (bytes)", "arena_bytes"), ("accuracy, held-out views", "accuracy")]:
+        print("%-34s %14.4g %14.4g" % (name, out[key], out[key + "_v2000"]))
+    print("%-34s %14d" % ("heap calls during inference", out["heap_calls_inference"]))
+    print("gensim Local-HDP peer, same V=90 views, same run:")
+    print("  ask p50 %.0f us (%.1fx ours), teach p50 %.0f us (%.1fx ours), accuracy %.4f (ours %.4f)"
+          % (out["peer_ask_p50_us"], out["peer_ask_ratio"], out["peer_teach_p50_us"], out["peer_teach_ratio"],
+             out["peer_accuracy"], out["accuracy"]))
+    missed = [(k, out[k], lim, unit) for k, lim, unit in BUDGETS if out[k] > lim]
+    for k, val, lim, unit in missed:
+        print("BUDGET MISSED: %s = %g %s > %g" % (k, val, unit, lim))
+    print("budgets: %s" % ("all met" if not missed else "%d missed" % len(missed)))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
