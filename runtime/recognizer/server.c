@@ -36,18 +36,6 @@ int64_t rec_utime_now(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static void say(const rec_server *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void say(const rec_server *s, const char *fmt, ...)
-{
-    char msg[384];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    if (s->log)
-        s->log(s->log_user, msg);
-}
-
 /* ---- results ------------------------------------------------------------ */
 
 static void copy_label(int8_t *dst, const char *src)
@@ -242,8 +230,8 @@ static void reload(rec_server *s)
     s->store_broken = rs != REC_OK;
     s->since_snapshot = 0;
     if (s->store_broken)
-        say(s, "reload after a journal failure failed (%s); refusing changes",
-            rs == REC_ERR_CORE ? hdp_status_str(hs) : why.text);
+        rec_say(s->log, s->log_user, "reload after a journal failure failed (%s); refusing changes",
+                rs == REC_ERR_CORE ? hdp_status_str(hs) : why.text);
 }
 
 static void serve_change(rec_server *s, hdpmsg_result_t *r)
@@ -268,7 +256,7 @@ static void serve_change(rec_server *s, hdpmsg_result_t *r)
         return;
     rec_why why;
     if (rec_store_append(&s->store, c, &why) != REC_OK) {
-        say(s, "change %" PRIu64 " not applied: %s", c->seq, why.text);
+        rec_say(s->log, s->log_user, "change %" PRIu64 " not applied: %s", c->seq, why.text);
         reload(s);
         result_set(r, HDPMSG_RESULT_T_STATUS_UNAVAILABLE, "journal write failed: %.100s", why.text);
         return;
@@ -276,8 +264,9 @@ static void serve_change(rec_server *s, hdpmsg_result_t *r)
     s->state.seq = c->seq;
     r->journal_seq = (int64_t)c->seq;
     if (++s->since_snapshot >= s->cfg.snapshot_every && rec_server_snapshot(s, &why) != REC_OK)
-        say(s, "snapshot at change %" PRIu64 " failed (the journal still holds it): %s", c->seq,
-            why.text);
+        rec_say(s->log, s->log_user,
+                "snapshot at change %" PRIu64 " failed (the journal still holds it): %s", c->seq,
+                why.text);
 }
 
 static void serve(rec_server *s, hdpmsg_result_t *r)

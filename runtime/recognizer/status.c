@@ -28,3 +28,15 @@ rec_status rec_fail(rec_why *why, rec_status st, const char *fmt, ...)
     }
     return st;
 }
+
+void rec_say(rec_log_fn log, void *user, const char *fmt, ...)
+{
+    char msg[384];
+    va_list ap;
+    if (!log)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    log(user, msg);
+}

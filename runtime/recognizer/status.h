@@ -29,4 +29,11 @@ typedef struct rec_why {
 rec_status rec_fail(rec_why *why, rec_status st, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* Where library code reports events for a process's log (start-up cuts,
+ * fall-backs, disk errors); it never prints itself. */
+typedef void (*rec_log_fn)(void *user, const char *msg);
+
+/* Formats a message and hands it to log (nothing when log is NULL). */
+void rec_say(rec_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
 #endif

@@ -1,7 +1,6 @@
 #include "store.h"
 
 #include <dirent.h>
-#include <stdarg.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
@@ -20,18 +19,6 @@
 #define DEDUP_ENTRY 24u
 #define MAX_FILES 64           /* snapshots or segments considered at start-up */
 #define NAME_BYTES 48
-
-static void say(const rec_store *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void say(const rec_store *s, const char *fmt, ...)
-{
-    char msg[384];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    if (s->log)
-        s->log(s->log_user, msg);
-}
 
 static void snap_name(char *out, uint64_t seq)
 {
@@ -280,7 +267,7 @@ static rec_status load_newest(rec_store *s, rec_state *st, int *fell_back, rec_w
         rs = rec_snapshot_load(s->dirfd, name, st, &w);
         if (rs == REC_OK) {
             s->snapshot_seq = st->seq;
-            say(s, "loaded %s (%" PRIu64 " changes)", name, st->seq);
+            rec_say(s->log, s->log_user, "loaded %s (%" PRIu64 " changes)", name, st->seq);
             return REC_OK;
         }
         if (rs == REC_ERR_CONFIG) /* a good model of another configuration: keep it, stop */
@@ -288,7 +275,7 @@ static rec_status load_newest(rec_store *s, rec_state *st, int *fell_back, rec_w
         rs = REC_OK;
         snprintf(bad, sizeof bad, "%s.corrupt", name);
         renameat(s->dirfd, name, s->dirfd, bad);
-        say(s, "%s; renamed to %s, falling back", w.text, bad);
+        rec_say(s->log, s->log_user, "%s; renamed to %s, falling back", w.text, bad);
         *fell_back = 1;
     }
     return rs;
@@ -352,7 +339,8 @@ static rec_status replay(rec_store *s, rec_state *st, uint32_t *applied, int *cu
         if (i + 1 < segs.n)
             return rec_fail(why, REC_ERR_CORRUPT, "%s: %s, and later segments exist", name,
                             info.tail);
-        say(s, "%s: %s; cut to %" PRIu64 " bytes", name, info.tail, info.valid_bytes);
+        rec_say(s->log, s->log_user, "%s: %s; cut to %" PRIu64 " bytes", name, info.tail,
+                info.valid_bytes);
         *cut = 1;
         rs = cut_file(s, name, info.valid_bytes, why);
     }
@@ -379,13 +367,16 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
     if (rs == REC_OK)
         rs = replay(s, st, &applied, &cut, why);
     if (rs == REC_OK && applied)
-        say(s, "replayed %u journal changes, now at change %" PRIu64, applied, st->seq);
+        rec_say(s->log, s->log_user, "replayed %u journal changes, now at change %" PRIu64, applied,
+                st->seq);
     if (rs == REC_OK && (applied || cut || fell_back))
         rs = rec_store_snapshot(s, st, why);
     else if (rs == REC_OK) {
         char name[NAME_BYTES];
         journal_name(name, st->seq);
         rs = rec_journal_open(&s->journal, s->dirfd, name, 0, why);
+        if (rs == REC_OK && fsync(s->dirfd) != 0) /* the segment's name must survive too */
+            rs = rec_fail(why, REC_ERR_IO, "fsync model directory: %s", strerror(errno));
     }
     if (rs != REC_OK)
         rec_store_close(s);

@@ -24,9 +24,6 @@
 #include "journal.h"
 #include "status.h"
 
-/* Where the store reports what it did at start-up (cuts, fall-backs). */
-typedef void (*rec_log_fn)(void *user, const char *msg);
-
 /* What the store persists and restores. */
 typedef struct rec_state {
     hdp_model *model;
