@@ -17,14 +17,12 @@ $(BUILD)/pic/%.o: %.c
 $(LIBHDP_SO): $(CORE_PIC_OBJS)
 	$(CC) -shared -o $@ $^ -lm
 
-$(BUILD)/hdp.pc: libhdp/hdp.pc.in
-	@mkdir -p $(dir $@)
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@CFLAGS@|$(REAL_DEF)|g' $< > $@
+ALL_TARGETS += $(LIBHDP) $(LIBHDP_SO)
 
-ALL_TARGETS += $(LIBHDP) $(LIBHDP_SO) $(BUILD)/hdp.pc
-
-install: $(LIBHDP) $(BUILD)/hdp.pc
+# hdp.pc is written at install time, for the PREFIX and real type installed.
+install: $(LIBHDP)
 	install -d $(DESTDIR)$(PREFIX)/include/hdp $(DESTDIR)$(PREFIX)/lib/pkgconfig
 	install -m 644 include/hdp/hdp.h $(DESTDIR)$(PREFIX)/include/hdp/
 	install -m 644 $(LIBHDP) $(DESTDIR)$(PREFIX)/lib/
-	install -m 644 $(BUILD)/hdp.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@CFLAGS@|$(REAL_DEF)|g' libhdp/hdp.pc.in \
+	    > $(DESTDIR)$(PREFIX)/lib/pkgconfig/hdp.pc
