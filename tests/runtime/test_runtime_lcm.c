@@ -239,13 +239,7 @@ static void restart_after_sigterm_keeps_model_and_answers(void)
 
 /* ---- crash safety --------------------------------------------------------- */
 
-typedef struct killer {
-    pthread_mutex_t lock;
-    pid_t pid;          /* the recognizer running now; -1 while restarting */
-    int kills, planned;
-    uint64_t rng;
-    int done;
-} killer;
+#define KILLS 5
 
 static uint64_t next_rand(uint64_t *s)
 {
@@ -253,69 +247,91 @@ static uint64_t next_rand(uint64_t *s)
     return *s >> 33;
 }
 
-static void *kill_loop(void *arg)
-{
-    killer *k = arg;
-    while (k->kills < k->planned) {
-        struct timespec ts = {0, (long)(20 + next_rand(&k->rng) % 150) * 1000000L};
-        nanosleep(&ts, NULL);
-        pthread_mutex_lock(&k->lock);
-        int stop = k->done;
-        if (!stop && k->pid > 0) {
-            kill(k->pid, SIGKILL);
-            k->pid = -1;
-            k->kills++;
-        }
-        pthread_mutex_unlock(&k->lock);
-        if (stop)
-            break;
-    }
-    return NULL;
-}
+/* A SIGKILL delay_us after it is armed, from its own thread, so that it lands
+ * while a teach is in flight: before, during or after its journal write. */
+typedef struct shot {
+    pid_t pid;
+    long delay_us;
+} shot;
 
-/* Reaps a killed recognizer and starts a new one. */
-static int restart_if_killed(proc *p, killer *k, tc_client *c)
+static void *fire(void *arg)
 {
-    pthread_mutex_lock(&k->lock);
-    int killed = k->pid < 0;
-    pthread_mutex_unlock(&k->lock);
-    if (!killed)
-        return 0;
-    int status;
-    waitpid(p->pid, &status, 0);
-    rec_reaped(p->pid);
-    if (proc_start(p, c) != 0)
-        return -1;
-    pthread_mutex_lock(&k->lock);
-    k->pid = p->pid;
-    pthread_mutex_unlock(&k->lock);
-    return 0;
+    shot *s = arg;
+    struct timespec ts = {0, s->delay_us * 1000L};
+    nanosleep(&ts, NULL);
+    kill(s->pid, SIGKILL);
+    return NULL;
 }
 
 typedef struct stream {
     proc *p;
-    killer *k;
     tc_client *c;
     const tp_owned_dataset *d;
-    int duplicates, resent;
+    uint32_t kill_at[KILLS]; /* request indices, distinct */
+    long delay_us[KILLS];
+    int kills, duplicates, resent;
     char why[160];
 } stream;
 
+static void plan_kills(stream *s, uint64_t seed)
+{
+    uint64_t rng = seed;
+    for (int k = 0; k < KILLS; k++) {
+        int fresh;
+        do {
+            s->kill_at[k] = 1 + (uint32_t)(next_rand(&rng) % 199);
+            fresh = 1;
+            for (int j = 0; j < k; j++)
+                fresh &= s->kill_at[j] != s->kill_at[k];
+        } while (!fresh);
+        s->delay_us[k] = (long)(next_rand(&rng) % 1500); /* a teach takes ~0.3-3 ms */
+    }
+}
+
+static int kill_index(const stream *s, uint32_t i)
+{
+    for (int k = 0; k < KILLS; k++)
+        if (s->kill_at[k] == i)
+            return k;
+    return -1;
+}
+
+/* Sends teach i once; with a kill planned for it, kills the recognizer
+ * meanwhile and starts a new one. 0 on a reply. */
+static int send_teach(stream *s, uint32_t i, int attempt, hdpmsg_result_t *r)
+{
+    const tp_category *cat = &s->d->categories[i % 10];
+    int k = attempt == 0 ? kill_index(s, i) : -1;
+    shot sh = {s->p->pid, k >= 0 ? s->delay_us[k] : 0};
+    pthread_t th;
+    if (k >= 0 && pthread_create(&th, NULL, fire, &sh) != 0)
+        return -1;
+    int rc = tc_call_bow(s->c, TEACH, cat->label, &cat->views[i / 10], (int64_t)i + 1, r);
+    if (k < 0)
+        return rc;
+    pthread_join(th, NULL);
+    int status;
+    waitpid(s->p->pid, &status, 0);
+    rec_reaped(s->p->pid);
+    s->kills++;
+    if (proc_start(s->p, s->c) != 0)
+        return -2;
+    return rc;
+}
+
 /* Teaches view i / 10 of category i % 10 as request i + 1, for i < 200, each
- * until acknowledged, restarting the recognizer whenever it was killed. */
+ * until acknowledged (resending the same request id). */
 static int teach_stream(stream *s)
 {
     for (uint32_t i = 0; i < 200; i++) {
-        const tp_category *cat = &s->d->categories[i % 10];
         hdpmsg_result_t r;
-        int attempt = 0;
-        for (;; attempt++) {
-            if (attempt == 100 || restart_if_killed(s->p, s->k, s->c) != 0) {
-                snprintf(s->why, sizeof s->why, "teach %u: no acknowledgement", i);
-                return -1;
-            }
-            if (tc_call_bow(s->c, TEACH, cat->label, &cat->views[i / 10], (int64_t)i + 1, &r) == 0)
-                break;
+        int attempt = 0, rc;
+        while ((rc = send_teach(s, i, attempt, &r)) == -1 && attempt < 20)
+            attempt++;
+        if (rc != 0) {
+            snprintf(s->why, sizeof s->why, "teach %u: %s", i,
+                     rc == -2 ? "recognizer did not restart" : "no acknowledgement");
+            return -1;
         }
         if (r.status != HDPMSG_RESULT_T_STATUS_OK) {
             snprintf(s->why, sizeof s->why, "teach %u: %s", i, (char *)r.reason);
@@ -332,27 +348,20 @@ static void crash_safety_sigkill_during_200_teaches(void)
     static tp_owned_dataset d;
     proc p;
     tc_client c;
-    killer k = {PTHREAD_MUTEX_INITIALIZER, -1, 0, 5, 0, 0};
-    pthread_t th;
     uint64_t seed = getenv("HDP_TEST_SEED") ? strtoull(getenv("HDP_TEST_SEED"), NULL, 0)
                                             : (uint64_t)time(NULL);
-    printf("# crash seed %llu (HDP_TEST_SEED reproduces the kill times)\n", (unsigned long long)seed);
-    k.rng = seed;
+    stream s = {&p, &c, &d, {0}, {0}, 0, 0, 0, ""};
+    plan_kills(&s, seed);
+    printf("# crash seed %llu (HDP_TEST_SEED repeats it): SIGKILL during teaches", (unsigned long long)seed);
+    for (int k = 0; k < KILLS; k++)
+        printf(" %u (+%ld us)", s.kill_at[k], s.delay_us[k]);
+    printf("\n");
     CHECK(syn_make(&d, seed, 10, 20, 90, 60) == 0);
     CHECK(proc_setup(&p, 16, NULL) == 0 && tc_open(&c, "", 0) == 0);
     CHECK(proc_start(&p, &c) == 0);
-    k.pid = p.pid;
     c.timeout_ms = 150;
     c.tries = 1;
-    stream s = {&p, &k, &c, &d, 0, 0, ""};
-    CHECK(pthread_create(&th, NULL, kill_loop, &k) == 0);
-    int streamed = teach_stream(&s);
-    pthread_mutex_lock(&k.lock);
-    k.done = 1;
-    pthread_mutex_unlock(&k.lock);
-    pthread_join(th, NULL);
-    CHECK_MSG(streamed == 0, "%s", s.why);
-    CHECK(restart_if_killed(&p, &k, &c) == 0);
+    CHECK_MSG(teach_stream(&s) == 0, "%s", s.why);
     const hdpmsg_model_status_t *st;
     c.timeout_ms = 2000;
     CHECK(tc_status(&c, &st) == 0);
@@ -369,10 +378,9 @@ static void crash_safety_sigkill_during_200_teaches(void)
         CHECK(hdp_teach(want.m, d.categories[i % 10].label, &d.categories[i % 10].views[i / 10]) ==
               HDP_OK);
     CHECK_MSG(same_model(got.m, want.m), "the recognizer's model differs from the acknowledged teaches");
-    CHECK(dd.count == 200);
-    printf("# crash: %d kills, %d requests resent, %d acknowledged as duplicates\n", k.kills,
+    CHECK(dd.count == 200 && s.kills == KILLS);
+    printf("# crash: %d kills, %d requests resent, %d acknowledged as duplicates\n", s.kills,
            s.resent, s.duplicates);
-    CHECK_MSG(k.kills == k.planned, "only %d of %d kills landed", k.kills, k.planned);
     ref_free(&got);
     ref_free(&want);
     tc_close(&c);
