@@ -4,6 +4,7 @@
  * SIGTERM or SIGINT: write a snapshot and exit 0. */
 #include <signal.h>
 #include <string.h>
+#include <time.h>
 
 #include "log.h"
 #include "rec_lcm.h"
@@ -23,6 +24,20 @@ static void catch_stop_signals(void)
     sa.sa_handler = on_signal; /* no SA_RESTART: the LCM wait returns at once */
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
+}
+
+/* At most one line a second about refused requests, whatever their rate. */
+static void report_refusals(const rec_server *s)
+{
+    static int64_t reported;
+    static time_t last;
+    time_t now = time(NULL);
+    if (s->rejected == reported || now == last)
+        return;
+    rt_log("%lld requests refused since the last report; the last: %s",
+           (long long)(s->rejected - reported), s->last_refusal);
+    reported = s->rejected;
+    last = now;
 }
 
 int main(int argc, char **argv)
@@ -52,8 +67,10 @@ int main(int argc, char **argv)
     rt_log("serving: model %s, %u categories, change %llu, V %u", cfg.model_dir,
            hdp_num_categories(server.model), (unsigned long long)server.state.seq,
            cfg.core.vocab_size);
-    while (!stop_requested)
+    while (!stop_requested) {
         rec_lcm_serve(&lcm, 200);
+        report_refusals(&server);
+    }
     int rc = rec_server_snapshot(&server, &why) == REC_OK ? 0 : 1;
     if (rc)
         rt_log("stopping: snapshot failed: %s", why.text);

@@ -283,7 +283,11 @@ static void finish(rec_server *s, hdpmsg_result_t *r, int64_t recv_ns)
     if (r->journal_seq == 0)
         r->journal_seq = (int64_t)s->state.seq;
     s->requests++;
-    s->rejected += r->status != HDPMSG_RESULT_T_STATUS_OK;
+    if (r->status != HDPMSG_RESULT_T_STATUS_OK) {
+        s->rejected++;
+        snprintf(s->last_refusal, sizeof s->last_refusal, "client %" PRId64 " request %" PRId64 ": %s",
+                 r->client_id, r->request_id, (const char *)r->reason);
+    }
     r->utime = rec_utime_now();
     r->elapsed_us = (rec_now_ns() - recv_ns) / 1000;
 }

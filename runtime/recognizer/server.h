@@ -36,6 +36,7 @@ typedef struct rec_server {
     uint32_t since_snapshot; /* changes since the last snapshot */
     int64_t requests;        /* answered since start */
     int64_t rejected;        /* of which not OK */
+    char last_refusal[200];  /* "client C request R: reason" of the last not OK */
     size_t bow_bytes;        /* encoded size of the fixed-size request types */
     size_t cloud_bytes;
     size_t status_req_bytes;

@@ -76,6 +76,8 @@ static int load_final(const proc *p, uint64_t seq, ref_model *out, rec_dedup *d)
     return rs == REC_OK && st.seq == seq ? 0 : -1;
 }
 
+static int file_has(const char *path, const char *needle);
+
 /* ---- restart after SIGTERM, real rendered views -------------------------- */
 
 typedef struct real_views {
@@ -438,6 +440,9 @@ static void bad_messages_over_lcm_get_reasons_and_change_nothing(void)
     CHECK(tc_call_bow(&c, ASK, "", &d.categories[1].views[3], 0, &r) == 0 && r.status == 0);
     CHECK(tc_status(&c, &st) == 0 && st->model_hash == hash && st->journal_seq == seq);
     CHECK(st->rejected == 4);
+    rec_stop(p.pid, SIGTERM);
+    p.pid = -1;
+    CHECK_MSG(file_has(p.log_path, "requests refused since the last report"), "no refusal in the log");
     passed = 1;
     tc_close(&c);
     proc_done(&p, passed);
