@@ -75,32 +75,35 @@ struct timing {
     double describe_p50, describe_p99; // of which key-points, normals, spin images
 };
 
-// Per-view milliseconds, p50 and p99 of each run, then the median over runs.
+// Each view's median time over the runs (robust to a busy shared machine),
+// then p50 and p99 over the views.
 timing time_bow(const hdp_dict *d, const std::vector<std::vector<float>> &views, int runs)
 {
     hdp_feat_params p;
     hdp_dict_params(d, &p);
     std::vector<uint32_t> ids(hdp_dict_words(d));
     std::vector<hdp_real> counts(ids.size());
-    std::vector<double> p50, p99, dp50, dp99;
+    std::vector<std::vector<double>> ms(views.size()), dms(views.size());
     for (int r = 0; r < runs; r++) {
-        std::vector<double> ms, dms;
-        for (const auto &xyz : views) {
+        for (size_t i = 0; i < views.size(); i++) {
+            const std::vector<float> &xyz = views[i];
             uint32_t n;
             hdp_feat_view *v = nullptr;
             auto t0 = clock_type::now();
             hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &v);
-            dms.push_back(ms_since(t0));
+            dms[i].push_back(ms_since(t0));
             hdp_feat_view_bow(d, v, ids.data(), counts.data(), uint32_t(ids.size()), &n);
-            ms.push_back(ms_since(t0));
+            ms[i].push_back(ms_since(t0));
             hdp_feat_view_free(v);
         }
-        p50.push_back(percentile(ms, 0.5));
-        p99.push_back(percentile(ms, 0.99));
-        dp50.push_back(percentile(dms, 0.5));
-        dp99.push_back(percentile(dms, 0.99));
     }
-    return {median(p50), median(p99), median(dp50), median(dp99)};
+    std::vector<double> per_view, per_view_d;
+    for (size_t i = 0; i < views.size(); i++) {
+        per_view.push_back(median(ms[i]));
+        per_view_d.push_back(median(dms[i]));
+    }
+    return {percentile(per_view, 0.5), percentile(per_view, 0.99), percentile(per_view_d, 0.5),
+            percentile(per_view_d, 0.99)};
 }
 
 struct dataset_stats {
@@ -127,6 +130,9 @@ dataset_stats time_dataset()
     s.classes = cls.size();
     s.instances = inst.size();
     s.views = t.rows.size();
+    cmd = "rm -rf " + out; // 170 MB of views, measured and counted
+    if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "features_bench: could not remove %s\n", out.c_str());
     return s;
 }
 

@@ -1,6 +1,6 @@
 // Normals and spin images at the key-points of one view.
 // Normals: PCL's plane fit (pcl::computePointNormal) over a radius
-// neighbourhood. Spin images: the rectangular, non-angular spin image of
+// neighbourhood. Neighbours come from neighbour_grid (grid.hpp). Spin images: the rectangular, non-angular spin image of
 // pcl::SpinImageEstimation (same bins, bilinear weights and normalisation),
 // written here so that any image width works (PCL 1.13 precompiles only
 // width 8) and the key-point normals are the rotation axes without PCL's
@@ -11,10 +11,10 @@
 #include <memory>
 
 #include <pcl/features/normal_3d.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include "grid.hpp"
 #include "internal.hpp"
 
 namespace {
@@ -32,17 +32,20 @@ cloud_t::Ptr make_cloud(const float *xyz, size_t n)
 
 // Unit normal at point i towards the viewpoint; the direction to the viewpoint
 // when the neighbourhood is too small for a plane.
-Eigen::Vector3f normal_at(const cloud_t &cloud, const pcl::KdTreeFLANN<pcl::PointXYZ> &tree, size_t i,
-                          double radius, const Eigen::Vector3f &vp)
+Eigen::Vector3f normal_at(const cloud_t &cloud, const hdp_feat::neighbour_grid &grid, size_t i, double radius,
+                          const Eigen::Vector3f &vp, pcl::Indices &nn)
 {
-    pcl::Indices nn;
-    std::vector<float> d2;
-    const pcl::PointXYZ &p = cloud[i];
-    Eigen::Vector3f towards = vp - p.getVector3fMap();
+    const Eigen::Vector3f p = cloud[i].getVector3fMap();
+    const float r2 = float(radius * radius);
+    nn.clear();
+    grid.visit(p.data(), [&](uint32_t j, const float *q) {
+        if ((Eigen::Map<const Eigen::Vector3f>(q) - p).squaredNorm() <= r2)
+            nn.push_back(pcl::index_t(j));
+    });
+    Eigen::Vector3f towards = vp - p;
     Eigen::Vector4f plane;
     float curvature;
-    if (tree.radiusSearch(p, radius, nn, d2) < 3 || !pcl::computePointNormal(cloud, nn, plane, curvature) ||
-        !std::isfinite(plane[0])) {
+    if (nn.size() < 3 || !pcl::computePointNormal(cloud, nn, plane, curvature) || !std::isfinite(plane[0])) {
         float len = towards.norm();
         return len > 0.f ? Eigen::Vector3f(towards / len) : Eigen::Vector3f(0.f, 0.f, -1.f);
     }
@@ -103,21 +106,22 @@ bool within_support(const spin_geometry &g, const Eigen::Vector3f &axis, const f
     return std::fabs(c) >= g.cos_support;
 }
 
-void spin_image(const spin_geometry &g, const cloud_t &cloud, const pcl::Indices &nn, size_t centre,
+// The spin image at key-point `centre` into out; neighbours from the grid of
+// cell SL (the support cylinder lies within SL of the key-point).
+void spin_image(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, const float *centre,
                 const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<double> &m,
                 float *out)
 {
     std::fill(m.begin(), m.end(), 0.0);
-    const Eigen::Vector3f o = cloud[centre].getVector3fMap();
-    for (pcl::index_t j : nn) {
-        if (!all_normals.empty() && !within_support(g, axis, &all_normals[3 * size_t(j)]))
-            continue;
-        add_neighbour(g, Eigen::Vector3f(cloud[j].getVector3fMap() - o), axis, m);
-    }
+    const Eigen::Vector3f o = Eigen::Map<const Eigen::Vector3f>(centre);
+    grid.visit(centre, [&](uint32_t j, const float *q) {
+        if (all_normals.empty() || within_support(g, axis, &all_normals[3 * size_t(j)]))
+            add_neighbour(g, Eigen::Vector3f(Eigen::Map<const Eigen::Vector3f>(q) - o), axis, m);
+    });
     double sum = 0.0;
     for (double x : m)
         sum += x;
-    const double scale = (nn.size() > 1 && sum > 0.0) ? 1.0 / sum : 1.0;
+    const double scale = sum > 0.0 ? 1.0 / sum : 1.0; // PCL's: normalise unless nothing but the point
     for (size_t k = 0; k < m.size(); k++)
         out[k] = float(m[k] * scale);
 }
@@ -134,18 +138,24 @@ hdp_feat_status check_cloud(const float *xyz, size_t n)
     return HDP_FEAT_OK;
 }
 
-void describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, const hdp_feat_params &p, hdp_feat_view &v)
+hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, const hdp_feat_params &p,
+                         hdp_feat_view &v)
 {
     cloud_t::Ptr cloud = make_cloud(xyz, n);
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree(false); // unsorted radius results
-    tree.setInputCloud(cloud);
+    hdp_feat::neighbour_grid near, support;
+    hdp_feat_status st = near.build(xyz, n, p.normal_radius_m);
+    if (st == HDP_FEAT_OK)
+        st = support.build(xyz, n, p.support_length_m);
+    if (st != HDP_FEAT_OK)
+        return st;
     const size_t K = v.keypoints.size();
+    pcl::Indices nn;
     // Neighbour normals are needed only for a support angle.
     std::vector<float> all_normals;
     if (p.support_angle_cos > 0.0) {
         all_normals.resize(3 * n);
         for (size_t i = 0; i < n; i++) {
-            Eigen::Vector3f nrm = normal_at(*cloud, tree, i, p.normal_radius_m, vp);
+            Eigen::Vector3f nrm = normal_at(*cloud, near, i, p.normal_radius_m, vp, nn);
             std::copy(nrm.data(), nrm.data() + 3, &all_normals[3 * i]);
         }
     }
@@ -155,16 +165,14 @@ void describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, const hdp_f
     const spin_geometry g{int(p.image_width), p.support_length_m / p.image_width / std::sqrt(2.0),
                           p.support_angle_cos};
     std::vector<double> m(v.dim);
-    pcl::Indices nn;
-    std::vector<float> d2;
     for (size_t k = 0; k < K; k++) {
         size_t i = v.keypoints[k];
-        Eigen::Vector3f axis = all_normals.empty() ? normal_at(*cloud, tree, i, p.normal_radius_m, vp)
+        Eigen::Vector3f axis = all_normals.empty() ? normal_at(*cloud, near, i, p.normal_radius_m, vp, nn)
                                                    : Eigen::Vector3f(Eigen::Map<Eigen::Vector3f>(&all_normals[3 * i]));
         std::copy(axis.data(), axis.data() + 3, &v.normals[3 * k]);
-        tree.radiusSearch((*cloud)[i], p.support_length_m, nn, d2);
-        spin_image(g, *cloud, nn, i, axis, all_normals, m, &v.descriptors[size_t(v.dim) * k]);
+        spin_image(g, support, xyz + 3 * i, axis, all_normals, m, &v.descriptors[size_t(v.dim) * k]);
     }
+    return HDP_FEAT_OK;
 }
 
 } // namespace
@@ -186,9 +194,10 @@ extern "C" hdp_feat_status hdp_feat_describe(const float *xyz, size_t n_points, 
             return s;
         Eigen::Vector3f vp = viewpoint ? Eigen::Vector3f(viewpoint[0], viewpoint[1], viewpoint[2])
                                        : Eigen::Vector3f::Zero();
-        describe(xyz, n_points, vp, *p, *v);
-        *out = v.release();
-        return HDP_FEAT_OK;
+        s = describe(xyz, n_points, vp, *p, *v);
+        if (s == HDP_FEAT_OK)
+            *out = v.release();
+        return s;
     });
 }
 

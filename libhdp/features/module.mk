@@ -3,7 +3,7 @@
 # build/libhdp_sensor.a, plain C (libm) behind include/hdp/depth_sensor.h, kept
 # out of libhdp.a so the core stays dependency-free and the sim can link the
 # sensor without PCL.
-PCL_PKGS     := pcl_common pcl_kdtree pcl_features eigen3
+PCL_PKGS     := pcl_common pcl_features eigen3
 PCL_CFLAGS   := $(shell pkg-config --cflags $(PCL_PKGS) 2>/dev/null)
 PCL_LIBS     := $(shell pkg-config --libs $(PCL_PKGS) 2>/dev/null)
 # What a program linking libhdp_features.a needs after it.

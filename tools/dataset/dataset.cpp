@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -323,6 +324,30 @@ size_t write_outputs(const options &o, const std::vector<instance> &all, std::ve
     return man.good() ? views : 0;
 }
 
+// The parameters of the run, for the docs and for reproducing it.
+void write_params(const options &o)
+{
+    const hdp_depth_camera &c = o.cam;
+    const double deg = 180.0 / M_PI;
+    std::ofstream f(o.out + "/params.tsv");
+    f << "parameter\tvalue\tmeaning\n"
+      << "seed\t" << o.seed << "\tseeds viewpoints and sensor noise\n"
+      << "views\t" << o.views << "\tviews rendered per instance\n"
+      << "object_size_m\t" << o.object_size_m << "\tlargest extent of every object after scale normalisation\n"
+      << "distance_m\t" << o.ranges.dist_lo_m << ".." << o.ranges.dist_hi_m << "\tcamera to object centre\n"
+      << "elevation_deg\t" << o.ranges.elev_lo_deg << ".." << o.ranges.elev_hi_deg << "\tcamera above the table plane\n"
+      << "resolution_px\t" << c.width_px << "x" << c.height_px << "\tdepth image size\n"
+      << "hfov_deg\t" << c.hfov_rad * deg << "\thorizontal field of view\n"
+      << "range_m\t" << c.min_range_m << ".." << c.max_range_m << "\tdepths with a return\n"
+      << "noise_a_m\t" << c.noise_a_m << "\tdepth noise sigma = a + b z^2\n"
+      << "noise_b_per_m\t" << c.noise_b_per_m << "\t\n"
+      << "quant_per_m\t" << c.quant_per_m << "\tinverse-depth step (depth step = q z^2)\n"
+      << "graze_deg\t" << c.graze_start_rad * deg << ".." << c.graze_max_rad * deg
+      << "\tincidence where returns start to drop out .. never return\n"
+      << "min_points\t" << o.min_points << "\tviews with fewer points are not kept\n"
+      << "min_instances\t" << o.min_instances << "\tclasses with fewer instances are dropped\n";
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -344,6 +369,7 @@ int main(int argc, char **argv)
     assign_ids(o, all);
     std::error_code ec;
     fs::create_directories(o.out, ec);
+    write_params(o);
     std::vector<result> res = build_all(o, all);
     size_t views = write_outputs(o, all, res, skipped);
     std::printf("hdp-dataset: %zu views of %zu candidate instances in %s/manifest.tsv\n", views, all.size(),
