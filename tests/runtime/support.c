@@ -187,15 +187,17 @@ int netns_enter(int argc, char **argv)
 {
     if (getenv("HDP_TEST_NETNS"))
         return 0;
-    if (geteuid() != 0 && access("/proc/self/ns/net", R_OK) != 0)
-        return -1;
-    /* Probe first, so a machine without namespaces gets a SKIP, not a failure. */
-    if (system("unshare -n true >/dev/null 2>&1") != 0)
+    /* Probe first, so a machine without namespaces gets a SKIP, not a
+     * failure; without root, a user namespace may still allow one (-r). */
+    const char *flags = system("unshare -n true >/dev/null 2>&1") == 0    ? "-n"
+                        : system("unshare -rn true >/dev/null 2>&1") == 0 ? "-rn"
+                                                                          : NULL;
+    if (!flags)
         return -1;
     char **args = calloc((size_t)argc + 8, sizeof *args);
     int n = 0;
     args[n++] = "unshare";
-    args[n++] = "-n";
+    args[n++] = (char *)flags;
     args[n++] = "--";
     args[n++] = "sh";
     args[n++] = "-c";
