@@ -77,6 +77,7 @@ static int load_final(const proc *p, uint64_t seq, ref_model *out, rec_dedup *d)
 }
 
 static int file_has(const char *path, const char *needle);
+static int teacher(const char *args, char *out, size_t bytes);
 
 /* ---- restart after SIGTERM, real rendered views -------------------------- */
 
@@ -207,6 +208,13 @@ static void restart_after_sigterm_keeps_model_and_answers(void)
             corrected++;
         }
     }
+    /* the command-line tool sends the same cloud and hears the same answer */
+    static char out[4096], args[400];
+    CHECK(view_pcd(&rv, rv.bow.categories[2].label, 5, pcd, sizeof pcd) == 0);
+    CHECK(send_pcd(&c, ASK, "", pcd, &r) == 0 && r.status == 0);
+    snprintf(args, sizeof args, "ask %s", pcd);
+    CHECK(teacher(args, out, sizeof out) == 0);
+    CHECK_MSG(strncmp(out, (char *)r.label, strlen((char *)r.label)) == 0, "tool: %s", out);
     CHECK(observe(&c, &rv.bow, &before) == 0);
     CHECK(before.status->n_categories == 5 && before.status->features == 1);
     CHECK(before.status->journal_seq == 15 + corrected);
