@@ -18,21 +18,46 @@ static void *take(cursor *c, size_t bytes)
 
 #define TAKE(c, type, count) ((type *)take((c), sizeof(type) * (size_t)(count)))
 
-static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat)
+static bool is_hdp(hdp_method method, bool shared_slot)
+{
+    return shared_slot ? method == HDP_METHOD_SHARED_HDP : method == HDP_METHOD_LOCAL_HDP;
+}
+
+static bool is_lda(hdp_method method, bool shared_slot)
+{
+    return shared_slot ? method == HDP_METHOD_SHARED_LDA
+                       : method == HDP_METHOD_LOCAL_LDA || method == HDP_METHOD_SHARED_LDA;
+}
+
+/* A category slot, or the shared model's slot: only the arrays its method uses. */
+static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat, bool shared_slot)
 {
     const size_t K = cfg->max_topics, V = cfg->vocab_size;
-    const size_t S = cfg->max_stored_views, W = cfg->max_view_words;
+    const size_t S = cfg->max_stored_views, W = cfg->max_view_words, Z = cfg->max_view_tokens;
     hdpi_category tmp;
     hdpi_category *d = cat ? cat : &tmp;
-    d->lambda = TAKE(c, hdp_real, K * V);
-    d->lambda_sum = TAKE(c, hdp_real, K);
-    d->stick_ss = TAKE(c, hdp_real, K);
-    d->ring_n = TAKE(c, uint32_t, S);
-    d->ring_ids = TAKE(c, uint32_t, S * W);
-    d->ring_counts = TAKE(c, hdp_real, S * W);
-    d->lda_alpha = TAKE(c, hdp_real, K);
-    d->active = TAKE(c, uint32_t, K);
-    d->lda_beta_t = TAKE(c, hdp_real, V * K);
+    *d = (hdpi_category){0};
+    if (!shared_slot) {
+        d->ring_n = TAKE(c, uint32_t, S);
+        d->ring_ids = TAKE(c, uint32_t, S * W);
+        d->ring_counts = TAKE(c, hdp_real, S * W);
+    }
+    if (is_hdp(cfg->method, shared_slot)) {
+        d->lambda = TAKE(c, hdp_real, K * V);
+        d->lambda_sum = TAKE(c, hdp_real, K);
+        d->stick_ss = TAKE(c, hdp_real, K);
+        d->lda_alpha = TAKE(c, hdp_real, K);
+        d->active = TAKE(c, uint32_t, K);
+        d->lda_beta_t = TAKE(c, hdp_real, V * K);
+    }
+    if (is_lda(cfg->method, shared_slot) && !(cfg->method == HDP_METHOD_SHARED_LDA && !shared_slot)) {
+        d->nkw = TAKE(c, uint32_t, K * V);
+        d->nk = TAKE(c, uint32_t, K);
+    }
+    if (is_lda(cfg->method, false) && !shared_slot)
+        d->z = TAKE(c, uint16_t, S * Z);
+    if (cfg->method == HDP_METHOD_SHARED_HDP && !shared_slot)
+        d->theta = TAKE(c, hdp_real, S * K);
 }
 
 static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
@@ -64,6 +89,12 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->row = TAKE(c, hdp_real, K > V ? K : V);
     d->seen = TAKE(c, uint32_t, V);
     d->label_at = TAKE(c, size_t, C);
+    d->view_theta = TAKE(c, hdp_real, K);
+    d->hist = TAKE(c, hdp_real, V);
+    d->zq = TAKE(c, uint16_t, cfg->max_view_tokens);
+    d->words = TAKE(c, uint32_t, cfg->max_view_tokens);
+    d->ndk = TAKE(c, uint32_t, K);
+    d->prob = TAKE(c, hdp_real, K);
 }
 
 size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m)
@@ -74,7 +105,13 @@ size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m)
     if (m)
         m->cat = cats;
     for (uint32_t i = 0; i < cfg->max_categories; i++)
-        layout_category(&c, cfg, m ? &cats[i] : NULL);
+        layout_category(&c, cfg, m ? &cats[i] : NULL, false);
+    const bool shared = cfg->method == HDP_METHOD_SHARED_LDA || cfg->method == HDP_METHOD_SHARED_HDP;
+    hdpi_category *shared_slot = shared ? TAKE(&c, hdpi_category, 1) : NULL;
+    if (shared)
+        layout_category(&c, cfg, m ? shared_slot : NULL, true);
+    if (m)
+        m->shared = shared_slot;
     layout_scratch(&c, cfg, m ? &m->s : NULL);
     return c.used;
 }
@@ -103,6 +140,7 @@ hdp_status hdp_init(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_
     m->s.seen_epoch = 0;
     for (uint32_t v = 0; v < cfg->vocab_size; v++)
         m->s.seen[v] = 0;
+    hdpi_baseline_init(m);
     *out = m;
     return HDP_OK;
 }

@@ -28,6 +28,9 @@ void hdp_config_default(hdp_config *cfg)
         .ask_score_tolerance = 1e-6,
         .ask_prune_weight = 3e-2,
         .seed = 1,
+        .method = HDP_METHOD_LOCAL_HDP,
+        .gibbs_sweeps = 20,
+        .max_view_tokens = 1024,
     };
 }
 
@@ -73,5 +76,9 @@ hdp_status hdp_config_check(const hdp_config *c)
         return HDP_ERR_CFG_THRESHOLD;
     if (c->score != HDP_SCORE_LDA && c->score != HDP_SCORE_HDP_BOUND)
         return HDP_ERR_CFG_SCORE;
+    if ((unsigned)c->method >= HDP_METHOD_COUNT)
+        return HDP_ERR_CFG_METHOD;
+    if (!iter_cap(c->gibbs_sweeps) || c->max_view_tokens < 1 || c->max_view_tokens > 65535)
+        return HDP_ERR_CFG_GIBBS;
     return HDP_OK;
 }

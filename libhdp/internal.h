@@ -47,6 +47,12 @@ typedef struct hdpi_category {
     uint32_t n_active;
     hdp_real *lda_beta_t;   /* [V][n_active]: beta of active topic a for word w at w*n_active + a */
     uint32_t topics_used;
+    /* the baselines (baselines.c); NULL where the method has no use for them */
+    uint64_t rng;           /* LDA: the category's (or shared model's) Gibbs stream */
+    uint16_t *z;            /* LDA: [S][max_view_tokens] topic of each token of each stored view */
+    uint32_t *nkw;          /* LDA: [K][V] token counts (derived from z and the ring) */
+    uint32_t *nk;           /* LDA: [K] (derived) */
+    hdp_real *theta;        /* shared HDP: [S][K] topic proportions of each stored view */
 } hdpi_category;
 
 /* Per-view scratch, reused by every call (the "data" of the MuJoCo split). */
@@ -72,14 +78,41 @@ typedef struct hdp_scratch {
     size_t *label_at;     /* [C]: snapshot offsets of labels, for the duplicate check */
     uint32_t seen_epoch;
     uint32_t live;        /* topics in the current E-step: k < live */
+    /* baselines */
+    hdp_real *view_theta; /* [K]: the asked view's topic proportions */
+    hdp_real *hist;       /* [V]: the asked view's normalised histogram */
+    uint16_t *zq;         /* [max_view_tokens]: topics of the asked view's tokens */
+    uint32_t *words;      /* [max_view_tokens]: word of each token */
+    uint32_t *ndk;        /* [K] */
+    hdp_real *prob;       /* [K] */
 } hdp_scratch;
 
 struct hdp_model {
     hdp_config cfg;
     uint32_t n_categories;
+    uint32_t views_seen;   /* shared methods: views taught to the shared model (its |c|) */
     hdpi_category *cat;    /* [C] */
+    hdpi_category *shared; /* shared methods: the one topic model of all categories */
     hdp_scratch s;
 };
+
+/* ---- baselines (baselines.c) ---- */
+/* Tokens of a view for the Gibbs methods: max(1, round(count)) per word. */
+uint32_t hdpi_view_tokens(const hdp_bow *view);
+uint32_t hdpi_count_tokens(hdp_real count);
+void hdpi_baseline_init(hdp_model *m);
+void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index);
+/* Teach one view into category c (the ring store and replay included), for
+ * every method but Local-HDP; scale is the category's |c| after it. */
+hdp_status hdpi_baseline_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
+hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+/* Per-ask work shared by all categories (the view's proportions). */
+void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view);
+/* Rebuild derived counts after a decode. */
+void hdpi_baseline_rebuild(hdp_model *m);
+/* The ring slot the next stored view goes to, evicting the oldest. */
+void hdpi_ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view);
+hdp_bow hdpi_ring_view(const hdp_model *m, const hdpi_category *c, uint32_t slot);
 
 /* ---- arena (arena.c) ---- */
 /* Places every region of the model for cfg at base (or only measures when
@@ -111,6 +144,8 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
 
 /* ---- model (model.c) ---- */
 void hdpi_category_init(const hdp_model *m, uint32_t index);
+/* Random initial topics (lambda) of an HDP slot; index seeds them. */
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index);
 hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
 hdp_status hdpi_check_label(const char *label);
 /* E-step and M-step of one view with the scale |c|; nothing changes on error. */

@@ -9,16 +9,13 @@
  * ALGORITHM.md). This mass is also the smoothing a young category gets. */
 #define LAMBDA_INIT_WORDS_PER_VIEW 100.0
 
-void hdpi_category_init(const hdp_model *m, uint32_t index)
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
-    hdpi_category *c = &m->cat[index];
     uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
     const double scale = LAMBDA_INIT_WORDS_PER_VIEW * cfg->max_stored_views / ((double)K * V);
-    memset(c->label, 0, sizeof c->label);
-    c->views_taught = c->corrections = c->updates = 0;
-    c->ring_count = c->ring_next = 0;
+    c->updates = 0;
     for (uint32_t k = 0; k < K; k++) {
         double sum = 0.0;
         for (uint32_t w = 0; w < V; w++) {
@@ -30,6 +27,18 @@ void hdpi_category_init(const hdp_model *m, uint32_t index)
         c->stick_ss[k] = 0;
     }
     hdpi_refresh(m, c);
+}
+
+void hdpi_category_init(const hdp_model *m, uint32_t index)
+{
+    hdpi_category *c = &m->cat[index];
+    memset(c->label, 0, sizeof c->label);
+    c->views_taught = c->corrections = c->updates = 0;
+    c->ring_count = c->ring_next = 0;
+    if (m->cfg.method == HDP_METHOD_LOCAL_HDP)
+        hdpi_topics_init(m, c, index);
+    else
+        hdpi_baseline_slot_init(m, c, index);
 }
 
 hdp_status hdpi_check_label(const char *label)
@@ -77,6 +86,9 @@ hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view)
             return HDP_ERR_WORD_DUPLICATE;
         m->s.seen[view->ids[n]] = epoch;
     }
+    const bool gibbs = m->cfg.method == HDP_METHOD_LOCAL_LDA || m->cfg.method == HDP_METHOD_SHARED_LDA;
+    if (gibbs && hdpi_view_tokens(view) > m->cfg.max_view_tokens)
+        return HDP_ERR_VIEW_TOO_MANY_TOKENS;
     return HDP_OK;
 }
 
@@ -154,7 +166,8 @@ static void m_step(const hdp_model *m, hdpi_category *c, const hdp_bow *view, do
         c->stick_ss[k] = keep * c->stick_ss[k] + gain * s->ss_sticks[k];
     }
     c->updates++;
-    order_topics(m, c);
+    if (c != m->shared) /* the shared HDP keeps its order: stored views' proportions index it */
+        order_topics(m, c);
 }
 
 /* One E-step and M-step of the view; on a non-finite result nothing changes. */
@@ -170,7 +183,7 @@ hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, doub
     return HDP_OK;
 }
 
-static void ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view)
+void hdpi_ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view)
 {
     const uint32_t S = m->cfg.max_stored_views, W = m->cfg.max_view_words;
     const uint32_t slot = c->ring_next;
@@ -182,18 +195,34 @@ static void ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view
         c->ring_count++;
 }
 
+hdp_bow hdpi_ring_view(const hdp_model *m, const hdpi_category *c, uint32_t slot)
+{
+    const size_t W = m->cfg.max_view_words;
+    return (hdp_bow){&c->ring_ids[slot * W], &c->ring_counts[slot * W], c->ring_n[slot]};
+}
+
 /* Algorithm 1 repeats "use an object view to update the parameters": replay
  * the category's most recent stored views (not the one just taught), at most
  * replay_views of them, each one bounded E-step and M-step. */
-static void replay(hdp_model *m, hdpi_category *c)
+static void replay(hdp_model *m, hdpi_category *c, double scale)
 {
-    const uint32_t S = m->cfg.max_stored_views, W = m->cfg.max_view_words;
+    const uint32_t S = m->cfg.max_stored_views;
     for (uint32_t r = 1; r <= m->cfg.replay_views && r < c->ring_count; r++) {
-        const uint32_t slot = (c->ring_next + 2 * S - 1 - r) % S;
-        const hdp_bow stored = {&c->ring_ids[(size_t)slot * W], &c->ring_counts[(size_t)slot * W], c->ring_n[slot]};
-        if (hdpi_update(m, c, &stored, c->views_taught) != HDP_OK)
+        const hdp_bow stored = hdpi_ring_view(m, c, (c->ring_next + 2 * S - 1 - r) % S);
+        if (hdpi_update(m, c, &stored, scale) != HDP_OK)
             break; /* the model is still the valid one before this replay */
     }
+}
+
+static hdp_status local_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
+{
+    const hdp_status st = hdpi_update(m, c, view, scale);
+    if (st != HDP_OK)
+        return st;
+    hdpi_ring_store(m, c, view);
+    replay(m, c, scale);
+    hdpi_refresh(m, c);
+    return HDP_OK;
 }
 
 static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bool correction)
@@ -216,7 +245,9 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
         hdpi_category_init(m, index); /* a free slot: not part of the model until committed */
     }
     hdpi_category *c = &m->cat[index];
-    st = hdpi_update(m, c, view, c->views_taught + 1.0);
+    const double scale = c->views_taught + 1.0;
+    st = m->cfg.method == HDP_METHOD_LOCAL_HDP ? local_hdp_teach(m, c, view, scale)
+                                                : hdpi_baseline_teach(m, c, view, scale);
     if (st != HDP_OK)
         return st;
     if (is_new) {
@@ -225,9 +256,6 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
     }
     c->views_taught++;
     c->corrections += correction;
-    ring_store(m, c, view);
-    replay(m, c);
-    hdpi_refresh(m, c);
     return HDP_OK;
 }
 
@@ -243,6 +271,8 @@ hdp_status hdp_correct(hdp_model *m, const char *true_label, const hdp_bow *view
 
 static hdp_real score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
+    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
+        return hdpi_baseline_score(m, c, view);
     if (m->cfg.score == HDP_SCORE_LDA)
         return hdpi_lda_score(m, c, view, NULL);
     hdpi_category_expectations(m, c, view);
@@ -263,6 +293,8 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
         return HDP_ERR_BUFFER_SMALL;
     hdp_real *scores = m->s.scores;
     uint32_t *order = m->s.order;
+    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
+        hdpi_baseline_prepare(m, view);
     for (uint32_t i = 0; i < C; i++) {
         scores[i] = score(m, &m->cat[i], view);
         if (!isfinite(scores[i]))

@@ -2,8 +2,11 @@
  *
  *   "HDPS" | u32 version | u64 total bytes | config | u32 categories |
  *   per category: label[32] u32 views_taught corrections updates ring_count
- *   ring_next | stick_ss[K] lambda_sum[K] lambda[K][V] | ring_count stored
- *   views (u32 n, u32 ids[n], real counts[n]) | u32 CRC-32 of all before it
+ *     ring_next | [Local-LDA: u64 rng] | ring_count stored views: u32 n,
+ *     u32 ids[n], real counts[n], [LDA: u16 topic per token] [shared HDP:
+ *     real theta[K]] | [Local-HDP: stick_ss[K] lambda_sum[K] lambda[K][V]] |
+ *   [shared LDA: u64 rng] [shared HDP: u32 views_seen updates, its topics] |
+ *   u32 CRC-32 of all before it
  *
  * Reals are IEEE 754 of the build's hdp_real (the config block records its
  * width). Decoding validates everything in a first pass that writes nothing,
@@ -43,6 +46,12 @@ static void put_u32(writer *w, uint32_t x)
     for (int i = 0; i < 4; i++)
         b[i] = (unsigned char)(x >> (8 * i));
     put_bytes(w, b, 4);
+}
+
+static void put_u16(writer *w, uint16_t x)
+{
+    const unsigned char b[2] = {(unsigned char)x, (unsigned char)(x >> 8)};
+    put_bytes(w, b, 2);
 }
 
 static void put_f64(writer *w, double x)
@@ -101,6 +110,12 @@ static uint32_t get_u32(reader *r)
     return x;
 }
 
+static uint16_t get_u16(reader *r)
+{
+    const unsigned char *b = get_bytes(r, 2);
+    return b ? (uint16_t)(b[0] | b[1] << 8) : 0;
+}
+
 static double get_f64(reader *r)
 {
     const uint64_t bits = get_u64(r);
@@ -145,6 +160,9 @@ static void put_config(writer *w, const hdp_config *c)
     put_f64(w, c->ask_score_tolerance);
     put_f64(w, c->ask_prune_weight);
     put_u64(w, c->seed);
+    put_u32(w, (uint32_t)c->method);
+    put_u32(w, c->gibbs_sweeps);
+    put_u32(w, c->max_view_tokens);
 }
 
 /* True when the block equals cfg field by field (bit-equal reals). */
@@ -173,27 +191,67 @@ static bool config_matches(reader *r, const hdp_config *c)
     same &= get_f64(r) == c->ask_score_tolerance;
     same &= get_f64(r) == c->ask_prune_weight;
     same &= get_u64(r) == c->seed;
+    same &= get_u32(r) == (uint32_t)c->method;
+    same &= get_u32(r) == c->gibbs_sweeps;
+    same &= get_u32(r) == c->max_view_tokens;
     return same && !r->bad;
 }
 
 /* ---- categories ---- */
-static void put_category(writer *w, const hdp_config *cfg, const hdpi_category *c)
+static bool lda_method(const hdp_config *cfg)
 {
-    const size_t K = cfg->max_topics, V = cfg->vocab_size, W = cfg->max_view_words;
+    return cfg->method == HDP_METHOD_LOCAL_LDA || cfg->method == HDP_METHOD_SHARED_LDA;
+}
+
+static void put_topics(writer *w, const hdp_config *cfg, const hdpi_category *c)
+{
+    const size_t K = cfg->max_topics, V = cfg->vocab_size;
+    put_reals(w, c->stick_ss, K);
+    put_reals(w, c->lambda_sum, K);
+    put_reals(w, c->lambda, K * V);
+}
+
+/* A stored view, then what the method keeps per stored view. */
+static void put_stored_view(writer *w, const hdp_model *m, const hdpi_category *c, uint32_t slot)
+{
+    const hdp_config *cfg = &m->cfg;
+    const hdp_bow v = hdpi_ring_view(m, c, slot);
+    put_u32(w, v.n);
+    for (uint32_t n = 0; n < v.n; n++)
+        put_u32(w, v.ids[n]);
+    put_reals(w, v.counts, v.n);
+    if (lda_method(cfg))
+        for (uint32_t i = 0, tokens = hdpi_view_tokens(&v); i < tokens; i++)
+            put_u16(w, c->z[(size_t)slot * cfg->max_view_tokens + i]);
+    if (cfg->method == HDP_METHOD_SHARED_HDP)
+        put_reals(w, &c->theta[(size_t)slot * cfg->max_topics], cfg->max_topics);
+}
+
+static void put_category(writer *w, const hdp_model *m, const hdpi_category *c)
+{
     put_bytes(w, c->label, HDP_LABEL_MAX);
     put_u32(w, c->views_taught);
     put_u32(w, c->corrections);
     put_u32(w, c->updates);
     put_u32(w, c->ring_count);
     put_u32(w, c->ring_next);
-    put_reals(w, c->stick_ss, K);
-    put_reals(w, c->lambda_sum, K);
-    put_reals(w, c->lambda, K * V);
-    for (uint32_t i = 0; i < c->ring_count; i++) {
-        put_u32(w, c->ring_n[i]);
-        for (uint32_t n = 0; n < c->ring_n[i]; n++)
-            put_u32(w, c->ring_ids[i * W + n]);
-        put_reals(w, &c->ring_counts[i * W], c->ring_n[i]);
+    if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
+        put_u64(w, c->rng);
+    for (uint32_t i = 0; i < c->ring_count; i++)
+        put_stored_view(w, m, c, i);
+    if (m->cfg.method == HDP_METHOD_LOCAL_HDP)
+        put_topics(w, &m->cfg, c);
+}
+
+/* The shared model of the shared-topic baselines, after the categories. */
+static void put_shared(writer *w, const hdp_model *m)
+{
+    if (m->cfg.method == HDP_METHOD_SHARED_LDA)
+        put_u64(w, m->shared->rng);
+    if (m->cfg.method == HDP_METHOD_SHARED_HDP) {
+        put_u32(w, m->views_seen);
+        put_u32(w, m->shared->updates);
+        put_topics(w, &m->cfg, m->shared);
     }
 }
 
@@ -206,7 +264,8 @@ static size_t walk_encode(const hdp_model *m, unsigned char *out)
     put_config(&w, &m->cfg);
     put_u32(&w, m->n_categories);
     for (uint32_t i = 0; i < m->n_categories; i++)
-        put_category(&w, &m->cfg, &m->cat[i]);
+        put_category(&w, m, &m->cat[i]);
+    put_shared(&w, m);
     const size_t total = w.len + CRC_BYTES;
     if (out) {
         writer patch = {out + 8, 0};
@@ -250,30 +309,25 @@ static bool reals_ok(reader *r, hdp_real *dst, size_t n, double lower_excl, bool
 static bool counters_ok(const hdp_config *cfg, const hdpi_category *c)
 {
     const uint32_t S = cfg->max_stored_views;
-    return c->corrections <= c->views_taught && c->views_taught >= 1 &&
-           c->updates >= c->views_taught && c->ring_count >= 1 &&
+    const bool steps_ok = cfg->method != HDP_METHOD_LOCAL_HDP || c->updates >= c->views_taught;
+    return c->corrections <= c->views_taught && c->views_taught >= 1 && steps_ok && c->ring_count >= 1 &&
            c->ring_count <= S && c->ring_count <= c->views_taught && c->ring_next < S &&
            (c->ring_count == S || c->ring_next == c->ring_count);
 }
 
-/* One stored view into slot of dst, or only validated when dst is NULL. */
-static bool stored_view_ok(hdp_model *m, reader *r, hdpi_category *dst, uint32_t slot)
+static bool topics_ok(reader *r, const hdp_config *cfg, hdpi_category *dst)
 {
-    const uint32_t W = m->cfg.max_view_words;
-    const uint32_t n = get_u32(r);
-    if (r->bad || n < 1 || n > W)
-        return false;
-    reader ids = {r->p, r->len, r->pos, false};
-    if (!get_bytes(r, (size_t)n * 4))
-        return false;
-    if (!reals_ok(r, dst ? &dst->ring_counts[(size_t)slot * W] : NULL, n, 0.0, dst != NULL))
-        return false;
-    if (dst) {
-        dst->ring_n[slot] = n;
-        for (uint32_t i = 0; i < n; i++)
-            dst->ring_ids[(size_t)slot * W + i] = get_u32(&ids);
-        return true;
-    }
+    const size_t K = cfg->max_topics, V = cfg->vocab_size;
+    const bool apply = dst != NULL;
+    /* lower bounds: sticks >= 0, lambda + eta > 0 (and so its row sums) */
+    return reals_ok(r, dst ? dst->stick_ss : NULL, K, -1e-300, apply) &&
+           reals_ok(r, dst ? dst->lambda_sum : NULL, K, -(double)V * cfg->eta, apply) &&
+           reals_ok(r, dst ? dst->lambda : NULL, K * V, -cfg->eta, apply);
+}
+
+/* Distinct ids below V, checked against the scratch stamps. */
+static bool ids_ok(hdp_model *m, reader ids, uint32_t n)
+{
     const uint32_t epoch = hdpi_next_epoch(&m->s, m->cfg.vocab_size);
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t id = get_u32(&ids);
@@ -281,6 +335,55 @@ static bool stored_view_ok(hdp_model *m, reader *r, hdpi_category *dst, uint32_t
             return false;
         m->s.seen[id] = epoch;
     }
+    return true;
+}
+
+/* The Gibbs topics of a stored view's tokens, each below K. */
+static bool z_ok(hdp_model *m, reader *r, reader counts, uint32_t n, uint16_t *dst)
+{
+    uint64_t tokens = 0;
+    for (uint32_t i = 0; i < n; i++)
+        tokens += hdpi_count_tokens(get_real(&counts));
+    if (tokens > m->cfg.max_view_tokens)
+        return false;
+    for (uint32_t i = 0; i < tokens; i++) {
+        const uint16_t z = get_u16(r);
+        if (z >= m->cfg.max_topics)
+            return false;
+        if (dst)
+            dst[i] = z;
+    }
+    return !r->bad;
+}
+
+/* One stored view (and what its method keeps of it) into slot of dst, or
+ * only validated when dst is NULL. */
+static bool stored_view_ok(hdp_model *m, reader *r, hdpi_category *dst, uint32_t slot)
+{
+    const hdp_config *cfg = &m->cfg;
+    const uint32_t W = cfg->max_view_words;
+    const uint32_t n = get_u32(r);
+    if (r->bad || n < 1 || n > W)
+        return false;
+    const reader ids = {r->p, r->len, r->pos, false};
+    if (!get_bytes(r, (size_t)n * 4))
+        return false;
+    const reader counts = {r->p, r->len, r->pos, false};
+    if (!reals_ok(r, dst ? &dst->ring_counts[(size_t)slot * W] : NULL, n, 0.0, dst != NULL))
+        return false;
+    if (dst) {
+        reader at = ids;
+        dst->ring_n[slot] = n;
+        for (uint32_t i = 0; i < n; i++)
+            dst->ring_ids[(size_t)slot * W + i] = get_u32(&at);
+    } else if (!ids_ok(m, ids, n)) {
+        return false;
+    }
+    if (lda_method(cfg) && !z_ok(m, r, counts, n, dst ? &dst->z[(size_t)slot * cfg->max_view_tokens] : NULL))
+        return false;
+    if (cfg->method == HDP_METHOD_SHARED_HDP)
+        return reals_ok(r, dst ? &dst->theta[(size_t)slot * cfg->max_topics] : NULL, cfg->max_topics, -1e-300,
+                        dst != NULL);
     return true;
 }
 
@@ -301,7 +404,6 @@ static bool label_ok(hdp_model *m, const reader *r, size_t at, uint32_t index)
 static bool category_ok(hdp_model *m, reader *r, uint32_t index, bool apply)
 {
     const hdp_config *cfg = &m->cfg;
-    const size_t K = cfg->max_topics, V = cfg->vocab_size;
     hdpi_category *dst = apply ? &m->cat[index] : NULL;
     const size_t label_at = r->pos;
     if (!get_bytes(r, HDP_LABEL_MAX) || (!apply && !label_ok(m, r, label_at, index)))
@@ -312,6 +414,8 @@ static bool category_ok(hdp_model *m, reader *r, uint32_t index, bool apply)
     hdr.updates = get_u32(r);
     hdr.ring_count = get_u32(r);
     hdr.ring_next = get_u32(r);
+    if (cfg->method == HDP_METHOD_LOCAL_LDA)
+        hdr.rng = get_u64(r);
     if (r->bad || !counters_ok(cfg, &hdr))
         return false;
     if (dst) {
@@ -321,14 +425,34 @@ static bool category_ok(hdp_model *m, reader *r, uint32_t index, bool apply)
         dst->updates = hdr.updates;
         dst->ring_count = hdr.ring_count;
         dst->ring_next = hdr.ring_next;
+        dst->rng = hdr.rng;
     }
-    /* lower bounds: sticks >= 0, lambda + eta > 0 (and so its row sums) */
-    bool ok = reals_ok(r, dst ? dst->stick_ss : NULL, K, -1e-300, apply) &&
-              reals_ok(r, dst ? dst->lambda_sum : NULL, K, -(double)V * cfg->eta, apply) &&
-              reals_ok(r, dst ? dst->lambda : NULL, K * V, -cfg->eta, apply);
+    bool ok = true;
     for (uint32_t i = 0; ok && i < hdr.ring_count; i++)
         ok = stored_view_ok(m, r, dst, i);
+    if (ok && cfg->method == HDP_METHOD_LOCAL_HDP)
+        ok = topics_ok(r, cfg, dst);
     return ok;
+}
+
+static bool shared_ok(hdp_model *m, reader *r, bool apply)
+{
+    if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
+        const uint64_t rng = get_u64(r);
+        if (apply)
+            m->shared->rng = rng;
+    }
+    if (m->cfg.method == HDP_METHOD_SHARED_HDP) {
+        const uint32_t seen = get_u32(r), updates = get_u32(r);
+        if (r->bad || updates < seen)
+            return false;
+        if (apply) {
+            m->views_seen = seen;
+            m->shared->updates = updates;
+        }
+        return topics_ok(r, &m->cfg, apply ? m->shared : NULL);
+    }
+    return !r->bad;
 }
 
 static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *total)
@@ -363,12 +487,13 @@ static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total
     for (uint32_t i = 0; i < n; i++)
         if (!category_ok(m, &r, i, apply))
             return HDP_ERR_SNAP_CORRUPT;
-    if (r.pos != r.len)
+    if (!shared_ok(m, &r, apply) || r.pos != r.len)
         return HDP_ERR_SNAP_CORRUPT;
     if (apply) {
         m->n_categories = n;
-        for (uint32_t i = 0; i < n; i++)
+        for (uint32_t i = 0; i < n && m->cfg.method == HDP_METHOD_LOCAL_HDP; i++)
             hdpi_refresh(m, &m->cat[i]);
+        hdpi_baseline_rebuild(m);
     }
     return HDP_OK;
 }

@@ -20,11 +20,13 @@ static void interposition_counts_calls(void)
     CHECK_MSG(heapcount_calls == 2, "the counter saw %lu of 2 calls", heapcount_calls);
 }
 
-static void no_heap_during_inference_and_snapshots(void)
+static void no_heap_in(hdp_method method)
 {
     hdp_config cfg;
     hdp_config_default(&cfg);
     cfg.max_categories = 8;
+    cfg.method = method;
+    cfg.max_topics = method == HDP_METHOD_LOCAL_HDP || method == HDP_METHOD_SHARED_HDP ? 100 : 20;
     const size_t bytes = hdp_arena_bytes(&cfg);
     void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + 63) / 64 * 64);
     hdp_model *m = NULL, *copy = NULL;
@@ -55,11 +57,20 @@ static void no_heap_during_inference_and_snapshots(void)
             ok &= hdp_decode(copy, snap, n) == HDP_OK;
             heapcount_on = 0;
         }
-    CHECK(ok);
-    CHECK_MSG(heapcount_calls == 0, "%lu heap calls during inference", heapcount_calls);
+    CHECK_MSG(ok, "method %d: a call failed", (int)method);
+    CHECK_MSG(heapcount_calls == 0, "method %d: %lu heap calls during inference", (int)method, heapcount_calls);
     synth_world_free(&w);
     free(arena);
     free(arena2);
+}
+
+static void no_heap_during_inference_and_snapshots(void)
+{
+    for (int method = 0; method < HDP_METHOD_COUNT; method++) {
+        no_heap_in((hdp_method)method);
+        if (check_failed_)
+            return;
+    }
 }
 
 int main(void)

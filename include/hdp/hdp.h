@@ -56,6 +56,8 @@ typedef enum hdp_status {
     HDP_ERR_CFG_REPLAY,           /* replay_views must be 0..max_stored_views */
     HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and the prune weights must be in [0, 1) */
     HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value */
+    HDP_ERR_CFG_METHOD,           /* method is not an hdp_method value */
+    HDP_ERR_CFG_GIBBS,            /* gibbs_sweeps must be 1..10000, max_view_tokens 1..65535 */
     /* init */
     HDP_ERR_ARENA_SMALL,          /* the arena is smaller than hdp_arena_bytes() */
     HDP_ERR_ARENA_ALIGN,          /* the arena is not aligned to HDP_ARENA_ALIGN bytes */
@@ -65,6 +67,7 @@ typedef enum hdp_status {
     HDP_ERR_WORD_ID,              /* a word id >= vocab_size */
     HDP_ERR_WORD_DUPLICATE,       /* a word id appears twice in one view */
     HDP_ERR_COUNT,                /* a count that is zero, negative, NaN or infinite */
+    HDP_ERR_VIEW_TOO_MANY_TOKENS, /* LDA baselines: more rounded tokens than max_view_tokens */
     /* labels and categories */
     HDP_ERR_LABEL_EMPTY,          /* an empty label */
     HDP_ERR_LABEL_TOO_LONG,       /* a label of HDP_LABEL_MAX bytes or more */
@@ -86,6 +89,21 @@ typedef enum hdp_status {
 
 /* A short English reason for a status; never NULL. */
 const char *hdp_status_str(hdp_status status);
+
+/* The learning method. Every method has the same teach / ask / correct
+ * interface and obeys the same fixed-memory rules, so tools treat them alike.
+ * The topic-model baselines use max_topics as their fixed topic count. */
+typedef enum hdp_method {
+    HDP_METHOD_LOCAL_HDP = 0, /* one online HDP per category (the paper) */
+    HDP_METHOD_LOCAL_LDA,     /* one LDA per category, collapsed Gibbs (Kasaei et al. 2019);
+                                 ask: the view's likelihood under each category's LDA */
+    HDP_METHOD_SHARED_LDA,    /* one LDA over all categories (collapsed Gibbs); ask: nearest
+                                 stored view by topic proportions */
+    HDP_METHOD_SHARED_HDP,    /* one online HDP over all categories; ask: nearest stored
+                                 view by topic proportions */
+    HDP_METHOD_BOW,           /* ask: nearest stored view by normalised bag of words */
+    HDP_METHOD_COUNT
+} hdp_method;
 
 /* How ask() scores a view against a category. */
 typedef enum hdp_score {
@@ -118,6 +136,10 @@ typedef struct hdp_config {
                                    is below this; 0 = off (gensim's rule only) */
     double ask_prune_weight;   /* ask() skips topics with E[sigma_k] below this; 0 = exact */
     uint64_t seed;             /* seeds the random initialisation of each category slot */
+    hdp_method method;         /* HDP_METHOD_LOCAL_HDP unless comparing with a baseline */
+    uint32_t gibbs_sweeps;     /* LDA baselines: Gibbs sweeps per teach over the new view
+                                  and the replayed ones, and per ask over the view */
+    uint32_t max_view_tokens;  /* LDA baselines: tokens (rounded counts) per view */
 } hdp_config;
 
 /* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and Wang's. */
