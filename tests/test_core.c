@@ -296,6 +296,7 @@ static void stored_views_are_a_bounded_ring(void)
     synth_world w;
     CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 3) == 0);
     const synth_shape shape = synth_random_shape(&w, 2);
+    uint32_t expected_updates = 0;
     for (uint32_t i = 0; i < cfg.max_stored_views + 4; i++) {
         synth_draw_view(&w, &shape, 200, cfg.max_view_words, &view_a);
         const hdp_bow bow = synth_bow(&view_a);
@@ -304,10 +305,11 @@ static void stored_views_are_a_bounded_ring(void)
         CHECK(hdp_category(f.m, 0, &info) == HDP_OK);
         const uint32_t stored = i + 1 < cfg.max_stored_views ? i + 1 : cfg.max_stored_views;
         CHECK(info.views_stored == stored && info.views_taught == i + 1);
-        /* one M-step for the view plus at most replay_views replays */
+        /* one M-step for the view plus one per replayed stored view */
         const uint32_t replays = (stored - 1) < cfg.replay_views ? stored - 1 : cfg.replay_views;
-        CHECK(info.updates >= i + 1 && info.updates <= (i + 1) * (1 + cfg.replay_views));
-        (void)replays;
+        expected_updates += 1 + replays;
+        CHECK_MSG(info.updates == expected_updates, "after %u teaches: %u updates, want %u", i + 1, info.updates,
+                  expected_updates);
     }
     /* the newest view sits just before ring_next */
     const hdpi_category *c = &f.m->cat[0];
