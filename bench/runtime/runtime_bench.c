@@ -3,6 +3,7 @@
  * words, 3 views each, V = 90) and the paper's core settings (K 100, T 10).
  * Measures, client side, from request published to result received:
  *   ask_rtt_p50_ms, ask_rtt_p99_ms   ask with a bag of words (budget p99 <= 5 ms)
+ *   ask_in_recognizer_p99_ms         of which spent in the recognizer (result_t.elapsed_us)
  *   ask_cloud_rtt_p99_ms             ask with a rendered object cloud (~3000 points)
  *   asks_per_s                       sustained asks per second, 8 in flight, none lost
  *   teach_rtt_p99_ms                 teach with durability on (journal fsync before the ack)
@@ -42,8 +43,10 @@ static double quantile(double *v, int n, double q)
     return v[i];
 }
 
-/* Round trips of n calls of op over the views of d; -1 on a lost reply. */
-static int rtt_bow(tc_client *c, int8_t op, const tp_owned_dataset *d, int n, double *ms)
+/* Round trips of n calls of op over the views of d, and the time the
+ * recognizer says it spent on each (server_ms, may be NULL); -1 on a lost reply. */
+static int rtt_bow(tc_client *c, int8_t op, const tp_owned_dataset *d, int n, double *ms,
+                   double *server_ms)
 {
     for (int i = 0; i < n; i++) {
         const tp_category *cat = &d->categories[i % d->data.n_categories];
@@ -53,6 +56,8 @@ static int rtt_bow(tc_client *c, int8_t op, const tp_owned_dataset *d, int n, do
         if (tc_call_bow(c, op, cat->label, v, 0, &r) != 0 || r.status != 0)
             return -1;
         ms[i] = now_ms() - t0;
+        if (server_ms)
+            server_ms[i] = (double)r.elapsed_us / 1e3;
     }
     return 0;
 }
@@ -182,7 +187,7 @@ static void paper_config(rec_config *cfg, const char *dir)
 
 int main(int argc, char **argv)
 {
-    static double ask[2000], cloud[100], teach[300];
+    static double ask[2000], ask_server[2000], cloud[100], teach[300];
     char dir[64], cfg_path[128], log_path[128];
     rec_config cfg;
     tp_owned_dataset d;
@@ -209,10 +214,10 @@ int main(int argc, char **argv)
             ok = tc_call_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, d.categories[k].label,
                              &d.categories[k].views[v], 0, &r) == 0 && r.status == 0;
         }
-    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_ASK, &d, 2000, ask) == 0;
+    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_ASK, &d, 2000, ask, ask_server) == 0;
     double points = 0;
     int n_cloud = ok ? rtt_cloud(&c, dir, 100, cloud, &points) : 0;
-    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, &d, 300, teach) == 0;
+    ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, &d, 300, teach, NULL) == 0;
     double per_s = ok ? throughput(&c, &d, 8, 3.0) : -1;
     double rss = peak_rss_mb(pid);
     rec_stop(pid, SIGTERM);
@@ -222,18 +227,21 @@ int main(int argc, char **argv)
     }
     double p50 = quantile(ask, 2000, 0.5), p99 = quantile(ask, 2000, 0.99);
     double cloud_p99 = quantile(cloud, n_cloud, 0.99), teach_p99 = quantile(teach, 300, 0.99);
+    double server_p99 = quantile(ask_server, 2000, 0.99);
     FILE *f = fopen("bench/out/runtime.json", "w");
     if (!f)
         return 1;
     fprintf(f, "{\n  \"categories\": %d,\n  \"vocab_size\": 90,\n  \"ask_rtt_p50_ms\": %.3f,\n"
                "  \"ask_rtt_p99_ms\": %.3f,\n  \"budget_ask_rtt_p99_ms\": %.1f,\n"
+               "  \"ask_in_recognizer_p99_ms\": %.3f,\n"
                "  \"ask_cloud_rtt_p99_ms\": %.3f,\n  \"cloud_points_mean\": %.0f,\n"
                "  \"asks_per_s\": %.0f,\n  \"teach_rtt_p99_ms\": %.3f,\n  \"rss_mb\": %.1f\n}\n",
-            CATEGORIES, p50, p99, BUDGET_ASK_P99_MS, cloud_p99, points, per_s, teach_p99, rss);
+            CATEGORIES, p50, p99, BUDGET_ASK_P99_MS, server_p99, cloud_p99, points, per_s, teach_p99, rss);
     fclose(f);
-    printf("runtime_bench: ask p50 %.3f ms p99 %.3f ms (budget %.1f), cloud ask p99 %.3f ms "
-           "(%.0f points), %.0f asks/s, teach p99 %.3f ms, rss %.1f MB -> bench/out/runtime.json\n",
-           p50, p99, BUDGET_ASK_P99_MS, cloud_p99, points, per_s, teach_p99, rss);
+    printf("runtime_bench: ask p50 %.3f ms p99 %.3f ms (budget %.1f; in the recognizer p99 %.3f), "
+           "cloud ask p99 %.3f ms (%.0f points), %.0f asks/s, teach p99 %.3f ms, rss %.1f MB "
+           "-> bench/out/runtime.json\n",
+           p50, p99, BUDGET_ASK_P99_MS, server_p99, cloud_p99, points, per_s, teach_p99, rss);
     tc_close(&c);
     tp_free_dataset(&d);
     tmp_remove(dir);
