@@ -4,6 +4,9 @@
 #include "../libhdp/internal.h"
 #include "check.h"
 
+/* rounding of the build's real type: the float build checks at its precision */
+#define REAL_TOL(double_tol, float_tol) (sizeof(hdp_real) == 8 ? (double_tol) : (float_tol))
+
 static const double ref[][3] = {
     /* x, digamma(x), lgamma(x) */
     {1e-08, -1.0000000057721564636e+8, 1.8420680738180208884e+1},
@@ -53,14 +56,15 @@ static void lgamma_matches_reference(void)
 static void logsumexp_is_stable_and_exact(void)
 {
     /* log(e^1000 + e^1000) = 1000 + log 2, which a naive sum overflows */
+    const double tol = REAL_TOL(1e-14, 1e-6);
     const hdp_real big[2] = {1000, 1000};
-    CHECK(rel_err(hm_logsumexp(big, 2), 1000.0 + log(2.0)) < 1e-14);
+    CHECK(rel_err(hm_logsumexp(big, 2), 1000.0 + log(2.0)) < tol);
     const hdp_real small[3] = {-1000, -1001, -1002};
     const double want = -1000.0 + log(1.0 + exp(-1.0) + exp(-2.0));
-    CHECK(rel_err(hm_logsumexp(small, 3), want) < 1e-14);
+    CHECK(rel_err(hm_logsumexp(small, 3), want) < tol);
     const hdp_real mixed[3] = {0.5, -2.25, 3.0};
     const double want_mixed = log(exp(0.5) + exp(-2.25) + exp(3.0)); /* 3.0844... */
-    CHECK(rel_err(hm_logsumexp(mixed, 3), want_mixed) < 1e-14);
+    CHECK(rel_err(hm_logsumexp(mixed, 3), want_mixed) < tol);
 }
 
 static void log_normalize_gives_a_distribution(void)
@@ -70,7 +74,7 @@ static void log_normalize_gives_a_distribution(void)
     double sum = 0;
     for (int i = 0; i < 4; i++)
         sum += exp(x[i]);
-    CHECK_MSG(fabs(sum - 1.0) < 1e-12, "sum %.17g", sum); /* ulp(700) limits it */
+    CHECK_MSG(fabs(sum - 1.0) < REAL_TOL(1e-12, 1e-3), "sum %.17g", sum); /* ulp(700) limits it */
 }
 
 static void stick_expectations_match_definition(void)
@@ -80,9 +84,10 @@ static void stick_expectations_match_definition(void)
     hm_expect_log_sticks(p, q, 3, e);
     const double lw0 = hm_digamma(2.0) - hm_digamma(3.5), l1w0 = hm_digamma(1.5) - hm_digamma(3.5);
     const double lw1 = hm_digamma(3.0) - hm_digamma(3.5), l1w1 = hm_digamma(0.5) - hm_digamma(3.5);
-    CHECK(fabs(e[0] - lw0) < 1e-15);
-    CHECK(fabs(e[1] - (lw1 + l1w0)) < 1e-15);
-    CHECK(fabs(e[2] - (l1w0 + l1w1)) < 1e-15);
+    const double tol = REAL_TOL(1e-15, 1e-6);
+    CHECK(fabs(e[0] - lw0) < tol);
+    CHECK(fabs(e[1] - (lw1 + l1w0)) < tol);
+    CHECK(fabs(e[2] - (l1w0 + l1w1)) < tol);
 }
 
 static void crc32_matches_the_check_value(void)
