@@ -35,6 +35,8 @@ BENCH_PROGS :=
 .PHONY: all test test-only deps bench demo install clean
 all:
 
+bench: deps
+
 # Every module.mk in the tree, libraries before their users: a module may use
 # the variables (LIBHDP, ...) of the modules listed before it.
 find_modules = $(sort $(shell find $(1) -name module.mk 2>/dev/null))

@@ -192,7 +192,8 @@ typedef struct hdp_category_info {
     uint32_t corrections;  /* of which corrections */
     uint32_t views_stored; /* views held in the category's ring */
     uint32_t updates;      /* t_c: M-steps applied (views taught plus replays) */
-    uint32_t topics_used;  /* topics with E[sigma_k] > topic_threshold */
+    uint32_t topics_used;  /* Local-HDP: topics with E[sigma_k] > topic_threshold;
+                              Local-LDA: topics holding tokens; 0 for the other methods */
 } hdp_category_info;
 
 uint32_t hdp_num_categories(const hdp_model *m);
