@@ -23,3 +23,6 @@ $(RT_TEST_DIR)/test_runtime_lcm: | $(REC_BIN) $(TEACHER_BIN) $(BUILD)/hdp-datase
 
 TEST_PROGS  += $(RT_TESTS)
 ALL_TARGETS += $(RT_TESTS)
+
+# The generated Python types against the recognizer (no Python LCM binding needed).
+TEST_PROGS += tests/runtime/test_lcmtypes_python.sh

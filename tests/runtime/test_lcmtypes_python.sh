@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The generated Python message types against the C recognizer over LCM, in a
+# private network namespace made here (unshare -n, or -rn without root).
+# Usage: tests/runtime/test_lcmtypes_python.sh [BUILD]
+set -u
+build=${1:-build}
+if [ -z "${HDP_TEST_NETNS:-}" ]; then
+    flags=-n
+    unshare -n true 2>/dev/null || flags=-rn
+    if ! unshare $flags true 2>/dev/null; then
+        echo "SKIP lcmtypes_python: cannot make a private network namespace"
+        exit 0
+    fi
+    exec unshare $flags -- sh -c 'ip link set lo up && ip link set lo multicast on &&
+        ip route add 224.0.0.0/4 dev lo && HDP_TEST_NETNS=1 exec "$0" "$@"' "$0" "$build"
+fi
+dir=$(mktemp -d /tmp/hdp-rt-py-XXXXXX)
+"$build/runtime/hdp-recognizer" --model-dir "$dir/model" --set core.max_categories=8 \
+    --set core.max_topics=10 --set core.max_view_topics=4 >"$dir/recognizer.log" 2>&1 &
+pid=$!
+sleep 0.3
+python3 "$(dirname "$0")/lcmtypes_python.py" "$build/lcmtypes/python"
+rc=$?
+kill -TERM "$pid"
+wait "$pid"
+[ "$rc" -eq 0 ] && rm -rf "$dir" || echo "# kept $dir"
+exit "$rc"
