@@ -97,7 +97,8 @@ static void bin(out *o)
 }
 
 static const char *const colors[] = {"0.85 0.3 0.25 1", "0.25 0.7 0.3 1", "0.9 0.75 0.2 1",
-                                      "0.6 0.35 0.75 1", "0.3 0.65 0.85 1", "0.9 0.5 0.15 1"};
+                                      "0.6 0.35 0.75 1", "0.3 0.65 0.85 1", "0.9 0.5 0.15 1",
+                                      "0.95 0.95 0.95 1", "0.45 0.3 0.2 1", "0.2 0.2 0.25 1"};
 
 static void objects(out *o, const sim_object *obj, int n)
 {
@@ -109,7 +110,7 @@ static void objects(out *o, const sim_object *obj, int n)
         put(o, "<inertial pos=\"0 0 %.4f\" mass=\"%.3f\" diaginertia=\"%.6g %.6g %.6g\"/>\n", sz / 2, m,
             m * (sy * sy + sz * sz) / 12, m * (sx * sx + sz * sz) / 12, m * (sx * sx + sy * sy) / 12);
         put(o, "<geom name=\"obj_%s\" class=\"object\" type=\"mesh\" mesh=\"mesh_%s\" rgba=\"%s\"/>\n</body>\n",
-            b->name, b->name, colors[i % 6]);
+            b->name, b->name, colors[i % 9]);
     }
 }
 

@@ -13,6 +13,7 @@
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
+#include "hdp/robot_lcm.h"
 #include "hdp/workcell.h"
 
 #define CYCLE_NS 2000000LL
@@ -29,8 +30,8 @@ void sim_proc_config_default(sim_proc_config *c)
 {
     c->inventory = "build/sim/meshes/inventory.tsv";
     c->can_bus = "auto:vcan0";
-    c->lcm_url = NULL;
-    c->cloud_url = "udpm://239.255.76.68:7668?ttl=0";
+    c->lcm_url = HDP_ROBOT_LCM_URL;
+    c->cloud_url = HDP_ROBOT_CLOUD_URL;
     c->camera_hz = 1.0;
     c->width_px = 640;
     c->height_px = 480;
@@ -95,15 +96,15 @@ static void publish_state(sim_proc *p)
     hdpmsg_robot_sim_state_t_publish(p->lcm, "ROBOT_SIM_STATE", &s);
 }
 
-/* Keeps the returns inside the work cell's region of interest, 10 cm wider:
+/* Keeps the returns inside the work cell's region of interest, 2 cm wider:
  * the table around the objects stays in (for plane removal), the room does not. */
 static size_t crop(const sim_camera *c, float *out)
 {
     size_t n = 0;
     for (size_t i = 0; i < c->n; i++) {
         const float *q = c->xyz + 3 * i;
-        if (q[0] < HDP_WC_ROI_XMIN - 0.1 || q[0] > HDP_WC_ROI_XMAX + 0.1 || q[1] < HDP_WC_ROI_YMIN - 0.1 ||
-            q[1] > HDP_WC_ROI_YMAX + 0.1 || q[2] < -0.1 || q[2] > HDP_WC_ROI_ZMAX)
+        if (q[0] < HDP_WC_ROI_XMIN - 0.02 || q[0] > HDP_WC_ROI_XMAX + 0.02 || q[1] < HDP_WC_ROI_YMIN - 0.02 ||
+            q[1] > HDP_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > HDP_WC_ROI_ZMAX)
             continue;
         memcpy(out + 3 * n++, q, 3 * sizeof *q);
     }

@@ -11,7 +11,7 @@
 typedef struct sim_proc_config {
     const char *inventory;  /* mesh_export's inventory.tsv */
     const char *can_bus;    /* hdp_can_open name, e.g. "auto:vcan0" */
-    const char *lcm_url;    /* NULL: LCM's default */
+    const char *lcm_url;    /* HDP_ROBOT_LCM_URL by default */
     const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
     double camera_hz;       /* scene clouds per second */
     uint32_t width_px, height_px;

@@ -14,6 +14,7 @@
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_task_cmd_t.h"
 #include "hdpmsg_robot_task_status_t.h"
+#include "hdp/robot_lcm.h"
 #include "hdp/workcell.h"
 
 #define FINGER_SETTLE_MS 600
@@ -29,7 +30,7 @@ static int64_t mono_ns(void)
 void ctl_proc_config_default(ctl_proc_config *c)
 {
     c->can_bus = "auto:vcan0";
-    c->lcm_url = NULL;
+    c->lcm_url = HDP_ROBOT_LCM_URL;
     c->speed = 0.6;
     c->duration_s = 0;
     c->stats_path = NULL;
@@ -232,7 +233,7 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
 static void clear_label(ctl_proc *p, const char *label)
 {
     double skip[CTL_MAX_OBJECTS][2];
-    int nskip = 0, moved = 0, rejected = 0;
+    int nskip = 0, moved = 0, rejected = 0, faults = 0;
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
     for (int round = 0; round < 2 * CTL_MAX_OBJECTS && !p->stop; round++) {
         if (fresh_objects(p) != 0) {
@@ -245,9 +246,12 @@ static void clear_label(ctl_proc *p, const char *label)
             return;
         }
         int r = pick_place(p, t, moved, &rejected);
-        if (r < 0) {
-            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive fault");
-            return;
+        if (r < 0) { /* a drive fault stopped the motion: recover at home, look again */
+            if (++faults > 3 || go_home(p) != 0) {
+                status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
+                return;
+            }
+            continue;
         }
         if (r == 1)
             moved++;

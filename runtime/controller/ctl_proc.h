@@ -13,7 +13,7 @@
 
 typedef struct ctl_proc_config {
     const char *can_bus;   /* hdp_can_open name */
-    const char *lcm_url;   /* NULL: LCM's default */
+    const char *lcm_url;   /* HDP_ROBOT_LCM_URL by default */
     double speed;          /* fraction of the arm's speed and acceleration limits, (0, 1] */
     double duration_s;     /* 0: until SIGTERM */
     const char *stats_path; /* loop statistics as JSON at exit (may be NULL) */

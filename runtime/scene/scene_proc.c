@@ -19,6 +19,7 @@
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_teach_t.h"
+#include "hdp/robot_lcm.h"
 
 #define TRACK_RADIUS_M 0.03
 #define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
@@ -34,8 +35,8 @@ static int64_t wall_us(void)
 
 void scene_proc_config_default(scene_proc_config *c)
 {
-    c->lcm_url = NULL;
-    c->cloud_url = "udpm://239.255.76.68:7668?ttl=0&recv_buf_size=4194304";
+    c->lcm_url = HDP_ROBOT_LCM_URL;
+    c->cloud_url = HDP_ROBOT_CLOUD_URL;
     c->result_timeout_s = 10.0;
 }
 
@@ -71,11 +72,11 @@ static int ask_recognizer(scene_proc *p, const scene_track *t, int8_t op, const 
             request.view.xyz[i][a] = (float)(p->cam_R[a] * d[0] + p->cam_R[3 + a] * d[1] + p->cam_R[6 + a] * d[2]);
     }
     p->have_result = 0;
-    if (hdpmsg_request_cloud_t_publish(p->lcm, "HDP_REQUEST_CLOUD", &request) != 0)
+    if (hdpmsg_request_cloud_t_publish(p->lcm_rec, "HDP_REQUEST_CLOUD", &request) != 0)
         return 0;
     double waited = 0;
     while (!p->have_result && !p->stop && waited < p->cfg.result_timeout_s) {
-        lcm_handle_timeout(p->lcm, 100);
+        lcm_handle_timeout(p->lcm_rec, 100);
         waited += 0.1; /* an upper bound: each call waits at most 100 ms */
     }
     return p->have_result && p->result_status == HDPMSG_RESULT_T_STATUS_OK;
@@ -150,7 +151,6 @@ static void recognise_new(scene_proc *p)
 static void publish_objects(scene_proc *p)
 {
     static hdpmsg_robot_object_t objs[SCENE_MAX_TRACKS];
-    static float *rows[SCENE_MAX_TRACKS][SCENE_MAX_POINTS];
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
         hdpmsg_robot_object_t *o = &objs[i];
@@ -162,10 +162,7 @@ static void publish_objects(scene_proc *p)
         o->label = t->label;
         o->source = t->source;
         o->score = t->score;
-        o->n = (int32_t)t->n;
-        for (uint32_t k = 0; k < t->n; k++)
-            rows[i][k] = t->xyz[k];
-        o->xyz = rows[i];
+        o->points = (int32_t)t->n;
     }
     hdpmsg_robot_object_list_t list = {p->utime, p->frame, p->applied_seq, p->asked, p->taught, p->ntracks, objs};
     hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
@@ -232,12 +229,13 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
     hdp_scene_params_default(&p->params);
     p->client_id = ((int64_t)getpid() << 20) ^ (wall_us() & 0xFFFFF);
     p->lcm = lcm_create(cfg->lcm_url);
+    p->lcm_rec = lcm_create(cfg->lcm_url);
     p->lcm_cloud = lcm_create(cfg->cloud_url);
-    if (!p->lcm || !p->lcm_cloud) {
+    if (!p->lcm || !p->lcm_rec || !p->lcm_cloud) {
         snprintf(err, errlen, "cannot open LCM");
         return -1;
     }
-    hdpmsg_result_t_subscribe(p->lcm, "HDP_RESULT", on_result, p);
+    hdpmsg_result_t_subscribe(p->lcm_rec, "HDP_RESULT", on_result, p);
     hdpmsg_robot_teach_t_subscribe(p->lcm, "ROBOT_TEACH", on_teach, p);
     hdpmsg_robot_scene_cloud_t_subscription_t *s =
         hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD", on_cloud, p);
@@ -268,6 +266,8 @@ void scene_proc_close(scene_proc *p)
 {
     if (p->lcm)
         lcm_destroy(p->lcm);
+    if (p->lcm_rec)
+        lcm_destroy(p->lcm_rec);
     if (p->lcm_cloud)
         lcm_destroy(p->lcm_cloud);
     free(p->seg_xyz);

@@ -25,7 +25,7 @@ typedef struct scene_track {
 } scene_track;
 
 typedef struct scene_proc_config {
-    const char *lcm_url;      /* NULL: LCM's default */
+    const char *lcm_url;      /* HDP_ROBOT_LCM_URL by default */
     const char *cloud_url;    /* the camera's multicast group */
     double result_timeout_s;  /* wait for each recognizer answer */
 } scene_proc_config;
@@ -34,7 +34,7 @@ void scene_proc_config_default(scene_proc_config *c);
 
 typedef struct scene_proc {
     scene_proc_config cfg;
-    lcm_t *lcm, *lcm_cloud;
+    lcm_t *lcm, *lcm_rec, *lcm_cloud; /* objects and teach; recognizer requests and results; clouds */
     hdp_scene_params params;
     scene_track tracks[SCENE_MAX_TRACKS];
     int ntracks;

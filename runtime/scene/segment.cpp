@@ -32,6 +32,8 @@ extern "C" void hdp_scene_params_default(hdp_scene_params *p)
 
 namespace {
 
+const size_t PLANE_SAMPLE = 20000; // points the plane is fitted to
+
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 bool inside(const hdp_scene_params &p, const float *q)
@@ -121,12 +123,15 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
         return HDP_RB_ERR_NULL;
     *n_objs = 0;
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); // the library never prints
-    Cloud::Ptr roi(new Cloud);
+    Cloud::Ptr roi(new Cloud), sample(new Cloud);
     for (size_t i = 0; i < n; i++)
         if (inside(*p, xyz + 3 * i))
             roi->push_back(pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));
+    size_t stride = roi->size() / PLANE_SAMPLE + 1; /* the plane is fitted to a sample: it is most points */
+    for (size_t i = 0; i < roi->size(); i += stride)
+        sample->push_back((*roi)[i]);
     pcl::ModelCoefficients coef;
-    if (roi->size() < 100 || !fit_plane(*p, roi, coef))
+    if (sample->size() < 100 || !fit_plane(*p, sample, coef))
         return HDP_RB_ERR_EMPTY;
     const float a = coef.values[0], b = coef.values[1], c = coef.values[2], d = coef.values[3];
     const double plane_z = -d / c; // at the origin; the table is level within 10 degrees

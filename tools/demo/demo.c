@@ -1,0 +1,408 @@
+/* hdp_demo: the scripted user of the robot demo. Over LCM it places objects in
+ * the sim (the person's hands), teaches each of them to the robot from three
+ * views, places new objects, hears the robot name them and corrects it where it
+ * is wrong, then asks it to clear every object of one category into the bin,
+ * and checks the outcome from the sim's own state.
+ *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] */
+#define _GNU_SOURCE
+#include <lcm/lcm.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hdp/robot_lcm.h"
+#include "hdp/workcell.h"
+#include "hdpmsg_robot_object_list_t.h"
+#include "hdpmsg_robot_sim_cmd_t.h"
+#include "hdpmsg_robot_sim_state_t.h"
+#include "hdpmsg_robot_task_cmd_t.h"
+#include "hdpmsg_robot_task_status_t.h"
+#include "hdpmsg_robot_teach_t.h"
+
+#define MAX_OBJ 24
+#define NAME_MAX_ 32
+#define PI 3.14159265358979323846
+#define SPACING_M 0.14
+
+typedef struct item {
+    char name[NAME_MAX_], label[NAME_MAX_];
+    double size[3];
+    double x, y, yaw;
+    int role;         /* 0 unused, 1 taught, 2 new */
+    double pos[3];    /* latest from the sim */
+} item;
+
+typedef struct demo {
+    lcm_t *lcm;
+    item it[MAX_OBJ];
+    int n;
+    int have_state;
+    double state_q[6];
+    int32_t cmd_seq;
+    hdpmsg_robot_object_list_t *list; /* latest, owned copy */
+    int task_state, task_moved, task_id;
+    char task_msg[128];
+    unsigned rng;
+    int verbose;
+} demo;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static double urand(demo *d)
+{
+    d->rng = d->rng * 1103515245u + 12345u;
+    return (d->rng >> 8) / 16777216.0;
+}
+
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_state_t *s, void *u)
+{
+    (void)rb;
+    (void)ch;
+    demo *d = u;
+    if (!d->have_state) {
+        for (int i = 0; i < s->n && i < MAX_OBJ; i++) {
+            snprintf(d->it[i].name, NAME_MAX_, "%s", s->objects[i].name);
+            snprintf(d->it[i].label, NAME_MAX_, "%s", s->objects[i].label);
+            memcpy(d->it[i].size, s->objects[i].size, sizeof d->it[i].size);
+        }
+        d->n = s->n < MAX_OBJ ? s->n : MAX_OBJ;
+    }
+    for (int k = 0; k < s->n; k++) /* by name: the demo's order is its own */
+        for (int i = 0; i < d->n; i++)
+            if (!strcmp(d->it[i].name, s->objects[k].name))
+                memcpy(d->it[i].pos, s->objects[k].pos, sizeof d->it[i].pos);
+    memcpy(d->state_q, s->q, sizeof d->state_q);
+    d->have_state = 1;
+}
+
+static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *l, void *u)
+{
+    (void)rb;
+    (void)ch;
+    demo *d = u;
+    if (d->list)
+        hdpmsg_robot_object_list_t_destroy(d->list);
+    d->list = hdpmsg_robot_object_list_t_copy(l);
+}
+
+static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_status_t *s, void *u)
+{
+    (void)rb;
+    (void)ch;
+    demo *d = u;
+    if (s->id != d->task_id)
+        return;
+    d->task_state = s->state;
+    d->task_moved = s->moved;
+    snprintf(d->task_msg, sizeof d->task_msg, "%s", s->message);
+}
+
+typedef int (*pred_fn)(const demo *d, const void *arg);
+
+static int wait_for(demo *d, pred_fn pred, const void *arg, double timeout_s)
+{
+    double end = now_s() + timeout_s;
+    while (!pred(d, arg)) {
+        if (now_s() > end)
+            return -1;
+        lcm_handle_timeout(d->lcm, 50);
+    }
+    return 0;
+}
+
+static int has_state(const demo *d, const void *a)
+{
+    (void)a;
+    return d->have_state && d->list != NULL;
+}
+
+static int list_after(const demo *d, const void *a)
+{
+    return d->list && d->list->applied_cmd_seq >= *(const int32_t *)a;
+}
+
+static int32_t sim_cmd(demo *d, int8_t op, const char *name, double x, double y, double yaw, const char *path)
+{
+    hdpmsg_robot_sim_cmd_t c = {++d->cmd_seq, op, (char *)name, {x, y}, yaw, (char *)(path ? path : "")};
+    hdpmsg_robot_sim_cmd_t_publish(d->lcm, "ROBOT_SIM_CMD", &c);
+    return c.seq;
+}
+
+/* The listed object nearest (x, y), within 5 cm; NULL when none. */
+static const hdpmsg_robot_object_t *object_at(const demo *d, double x, double y)
+{
+    const hdpmsg_robot_object_t *best = NULL;
+    double bd = 0.05;
+    for (int i = 0; d->list && i < d->list->n; i++) {
+        const hdpmsg_robot_object_t *o = &d->list->objects[i];
+        double dist = hypot(o->center[0] - x, o->center[1] - y);
+        if (dist < bd) {
+            bd = dist;
+            best = o;
+        }
+    }
+    return best;
+}
+
+static int taught_at_least(const demo *d, const void *a)
+{
+    return d->list && d->list->taught >= *(const int32_t *)a;
+}
+
+/* Names object it to the robot as label (teach or correction). */
+static int tell(demo *d, const item *it, const char *label, int correct)
+{
+    const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
+    if (!o) {
+        printf("  user: cannot see %s on the table\n", it->name);
+        return -1;
+    }
+    int32_t want = d->list->taught + 1;
+    hdpmsg_robot_teach_t t = {d->cmd_seq, o->id, d->list->frame, (char *)label, (int8_t)correct};
+    hdpmsg_robot_teach_t_publish(d->lcm, "ROBOT_TEACH", &t);
+    return wait_for(d, taught_at_least, &want, 30);
+}
+
+static int far_from_others(const demo *d, double x, double y)
+{
+    for (int i = 0; i < d->n; i++)
+        if (d->it[i].role && hypot(d->it[i].x - x, d->it[i].y - y) < SPACING_M)
+            return 0;
+    return 1;
+}
+
+/* A free spot on the table for item i. */
+static int spot(demo *d, item *it)
+{
+    for (int tries = 0; tries < 500; tries++) {
+        double x = 0.40 + 0.30 * urand(d), y = -0.22 + 0.44 * urand(d);
+        if (far_from_others(d, x, y)) {
+            it->x = x;
+            it->y = y;
+            it->yaw = 2 * PI * urand(d);
+            return 0;
+        }
+    }
+    return -1;
+}
+
+/* Roles: one instance per category is taught, up to n_new others are new. */
+static void choose(demo *d, int n_new)
+{
+    for (int i = d->n - 1; i > 0; i--) { /* seeded shuffle */
+        int j = (int)(urand(d) * (i + 1));
+        item t = d->it[i];
+        d->it[i] = d->it[j];
+        d->it[j] = t;
+    }
+    int placed_new = 0;
+    for (int i = 0; i < d->n; i++) {
+        int seen = 0;
+        for (int k = 0; k < i; k++)
+            seen |= d->it[k].role == 1 && !strcmp(d->it[k].label, d->it[i].label);
+        if (!seen)
+            d->it[i].role = 1;
+    }
+    for (int i = 0; i < d->n && placed_new < n_new; i++)
+        if (!d->it[i].role) {
+            d->it[i].role = 2;
+            placed_new++;
+        }
+}
+
+static int teach_phase(demo *d, int *taught)
+{
+    for (int i = 0; i < d->n; i++) {
+        item *it = &d->it[i];
+        if (it->role != 1)
+            continue;
+        if (spot(d, it) != 0)
+            return -1;
+        for (int v = 0; v < 3; v++) { /* three views: the user turns the object */
+            int32_t seq = sim_cmd(d, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, it->name, it->x, it->y,
+                                  it->yaw + v * 2 * PI / 3, NULL);
+            double t0 = now_s();
+            if (wait_for(d, list_after, &seq, 30) != 0)
+                return -1;
+            double t1 = now_s();
+            if (tell(d, it, it->label, 0) != 0)
+                return -1;
+            if (d->verbose)
+                printf("    view %d: seen after %.2f s, taught after %.2f s\n", v, t1 - t0, now_s() - t1);
+            (*taught)++;
+        }
+        printf("  user: this is a %s (%s, 3 views)\n", it->label, it->name);
+    }
+    return 0;
+}
+
+static int all_new_named(const demo *d, const void *a)
+{
+    if (!list_after(d, a))
+        return 0;
+    for (int i = 0; i < d->n; i++) {
+        if (d->it[i].role != 2)
+            continue;
+        const hdpmsg_robot_object_t *o = object_at(d, d->it[i].x, d->it[i].y);
+        if (!o || o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
+            return 0;
+    }
+    return 1;
+}
+
+static int ask_phase(demo *d, int *asked, int *right, int *corrected)
+{
+    int32_t seq = 0;
+    for (int i = 0; i < d->n; i++)
+        if (d->it[i].role == 2) {
+            if (spot(d, &d->it[i]) != 0)
+                return -1;
+            seq = sim_cmd(d, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, d->it[i].name, d->it[i].x, d->it[i].y,
+                          d->it[i].yaw, NULL);
+        }
+    if (wait_for(d, all_new_named, &seq, 60) != 0) {
+        printf("  the robot did not name every new object\n");
+        return -1;
+    }
+    for (int i = 0; i < d->n; i++) {
+        item *it = &d->it[i];
+        if (it->role != 2)
+            continue;
+        const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
+        (*asked)++;
+        int ok = !strcmp(o->label, it->label);
+        printf("  robot: is this a %s? (%s)  user: %s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
+               ok ? "" : it->label);
+        if (ok)
+            (*right)++;
+        else if (tell(d, it, it->label, 1) == 0)
+            (*corrected)++;
+        else
+            return -1;
+    }
+    return 0;
+}
+
+static int task_over(const demo *d, const void *a)
+{
+    (void)a;
+    return d->task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE ||
+           d->task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED;
+}
+
+static int in_bin(const double p[3])
+{
+    return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
+           p[2] > -0.01 && p[2] < HDP_WC_BIN_HEIGHT;
+}
+
+static int picture(demo *d, const char *out, const char *tag)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", out, tag);
+    int32_t seq = sim_cmd(d, HDPMSG_ROBOT_SIM_CMD_T_OP_PNG, "", 0, 0, 0, path);
+    return wait_for(d, list_after, &seq, 30);
+}
+
+static int verbose;
+
+static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, const char **out,
+                 double *timeout)
+{
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--seed"))
+            *seed = (unsigned)atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--label"))
+            *label = argv[i + 1];
+        else if (!strcmp(argv[i], "--new"))
+            *n_new = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--out"))
+            *out = argv[i + 1];
+        else if (!strcmp(argv[i], "--timeout"))
+            *timeout = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--verbose"))
+            verbose = atoi(argv[i + 1]);
+        else
+            return -1;
+    }
+    return argc % 2 == 1 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    static demo d;
+    unsigned seed = 1;
+    const char *label = NULL, *out = "build/demo";
+    int n_new = 6;
+    double timeout = 150;
+    if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
+        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S]\n", argv[0]);
+        return 2;
+    }
+    double t0 = now_s();
+    d.verbose = verbose;
+    d.rng = seed * 2654435761u + 1;
+    d.lcm = lcm_create(HDP_ROBOT_LCM_URL);
+    if (!d.lcm)
+        return 1;
+    hdpmsg_robot_sim_state_t_subscribe(d.lcm, "ROBOT_SIM_STATE", on_state, &d);
+    hdpmsg_robot_object_list_t_subscribe(d.lcm, "ROBOT_OBJECTS", on_list, &d);
+    hdpmsg_robot_task_status_t_subscribe(d.lcm, "ROBOT_TASK_STATUS", on_task, &d);
+    if (wait_for(&d, has_state, NULL, 60) != 0) {
+        printf("demo: no sim state or object list (is everything running?)\n");
+        return 1;
+    }
+    choose(&d, n_new);
+    if (!label) /* the category to clear: seeded */
+        label = d.it[(int)(urand(&d) * d.n)].label;
+    int taught = 0, asked = 0, right = 0, corrected = 0;
+    printf("teaching:\n");
+    if (teach_phase(&d, &taught) != 0) {
+        printf("demo: teaching failed\n");
+        return 1;
+    }
+    printf("new objects (%.1f s):\n", now_s() - t0);
+    if (ask_phase(&d, &asked, &right, &corrected) != 0 || picture(&d, out, "before") != 0) {
+        printf("demo: naming failed\n");
+        return 1;
+    }
+    double on_table[MAX_OBJ][3];
+    for (int i = 0; i < d.n; i++)
+        memcpy(on_table[i], d.it[i].pos, sizeof on_table[i]);
+    printf("user: clear every %s into the bin (%.1f s)\n", label, now_s() - t0);
+    d.task_id = (int)seed + 1;
+    d.task_state = -1;
+    hdpmsg_robot_task_cmd_t task = {d.task_id, "clear", (char *)label, "bin"};
+    hdpmsg_robot_task_cmd_t_publish(d.lcm, "ROBOT_TASK", &task);
+    int done = wait_for(&d, task_over, NULL, timeout) == 0;
+    double settle = now_s() + 1.0;
+    while (now_s() < settle)
+        lcm_handle_timeout(d.lcm, 50);
+    picture(&d, out, "after");
+    int moved = 0, wrong = 0, missed = 0;
+    for (int i = 0; i < d.n; i++) {
+        const item *it = &d.it[i];
+        if (!it->role)
+            continue;
+        int target = !strcmp(it->label, label), binned = in_bin(it->pos);
+        double shift = hypot(it->pos[0] - on_table[i][0], it->pos[1] - on_table[i][1]);
+        printf("  %-18s %-7s %s at %.3f %.3f %.3f (moved %.3f m)\n", it->name, it->label,
+               binned ? "in the bin" : "on the table", it->pos[0], it->pos[1], it->pos[2], shift);
+        moved += target && binned;
+        missed += target && !binned;
+        wrong += !target && (binned || shift > 0.03);
+    }
+    int ok = done && d.task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE && missed == 0 && wrong == 0;
+    printf("taught %d views, asked %d, right %d, corrected %d, objects moved %d, objects wrongly moved %d, "
+           "left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, corrected, moved, wrong, missed,
+           now_s() - t0, ok ? "SUCCESS" : "FAILURE", d.task_msg);
+    lcm_destroy(d.lcm);
+    return ok ? 0 : 1;
+}

@@ -1,0 +1,16 @@
+# The robot demo (issue 5): build/tools/demo/hdp_demo, the scripted user, and
+# tools/demo/run_demo, which runs sim, recognizer, scene and controller in a
+# private network namespace around it. `make demo` runs $(DEMO_CMD).
+DEMO_BIN := $(BUILD)/tools/demo/hdp_demo
+$(BUILD)/tools/demo/demo.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(BUILD)/tools/demo/demo.o: $(BUILD)/libhdpmsg.a
+
+$(DEMO_BIN): $(BUILD)/tools/demo/demo.o $(BUILD)/libhdpmsg.a
+	$(CC) -o $@ $^ $(LCM_LIBS) -lm
+
+# Everything the demo starts.
+DEMO_DEPS := $(DEMO_BIN) $(BUILD)/sim/hdp_sim $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp_scene \
+             $(BUILD)/runtime/hdp-recognizer $(BUILD)/hdp-dataset $(BUILD)/hdp-dict $(BUILD)/sim/meshes/inventory.tsv
+DEMO_CMD := $(MAKE) --no-print-directory $(DEMO_DEPS) && BUILD=$(BUILD) tools/demo/run_demo
+
+ALL_TARGETS += $(DEMO_BIN)
