@@ -471,6 +471,7 @@ rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log,
 {
     memset(s, 0, sizeof *s);
     s->store.dirfd = -1;
+    s->store.lockfd = -1;
     s->store.journal.fd = -1;
     s->cfg = *cfg;
     s->log = log;
@@ -500,5 +501,6 @@ void rec_server_close(rec_server *s)
     free(s->model_buf);
     memset(s, 0, sizeof *s);
     s->store.dirfd = -1;
+    s->store.lockfd = -1;
     s->store.journal.fd = -1;
 }

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -353,6 +354,7 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
 {
     memset(s, 0, sizeof *s);
     s->dirfd = -1;
+    s->lockfd = -1;
     s->journal.fd = -1;
     s->log = log;
     s->log_user = log_user;
@@ -361,6 +363,13 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
     s->dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (s->dirfd < 0)
         return rec_fail(why, REC_ERR_IO, "open model directory %s: %s", dir, strerror(errno));
+    s->lockfd = openat(s->dirfd, "lock", O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (s->lockfd < 0 || flock(s->lockfd, LOCK_EX | LOCK_NB) != 0) {
+        int err = errno;
+        rec_store_close(s);
+        return rec_fail(why, REC_ERR_IO, "model directory %s: %s", dir,
+                        err == EWOULDBLOCK ? "in use by another recognizer" : strerror(err));
+    }
     int fell_back = 0, cut = 0;
     uint32_t applied = 0;
     rec_status rs = load_newest(s, st, &fell_back, why);
@@ -391,8 +400,11 @@ rec_status rec_store_append(rec_store *s, const rec_change *c, rec_why *why)
 void rec_store_close(rec_store *s)
 {
     rec_journal_close(&s->journal);
+    if (s->lockfd >= 0)
+        close(s->lockfd); /* releases the flock */
     if (s->dirfd >= 0)
         close(s->dirfd);
+    s->lockfd = -1;
     s->dirfd = -1;
     free(s->snap_buf);
     s->snap_buf = NULL;

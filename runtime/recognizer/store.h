@@ -33,6 +33,7 @@ typedef struct rec_state {
 
 typedef struct rec_store {
     int dirfd;
+    int lockfd;            /* flock on dir/lock: one recognizer per directory */
     uint64_t snapshot_seq; /* seq of the newest snapshot on disk; 0 when none */
     uint8_t *snap_buf;     /* grows with the model at snapshot time only */
     size_t snap_cap;
@@ -43,7 +44,8 @@ typedef struct rec_store {
 } rec_store;
 
 /* Opens (creating) dir and restores *st from it; st->model must be freshly
- * initialised and st->dedup empty. */
+ * initialised and st->dedup empty. A directory another process holds open
+ * is refused (REC_ERR_IO, "in use"). */
 rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_fn log,
                           void *log_user, rec_why *why);
 /* Makes c durable (journal append + fdatasync). */

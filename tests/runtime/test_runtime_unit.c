@@ -638,6 +638,23 @@ static void server_refuses_a_snapshot_of_another_configuration(void)
     tmp_remove(dir);
 }
 
+static void server_refuses_a_model_directory_in_use(void)
+{
+    static rec_server other;
+    char dir[64];
+    rec_config cfg;
+    rec_why why;
+    CHECK(tmp_dir(dir, sizeof dir) == 0);
+    CHECK(open_server(dir, 100) == 0);
+    test_config(&cfg, dir, 100);
+    CHECK(rec_server_open(&other, &cfg, capture, NULL, &why) == REC_ERR_IO);
+    CHECK_MSG(strstr(why.text, "in use"), "%s", why.text);
+    rec_server_close(&srv);
+    CHECK(rec_server_open(&other, &cfg, capture, NULL, &why) == REC_OK); /* free again */
+    rec_server_close(&other);
+    tmp_remove(dir);
+}
+
 int main(void)
 {
     if (syn_make(&data, 1, 6, 12, 90, 60) != 0)
@@ -659,6 +676,7 @@ int main(void)
     RUN(server_cuts_a_torn_journal_tail);
     RUN(server_falls_back_from_a_corrupt_snapshot);
     RUN(server_refuses_a_snapshot_of_another_configuration);
+    RUN(server_refuses_a_model_directory_in_use);
     RUN(server_serves_bags_of_words_without_allocating);
     RUN(server_journal_write_failure_is_not_acknowledged);
     tp_free_dataset(&data);
