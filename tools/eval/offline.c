@@ -1,0 +1,347 @@
+/* hdp-eval-offline: train-then-test accuracy of every method by 10-fold
+ * cross-validation over P permutations, with folds by view (as the paper)
+ * and by instance; optionally a sweep over the feature parameters IW, VS, SL
+ * and V (features recomputed by hdp-dict and hdp-bow). docs/evaluation.md. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "evaldata.h"
+#include "folds.h"
+
+typedef struct cv_result {
+    double mean, std;   /* accuracy over the permutations, fractions */
+    double seconds;     /* wall-clock, all permutations and folds */
+    hdp_status status;  /* HDP_OK, or the first failure */
+} cv_result;
+
+typedef struct cv_job {
+    const ev_data *d;
+    const hdp_config *cfg;
+    uint32_t n_folds, n_perms;
+    uint32_t *fold, *order;   /* [perm][view] */
+    uint32_t *right, *tested; /* [perm * n_folds + fold] */
+    hdp_status *status;
+    uint32_t done;            /* tasks finished, for the progress line */
+    const char *what;
+} cv_job;
+
+static const char *label_of(const ev_data *d, uint32_t v)
+{
+    return d->set.data.categories[d->view_class[v]].label;
+}
+
+/* Teaches the training views of (perm, fold) in the permutation's order. */
+static hdp_status train(const cv_job *j, hdp_model *m, uint32_t p, uint32_t f)
+{
+    const uint32_t *order = j->order + (size_t)p * j->d->n_views, *fold = j->fold + (size_t)p * j->d->n_views;
+    for (uint32_t i = 0; i < j->d->n_views; i++) {
+        uint32_t v = order[i];
+        if (fold[v] == f)
+            continue;
+        hdp_status st = hdp_teach(m, label_of(j->d, v), &j->d->set.views[v]);
+        if (st != HDP_OK)
+            return st;
+    }
+    return HDP_OK;
+}
+
+/* Asks every test view of (perm, fold); a class never taught is a wrong answer. */
+static hdp_status test(cv_job *j, hdp_model *m, uint32_t p, uint32_t f, uint32_t *answer_buf, hdp_real *scores)
+{
+    const uint32_t *fold = j->fold + (size_t)p * j->d->n_views;
+    size_t k = (size_t)p * j->n_folds + f;
+    for (uint32_t v = 0; v < j->d->n_views; v++) {
+        if (fold[v] != f)
+            continue;
+        hdp_answer a = {answer_buf, scores, j->cfg->max_categories, 0, 0};
+        uint32_t truth;
+        hdp_status st = hdp_ask(m, &j->d->set.views[v], &a);
+        if (st != HDP_OK)
+            return st;
+        j->tested[k]++;
+        j->right[k] += hdp_find(m, label_of(j->d, v), &truth) == HDP_OK && truth == a.best;
+    }
+    return HDP_OK;
+}
+
+static void cv_task(void *user, uint32_t k)
+{
+    cv_job *j = user;
+    uint32_t p = k / j->n_folds, f = k % j->n_folds;
+    ev_model em;
+    uint32_t *ranked = calloc(j->cfg->max_categories, sizeof *ranked);
+    hdp_real *scores = calloc(j->cfg->max_categories, sizeof *scores);
+    hdp_status st = ranked && scores ? ev_model_init(&em, j->cfg) : HDP_ERR_NULL;
+    if (st == HDP_OK) {
+        st = train(j, em.m, p, f);
+        if (st == HDP_OK)
+            st = test(j, em.m, p, f, ranked, scores);
+        ev_model_free(&em);
+    }
+    j->status[k] = st;
+    free(ranked);
+    free(scores);
+    uint32_t done = __atomic_add_fetch(&j->done, 1, __ATOMIC_RELAXED);
+    if (ev_progress_on())
+        fprintf(stderr, "\r%s: %u/%u folds   ", j->what, done, j->n_perms * j->n_folds);
+}
+
+static void summarise(const cv_job *j, cv_result *r)
+{
+    double sum = 0, sq = 0;
+    r->status = HDP_OK;
+    for (uint32_t p = 0; p < j->n_perms; p++) {
+        uint32_t right = 0, tested = 0;
+        for (uint32_t f = 0; f < j->n_folds; f++) {
+            size_t k = (size_t)p * j->n_folds + f;
+            right += j->right[k];
+            tested += j->tested[k];
+            if (j->status[k] != HDP_OK && r->status == HDP_OK)
+                r->status = j->status[k];
+        }
+        double acc = tested ? (double)right / tested : 0;
+        sum += acc;
+        sq += acc * acc;
+    }
+    r->mean = sum / j->n_perms;
+    r->std = j->n_perms > 1 ? sqrt(fmax(0, (sq - sum * sum / j->n_perms) / (j->n_perms - 1))) : 0;
+}
+
+/* Cross-validates one method on one split. */
+static int cross_validate(const ev_data *d, const hdp_config *cfg, ev_split split, uint32_t n_folds,
+                          uint32_t n_perms, uint64_t seed, uint32_t jobs, cv_result *r)
+{
+    size_t cells = (size_t)n_perms * n_folds, views = (size_t)n_perms * d->n_views;
+    cv_job j = {d, cfg, n_folds, n_perms, malloc(views * 4 + 4), malloc(views * 4 + 4), calloc(cells, 4),
+                calloc(cells, 4), calloc(cells, sizeof(hdp_status)), 0, ev_method_key(cfg->method)};
+    int rc = j.fold && j.order && j.right && j.tested && j.status ? 0 : -1;
+    for (uint32_t p = 0; rc == 0 && p < n_perms; p++)
+        rc = ev_folds(d, split, n_folds, seed + p, j.fold + (size_t)p * d->n_views,
+                      j.order + (size_t)p * d->n_views);
+    if (rc == 0) {
+        double t0 = ev_now();
+        ev_parallel((uint32_t)cells, jobs, cv_task, &j);
+        r->seconds = ev_now() - t0;
+        summarise(&j, r);
+        if (ev_progress_on())
+            fprintf(stderr, "\r%60s\r", "");
+    }
+    free(j.fold);
+    free(j.order);
+    free(j.right);
+    free(j.tested);
+    free(j.status);
+    return rc;
+}
+
+/* ---- the command --------------------------------------------------------- */
+
+typedef struct offline_opts {
+    ev_options ev;
+    uint32_t folds, perms;
+    int splits;               /* bit 0 by view, bit 1 by instance */
+    const char *json;         /* NULL = none */
+    const char *sweep[4];     /* comma lists of IW, VS, SL, V values; NULL = not swept */
+} offline_opts;
+
+static void usage(void)
+{
+    fprintf(stderr,
+            "usage: hdp-eval-offline --input PATH [options]\n%s"
+            "  --folds F (10)  --permutations P (10)  --splits view,instance (both)\n"
+            "  --json PATH      write {method: {accuracy_view_folds, accuracy_instance_folds, seconds}}\n"
+            "  --sweep-iw LIST --sweep-vs LIST --sweep-sl LIST --sweep-words LIST\n"
+            "                   instead of the method table: one row per value, the other\n"
+            "                   parameters at --iw/--vs/--sl/--words (needs views, not a BoW file)\n",
+            ev_options_usage);
+}
+
+static int parse(int argc, char **argv, offline_opts *o)
+{
+    char err[256];
+    static const char *const sweep_flags[4] = {"--sweep-iw", "--sweep-vs", "--sweep-sl", "--sweep-words"};
+    *o = (offline_opts){.folds = 10, .perms = 10, .splits = 3};
+    ev_options_default(&o->ev);
+    for (int i = 1; i < argc; i++) {
+        int rc = ev_parse_option(&o->ev, argc, argv, &i, err, sizeof err);
+        if (rc < 0) {
+            fprintf(stderr, "hdp-eval-offline: %s\n", err);
+            return -1;
+        }
+        if (rc > 0)
+            continue;
+        if (i + 1 >= argc)
+            return -1;
+        const char *a = argv[i], *v = argv[++i];
+        int known = 0;
+        for (int s = 0; s < 4; s++)
+            if (!strcmp(a, sweep_flags[s]))
+                o->sweep[s] = v, known = 1;
+        if (!strcmp(a, "--folds")) o->folds = (uint32_t)atoi(v), known = 1;
+        if (!strcmp(a, "--permutations")) o->perms = (uint32_t)atoi(v), known = 1;
+        if (!strcmp(a, "--json")) o->json = v, known = 1;
+        if (!strcmp(a, "--splits"))
+            o->splits = (strstr(v, "view") ? 1 : 0) | (strstr(v, "instance") ? 2 : 0), known = 1;
+        if (!known)
+            return -1;
+    }
+    return o->ev.input && o->folds >= 2 && o->perms >= 1 && o->splits ? 0 : -1;
+}
+
+typedef struct method_row {
+    cv_result split[2];
+    int ran;
+} method_row;
+
+static void print_result(FILE *f, const cv_result *r)
+{
+    if (r->status != HDP_OK)
+        fprintf(f, " not run: %s |", hdp_status_str(r->status));
+    else
+        fprintf(f, " %.2f ± %.2f |", 100 * r->mean, 100 * r->std);
+}
+
+static void write_json(const char *path, const method_row *rows)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "hdp-eval-offline: cannot write %s\n", path);
+        return;
+    }
+    fprintf(f, "{");
+    int first = 1;
+    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+        const method_row *r = &rows[m];
+        if (!r->ran || r->split[0].status != HDP_OK)
+            continue;
+        fprintf(f, "%s\n  \"%s\": {\"accuracy_view_folds\": %.6f, \"accuracy_instance_folds\": ", first ? "" : ",",
+                ev_method_key((hdp_method)m), r->split[0].mean);
+        if (r->split[1].status == HDP_OK && r->ran & 2)
+            fprintf(f, "%.6f", r->split[1].mean);
+        else
+            fprintf(f, "null");
+        fprintf(f, ", \"seconds\": %.3f}", r->split[0].seconds);
+        first = 0;
+    }
+    fprintf(f, "\n}\n");
+    fclose(f);
+}
+
+/* Runs the selected methods on the selected splits into rows. */
+static void run_methods(const offline_opts *o, const ev_data *d, method_row rows[HDP_METHOD_COUNT])
+{
+    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+        if (!(o->ev.methods & (1u << m)))
+            continue;
+        hdp_config cfg;
+        ev_config(&o->ev, d, (hdp_method)m, &cfg);
+        for (int s = 0; s < 2; s++)
+            if (o->splits & (1 << s) &&
+                cross_validate(d, &cfg, (ev_split)s, o->folds, o->perms, o->ev.seed, o->ev.jobs,
+                               &rows[m].split[s]) == 0)
+                rows[m].ran |= 1 << s;
+    }
+}
+
+static int method_table(const offline_opts *o, const ev_data *d)
+{
+    method_row rows[HDP_METHOD_COUNT];
+    memset(rows, 0, sizeof rows);
+    run_methods(o, d, rows);
+    printf("\n| method | accuracy %%, folds by view | accuracy %%, folds by instance | seconds, by view | seconds, by "
+           "instance |\n|---|---|---|---|---|\n");
+    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+        if (!rows[m].ran)
+            continue;
+        printf("| %s |", ev_method_key((hdp_method)m));
+        for (int s = 0; s < 2; s++)
+            rows[m].ran & (1 << s) ? print_result(stdout, &rows[m].split[s]) : (void)printf(" - |");
+        for (int s = 0; s < 2; s++)
+            printf(rows[m].ran & (1 << s) ? " %.1f |" : " - |", rows[m].split[s].seconds);
+        printf("\n");
+    }
+    printf("\n(mean ± std over %u permutations of %u-fold cross-validation; wall-clock seconds on %u threads)\n",
+           o->perms, o->folds, o->ev.jobs);
+    if (o->json)
+        write_json(o->json, rows);
+    return 0;
+}
+
+/* One sweep row: features at f, every selected method. */
+static void sweep_row(const offline_opts *o, const ev_features *f)
+{
+    offline_opts p = *o;
+    p.ev.feat = *f;
+    ev_data d;
+    char err[512];
+    double t0 = ev_now();
+    if (ev_load(&p.ev, &d, err, sizeof err) != 0) {
+        printf("| %u | %g | %g | %u | - | features failed: %s | |\n", f->image_width, f->voxel_size_m,
+               f->support_length_m, f->words, err);
+        return;
+    }
+    double feat_s = ev_now() - t0;
+    method_row rows[HDP_METHOD_COUNT];
+    memset(rows, 0, sizeof rows);
+    run_methods(&p, &d, rows);
+    for (int m = 0; m < HDP_METHOD_COUNT; m++)
+        for (int s = 0; s < 2; s++)
+            if (rows[m].ran & (1 << s)) {
+                printf("| %u | %g | %g | %u | %s, by %s |", f->image_width, f->voxel_size_m, f->support_length_m,
+                       f->words, ev_method_key((hdp_method)m), s ? "instance" : "view");
+                print_result(stdout, &rows[m].split[s]);
+                printf(" %.1f | %.1f |\n", rows[m].split[s].seconds, feat_s);
+            }
+    fflush(stdout);
+    ev_free(&d);
+}
+
+static int sweep(const offline_opts *o)
+{
+    if (ev_is_bow(o->ev.input)) {
+        fprintf(stderr, "hdp-eval-offline: the sweep recomputes features: give views, not a BoW file\n");
+        return 2;
+    }
+    printf("\n| IW | VS (m) | SL (m) | V | method, folds | accuracy %% | seconds | features seconds |\n"
+           "|---|---|---|---|---|---|---|---|\n");
+    for (int s = 0; s < 4; s++) {
+        if (!o->sweep[s])
+            continue;
+        char buf[256];
+        snprintf(buf, sizeof buf, "%s", o->sweep[s]);
+        for (char *save = NULL, *v = strtok_r(buf, ",", &save); v; v = strtok_r(NULL, ",", &save)) {
+            ev_features f = o->ev.feat;
+            if (s == 0) f.image_width = (uint32_t)atoi(v);
+            if (s == 1) f.voxel_size_m = atof(v);
+            if (s == 2) f.support_length_m = atof(v);
+            if (s == 3) f.words = (uint32_t)atoi(v);
+            sweep_row(o, &f);
+        }
+    }
+    printf("\n(features seconds include the cached ones at ~0; mean ± std over %u permutations)\n", o->perms);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    offline_opts o;
+    if (parse(argc, argv, &o) != 0) {
+        usage();
+        return 2;
+    }
+    if (o.sweep[0] || o.sweep[1] || o.sweep[2] || o.sweep[3])
+        return sweep(&o);
+    ev_data d;
+    char err[512], about[1024];
+    if (ev_load(&o.ev, &d, err, sizeof err) != 0) {
+        fprintf(stderr, "hdp-eval-offline: %s\n", err);
+        return 1;
+    }
+    ev_describe(&d, about, sizeof about);
+    printf("data: %s\n", about);
+    int rc = method_table(&o, &d);
+    ev_free(&d);
+    return rc;
+}

@@ -1,0 +1,292 @@
+/* hdp-eval-open-ended: the simulated teacher (runtime/teacher/protocol.h)
+ * against every method, N experiments each; experiment e uses seed + e for
+ * the category and view orders, the same for every method. Writes per-
+ * experiment rows, averages, per-answer traces and per-category stored views
+ * as TSV (plotted by tools/eval/plot_open_ended.py). docs/evaluation.md. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "evaldata.h"
+#include "learners.h"
+
+typedef struct answer_row {
+    uint32_t iteration, truth, predicted, learned, correct_so_far;
+} answer_row;
+
+typedef struct category_row {
+    char label[HDP_LABEL_MAX];
+    uint32_t stored, taught, corrections;
+} category_row;
+
+typedef struct experiment {
+    hdp_method method;
+    uint32_t index;
+    tp_result res;
+    hdp_status status;
+    double seconds;
+    answer_row *trace;
+    uint32_t n_trace, cap_trace;
+    category_row *cats;        /* [n_cats] at the end */
+    uint32_t n_cats;
+    hdp_model *m;              /* during the run */
+    const ev_data *d;
+} experiment;
+
+typedef struct oe_job {
+    const ev_options *o;
+    const ev_data *d;
+    experiment *exps;
+    uint32_t n_exps, done;
+} oe_job;
+
+static uint32_t class_index(const ev_data *d, const char *label)
+{
+    for (uint32_t c = 0; c < d->set.data.n_categories; c++)
+        if (strcmp(d->set.data.categories[c].label, label) == 0)
+            return c;
+    return UINT32_MAX;
+}
+
+static void on_answer(void *user, uint32_t iteration, const char *truth, const char *predicted)
+{
+    experiment *x = user;
+    if (x->n_trace == x->cap_trace) {
+        uint32_t cap = x->cap_trace ? 2 * x->cap_trace : 1024;
+        answer_row *p = realloc(x->trace, cap * sizeof *p);
+        if (!p)
+            return;
+        x->trace = p;
+        x->cap_trace = cap;
+    }
+    uint32_t t = class_index(x->d, truth), prev = x->n_trace ? x->trace[x->n_trace - 1].correct_so_far : 0;
+    x->trace[x->n_trace++] = (answer_row){iteration, t, class_index(x->d, predicted), hdp_num_categories(x->m),
+                                          prev + (strcmp(truth, predicted) == 0)};
+}
+
+static void keep_categories(experiment *x)
+{
+    x->n_cats = hdp_num_categories(x->m);
+    x->cats = calloc(x->n_cats + 1, sizeof *x->cats);
+    for (uint32_t i = 0; x->cats && i < x->n_cats; i++) {
+        hdp_category_info info;
+        if (hdp_category(x->m, i, &info) != HDP_OK)
+            continue;
+        x->cats[i] = (category_row){.stored = info.views_stored, .taught = info.views_taught,
+                                    .corrections = info.corrections};
+        snprintf(x->cats[i].label, HDP_LABEL_MAX, "%s", info.label);
+    }
+}
+
+static void run_experiment(void *user, uint32_t k)
+{
+    oe_job *j = user;
+    experiment *x = &j->exps[k];
+    hdp_config cfg;
+    ev_model em;
+    ev_config(j->o, j->d, x->method, &cfg);
+    double t0 = ev_now();
+    x->status = ev_model_init(&em, &cfg);
+    if (x->status == HDP_OK) {
+        tp_inproc p;
+        tp_learner L;
+        x->m = em.m;
+        if (tp_inproc_init(&p, em.m) == 0) {
+            tp_inproc_learner(&p, &L);
+            tp_run(&j->d->set.data, j->o->seed + x->index, &L, on_answer, x, &x->res);
+            if (x->res.stop == TP_STOP_LEARNER_ERROR)
+                x->status = p.last;
+            keep_categories(x);
+        }
+        tp_inproc_free(&p);
+        ev_model_free(&em);
+        x->m = NULL;
+    }
+    x->seconds = ev_now() - t0;
+    uint32_t done = __atomic_add_fetch(&j->done, 1, __ATOMIC_RELAXED);
+    if (ev_progress_on())
+        fprintf(stderr, "\r%u/%u experiments (last: %s #%u, %u categories, %u questions)   ", done, j->n_exps,
+                ev_method_key(x->method), x->index + 1, x->res.learned, x->res.iterations);
+}
+
+/* ---- output -------------------------------------------------------------- */
+
+typedef struct averages {
+    double qci, lc, aic, gca, apa, seconds, max_seconds;
+    uint32_t n, all_learned;
+} averages;
+
+static averages average(const experiment *x, uint32_t n, uint32_t n_classes)
+{
+    averages a = {0};
+    for (uint32_t i = 0; i < n; i++) {
+        if (x[i].status != HDP_OK)
+            continue;
+        a.qci += x[i].res.iterations;
+        a.lc += x[i].res.learned;
+        a.aic += x[i].res.aic;
+        a.gca += x[i].res.gca;
+        a.apa += x[i].res.apa;
+        a.seconds += x[i].seconds;
+        a.max_seconds = x[i].seconds > a.max_seconds ? x[i].seconds : a.max_seconds;
+        a.all_learned += x[i].res.learned == n_classes && x[i].res.stop == TP_STOP_LACK_OF_DATA;
+        a.n++;
+    }
+    if (a.n) {
+        a.qci /= a.n, a.lc /= a.n, a.aic /= a.n, a.gca /= a.n, a.apa /= a.n, a.seconds /= a.n;
+    }
+    return a;
+}
+
+static void print_experiments(const experiment *x, uint32_t n)
+{
+    printf("\n| method | experiment | #QCI | #LC | AIC | GCA %% | APA %% | stop | seconds |\n"
+           "|---|---|---|---|---|---|---|---|---|\n");
+    for (uint32_t i = 0; i < n; i++) {
+        if (x[i].status != HDP_OK) {
+            printf("| %s | %u | not run: %s |||||||\n", ev_method_key(x[i].method), x[i].index + 1,
+                   hdp_status_str(x[i].status));
+            continue;
+        }
+        const tp_result *r = &x[i].res;
+        printf("| %s | %u | %u | %u | %.2f | %.2f | %.2f | %s | %.1f |\n", ev_method_key(x[i].method), x[i].index + 1,
+               r->iterations, r->learned, r->aic, 100 * r->gca, 100 * r->apa, tp_stop_str(r->stop), x[i].seconds);
+    }
+}
+
+static void print_averages(const experiment *x, uint32_t n_exps, uint32_t per_method, uint32_t n_classes,
+                           const char *json)
+{
+    FILE *f = json ? fopen(json, "w") : NULL;
+    if (json && !f)
+        fprintf(stderr, "hdp-eval-open-ended: cannot write %s\n", json);
+    printf("\n| method | #QCI | #LC (of %u) | all learned | AIC | GCA %% | APA %% | seconds per experiment, mean / max "
+           "|\n|---|---|---|---|---|---|---|---|\n",
+           n_classes);
+    int first = 1;
+    for (uint32_t i = 0; i < n_exps; i += per_method) {
+        averages a = average(x + i, per_method, n_classes);
+        if (!a.n)
+            continue;
+        printf("| %s | %.1f | %.1f | %u/%u | %.2f | %.2f | %.2f | %.1f / %.1f |\n", ev_method_key(x[i].method), a.qci,
+               a.lc, a.all_learned, a.n, a.aic, 100 * a.gca, 100 * a.apa, a.seconds, a.max_seconds);
+        if (f)
+            fprintf(f, "%s\n  \"%s\": {\"LC\": %.4f, \"QCI\": %.2f, \"AIC\": %.4f, \"GCA\": %.6f, \"APA\": %.6f}",
+                    first ? "{" : ",", ev_method_key(x[i].method), a.lc, a.qci, a.aic, a.gca, a.apa);
+        first = 0;
+    }
+    if (f) {
+        fprintf(f, "%s\n}\n", first ? "{" : "");
+        fclose(f);
+    }
+}
+
+static FILE *open_out(const char *dir, const char *name, const char *header)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "w");
+    if (!f)
+        fprintf(stderr, "hdp-eval-open-ended: cannot write %s\n", path);
+    else
+        fputs(header, f);
+    return f;
+}
+
+static void write_tables(const char *dir, const ev_data *d, const experiment *x, uint32_t n)
+{
+    FILE *e = open_out(dir, "open_ended_experiments.tsv",
+                       "method\texperiment\tstop\tQCI\tLC\tAIC\tGCA\tAPA\tseconds\ttrace_hash\n");
+    FILE *t = open_out(dir, "open_ended_trace.tsv", "method\texperiment\titeration\ttruth\tpredicted\tlearned\tgca\n");
+    FILE *c = open_out(dir, "open_ended_categories.tsv",
+                       "method\texperiment\tcategory\tviews_stored\tviews_taught\tcorrections\n");
+    const tp_category *cats = d->set.data.categories;
+    for (uint32_t i = 0; e && t && c && i < n; i++) {
+        const char *key = ev_method_key(x[i].method);
+        if (x[i].status != HDP_OK)
+            continue;
+        fprintf(e, "%s\t%u\t%s\t%u\t%u\t%.4f\t%.6f\t%.6f\t%.3f\t%016llx\n", key, x[i].index + 1,
+                tp_stop_str(x[i].res.stop), x[i].res.iterations, x[i].res.learned, x[i].res.aic, x[i].res.gca,
+                x[i].res.apa, x[i].seconds, (unsigned long long)x[i].res.trace_hash);
+        for (uint32_t k = 0; k < x[i].n_trace; k++) {
+            const answer_row *r = &x[i].trace[k];
+            fprintf(t, "%s\t%u\t%u\t%s\t%s\t%u\t%.5f\n", key, x[i].index + 1, r->iteration, cats[r->truth].label,
+                    r->predicted < d->set.data.n_categories ? cats[r->predicted].label : "?", r->learned,
+                    (double)r->correct_so_far / r->iteration);
+        }
+        for (uint32_t k = 0; x[i].cats && k < x[i].n_cats; k++)
+            fprintf(c, "%s\t%u\t%s\t%u\t%u\t%u\n", key, x[i].index + 1, x[i].cats[k].label, x[i].cats[k].stored,
+                    x[i].cats[k].taught, x[i].cats[k].corrections);
+    }
+    if (e) fclose(e);
+    if (t) fclose(t);
+    if (c) fclose(c);
+}
+
+/* ---- the command --------------------------------------------------------- */
+
+static int parse(int argc, char **argv, ev_options *o, uint32_t *n_exps, const char **json)
+{
+    char err[256];
+    ev_options_default(o);
+    for (int i = 1; i < argc; i++) {
+        int rc = ev_parse_option(o, argc, argv, &i, err, sizeof err);
+        if (rc < 0)
+            fprintf(stderr, "hdp-eval-open-ended: %s\n", err);
+        if (rc < 0 || (rc == 0 && i + 1 >= argc))
+            return -1;
+        if (rc > 0)
+            continue;
+        if (!strcmp(argv[i], "--experiments"))
+            *n_exps = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--json"))
+            *json = argv[++i];
+        else
+            return -1;
+    }
+    return o->input && *n_exps >= 1 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    ev_options o;
+    uint32_t per_method = 10, n = 0;
+    const char *json = NULL;
+    if (parse(argc, argv, &o, &per_method, &json) != 0) {
+        fprintf(stderr, "usage: hdp-eval-open-ended --input PATH [options]\n%s"
+                        "  --experiments N  per method (default 10); experiment e uses seed + e - 1\n"
+                        "  --json PATH      write {method: {LC, QCI, AIC, GCA, APA}} (averages)\n"
+                        "  writes open_ended_{experiments,trace,categories}.tsv into --out\n",
+                ev_options_usage);
+        return 2;
+    }
+    ev_data d;
+    char err[512], about[1024];
+    if (ev_load(&o, &d, err, sizeof err) != 0) {
+        fprintf(stderr, "hdp-eval-open-ended: %s\n", err);
+        return 1;
+    }
+    ev_describe(&d, about, sizeof about);
+    printf("data: %s\n", about);
+    experiment *x = calloc((size_t)HDP_METHOD_COUNT * per_method, sizeof *x);
+    for (int m = 0; x && m < HDP_METHOD_COUNT; m++)
+        for (uint32_t e = 0; o.methods & (1u << m) && e < per_method; e++)
+            x[n++] = (experiment){.method = (hdp_method)m, .index = e, .d = &d};
+    oe_job j = {&o, &d, x, n, 0};
+    ev_parallel(n, o.jobs, run_experiment, &j);
+    if (ev_progress_on())
+        fprintf(stderr, "\n");
+    print_experiments(x, n);
+    print_averages(x, n, per_method, d.set.data.n_categories, json);
+    write_tables(o.out, &d, x, n);
+    printf("\n(experiment e: category and view orders from seed %llu + e - 1, the same for every method; "
+           "seconds are wall-clock with %u experiments in parallel)\n",
+           (unsigned long long)o.seed, o.jobs);
+    for (uint32_t i = 0; i < n; i++) {
+        free(x[i].trace);
+        free(x[i].cats);
+    }
+    free(x);
+    ev_free(&d);
+    return 0;
+}
