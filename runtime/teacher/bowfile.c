@@ -98,6 +98,7 @@ static char *field(char *line, int i)
 
 typedef struct row {
     char label[HDP_LABEL_MAX];
+    char *instance;
     uint32_t first, n; /* words in the shared arrays */
     uint32_t category;
 } row;
@@ -134,7 +135,9 @@ static int add_row(reader *r, char *line, char *err, size_t err_bytes)
         return -1;
     }
     strcpy(copy, cls);
-    char *words = field(cls + strlen(cls) + 1, 2);
+    char *instance = cls + strlen(cls) + 1;
+    char *words = field(instance, 2);
+    instance[strcspn(instance, "\t")] = '\0';
     uint32_t words_cap = r->cap_words, words_need = r->n_words + 4096;
     if (!words || grow((void **)&r->rows, &r->cap_rows, r->n_rows + 1, sizeof *r->rows) ||
         grow((void **)&r->ids, &words_cap, words_need, sizeof *r->ids) ||
@@ -144,12 +147,16 @@ static int add_row(reader *r, char *line, char *err, size_t err_bytes)
     }
     row *w = &r->rows[r->n_rows];
     strcpy(w->label, copy);
+    if (!(w->instance = strdup(instance))) {
+        snprintf(err, err_bytes, "row %u: out of memory", r->n_rows + 1);
+        return -1;
+    }
     w->first = r->n_words;
+    r->n_rows++;
     if (tp_parse_words(words, r->ids + w->first, r->counts + w->first, 4096, &w->n, err,
                        err_bytes) != 0)
         return -1;
     r->n_words += w->n;
-    r->n_rows++;
     return 0;
 }
 
@@ -184,7 +191,8 @@ static int group(reader *r, tp_owned_dataset *out)
     uint32_t C = 0;
     out->categories = calloc(r->n_rows ? r->n_rows : 1, sizeof *out->categories);
     out->views = calloc(r->n_rows ? r->n_rows : 1, sizeof *out->views);
-    if (!out->categories || !out->views)
+    out->instances = calloc(r->n_rows ? r->n_rows : 1, sizeof *out->instances);
+    if (!out->categories || !out->views || !out->instances)
         return -1;
     for (uint32_t i = 0; i < r->n_rows; i++) {
         uint32_t c = 0;
@@ -200,9 +208,12 @@ static int group(reader *r, tp_owned_dataset *out)
         out->categories[c].views = out->views + at;
         uint32_t k = 0;
         for (uint32_t i = 0; i < r->n_rows; i++)
-            if (r->rows[i].category == c)
+            if (r->rows[i].category == c) {
+                out->instances[at + k] = r->rows[i].instance;
+                r->rows[i].instance = NULL;
                 out->views[at + k++] =
                     (hdp_bow){r->ids + r->rows[i].first, r->counts + r->rows[i].first, r->rows[i].n};
+            }
         at += k;
     }
     out->data = (tp_dataset){C, out->categories};
@@ -219,6 +230,8 @@ int tp_read_dataset(const char *path, tp_owned_dataset *out, char *err, size_t e
         snprintf(err, err_bytes, "%s: out of memory", path);
     out->ids = r.ids;
     out->counts = r.counts;
+    for (uint32_t i = 0; i < r.n_rows; i++)
+        free(r.rows[i].instance);
     free(r.rows);
     if (rc != 0)
         tp_free_dataset(out);
@@ -227,6 +240,12 @@ int tp_read_dataset(const char *path, tp_owned_dataset *out, char *err, size_t e
 
 void tp_free_dataset(tp_owned_dataset *d)
 {
+    uint32_t n = 0;
+    for (uint32_t c = 0; d->categories && c < d->data.n_categories; c++)
+        n += d->categories[c].n_views;
+    for (uint32_t i = 0; d->instances && i < n; i++)
+        free(d->instances[i]);
+    free(d->instances);
     free(d->categories);
     free(d->views);
     free(d->ids);

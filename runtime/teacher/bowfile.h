@@ -23,6 +23,7 @@ typedef struct tp_owned_dataset {
     tp_dataset data;
     tp_category *categories;
     hdp_bow *views;          /* all views, category by category */
+    char **instances;        /* [views] each view's instance column ("" when empty) */
     uint32_t *ids;           /* all words */
     hdp_real *counts;
 } tp_owned_dataset;

@@ -23,7 +23,7 @@ static uint64_t next_random(uint64_t *state)
     return z ^ (z >> 31);
 }
 
-static void shuffle(uint32_t *a, uint32_t n, uint64_t *rng)
+void tp_shuffle(uint32_t *a, uint32_t n, uint64_t *rng)
 {
     for (uint32_t i = 0; i < n; i++)
         a[i] = i;
@@ -68,12 +68,12 @@ static int alloc_run(run *r, const tp_dataset *d, uint64_t *rng)
     r->window = calloc((size_t)TP_WINDOW_FACTOR * C, 1);
     if (!r->order || !r->views || !r->next_view || !r->asked || !r->right || !r->window)
         return -1;
-    shuffle(r->order, C, rng);
+    tp_shuffle(r->order, C, rng);
     for (uint32_t c = 0; c < C; c++) {
         r->views[c] = calloc(d->categories[c].n_views ? d->categories[c].n_views : 1, sizeof(uint32_t));
         if (!r->views[c])
             return -1;
-        shuffle(r->views[c], d->categories[c].n_views, rng);
+        tp_shuffle(r->views[c], d->categories[c].n_views, rng);
     }
     return 0;
 }

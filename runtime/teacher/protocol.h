@@ -55,6 +55,9 @@ typedef enum tp_stop {
 
 const char *tp_stop_str(tp_stop s);
 
+/* a[i] = a seeded permutation of 0..n-1 (splitmix64; the protocol's orders). */
+void tp_shuffle(uint32_t *a, uint32_t n, uint64_t *rng);
+
 /* Called after each answer (NULL: not called). */
 typedef void (*tp_answer_fn)(void *user, uint32_t iteration, const char *truth,
                              const char *predicted);
