@@ -1,0 +1,514 @@
+/* The evaluation (issue 7): folds, the simulated teacher's rules and metrics
+ * on scripted learners, identical orders for every learner, reading BoW
+ * files, user manifests and class folders, unknown instances, and both tools
+ * end to end on a small separable task. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "../check.h"
+#include "evaldata.h"
+#include "folds.h"
+#include "hdp/features.h"
+#include "protocol.h"
+
+static char tmp[256];
+
+static void path_in_tmp(char *out, size_t bytes, const char *name)
+{
+    snprintf(out, bytes, "%s/%s", tmp, name);
+}
+
+/* A BoW TSV of `classes` x `instances` x `views`, class c's views drawn from
+ * its own 6 of 60 words (separable); instance "" for the views of instance
+ * `unknown_instance` (-1: none). */
+static void write_bow(const char *path, uint32_t classes, uint32_t instances, uint32_t views, int unknown_instance)
+{
+    FILE *f = fopen(path, "w");
+    uint64_t s = 7;
+    fprintf(f, "# hdp-bow 1\twords 60\tdict 0\tiw 8\tvs 0.03\tsl 0.1\nview_id\tclass\tinstance\tkeypoints\twords\n");
+    for (uint32_t c = 0; c < classes; c++)
+        for (uint32_t i = 0; i < instances; i++)
+            for (uint32_t v = 0; v < views; v++) {
+                fprintf(f, "c%u_%u_%u\tclass%u\t", c, i, v, c);
+                if ((int)i != unknown_instance)
+                    fprintf(f, "class%u_%03u", c, i);
+                fprintf(f, "\t30\t");
+                for (uint32_t w = 0; w < 6; w++) {
+                    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+                    fprintf(f, "%s%u:%u", w ? " " : "", c * 6 + w, 1 + (unsigned)((s >> 33) % 9));
+                }
+                fprintf(f, "\n");
+            }
+    fclose(f);
+}
+
+static int load_bow(const char *name, uint32_t classes, uint32_t instances, uint32_t views, int unknown,
+                    ev_data *d)
+{
+    char path[512], err[256];
+    ev_options o;
+    ev_options_default(&o);
+    path_in_tmp(path, sizeof path, name);
+    write_bow(path, classes, instances, views, unknown);
+    o.input = path;
+    return ev_load(&o, d, err, sizeof err);
+}
+
+/* ---- folds ---------------------------------------------------------------- */
+
+static void folds_by_instance_keep_each_instance_on_one_side(void)
+{
+    ev_data d;
+    CHECK(load_bow("inst.tsv", 3, 12, 4, -1, &d) == 0);
+    uint32_t *fold = calloc(d.n_views, 4), *order = calloc(d.n_views, 4), *inst_fold = calloc(d.n_instances, 4);
+    for (uint64_t seed = 1; seed <= 5; seed++) {
+        CHECK(ev_folds(&d, EV_BY_INSTANCE, 10, seed, fold, order) == 0);
+        for (uint32_t i = 0; i < d.n_instances; i++)
+            inst_fold[i] = UINT32_MAX;
+        for (uint32_t v = 0; v < d.n_views; v++) {
+            uint32_t *f = &inst_fold[d.view_instance[v]];
+            CHECK_MSG(*f == UINT32_MAX || *f == fold[v], "instance %u in folds %u and %u", d.view_instance[v], *f,
+                      fold[v]);
+            *f = fold[v];
+        }
+        /* every class keeps training views in every fold (12 instances over 10 folds) */
+        for (uint32_t f = 0; f < 10; f++)
+            for (uint32_t c = 0; c < 3; c++) {
+                uint32_t train = 0;
+                for (uint32_t v = 0; v < d.n_views; v++)
+                    train += d.view_class[v] == c && fold[v] != f;
+                CHECK(train > 0);
+            }
+    }
+    free(fold);
+    free(order);
+    free(inst_fold);
+    ev_free(&d);
+}
+
+static void folds_by_view_test_every_view_once_per_permutation(void)
+{
+    ev_data d;
+    CHECK(load_bow("view.tsv", 3, 4, 9, -1, &d) == 0);
+    uint32_t *fold = calloc(d.n_views, 4), *order = calloc(d.n_views, 4), *seen = calloc(d.n_views, 4);
+    uint32_t size[10] = {0};
+    CHECK(ev_folds(&d, EV_BY_VIEW, 10, 3, fold, order) == 0);
+    for (uint32_t v = 0; v < d.n_views; v++) {
+        CHECK(fold[v] < 10);
+        size[fold[v]]++;
+        seen[order[v]]++;
+    }
+    for (uint32_t v = 0; v < d.n_views; v++)
+        CHECK_MSG(seen[v] == 1, "view %u taught %u times per fold pass", v, seen[v]);
+    uint32_t lo = UINT32_MAX, hi = 0;
+    for (int f = 0; f < 10; f++)
+        lo = size[f] < lo ? size[f] : lo, hi = size[f] > hi ? size[f] : hi;
+    CHECK_MSG(hi - lo <= 1, "fold sizes %u..%u", lo, hi);
+    free(fold);
+    free(order);
+    free(seen);
+    ev_free(&d);
+}
+
+static void folds_are_a_function_of_the_seed(void)
+{
+    ev_data d;
+    CHECK(load_bow("seed.tsv", 3, 5, 6, -1, &d) == 0);
+    uint32_t n = d.n_views, *a = calloc(n, 4), *b = calloc(n, 4), *oa = calloc(n, 4), *ob = calloc(n, 4);
+    CHECK(ev_folds(&d, EV_BY_INSTANCE, 10, 9, a, oa) == 0 && ev_folds(&d, EV_BY_INSTANCE, 10, 9, b, ob) == 0);
+    CHECK(memcmp(a, b, n * 4) == 0 && memcmp(oa, ob, n * 4) == 0);
+    CHECK(ev_folds(&d, EV_BY_INSTANCE, 10, 10, b, ob) == 0);
+    CHECK(memcmp(a, b, n * 4) != 0 && memcmp(oa, ob, n * 4) != 0);
+    free(a), free(b), free(oa), free(ob);
+    ev_free(&d);
+}
+
+static void unknown_instances_are_their_own_and_reported(void)
+{
+    ev_data d;
+    char about[1024];
+    CHECK(load_bow("unknown.tsv", 2, 3, 4, 1, &d) == 0); /* instance 1 of each class unnamed */
+    CHECK(d.n_views == 24);
+    CHECK(d.unknown_instances == 8);
+    CHECK_MSG(d.n_instances == 2 * 2 + 8, "%u instances", d.n_instances);
+    ev_describe(&d, about, sizeof about);
+    CHECK_MSG(strstr(about, "8 views have no instance") != NULL, "%s", about);
+    ev_free(&d);
+}
+
+/* ---- the simulated teacher on scripted learners --------------------------- */
+
+typedef struct script {
+    const tp_dataset *data;
+    int mode;                 /* 0 always right, 1 always wrong, 2 wrong twice after each new category,
+                                 3 right on the first category only */
+    uint32_t since_new;       /* answers since the last new category */
+    uint32_t first;           /* the first category taught */
+    uint32_t learned;
+    uint32_t stored[64];      /* teaches and corrections per category */
+    uint32_t intro[64];       /* introduction order */
+    const hdp_bow *shown[64][256]; /* views shown per category, in order */
+    uint32_t n_shown[64];
+} script;
+
+static uint32_t category_of(const script *s, const hdp_bow *v)
+{
+    for (uint32_t c = 0; c < s->data->n_categories; c++) {
+        const tp_category *cat = &s->data->categories[c];
+        if (v >= cat->views && v < cat->views + cat->n_views)
+            return c;
+    }
+    return UINT32_MAX;
+}
+
+static void show(script *s, uint32_t c, const hdp_bow *v)
+{
+    if (s->n_shown[c] < 256)
+        s->shown[c][s->n_shown[c]++] = v;
+}
+
+static int s_teach(void *user, const char *label, const hdp_bow *v)
+{
+    script *s = user;
+    uint32_t c = category_of(s, v);
+    (void)label;
+    if (s->stored[c] == 0) {
+        s->intro[s->learned++] = c;
+        s->since_new = 0;
+    }
+    s->stored[c]++;
+    show(s, c, v);
+    return 0;
+}
+
+static int s_correct(void *user, const char *label, const hdp_bow *v)
+{
+    script *s = user;
+    (void)label;
+    s->stored[category_of(s, v)]++;
+    return 0;
+}
+
+static int s_ask(void *user, const hdp_bow *v, char best[HDP_LABEL_MAX])
+{
+    script *s = user;
+    uint32_t c = category_of(s, v);
+    int right = s->mode == 0 || (s->mode == 2 && s->since_new >= 2) || (s->mode == 3 && c == s->intro[0]);
+    show(s, c, v);
+    s->since_new++;
+    snprintf(best, HDP_LABEL_MAX, "%s", right ? s->data->categories[c].label : "nothing");
+    return 0;
+}
+
+static int s_stored(void *user, double *mean)
+{
+    script *s = user;
+    uint32_t total = 0;
+    for (uint32_t c = 0; c < s->learned; c++)
+        total += s->stored[s->intro[c]];
+    *mean = s->learned ? (double)total / s->learned : 0;
+    return 0;
+}
+
+/* C categories of n views each (the views' words are never read by the script). */
+typedef struct fake {
+    tp_category cats[8];
+    hdp_bow views[8][200];
+    tp_dataset data;
+} fake;
+
+static void fake_make(fake *f, uint32_t C, uint32_t n)
+{
+    memset(f, 0, sizeof *f);
+    for (uint32_t c = 0; c < C; c++) {
+        snprintf(f->cats[c].label, HDP_LABEL_MAX, "cat%u", c);
+        f->cats[c].n_views = n;
+        f->cats[c].views = f->views[c];
+    }
+    f->data = (tp_dataset){C, f->cats};
+}
+
+static script *run_script(const fake *f, int mode, uint64_t seed, tp_result *r)
+{
+    script *s = calloc(1, sizeof *s);
+    s->data = &f->data;
+    s->mode = mode;
+    tp_learner L = {s, s_teach, s_correct, s_ask, s_stored};
+    if (tp_run(&f->data, seed, &L, NULL, NULL, r) != 0) {
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+static fake F;
+
+static void teacher_always_right_learns_all_in_n_questions_each(void)
+{
+    fake_make(&F, 6, 40);
+    tp_result r;
+    script *s = run_script(&F, 0, 1, &r);
+    CHECK(s != NULL);
+    free(s);
+    CHECK_MSG(r.stop == TP_STOP_LACK_OF_DATA, "%s", tp_stop_str(r.stop));
+    CHECK(r.learned == 6);
+    CHECK_MSG(r.iterations == 1 + 2 + 3 + 4 + 5 + 6, "%u iterations, want 21 (n per n-th category)", r.iterations);
+    CHECK(r.teaches == 18 && r.gca == 1.0 && r.apa == 1.0 && r.aic == 3.0);
+}
+
+static void teacher_always_wrong_stops_at_the_breakpoint(void)
+{
+    fake_make(&F, 3, 150);
+    tp_result r;
+    script *s = run_script(&F, 1, 1, &r);
+    CHECK(s != NULL);
+    free(s);
+    CHECK_MSG(r.stop == TP_STOP_BREAKPOINT, "%s", tp_stop_str(r.stop));
+    CHECK(r.learned == 1);
+    CHECK_MSG(r.iterations == 3 + 100, "%u iterations, want a full window of 3 then 100", r.iterations);
+    CHECK(r.gca == 0.0 && r.aic == 3.0 + 103.0);
+}
+
+/* Wrong twice after each new category, then right: the sliding window of 3n
+ * drops the wrong answers (n = 1: after 5 questions, n = 2: 7); a window of
+ * every answer since the category would need 7 for n = 1, and a threshold of
+ * 2/3 or less would pass at 6 for n >= 2. */
+static void teacher_window_and_threshold_pinned(void)
+{
+    fake_make(&F, 4, 60);
+    tp_result r;
+    script *s = run_script(&F, 2, 2, &r);
+    CHECK(s != NULL);
+    free(s);
+    CHECK(r.stop == TP_STOP_LACK_OF_DATA && r.learned == 4);
+    CHECK_MSG(r.iterations == 5 + 7 + 7 + 7, "%u iterations, want 26", r.iterations);
+    CHECK(r.correct == 26 - 8);
+}
+
+/* Right on the first category only: 1 question, then alternating right and
+ * wrong until the breakpoint (window 6 + 100). By hand: 107 questions, 54
+ * right; GCA 54/107; APA (54/54 + 0/53) / 2; AIC (3 + (3 + 53)) / 2. */
+static void teacher_metrics_equal_hand_computed_values(void)
+{
+    fake_make(&F, 2, 150);
+    tp_result r;
+    script *s = run_script(&F, 3, 4, &r);
+    CHECK(s != NULL);
+    free(s);
+    CHECK_MSG(r.stop == TP_STOP_BREAKPOINT && r.learned == 2, "%s, %u", tp_stop_str(r.stop), r.learned);
+    CHECK_MSG(r.iterations == 107 && r.correct == 54, "%u iterations, %u right", r.iterations, r.correct);
+    CHECK(fabs(r.gca - 54.0 / 107.0) < 1e-12);
+    CHECK(fabs(r.apa - 0.5) < 1e-12);
+    CHECK(fabs(r.aic - 29.5) < 1e-12);
+}
+
+static int is_prefix(const hdp_bow *const *a, uint32_t na, const hdp_bow *const *b, uint32_t nb)
+{
+    uint32_t n = na < nb ? na : nb;
+    return memcmp(a, b, n * sizeof *a) == 0;
+}
+
+/* Two learners that behave differently see the categories in the same order
+ * and each category's views in the same order (one a prefix of the other). */
+static void teacher_orders_identical_for_every_learner(void)
+{
+    fake_make(&F, 6, 60);
+    tp_result r1, r2, r3;
+    script *a = run_script(&F, 0, 11, &r1), *b = run_script(&F, 2, 11, &r2), *c = run_script(&F, 0, 12, &r3);
+    CHECK(a && b && c);
+    CHECK(r1.iterations != r2.iterations);
+    CHECK(memcmp(a->intro, b->intro, sizeof a->intro) == 0);
+    for (uint32_t k = 0; k < 6; k++)
+        CHECK_MSG(is_prefix(a->shown[k], a->n_shown[k], b->shown[k], b->n_shown[k]), "category %u", k);
+    int differs = memcmp(a->intro, c->intro, sizeof a->intro) != 0;
+    for (uint32_t k = 0; k < 6; k++)
+        differs |= !is_prefix(a->shown[k], a->n_shown[k], c->shown[k], c->n_shown[k]);
+    CHECK(differs);
+    free(a), free(b), free(c);
+}
+
+/* ---- manifests and folders (real PCD files through hdp-dict and hdp-bow) -- */
+
+/* A partial view of a box (class 0) or a sphere (class 1), ~1 cm spacing, 0.3 m. */
+static void write_shape(const char *path, int shape, int k, int binary, int colour)
+{
+    size_t cap = 4000, n = 0;
+    hdp_cloud c = {calloc(cap * 3, sizeof(float)), colour ? calloc(cap * 3, 1) : NULL, 0, {0, 0, 0}};
+    for (int i = 0; i < 30; i++)
+        for (int j = 0; j < 30; j++)
+            for (int face = 0; face < 3 && n < cap; face++) {
+                float u = 0.01f * (float)i, v = 0.01f * (float)j, *p = &c.xyz[3 * n];
+                if (shape == 0) {
+                    float q[3][3] = {{u, v, 0}, {u, 0, v}, {0, u, v}};
+                    memcpy(p, q[face], sizeof q[face]);
+                } else if (face == 0) {
+                    float th = 3.14159f * (float)i / 30, ph = 3.14159f * (float)j / 30;
+                    p[0] = 0.15f * sinf(th) * cosf(ph), p[1] = 0.15f * sinf(th) * sinf(ph), p[2] = 0.15f * cosf(th);
+                } else
+                    continue;
+                p[2] += 1.0f + 0.001f * (float)k;
+                if (colour)
+                    c.rgb[3 * n] = (uint8_t)(40 * face);
+                n++;
+            }
+    c.n = n;
+    hdp_pcd_write(path, &c, binary);
+    free(c.xyz);
+    free(c.rgb);
+}
+
+static int features_options(ev_options *o, const char *input, const char *work)
+{
+    ev_options_default(o);
+    o->input = input;
+    o->work = work;
+    o->tools = TOOLS_DIR;
+    o->feat.words = 6;
+    o->jobs = 1;
+    return 0;
+}
+
+static void reads_a_user_manifest_ascii_binary_colour(void)
+{
+    char dir[512], man[512], work[512], p[600], err[512];
+    path_in_tmp(dir, sizeof dir, "clouds");
+    path_in_tmp(man, sizeof man, "clouds/mine.tsv");
+    path_in_tmp(work, sizeof work, "work1");
+    mkdir(dir, 0777);
+    FILE *f = fopen(man, "w");
+    fprintf(f, "# my own recordings\nclass\tinstance\tpath\n");
+    for (int k = 0; k < 6; k++) {
+        snprintf(p, sizeof p, "%s/v%d.pcd", dir, k);
+        write_shape(p, k % 2, k, k % 3 == 0, k % 2 == 0);
+        fprintf(f, "%s\t%s\tv%d.pcd\n", k % 2 ? "ball" : "box", k < 4 ? (k % 2 ? "ball_a" : "box_a") : "", k);
+    }
+    fclose(f);
+    ev_options o;
+    ev_data d;
+    features_options(&o, man, work);
+    int rc = ev_load(&o, &d, err, sizeof err);
+    CHECK_MSG(rc == 0, "%s", err);
+    CHECK(d.set.data.n_categories == 2 && d.n_views == 6);
+    CHECK_MSG(d.unknown_instances == 2 && d.n_instances == 4, "%u unknown, %u instances", d.unknown_instances,
+              d.n_instances);
+    CHECK(d.vocab == 6);
+    for (uint32_t v = 0; v < d.n_views; v++)
+        CHECK(d.set.views[v].n > 0);
+    ev_free(&d);
+}
+
+static void reads_a_class_folder(void)
+{
+    char root[512], p[700], err[512], work[512];
+    path_in_tmp(root, sizeof root, "folder");
+    path_in_tmp(work, sizeof work, "work2");
+    mkdir(root, 0777);
+    const char *cls[2] = {"box", "ball"};
+    for (int c = 0; c < 2; c++) {
+        snprintf(p, sizeof p, "%s/%s", root, cls[c]);
+        mkdir(p, 0777);
+        for (int k = 0; k < 3; k++) {
+            snprintf(p, sizeof p, "%s/%s/view%d.pcd", root, cls[c], k);
+            write_shape(p, c, k, k == 1, k == 2);
+        }
+    }
+    snprintf(p, sizeof p, "%s/box/notes.txt", root);
+    fclose(fopen(p, "w"));
+    ev_options o;
+    ev_data d;
+    features_options(&o, root, work);
+    int rc = ev_load(&o, &d, err, sizeof err);
+    CHECK_MSG(rc == 0, "%s", err);
+    CHECK_MSG(d.set.data.n_categories == 2 && d.n_views == 6, "%u classes, %u views", d.set.data.n_categories,
+              d.n_views);
+    CHECK(strcmp(d.set.data.categories[0].label, "ball") == 0);
+    CHECK(d.unknown_instances == 6 && d.n_instances == 6);
+    ev_free(&d);
+}
+
+/* ---- the tools end to end -------------------------------------------------- */
+
+static int run(const char *cmd)
+{
+    char full[2048];
+    snprintf(full, sizeof full, "%s >%s/tool.log 2>&1", cmd, tmp);
+    return system(full);
+}
+
+static void offline_tool_separable_task_is_learned(void)
+{
+    char bow[512], json[512], cmd[1600], buf[4096] = "";
+    path_in_tmp(bow, sizeof bow, "sep.tsv");
+    path_in_tmp(json, sizeof json, "offline.json");
+    write_bow(bow, 3, 10, 4, -1);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods local_hdp,bow --permutations 2 --json %s",
+             TOOLS_DIR, bow, json);
+    CHECK(run(cmd) == 0);
+    FILE *f = fopen(json, "r");
+    CHECK(f != NULL);
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    double view = 0, inst = 0;
+    const char *p = strstr(buf, "\"local_hdp\"");
+    CHECK_MSG(p && sscanf(strstr(p, "view_folds\": ") + 13, "%lf", &view) == 1 &&
+                  sscanf(strstr(p, "instance_folds\": ") + 17, "%lf", &inst) == 1,
+              "%s", buf);
+    CHECK_MSG(view > 0.95 && inst > 0.95, "accuracy %.3f / %.3f on a separable task", view, inst);
+}
+
+static void open_ended_tool_learns_every_category_and_writes_traces(void)
+{
+    char bow[512], json[512], cmd[1600], buf[4096] = "", trace[512];
+    path_in_tmp(bow, sizeof bow, "sep5.tsv");
+    path_in_tmp(json, sizeof json, "open.json");
+    path_in_tmp(trace, sizeof trace, "open_ended_trace.tsv");
+    write_bow(bow, 5, 4, 5, -1);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-open-ended --input %s --methods local_hdp --experiments 3 --out %s --json %s",
+             TOOLS_DIR, bow, tmp, json);
+    CHECK(run(cmd) == 0);
+    FILE *f = fopen(json, "r");
+    CHECK(f != NULL);
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    double lc = 0;
+    const char *p = strstr(buf, "\"LC\": ");
+    CHECK_MSG(p && sscanf(p + 6, "%lf", &lc) == 1 && lc == 5.0, "%s", buf);
+    f = fopen(trace, "r");
+    CHECK(f != NULL);
+    uint32_t lines = 0;
+    while (fgets(buf, sizeof buf, f))
+        lines++;
+    fclose(f);
+    CHECK_MSG(lines >= 1 + 3 * (1 + 2 + 3 + 4 + 5), "%u trace lines", lines); /* at least n questions per category */
+}
+
+int main(void)
+{
+    snprintf(tmp, sizeof tmp, "/tmp/hdp-eval-test-XXXXXX");
+    if (!mkdtemp(tmp))
+        return 1;
+    RUN(folds_by_instance_keep_each_instance_on_one_side);
+    RUN(folds_by_view_test_every_view_once_per_permutation);
+    RUN(folds_are_a_function_of_the_seed);
+    RUN(unknown_instances_are_their_own_and_reported);
+    RUN(teacher_always_right_learns_all_in_n_questions_each);
+    RUN(teacher_always_wrong_stops_at_the_breakpoint);
+    RUN(teacher_window_and_threshold_pinned);
+    RUN(teacher_metrics_equal_hand_computed_values);
+    RUN(teacher_orders_identical_for_every_learner);
+    RUN(reads_a_user_manifest_ascii_binary_colour);
+    RUN(reads_a_class_folder);
+    RUN(offline_tool_separable_task_is_learned);
+    RUN(open_ended_tool_learns_every_category_and_writes_traces);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
+    if (system(cmd) != 0)
+        printf("note: could not remove %s\n", tmp);
+    CHECK_EXIT();
+}

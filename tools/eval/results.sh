@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# `make results`: every evaluation of docs/results.md on the default dataset
+# (data/views, rendered by `make dataset`), then docs/results.md itself.
+# Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 2),
+# RESULTS_ABLATION_PERMUTATIONS (offline ablations and sweep, default 1),
+# RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2).
+# RESULTS_RESUME=1 keeps the steps already done in build/eval/results.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+B=${BUILD:-build}
+OUT=$B/eval/results
+IN=${RESULTS_INPUT:-data/views/manifest.tsv}
+PERMS=${RESULTS_PERMUTATIONS:-2}
+APERMS=${RESULTS_ABLATION_PERMUTATIONS:-1}
+EXPS=${RESULTS_EXPERIMENTS:-10}
+JOBS=${RESULTS_JOBS:-2}
+[ "${RESULTS_RESUME:-0}" = 1 ] || rm -rf "$OUT"
+mkdir -p "$OUT" bench/out docs/results
+PY=$(tools/pyenv)
+start=$(date +%s)
+
+# step NAME COMMAND...: runs it once, its output in $OUT/NAME.out, the command in $OUT/NAME.cmd.
+step() {
+    local name=$1
+    shift
+    echo "$*" >"$OUT/$name.cmd"
+    if [ -f "$OUT/$name.done" ]; then
+        echo "results: $name (kept)"
+        return
+    fi
+    echo "results: $name: $*"
+    local t0
+    t0=$(date +%s)
+    "$@" >"$OUT/$name.out"
+    echo $(($(date +%s) - t0)) >"$OUT/$name.done"
+}
+
+COMMON=(--input "$IN" --jobs "$JOBS" --work "$B/eval/work")
+# The method table (Table 2 of the paper) and the open-ended runs of every method.
+step offline "$B/hdp-eval-offline" "${COMMON[@]}" --permutations "$PERMS" --json bench/out/offline.json
+step open_ended "$B/hdp-eval-open-ended" "${COMMON[@]}" --experiments "$EXPS" --out "$OUT" \
+    --json bench/out/openended.json
+"$PY" tools/eval/plot_open_ended.py "$OUT" >/dev/null
+cp "$OUT"/*.png docs/results/
+
+# Ablations of Local-HDP: open-ended (all experiments) and offline (folds by view).
+ablate() {
+    local name=$1
+    shift
+    mkdir -p "$OUT/ab_$name"
+    step "ab_${name}_open" "$B/hdp-eval-open-ended" "${COMMON[@]}" --methods local_hdp --experiments "$EXPS" \
+        --out "$OUT/ab_$name" --json "$OUT/ab_$name/open.json" "$@"
+    step "ab_${name}_offline" "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view \
+        --permutations "$APERMS" --json "$OUT/ab_$name/offline.json" "$@"
+}
+ablate defaults
+ablate score_hdp_bound --score hdp_bound
+ablate replay_0 --replay 0
+ablate replay_6 --replay 6
+ablate K_50 --topics 50
+ablate K_200 --topics 200
+ablate T_5 --view-topics 5
+ablate T_20 --view-topics 20
+ablate V_200 --words 200
+ablate V_500 --words 500
+
+# The parameter sweep (the paper's table tbl1), one factor at a time around IW 8, VS 0.03, SL 0.1, V 90.
+step sweep "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp,local_lda --splits view \
+    --permutations "$APERMS" --sweep-iw 4,8,16 --sweep-vs 0.02,0.05 --sweep-sl 0.05,0.2 --sweep-words 50,200
+
+echo $(($(date +%s) - start)) >"$OUT/total_seconds"
+"$PY" tools/eval/compose_results.py "$OUT" >docs/results.md
+echo "results: docs/results.md ($(cat "$OUT/total_seconds") s)"
