@@ -4,6 +4,7 @@
 // writes it to bench/out/features.json; exits 1 when a budget is missed.
 //   usage: features_bench [--runs N] [--no-dataset]
 #include <sys/stat.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,9 +14,9 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "../../tests/features/real_views.hpp"
 #include "../../tools/dataset/tsv.hpp"
 #include "hdp/features.h"
 
@@ -30,6 +31,15 @@ double ms_since(clock_type::time_point t0)
     return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
 }
 
+// This thread's CPU time, milliseconds: the cost on one core, without the
+// time other processes of a shared machine take the core away.
+double cpu_ms()
+{
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 double percentile(std::vector<double> v, double q)
 {
     std::sort(v.begin(), v.end());
@@ -39,16 +49,23 @@ double percentile(std::vector<double> v, double q)
 
 double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
-// Views of one model of each of several classes, as the dataset renders them.
+// Real views as the dataset has them: 2 instances of every class, 5 views
+// each, built by hdp-dataset and read back from their PCD files.
 std::vector<std::vector<float>> bench_views()
 {
     std::vector<std::vector<float>> all;
-    for (const char *name : {"Oak chair", "Wine bottle", "Coffee cup", "Armchair", "Bookcase", "Vase", "Sofa",
-                             "Bed", "Desk", "Stool", "Box", "Plant", "Lamp", "Bench", "Washbasin", "Fridge",
-                             "Wardrobe", "Radiator", "Table", "Cabinet"})
-        for (auto &v : real_views(name, 10, 17))
-            if (v.size() / 3 >= 30)
-                all.push_back(std::move(v));
+    const std::string out = HDP_BUILD_DIR "/bench-views";
+    std::string cmd = "rm -rf " + out + " && " HDP_BUILD_DIR "/hdp-dataset --out " + out +
+                      " --views 5 --max-instances 2 --seed 1 --jobs 2 >/dev/null 2>&1";
+    tsv t;
+    if (std::system(cmd.c_str()) != 0 || !read_tsv(out + "/manifest.tsv", t).empty())
+        return all;
+    for (const auto &r : t.rows) {
+        hdp_cloud c{};
+        if (hdp_pcd_read((out + "/" + r[size_t(t.column("path"))]).c_str(), &c) == HDP_FEAT_OK)
+            all.emplace_back(c.xyz, c.xyz + 3 * c.n);
+        hdp_cloud_free(&c);
+    }
     return all;
 }
 
@@ -71,39 +88,42 @@ hdp_dict *build_dict(const std::vector<std::vector<float>> &views, uint32_t word
 }
 
 struct timing {
-    double p50, p99;               // cloud -> bag of words
+    double p50, p99;                   // cloud -> bag of words, CPU ms
     double describe_p50, describe_p99; // of which key-points, normals, spin images
+    double wall_p50, wall_p99;         // cloud -> bag of words, wall-clock ms
 };
 
-// Each view's median time over the runs (robust to a busy shared machine),
-// then p50 and p99 over the views.
+// Each view's median time over the runs, then p50 and p99 over the views.
 timing time_bow(const hdp_dict *d, const std::vector<std::vector<float>> &views, int runs)
 {
     hdp_feat_params p;
     hdp_dict_params(d, &p);
     std::vector<uint32_t> ids(hdp_dict_words(d));
     std::vector<hdp_real> counts(ids.size());
-    std::vector<std::vector<double>> ms(views.size()), dms(views.size());
+    std::vector<std::vector<double>> cpu(views.size()), desc(views.size()), wall(views.size());
     for (int r = 0; r < runs; r++) {
         for (size_t i = 0; i < views.size(); i++) {
             const std::vector<float> &xyz = views[i];
             uint32_t n;
             hdp_feat_view *v = nullptr;
             auto t0 = clock_type::now();
+            double c0 = cpu_ms();
             hdp_feat_describe(xyz.data(), xyz.size() / 3, nullptr, &p, &v);
-            dms[i].push_back(ms_since(t0));
+            desc[i].push_back(cpu_ms() - c0);
             hdp_feat_view_bow(d, v, ids.data(), counts.data(), uint32_t(ids.size()), &n);
-            ms[i].push_back(ms_since(t0));
+            cpu[i].push_back(cpu_ms() - c0);
+            wall[i].push_back(ms_since(t0));
             hdp_feat_view_free(v);
         }
     }
-    std::vector<double> per_view, per_view_d;
+    std::vector<double> c, dd, w;
     for (size_t i = 0; i < views.size(); i++) {
-        per_view.push_back(median(ms[i]));
-        per_view_d.push_back(median(dms[i]));
+        c.push_back(median(cpu[i]));
+        dd.push_back(median(desc[i]));
+        w.push_back(median(wall[i]));
     }
-    return {percentile(per_view, 0.5), percentile(per_view, 0.99), percentile(per_view_d, 0.5),
-            percentile(per_view_d, 0.99)};
+    return {percentile(c, 0.5), percentile(c, 0.99), percentile(dd, 0.5), percentile(dd, 0.99),
+            percentile(w, 0.5), percentile(w, 0.99)};
 }
 
 struct dataset_stats {
@@ -161,15 +181,17 @@ int main(int argc, char **argv)
         return 1;
     timing t90 = time_bow(d90, views, runs), t2000 = time_bow(d2000, views, runs);
     dataset_stats ds = dataset ? time_dataset() : dataset_stats{};
-    char json[1024];
+    char json[2048];
     std::snprintf(json, sizeof json,
                   "{\n  \"views\": %zu,\n  \"points_p50\": %.0f,\n  \"runs\": %d,\n"
                   "  \"bow_p50_ms\": %.3f,\n  \"bow_p99_ms\": %.3f,\n"
                   "  \"describe_p50_ms\": %.3f,\n  \"describe_p99_ms\": %.3f,\n"
+                  "  \"bow_wall_p50_ms\": %.3f,\n  \"bow_wall_p99_ms\": %.3f,\n"
                   "  \"bow_v2000_p50_ms\": %.3f,\n  \"bow_v2000_p99_ms\": %.3f,\n"
+                  "  \"bow_v2000_wall_p50_ms\": %.3f,\n  \"bow_v2000_wall_p99_ms\": %.3f,\n"
                   "  \"budget_bow_p99_ms\": %.1f,\n  \"dataset_build_s\": %.2f,\n  \"budget_dataset_build_s\": %.0f,\n"
                   "  \"dataset_classes\": %zu,\n  \"dataset_instances\": %zu,\n  \"dataset_views\": %zu\n}\n",
-                  views.size(), median(pts), runs, t90.p50, t90.p99, t90.describe_p50, t90.describe_p99, t2000.p50, t2000.p99, budget_bow_p99_ms,
+                  views.size(), median(pts), runs, t90.p50, t90.p99, t90.describe_p50, t90.describe_p99, t90.wall_p50, t90.wall_p99, t2000.p50, t2000.p99, t2000.wall_p50, t2000.wall_p99, budget_bow_p99_ms,
                   ds.seconds, budget_dataset_s, ds.classes, ds.instances, ds.views);
     std::fputs(json, stdout);
     mkdir("bench/out", 0755);

@@ -2,8 +2,8 @@
 # writes bench/out/features.json. See docs/features.md.
 $(BUILD)/bench/features/%.o: CXXFLAGS_ALL += $(FEATURES_TEST_CXXFLAGS) -Wno-deprecated-declarations -DHDP_BUILD_DIR='"$(BUILD)"'
 
-$(BUILD)/bench/features/features_bench: $(BUILD)/bench/features/features_bench.o $(DATASET_COMMON) $(LIBHDP_FEATURES) $(LIBHDP_SENSOR) | $(HDP_DATASET)
-	$(CXX) -o $@ $(filter-out $(HDP_DATASET),$^) $(DATASET_LIBS) $(FEATURES_LIBS)
+$(BUILD)/bench/features/features_bench: $(BUILD)/bench/features/features_bench.o $(BUILD)/tools/dataset/tsv.o $(LIBHDP_FEATURES) | $(HDP_DATASET)
+	$(CXX) -o $@ $(filter-out $(HDP_DATASET),$^) $(FEATURES_LIBS)
 
 BENCH_PROGS += $(BUILD)/bench/features/features_bench
 .PHONY: bench-features

@@ -21,6 +21,10 @@ namespace {
 
 using cloud_t = pcl::PointCloud<pcl::PointXYZ>;
 
+// Grid cells per search radius: finer cells visit fewer points outside the
+// ball but more cells (2 measured best on the dataset's views).
+constexpr int grid_divisions = 2;
+
 cloud_t::Ptr make_cloud(const float *xyz, size_t n)
 {
     cloud_t::Ptr c(new cloud_t);
@@ -107,7 +111,7 @@ bool within_support(const spin_geometry &g, const Eigen::Vector3f &axis, const f
 }
 
 // The spin image at key-point `centre` into out; neighbours from the grid of
-// cell SL (the support cylinder lies within SL of the key-point).
+// radius SL (the support cylinder lies within SL of the key-point).
 void spin_image(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, const float *centre,
                 const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<double> &m,
                 float *out)
@@ -143,9 +147,9 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
 {
     cloud_t::Ptr cloud = make_cloud(xyz, n);
     hdp_feat::neighbour_grid near, support;
-    hdp_feat_status st = near.build(xyz, n, p.normal_radius_m);
+    hdp_feat_status st = near.build(xyz, n, p.normal_radius_m, grid_divisions);
     if (st == HDP_FEAT_OK)
-        st = support.build(xyz, n, p.support_length_m);
+        st = support.build(xyz, n, p.support_length_m, grid_divisions);
     if (st != HDP_FEAT_OK)
         return st;
     const size_t K = v.keypoints.size();

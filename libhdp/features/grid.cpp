@@ -4,9 +4,12 @@
 
 namespace hdp_feat {
 
-hdp_feat_status neighbour_grid::build(const float *xyz, size_t n, double cell_m)
+hdp_feat_status neighbour_grid::build(const float *xyz, size_t n, double radius_m, int divisions)
 {
+    const double cell_m = radius_m / divisions;
     cell_ = cell_m;
+    radius_ = radius_m;
+    reach_ = divisions;
     std::vector<int64_t> ijk(3 * n);
     int64_t hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
     for (int a = 0; a < 3; a++)

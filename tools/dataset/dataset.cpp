@@ -163,12 +163,29 @@ std::string collect_user(const options &o, std::vector<instance> &out)
     return "";
 }
 
-// Instance ids <class>_<NNN> in catalogue order, at most max_instances per class.
-void assign_ids(const options &o, std::vector<instance> &all)
+// The fewest good instances a kept class needs (--max-instances may cap it).
+uint32_t min_kept(const options &o)
 {
-    std::map<std::string, uint32_t> seen;
+    if (!o.mesh_manifest.empty())
+        return 1; // user classes are taken as given
+    return o.max_instances ? std::min(o.min_instances, o.max_instances) : o.min_instances;
+}
+
+// Instance ids <class>_<NNN> in catalogue order; classes with fewer than
+// --min-instances candidates go, then at most --max-instances per class stay.
+void assign_ids(const options &o, std::vector<instance> &all, std::vector<std::string> &dropped)
+{
+    std::map<std::string, uint32_t> candidates, seen;
+    for (const instance &in : all)
+        candidates[in.cls]++;
+    for (const auto &c : candidates)
+        if (o.mesh_manifest.empty() && c.second < o.min_instances)
+            dropped.push_back(c.first + "\tclass " + c.first + " has fewer than " + std::to_string(o.min_instances) +
+                              " instances (" + std::to_string(c.second) + ")");
     std::vector<instance> kept;
     for (instance &in : all) {
+        if (o.mesh_manifest.empty() && candidates[in.cls] < o.min_instances)
+            continue;
         uint32_t k = seen[in.cls]++;
         if (o.max_instances && k >= o.max_instances)
             continue;
@@ -293,18 +310,20 @@ std::vector<result> build_all(const options &o, const std::vector<instance> &all
 
 // Writes the manifest of the classes with enough good instances; removes the rest's files.
 size_t write_outputs(const options &o, const std::vector<instance> &all, std::vector<result> &res,
-                     const std::vector<std::string> &skipped)
+                     const std::vector<std::string> &skipped, const std::vector<std::string> &dropped)
 {
     std::map<std::string, uint32_t> good;
     for (size_t i = 0; i < all.size(); i++)
         if (res[i].error.empty())
             good[all[i].cls]++;
-    const uint32_t min_inst = o.mesh_manifest.empty() ? o.min_instances : 1;
+    const uint32_t min_inst = min_kept(o);
     std::ofstream man(o.out + "/manifest.tsv"), skip(o.out + "/skipped.tsv");
     man << "view_id\tpath\tinstance\tclass\tazimuth_deg\televation_deg\tdistance_m\tpoints\tsource\tname\tcreator\tlicence\n";
     skip << "what\twhy\n";
     for (const std::string &s : skipped)
         skip << "archive\t" << clean(s) << "\n";
+    for (const std::string &s : dropped)
+        skip << s << "\n";
     size_t views = 0;
     for (size_t i = 0; i < all.size(); i++) {
         if (!res[i].error.empty()) {
@@ -366,12 +385,13 @@ int main(int argc, char **argv)
     }
     for (const std::string &s : skipped)
         std::fprintf(stderr, "hdp-dataset: skipped %s\n", s.c_str());
-    assign_ids(o, all);
+    std::vector<std::string> dropped;
+    assign_ids(o, all, dropped);
     std::error_code ec;
     fs::create_directories(o.out, ec);
     write_params(o);
     std::vector<result> res = build_all(o, all);
-    size_t views = write_outputs(o, all, res, skipped);
+    size_t views = write_outputs(o, all, res, skipped, dropped);
     std::printf("hdp-dataset: %zu views of %zu candidate instances in %s/manifest.tsv\n", views, all.size(),
                 o.out.c_str());
     return views > 0 ? 0 : 1;
