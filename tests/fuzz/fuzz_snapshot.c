@@ -1,0 +1,94 @@
+/* libFuzzer target: hdp_decode (model snapshots, include/hdp/hdp.h).
+ * Input: one mode byte (method in the low bits; bit 7: "reseal", i.e. fix
+ * the stated size and the CRC-32 first, so that mutations reach the decoder
+ * behind the checksum), then snapshot bytes. Checks that a refused
+ * snapshot leaves the model as it was and that an accepted one encodes,
+ * re-decodes and answers an ask. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fuzz_model.h"
+
+uint32_t hdpi_crc32(const void *data, size_t bytes); /* libhdp/internal.h */
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+typedef struct fuzz_slot {
+    void *arena;
+    hdp_model *m;
+    uint8_t *before, *after;
+    size_t cap;
+} fuzz_slot;
+
+static fuzz_slot slots[HDP_METHOD_COUNT];
+
+static fuzz_slot *slot(hdp_method method)
+{
+    fuzz_slot *s = &slots[method];
+    if (s->arena)
+        return s;
+    hdp_config c;
+    fuzz_core_config(&c, method);
+    size_t bytes = hdp_arena_bytes(&c);
+    s->arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    if (!s->arena || hdp_init(&c, s->arena, bytes, &s->m) != HDP_OK)
+        abort();
+    s->cap = 1u << 22;
+    s->before = malloc(s->cap);
+    s->after = malloc(s->cap);
+    if (!s->before || !s->after)
+        abort();
+    return s;
+}
+
+static size_t encode(const hdp_model *m, uint8_t *buf, size_t cap)
+{
+    size_t n = 0;
+    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
+        abort();
+    return n;
+}
+
+/* Stated size (u64 at byte 8) and trailing CRC-32 made to match the bytes. */
+static void reseal(uint8_t *p, size_t n)
+{
+    if (n < 20)
+        return;
+    for (int i = 0; i < 8; i++)
+        p[8 + i] = (uint8_t)((uint64_t)n >> (8 * i));
+    uint32_t crc = hdpi_crc32(p, n - 4);
+    for (int i = 0; i < 4; i++)
+        p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size < 1 || size - 1 > (1u << 22))
+        return 0;
+    fuzz_slot *s = slot((hdp_method)((data[0] & 0x7f) % HDP_METHOD_COUNT));
+    uint8_t *in = malloc(size);
+    if (!in)
+        abort();
+    memcpy(in, data + 1, size - 1);
+    if (data[0] & 0x80)
+        reseal(in, size - 1);
+    size_t n_before = encode(s->m, s->before, s->cap);
+    hdp_status st = hdp_decode(s->m, in, size - 1);
+    free(in);
+    if (st != HDP_OK) {
+        size_t n_after = encode(s->m, s->after, s->cap);
+        if (n_after != n_before || memcmp(s->before, s->after, n_before) != 0)
+            abort(); /* a refused snapshot changed the model */
+        return 0;
+    }
+    size_t n = encode(s->m, s->after, s->cap);
+    if (hdp_decode(s->m, s->after, n) != HDP_OK)
+        abort(); /* an accepted snapshot does not round-trip */
+    uint32_t ids[FUZZ_VOCAB], ranked[4];
+    hdp_real counts[FUZZ_VOCAB], scores[4];
+    hdp_bow v;
+    fuzz_view(1, 5, ids, counts, &v);
+    hdp_answer a = {ranked, scores, 4, 0, 0};
+    (void)hdp_ask(s->m, &v, &a);
+    return 0;
+}

@@ -1,0 +1,56 @@
+/* Seeds for fuzz_can: one cycle of controller traffic (a command to each
+ * node, then a SYNC) encoded with hdp_can_encode, a few cycles in a row,
+ * and single frames of every kind. */
+#include <stdio.h>
+#include <string.h>
+
+#include "fuzz_file.h"
+#include "hdp/can.h"
+
+static size_t put(struct can_frame *out, size_t n, const hdp_can_msg *m)
+{
+    if (hdp_can_encode(m, &out[n]) != HDP_CAN_OK) {
+        fprintf(stderr, "gen_can: encode failed\n");
+        exit(1);
+    }
+    return n + 1;
+}
+
+static size_t cycle(struct can_frame *out, size_t n, uint8_t seq)
+{
+    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
+        hdp_can_msg m = {HDP_CAN_COMMAND, node, seq, node == 7 ? 0.05 : 0.1 * node, 0.2, HDP_CAN_CTL_ENABLE, 0, 0};
+        n = put(out, n, &m);
+    }
+    hdp_can_msg sync = {HDP_CAN_SYNC, 0, seq, 0, 0, 0, 0, 0};
+    return put(out, n, &sync);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        fprintf(stderr, "usage: gen_can DIR\n");
+        return 2;
+    }
+    struct can_frame f[64];
+    memset(f, 0, sizeof f);
+    size_t n = 0;
+    for (uint8_t seq = 1; seq <= 4; seq++)
+        n = cycle(f, n, seq);
+    seed_write(argv[1], "cycles", f, n * sizeof f[0]);
+    n = cycle(f, 0, 1);
+    seed_write(argv[1], "one-cycle", f, n * sizeof f[0]);
+    hdp_can_msg others[] = {
+        {HDP_CAN_STATE, 3, 9, -1.0, 0.5, HDP_CAN_ST_ENABLED, 0, 0},
+        {HDP_CAN_HEARTBEAT, HDP_CAN_MASTER_NODE, 0, 0, 0, 0, HDP_CAN_NMT_OPERATIONAL, 0},
+        {HDP_CAN_EMCY, 2, 1, 0, 0, 0, 0, HDP_CAN_EMCY_HEARTBEAT},
+        {HDP_CAN_COMMAND, 1, 1, 0.3, 0, HDP_CAN_CTL_ENABLE | HDP_CAN_CTL_FAULT_RESET, 0, 0},
+    };
+    for (size_t i = 0; i < sizeof others / sizeof others[0]; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "kind%d", (int)others[i].kind);
+        put(f, 0, &others[i]);
+        seed_write(argv[1], name, f, sizeof f[0]);
+    }
+    return 0;
+}
