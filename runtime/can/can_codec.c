@@ -119,7 +119,7 @@ static hdp_can_status decode_pdo(const struct can_frame *f, hdp_can_kind kind, u
     m->velocity = (int16_t)get_u16(f->data + 4) / HDP_CAN_VEL_SCALE;
     m->flags = f->data[6];
     m->seq = f->data[7];
-    return pos_ok(node, m->position) ? HDP_CAN_OK : HDP_CAN_ERR_RANGE;
+    return pos_ok(node, m->position) && vel_ok(m->velocity) ? HDP_CAN_OK : HDP_CAN_ERR_RANGE;
 }
 
 static hdp_can_status decode_small(const struct can_frame *f, uint32_t fn, uint8_t node,
