@@ -31,7 +31,7 @@ std::string check_lines(const std::string &text)
         for (size_t k = 0; k < 3; k++) {
             char *end = nullptr;
             double x = std::strtod(t[k].c_str(), &end);
-            if (!end || *end != '\0' || !std::isfinite(x))
+            if (!end || *end != '\0' || !std::isfinite(float(x))) // the mesh keeps floats
                 return "line " + std::to_string(no) + ": bad vertex coordinate '" + t[k] + "'";
         }
     }
