@@ -293,7 +293,8 @@ hdp_feat_status to_cloud(const std::vector<float> &xyz, const std::vector<uint8_
         hdp_cloud_free(&c);
         return HDP_FEAT_ERR_NO_MEMORY;
     }
-    std::memcpy(c.xyz, xyz.data(), xyz.size() * sizeof(float));
+    if (!xyz.empty()) // no points: data() may be null, which memcpy must not get
+        std::memcpy(c.xyz, xyz.data(), xyz.size() * sizeof(float));
     if (c.rgb)
         std::memcpy(c.rgb, rgb.data(), rgb.size());
     c.n = n;
