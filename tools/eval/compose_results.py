@@ -46,7 +46,7 @@ def fmt(x, spec="%.2f"):
 
 
 def command(out, name):
-    cmd = read(os.path.join(out, name + ".cmd"))
+    cmd = read(os.path.join(out, name + ".cmd"), "(not run)")
     secs = read(os.path.join(out, name + ".done"))
     return cmd.strip(), (int(secs) if secs else None)
 
@@ -124,8 +124,9 @@ def ablation_section(out):
             fmt(100 * o["GCA"] if oe else None), fmt(100 * o["APA"] if oe else None), fmt(secs, "%.1f"),
             fmt(100 * off["accuracy_view_folds"] if off else None), fmt(off["seconds"] if off else None, "%.0f")))
         for kind in ("open", "offline"):
-            c, _ = command(out, "ab_%s_%s" % (key, kind))
-            cmds.append(c)
+            c, secs = command(out, "ab_%s_%s" % (key, kind))
+            if secs is not None:
+                cmds.append(c)
     return lines + ["", "```sh"] + cmds + ["```"]
 
 

@@ -334,13 +334,17 @@ static int is_subdir(const struct dirent *e)
 static int scan_folder(const char *root, text *t, char *err, size_t err_bytes)
 {
     struct dirent **cls;
+    char abs_root[PATH_MAX];
+    if (!realpath(root, abs_root))
+        snprintf(abs_root, sizeof abs_root, "%s", root);
+    root = abs_root;
     int nc = scandir(root, &cls, is_subdir, alphasort), rc = 0;
     if (nc < 0) {
         snprintf(err, err_bytes, "%s: %s", root, strerror(errno));
         return -1;
     }
     for (int c = 0; c < nc; c++) {
-        char dir[PATH_MAX], path[PATH_MAX + 256], id[512];
+        char dir[PATH_MAX + 300], path[PATH_MAX + 600], id[600];
         struct dirent **files;
         snprintf(dir, sizeof dir, "%s/%s", root, cls[c]->d_name);
         int nf = scandir(dir, &files, is_pcd, alphasort);
@@ -406,7 +410,8 @@ static int read_manifest(const char *path, text *t, char *err, size_t err_bytes)
         return -1;
     }
     char dir[PATH_MAX], *line = NULL, *cells[64];
-    snprintf(dir, sizeof dir, "%s", path);
+    if (!realpath(path, dir)) /* absolute: the normalised manifest lives elsewhere */
+        snprintf(dir, sizeof dir, "%s", path);
     char *slash = strrchr(dir, '/');
     if (slash)
         *slash = '\0';

@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # `make results`: every evaluation of docs/results.md on the default dataset
 # (data/views, rendered by `make dataset`), then docs/results.md itself.
-# Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 2),
+# Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 1),
 # RESULTS_ABLATION_PERMUTATIONS (offline ablations and sweep, default 1),
-# RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2).
+# RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2),
+# RESULTS_OFFLINE_ABLATIONS (which ablations also run offline), RESULTS_SWEEP.
 # RESULTS_RESUME=1 keeps the steps already done in build/eval/results.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}
 OUT=$B/eval/results
 IN=${RESULTS_INPUT:-data/views/manifest.tsv}
-PERMS=${RESULTS_PERMUTATIONS:-2}
+PERMS=${RESULTS_PERMUTATIONS:-1}
 APERMS=${RESULTS_ABLATION_PERMUTATIONS:-1}
 EXPS=${RESULTS_EXPERIMENTS:-10}
 JOBS=${RESULTS_JOBS:-2}
@@ -36,37 +37,48 @@ step() {
 }
 
 COMMON=(--input "$IN" --jobs "$JOBS" --work "$B/eval/work")
-# The method table (Table 2 of the paper) and the open-ended runs of every method.
-step offline "$B/hdp-eval-offline" "${COMMON[@]}" --permutations "$PERMS" --json bench/out/offline.json
+# The open-ended runs of every method (the paper's Table 3 and figures).
 step open_ended "$B/hdp-eval-open-ended" "${COMMON[@]}" --experiments "$EXPS" --out "$OUT" \
     --json bench/out/openended.json
 "$PY" tools/eval/plot_open_ended.py "$OUT" >/dev/null
 cp "$OUT"/*.png docs/results/
 
-# Ablations of Local-HDP: open-ended (all experiments) and offline (folds by view).
-ablate() {
+# Ablations of Local-HDP, one change each from the defaults: open-ended (all
+# experiments) and, for the first few, offline (folds by view).
+ablate_open() {
     local name=$1
     shift
     mkdir -p "$OUT/ab_$name"
     step "ab_${name}_open" "$B/hdp-eval-open-ended" "${COMMON[@]}" --methods local_hdp --experiments "$EXPS" \
         --out "$OUT/ab_$name" --json "$OUT/ab_$name/open.json" "$@"
+}
+ablate_offline() {
+    local name=$1
+    shift
     step "ab_${name}_offline" "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view \
         --permutations "$APERMS" --json "$OUT/ab_$name/offline.json" "$@"
 }
-ablate defaults
-ablate score_hdp_bound --score hdp_bound
-ablate replay_0 --replay 0
-ablate replay_6 --replay 6
-ablate K_50 --topics 50
-ablate K_200 --topics 200
-ablate T_5 --view-topics 5
-ablate T_20 --view-topics 20
-ablate V_200 --words 200
-ablate V_500 --words 500
+ABLATIONS=("defaults" "score_hdp_bound --score hdp_bound" "replay_0 --replay 0" "replay_6 --replay 6"
+    "K_50 --topics 50" "K_200 --topics 200" "T_5 --view-topics 5" "T_20 --view-topics 20"
+    "V_200 --words 200" "V_500 --words 500")
+OFFLINE_ABLATIONS=${RESULTS_OFFLINE_ABLATIONS:-"score_hdp_bound replay_0 V_200"}
+for a in "${ABLATIONS[@]}"; do
+    # shellcheck disable=SC2086
+    ablate_open $a
+done
+
+# The method table (the paper's Table 2), both splits.
+step offline "$B/hdp-eval-offline" "${COMMON[@]}" --permutations "$PERMS" --json bench/out/offline.json
+
+for a in "${ABLATIONS[@]}"; do
+    name=${a%% *}
+    # shellcheck disable=SC2086
+    case " $OFFLINE_ABLATIONS " in *" $name "*) ablate_offline $a ;; esac
+done
 
 # The parameter sweep (the paper's table tbl1), one factor at a time around IW 8, VS 0.03, SL 0.1, V 90.
-step sweep "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp,local_lda --splits view \
-    --permutations "$APERMS" --sweep-iw 4,8,16 --sweep-vs 0.02,0.05 --sweep-sl 0.05,0.2 --sweep-words 50,200
+step sweep "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view --permutations "$APERMS" \
+    ${RESULTS_SWEEP:---sweep-iw 4 --sweep-vs 0.05 --sweep-sl 0.2 --sweep-words 200}
 
 echo $(($(date +%s) - start)) >"$OUT/total_seconds"
 "$PY" tools/eval/compose_results.py "$OUT" >docs/results.md
