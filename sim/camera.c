@@ -58,17 +58,27 @@ int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
     size_t n = (size_t)width_px * height_px;
     c->hit_dist = malloc(n * sizeof *c->hit_dist);
     c->hit_geom = malloc(n * sizeof *c->hit_geom);
+    c->hit_normal = malloc(3 * n * sizeof *c->hit_normal);
     c->xyz = malloc(3 * n * sizeof *c->xyz);
     c->depth = malloc(n * sizeof *c->depth);
-    if (!c->hit_dist || !c->hit_geom || !c->xyz || !c->depth) {
+    if (!c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth) {
         sim_camera_free(c);
         return -1;
     }
     return 0;
 }
 
+int sim_camera_bind(sim_camera *c, const mjModel *m)
+{
+    sim_mesh_rays_free(c->rays);
+    c->rays = sim_mesh_rays_create(m);
+    return c->rays ? 0 : -1;
+}
+
 void sim_camera_free(sim_camera *c)
 {
+    sim_mesh_rays_free(c->rays);
+    free(c->hit_normal);
     free(c->hit_dist);
     free(c->hit_geom);
     free(c->xyz);
@@ -99,6 +109,9 @@ static int hit_point(const sim_camera *c, int u, int v, double p[3])
 static double incidence(const sim_camera *c, int u, int v, const double dir[3])
 {
     int w = (int)c->cam.width_px, g = c->hit_geom[v * w + u];
+    const float *hn = c->hit_normal + 3 * (v * w + u);
+    if (hn[0] != 0 || hn[1] != 0 || hn[2] != 0) /* a mesh hit knows its face normal */
+        return fabs(hn[0] * dir[0] + hn[1] * dir[1] + hn[2] * dir[2]);
     double p[3], a[3], b[3];
     if (!hit_point(c, u, v, p))
         return 1;
@@ -122,14 +135,20 @@ static double incidence(const sim_camera *c, int u, int v, const double dir[3])
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame)
 {
     uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1}; /* not the object meshes */
     for (uint32_t v = 0; v < h; v++)
         for (uint32_t u = 0; u < w; u++) {
-            double cd[3], dir[3];
+            double cd[3], dir[3], normal[3] = {0, 0, 0};
             int geom = -1;
+            size_t px = (size_t)v * w + u;
             world_ray(c, u, v, cd, dir);
-            mjtNum dist = mj_ray(m, d, c->t, dir, NULL, 1, -1, &geom);
-            c->hit_dist[v * w + u] = (float)dist;
-            c->hit_geom[v * w + u] = geom;
+            mjtNum dist = mj_ray(m, d, c->t, dir, groups, 1, -1, &geom);
+            if (c->rays)
+                sim_mesh_rays_cast(c->rays, m, d, c->t, dir, &dist, &geom, normal);
+            c->hit_dist[px] = (float)dist;
+            c->hit_geom[px] = geom;
+            for (int i = 0; i < 3; i++)
+                c->hit_normal[3 * px + i] = (float)normal[i];
         }
     c->n = 0;
     for (uint32_t v = 0; v < h; v++)

@@ -109,8 +109,8 @@ static void objects(out *o, const sim_object *obj, int n)
             b->name, 3.0 + 0.3 * i, 3.0, -0.74, b->name);
         put(o, "<inertial pos=\"0 0 %.4f\" mass=\"%.3f\" diaginertia=\"%.6g %.6g %.6g\"/>\n", sz / 2, m,
             m * (sy * sy + sz * sz) / 12, m * (sx * sx + sz * sz) / 12, m * (sx * sx + sy * sy) / 12);
-        put(o, "<geom name=\"obj_%s\" class=\"object\" type=\"mesh\" mesh=\"mesh_%s\" rgba=\"%s\"/>\n</body>\n",
-            b->name, b->name, colors[i % 9]);
+        put(o, "<geom name=\"obj_%s\" class=\"object\" type=\"mesh\" mesh=\"mesh_%s\" group=\"%d\" "
+               "rgba=\"%s\"/>\n</body>\n", b->name, b->name, SIM_MESH_GROUP, colors[i % 9]);
     }
 }
 

@@ -1,14 +1,17 @@
 # The MuJoCo 2.2 sim: build/sim/libhdp_sim.a (world, drives, camera), the
 # sim process build/sim/hdp_sim, and the objects' meshes exported at build time
 # from sweethome3d-furniture into build/sim/meshes (never committed).
-SIM_SRCS   := sim/mjcf.c sim/world.c sim/drives.c sim/camera.c
+SIM_SRCS   := sim/mjcf.c sim/world.c sim/drives.c sim/camera.c sim/mesh_rays.cpp
 SIM_LIB    := $(BUILD)/sim/libhdp_sim.a
 SIM_SENSOR := $(BUILD)/libhdp/sensor/depth_sensor.o
-SIM_LIBS   := -lmujoco -lstb -lpthread -lm
+SIM_LIBS   := -lmujoco -lstb -ltinyobjloader -lpthread -lm
 SIM_MESHES := $(BUILD)/sim/meshes/inventory.tsv
 FURNITURE  ?= /usr/share/sweethome3d/furniture
 
-$(SIM_LIB): $(SIM_SRCS:%.c=$(BUILD)/%.o) $(SIM_SENSOR)
+SIM_OBJS   := $(patsubst %.c,$(BUILD)/%.o,$(patsubst %.cpp,$(BUILD)/%.o,$(SIM_SRCS)))
+SIM_BVH    := $(BUILD)/tools/dataset/bvh.o $(BUILD)/tools/dataset/mesh.o
+
+$(SIM_LIB): $(SIM_OBJS) $(SIM_SENSOR) $(SIM_BVH)
 	@mkdir -p $(dir $@)
 	@rm -f $@
 	$(AR) rcs $@ $^

@@ -86,18 +86,30 @@ int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
 int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out);
 int sim_drives_any_fault(const sim_drives *dr);
 
-/* ---- depth camera by mj_ray ---- */
+/* ---- ray casts against the object meshes (sim/mesh_rays.cpp) ---- */
+#define SIM_MESH_GROUP 3 /* geom group of the object meshes: mj_ray skips them */
+typedef struct sim_mesh_rays sim_mesh_rays;
+sim_mesh_rays *sim_mesh_rays_create(const mjModel *m);
+void sim_mesh_rays_free(sim_mesh_rays *r);
+void sim_mesh_rays_cast(const sim_mesh_rays *r, const mjModel *m, const mjData *d, const double origin[3],
+                        const double dir[3], double *dist, int *geom, double normal[3]);
+
+/* ---- depth camera: mj_ray for the work cell, the BVH for object meshes ---- */
 typedef struct sim_camera {
     hdp_depth_camera cam;
     double R[9], t[3];        /* camera to world (camera x right, y down, z forward) */
     float *hit_dist;          /* [h][w] metres along each ray, <= 0: no hit */
+    float *hit_normal;        /* [h][w][3] world-frame normal of mesh hits; 0 0 0: from the neighbours */
     int *hit_geom;            /* [h][w] */
     float *xyz;               /* [h][w][3] world-frame returns */
     float *depth;             /* [h][w] measured depth (m), 0: no return */
     size_t n;                 /* returns in xyz */
+    sim_mesh_rays *rays;
 } sim_camera;
 
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);
+/* Builds the mesh ray caster of model m (once per model). */
+int sim_camera_bind(sim_camera *c, const mjModel *m);
 void sim_camera_free(sim_camera *c);
 /* Casts every pixel in the data d (kinematics done) and applies the sensor model. */
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame);

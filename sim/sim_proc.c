@@ -174,7 +174,8 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "cannot open LCM %s", cfg->lcm_url ? cfg->lcm_url : "(default)");
         return -1;
     }
-    if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
+    if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || sim_camera_bind(&p->cam, p->w.m) != 0 ||
+        !(p->dcam = mj_makeData(p->w.m))) {
         snprintf(err, errlen, "camera: bad size or out of memory");
         return -1;
     }

@@ -221,7 +221,7 @@ static void drives_latch_on_sync_and_hold_on_watchdog(void)
 static void camera_sees_the_object_on_the_table(void)
 {
     sim_camera cam;
-    CHECK(sim_camera_init(&cam, 320, 240) == 0);
+    CHECK(sim_camera_init(&cam, 320, 240) == 0 && sim_camera_bind(&cam, W.m) == 0);
     int i = sim_world_find(&W, "yogurt_bottle");
     CHECK(i >= 0);
     for (int j = 0; j < 6; j++) /* the arm out of the way */
