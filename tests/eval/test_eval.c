@@ -247,13 +247,20 @@ static script *run_script(const fake *f, int mode, uint64_t seed, tp_result *r)
 
 static fake F;
 
+/* A scripted run over C categories of n views; 0 when the protocol ran. */
+static int scripted(uint32_t C, uint32_t n, int mode, uint64_t seed, tp_result *r)
+{
+    fake_make(&F, C, n);
+    script *s = run_script(&F, mode, seed, r);
+    int ran = s != NULL;
+    free(s);
+    return ran ? 0 : -1;
+}
+
 static void teacher_always_right_learns_all_in_n_questions_each(void)
 {
-    fake_make(&F, 6, 40);
     tp_result r;
-    script *s = run_script(&F, 0, 1, &r);
-    CHECK(s != NULL);
-    free(s);
+    CHECK(scripted(6, 40, 0, 1, &r) == 0);
     CHECK_MSG(r.stop == TP_STOP_LACK_OF_DATA, "%s", tp_stop_str(r.stop));
     CHECK(r.learned == 6);
     CHECK_MSG(r.iterations == 1 + 2 + 3 + 4 + 5 + 6, "%u iterations, want 21 (n per n-th category)", r.iterations);
@@ -262,11 +269,8 @@ static void teacher_always_right_learns_all_in_n_questions_each(void)
 
 static void teacher_always_wrong_stops_at_the_breakpoint(void)
 {
-    fake_make(&F, 3, 150);
     tp_result r;
-    script *s = run_script(&F, 1, 1, &r);
-    CHECK(s != NULL);
-    free(s);
+    CHECK(scripted(3, 150, 1, 1, &r) == 0);
     CHECK_MSG(r.stop == TP_STOP_BREAKPOINT, "%s", tp_stop_str(r.stop));
     CHECK(r.learned == 1);
     CHECK_MSG(r.iterations == 3 + 100, "%u iterations, want a full window of 3 then 100", r.iterations);
@@ -279,11 +283,8 @@ static void teacher_always_wrong_stops_at_the_breakpoint(void)
  * 2/3 or less would pass at 6 for n >= 2. */
 static void teacher_window_and_threshold_pinned(void)
 {
-    fake_make(&F, 4, 60);
     tp_result r;
-    script *s = run_script(&F, 2, 2, &r);
-    CHECK(s != NULL);
-    free(s);
+    CHECK(scripted(4, 60, 2, 2, &r) == 0);
     CHECK(r.stop == TP_STOP_LACK_OF_DATA && r.learned == 4);
     CHECK_MSG(r.iterations == 5 + 7 + 7 + 7, "%u iterations, want 26", r.iterations);
     CHECK(r.correct == 26 - 8);
@@ -294,11 +295,8 @@ static void teacher_window_and_threshold_pinned(void)
  * right; GCA 54/107; APA (54/54 + 0/53) / 2; AIC (3 + (3 + 53)) / 2. */
 static void teacher_metrics_equal_hand_computed_values(void)
 {
-    fake_make(&F, 2, 150);
     tp_result r;
-    script *s = run_script(&F, 3, 4, &r);
-    CHECK(s != NULL);
-    free(s);
+    CHECK(scripted(2, 150, 3, 4, &r) == 0);
     CHECK_MSG(r.stop == TP_STOP_BREAKPOINT && r.learned == 2, "%s, %u", tp_stop_str(r.stop), r.learned);
     CHECK_MSG(r.iterations == 107 && r.correct == 54, "%u iterations, %u right", r.iterations, r.correct);
     CHECK(fabs(r.gca - 54.0 / 107.0) < 1e-12);
@@ -432,6 +430,18 @@ static void reads_a_class_folder(void)
 
 /* ---- the tools end to end -------------------------------------------------- */
 
+/* The first bytes of a file as a string; 0, or -1 when it cannot be read. */
+static int read_text(const char *path, char *buf, size_t bytes)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return -1;
+    size_t n = fread(buf, 1, bytes - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return 0;
+}
+
 static int run(const char *cmd)
 {
     char full[2048];
@@ -448,11 +458,7 @@ static void offline_tool_separable_task_is_learned(void)
     snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods local_hdp,bow --permutations 2 --json %s",
              TOOLS_DIR, bow, json);
     CHECK(run(cmd) == 0);
-    FILE *f = fopen(json, "r");
-    CHECK(f != NULL);
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
+    CHECK(read_text(json, buf, sizeof buf) == 0);
     double view = 0, inst = 0;
     const char *p = strstr(buf, "\"local_hdp\"");
     CHECK_MSG(p && sscanf(strstr(p, "view_folds\": ") + 13, "%lf", &view) == 1 &&
@@ -471,15 +477,11 @@ static void open_ended_tool_learns_every_category_and_writes_traces(void)
     snprintf(cmd, sizeof cmd, "%s/hdp-eval-open-ended --input %s --methods local_hdp --experiments 3 --out %s --json %s",
              TOOLS_DIR, bow, tmp, json);
     CHECK(run(cmd) == 0);
-    FILE *f = fopen(json, "r");
-    CHECK(f != NULL);
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
+    CHECK(read_text(json, buf, sizeof buf) == 0);
     double lc = 0;
     const char *p = strstr(buf, "\"LC\": ");
     CHECK_MSG(p && sscanf(p + 6, "%lf", &lc) == 1 && lc == 5.0, "%s", buf);
-    f = fopen(trace, "r");
+    FILE *f = fopen(trace, "r");
     CHECK(f != NULL);
     uint32_t lines = 0;
     while (fgets(buf, sizeof buf, f))
