@@ -17,10 +17,11 @@ PAPER_OFFLINE = {"local_hdp": (97.11, 352), "local_lda": (91.0, 348), "hdp": (90
 PAPER_OPEN = {"local_hdp": {"LC": 51, "AIC": 6.85, "GCA": 85.23, "QCI": 1330.2},
               "local_lda": {"LC": 40.6, "AIC": 13.75, "GCA": 69.44, "QCI": 1411.2},
               "hdp": {"LC": 27.2, "AIC": 12.76, "GCA": 66.14}, "lda": {"LC": 9.1, "AIC": 16.74, "GCA": 51.0}}
-ABLATIONS = [("defaults", "defaults (score LDA conversion, replay 2, K 100, T 10, V 90)"),
+ABLATIONS = [("defaults", "defaults (score LDA conversion, replay 2, K 100, T 10, V 90, ring 20)"),
              ("score_hdp_bound", "ask score: view-level HDP bound"), ("replay_0", "replay off"),
              ("replay_6", "replay 6 views"), ("K_50", "K = 50"), ("K_200", "K = 200"), ("T_5", "T = 5"),
-             ("T_20", "T = 20"), ("V_200", "dictionary V = 200"), ("V_500", "dictionary V = 500")]
+             ("T_20", "T = 20"), ("V_200", "dictionary V = 200"), ("V_500", "dictionary V = 500"),
+             ("ring_100", "stored-view ring 100 (default 20)"), ("ring_1000", "stored-view ring 1000")]
 
 
 def read(path, default=None):

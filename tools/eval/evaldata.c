@@ -25,7 +25,7 @@ const char ev_options_usage[] =
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow or all (default all)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
     "  --topics K --view-topics T --replay N --score lda|hdp_bound\n"
-    "  --stored N       stored views per category (default: the largest class, <= 1000)\n";
+    "  --stored N       the core's ring of stored views per category (default: the core's, 20)\n";
 
 void ev_options_default(ev_options *o)
 {
@@ -137,7 +137,8 @@ void ev_config(const ev_options *o, const ev_data *d, hdp_method m, hdp_config *
     cfg->vocab_size = d->vocab;
     cfg->max_view_words = d->max_view_words;
     cfg->max_view_tokens = d->max_view_tokens;
-    cfg->max_stored_views = o->stored ? o->stored : (d->max_class_views < 1000 ? d->max_class_views : 1000);
+    if (o->stored)
+        cfg->max_stored_views = o->stored;
     cfg->seed = o->seed;
     if (o->topics)
         cfg->max_topics = o->topics;
@@ -188,12 +189,10 @@ int ev_index(ev_data *d)
     d->view_instance = calloc(d->n_views + 1, sizeof *d->view_instance);
     if (!d->view_class || !d->view_instance)
         return -1;
-    d->n_instances = d->unknown_instances = d->max_view_words = d->max_class_views = d->max_view_tokens = 0;
+    d->n_instances = d->unknown_instances = d->max_view_words = d->max_view_tokens = 0;
     uint32_t v = 0, max_id = 0;
     for (uint32_t c = 0; c < ds->n_categories; c++) {
         const tp_category *cat = &ds->categories[c];
-        if (cat->n_views > d->max_class_views)
-            d->max_class_views = cat->n_views;
         for (uint32_t k = 0; k < cat->n_views; k++, v++) {
             const char *inst = d->set.instances[v];
             uint32_t j = v; /* an unknown instance is its own; a known one joins its first view */

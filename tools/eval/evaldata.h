@@ -34,7 +34,7 @@ typedef struct ev_options {
     uint32_t view_topics;     /* T */
     int replay;               /* replay_views */
     int score;                /* hdp_score */
-    uint32_t stored;          /* max_stored_views; 0 = the largest class (<= 1000) */
+    uint32_t stored;          /* max_stored_views; 0 = the core's default */
 } ev_options;
 
 /* Defaults, then argv[*i] (and its value) if it is a common option: 1 when
@@ -54,7 +54,6 @@ typedef struct ev_data {
     uint32_t vocab;            /* V: the dictionary's size (header), else max id + 1 */
     uint32_t max_view_words;   /* most distinct words in one view */
     uint32_t max_view_tokens;  /* most tokens (rounded counts) in one view */
-    uint32_t max_class_views;  /* views of the largest class */
     char bow_path[4608];       /* the BoW TSV read */
 } ev_data;
 

@@ -78,6 +78,22 @@ static void keep_categories(experiment *x)
     }
 }
 
+/* AIC: views taught per category, corrections included (the paper's stored
+ * instances), whatever the size of the core's ring of stored views. */
+static int taught_per_category(void *user, double *mean)
+{
+    const tp_inproc *p = user;
+    uint32_t n = hdp_num_categories(p->m), total = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        hdp_category_info info;
+        if (hdp_category(p->m, i, &info) != HDP_OK)
+            return -1;
+        total += info.views_taught;
+    }
+    *mean = n ? (double)total / n : 0;
+    return 0;
+}
+
 static void run_experiment(void *user, uint32_t k)
 {
     oe_job *j = user;
@@ -93,6 +109,7 @@ static void run_experiment(void *user, uint32_t k)
         x->m = em.m;
         if (tp_inproc_init(&p, em.m) == 0) {
             tp_inproc_learner(&p, &L);
+            L.stored_views = taught_per_category;
             tp_run(&j->d->set.data, j->o->seed + x->index, &L, on_answer, x, &x->res);
             if (x->res.stop == TP_STOP_LEARNER_ERROR)
                 x->status = p.last;

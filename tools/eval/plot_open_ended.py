@@ -49,7 +49,7 @@ def plot_stored(directory):
     for r in rows(os.path.join(directory, "open_ended_categories.tsv")):
         if r["experiment"] != "1":
             continue
-        per[r["method"]][r["category"]] = int(r["views_stored"])
+        per[r["method"]][r["category"]] = int(r["views_taught"])
         if r["category"] not in order:
             order.append(r["category"])
     fig, ax = plt.subplots(figsize=(max(6, 0.35 * len(order)), 4))
@@ -59,7 +59,7 @@ def plot_stored(directory):
         ax.bar(xs, [cats[c] for c in order if c in cats], width, color=COLOURS.get(method, "k"), label=method)
     ax.set_xticks([i + 0.4 - width / 2 for i in range(len(order))])
     ax.set_xticklabels(order, rotation=70, fontsize=7)
-    ax.set_ylabel("stored views (experiment 1)")
+    ax.set_ylabel("views taught incl. corrections (experiment 1)")
     ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(directory, "stored_views_per_category.png"), dpi=120)

@@ -60,7 +60,7 @@ ablate_offline() {
 }
 ABLATIONS=("defaults" "score_hdp_bound --score hdp_bound" "replay_0 --replay 0" "replay_6 --replay 6"
     "K_50 --topics 50" "K_200 --topics 200" "T_5 --view-topics 5" "T_20 --view-topics 20"
-    "V_200 --words 200" "V_500 --words 500")
+    "V_200 --words 200" "V_500 --words 500" "ring_100 --stored 100" "ring_1000 --stored 1000")
 OFFLINE_ABLATIONS=${RESULTS_OFFLINE_ABLATIONS:-"score_hdp_bound replay_0 V_200"}
 for a in "${ABLATIONS[@]}"; do
     # shellcheck disable=SC2086
