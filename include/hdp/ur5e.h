@@ -56,13 +56,13 @@ extern const double hdp_ur5e_link_radius[HDP_UR5E_DOF];
 /* Parallel gripper on the flange (flange frame: z out of the flange, fingers
  * close along x). All metres. */
 #define HDP_GRIPPER_OPEN_MAX    0.11  /* finger opening, inner faces */
-#define HDP_GRIPPER_TCP_Z       0.105 /* grasp centre: between the fingers, from the flange */
+#define HDP_GRIPPER_TCP_Z       0.12  /* grasp centre: between the fingers, from the flange */
 #define HDP_GRIPPER_PALM_HX     0.045 /* palm box half sizes; centred at z = PALM_HZ */
 #define HDP_GRIPPER_PALM_HY     0.03
 #define HDP_GRIPPER_PALM_HZ     0.025
 #define HDP_GRIPPER_FINGER_HX   0.008 /* finger box half sizes; centred at x = +-(w/2 + HX), */
 #define HDP_GRIPPER_FINGER_HY   0.015 /* z = 2 PALM_HZ + FINGER_HZ */
-#define HDP_GRIPPER_FINGER_HZ   0.035
+#define HDP_GRIPPER_FINGER_HZ   0.05
 
 /* A rigid transform: rotation r (row-major 3x3) and translation p (metres). */
 typedef struct hdp_pose {

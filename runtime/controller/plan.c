@@ -13,6 +13,8 @@
 #define OPEN_WIDTH 0.10       /* metres, approach opening */
 #define TRANSIT_Z 0.32        /* metres, TCP height for moves across the table */
 #define APPROACH_DZ 0.12      /* metres above the grasp */
+#define APPROACH_GAP 0.045    /* metres of opening beyond the object's width */
+#define ROUND_M 0.008         /* major - minor half size below which an object is round */
 #define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
 #define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
 #define TABLE_ID 1000
@@ -190,26 +192,26 @@ hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], d
     return step_home(plan, &c, q);
 }
 
-hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
-                                  const ctl_object *o, int slot, double speed, ctl_plan *plan)
+/* The pick and place with the fingers closing along yaw. */
+static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
+                                   int slot, double speed, double yaw, ctl_plan *plan)
 {
+    int rejected = plan->rejected;
     memset(plan, 0, sizeof *plan);
-    if (2 * o->half[1] > OPEN_WIDTH - 0.015)
-        return HDP_RB_ERR_RANGE; /* wider than the open gripper */
+    plan->rejected = rejected;
     double q[HDP_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     double table = o->center[2] - o->half[2], top = o->center[2] + o->half[2];
     /* TCP as low as the fingertips allow, but the palm above the object's top */
     double z = fmax(table + TIP_BELOW_TCP + 0.006, top - PALM_BELOW_TCP + 0.012);
     z = fmin(z, o->center[2] + o->half[2] * 0.5 + 0.02);
-    double yaw = o->yaw + PI / 2; /* fingers close across the minor axis */
-    double x = o->center[0], y = o->center[1];
+    double x = o->center[0], y = o->center[1], open = fmin(OPEN_WIDTH, 2 * o->half[1] + APPROACH_GAP);
     double lift = z - table; /* grasp height above the object's bottom */
-    motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, &plan->rejected};
-    hdp_rb_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, OPEN_WIDTH);
+    motion_ctx c = {w, open, HDP_CL_NONE, speed, &plan->rejected};
+    hdp_rb_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, open);
     c.ignore = o->id; /* the fingers go around the target */
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, x, y, z, yaw, OPEN_WIDTH);
+        s = step_to(plan, &c, q, x, y, z, yaw, open);
     /* close, then carry the object: checked as a box held by the gripper */
     hdp_pose held;
     hdp_pose_identity(&held);
@@ -232,5 +234,23 @@ hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_D
         s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, OPEN_WIDTH);
     if (s == HDP_RB_OK)
         s = step_home(plan, &c, q);
+    return s;
+}
+
+hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
+                                  const ctl_object *o, int slot, double speed, ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    if (2 * o->half[1] > OPEN_WIDTH - 0.015)
+        return HDP_RB_ERR_RANGE; /* wider than the open gripper */
+    /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees */
+    double yaws[4] = {o->yaw + PI / 2, o->yaw + PI / 4, o->yaw - PI / 4, o->yaw};
+    int n = o->half[0] - o->half[1] < ROUND_M ? 4 : 1;
+    hdp_rb_status s = HDP_RB_ERR_UNREACHABLE;
+    for (int i = 0; i < n; i++) {
+        s = plan_with_yaw(w, q_now, o, slot, speed, yaws[i], plan);
+        if (s == HDP_RB_OK)
+            break;
+    }
     return s;
 }

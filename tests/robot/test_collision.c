@@ -3,6 +3,7 @@
 #include "../check.h"
 
 #include <math.h>
+#include <string.h>
 
 #define PI 3.14159265358979323846
 
@@ -72,8 +73,17 @@ static int down_at(double x, double y, double z, double q[6])
     p.p[0] = x;
     p.p[1] = y;
     p.p[2] = z + HDP_GRIPPER_TCP_Z;
-    double ref[6] = {0, -PI / 2, PI / 2, -PI / 2, -PI / 2, 0};
-    return hdp_ur5e_ik(&p, ref, q) == HDP_RB_OK;
+    double sols[8][6];
+    int n = hdp_ur5e_ik_all(&p, sols);
+    for (int i = 0; i < n; i++) { /* an elbow-up solution: the forearm stays off the table */
+        hdp_pose f[7];
+        hdp_ur5e_fk_frames(sols[i], f);
+        if (f[2].p[2] > f[1].p[2] + 0.1) {
+            memcpy(q, sols[i], sizeof sols[i]);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 static void gripper_in_an_object_collides_unless_it_is_the_target(void)
@@ -83,14 +93,14 @@ static void gripper_in_an_object_collides_unless_it_is_the_target(void)
     hdp_pose p;
     hdp_pose_identity(&p);
     p.p[0] = 0.5;
-    p.p[2] = 0.05;
-    CHECK(hdp_cl_add_cylinder(w, 3, &p, 0.03, 0.05) == HDP_RB_OK);
+    p.p[2] = 0.08;
+    CHECK(hdp_cl_add_cylinder(w, 3, &p, 0.03, 0.08) == HDP_RB_OK); /* 16 cm tall */
     double above[6], at[6];
     CHECK(down_at(0.5, 0, 0.25, above));
-    CHECK(down_at(0.5, 0, 0.03, at)); /* palm below the object top */
+    CHECK(down_at(0.5, 0, 0.05, at)); /* tips 2 cm above the table, palm below the object top */
     int hit = -1;
     CHECK(hdp_cl_check_q(w, above, 0.08, HDP_CL_NONE, &hit) == HDP_RB_OK);
-    CHECK(hdp_cl_check_q(w, at, 0.08, HDP_CL_NONE, &hit) == HDP_RB_ERR_COLLISION && hit == 3);
+    CHECK_MSG(hdp_cl_check_q(w, at, 0.08, HDP_CL_NONE, &hit) == HDP_RB_ERR_COLLISION && hit == 3, "hit %d", hit);
     CHECK(hdp_cl_check_q(w, at, 0.08, 3, &hit) == HDP_RB_OK); /* open fingers around it */
     CHECK(hdp_cl_check_q(w, at, 0.04, 3, &hit) == HDP_RB_OK);  /* ignored target */
     hdp_cl_remove(w, 3);

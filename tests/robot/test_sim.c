@@ -125,8 +125,9 @@ static void grasp_lift_and_release(void)
     CHECK_MSG(fabs(p[2]) < 0.005 && fabs(p[0] - 0.5) < 0.005, "settled at %g %g %g", p[0], p[1], p[2]);
     double ref[6] = {0, -PI / 2, PI / 2, -PI / 2, -PI / 2, 0}, above[6], at[6];
     double h = W.obj[i].size[2];
-    CHECK(down_at(0.5, 0.1, h / 2 + 0.15, 0.3, ref, above));
-    CHECK(down_at(0.5, 0.1, h / 2, 0.3, above, at));
+    double z = fmax(h / 2, 0.04); /* fingertips 1 cm above the table */
+    CHECK(down_at(0.5, 0.1, z + 0.15, 0.3, ref, above));
+    CHECK(down_at(0.5, 0.1, z, 0.3, above, at));
     move_to(above, 0.1);
     move_to(at, 0.1);
     CHECK(W.grasped < 0);

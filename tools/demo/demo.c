@@ -24,7 +24,7 @@
 #define MAX_OBJ 24
 #define NAME_MAX_ 32
 #define PI 3.14159265358979323846
-#define SPACING_M 0.14
+#define SPACING_M 0.10 /* centre to centre, metres */
 
 typedef struct item {
     char name[NAME_MAX_], label[NAME_MAX_];
@@ -173,16 +173,18 @@ static int tell(demo *d, const item *it, const char *label, int correct)
 static int far_from_others(const demo *d, double x, double y)
 {
     for (int i = 0; i < d->n; i++)
-        if (d->it[i].role && hypot(d->it[i].x - x, d->it[i].y - y) < SPACING_M)
+        if (d->it[i].x != 0 && hypot(d->it[i].x - x, d->it[i].y - y) < SPACING_M)
             return 0;
     return 1;
 }
 
-/* A free spot on the table for item i. */
+/* A free spot on the table for item it: a free cell of a 3 x 5 grid over the
+ * region of interest, jittered by up to 1 cm, with a random yaw. */
 static int spot(demo *d, item *it)
 {
-    for (int tries = 0; tries < 500; tries++) {
-        double x = 0.40 + 0.30 * urand(d), y = -0.22 + 0.44 * urand(d);
+    for (int tries = 0; tries < 200; tries++) {
+        int cx = (int)(urand(d) * 3), cy = (int)(urand(d) * 5);
+        double x = 0.42 + 0.13 * cx + 0.02 * (urand(d) - 0.5), y = -0.24 + 0.12 * cy + 0.02 * (urand(d) - 0.5);
         if (far_from_others(d, x, y)) {
             it->x = x;
             it->y = y;
