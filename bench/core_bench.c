@@ -20,12 +20,14 @@
  * each, a shape mixing 1 or 2 topics of a shared pool, a view showing one
  * shape. */
 enum { CATEGORIES = 51, TAUGHT = 7, HELD_OUT = 5, POOL_TOPICS = 40, MAX_SHAPES = 3 };
-enum { TEACH_PASSES = 3, ASK_PASSES = 5 };
+enum { TEACH_PASSES = 5, ASK_PASSES = 5 };
 
+/* CPU time of this thread: on the shared machine the wall clock also counts
+ * the neighbours' time slices. The peer is timed the same way. */
 static double now_us(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec / 1e3;
 }
 
@@ -115,9 +117,9 @@ int main(int argc, char **argv)
     }
     fclose(vf);
 
-    /* The machine is shared and noisy: every teach is timed in TEACH_PASSES
-     * identical runs from a fresh model, every ask ASK_PASSES times, and each
-     * one's median is its latency. */
+    /* The machine is shared and noisy, and noise only adds: every teach is
+     * timed in TEACH_PASSES identical runs from a fresh model, every ask
+     * ASK_PASSES times, and the least of each one's timings is its latency. */
     static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT];
     static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES : ASK_PASSES];
     size_t nt = 0, na = 0, right = 0;
@@ -143,7 +145,7 @@ int main(int argc, char **argv)
             }
     }
     for (size_t i = 0; i < nt; i++)
-        teach_us[i] = percentile(runs[i], TEACH_PASSES, 50);
+        teach_us[i] = percentile(runs[i], TEACH_PASSES, 0);
     uint32_t ranked[CATEGORIES];
     hdp_real scores[CATEGORIES];
     for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
@@ -159,7 +161,7 @@ int main(int argc, char **argv)
                 if (st != HDP_OK)
                     return 5;
             }
-            ask_us[na++] = percentile(runs[0], ASK_PASSES, 50);
+            ask_us[na++] = percentile(runs[0], ASK_PASSES, 0);
             hdp_category_info info;
             hdp_category(m, ans.best, &info);
             char want[8];

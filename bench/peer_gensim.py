@@ -6,6 +6,8 @@ update() stops once it has seen as many views as the corpus size given at
 construction), a view labelled by the highest evaluate_test_corpus score.
 
     peer_gensim.py VIEWS_TSV JSON_OUT
+
+Times are the thread's CPU time, as bench/core_bench measures its own.
 """
 import json
 import os
@@ -57,15 +59,15 @@ def main():
     teach_s = []
     for i, (label, doc) in enumerate(teach):
         views.setdefault(label, []).append(doc)
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         models[label] = build_category(views[label], id2word, seed=i)
-        teach_s.append(time.perf_counter() - t0)
+        teach_s.append(time.thread_time() - t0)
     ask_s, right = [], 0
     labels = sorted(models)
     for label, doc in test:
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         scores = [models[c].evaluate_test_corpus([doc]) for c in labels]
-        ask_s.append(time.perf_counter() - t0)
+        ask_s.append(time.thread_time() - t0)
         right += labels[int(np.argmax(scores))] == label
     out = {
         "peer_teach_p50_us": float(np.median(teach_s) * 1e6),
