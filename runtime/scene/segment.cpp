@@ -73,13 +73,14 @@ void extent(const Cloud &pts, const double c[3], double ax, double ay, double &l
     }
 }
 
-// Oriented box of one object: axes and sizes from the principal axes of its
-// points in the horizontal plane. The camera sees only the near side, so the
-// centre is put behind the visible front face by half the object's depth,
-// taking that depth as at least its width across the view.
+// Oriented box of one object: the smallest-area rectangle around its points
+// in the horizontal plane (over yaws in 2 degree steps; principal axes are
+// undefined for square and round objects). The camera sees only the near
+// side, so the centre is put behind the visible front face by half the
+// object's depth, taking that depth as at least its width across the view.
 void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_object &o)
 {
-    double c[3] = {0, 0, 0}, top = table_z, sxx = 0, sxy = 0, syy = 0;
+    double c[3] = {0, 0, 0}, top = table_z;
     for (const auto &q : pts) {
         c[0] += q.x;
         c[1] += q.y;
@@ -88,15 +89,21 @@ void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_
     }
     for (double &v : c)
         v /= double(pts.size());
-    for (const auto &q : pts) {
-        double dx = q.x - c[0], dy = q.y - c[1];
-        sxx += dx * dx;
-        sxy += dx * dy;
-        syy += dy * dy;
+    double yaw = 0, lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0, best = 1e18;
+    for (int k = 0; k < 90; k += 2) {
+        double a = k * M_PI / 180, l1, h1, l2, h2;
+        extent(pts, c, std::cos(a), std::sin(a), l1, h1);
+        extent(pts, c, -std::sin(a), std::cos(a), l2, h2);
+        if ((h1 - l1) * (h2 - l2) < best) {
+            best = (h1 - l1) * (h2 - l2);
+            bool first_major = h1 - l1 >= h2 - l2; // the major axis first
+            yaw = first_major ? a : a + M_PI / 2;
+            lo1 = first_major ? l1 : l2;
+            hi1 = first_major ? h1 : h2;
+            lo2 = first_major ? l2 : l1;
+            hi2 = first_major ? h2 : h1;
+        }
     }
-    double yaw = 0.5 * std::atan2(2 * sxy, sxx - syy), lo1, hi1, lo2, hi2;
-    extent(pts, c, std::cos(yaw), std::sin(yaw), lo1, hi1);
-    extent(pts, c, -std::sin(yaw), std::cos(yaw), lo2, hi2);
     double ux = c[0] - p.viewpoint[0], uy = c[1] - p.viewpoint[1], un = std::hypot(ux, uy), ulo, uhi, wlo, whi;
     ux /= un;
     uy /= un;

@@ -36,3 +36,9 @@ $(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(CTL_
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_controller
+
+$(ROBOT_TEST_DIR)/test_pick: $(BUILD)/tests/robot/test_pick.o $(CTL_LIB) $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(CAN_LIB) | $(SIM_MESHES)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_pick
