@@ -289,6 +289,46 @@ void bag_of_words_counts_sum_to_keypoints(void)
     hdp_dict_free(dict);
 }
 
+// Index of the nearest row of c [v][dim] to x by brute force in double; its distance in *d2.
+uint32_t brute_nearest(const float *x, const float *c, uint32_t v, uint32_t dim, double *d2)
+{
+    uint32_t best = 0;
+    *d2 = HUGE_VAL;
+    for (uint32_t w = 0; w < v; w++) {
+        double s = 0;
+        for (uint32_t k = 0; k < dim; k++)
+            s += (double(x[k]) - c[size_t(w) * dim + k]) * (double(x[k]) - c[size_t(w) * dim + k]);
+        if (s < *d2)
+            *d2 = s, best = w;
+    }
+    return best;
+}
+
+void nearest_word_exact_at_large_v(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> d = all_descriptors(p);
+    const size_t n = d.size() / 153;
+    std::vector<float> noise = random_cloud(153 * 400 / 3, 5); // unstructured queries: a weak bound
+    for (uint32_t words : {500u, 1000u}) {
+        hdp_dict *dict = nullptr;
+        CHECK(hdp_dict_build(d.data(), n, 153, &p, words, 3, 5, &dict) == HDP_FEAT_OK);
+        for (const std::vector<float> *q : {&d, &noise}) {
+            const size_t m = q->size() / 153;
+            std::vector<uint32_t> w(m);
+            CHECK(hdp_dict_nearest(dict, q->data(), m, w.data()) == HDP_FEAT_OK);
+            for (size_t i = 0; i < m; i++) {
+                double best, got;
+                brute_nearest(&(*q)[153 * i], hdp_dict_centres(dict), words, 153, &best);
+                brute_nearest(&(*q)[153 * i], hdp_dict_centres(dict) + size_t(w[i]) * 153, 1, 153, &got);
+                CHECK_MSG(got <= best * (1 + 1e-5) + 1e-9, "V %u query %zu: word at %g, nearest at %g", words, i, got, best);
+            }
+        }
+        hdp_dict_free(dict);
+    }
+}
+
 std::vector<unsigned char> slurp(const char *path)
 {
     std::vector<unsigned char> b;
@@ -325,7 +365,8 @@ void dictionary_file_roundtrip_and_corruption(void)
     std::vector<float> d = all_descriptors(p);
     hdp_dict *a = nullptr, *b = nullptr;
     CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 30, 9, 10, &a) == HDP_FEAT_OK);
-    const char *path = "build/test-features-dict.bin";
+    const std::string path_s = HDP_BUILD_DIR "/test-features-dict.bin";
+    const char *path = path_s.c_str();
     CHECK(hdp_dict_save(a, path) == HDP_FEAT_OK);
     CHECK(hdp_dict_load(path, &b) == HDP_FEAT_OK);
     CHECK(hdp_dict_checksum(a) == hdp_dict_checksum(b));
@@ -336,7 +377,8 @@ void dictionary_file_roundtrip_and_corruption(void)
     hdp_dict_free(a);
     hdp_dict_free(b);
     const std::vector<unsigned char> good = slurp(path);
-    const char *bad = "build/test-features-bad.bin";
+    const std::string bad_s = HDP_BUILD_DIR "/test-features-bad.bin";
+    const char *bad = bad_s.c_str();
     std::vector<unsigned char> x = good;
     x[100] ^= 0x40;
     spit(bad, x);
@@ -359,8 +401,21 @@ void dictionary_file_roundtrip_and_corruption(void)
     CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_CORRUPT);
     spit(bad, {});
     CHECK(load_status(bad) == HDP_FEAT_ERR_DICT_MAGIC);
-    CHECK(load_status("build/no-such-dictionary.bin") == HDP_FEAT_ERR_IO_OPEN);
+    CHECK(load_status(HDP_BUILD_DIR "/no-such-dictionary.bin") == HDP_FEAT_ERR_IO_OPEN);
     CHECK(hdp_dict_save(nullptr, path) == HDP_FEAT_ERR_NULL);
+    // every damage gives a status and never a dictionary: truncations and byte flips
+    uint64_t r = 12345;
+    for (int k = 0; k < 300; k++) {
+        r = r * 6364136223846793005ull + 1442695040888963407ull;
+        x = good;
+        if (k % 2)
+            x.resize(size_t(r >> 33) % good.size());
+        else
+            x[size_t(r >> 33) % good.size()] ^= uint8_t(1 + (r >> 20) % 255);
+        spit(bad, x);
+        hdp_feat_status st = load_status(bad);
+        CHECK_MSG(st != HDP_FEAT_OK && st < HDP_FEAT_STATUS_COUNT, "damage %d loaded (%d)", k, int(st));
+    }
     std::remove(bad);
     std::remove(path);
 }
@@ -440,6 +495,7 @@ int main(void)
     RUN(dictionary_identical_for_same_seed_and_data);
     RUN(dictionary_rejects_bad_input);
     RUN(bag_of_words_counts_sum_to_keypoints);
+    RUN(nearest_word_exact_at_large_v);
     RUN(dictionary_file_roundtrip_and_corruption);
     RUN(describe_rejects_bad_clouds);
     RUN(support_angle_keeps_only_aligned_neighbours);

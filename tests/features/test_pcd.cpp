@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -148,6 +150,35 @@ void malformed_files_give_a_status(void)
     hdp_cloud_free(&s);
 }
 
+void damaged_files_never_crash(void)
+{
+    hdp_cloud c = sample(64, true);
+    const std::string good = path("good.pcd");
+    CHECK(hdp_pcd_write(good.c_str(), &c, 1) == HDP_FEAT_OK);
+    hdp_cloud_free(&c);
+    std::string bytes;
+    {
+        std::ifstream f(good, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+    const size_t header = bytes.find("DATA binary\n") + 12;
+    uint64_t r = 99;
+    size_t ok = 0;
+    for (int k = 0; k < 400; k++) {
+        r = r * 6364136223846793005ull + 1442695040888963407ull;
+        std::string x = bytes;
+        size_t at = size_t(r >> 33) % (k % 4 ? header : x.size()); // mostly the header
+        if (k % 3 == 0)
+            x.resize(at);
+        else
+            x[at] = char(x[at] ^ char(1 + (r >> 20) % 255));
+        hdp_feat_status st = read_status(x);
+        CHECK_MSG(st < HDP_FEAT_STATUS_COUNT, "damage %d: a failed read left a cloud behind", k);
+        ok += st == HDP_FEAT_OK;
+    }
+    CHECK(ok < 400); // the damage was noticed at least sometimes
+}
+
 void other_fields_and_types_are_handled(void)
 {
     // extra fields before and after, a double z, COUNT > 1, and no POINTS (WIDTH x HEIGHT)
@@ -189,6 +220,7 @@ int main(void)
     RUN(roundtrip_ascii_binary_with_and_without_colour);
     RUN(reads_pcl_written_files);
     RUN(malformed_files_give_a_status);
+    RUN(damaged_files_never_crash);
     RUN(other_fields_and_types_are_handled);
     CHECK_EXIT();
 }
