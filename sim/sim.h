@@ -37,6 +37,7 @@ typedef struct sim_world {
     double grasp_pos[3];      /* object pose in the gripper body frame while grasped */
     double grasp_quat[4];
     double grasp_width;       /* finger opening when the grasp closed, metres */
+    double servo_q[HDP_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
 } sim_world;
 
 /* Reads the inventory (mesh_export's inventory.tsv). */

@@ -122,7 +122,7 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[H
     free(xml);
     if (w->m && (w->d = mj_makeData(w->m)) && bind_ids(w) == 0) {
         for (int j = 0; j < HDP_UR5E_DOF; j++)
-            w->d->qpos[w->qadr[j]] = q0[j];
+            w->d->qpos[w->qadr[j]] = w->servo_q[j] = q0[j];
         for (int i = 0; i < n; i++)
             sim_world_park(w, i);
         mj_forward(w->m, w->d);
@@ -260,7 +260,10 @@ void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[
 {
     mjData *d = w->d;
     for (int j = 0; j < HDP_UR5E_DOF; j++) {
-        double tau = kp[j] * (q[j] - d->qpos[w->qadr[j]]) + kd[j] * (qd[j] - d->qvel[w->dofadr[j]]) +
+        /* a drive never moves its set-point faster than the joint's speed limit */
+        double step = hdp_ur5e_v_max[j] * SIM_TIMESTEP_S;
+        w->servo_q[j] += fmax(-step, fmin(step, q[j] - w->servo_q[j]));
+        double tau = kp[j] * (w->servo_q[j] - d->qpos[w->qadr[j]]) + kd[j] * (qd[j] - d->qvel[w->dofadr[j]]) +
                      d->qfrc_bias[w->dofadr[j]];
         d->ctrl[w->act[j]] = fmax(-hdp_ur5e_torque_max[j], fmin(hdp_ur5e_torque_max[j], tau));
     }

@@ -36,7 +36,8 @@ typedef struct ctl_loop {
     atomic_int aborted;       /* set when a drive fault stopped a trajectory */
     atomic_long width_um;     /* gripper target, micrometres */
     int active;
-    int64_t t_start_ns;
+    double traj_t;            /* seconds into the running trajectory */
+    int64_t last_ns;          /* time of the previous cycle */
     int holding_init;         /* q_cmd holds the measured position */
     double q_cmd[HDP_UR5E_DOF], qd_cmd[HDP_UR5E_DOF];
     uint8_t seq_cmd[HDP_CAN_NODES], seq_sync;

@@ -77,20 +77,24 @@ static void send_msg(ctl_loop *l, const hdp_can_msg *m)
         l->frames_sent++;
 }
 
-/* The command of this cycle: the trajectory, or holding the last target. */
+/* The command of this cycle: the trajectory, or holding the last target. The
+ * trajectory's clock advances by at most two periods a cycle, so a late cycle
+ * slows the motion down instead of making the target jump. */
 static void follow(ctl_loop *l, int64_t now_ns)
 {
     int p = atomic_exchange(&l->pending, 0);
+    double dt = l->last_ns ? (double)(now_ns - l->last_ns) * 1e-9 : 0;
     if (p) {
         l->active = p - 1;
-        l->t_start_ns = now_ns;
+        l->traj_t = 0;
+        dt = 0;
         atomic_store(&l->busy, 1);
     }
     if (atomic_load(&l->busy)) {
         const hdp_traj *t = &l->traj[l->active];
-        double ts = (double)(now_ns - l->t_start_ns) * 1e-9;
-        hdp_traj_eval(t, ts, l->q_cmd, l->qd_cmd);
-        if (ts >= t->duration)
+        l->traj_t += fmin(fmax(dt, 0), 2 * CTL_PERIOD_NS * 1e-9);
+        hdp_traj_eval(t, l->traj_t, l->q_cmd, l->qd_cmd);
+        if (l->traj_t >= t->duration)
             atomic_store(&l->busy, 0);
     } else {
         memset(l->qd_cmd, 0, sizeof l->qd_cmd);
@@ -153,6 +157,7 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
         }
         command(l, flags);
     }
+    l->last_ns = now_ns;
     hdp_can_msg sync;
     memset(&sync, 0, sizeof sync);
     sync.kind = HDP_CAN_SYNC;

@@ -42,7 +42,7 @@ typedef struct demo {
     double state_q[6];
     int32_t cmd_seq;
     hdpmsg_robot_object_list_t *list; /* latest, owned copy */
-    int task_state, task_moved, task_id;
+    int task_state, task_moved, task_id, task_skipped, task_rejected;
     char task_msg[128];
     unsigned rng;
     int verbose;
@@ -101,6 +101,8 @@ static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
         return;
     d->task_state = s->state;
     d->task_moved = s->moved;
+    d->task_skipped = s->skipped;
+    d->task_rejected = s->rejected_plans;
     snprintf(d->task_msg, sizeof d->task_msg, "%s", s->message);
 }
 
@@ -405,6 +407,9 @@ int main(int argc, char **argv)
     printf("taught %d views, asked %d, right %d, corrected %d, objects moved %d, objects wrongly moved %d, "
            "left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, corrected, moved, wrong, missed,
            now_s() - t0, ok ? "SUCCESS" : "FAILURE", d.task_msg);
+    if (d.verbose)
+        printf("controller: moved %d, skipped %d, motions refused by the collision check %d\n", d.task_moved,
+               d.task_skipped, d.task_rejected);
     lcm_destroy(d.lcm);
     return ok ? 0 : 1;
 }
