@@ -6,17 +6,18 @@
  * a spin image at each key-point over the whole cloud, and the nearest word of
  * a dictionary of V words (k-means++ over training spin images).
  *
- * Built as build/libhdp_features.a (C++17 over PCL 1.13 and Eigen; link with
- * `pkg-config --libs pcl_common pcl_kdtree pcl_features` (the
- * PCL_LIBS of libhdp/features/module.mk) and
- * the C++ runtime). Unlike the core (hdp.h), this part allocates memory: the
- * objects it returns are owned by the caller and freed with the matching
- * *_free function. It never prints, exits or lets an exception escape: every
- * call returns an hdp_feat_status.
+ * Built as build/libhdp_features.a (C++17 over PCL 1.13 and Eigen); link it
+ * with $(FEATURES_LIBS) of libhdp/features/module.mk, i.e. `pkg-config
+ * --libs pcl_common pcl_features` and the C++ runtime (-lstdc++ -lm).
+ * Unlike the core (hdp.h), this part allocates memory: the objects it
+ * returns are owned by the caller and freed with the matching *_free
+ * function. It never prints, exits or lets an exception escape: every call
+ * returns an hdp_feat_status.
  *
  * Units: coordinates in metres; float arrays of points are [n][3] row-major
- * (x, y, z). Threads: distinct objects may be used from distinct threads; a
- * dictionary may be shared read-only by many threads.
+ * (x, y, z). Formats, algorithms and measured costs: docs/features.md.
+ * Threads: distinct objects may be used from distinct threads; a dictionary
+ * may be shared read-only by many threads.
  */
 #ifndef HDP_FEATURES_H
 #define HDP_FEATURES_H
@@ -101,7 +102,8 @@ const uint32_t *hdp_feat_view_keypoint_index(const hdp_feat_view *v);
 /* Unit normal at each key-point, [K][3], oriented towards the viewpoint. */
 const float *hdp_feat_view_normals(const hdp_feat_view *v);
 /* Spin images, [K][hdp_feat_descriptor_len()] row-major; each image is
- * [IW+1 radial rows][2*IW+1 elevation columns] and sums to 1 (PCL's layout). */
+ * [IW+1 radial rows][2*IW+1 elevation columns] and sums to 1, or is all zero when no
+ * other point lies in its support (PCL's layout). */
 const float *hdp_feat_view_descriptors(const hdp_feat_view *v);
 
 /* Key-points only: the index of the cloud point nearest the centre of each

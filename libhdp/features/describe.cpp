@@ -1,6 +1,7 @@
 // Normals and spin images at the key-points of one view.
 // Normals: PCL's plane fit (pcl::computePointNormal) over a radius
-// neighbourhood. Neighbours come from neighbour_grid (grid.hpp). Spin images: the rectangular, non-angular spin image of
+// neighbourhood; neighbours come from neighbour_grid (grid.hpp).
+// Spin images: the rectangular, non-angular spin image of
 // pcl::SpinImageEstimation (same bins, bilinear weights and normalisation),
 // written here so that any image width works (PCL 1.13 precompiles only
 // width 8) and the key-point normals are the rotation axes without PCL's
