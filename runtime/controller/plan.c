@@ -14,6 +14,7 @@
 #define TRANSIT_Z 0.32        /* metres, TCP height for moves across the table */
 #define APPROACH_DZ 0.12      /* metres above the grasp */
 #define APPROACH_GAP 0.045    /* metres of opening beyond the object's width */
+#define LINE_STEP_M 0.025     /* metres between the waypoints of a straight move */
 #define ROUND_M 0.008         /* major - minor half size below which an object is round */
 #define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
 #define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
@@ -166,6 +167,39 @@ static hdp_rb_status step_to(ctl_plan *plan, const motion_ctx *c, double q[HDP_U
     return move_to_pose(c, q, &p, &s->traj, q);
 }
 
+/* Appends a straight vertical TCP move to height z (the approach, the lift,
+ * the drop): IK waypoints at most LINE_STEP_M apart on the same branch, so the
+ * fingers never swing sideways into the object they go around. */
+static hdp_rb_status step_line(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF], double z,
+                               double width)
+{
+    hdp_pose from;
+    hdp_ur5e_fk(q, &from);
+    double z0 = from.p[2], dz = z + HDP_GRIPPER_TCP_Z - z0;
+    int n = (int)ceil(fabs(dz) / LINE_STEP_M);
+    ctl_step *s = next_step(plan, width);
+    if (!s)
+        return HDP_RB_ERR_FULL;
+    if (n > HDP_TRAJ_MAX_SEGMENTS)
+        return HDP_RB_ERR_RANGE;
+    for (int k = 1; k <= n; k++) {
+        hdp_pose p = from;
+        double next[HDP_UR5E_DOF];
+        p.p[2] = z0 + dz * k / n;
+        if (hdp_ur5e_ik(&p, q, next) != HDP_RB_OK || joint_dist(next, q) > 0.5)
+            return HDP_RB_ERR_UNREACHABLE; /* out of reach, or a branch change on the way */
+        hdp_rb_status st = hdp_traj_append(&s->traj, q, next, c->speed);
+        if (st != HDP_RB_OK)
+            return st;
+        memcpy(q, next, sizeof next);
+    }
+    int hit;
+    hdp_rb_status st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
+    if (st == HDP_RB_ERR_COLLISION)
+        (*c->rejected)++;
+    return st;
+}
+
 static hdp_rb_status step_home(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF])
 {
     const double home[HDP_UR5E_DOF] = HDP_WC_HOME_Q;
@@ -211,7 +245,7 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     hdp_rb_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, open);
     c.ignore = o->id; /* the fingers go around the target */
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, x, y, z, yaw, open);
+        s = step_line(plan, &c, q, z, open);
     /* close, then carry the object: checked as a box held by the gripper */
     hdp_pose held;
     hdp_pose_identity(&held);
@@ -223,15 +257,15 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
     double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift;
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+        s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == HDP_RB_OK)
         s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, bx, by, drop_z, yaw, 0.0);
+        s = step_line(plan, &c, q, drop_z, 0.0);
     hdp_cl_set_carried(w, NULL, NULL);
     c.width = OPEN_WIDTH;
     if (s == HDP_RB_OK) /* open over the bin, then up and home */
-        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, OPEN_WIDTH);
+        s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), OPEN_WIDTH);
     if (s == HDP_RB_OK)
         s = step_home(plan, &c, q);
     return s;

@@ -71,7 +71,7 @@ static void plan_grasps_the_target_and_every_motion_is_free(void)
         memcpy(prev, home, sizeof prev);
         for (int k = 0; k < plan.n; k++) {
             const hdp_traj *tr = &plan.step[k].traj;
-            CHECK(tr->count == 1);
+            CHECK(tr->count >= 1);
             for (int j = 0; j < 6; j++)
                 CHECK(fabs(tr->seg[0].q0[j] - prev[j]) < 1e-12);
             int hit = -1;
