@@ -130,7 +130,8 @@ static void arena_size_is_exact_and_respected(void)
     const hdp_config cfg = small_config();
     const size_t bytes = hdp_arena_bytes(&cfg);
     const size_t guard = 4096;
-    unsigned char *buf = aligned_alloc(HDP_ARENA_ALIGN, bytes + guard + HDP_ARENA_ALIGN);
+    /* C11: the size must be a multiple of the alignment (ASan checks it) */
+    unsigned char *buf = aligned_alloc(HDP_ARENA_ALIGN, (bytes + guard + 2 * HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
     CHECK(buf);
     memset(buf, 0xA5, bytes + guard);
     hdp_model *m = NULL;
