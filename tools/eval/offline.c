@@ -88,25 +88,40 @@ static void cv_task(void *user, uint32_t k)
         fprintf(stderr, "\r%s: %u/%u folds   ", j->what, done, j->n_perms * j->n_folds);
 }
 
-static void summarise(const cv_job *j, cv_result *r)
+/* Mean and sample standard deviation of n accuracies. */
+static void mean_std(const double *acc, uint32_t n, double *mean, double *std)
 {
     double sum = 0, sq = 0;
-    r->status = HDP_OK;
-    for (uint32_t p = 0; p < j->n_perms; p++) {
+    for (uint32_t i = 0; i < n; i++)
+        sum += acc[i], sq += acc[i] * acc[i];
+    *mean = sum / n;
+    *std = n > 1 ? sqrt(fmax(0, (sq - sum * sum / n) / (n - 1))) : 0;
+}
+
+/* Accuracy: right / tested over everything (each permutation tests every view
+ * once); its spread over permutations, or over folds when there is one. */
+static void summarise(const cv_job *j, cv_result *r)
+{
+    uint32_t n = j->n_perms > 1 ? j->n_perms : j->n_folds, per = j->n_perms > 1 ? j->n_folds : 1;
+    uint32_t all_right = 0, all_tested = 0;
+    double *acc = calloc(n, sizeof *acc);
+    r->status = acc ? HDP_OK : HDP_ERR_NULL;
+    for (uint32_t u = 0; acc && u < n; u++) {
         uint32_t right = 0, tested = 0;
-        for (uint32_t f = 0; f < j->n_folds; f++) {
-            size_t k = (size_t)p * j->n_folds + f;
+        for (uint32_t k = u * per; k < (u + 1) * per; k++) {
             right += j->right[k];
             tested += j->tested[k];
             if (j->status[k] != HDP_OK && r->status == HDP_OK)
                 r->status = j->status[k];
         }
-        double acc = tested ? (double)right / tested : 0;
-        sum += acc;
-        sq += acc * acc;
+        acc[u] = tested ? (double)right / tested : 0;
+        all_right += right;
+        all_tested += tested;
     }
-    r->mean = sum / j->n_perms;
-    r->std = j->n_perms > 1 ? sqrt(fmax(0, (sq - sum * sum / j->n_perms) / (j->n_perms - 1))) : 0;
+    if (acc)
+        mean_std(acc, n, &r->mean, &r->std);
+    r->mean = all_tested ? (double)all_right / all_tested : 0;
+    free(acc);
 }
 
 /* Cross-validates one method on one split. */
@@ -262,7 +277,8 @@ static int method_table(const offline_opts *o, const ev_data *d)
             printf(rows[m].ran & (1 << s) ? " %.1f |" : " - |", rows[m].split[s].seconds);
         printf("\n");
     }
-    printf("\n(mean ± std over %u permutations of %u-fold cross-validation; wall-clock seconds on %u threads)\n",
+    printf("\n(mean ± std over %u permutation(s) of %u-fold cross-validation (with one permutation, the std is over "
+           "its folds); wall-clock seconds on %u threads)\n",
            o->perms, o->folds, o->ev.jobs);
     if (o->json)
         write_json(o->json, rows);
@@ -320,7 +336,7 @@ static int sweep(const offline_opts *o)
             sweep_row(o, &f);
         }
     }
-    printf("\n(features seconds include the cached ones at ~0; mean ± std over %u permutations)\n", o->perms);
+    printf("\n(features seconds ~0: cached; mean ± std over %u permutation(s), over folds with one)\n", o->perms);
     return 0;
 }
 
