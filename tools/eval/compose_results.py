@@ -39,7 +39,8 @@ def load_json(path):
 
 def tables(text):
     """The markdown table lines of a tool's output, and its other lines."""
-    return "\n".join(line for line in (text or "").splitlines() if line.startswith("|") or line.startswith("("))
+    keep = [line for line in (text or "").splitlines() if line[:1] in ("|", "(", "")]
+    return "\n".join(line for i, line in enumerate(keep) if line or (i and keep[i - 1])).strip()
 
 
 def fmt(x, spec="%.2f"):
@@ -126,7 +127,7 @@ def ablation_section(out):
             fmt(100 * off["accuracy_view_folds"] if off else None), fmt(off["seconds"] if off else None, "%.0f")))
         for kind in ("open", "offline"):
             c, secs = command(out, "ab_%s_%s" % (key, kind))
-            if secs is not None:
+            if secs is not None and c != "(not run)":
                 cmds.append(c)
     return lines + ["", "```sh"] + cmds + ["```"]
 
@@ -170,8 +171,8 @@ def main():
     out = sys.argv[1]
     off = load_json("bench/out/offline.json")
     oe = load_json("bench/out/openended.json")
-    data = next((line for line in (read(os.path.join(out, "offline.out"), "") or "").splitlines()
-                 if line.startswith("data:")), "data: (offline not run)")
+    outputs = (read(os.path.join(out, name), "") for name in ("offline.out", "open_ended.out"))
+    data = next((line for text in outputs for line in text.splitlines() if line.startswith("data:")), "data: ?")
     n_classes = int(data.split()[1]) if data.split()[1:2] and data.split()[1].isdigit() else 0
     total = read(os.path.join(out, "total_seconds"), "?").strip()
     lines = ["# Results: the evaluation on the default dataset", "",
