@@ -243,7 +243,12 @@ result build_instance(const options &o, const instance &in)
     mesh_bounds(m, lo, hi);
     bvh tree(m);
     const std::string dir = o.out + "/views/" + in.cls;
-    fs::create_directories(dir);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        r.error = dir + ": " + ec.message();
+        return r;
+    }
     const uint64_t key = string_key(in.id);
     std::vector<float> xyz;
     for (uint32_t j = 0; j < o.views; j++) {
@@ -331,8 +336,9 @@ size_t write_outputs(const options &o, const std::vector<instance> &all, std::ve
                          res[i].error.c_str());
             skip << all[i].id << "\t" << clean(res[i].error) << "\n";
         } else if (good[all[i].cls] < min_inst) {
+            std::error_code ec;
             for (const std::string &f : res[i].files)
-                fs::remove(f);
+                fs::remove(f, ec);
             skip << all[i].id << "\tclass " << all[i].cls << " has fewer than " << min_inst << " instances\n";
         } else {
             for (const std::string &row : res[i].rows)
