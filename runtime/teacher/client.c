@@ -76,8 +76,11 @@ int tc_open(tc_client *c, const char *url, int64_t client_id)
     c->buf_cap = a > b ? a : b;
     c->buf = malloc(c->buf_cap);
     c->lcm = lcm_create(url && url[0] ? url : NULL);
-    if (!c->buf || !c->lcm || !hdpmsg_result_t_subscribe(c->lcm, REC_CH_RESULT, on_result, c) ||
-        !hdpmsg_model_status_t_subscribe(c->lcm, REC_CH_STATUS, on_status, c)) {
+    if (c->lcm) {
+        c->result_sub = hdpmsg_result_t_subscribe(c->lcm, REC_CH_RESULT, on_result, c);
+        c->status_sub = hdpmsg_model_status_t_subscribe(c->lcm, REC_CH_STATUS, on_status, c);
+    }
+    if (!c->buf || !c->lcm || !c->result_sub || !c->status_sub) {
         tc_close(c);
         return -1;
     }
@@ -86,6 +89,10 @@ int tc_open(tc_client *c, const char *url, int64_t client_id)
 
 void tc_close(tc_client *c)
 {
+    if (c->result_sub)
+        hdpmsg_result_t_unsubscribe(c->lcm, c->result_sub);
+    if (c->status_sub)
+        hdpmsg_model_status_t_unsubscribe(c->lcm, c->status_sub);
     if (c->lcm)
         lcm_destroy(c->lcm);
     if (c->status)

@@ -17,6 +17,8 @@
 
 typedef struct tc_client {
     lcm_t *lcm;
+    hdpmsg_result_t_subscription_t *result_sub;
+    hdpmsg_model_status_t_subscription_t *status_sub;
     int64_t client_id;
     int64_t next_request;   /* request id of the next new request */
     int timeout_ms;         /* wait for one reply */
