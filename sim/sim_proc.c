@@ -124,6 +124,8 @@ static void *camera_main(void *arg)
         mj_copyData(p->dcam, p->w.m, p->w.d);
         int32_t seq = p->applied_seq, frame = ++p->cloud_frame;
         int64_t utime = (p->now_ns - p->t0_ns) / 1000;
+        struct timespec wall;
+        clock_gettime(CLOCK_REALTIME, &wall);
         if (p->png_due)
             memcpy(prefix, p->png_prefix, sizeof prefix);
         p->png_due = 0;
@@ -138,6 +140,7 @@ static void *camera_main(void *arg)
         }
         hdpmsg_robot_scene_cloud_t c;
         c.utime = utime;
+        c.capture_us = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
         c.frame = frame;
         c.width_px = (int32_t)p->cam.cam.width_px;
         c.height_px = (int32_t)p->cam.cam.height_px;

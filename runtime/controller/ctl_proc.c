@@ -70,6 +70,7 @@ static void on_objects(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_ro
         s->source = o->source;
     }
     p->seen_frame = m->frame;
+    p->seen_capture_us = m->capture_us;
 }
 
 static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_cmd_t *m, void *user)
@@ -96,7 +97,9 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "cannot open LCM");
         return -1;
     }
-    hdpmsg_robot_object_list_t_subscribe(p->lcm, "ROBOT_OBJECTS", on_objects, p);
+    hdpmsg_robot_object_list_t_subscription_t *sub =
+        hdpmsg_robot_object_list_t_subscribe(p->lcm, "ROBOT_OBJECTS", on_objects, p);
+    hdpmsg_robot_object_list_t_subscription_set_queue_capacity(sub, 2); /* only recent lists matter */
     hdpmsg_robot_task_cmd_t_subscribe(p->lcm, "ROBOT_TASK", on_task, p);
     ctl_loop_init(&p->loop, &p->bus, 0.08);
     mlockall(MCL_CURRENT | MCL_FUTURE); /* best effort: no page faults in the loop */
@@ -131,14 +134,22 @@ static void pump(ctl_proc *p, int ms)
         lcm_handle_timeout(p->lcm, (int)fmax(1, (double)(end - mono_ns()) / 1e6));
 }
 
-/* Waits for an object list from a cloud cast after now: returns 0 or -1. */
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+/* Waits for an object list from a cloud captured after now (the arm at rest
+ * out of view): returns 0 or -1. */
 static int fresh_objects(ctl_proc *p)
 {
-    int32_t before = p->seen_frame;
+    int64_t since = wall_us();
     int64_t end = mono_ns() + FRESH_WAIT_MS * 1000000LL;
-    while (!p->stop && mono_ns() < end && p->seen_frame < before + 2)
+    while (!p->stop && mono_ns() < end && p->seen_capture_us <= since)
         lcm_handle_timeout(p->lcm, 50);
-    return p->seen_frame >= before + 2 ? 0 : -1;
+    return p->seen_capture_us > since ? 0 : -1;
 }
 
 static int grasped(ctl_proc *p)
@@ -220,9 +231,15 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
     int r = 0;
-    if (hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, others, n) == HDP_RB_OK &&
-        ctl_plan_pick_place(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
+    hdp_rb_status s = hdp_cl_create(&w);
+    if (s == HDP_RB_OK)
+        s = ctl_world_build(w, others, n);
+    if (s == HDP_RB_OK)
+        s = ctl_plan_pick_place(w, st.q, &target, slot, p->cfg.speed, &plan);
+    if (s == HDP_RB_OK)
         r = execute(p, &plan);
+    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", p->seen[t].label, target.center[0], target.center[1],
+             s != HDP_RB_OK ? hdp_rb_status_str(s) : r == 0 ? "grasp missed" : r < 0 ? "drive fault" : "moved");
     *rejected += plan.rejected;
     hdp_cl_destroy(w);
     if (r == 0)
@@ -242,7 +259,9 @@ static void clear_label(ctl_proc *p, const char *label)
         }
         int t = next_target(p, label, skip, nskip);
         if (t < 0) {
-            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, "done");
+            char msg[200];
+            snprintf(msg, sizeof msg, "done%s%s", nskip ? "; last skipped: " : "", nskip ? p->why : "");
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, msg);
             return;
         }
         int r = pick_place(p, t, moved, &rejected);
@@ -259,7 +278,7 @@ static void clear_label(ctl_proc *p, const char *label)
             skip[nskip][0] = p->seen[t].o.center[0];
             skip[nskip++][1] = p->seen[t].o.center[1];
         }
-        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, "clearing");
+        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, p->why);
     }
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "too many rounds");
 }

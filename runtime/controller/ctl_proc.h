@@ -38,9 +38,11 @@ typedef struct ctl_proc {
     ctl_seen seen[CTL_MAX_OBJECTS];
     int nseen;
     int32_t seen_frame;
+    int64_t seen_capture_us; /* wall-clock capture time of the cloud of the latest list */
     int32_t task_id;
     char task_verb[16], task_label[CTL_LABEL_MAX];
     int task_due;
+    char why[160];         /* what happened to the last object skipped */
 } ctl_proc;
 
 int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t errlen);

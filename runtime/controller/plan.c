@@ -15,6 +15,7 @@
 #define APPROACH_DZ 0.12      /* metres above the grasp */
 #define APPROACH_GAP 0.045    /* metres of opening beyond the object's width */
 #define LINE_STEP_M 0.025     /* metres between the waypoints of a straight move */
+#define ELBOW_ABOVE_M 0.1      /* metres the elbow stays above the shoulder */
 #define ROUND_M 0.008         /* major - minor half size below which an object is round */
 #define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
 #define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
@@ -89,6 +90,14 @@ static double near_turn(double a, double ref, double q_max)
     return best;
 }
 
+/* The elbow well above the shoulder: the branch whose arm stays off the table. */
+static int elbow_up(const double q[HDP_UR5E_DOF])
+{
+    hdp_pose f[HDP_UR5E_DOF + 1];
+    hdp_ur5e_fk_frames(q, f);
+    return f[2].p[2] > f[1].p[2] + ELBOW_ABOVE_M;
+}
+
 typedef struct motion_ctx {
     hdp_cl_world *w;
     double width;   /* gripper opening during the motion */
@@ -114,11 +123,9 @@ static hdp_rb_status move_to_pose(const motion_ctx *c, const double q[HDP_UR5E_D
         double sols[8][HDP_UR5E_DOF];
         int k = hdp_ur5e_ik_all(&p, sols);
         for (int i = 0; i < k; i++) {
-            hdp_pose f[HDP_UR5E_DOF + 1];
             for (int j = 0; j < HDP_UR5E_DOF; j++)
                 cand[n][j] = near_turn(sols[i][j], q[j], hdp_ur5e_q_max[j]);
-            hdp_ur5e_fk_frames(cand[n], f);
-            if (!hdp_ur5e_in_range(cand[n]) || f[2].p[2] < f[1].p[2]) /* elbow up only */
+            if (!hdp_ur5e_in_range(cand[n]) || !elbow_up(cand[n]))
                 continue;
             cost[n] = joint_dist(cand[n], q);
             n++;
@@ -186,7 +193,7 @@ static hdp_rb_status step_line(ctl_plan *plan, const motion_ctx *c, double q[HDP
         hdp_pose p = from;
         double next[HDP_UR5E_DOF];
         p.p[2] = z0 + dz * k / n;
-        if (hdp_ur5e_ik(&p, q, next) != HDP_RB_OK || joint_dist(next, q) > 0.5)
+        if (hdp_ur5e_ik(&p, q, next) != HDP_RB_OK || joint_dist(next, q) > 0.5 || !elbow_up(next))
             return HDP_RB_ERR_UNREACHABLE; /* out of reach, or a branch change on the way */
         hdp_rb_status st = hdp_traj_append(&s->traj, q, next, c->speed);
         if (st != HDP_RB_OK)

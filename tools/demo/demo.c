@@ -99,6 +99,8 @@ static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     demo *d = u;
     if (s->id != d->task_id)
         return;
+    if (d->verbose && s->state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING && s->message[0])
+        printf("  robot: %s\n", s->message);
     d->task_state = s->state;
     d->task_moved = s->moved;
     d->task_skipped = s->skipped;
