@@ -44,7 +44,7 @@ static int inproc_stored(void *user, double *mean)
         hdp_category_info info;
         if (hdp_category(p->m, i, &info) != HDP_OK)
             return -1;
-        total += info.views_stored;
+        total += p->aic_taught ? info.views_taught : info.views_stored;
     }
     *mean = n ? (double)total / n : 0;
     return 0;
@@ -55,6 +55,7 @@ int tp_inproc_init(tp_inproc *p, hdp_model *m)
     uint32_t cap = hdp_model_config(m)->max_categories;
     p->m = m;
     p->last = HDP_OK;
+    p->aic_taught = 0;
     p->ranked = calloc(cap, sizeof *p->ranked);
     p->scores = calloc(cap, sizeof *p->scores);
     return p->ranked && p->scores ? 0 : -1;

@@ -13,6 +13,7 @@ typedef struct tp_inproc {
     uint32_t *ranked;
     hdp_real *scores;
     hdp_status last;  /* status of the last failed call */
+    int aic_taught;   /* AIC from views taught (corrections included) instead of views stored */
 } tp_inproc;
 
 int tp_inproc_init(tp_inproc *p, hdp_model *m);
