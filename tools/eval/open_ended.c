@@ -78,22 +78,6 @@ static void keep_categories(experiment *x)
     }
 }
 
-/* AIC: views taught per category, corrections included (the paper's stored
- * instances), whatever the size of the core's ring of stored views. */
-static int taught_per_category(void *user, double *mean)
-{
-    const tp_inproc *p = user;
-    uint32_t n = hdp_num_categories(p->m), total = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        hdp_category_info info;
-        if (hdp_category(p->m, i, &info) != HDP_OK)
-            return -1;
-        total += info.views_taught;
-    }
-    *mean = n ? (double)total / n : 0;
-    return 0;
-}
-
 static void run_experiment(void *user, uint32_t k)
 {
     oe_job *j = user;
@@ -108,8 +92,8 @@ static void run_experiment(void *user, uint32_t k)
         tp_learner L;
         x->m = em.m;
         if (tp_inproc_init(&p, em.m) == 0) {
+            p.aic_taught = 1; /* the paper's stored instances, whatever the core's ring holds */
             tp_inproc_learner(&p, &L);
-            L.stored_views = taught_per_category;
             tp_run(&j->d->set.data, j->o->seed + x->index, &L, on_answer, x, &x->res);
             if (x->res.stop == TP_STOP_LEARNER_ERROR)
                 x->status = p.last;
