@@ -188,6 +188,57 @@ void spin_images_equal_pcl_on_real_views(void)
     CHECK(compared > 200);
 }
 
+// With a support angle, PCL is right only when its input is the whole cloud
+// (normals for every point) and the key-points are given as indices.
+void spin_images_with_support_angle_equal_pcl(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    p.support_angle_cos = 0.5;
+    size_t compared = 0, differ = 0;
+    double worst_all = 0;
+    for (const auto &xyz : views()) {
+        hdp_feat_view *v = nullptr;
+        CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
+        auto cloud = to_pcl(xyz.data(), n_points(xyz));
+        pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+        pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+        ne.setInputCloud(cloud);
+        ne.setRadiusSearch(p.normal_radius_m);
+        ne.compute(*normals);
+        for (size_t i = 0; i < normals->size(); i++)
+            if (!std::isfinite((*normals)[i].normal_x)) { // ours: the direction to the viewpoint
+                Eigen::Vector3f t = -(*cloud)[i].getVector3fMap().normalized();
+                (*normals)[i] = pcl::Normal(t.x(), t.y(), t.z());
+            }
+        const uint32_t K = hdp_feat_view_keypoints(v);
+        pcl::IndicesPtr kp(new pcl::Indices(hdp_feat_view_keypoint_index(v), hdp_feat_view_keypoint_index(v) + K));
+        pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, pcl::Histogram<153>> si(8, p.support_angle_cos, 0);
+        si.setInputCloud(cloud);
+        si.setInputNormals(normals);
+        si.setIndices(kp);
+        si.setRadiusSearch(p.support_length_m);
+        pcl::PointCloud<pcl::Histogram<153>> ref;
+        si.compute(ref);
+        CHECK(ref.size() == K);
+        for (uint32_t k = 0; k < K; k++) {
+            double worst = 0;
+            for (int b = 0; b < 153; b++)
+                worst = std::max(worst, double(std::fabs(hdp_feat_view_descriptors(v)[153 * k + uint32_t(b)] -
+                                                         ref[k].histogram[b])));
+            compared++;
+            differ += worst > 1e-5;
+            worst_all = std::max(worst_all, worst);
+        }
+        hdp_feat_view_free(v);
+    }
+    // A neighbour whose normal is within rounding of the support angle may fall
+    // on either side (normals of near-degenerate neighbourhoods depend on the
+    // summation order): then a point or two move, and bins by ~1e-4 to 3e-3.
+    CHECK_MSG(compared > 200 && differ * 50 <= compared && worst_all < 1e-2, "%zu of %zu images differ, by up to %g",
+              differ, compared, worst_all);
+}
+
 // Descriptors of all views (for dictionaries).
 std::vector<float> all_descriptors(const hdp_feat_params &p)
 {
@@ -492,6 +543,7 @@ int main(void)
     RUN(keypoints_voxel_too_small_is_an_error);
     RUN(normals_equal_pcl_on_real_views);
     RUN(spin_images_equal_pcl_on_real_views);
+    RUN(spin_images_with_support_angle_equal_pcl);
     RUN(dictionary_identical_for_same_seed_and_data);
     RUN(dictionary_rejects_bad_input);
     RUN(bag_of_words_counts_sum_to_keypoints);
