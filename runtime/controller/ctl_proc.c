@@ -18,7 +18,7 @@
 #include "hdp/workcell.h"
 
 #define FINGER_SETTLE_MS 600
-#define FRESH_WAIT_MS 15000
+#define FRESH_WAIT_MS 30000
 
 static int64_t mono_ns(void)
 {

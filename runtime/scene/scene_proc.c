@@ -37,7 +37,7 @@ void scene_proc_config_default(scene_proc_config *c)
 {
     c->lcm_url = HDP_ROBOT_LCM_URL;
     c->cloud_url = HDP_ROBOT_CLOUD_URL;
-    c->result_timeout_s = 10.0;
+    c->result_timeout_s = 3.0; /* an unanswered ask is asked again with the next frame */
 }
 
 static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_result_t *r, void *user)
