@@ -50,6 +50,7 @@ STATE_PERIOD_S = 0.100            # the sim publishes its state every 50 cycles
 SPEED_LIMIT = 3.2                 # rad/s: the UR5e's 180 deg/s, plus rounding
 HOLD_SPEED = 0.02                 # rad/s: "not moving"
 HOLD_DRIFT = 0.005                # rad: "held position"
+MAX_TEACHES = 3000                # below the recognizer's dedup window (4096 request ids)
 
 
 class Lcm:
@@ -426,6 +427,18 @@ def wait_for_life(events, robot, relay, timeout_s=15.0):
         time.sleep(0.1)
 
 
+def dump(tmp, states, events):
+    """The sim's state stream and the kills, as text, for a failed run's logs."""
+    with open(os.path.join(tmp, "states.tsv"), "w") as f:
+        f.write("t\tsim_utime\tfault\twatchdog_faults\tq\tqd\n")
+        for t, s in states:
+            f.write("%.3f\t%d\t%d\t%d\t%s\t%s\n" % (t, s.utime, s.fault, s.watchdog_faults,
+                    " ".join("%.4f" % x for x in s.q), " ".join("%.3f" % x for x in s.qd)))
+    with open(os.path.join(tmp, "kills.tsv"), "w") as f:
+        for n, a, b in events:
+            f.write("%s\t%.3f\t%.3f\n" % (n, a, b))
+
+
 def verdict(name, ok, why):
     print(("PASS %s" % name) if ok else ("FAIL %s: %s" % (name, why)), flush=True)
     return ok
@@ -435,7 +448,7 @@ def teach_all(teacher, rng, n, chaos, min_kills, deadline):
     """Teaches requests 1, 2, ..., each retried until acknowledged, until n
     are and chaos has made min_kills kills; returns (payloads, ack times)."""
     payloads, ack_times, rid = {}, [], 0
-    while (rid < n or len(chaos.events) < min_kills) and time.monotonic() < deadline:
+    while (rid < n or len(chaos.events) < min_kills) and rid < MAX_TEACHES and time.monotonic() < deadline:
         rid += 1
         cat = rng.randrange(6)
         payloads[rid] = teacher.request(rid, view(rng, cat), "cat%d" % cat)
@@ -491,6 +504,8 @@ def main():
     sys.path.insert(0, os.path.join(args.build, "lcmtypes", "python"))
     import hdpmsg
     rng = random.Random(args.seed)
+    thread_errors = []
+    threading.excepthook = lambda a: thread_errors.append("%s: %r" % (a.thread.name, a.exc_value))
     tmp = tempfile.mkdtemp(prefix="hdp-faults-")
     relay = CanRelay("fiC", "fiS", random.Random(args.seed + 1), 0.01, 0.01, 0.002)
     relay.start()
@@ -524,6 +539,7 @@ def main():
     robot.join(2)
     relay.join(2)
     unsafe, unsafe_details = held_violations(robot.states, chaos.events)
+    dump(tmp, robot.states, chaos.events)
     crashes = [c for p in procs for c in p.crashes]
     back = survived(chaos.events, ack_times, robot.states, relay.last_from_ctl)
     kills = {p.name: p.kills for p in procs}
@@ -569,6 +585,7 @@ def main():
             json.dump(figures, f, indent=1)
     ok = verdict("faults_processes_start", ready is not None, "the recognizer did not answer a status request")
     ok &= verdict("faults_no_crash_on_corrupt_input", not crashes, "; ".join(crashes))
+    ok &= verdict("faults_harness_threads", not thread_errors, "; ".join(thread_errors))
     ok &= verdict("faults_kills_survived (%d of %d: %s)" % (figures["kills_survived"], sum(kills.values()), kills),
                   figures["kills_survived"] == sum(kills.values()) and sum(kills.values()) >= 50,
                   "a process did not come back, or fewer than 50 kills")
