@@ -181,13 +181,17 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
     return 1;
 }
 
+/* Home, around the objects last seen. */
 static int go_home(ctl_proc *p)
 {
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
+    ctl_object objs[CTL_MAX_OBJECTS];
+    for (int i = 0; i < p->nseen; i++)
+        objs[i] = p->seen[i].o;
     hdp_cl_world *w = NULL;
     ctl_plan plan;
-    int ok = hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, NULL, 0) == HDP_RB_OK &&
+    int ok = hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, objs, p->nseen) == HDP_RB_OK &&
              ctl_plan_home(w, st.q, p->cfg.speed, &plan) == HDP_RB_OK && execute(p, &plan) == 1;
     hdp_cl_destroy(w);
     return ok ? 0 : -1;

@@ -42,3 +42,12 @@ $(ROBOT_TEST_DIR)/test_pick: $(BUILD)/tests/robot/test_pick.o $(CTL_LIB) $(SIM_L
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_pick
+
+# Multi-process: sim, controller, recognizer, scene and the scripted user.
+$(BUILD)/tests/robot/test_e2e.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(BUILD)/tests/robot/test_e2e.o: $(BUILD)/libhdpmsg.a
+$(ROBOT_TEST_DIR)/test_e2e: $(BUILD)/tests/robot/test_e2e.o $(BUILD)/libhdpmsg.a | $(DEMO_DEPS)
+	@mkdir -p $(dir $@)
+	$(CC) -o $@ $^ $(LCM_LIBS) -lm
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_e2e
