@@ -34,3 +34,9 @@ $(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(S
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(LCM_LIBS)
 
 ALL_TARGETS += $(SIM_BIN)
+
+# Everything a multi-process run (demo, end-to-end test, benchmark) starts;
+# named here because sim/ is read before tests/, bench/ and tools/.
+ROBOT_PROCS := $(SIM_BIN) $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp_scene \
+               $(BUILD)/runtime/hdp-recognizer $(BUILD)/tools/demo/hdp_demo $(BUILD)/hdp-dataset \
+               $(BUILD)/hdp-dict $(SIM_MESHES)

@@ -46,8 +46,10 @@ TEST_PROGS += $(ROBOT_TEST_DIR)/test_pick
 # Multi-process: sim, controller, recognizer, scene and the scripted user.
 $(BUILD)/tests/robot/test_e2e.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(BUILD)/tests/robot/test_e2e.o: $(BUILD)/libhdpmsg.a
-$(ROBOT_TEST_DIR)/test_e2e: $(BUILD)/tests/robot/test_e2e.o $(BUILD)/libhdpmsg.a | $(DEMO_DEPS)
+$(ROBOT_TEST_DIR)/test_e2e: $(BUILD)/tests/robot/test_e2e.o $(BUILD)/libhdpmsg.a | $(ROBOT_PROCS)
 	@mkdir -p $(dir $@)
 	$(CC) -o $@ $^ $(LCM_LIBS) -lm
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_e2e
+
+include bench/control.mk

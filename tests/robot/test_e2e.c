@@ -180,7 +180,7 @@ static void short_demo_clears_one_category_into_the_bin(void)
     int status = -1;
     waitpid(demo, &status, 0);
     int have = wait_state(lcm, recent_state, 5);
-    int binned = 0, placed = 0, wrong = 0;
+    int binned = 0, placed = 0, wrong = 0, n_objects = have ? state->n : -1;
     for (int i = 0; have && i < state->n; i++) {
         const hdpmsg_robot_sim_object_t *o = &state->objects[i];
         if (hypot(o->pos[0], o->pos[1]) > 1.5)
@@ -198,8 +198,8 @@ static void short_demo_clears_one_category_into_the_bin(void)
     CHECK(system(cmd) == 0);
     CHECK_MSG(have, "no sim state after the demo");
     CHECK_MSG(WIFEXITED(status) && WEXITSTATUS(status) == 0, "the demo failed (see %s/demo.log)", logdir);
-    CHECK_MSG(placed >= 4 && binned >= 1 && wrong == 0, "%d placed, %d bottles in the bin, %d misplaced", placed,
-              binned, wrong);
+    CHECK_MSG(placed >= 4 && binned >= 1 && wrong == 0, "%d placed, %d bottles in the bin, %d misplaced (of %d)",
+              placed, binned, wrong, n_objects);
 }
 
 static int private_network(const char **why)

@@ -365,6 +365,8 @@ int main(int argc, char **argv)
         printf("demo: no sim state or object list (is everything running?)\n");
         return 1;
     }
+    for (int i = 0; i < d.n; i++) /* a clear table: objects of an earlier run go away */
+        sim_cmd(&d, HDPMSG_ROBOT_SIM_CMD_T_OP_PARK, d.it[i].name, 0, 0, 0, NULL);
     choose(&d, n_new);
     if (!label) /* the category to clear: seeded */
         label = d.it[(int)(urand(&d) * d.n)].label;

@@ -8,9 +8,6 @@ $(BUILD)/tools/demo/demo.o: $(BUILD)/libhdpmsg.a
 $(DEMO_BIN): $(BUILD)/tools/demo/demo.o $(BUILD)/libhdpmsg.a
 	$(CC) -o $@ $^ $(LCM_LIBS) -lm
 
-# Everything the demo starts.
-DEMO_DEPS := $(DEMO_BIN) $(BUILD)/sim/hdp_sim $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp_scene \
-             $(BUILD)/runtime/hdp-recognizer $(BUILD)/hdp-dataset $(BUILD)/hdp-dict $(BUILD)/sim/meshes/inventory.tsv
-DEMO_CMD := $(MAKE) --no-print-directory $(DEMO_DEPS) && BUILD=$(BUILD) tools/demo/run_demo
+DEMO_CMD := $(MAKE) --no-print-directory $(ROBOT_PROCS) && BUILD=$(BUILD) tools/demo/run_demo
 
 ALL_TARGETS += $(DEMO_BIN)
