@@ -166,6 +166,10 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     measured(p, pos, vel);
     pos[HDP_CAN_NODES - 1] = GRIPPER_OPEN_START;
     sim_drives_init(&p->dr, pos);
+    /* Power-on: every drive holds until the master resets it (CiA 402's fault
+     * state), so that a controller still streaming the trajectory it sent the
+     * previous sim cannot make the arm jump to it (seen at up to 3.6 rad/s). */
+    memset(p->dr.fault, 1, sizeof p->dr.fault);
     hdp_can_status cs = hdp_can_open(&p->bus, cfg->can_bus, HDP_CAN_SIDE_DRIVES);
     if (cs != HDP_CAN_OK) {
         snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, hdp_can_status_str(cs));
