@@ -243,7 +243,7 @@ class Robot(threading.Thread):
                 next_pub = now + 0.2
             if now >= next_task:
                 self._publish("ROBOT_TASK", self._task())
-                next_task = now + 4.0
+                next_task = now + 1.0  # the controller queues one: it starts again soon after a failed one
             got = self.lcm.recv(0.02)
             if got and got[0] == "ROBOT_SIM_STATE":
                 try:
@@ -415,6 +415,15 @@ def survived(events, teacher_acks, states, relay_last):
     return n
 
 
+def kills_while_moving(states, events):
+    """Controller kills whose last sim state before the kill showed the arm moving."""
+    n = 0
+    for name, t_kill, _ in events:
+        before = [s for t, s in states if t < t_kill][-1:]
+        n += name == "controller" and bool(before) and max(abs(v) for v in before[0].qd) > 0.05
+    return n
+
+
 def wait_for_life(events, robot, relay, timeout_s=15.0):
     """Waits until the sim and the controller have shown life since their
     last restart (a state sample, a CAN frame)."""
@@ -577,6 +586,7 @@ def main():
         },
         "sim_state_samples": len(robot.states),
         "sim_state_samples_moving": sum(max(abs(v) for v in s.qd) > 0.05 for _, s in robot.states),
+        "controller_kills_while_moving": kills_while_moving(robot.states, chaos.events),
         "sim_watchdog_faults": sum(s.watchdog_faults for _, s in robot.states[-1:]),
         "seconds": round(time.monotonic() - t0, 1),
     }
