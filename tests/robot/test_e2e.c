@@ -23,7 +23,7 @@
 
 static const char *B = "build";
 static hdpmsg_robot_sim_state_t *state;
-static double state_at;
+static long states, states_seen;
 
 static double now_s(void)
 {
@@ -40,7 +40,7 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     if (state)
         hdpmsg_robot_sim_state_t_destroy(state);
     state = hdpmsg_robot_sim_state_t_copy(s);
-    state_at = now_s();
+    states++;
 }
 
 static pid_t start(const char *log, char *const argv[])
@@ -152,7 +152,7 @@ static int in_bin(const double *p)
            p[2] < HDP_WC_BIN_HEIGHT;
 }
 
-static int recent_state(void) { return now_s() - state_at < 0.5; }
+static int new_state(void) { return states > states_seen; }
 
 static void short_demo_clears_one_category_into_the_bin(void)
 {
@@ -179,7 +179,10 @@ static void short_demo_clears_one_category_into_the_bin(void)
     pid_t demo = start(log, demo_argv);
     int status = -1;
     waitpid(demo, &status, 0);
-    int have = wait_state(lcm, recent_state, 5);
+    while (lcm_handle_timeout(lcm, 0) > 0) /* states queued during the demo are old */
+        ;
+    states_seen = states;
+    int have = wait_state(lcm, new_state, 5);
     int binned = 0, placed = 0, wrong = 0, n_objects = have ? state->n : -1;
     for (int i = 0; have && i < state->n; i++) {
         const hdpmsg_robot_sim_object_t *o = &state->objects[i];
