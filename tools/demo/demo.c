@@ -160,18 +160,23 @@ static int taught_at_least(const demo *d, const void *a)
     return d->list && d->list->taught >= *(const int32_t *)a;
 }
 
-/* Names object it to the robot as label (teach or correction). */
+/* Names object it to the robot as label (teach or correction); asks again
+ * when no acknowledgement comes (a lost message on a loaded machine). */
 static int tell(demo *d, const item *it, const char *label, int correct)
 {
-    const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
-    if (!o) {
-        printf("  user: cannot see %s on the table\n", it->name);
-        return -1;
+    for (int attempt = 0; attempt < 3; attempt++) {
+        const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
+        if (!o) {
+            printf("  user: cannot see %s on the table\n", it->name);
+            return -1;
+        }
+        int32_t want = d->list->taught + 1;
+        hdpmsg_robot_teach_t t = {d->cmd_seq, o->id, d->list->frame, (char *)label, (int8_t)correct};
+        hdpmsg_robot_teach_t_publish(d->lcm, "ROBOT_TEACH", &t);
+        if (wait_for(d, taught_at_least, &want, 15) == 0)
+            return 0;
     }
-    int32_t want = d->list->taught + 1;
-    hdpmsg_robot_teach_t t = {d->cmd_seq, o->id, d->list->frame, (char *)label, (int8_t)correct};
-    hdpmsg_robot_teach_t_publish(d->lcm, "ROBOT_TEACH", &t);
-    return wait_for(d, taught_at_least, &want, 30);
+    return -1;
 }
 
 static int far_from_others(const demo *d, double x, double y)
@@ -377,10 +382,12 @@ int main(int argc, char **argv)
         return 1;
     }
     printf("new objects (%.1f s):\n", now_s() - t0);
-    if (ask_phase(&d, &asked, &right, &corrected) != 0 || picture(&d, out, "before") != 0) {
+    if (ask_phase(&d, &asked, &right, &corrected) != 0) {
         printf("demo: naming failed\n");
         return 1;
     }
+    if (picture(&d, out, "before") != 0)
+        printf("demo: no picture before the task\n");
     double on_table[MAX_OBJ][3];
     for (int i = 0; i < d.n; i++)
         memcpy(on_table[i], d.it[i].pos, sizeof on_table[i]);
