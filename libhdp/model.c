@@ -4,17 +4,17 @@
 #include <string.h>
 
 /* gensim's random initial lambda, Gamma(1, 1) D 100 / (K V) per entry, with
- * the corpus size D taken as the category's capacity, max_stored_views (its
- * D = 0 default would start every topic at exactly eta: the trap of
- * ALGORITHM.md). This mass is also the smoothing a young category gets. */
-#define LAMBDA_INIT_WORDS_PER_VIEW 100.0
+ * the corpus size D of one view: its own default, D = 0, would start every
+ * topic at exactly eta (the trap of ALGORITHM.md), and a larger D lets the
+ * random start outweigh a category's first views (measured in docs/core.md). */
+#define LAMBDA_INIT_WORDS 100.0
 
 void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
     uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
-    const double scale = LAMBDA_INIT_WORDS_PER_VIEW * cfg->max_stored_views / ((double)K * V);
+    const double scale = LAMBDA_INIT_WORDS / ((double)K * V);
     c->updates = 0;
     for (uint32_t k = 0; k < K; k++) {
         double sum = 0.0;

@@ -289,6 +289,27 @@ static void three_shapes_use_more_topics_than_one(void)
     fixture_free(&f);
 }
 
+/* One small view per category is enough to tell them apart: what was taught
+ * outweighs the random start. */
+static void one_view_per_category_is_recognised(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    const uint32_t mug_ids[] = {1, 5, 9, 20}, pan_ids[] = {40, 41, 60, 77};
+    const hdp_real mug_counts[] = {4, 2, 7, 1}, pan_counts[] = {3, 5, 2, 4};
+    const hdp_bow mug = {mug_ids, mug_counts, 4}, pan = {pan_ids, pan_counts, 4};
+    CHECK(hdp_teach(f.m, "mug", &mug) == HDP_OK && hdp_teach(f.m, "pan", &pan) == HDP_OK);
+    uint32_t ranked[12];
+    hdp_real scores[12];
+    hdp_answer ans = {ranked, scores, 12, 0, 0};
+    CHECK(hdp_ask(f.m, &mug, &ans) == HDP_OK);
+    CHECK_MSG(ans.best == 0, "the mug view was called \"%s\"", f.m->cat[ans.best].label);
+    CHECK(hdp_ask(f.m, &pan, &ans) == HDP_OK);
+    CHECK_MSG(ans.best == 1, "the pan view was called \"%s\"", f.m->cat[ans.best].label);
+    fixture_free(&f);
+}
+
 static void stored_views_are_a_bounded_ring(void)
 {
     const hdp_config cfg = small_config();
@@ -553,6 +574,7 @@ int main(void)
     RUN(prior_terms_left_out_for_three_iterations);
     RUN(learns_ten_synthetic_categories);
     RUN(three_shapes_use_more_topics_than_one);
+    RUN(one_view_per_category_is_recognised);
     RUN(stored_views_are_a_bounded_ring);
     RUN(bad_input_changes_nothing);
     RUN(same_seed_same_calls_same_bytes);
