@@ -20,6 +20,9 @@ std::string check_lines(const std::string &text)
     std::istringstream in(text);
     std::string line;
     for (size_t no = 1; std::getline(in, line); no++) {
+        line.erase(0, line.find_first_not_of(" \t")); // tinyobjloader skips leading blanks too
+        if (line.compare(0, 3, "vw ") == 0 || line.compare(0, 3, "vw\t") == 0) // its joint ids overflow int
+            return "line " + std::to_string(no) + ": vertex weights (vw) are not read";
         if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t'))
             continue;
         std::istringstream toks(line.substr(2));
