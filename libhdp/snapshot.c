@@ -275,6 +275,31 @@ static size_t walk_encode(const hdp_model *m, unsigned char *out)
     return total;
 }
 
+/* The largest snapshot a configuration can produce: every slot taken, every
+ * ring full of views of max_view_words words and max_view_tokens tokens. */
+size_t hdp_encoded_bytes_max(const hdp_config *cfg)
+{
+    if (hdp_config_check(cfg) != HDP_OK)
+        return 0;
+    const size_t K = cfg->max_topics, V = cfg->vocab_size, W = cfg->max_view_words, R = sizeof(hdp_real);
+    writer header = {NULL, 0};
+    put_bytes(&header, magic, 4);
+    put_u32(&header, 0);
+    put_u64(&header, 0);
+    put_config(&header, cfg);
+    put_u32(&header, 0);
+    const size_t lda = lda_method(cfg) ? 2 * (size_t)cfg->max_view_tokens : 0;
+    const size_t theta = cfg->method == HDP_METHOD_SHARED_HDP ? K * R : 0;
+    const size_t view = 4 + W * (4 + R) + lda + theta;
+    const size_t topics = (2 * K + K * V) * R;
+    size_t category = HDP_LABEL_MAX + 5 * 4 + cfg->max_stored_views * view;
+    category += cfg->method == HDP_METHOD_LOCAL_LDA ? 8 : 0;
+    category += cfg->method == HDP_METHOD_LOCAL_HDP ? topics : 0;
+    size_t shared = cfg->method == HDP_METHOD_SHARED_LDA ? 8 : 0;
+    shared += cfg->method == HDP_METHOD_SHARED_HDP ? 8 + topics : 0;
+    return header.len + cfg->max_categories * category + shared + CRC_BYTES;
+}
+
 size_t hdp_encoded_bytes(const hdp_model *m)
 {
     return m ? walk_encode(m, NULL) : 0;

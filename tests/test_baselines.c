@@ -176,6 +176,37 @@ static void every_method_restores_and_continues_exactly(void)
     }
 }
 
+/* Full tables, full rings of the widest views: the snapshot stays within
+ * hdp_encoded_bytes_max, for every method. */
+static void snapshot_bound_holds_when_full(void)
+{
+    for (int method = 0; method < HDP_METHOD_COUNT; method++) {
+        hdp_config cfg = config_for((hdp_method)method);
+        cfg.max_categories = 3;
+        cfg.max_stored_views = 2;
+        cfg.max_view_tokens = 2 * cfg.vocab_size;
+        void *arena;
+        hdp_model *m = make(&cfg, &arena);
+        CHECK(m);
+        static uint32_t ids[90];
+        static hdp_real counts[90];
+        for (uint32_t i = 0; i < cfg.vocab_size; i++) {
+            ids[i] = i;
+            counts[i] = 2;
+        }
+        const hdp_bow full = {ids, counts, cfg.vocab_size};
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) {
+                const char label[] = {(char)('a' + c), 0};
+                CHECK_MSG(hdp_teach(m, label, &full) == HDP_OK, "%s: teach", method_name[method]);
+            }
+        const size_t bound = hdp_encoded_bytes_max(&cfg), used = hdp_encoded_bytes(m);
+        CHECK_MSG(used <= bound && bound > 0, "%s: %zu bytes > bound %zu", method_name[method], used, bound);
+        CHECK_MSG(bound - used <= 64, "%s: bound %zu is loose for %zu", method_name[method], bound, used);
+        free(arena);
+    }
+}
+
 static void unknown_method_is_refused(void)
 {
     hdp_config cfg = config_for(HDP_METHOD_BOW);
@@ -191,6 +222,7 @@ int main(void)
     RUN(every_method_learns_separable_categories);
     RUN(every_method_refuses_bad_input_unchanged);
     RUN(every_method_restores_and_continues_exactly);
+    RUN(snapshot_bound_holds_when_full);
     RUN(unknown_method_is_refused);
     CHECK_EXIT();
 }

@@ -205,6 +205,9 @@ const hdp_config *hdp_model_config(const hdp_model *m);
 /* Snapshots: the whole learned state, versioned and checksummed (CRC-32),
  * little-endian whatever the host. */
 size_t hdp_encoded_bytes(const hdp_model *m);
+/* An upper bound of hdp_encoded_bytes() for any model of this configuration
+ * (0 when cfg is invalid): size a snapshot buffer once, at start. */
+size_t hdp_encoded_bytes_max(const hdp_config *cfg);
 hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
 /* Replaces m's learned state with the snapshot's. On any error m is unchanged. */
 hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);
