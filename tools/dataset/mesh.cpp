@@ -17,7 +17,9 @@ namespace {
 // vertices, which real files have, are degenerate and simply add nothing.)
 std::string check_lines(const std::string &text)
 {
-    std::istringstream in(text);
+    std::string lines = text;
+    std::replace(lines.begin(), lines.end(), '\r', '\n'); // a CR ends a line for tinyobjloader too
+    std::istringstream in(lines);
     std::string line;
     for (size_t no = 1; std::getline(in, line); no++) {
         line.erase(0, line.find_first_not_of(" \t")); // tinyobjloader skips leading blanks too
