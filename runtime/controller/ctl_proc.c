@@ -242,6 +242,12 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
         s = ctl_plan_pick_place(w, st.q, &target, slot, p->cfg.speed, &plan);
     if (s == HDP_RB_OK)
         r = execute(p, &plan);
+    for (int tries = 0; r < 0 && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
+        ctl_loop_read_state(&p->loop, &st);
+        hdp_cl_remove(w, target.id);
+        if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
+            r = execute(p, &plan);
+    }
     snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", p->seen[t].label, target.center[0], target.center[1],
              s != HDP_RB_OK ? hdp_rb_status_str(s) : r == 0 ? "grasp missed" : r < 0 ? "drive fault" : "moved");
     *rejected += plan.rejected;

@@ -278,6 +278,29 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     return s;
 }
 
+hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o, int slot,
+                            double speed, ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    double q[HDP_UR5E_DOF];
+    memcpy(q, q_now, sizeof q);
+    hdp_pose f;
+    hdp_ur5e_fk(q, &f);
+    double yaw = atan2(f.r[3], f.r[0]), lift = 2 * o->half[2] * 0.6; /* the grasp height is not known: assume */
+    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
+    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift, width = 2 * o->half[1];
+    motion_ctx c = {w, width, o->id, speed, &plan->rejected};
+    hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
+    if (s == HDP_RB_OK)
+        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+    c.width = OPEN_WIDTH;
+    if (s == HDP_RB_OK)
+        s = step_home(plan, &c, q);
+    if (s == HDP_RB_OK && plan->n == 3)
+        plan->step[2].width = OPEN_WIDTH; /* opens over the bin, then goes home */
+    return s;
+}
+
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
 {

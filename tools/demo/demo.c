@@ -79,6 +79,8 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
             if (!strcmp(d->it[i].name, s->objects[k].name))
                 memcpy(d->it[i].pos, s->objects[k].pos, sizeof d->it[i].pos);
     memcpy(d->state_q, s->q, sizeof d->state_q);
+    if (!d->have_state) /* go on numbering after an earlier run's commands */
+        d->cmd_seq = s->applied_cmd_seq;
     d->have_state = 1;
 }
 
