@@ -31,6 +31,7 @@ import json
 import os
 import random
 import select
+import shutil
 import signal
 import socket
 import struct
@@ -491,14 +492,18 @@ def exactly_once(teacher, payloads):
 
 
 def start_all(args, tmp):
+    """Starts copies of the three programs (a rebuild of the tree during the
+    run must not change or hide them between two lives)."""
     b = args.build
+    for path in ("runtime/hdp-recognizer", "sim/hdp_sim", "runtime/hdp_controller"):
+        shutil.copy2(os.path.join(b, path), tmp)
     model = os.path.join(tmp, "model")
-    rec = Proc("recognizer", [b + "/runtime/hdp-recognizer", "--model-dir", model, "--lcm-url", REC_URL,
+    rec = Proc("recognizer", [tmp + "/hdp-recognizer", "--model-dir", model, "--lcm-url", REC_URL,
                               "--set", "core.max_categories=8", "--set", "core.max_topics=10",
                               "--set", "core.max_view_topics=4", "--set", "recognizer.snapshot_every=20"], tmp)
-    sim = Proc("sim", [b + "/sim/hdp_sim", "--inventory", b + "/sim/meshes/inventory.tsv", "--can", "local:fiS",
+    sim = Proc("sim", [tmp + "/hdp_sim", "--inventory", b + "/sim/meshes/inventory.tsv", "--can", "local:fiS",
                        "--camera-hz", "0.5", "--size", "16x12"], tmp)
-    ctl = Proc("controller", [b + "/runtime/hdp_controller", "--can", "local:fiC"], tmp)
+    ctl = Proc("controller", [tmp + "/hdp_controller", "--can", "local:fiC"], tmp)
     for p in (rec, sim, ctl):
         p.start()
     return rec, sim, ctl
