@@ -118,7 +118,10 @@ size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap)
 {
     out o = {buf, cap, 0, 0};
     put(&o, "<mujoco model=\"ur5e_workcell\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n");
-    put(&o, "<option timestep=\"%g\" integrator=\"Euler\" gravity=\"0 0 -9.81\"/>\n", SIM_TIMESTEP_S);
+    /* multiccd: several contact points between convex shapes (mesh on table), or flat-bottomed
+     * objects rock on MPR's single point and walk across the table */
+    put(&o, "<option timestep=\"%g\" integrator=\"Euler\" gravity=\"0 0 -9.81\">"
+            "<flag multiccd=\"enable\"/></option>\n", SIM_TIMESTEP_S);
     put(&o, "<size njmax=\"3000\" nconmax=\"1000\"/>\n");
     put(&o, "<default>\n<default class=\"arm\"><geom contype=\"2\" conaffinity=\"0\" rgba=\".55 .6 .7 1\"/></default>\n"
             "<default class=\"static\"><geom contype=\"1\" conaffinity=\"3\"/></default>\n"
