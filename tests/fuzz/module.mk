@@ -3,7 +3,7 @@
 # $(BUILD)/fuzz, and a seed generator per target built with the project's
 # own code (the corpora are generated, never committed).
 #   make fuzz FUZZ_SECONDS=600      each target for that long (long run)
-#   tests/fuzz/run                  the short run of `make test` (also reruns
+#   tests/fuzz/fuzz                  the short run of `make test` (also reruns
 #                                   tests/fuzz/regress/<target>/*.hex)
 FUZZ_CC  ?= clang
 FUZZ_CXX ?= clang++
@@ -85,7 +85,7 @@ $(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/tools/dataset/mesh.o
 .PHONY: fuzz fuzz-build
 fuzz-build: $(FUZZ_BINS) $(FUZZ_GENS)
 fuzz: fuzz-build
-	BUILD=$(BUILD) tests/fuzz/run --seconds $(FUZZ_SECONDS)
+	BUILD=$(BUILD) tests/fuzz/fuzz --seconds $(FUZZ_SECONDS)
 
-TEST_PROGS += tests/fuzz/run
+TEST_PROGS += tests/fuzz/fuzz
 test-only: fuzz-build
