@@ -33,6 +33,7 @@ extern "C" void hdp_scene_params_default(hdp_scene_params *p)
 namespace {
 
 const size_t PLANE_SAMPLE = 20000; // points the plane is fitted to
+const double STACKED_M = 0.03;     // clusters closer than this horizontally are one object
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
@@ -120,6 +121,32 @@ void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_
     o.yaw = yaw;
 }
 
+// Clusters one above the other belong to one object (a glass's bowl and its
+// foot, split where the stem has too few points): merged when their
+// horizontal centres are closer than STACKED_M.
+void merge_stacked(const Cloud &pts, std::vector<pcl::PointIndices> &cl)
+{
+    auto centre = [&](const pcl::PointIndices &c, double &x, double &y) {
+        x = y = 0;
+        for (int i : c.indices) {
+            x += pts[size_t(i)].x;
+            y += pts[size_t(i)].y;
+        }
+        x /= double(c.indices.size());
+        y /= double(c.indices.size());
+    };
+    for (size_t a = 0; a < cl.size(); a++)
+        for (size_t b = cl.size(); b-- > a + 1;) {
+            double ax, ay, bx, by;
+            centre(cl[a], ax, ay);
+            centre(cl[b], bx, by);
+            if (std::hypot(ax - bx, ay - by) < STACKED_M) {
+                cl[a].indices.insert(cl[a].indices.end(), cl[b].indices.begin(), cl[b].indices.end());
+                cl.erase(cl.begin() + long(b));
+            }
+        }
+}
+
 } // namespace
 
 extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const float *xyz, size_t n,
@@ -160,6 +187,7 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
     ec.setSearchMethod(tree);
     ec.setInputCloud(above);
     ec.extract(clusters); // sorted, largest first
+    merge_stacked(*above, clusters);
     size_t written = 0;
     for (const auto &cl : clusters) {
         if (*n_objs >= cap)

@@ -7,7 +7,6 @@
 
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "hdp/scene.h"
@@ -71,7 +70,6 @@ static void every_object_is_seen_picked_and_put_in_the_bin(void)
         CHECK_MSG(n == 1, "%s: %d objects seen", W.obj[i].name, n);
         double err = hypot(o[0].center[0] - x, o[0].center[1] - y);
         CHECK_MSG(err < 0.015, "%s: centre off by %.3f m", W.obj[i].name, err);
-        if (getenv("PICK_VERBOSE")) printf("%s err %.4f half %.3f %.3f true %.3f %.3f\n", W.obj[i].name, err, o[0].half[0], o[0].half[1], W.obj[i].size[0] / 2, W.obj[i].size[1] / 2);
         CHECK_MSG(fabs(2 * o[0].half[2] - W.obj[i].size[2]) < 0.02, "%s: height %.3f vs %.3f", W.obj[i].name,
                   2 * o[0].half[2], W.obj[i].size[2]);
         ctl_object target = {7, {o[0].center[0], o[0].center[1], o[0].center[2]},
