@@ -218,6 +218,15 @@ static void print_result(FILE *f, const cv_result *r)
         fprintf(f, " %.2f ± %.2f |", 100 * r->mean, 100 * r->std);
 }
 
+/* One split's accuracy as JSON: a fraction, or null when not run or failed. */
+static void json_accuracy(FILE *f, const method_row *r, int s)
+{
+    if (r->ran & (1 << s) && r->split[s].status == HDP_OK)
+        fprintf(f, "%.6f", r->split[s].mean);
+    else
+        fprintf(f, "null");
+}
+
 static void write_json(const char *path, const method_row *rows)
 {
     FILE *f = fopen(path, "w");
@@ -229,15 +238,13 @@ static void write_json(const char *path, const method_row *rows)
     int first = 1;
     for (int m = 0; m < HDP_METHOD_COUNT; m++) {
         const method_row *r = &rows[m];
-        if (!r->ran || r->split[0].status != HDP_OK)
+        if (!r->ran)
             continue;
-        fprintf(f, "%s\n  \"%s\": {\"accuracy_view_folds\": %.6f, \"accuracy_instance_folds\": ", first ? "" : ",",
-                ev_method_key((hdp_method)m), r->split[0].mean);
-        if (r->split[1].status == HDP_OK && r->ran & 2)
-            fprintf(f, "%.6f", r->split[1].mean);
-        else
-            fprintf(f, "null");
-        fprintf(f, ", \"seconds\": %.3f}", r->split[0].seconds);
+        fprintf(f, "%s\n  \"%s\": {\"accuracy_view_folds\": ", first ? "" : ",", ev_method_key((hdp_method)m));
+        json_accuracy(f, r, 0);
+        fprintf(f, ", \"accuracy_instance_folds\": ");
+        json_accuracy(f, r, 1);
+        fprintf(f, ", \"seconds\": %.3f}", r->split[r->ran & 1 ? 0 : 1].seconds);
         first = 0;
     }
     fprintf(f, "\n}\n");
