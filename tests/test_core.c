@@ -180,8 +180,8 @@ static void bound_never_decreases_after_third_iteration(void)
         const hdpi_estep_out out = hdpi_view_estep(f.m, &bow, trace);
         CHECK(isfinite(out.bound));
         for (uint32_t i = 3; i < out.iterations; i++) {
-            /* rounding: float sums of a few thousand terms carry ~1e-5 relative */
-            const double slack = (sizeof(hdp_real) == 8 ? 1e-10 : 1e-5) * fabs(trace[i - 1]);
+            /* rounding: in float the bound is a sum of terms of ~1e5 with cancellations */
+            const double slack = (sizeof(hdp_real) == 8 ? 1e-10 : 1e-4) * fabs(trace[i - 1]);
             CHECK_MSG(trace[i] >= trace[i - 1] - slack, "trial %u: bound fell at iteration %u: %.17g -> %.17g",
                       trial, i, trace[i - 1], trace[i]);
             checked++;
