@@ -83,6 +83,9 @@ void hdp_ur5e_fk_frames(const double q[HDP_UR5E_DOF], hdp_pose frames[HDP_UR5E_D
 /* Every analytic solution (up to 8) whose forward kinematics reproduce the pose
  * within 1e-7 m / 1e-7 rad; angles in (-pi, pi]. Returns the count (0 = unreachable). */
 int hdp_ur5e_ik_all(const hdp_pose *flange, double sols[8][HDP_UR5E_DOF]);
+
+/* The angle a + 2 pi k nearest ref within |q| <= q_max (a itself if none is); radians. */
+double hdp_ur5e_nearest_turn(double a, double ref, double q_max);
 /* The solution nearest q_ref (each angle shifted by 2 pi when that is nearer and
  * within range). HDP_RB_ERR_UNREACHABLE when none exists. */
 hdp_rb_status hdp_ur5e_ik(const hdp_pose *flange, const double q_ref[HDP_UR5E_DOF],

@@ -78,18 +78,6 @@ static double joint_dist(const double a[HDP_UR5E_DOF], const double b[HDP_UR5E_D
     return d;
 }
 
-/* The angle a + 2 pi k nearest ref within the joint's range (a itself if none is). */
-static double near_turn(double a, double ref, double q_max)
-{
-    double best = a;
-    for (int k = -2; k <= 2; k++) {
-        double c = a + 2 * PI * k;
-        if (fabs(c) <= q_max && (fabs(best) > q_max || fabs(c - ref) < fabs(best - ref)))
-            best = c;
-    }
-    return best;
-}
-
 /* The elbow well above the shoulder: the branch whose arm stays off the table. */
 static int elbow_up(const double q[HDP_UR5E_DOF])
 {
@@ -124,7 +112,7 @@ static hdp_rb_status move_to_pose(const motion_ctx *c, const double q[HDP_UR5E_D
         int k = hdp_ur5e_ik_all(&p, sols);
         for (int i = 0; i < k; i++) {
             for (int j = 0; j < HDP_UR5E_DOF; j++)
-                cand[n][j] = near_turn(sols[i][j], q[j], hdp_ur5e_q_max[j]);
+                cand[n][j] = hdp_ur5e_nearest_turn(sols[i][j], q[j], hdp_ur5e_q_max[j]);
             if (!hdp_ur5e_in_range(cand[n]) || !elbow_up(cand[n]))
                 continue;
             cost[n] = joint_dist(cand[n], q);

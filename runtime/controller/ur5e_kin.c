@@ -209,8 +209,7 @@ int hdp_ur5e_in_range(const double q[HDP_UR5E_DOF])
     return 1;
 }
 
-/* The angle a + 2 pi k nearest ref and within the joint's range. */
-static double nearest_turn(double a, double ref, double q_max)
+double hdp_ur5e_nearest_turn(double a, double ref, double q_max)
 {
     double best = a;
     for (int k = -2; k <= 2; k++) {
@@ -232,7 +231,7 @@ hdp_rb_status hdp_ur5e_ik(const hdp_pose *flange, const double q_ref[HDP_UR5E_DO
     for (int i = 0; i < n; i++) {
         double c[HDP_UR5E_DOF], cost = 0;
         for (int j = 0; j < HDP_UR5E_DOF; j++) {
-            c[j] = nearest_turn(sols[i][j], q_ref[j], hdp_ur5e_q_max[j]);
+            c[j] = hdp_ur5e_nearest_turn(sols[i][j], q_ref[j], hdp_ur5e_q_max[j]);
             cost += (c[j] - q_ref[j]) * (c[j] - q_ref[j]);
         }
         if (hdp_ur5e_in_range(c) && cost < best_cost) {
