@@ -54,6 +54,35 @@ static void write_view(FILE *f, const char *split, uint32_t cat, const synth_vie
 
 static synth_view views[CATEGORIES][TAUGHT + HELD_OUT];
 
+static void env_real(const char *name, double *field)
+{
+    const char *v = getenv(name);
+    if (v)
+        *field = atof(v);
+}
+
+static void env_u32(const char *name, uint32_t *field)
+{
+    const char *v = getenv(name);
+    if (v)
+        *field = (uint32_t)atoi(v);
+}
+
+/* The HDP_BENCH_* variables of bench/ablate_core.sh. */
+static void override_config(hdp_config *cfg)
+{
+    env_real("HDP_BENCH_ASK_TOLERANCE", &cfg->ask_tolerance);
+    env_real("HDP_BENCH_ASK_PRUNE", &cfg->ask_prune_weight);
+    env_real("HDP_BENCH_ASK_SCORE_TOL", &cfg->ask_score_tolerance);
+    env_real("HDP_BENCH_ESTEP_PRUNE", &cfg->estep_prune_weight);
+    env_real("HDP_BENCH_TAU0", &cfg->tau0);
+    env_real("HDP_BENCH_KAPPA", &cfg->kappa);
+    env_u32("HDP_BENCH_REPLAY", &cfg->replay_views);
+    uint32_t score = (uint32_t)cfg->score;
+    env_u32("HDP_BENCH_SCORE", &score);
+    cfg->score = (hdp_score)score;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -69,26 +98,7 @@ int main(int argc, char **argv)
 
     hdp_config cfg;
     hdp_config_default(&cfg);
-    const char *tol = getenv("HDP_BENCH_ASK_TOLERANCE"), *prune = getenv("HDP_BENCH_ASK_PRUNE");
-    const char *eprune = getenv("HDP_BENCH_ESTEP_PRUNE"), *replay = getenv("HDP_BENCH_REPLAY");
-    if (tol)
-        cfg.ask_tolerance = atof(tol);
-    if (prune)
-        cfg.ask_prune_weight = atof(prune);
-    if (eprune)
-        cfg.estep_prune_weight = atof(eprune);
-    if (replay)
-        cfg.replay_views = (uint32_t)atoi(replay);
-    const char *tau0 = getenv("HDP_BENCH_TAU0"), *kappa = getenv("HDP_BENCH_KAPPA");
-    const char *score = getenv("HDP_BENCH_SCORE"), *score_tol = getenv("HDP_BENCH_ASK_SCORE_TOL");
-    if (score_tol)
-        cfg.ask_score_tolerance = atof(score_tol);
-    if (tau0)
-        cfg.tau0 = atof(tau0);
-    if (kappa)
-        cfg.kappa = atof(kappa);
-    if (score)
-        cfg.score = (hdp_score)atoi(score);
+    override_config(&cfg);
     cfg.max_categories = CATEGORIES;
     cfg.vocab_size = vocab;
     cfg.max_view_words = vocab < 400 ? vocab : 400;
