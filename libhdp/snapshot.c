@@ -32,27 +32,18 @@ static void put_bytes(writer *w, const void *src, size_t n)
     w->len += n;
 }
 
-static void put_u64(writer *w, uint64_t x)
+/* n little-endian bytes of x */
+static void put_le(writer *w, uint64_t x, int n)
 {
     unsigned char b[8];
-    for (int i = 0; i < 8; i++)
+    for (int i = 0; i < n; i++)
         b[i] = (unsigned char)(x >> (8 * i));
-    put_bytes(w, b, 8);
+    put_bytes(w, b, (size_t)n);
 }
 
-static void put_u32(writer *w, uint32_t x)
-{
-    unsigned char b[4];
-    for (int i = 0; i < 4; i++)
-        b[i] = (unsigned char)(x >> (8 * i));
-    put_bytes(w, b, 4);
-}
-
-static void put_u16(writer *w, uint16_t x)
-{
-    const unsigned char b[2] = {(unsigned char)x, (unsigned char)(x >> 8)};
-    put_bytes(w, b, 2);
-}
+static void put_u64(writer *w, uint64_t x) { put_le(w, x, 8); }
+static void put_u32(writer *w, uint32_t x) { put_le(w, x, 4); }
+static void put_u16(writer *w, uint16_t x) { put_le(w, x, 2); }
 
 static void put_f64(writer *w, double x)
 {
@@ -92,29 +83,19 @@ static const unsigned char *get_bytes(reader *r, size_t n)
     return at;
 }
 
-static uint64_t get_u64(reader *r)
+/* n little-endian bytes; 0 on a short read */
+static uint64_t get_le(reader *r, int n)
 {
-    const unsigned char *b = get_bytes(r, 8);
+    const unsigned char *b = get_bytes(r, (size_t)n);
     uint64_t x = 0;
-    for (int i = 0; b && i < 8; i++)
+    for (int i = 0; b && i < n; i++)
         x |= (uint64_t)b[i] << (8 * i);
     return x;
 }
 
-static uint32_t get_u32(reader *r)
-{
-    const unsigned char *b = get_bytes(r, 4);
-    uint32_t x = 0;
-    for (int i = 0; b && i < 4; i++)
-        x |= (uint32_t)b[i] << (8 * i);
-    return x;
-}
-
-static uint16_t get_u16(reader *r)
-{
-    const unsigned char *b = get_bytes(r, 2);
-    return b ? (uint16_t)(b[0] | b[1] << 8) : 0;
-}
+static uint64_t get_u64(reader *r) { return get_le(r, 8); }
+static uint32_t get_u32(reader *r) { return (uint32_t)get_le(r, 4); }
+static uint16_t get_u16(reader *r) { return (uint16_t)get_le(r, 2); }
 
 static double get_f64(reader *r)
 {
