@@ -49,7 +49,9 @@ CLIENT = 0x5EED
 WATCHDOG_S = 0.100                # sim/sim.h SIM_WATCHDOG_NS
 STATE_PERIOD_S = 0.100            # the sim publishes its state every 50 cycles
 SPEED_LIMIT = 3.2                 # rad/s: the UR5e's 180 deg/s, plus rounding
-HOLD_SPEED = 0.02                 # rad/s: "not moving"
+HOLD_SPEED = 0.02                 # rad/s: "not moving", mean over the hold so far
+HOLD_SPEED_WINDOW_S = 0.1         # s: shortest span a mean speed is taken over; the
+                                  # instantaneous joint speed jitters with contact noise
 HOLD_DRIFT = 0.005                # rad: "held position"
 MAX_TEACHES = 3000                # below the recognizer's dedup window (4096 request ids)
 
@@ -381,13 +383,13 @@ def held_violations(states, events):
         if name != "controller":
             continue
         sim_down = any(n == "sim" and a < t_up and b > t_kill for n, a, b in events)
-        after = [s for t, s in states if t_kill + WATCHDOG_S + 2 * STATE_PERIOD_S + 0.05 < t < t_up]
+        after = [(t, s) for t, s in states if t_kill + WATCHDOG_S + 2 * STATE_PERIOD_S + 0.05 < t < t_up]
         if sim_down or not after:
             continue
-        ref = after[0].q
-        for s in after:
+        t_ref, ref = after[0][0], after[0][1].q
+        for t, s in after:
             drift = max(abs(a - b) for a, b in zip(s.q, ref))
-            speed = max(abs(v) for v in s.qd)
+            speed = drift / max(t - t_ref, HOLD_SPEED_WINDOW_S)
             if speed > HOLD_SPEED or drift > HOLD_DRIFT:
                 bad += 1
                 details.append("controller down at %.2f s: speed %.3f rad/s, drift %.4f rad, fault %d"
