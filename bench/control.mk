@@ -6,8 +6,12 @@ $(BUILD)/bench/control_probe.o: $(BUILD)/libhdpmsg.a
 $(CONTROL_PROBE): $(BUILD)/bench/control_probe.o $(BUILD)/libhdpmsg.a
 	$(CC) -o $@ $^ $(LCM_LIBS)
 
-ALL_TARGETS += $(CONTROL_PROBE)
+PLATFORM_PROBE := $(BUILD)/bench/platform_probe
+$(PLATFORM_PROBE): $(BUILD)/bench/platform_probe.o
+	$(CC) -o $@ $^
+
+ALL_TARGETS += $(CONTROL_PROBE) $(PLATFORM_PROBE)
 .PHONY: bench-control
-bench-control: $(CONTROL_PROBE) $(ROBOT_PROCS)
+bench-control: $(CONTROL_PROBE) $(PLATFORM_PROBE) $(ROBOT_PROCS)
 	BUILD=$(BUILD) bench/control_bench
 bench: bench-control

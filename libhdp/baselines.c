@@ -4,13 +4,27 @@
  *               ask: the view's likelihood under each category's LDA
  *   shared LDA  one LDA over all categories; ask: nearest stored view by the
  *               chi-squared distance of topic proportions
- *   shared HDP  one online HDP over all categories, same nearest-view rule
+ *   shared HDP  one online HDP over all categories, same nearest-view rule;
+ *               the stored views' proportions are taken under the topics
+ *               as they are at ask (proportions computed when a view was
+ *               taught refer to topics that have moved on since)
  *   BoW         nearest stored view by chi-squared distance of normalised
  *               bags of words
  * The LDA document prior is alpha0 / K per topic, the word prior eta. */
 #include "internal.h"
 
 #include <string.h>
+
+/* The shared HDP's corpus size D (gensim's m_D): the views the model can
+ * hold, C_max S, or the views seen when more. Scaled by the views seen so far
+ * (D = 1 at the first view), one view's statistics outweigh the random start
+ * of every other topic and all views fall onto one topic: proportions that
+ * cannot tell categories apart (measured in docs/evaluation.md). */
+double hdpi_shared_corpus(const hdp_model *m)
+{
+    const double capacity = (double)m->cfg.max_categories * m->cfg.max_stored_views;
+    return m->views_seen + 1.0 > capacity ? m->views_seen + 1.0 : capacity;
+}
 
 static bool gibbs_method(const hdp_model *m)
 {
@@ -60,8 +74,9 @@ static void clear_counts(const hdp_model *m, hdpi_category *lda)
 void hdpi_baseline_init(hdp_model *m)
 {
     m->views_seen = 0;
+    m->thetas_fresh = false;
     if (m->cfg.method == HDP_METHOD_SHARED_HDP)
-        hdpi_topics_init(m, m->shared, m->cfg.max_categories);
+        hdpi_topics_init(m, m->shared, m->cfg.max_categories, hdpi_shared_corpus(m));
     if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
         clear_counts(m, m->shared);
         m->shared->rng = slot_seed(m, m->cfg.max_categories);
@@ -197,26 +212,38 @@ static void hdp_theta(const hdp_model *m, const hdp_bow *view, hdp_real *theta)
     }
 }
 
-static hdp_status shared_hdp_update(hdp_model *m, hdpi_category *c, uint32_t slot, const hdp_bow *view)
+/* The proportions of the view under the shared topics (E-step of the view alone). */
+static void shared_hdp_theta(hdp_model *m, const hdp_bow *view, hdp_real *theta)
 {
-    const hdp_status st = hdpi_update(m, m->shared, view, m->views_seen + 1.0);
-    if (st == HDP_OK)
-        hdp_theta(m, view, &c->theta[(size_t)slot * m->cfg.max_topics]);
-    return st;
+    hdpi_category_expectations(m, m->shared, view);
+    hdpi_view_estep(m, view, NULL);
+    hdp_theta(m, view, theta);
+}
+
+static void shared_hdp_refresh_thetas(hdp_model *m)
+{
+    for (uint32_t i = 0; i < m->n_categories; i++) {
+        hdpi_category *c = &m->cat[i];
+        for (uint32_t slot = 0; slot < c->ring_count; slot++) {
+            const hdp_bow stored = hdpi_ring_view(m, c, slot);
+            shared_hdp_theta(m, &stored, &c->theta[(size_t)slot * m->cfg.max_topics]);
+        }
+    }
+    m->thetas_fresh = true;
 }
 
 static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view)
 {
     const uint32_t S = m->cfg.max_stored_views, slot = c->ring_next;
-    const hdp_status st = shared_hdp_update(m, c, slot, view);
+    const hdp_status st = hdpi_update(m, m->shared, view, hdpi_shared_corpus(m));
     if (st != HDP_OK)
         return st;
     m->views_seen++;
+    m->thetas_fresh = false;
     hdpi_ring_store(m, c, view);
     for (uint32_t r = 1; r <= m->cfg.replay_views && r < c->ring_count; r++) {
-        const uint32_t old = (slot + S - r) % S;
-        const hdp_bow stored = hdpi_ring_view(m, c, old);
-        if (shared_hdp_update(m, c, old, &stored) != HDP_OK)
+        const hdp_bow stored = hdpi_ring_view(m, c, (slot + S - r) % S);
+        if (hdpi_update(m, m->shared, &stored, hdpi_shared_corpus(m)) != HDP_OK)
             break;
     }
     hdpi_refresh(m, m->shared);
@@ -247,9 +274,9 @@ void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view)
     if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
         lda_infer(m, m->shared, view, slot_seed(m, UINT32_MAX - 1), s->view_theta);
     } else if (m->cfg.method == HDP_METHOD_SHARED_HDP) {
-        hdpi_category_expectations(m, m->shared, view);
-        hdpi_view_estep(m, view, NULL);
-        hdp_theta(m, view, s->view_theta);
+        if (!m->thetas_fresh)
+            shared_hdp_refresh_thetas(m);
+        shared_hdp_theta(m, view, s->view_theta);
     } else if (m->cfg.method == HDP_METHOD_BOW) {
         double total = 0.0; /* hist[w] is valid where seen[w] holds the view's stamp */
         for (uint32_t n = 0; n < view->n; n++)
@@ -344,6 +371,7 @@ hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow
 
 void hdpi_baseline_rebuild(hdp_model *m)
 {
+    m->thetas_fresh = false;
     if (m->cfg.method == HDP_METHOD_SHARED_HDP)
         hdpi_refresh(m, m->shared);
     if (!gibbs_method(m))

@@ -8,7 +8,7 @@
 #include <math.h>
 #include <stdbool.h>
 
-#define HDP_SNAPSHOT_VERSION 1u
+#define HDP_SNAPSHOT_VERSION 2u /* 2: no shared-HDP proportions (derived, see baselines.c) */
 
 /* ---- math (hmath.c) ---- */
 double hm_digamma(double x);              /* x > 0 */
@@ -52,7 +52,8 @@ typedef struct hdpi_category {
     uint16_t *z;            /* LDA: [S][max_view_tokens] topic of each token of each stored view */
     uint32_t *nkw;          /* LDA: [K][V] token counts (derived from z and the ring) */
     uint32_t *nk;           /* LDA: [K] (derived) */
-    hdp_real *theta;        /* shared HDP: [S][K] topic proportions of each stored view */
+    hdp_real *theta;        /* shared HDP: [S][K] topic proportions of each stored view, a
+                             * cache recomputed at ask after the shared topics changed */
 } hdpi_category;
 
 /* Per-view scratch, reused by every call (the "data" of the MuJoCo split). */
@@ -91,6 +92,7 @@ struct hdp_model {
     hdp_config cfg;
     uint32_t n_categories;
     uint32_t views_seen;   /* shared methods: views taught to the shared model (its |c|) */
+    bool thetas_fresh;     /* shared HDP: every stored view's theta is under the current topics */
     hdpi_category *cat;    /* [C] */
     hdpi_category *shared; /* shared methods: the one topic model of all categories */
     hdp_scratch s;
@@ -101,6 +103,7 @@ struct hdp_model {
 uint32_t hdpi_view_tokens(const hdp_bow *view);
 uint32_t hdpi_count_tokens(hdp_real count);
 void hdpi_baseline_init(hdp_model *m);
+double hdpi_shared_corpus(const hdp_model *m);
 void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index);
 /* Teach one view into category c (the ring store and replay included), for
  * every method but Local-HDP; scale is the category's |c| after it. */
@@ -144,8 +147,9 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
 
 /* ---- model (model.c) ---- */
 void hdpi_category_init(const hdp_model *m, uint32_t index);
-/* Random initial topics (lambda) of an HDP slot; index seeds them. */
-void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index);
+/* Random initial topics (lambda) of an HDP slot for a corpus of corpus_views
+ * views; index seeds them. */
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views);
 hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
 hdp_status hdpi_check_label(const char *label);
 /* E-step and M-step of one view with the scale |c|; nothing changes on error. */

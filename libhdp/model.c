@@ -3,18 +3,20 @@
 
 #include <string.h>
 
-/* gensim's random initial lambda, Gamma(1, 1) D 100 / (K V) per entry, with
- * the corpus size D of one view: its own default, D = 0, would start every
- * topic at exactly eta (the trap of ALGORITHM.md), and a larger D lets the
- * random start outweigh a category's first views (measured in docs/core.md). */
+/* gensim's random initial lambda, Gamma(1, 1) D 100 / (K V) per entry. A
+ * category's HDP takes the corpus size D of one view: gensim's own default,
+ * D = 0, would start every topic at exactly eta (the trap of ALGORITHM.md),
+ * and a larger D lets the random start outweigh a category's first views
+ * (measured in docs/core.md). The shared HDP takes its corpus, see
+ * hdpi_shared_corpus(). */
 #define LAMBDA_INIT_WORDS 100.0
 
-void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
     uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
-    const double scale = LAMBDA_INIT_WORDS / ((double)K * V);
+    const double scale = corpus_views * LAMBDA_INIT_WORDS / ((double)K * V);
     c->updates = 0;
     for (uint32_t k = 0; k < K; k++) {
         double sum = 0.0;
@@ -36,7 +38,7 @@ void hdpi_category_init(const hdp_model *m, uint32_t index)
     c->views_taught = c->corrections = c->updates = 0;
     c->ring_count = c->ring_next = 0;
     if (m->cfg.method == HDP_METHOD_LOCAL_HDP)
-        hdpi_topics_init(m, c, index);
+        hdpi_topics_init(m, c, index, 1.0);
     else
         hdpi_baseline_slot_init(m, c, index);
 }
@@ -166,8 +168,7 @@ static void m_step(const hdp_model *m, hdpi_category *c, const hdp_bow *view, do
         c->stick_ss[k] = keep * c->stick_ss[k] + gain * s->ss_sticks[k];
     }
     c->updates++;
-    if (c != m->shared) /* the shared HDP keeps its order: stored views' proportions index it */
-        order_topics(m, c);
+    order_topics(m, c);
 }
 
 /* One E-step and M-step of the view; on a non-finite result nothing changes. */

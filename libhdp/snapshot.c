@@ -204,8 +204,6 @@ static void put_stored_view(writer *w, const hdp_model *m, const hdpi_category *
     if (lda_method(cfg))
         for (uint32_t i = 0, tokens = hdpi_view_tokens(&v); i < tokens; i++)
             put_u16(w, c->z[(size_t)slot * cfg->max_view_tokens + i]);
-    if (cfg->method == HDP_METHOD_SHARED_HDP)
-        put_reals(w, &c->theta[(size_t)slot * cfg->max_topics], cfg->max_topics);
 }
 
 static void put_category(writer *w, const hdp_model *m, const hdpi_category *c)
@@ -270,8 +268,7 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg)
     put_config(&header, cfg);
     put_u32(&header, 0);
     const size_t lda = lda_method(cfg) ? 2 * (size_t)cfg->max_view_tokens : 0;
-    const size_t theta = cfg->method == HDP_METHOD_SHARED_HDP ? K * R : 0;
-    const size_t view = 4 + W * (4 + R) + lda + theta;
+    const size_t view = 4 + W * (4 + R) + lda;
     const size_t topics = (2 * K + K * V) * R;
     size_t category = HDP_LABEL_MAX + 5 * 4 + cfg->max_stored_views * view;
     category += cfg->method == HDP_METHOD_LOCAL_LDA ? 8 : 0;
@@ -385,12 +382,7 @@ static bool stored_view_ok(hdp_model *m, reader *r, hdpi_category *dst, uint32_t
     } else if (!ids_ok(m, ids, n)) {
         return false;
     }
-    if (lda_method(cfg) && !z_ok(m, r, counts, n, dst ? &dst->z[(size_t)slot * cfg->max_view_tokens] : NULL))
-        return false;
-    if (cfg->method == HDP_METHOD_SHARED_HDP)
-        return reals_ok(r, dst ? &dst->theta[(size_t)slot * cfg->max_topics] : NULL, cfg->max_topics, -1e-300,
-                        dst != NULL);
-    return true;
+    return !lda_method(cfg) || z_ok(m, r, counts, n, dst ? &dst->z[(size_t)slot * cfg->max_view_tokens] : NULL);
 }
 
 /* Labels are unique: compared with the earlier ones' offsets in the buffer. */

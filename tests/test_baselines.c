@@ -87,6 +87,39 @@ static void every_method_learns_separable_categories(void)
     }
 }
 
+/* Categories that share topics (each a pair of 8 overlapping topics), as
+ * real views do: the shared HDP must not put every view on one topic, and
+ * must compare stored views under the topics as they are at ask. Before
+ * both held, the nearest neighbour was mostly a tie (15% offline). */
+static void shared_hdp_tells_overlapping_categories_apart(void)
+{
+    hdp_config cfg = config_for(HDP_METHOD_SHARED_HDP);
+    cfg.max_stored_views = 10;
+    void *arena;
+    hdp_model *m = make(&cfg, &arena);
+    CHECK(m);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 8, 0.1, 0, 41) == 0);
+    synth_shape shapes[6];
+    for (uint32_t i = 0; i < 6; i++)
+        shapes[i] = (synth_shape){.n = 2, .topic = {i, (i + 3) % 8}, .weight = {0.6, 0.4}};
+    for (int r = 0; r < 10; r++)
+        CHECK(teach_round(m, &w, shapes, 6) == 0);
+    uint32_t ranked[10], right = 0;
+    hdp_real scores[10];
+    for (int r = 0; r < 5; r++)
+        for (uint32_t i = 0; i < 6; i++) {
+            synth_draw_view(&w, &shapes[i], 200, cfg.max_view_words, &view);
+            const hdp_bow bow = synth_bow(&view);
+            hdp_answer ans = {ranked, scores, 10, 0, 0};
+            CHECK(hdp_ask(m, &bow, &ans) == HDP_OK);
+            right += ans.best == i;
+        }
+    CHECK_MSG(right >= 18, "%u of 30 right (10 before the fix, chance 5)", right);
+    synth_world_free(&w);
+    free(arena);
+}
+
 static void every_method_refuses_bad_input_unchanged(void)
 {
     for (int method = 0; method < HDP_METHOD_COUNT; method++) {
@@ -220,6 +253,7 @@ static void unknown_method_is_refused(void)
 int main(void)
 {
     RUN(every_method_learns_separable_categories);
+    RUN(shared_hdp_tells_overlapping_categories_apart);
     RUN(every_method_refuses_bad_input_unchanged);
     RUN(every_method_restores_and_continues_exactly);
     RUN(snapshot_bound_holds_when_full);
