@@ -38,6 +38,18 @@ static bool positive(double x) { return isfinite(x) && x > 0.0; }
 static bool unit_interval(double x) { return isfinite(x) && x >= 0.0 && x < 1.0; }
 static bool iter_cap(uint32_t n) { return n >= 1 && n <= 10000; }
 
+void hdp_config_method_default(hdp_config *cfg, hdp_method method)
+{
+    if (!cfg)
+        return;
+    hdp_config_default(cfg);
+    cfg->method = method;
+    if (method == HDP_METHOD_SHARED_HDP) {
+        cfg->tau0 = 64.0;
+        cfg->kappa = 1.0;
+    }
+}
+
 hdp_status hdp_config_check(const hdp_config *c)
 {
     if (!c)

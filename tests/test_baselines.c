@@ -14,8 +14,7 @@ static synth_view view;
 static hdp_config config_for(hdp_method method)
 {
     hdp_config c;
-    hdp_config_default(&c);
-    c.method = method;
+    hdp_config_method_default(&c, method);
     c.max_categories = 10;
     c.max_topics = method == HDP_METHOD_LOCAL_LDA ? 10 : method == HDP_METHOD_SHARED_LDA ? 30 : 50;
     c.max_stored_views = 5;

@@ -145,6 +145,12 @@ typedef struct hdp_config {
 /* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and Wang's. */
 void hdp_config_default(hdp_config *cfg);
 
+/* The defaults for one method: hdp_config_default() with cfg->method set,
+ * except the shared HDP, which takes gensim HdpModel's learning rate
+ * (tau0 64, kappa 1): one model of every category sees many views, and at
+ * Local-HDP's faster rate each new view overwrites the shared topics. */
+void hdp_config_method_default(hdp_config *cfg, hdp_method method);
+
 /* HDP_OK, or the status naming the first invalid field. */
 hdp_status hdp_config_check(const hdp_config *cfg);
 

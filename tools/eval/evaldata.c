@@ -131,8 +131,7 @@ int ev_method_parse(const char *key, hdp_method *m)
 
 void ev_config(const ev_options *o, const ev_data *d, hdp_method m, hdp_config *cfg)
 {
-    hdp_config_default(cfg);
-    cfg->method = m;
+    hdp_config_method_default(cfg, m);
     cfg->max_categories = d->set.data.n_categories;
     cfg->vocab_size = d->vocab;
     cfg->max_view_words = d->max_view_words;
