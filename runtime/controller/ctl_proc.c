@@ -228,7 +228,9 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
     for (int i = 0; i < p->nseen; i++)
         if (i != t)
             others[n++] = p->seen[i].o;
-    ctl_object target = p->seen[t].o;
+    ctl_object target = p->seen[t].o; /* copies: the list is replaced while the arm moves */
+    char label[sizeof p->seen[t].label];
+    memcpy(label, p->seen[t].label, sizeof label);
     others[n++] = target; /* in the world too: ignored only near the grasp */
     hdp_cl_world *w = NULL;
     ctl_plan plan;
@@ -248,7 +250,7 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
             r = execute(p, &plan);
     }
-    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", p->seen[t].label, target.center[0], target.center[1],
+    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", label, target.center[0], target.center[1],
              s != HDP_RB_OK ? hdp_rb_status_str(s) : r == 0 ? "grasp missed" : r < 0 ? "drive fault" : "moved");
     *rejected += plan.rejected;
     hdp_cl_destroy(w);
@@ -274,6 +276,7 @@ static void clear_label(ctl_proc *p, const char *label)
             status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, msg);
             return;
         }
+        const double at[2] = {p->seen[t].o.center[0], p->seen[t].o.center[1]};
         int r = pick_place(p, t, moved, &rejected);
         if (r < 0) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
@@ -285,8 +288,8 @@ static void clear_label(ctl_proc *p, const char *label)
         if (r == 1)
             moved++;
         else if (nskip < CTL_MAX_OBJECTS) {
-            skip[nskip][0] = p->seen[t].o.center[0];
-            skip[nskip++][1] = p->seen[t].o.center[1];
+            skip[nskip][0] = at[0];
+            skip[nskip++][1] = at[1];
         }
         status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, p->why);
     }

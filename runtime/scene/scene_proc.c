@@ -22,6 +22,10 @@
 #include "hdp/robot_lcm.h"
 
 #define TRACK_RADIUS_M 0.03
+/* An object not seen keeps its track (and the label the user gave it) this
+ * many frames, 10 s at the camera's 2 Hz: the arm hides objects as it works,
+ * and a track made anew would be asked again, from a partial view. */
+#define TRACK_KEEP_FRAMES 20
 #define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
 
 static hdpmsg_request_cloud_t request; /* 200 kB: not on the stack */
@@ -93,17 +97,24 @@ static void keep_points(scene_track *t, const float *xyz, size_t n)
     }
 }
 
+/* The nearest track not yet matched in this frame, within TRACK_RADIUS_M. */
 static scene_track *match(scene_proc *p, const hdp_scene_object *o)
 {
+    scene_track *best = NULL;
+    double best_m = TRACK_RADIUS_M;
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
-        if (!t->matched && hypot(t->box.center[0] - o->center[0], t->box.center[1] - o->center[1]) < TRACK_RADIUS_M)
-            return t;
+        const double d = hypot(t->box.center[0] - o->center[0], t->box.center[1] - o->center[1]);
+        if (!t->matched && d < best_m) {
+            best = t;
+            best_m = d;
+        }
     }
-    return NULL;
+    return best;
 }
 
-/* New objects become tracks, seen ones are updated, vanished ones dropped. */
+/* New objects become tracks, seen ones are updated, ones not seen for
+ * TRACK_KEEP_FRAMES dropped. */
 static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
 {
     for (int i = 0; i < p->ntracks; i++)
@@ -120,12 +131,13 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
         if (!t)
             continue;
         t->matched = 1;
+        t->hidden_frames = 0;
         t->box = objs[k];
         keep_points(t, p->seg_xyz + 3 * objs[k].first, objs[k].n);
     }
     int w = 0;
     for (int i = 0; i < p->ntracks; i++)
-        if (p->tracks[i].matched) {
+        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= TRACK_KEEP_FRAMES) {
             if (w != i)
                 p->tracks[w] = p->tracks[i];
             w++;
@@ -137,7 +149,7 @@ static void recognise_new(scene_proc *p)
 {
     for (int i = 0; i < p->ntracks && !p->stop; i++) {
         scene_track *t = &p->tracks[i];
-        if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
+        if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE || !t->matched)
             continue;
         if (ask_recognizer(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) {
             snprintf(t->label, sizeof t->label, "%s", p->result_label);
@@ -151,9 +163,12 @@ static void recognise_new(scene_proc *p)
 static void publish_objects(scene_proc *p)
 {
     static hdpmsg_robot_object_t objs[SCENE_MAX_TRACKS];
+    int n = 0;
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
-        hdpmsg_robot_object_t *o = &objs[i];
+        if (!t->matched)
+            continue; /* hidden: not in the list until seen again */
+        hdpmsg_robot_object_t *o = &objs[n++];
         o->id = t->id;
         memcpy(o->centroid, t->box.centroid, sizeof o->centroid);
         memcpy(o->center, t->box.center, sizeof o->center);
@@ -165,7 +180,7 @@ static void publish_objects(scene_proc *p)
         o->points = (int32_t)t->n;
     }
     hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, wall_us(), p->frame, p->applied_seq,
-                                       p->asked, p->taught, p->ntracks, objs};
+                                       p->asked, p->taught, n, objs};
     hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
 }
 

@@ -19,7 +19,8 @@ typedef struct scene_track {
     char label[SCENE_LABEL_MAX];
     int8_t source;            /* hdpmsg_robot_object_t SOURCE_* */
     double score;
-    int matched;
+    int matched;              /* seen in the current frame */
+    int hidden_frames;        /* frames in a row it was not seen (occluded by the arm, say) */
     uint32_t n;               /* points in xyz (world frame) */
     float xyz[SCENE_MAX_POINTS][3];
 } scene_track;
