@@ -25,7 +25,8 @@ const char ev_options_usage[] =
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow or all (default all)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
     "  --topics K --view-topics T --replay N --score lda|hdp_bound\n"
-    "  --stored N       the core's ring of stored views per category (default: the core's, 20)\n";
+    "  --stored N       the core's ring of stored views per category (default: the core's, 20)\n"
+    "  --eta E --tau0 T --kappa K   topic word prior and learning rate (default: the method's)\n";
 
 void ev_options_default(ev_options *o)
 {
@@ -87,6 +88,9 @@ static int set_option(ev_options *o, const char *a, const char *v)
     else if (!strcmp(a, "--view-topics")) return parse_u32(v, &o->view_topics) ? -1 : 1;
     else if (!strcmp(a, "--replay")) return parse_u32(v, &u) ? -1 : (o->replay = (int)u, 1);
     else if (!strcmp(a, "--stored")) return parse_u32(v, &o->stored) ? -1 : 1;
+    else if (!strcmp(a, "--eta")) return parse_pos(v, &o->eta) ? -1 : 1;
+    else if (!strcmp(a, "--tau0")) return parse_pos(v, &o->tau0) ? -1 : 1;
+    else if (!strcmp(a, "--kappa")) return parse_pos(v, &o->kappa) ? -1 : 1;
     else if (!strcmp(a, "--score")) {
         if (strcmp(v, "lda") && strcmp(v, "hdp_bound"))
             return -1;
@@ -147,6 +151,12 @@ void ev_config(const ev_options *o, const ev_data *d, hdp_method m, hdp_config *
         cfg->replay_views = (uint32_t)o->replay;
     if (o->score >= 0)
         cfg->score = (hdp_score)o->score;
+    if (o->eta > 0)
+        cfg->eta = o->eta;
+    if (o->tau0 > 0)
+        cfg->tau0 = o->tau0;
+    if (o->kappa > 0)
+        cfg->kappa = o->kappa;
 }
 
 hdp_status ev_model_init(ev_model *em, const hdp_config *cfg)

@@ -35,6 +35,7 @@ typedef struct ev_options {
     int replay;               /* replay_views */
     int score;                /* hdp_score */
     uint32_t stored;          /* max_stored_views; 0 = the core's default */
+    double eta, tau0, kappa;  /* 0 = the method's default */
 } ev_options;
 
 /* Defaults, then argv[*i] (and its value) if it is a common option: 1 when
