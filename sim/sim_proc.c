@@ -17,6 +17,13 @@
 #include "hdp/workcell.h"
 
 #define CYCLE_NS 2000000LL
+/* Simulated time advances one cycle per cycle. When the process was not run
+ * for longer than this (the host took the CPU away: seen up to 100 ms on
+ * the 2-core VM even when idle), the time lost is left out instead of being
+ * caught up in a burst of cycles: the simulated world stands still while
+ * the simulator does, as a real one would not stop, but the drives'
+ * watchdog then measures the controller's silence, not the simulator's. */
+#define MAX_LAG_NS 10000000LL
 #define GRIPPER_OPEN_START 0.08 /* metres */
 
 static int64_t now_ns(void)
@@ -238,7 +245,7 @@ static void cycle(sim_proc *p)
     struct can_frame f, out[HDP_CAN_NODES];
     double pos[HDP_CAN_NODES], vel[HDP_CAN_NODES];
     pthread_mutex_lock(&p->mu);
-    p->now_ns = now_ns();
+    p->now_ns += CYCLE_NS;
     while (hdp_can_recv(&p->bus, &f, 0) == HDP_CAN_OK) {
         if (sim_drives_on_frame(&p->dr, &f, p->now_ns)) {
             measured(p, pos, vel);
@@ -267,6 +274,12 @@ int sim_proc_run(sim_proc *p)
         next += CYCLE_NS;
         struct timespec ts = {next / 1000000000LL, next % 1000000000LL};
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        const int64_t lag = now_ns() - next;
+        if (lag > MAX_LAG_NS) {
+            next += lag; /* left out of simulated time */
+            if (end)
+                end += lag;
+        }
     }
     return 0;
 }

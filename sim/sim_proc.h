@@ -39,7 +39,7 @@ typedef struct sim_proc {
     int32_t applied_seq, cloud_frame;
     char png_prefix[256];
     int png_due;
-    int64_t t0_ns, now_ns;
+    int64_t t0_ns, now_ns;    /* start and simulated time, ns (CLOCK_MONOTONIC at the start) */
 } sim_proc;
 
 int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen);

@@ -3,11 +3,15 @@
 # $(BUILD)/fuzz, and a seed generator per target built with the project's
 # own code (the corpora are generated, never committed).
 #   make fuzz FUZZ_SECONDS=600      each target for that long (long run)
+#   make fuzz FUZZ_RUNS=10000000 FUZZ_SECONDS=7200
+#                                   each target until 10 million executions
+#                                   (failing a target that gets fewer in 2 h)
 #   tests/fuzz/fuzz                  the short run of `make test` (also reruns
 #                                   tests/fuzz/regress/<target>/*.hex)
 FUZZ_CC  ?= clang
 FUZZ_CXX ?= clang++
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?= -1
 FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_OBJ := $(FUZZ_DIR)/obj
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -85,7 +89,7 @@ $(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/tools/dataset/mesh.o
 .PHONY: fuzz fuzz-build
 fuzz-build: $(FUZZ_BINS) $(FUZZ_GENS)
 fuzz: fuzz-build
-	BUILD=$(BUILD) tests/fuzz/fuzz --seconds $(FUZZ_SECONDS)
+	BUILD=$(BUILD) tests/fuzz/fuzz --seconds $(FUZZ_SECONDS) --runs $(FUZZ_RUNS)
 
 TEST_PROGS += tests/fuzz/fuzz
 test-only: fuzz-build
