@@ -78,6 +78,25 @@ static hdp_status teach_shapes(hdp_model *m, synth_world *w, const synth_shape *
 static synth_view view_a, view_b; /* large: kept off the stack */
 
 /* ---- configuration and arena ---- */
+/* Each method's defaults are the common ones but for the shared HDP's rate. */
+static void method_defaults_differ_only_where_documented(void)
+{
+    hdp_config base;
+    hdp_config_default(&base);
+    for (int method = 0; method < HDP_METHOD_COUNT; method++) {
+        hdp_config c, expect = base;
+        hdp_config_method_default(&c, (hdp_method)method);
+        expect.method = (hdp_method)method;
+        if (method == HDP_METHOD_SHARED_HDP) {
+            CHECK(c.tau0 == 64.0 && c.kappa == 1.0);
+            expect.tau0 = 64.0;
+            expect.kappa = 1.0;
+        }
+        CHECK_MSG(memcmp(&c, &expect, sizeof c) == 0, "method %d", method);
+        CHECK(hdp_config_check(&c) == HDP_OK);
+    }
+}
+
 static void config_rejects_each_invalid_field(void)
 {
     hdp_config base = small_config();
@@ -568,6 +587,7 @@ static void bad_snapshots_are_rejected_and_change_nothing(void)
 
 int main(void)
 {
+    RUN(method_defaults_differ_only_where_documented);
     RUN(config_rejects_each_invalid_field);
     RUN(status_strings_are_distinct);
     RUN(arena_size_is_exact_and_respected);

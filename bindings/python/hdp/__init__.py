@@ -75,7 +75,8 @@ def load_library(path=None):
     lib.hdp_arena_bytes.restype = size
     lib.hdp_encoded_bytes.restype = size
     lib.hdp_num_categories.restype = u32
-    for name, args in [("hdp_config_default", [vp]), ("hdp_config_check", [vp]), ("hdp_arena_bytes", [vp]),
+    for name, args in [("hdp_config_default", [vp]), ("hdp_config_method_default", [vp, ctypes.c_int]),
+                       ("hdp_config_check", [vp]), ("hdp_arena_bytes", [vp]),
                        ("hdp_init", [vp, vp, size, vp]), ("hdp_teach", [vp, ctypes.c_char_p, vp]),
                        ("hdp_correct", [vp, ctypes.c_char_p, vp]), ("hdp_ask", [vp, vp, vp]),
                        ("hdp_num_categories", [vp]), ("hdp_category", [vp, u32, vp]),
@@ -94,15 +95,16 @@ def bow_from_histogram(hist):
 
 class Model:
     """One libhdp model in an arena owned by this object. Keyword arguments
-    set hdp_config fields by their C names; method and score also take the
-    names in METHODS and SCORES."""
+    set hdp_config fields by their C names over the method's defaults
+    (hdp_config_method_default); method and score also take the names in
+    METHODS and SCORES."""
 
     def __init__(self, library=None, **config):
         self._lib = load_library(library)
         cfg = Config()
-        self._lib.hdp_config_default(ctypes.byref(cfg))
         config = dict(config)
         config["method"] = METHODS.get(config.get("method"), config.get("method", 0))
+        self._lib.hdp_config_method_default(ctypes.byref(cfg), int(config["method"]))
         config["score"] = SCORES.get(config.get("score"), config.get("score", 0))
         for key, value in config.items():
             if key not in dict(Config._fields_):
