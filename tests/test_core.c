@@ -78,6 +78,13 @@ static hdp_status teach_shapes(hdp_model *m, synth_world *w, const synth_shape *
 static synth_view view_a, view_b; /* large: kept off the stack */
 
 /* ---- configuration and arena ---- */
+#define CONFIG_FIELDS(X) X(max_categories) X(max_topics) X(max_view_topics) X(vocab_size) \
+    X(max_view_words) X(max_stored_views) X(alpha0) X(gamma) X(eta) X(tau0) X(kappa) \
+    X(estep_tolerance) X(estep_max_iter) X(estep_prune_weight) X(replay_views) X(topic_threshold) \
+    X(score) X(ask_tolerance) X(ask_max_iter) X(ask_score_tolerance) X(ask_prune_weight) X(seed) \
+    X(method) X(gibbs_sweeps) X(max_view_tokens)
+#define SAME_FIELD(f) same = same && c.f == expect.f;
+
 /* Each method's defaults are the common ones but for the shared HDP's rate. */
 static void method_defaults_differ_only_where_documented(void)
 {
@@ -92,7 +99,9 @@ static void method_defaults_differ_only_where_documented(void)
             expect.tau0 = 64.0;
             expect.kappa = 1.0;
         }
-        CHECK_MSG(memcmp(&c, &expect, sizeof c) == 0, "method %d", method);
+        bool same = true;
+        CONFIG_FIELDS(SAME_FIELD)
+        CHECK_MSG(same, "method %d", method);
         CHECK(hdp_config_check(&c) == HDP_OK);
     }
 }
