@@ -146,6 +146,39 @@ static void watchdog_holds_and_a_restarted_controller_resumes(void)
     CHECK_MSG(q_dist(after, hold) < 2e-3, "jumped by %g rad on restart", q_dist(after, hold));
 }
 
+/* The host can stop the simulator itself (a VM's vCPU taken away); its
+ * simulated time leaves that out, so its drives must not count the gap as
+ * the controller's silence. */
+static void a_stalled_sim_does_not_fault_its_drives(void)
+{
+    if (state) /* the last test's */
+        hdpmsg_robot_sim_state_t_destroy(state);
+    state = NULL;
+    pid_t sim = start_sim(), ctl = start_controller(3);
+    int flowing = wait_state(lcm, frames_flowing, 20), faults_before = -1, faults_after = -1, fault = -1;
+    if (flowing) {
+        faults_before = state->watchdog_faults;
+        kill(sim, SIGSTOP);
+        /* 1.5 watchdog times, within the 128 periods the sequence counters span
+         * (docs/can-protocol.md): the commands sent meanwhile stay valid */
+        struct timespec stall = {0, 150000000L};
+        nanosleep(&stall, NULL);
+        kill(sim, SIGCONT);
+        states_seen = states;
+        double until = now_s() + 1.0;
+        while (now_s() < until)
+            lcm_handle_timeout(lcm, 20);
+        faults_after = state->watchdog_faults;
+        fault = state->fault;
+    }
+    stop(ctl);
+    stop(sim);
+    CHECK_MSG(flowing, "no CAN traffic between controller and sim");
+    CHECK_MSG(states > states_seen, "no sim state after the stall");
+    CHECK_MSG(faults_after == faults_before && fault == 0, "watchdog faults %d -> %d, fault %d", faults_before,
+              faults_after, fault);
+}
+
 static int in_bin(const double *p)
 {
     return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
@@ -239,6 +272,7 @@ int main(void)
     }
     hdpmsg_robot_sim_state_t_subscribe(lcm, "ROBOT_SIM_STATE", on_state, NULL);
     RUN(watchdog_holds_and_a_restarted_controller_resumes);
+    RUN(a_stalled_sim_does_not_fault_its_drives);
     RUN(short_demo_clears_one_category_into_the_bin);
     lcm_destroy(lcm);
     CHECK_EXIT();
