@@ -10,7 +10,7 @@
 
 static synth_view view;
 
-static void interposition_counts_calls(void)
+static void counter_counts_calls(void)
 {
     heapcount_on = 1;
     heapcount_calls = 0;
@@ -75,7 +75,7 @@ static void no_heap_during_inference_and_snapshots(void)
 
 int main(void)
 {
-    RUN(interposition_counts_calls);
+    RUN(counter_counts_calls);
     RUN(no_heap_during_inference_and_snapshots);
     CHECK_EXIT();
 }

@@ -31,7 +31,7 @@ $(ROBOT_TEST_DIR)/test_scene: $(BUILD)/tests/robot/test_scene.o $(SCENE_LIB) $(A
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_scene
 
-$(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
+$(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(BUILD)/tests/support/heapcount.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
 

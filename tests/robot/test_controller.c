@@ -4,6 +4,7 @@
 #include "../../runtime/controller/ctl.h"
 #include "../../sim/sim.h"
 #include "../check.h"
+#include "../support/heapcount.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -12,27 +13,6 @@
 #include <unistd.h>
 
 #include "hdp/workcell.h"
-
-/* Allocation counter: every malloc family call in the process goes through here. */
-extern void *__libc_malloc(size_t);
-extern void *__libc_calloc(size_t, size_t);
-extern void *__libc_realloc(void *, size_t);
-static volatile long allocs;
-void *malloc(size_t n)
-{
-    allocs++;
-    return __libc_malloc(n);
-}
-void *calloc(size_t a, size_t b)
-{
-    allocs++;
-    return __libc_calloc(a, b);
-}
-void *realloc(void *p, size_t n)
-{
-    allocs++;
-    return __libc_realloc(p, n);
-}
 
 static const double home[6] = HDP_WC_HOME_Q;
 
@@ -179,15 +159,17 @@ static void loop_follows_a_trajectory_over_can_without_heap(void)
     int cycles = (int)(R.loop.traj[1].duration / 0.002) + 5;
     atomic_store(&R.loop.pending, 2);
     ctl_loop_set_gripper(&R.loop, 0.03);
-    long before = allocs;
+    atomic_store(&heapcount_on, 1);
+    unsigned long before = atomic_load(&heapcount_calls);
     double max_step = 0, prev = R.dr.q[0];
     for (int k = 0; k < cycles; k++) {
         run_cycles(&R, 1);
         max_step = fmax(max_step, fabs(R.dr.q[0] - prev));
         prev = R.dr.q[0];
     }
-    long during = allocs - before;
-    CHECK_MSG(during == 0, "%ld allocations in %d cycles", during, cycles);
+    unsigned long during = atomic_load(&heapcount_calls) - before;
+    atomic_store(&heapcount_on, 0);
+    CHECK_MSG(during == 0, "%lu allocations in %d cycles", during, cycles);
     CHECK(!atomic_load(&R.loop.busy));
     for (int j = 0; j < 6; j++)
         CHECK_MSG(fabs(R.dr.q[j] - target[j]) < 1e-5, "joint %d at %g", j, R.dr.q[j]);
