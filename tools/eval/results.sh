@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `make results`: every evaluation of docs/results.md on the default dataset
 # (data/views, rendered by `make dataset`), then docs/results.md itself.
-# Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 1),
-# RESULTS_ABLATION_PERMUTATIONS (offline ablations and sweep, default 1),
+# Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 10: the
+# paper's 10 x 10, about 40 min on 2 quiet cores), RESULTS_ABLATION_PERMUTATIONS
+# (offline ablations and sweep, default 3),
 # RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2),
 # RESULTS_OFFLINE_ABLATIONS (which ablations also run offline), RESULTS_SWEEP.
 # RESULTS_RESUME=1 keeps the steps already done in build/eval/results.
@@ -11,8 +12,8 @@ cd "$(dirname "$0")/../.."
 B=${BUILD:-build}
 OUT=$B/eval/results
 IN=${RESULTS_INPUT:-data/views/manifest.tsv}
-PERMS=${RESULTS_PERMUTATIONS:-1}
-APERMS=${RESULTS_ABLATION_PERMUTATIONS:-1}
+PERMS=${RESULTS_PERMUTATIONS:-10}
+APERMS=${RESULTS_ABLATION_PERMUTATIONS:-3}
 EXPS=${RESULTS_EXPERIMENTS:-10}
 JOBS=${RESULTS_JOBS:-2}
 [ "${RESULTS_RESUME:-0}" = 1 ] || rm -rf "$OUT"
