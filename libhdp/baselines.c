@@ -20,7 +20,7 @@
  * (D = 1 at the first view), one view's statistics outweigh the random start
  * of every other topic and all views fall onto one topic: proportions that
  * cannot tell categories apart (measured in docs/evaluation.md). */
-double hdpi_shared_corpus(const hdp_model *m)
+static double shared_corpus(const hdp_model *m)
 {
     const double capacity = (double)m->cfg.max_categories * m->cfg.max_stored_views;
     return m->views_seen + 1.0 > capacity ? m->views_seen + 1.0 : capacity;
@@ -76,7 +76,7 @@ void hdpi_baseline_init(hdp_model *m)
     m->views_seen = 0;
     m->thetas_fresh = false;
     if (m->cfg.method == HDP_METHOD_SHARED_HDP)
-        hdpi_topics_init(m, m->shared, m->cfg.max_categories, hdpi_shared_corpus(m));
+        hdpi_topics_init(m, m->shared, m->cfg.max_categories, shared_corpus(m));
     if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
         clear_counts(m, m->shared);
         m->shared->rng = slot_seed(m, m->cfg.max_categories);
@@ -235,7 +235,7 @@ static void shared_hdp_refresh_thetas(hdp_model *m)
 static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view)
 {
     const uint32_t S = m->cfg.max_stored_views, slot = c->ring_next;
-    const hdp_status st = hdpi_update(m, m->shared, view, hdpi_shared_corpus(m));
+    const hdp_status st = hdpi_update(m, m->shared, view, shared_corpus(m));
     if (st != HDP_OK)
         return st;
     m->views_seen++;
@@ -243,7 +243,7 @@ static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow
     hdpi_ring_store(m, c, view);
     for (uint32_t r = 1; r <= m->cfg.replay_views && r < c->ring_count; r++) {
         const hdp_bow stored = hdpi_ring_view(m, c, (slot + S - r) % S);
-        if (hdpi_update(m, m->shared, &stored, hdpi_shared_corpus(m)) != HDP_OK)
+        if (hdpi_update(m, m->shared, &stored, shared_corpus(m)) != HDP_OK)
             break;
     }
     hdpi_refresh(m, m->shared);

@@ -103,7 +103,6 @@ struct hdp_model {
 uint32_t hdpi_view_tokens(const hdp_bow *view);
 uint32_t hdpi_count_tokens(hdp_real count);
 void hdpi_baseline_init(hdp_model *m);
-double hdpi_shared_corpus(const hdp_model *m);
 void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index);
 /* Teach one view into category c (the ring store and replay included), for
  * every method but Local-HDP; scale is the category's |c| after it. */

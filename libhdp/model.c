@@ -8,7 +8,7 @@
  * D = 0, would start every topic at exactly eta (the trap of ALGORITHM.md),
  * and a larger D lets the random start outweigh a category's first views
  * (measured in docs/core.md). The shared HDP takes its corpus, see
- * hdpi_shared_corpus(). */
+ * shared_corpus() in baselines.c. */
 #define LAMBDA_INIT_WORDS 100.0
 
 void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views)

@@ -220,17 +220,16 @@ static int next_target(const ctl_proc *p, const char *label, const double skip[]
     return best;
 }
 
-/* One pick and place of seen[t]: 1 moved, 0 skipped, -1 fault. */
-static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
+/* One pick and place of tgt, a copy of seen[t] (the list is replaced while
+ * the arm moves): 1 moved, 0 skipped, -1 fault. */
+static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int *rejected)
 {
     ctl_object others[CTL_MAX_OBJECTS];
     int n = 0;
     for (int i = 0; i < p->nseen; i++)
         if (i != t)
             others[n++] = p->seen[i].o;
-    ctl_object target = p->seen[t].o; /* copies: the list is replaced while the arm moves */
-    char label[sizeof p->seen[t].label];
-    memcpy(label, p->seen[t].label, sizeof label);
+    const ctl_object target = tgt->o;
     others[n++] = target; /* in the world too: ignored only near the grasp */
     hdp_cl_world *w = NULL;
     ctl_plan plan;
@@ -250,7 +249,7 @@ static int pick_place(ctl_proc *p, int t, int slot, int *rejected)
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
             r = execute(p, &plan);
     }
-    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", label, target.center[0], target.center[1],
+    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1],
              s != HDP_RB_OK ? hdp_rb_status_str(s) : r == 0 ? "grasp missed" : r < 0 ? "drive fault" : "moved");
     *rejected += plan.rejected;
     hdp_cl_destroy(w);
@@ -276,8 +275,8 @@ static void clear_label(ctl_proc *p, const char *label)
             status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, msg);
             return;
         }
-        const double at[2] = {p->seen[t].o.center[0], p->seen[t].o.center[1]};
-        int r = pick_place(p, t, moved, &rejected);
+        const ctl_seen target = p->seen[t];
+        int r = pick_place(p, &target, t, moved, &rejected);
         if (r < 0) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
                 status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
@@ -288,8 +287,8 @@ static void clear_label(ctl_proc *p, const char *label)
         if (r == 1)
             moved++;
         else if (nskip < CTL_MAX_OBJECTS) {
-            skip[nskip][0] = at[0];
-            skip[nskip++][1] = at[1];
+            skip[nskip][0] = target.o.center[0];
+            skip[nskip++][1] = target.o.center[1];
         }
         status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, p->why);
     }
