@@ -146,6 +146,8 @@ static void watchdog_holds_and_a_restarted_controller_resumes(void)
     CHECK_MSG(q_dist(after, hold) < 2e-3, "jumped by %g rad on restart", q_dist(after, hold));
 }
 
+static int three_new_states(void) { return states >= states_seen + 3; }
+
 /* The host can stop the simulator itself (a VM's vCPU taken away); its
  * simulated time leaves that out, so its drives must not count the gap as
  * the controller's silence. */
@@ -165,9 +167,10 @@ static void a_stalled_sim_does_not_fault_its_drives(void)
         nanosleep(&stall, NULL);
         kill(sim, SIGCONT);
         states_seen = states;
-        double until = now_s() + 1.0;
-        while (now_s() < until)
-            lcm_handle_timeout(lcm, 20);
+        /* a caught-up sim faults on its first cycle back: three states (0.3 s
+         * of sim time) show it; a longer look would also catch the host
+         * stalling the controller for a watchdog time */
+        wait_state(lcm, three_new_states, 5.0);
         faults_after = state->watchdog_faults;
         fault = state->fault;
     }
