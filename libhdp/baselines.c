@@ -19,7 +19,7 @@
  * hold, C_max S, or the views seen when more. Scaled by the views seen so far
  * (D = 1 at the first view), one view's statistics outweigh the random start
  * of every other topic and all views fall onto one topic: proportions that
- * cannot tell categories apart (measured in docs/evaluation.md). */
+ * cannot tell categories apart (measured in docs/core.md, "The baselines"). */
 static double shared_corpus(const hdp_model *m)
 {
     const double capacity = (double)m->cfg.max_categories * m->cfg.max_stored_views;
