@@ -17,6 +17,12 @@ $(BUILD)/pic/%.o: %.c
 $(LIBHDP_SO): $(CORE_PIC_OBJS)
 	$(CC) -shared -o $@ $^ -lm
 
+# The same objects as a static archive, for the Python extension (bindings/python).
+LIBHDP_PIC := $(BUILD)/pic/libhdp.a
+$(LIBHDP_PIC): $(CORE_PIC_OBJS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
 ALL_TARGETS += $(LIBHDP) $(LIBHDP_SO)
 
 # hdp.pc is written at install time, for the PREFIX and real type installed.

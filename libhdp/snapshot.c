@@ -146,36 +146,48 @@ static void put_config(writer *w, const hdp_config *c)
     put_u32(w, c->max_view_tokens);
 }
 
-/* True when the block equals cfg field by field (bit-equal reals). */
+#define CONFIG_BYTES 152u /* put_config's block */
+
+/* The config block, as put_config writes it; *real_bytes is sizeof(hdp_real)
+ * of the build that wrote it. */
+static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes)
+{
+    *real_bytes = get_u32(r);
+    c->max_categories = get_u32(r);
+    c->max_topics = get_u32(r);
+    c->max_view_topics = get_u32(r);
+    c->vocab_size = get_u32(r);
+    c->max_view_words = get_u32(r);
+    c->max_stored_views = get_u32(r);
+    c->alpha0 = get_f64(r);
+    c->gamma = get_f64(r);
+    c->eta = get_f64(r);
+    c->tau0 = get_f64(r);
+    c->kappa = get_f64(r);
+    c->estep_tolerance = get_f64(r);
+    c->estep_max_iter = get_u32(r);
+    c->estep_prune_weight = get_f64(r);
+    c->replay_views = get_u32(r);
+    c->topic_threshold = get_f64(r);
+    c->score = (hdp_score)get_u32(r);
+    c->ask_tolerance = get_f64(r);
+    c->ask_max_iter = get_u32(r);
+    c->ask_score_tolerance = get_f64(r);
+    c->ask_prune_weight = get_f64(r);
+    c->seed = get_u64(r);
+    c->method = (hdp_method)get_u32(r);
+    c->gibbs_sweeps = get_u32(r);
+    c->max_view_tokens = get_u32(r);
+}
+
+/* True when the block is the one cfg writes (bit-equal reals, this build's real type). */
 static bool config_matches(reader *r, const hdp_config *c)
 {
-    bool same = get_u32(r) == sizeof(hdp_real);
-    same &= get_u32(r) == c->max_categories;
-    same &= get_u32(r) == c->max_topics;
-    same &= get_u32(r) == c->max_view_topics;
-    same &= get_u32(r) == c->vocab_size;
-    same &= get_u32(r) == c->max_view_words;
-    same &= get_u32(r) == c->max_stored_views;
-    same &= get_f64(r) == c->alpha0;
-    same &= get_f64(r) == c->gamma;
-    same &= get_f64(r) == c->eta;
-    same &= get_f64(r) == c->tau0;
-    same &= get_f64(r) == c->kappa;
-    same &= get_f64(r) == c->estep_tolerance;
-    same &= get_u32(r) == c->estep_max_iter;
-    same &= get_f64(r) == c->estep_prune_weight;
-    same &= get_u32(r) == c->replay_views;
-    same &= get_f64(r) == c->topic_threshold;
-    same &= get_u32(r) == (uint32_t)c->score;
-    same &= get_f64(r) == c->ask_tolerance;
-    same &= get_u32(r) == c->ask_max_iter;
-    same &= get_f64(r) == c->ask_score_tolerance;
-    same &= get_f64(r) == c->ask_prune_weight;
-    same &= get_u64(r) == c->seed;
-    same &= get_u32(r) == (uint32_t)c->method;
-    same &= get_u32(r) == c->gibbs_sweeps;
-    same &= get_u32(r) == c->max_view_tokens;
-    return same && !r->bad;
+    unsigned char mine[CONFIG_BYTES];
+    writer w = {mine, 0};
+    put_config(&w, c);
+    const unsigned char *theirs = get_bytes(r, CONFIG_BYTES);
+    return w.len == CONFIG_BYTES && theirs && memcmp(theirs, mine, CONFIG_BYTES) == 0;
 }
 
 /* ---- categories ---- */
@@ -493,6 +505,26 @@ static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total
             hdpi_refresh(m, &m->cat[i]);
         hdpi_baseline_rebuild(m);
     }
+    return HDP_OK;
+}
+
+hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg)
+{
+    if (!buf || !cfg)
+        return HDP_ERR_NULL;
+    size_t total = 0;
+    const hdp_status st = check_header(buf, bytes, &total);
+    if (st != HDP_OK)
+        return st;
+    reader r = {buf, total - CRC_BYTES, HEADER_BYTES, false};
+    hdp_config snap;
+    uint32_t real_bytes = 0;
+    get_config(&r, &snap, &real_bytes);
+    if (r.bad || hdp_config_check(&snap) != HDP_OK)
+        return HDP_ERR_SNAP_CORRUPT;
+    if (real_bytes != sizeof(hdp_real))
+        return HDP_ERR_SNAP_CONFIG;
+    *cfg = snap;
     return HDP_OK;
 }
 

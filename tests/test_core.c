@@ -594,6 +594,138 @@ static void bad_snapshots_are_rejected_and_change_nothing(void)
     fixture_free(&other);
 }
 
+/* ---- inspection ---- */
+static void status_names_are_the_enumerators(void)
+{
+    CHECK(strcmp(hdp_status_name(HDP_OK), "HDP_OK") == 0);
+    CHECK(strcmp(hdp_status_name(HDP_ERR_COUNT), "HDP_ERR_COUNT") == 0);
+    CHECK(strcmp(hdp_status_name(HDP_ERR_NO_TOPICS), "HDP_ERR_NO_TOPICS") == 0);
+    CHECK(strcmp(hdp_status_name(HDP_STATUS_COUNT), "HDP_STATUS_UNKNOWN") == 0);
+    for (int a = 0; a < HDP_STATUS_COUNT; a++) {
+        CHECK_MSG(strncmp(hdp_status_name((hdp_status)a), "HDP_", 4) == 0, "status %d has no name", a);
+        for (int b = 0; b < a; b++)
+            CHECK_MSG(strcmp(hdp_status_name((hdp_status)a), hdp_status_name((hdp_status)b)) != 0,
+                      "statuses %d and %d share a name", a, b);
+    }
+}
+
+static void stored_views_read_back_oldest_first(void)
+{
+    const hdp_config cfg = small_config();
+    const uint32_t S = cfg.max_stored_views, taught = S + 4;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 5) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    synth_view *kept = calloc(taught, sizeof *kept);
+    CHECK(kept);
+    for (uint32_t i = 0; i < taught; i++) {
+        synth_draw_view(&w, &shape, 100 + 10 * i, cfg.max_view_words, &kept[i]);
+        const hdp_bow bow = synth_bow(&kept[i]);
+        CHECK(hdp_teach(f.m, "ring", &bow) == HDP_OK);
+    }
+    for (uint32_t j = 0; j < S; j++) {
+        const synth_view *want = &kept[taught - S + j];
+        hdp_bow got;
+        CHECK(hdp_category_view(f.m, 0, j, &got) == HDP_OK);
+        CHECK_MSG(got.n == want->n && memcmp(got.ids, want->ids, want->n * sizeof(uint32_t)) == 0 &&
+                      memcmp(got.counts, want->counts, want->n * sizeof(hdp_real)) == 0,
+                  "stored view %u is not the view taught %u-th", j, taught - S + j + 1);
+    }
+    hdp_bow none;
+    CHECK(hdp_category_view(f.m, 0, S, &none) == HDP_ERR_VIEW_INDEX);
+    CHECK(hdp_category_view(f.m, 1, 0, &none) == HDP_ERR_CATEGORY_INDEX);
+    free(kept);
+    synth_world_free(&w);
+    fixture_free(&f);
+}
+
+/* Tokens in the stored views of every category (or of category `only`). */
+static double stored_tokens(const hdp_model *m, uint32_t only)
+{
+    double tokens = 0;
+    for (uint32_t i = 0; i < hdp_num_categories(m); i++) {
+        hdp_category_info info;
+        hdp_bow v;
+        for (uint32_t j = 0; (only == UINT32_MAX || only == i) && hdp_category(m, i, &info) == HDP_OK &&
+                             j < info.views_stored && hdp_category_view(m, i, j, &v) == HDP_OK;
+             j++)
+            tokens += hdpi_view_tokens(&v);
+    }
+    return tokens;
+}
+
+/* Topics as each method holds them: HDP sticks summing to one over positive
+ * Dirichlet rows (gensim's random start may put lambda - eta below 0), LDA counts of exactly the stored tokens, none for BoW. */
+static void topics_are_readable_for_every_method(void)
+{
+    for (int method = 0; method < HDP_METHOD_COUNT; method++) {
+        hdp_config cfg = small_config();
+        hdp_config_method_default(&cfg, (hdp_method)method);
+        cfg.max_topics = 12;
+        fixture f;
+        CHECK(fixture_init(&f, &cfg) == 0);
+        synth_world w;
+        CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 7) == 0);
+        synth_shape shapes[2] = {synth_random_shape(&w, 2), synth_random_shape(&w, 2)};
+        CHECK(teach_shapes(f.m, &w, shapes, 2, 3, &view_a) == HDP_OK);
+        const size_t K = cfg.max_topics, KV = K * cfg.vocab_size;
+        hdp_real *weight = malloc(K * sizeof *weight), *word = malloc(KV * sizeof *word);
+        CHECK(weight && word);
+        const hdp_status st = hdp_category_topics(f.m, 1, weight, word);
+        double wsum = 0, vsum = 0, vmin = INFINITY;
+        for (size_t k = 0; k < K; k++)
+            wsum += weight[k];
+        for (size_t i = 0; i < KV; i++)
+            vsum += word[i], vmin = fmin(vmin, word[i]);
+        const bool shared = method == HDP_METHOD_SHARED_LDA || method == HDP_METHOD_SHARED_HDP;
+        if (method == HDP_METHOD_BOW)
+            CHECK(st == HDP_ERR_NO_TOPICS);
+        else if (method == HDP_METHOD_LOCAL_HDP || method == HDP_METHOD_SHARED_HDP)
+            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < 1e-9 && vmin > 0,
+                      "method %d: weights sum %g, least lambda %g", method, wsum, vmin);
+        else
+            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < 1e-9 && vsum == stored_tokens(f.m, shared ? UINT32_MAX : 1),
+                      "method %d: weights sum %g, %g counts for %g stored tokens", method, wsum, vsum,
+                      stored_tokens(f.m, shared ? UINT32_MAX : 1));
+        CHECK(hdp_category_topics(f.m, 2, weight, word) == HDP_ERR_CATEGORY_INDEX);
+        free(weight);
+        free(word);
+        synth_world_free(&w);
+        fixture_free(&f);
+    }
+}
+
+static void snapshot_config_is_the_writers(void)
+{
+    hdp_config cfg = small_config();
+    cfg.seed = 0x1234567890abcdefull;
+    cfg.eta = 0.37;
+    cfg.score = HDP_SCORE_HDP_BOUND;
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    size_t n;
+    unsigned char *snap = encode(f.m, &n);
+    CHECK(snap);
+    hdp_config c, expect = cfg;
+    CHECK(hdp_snapshot_config(snap, n, &c) == HDP_OK);
+    bool same = true;
+    CONFIG_FIELDS(SAME_FIELD)
+    CHECK_MSG(same, "the config read back differs from the writer's");
+    hdp_config untouched = small_config();
+    c = untouched;
+    snap[40] ^= 1;
+    CHECK(hdp_snapshot_config(snap, n, &c) == HDP_ERR_SNAP_CHECKSUM);
+    expect = untouched;
+    same = true;
+    CONFIG_FIELDS(SAME_FIELD)
+    CHECK_MSG(same, "a refused snapshot wrote the config");
+    CHECK(hdp_snapshot_config(snap, 10, &c) == HDP_ERR_SNAP_TRUNCATED);
+    free(snap);
+    fixture_free(&f);
+}
+
 int main(void)
 {
     RUN(method_defaults_differ_only_where_documented);
@@ -610,5 +742,9 @@ int main(void)
     RUN(same_seed_same_calls_same_bytes);
     RUN(restored_model_continues_exactly);
     RUN(bad_snapshots_are_rejected_and_change_nothing);
+    RUN(status_names_are_the_enumerators);
+    RUN(stored_views_read_back_oldest_first);
+    RUN(topics_are_readable_for_every_method);
+    RUN(snapshot_config_is_the_writers);
     CHECK_EXIT();
 }

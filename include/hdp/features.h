@@ -59,6 +59,9 @@ typedef enum hdp_feat_status {
 
 /* A short English reason for a status; never NULL. */
 const char *hdp_feat_status_str(hdp_feat_status status);
+/* The status's enumerator name ("HDP_FEAT_ERR_PCD_DATA"); "HDP_FEAT_STATUS_UNKNOWN"
+ * for a value outside the enum. Never NULL. */
+const char *hdp_feat_status_name(hdp_feat_status status);
 
 /* ---- parameters of the descriptor pipeline ---------------------------- */
 

@@ -84,11 +84,17 @@ typedef enum hdp_status {
     HDP_ERR_SNAP_CHECKSUM,        /* checksum mismatch: the bytes are corrupt */
     HDP_ERR_SNAP_CONFIG,          /* snapshot taken with another configuration or real type */
     HDP_ERR_SNAP_CORRUPT,         /* checksum ok but the content is inconsistent */
+    /* inspection */
+    HDP_ERR_VIEW_INDEX,           /* a stored-view index >= the category's views_stored */
+    HDP_ERR_NO_TOPICS,            /* the method (BoW) has no topics */
     HDP_STATUS_COUNT
 } hdp_status;
 
 /* A short English reason for a status; never NULL. */
 const char *hdp_status_str(hdp_status status);
+/* The status's enumerator name ("HDP_ERR_COUNT"); "HDP_STATUS_UNKNOWN" for a
+ * value outside the enum. Never NULL. */
+const char *hdp_status_name(hdp_status status);
 
 /* The learning method. Every method has the same teach / ask / correct
  * interface and obeys the same fixed-memory rules, so tools treat them alike.
@@ -208,6 +214,21 @@ hdp_status hdp_category(const hdp_model *m, uint32_t index, hdp_category_info *i
 hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index);
 const hdp_config *hdp_model_config(const hdp_model *m);
 
+/* What a category has learned, for inspection (read-only; nothing changes).
+ * Topics of category `index`, K = max_topics of them, into weight[K] and
+ * word[K][V] (row-major; either may be NULL):
+ *   Local-HDP: weight = E[sigma_k], the expected stick weights; word = the
+ *     topics' Dirichlet parameters lambda_kw (the prior eta included).
+ *   Local-LDA: weight = the share of the category's tokens on topic k;
+ *     word = token counts n_kw.
+ *   Shared HDP / shared LDA: the one shared model's, whatever the index.
+ *   BoW: HDP_ERR_NO_TOPICS. */
+hdp_status hdp_category_topics(const hdp_model *m, uint32_t index, hdp_real *weight, hdp_real *word);
+/* Stored view j of category `index`, j = 0 the oldest of its views_stored.
+ * The arrays point into the model: valid until the next teach, correct or
+ * decode. */
+hdp_status hdp_category_view(const hdp_model *m, uint32_t index, uint32_t j, hdp_bow *view);
+
 /* Snapshots: the whole learned state, versioned and checksummed (CRC-32),
  * little-endian whatever the host. */
 size_t hdp_encoded_bytes(const hdp_model *m);
@@ -217,6 +238,10 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg);
 hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
 /* Replaces m's learned state with the snapshot's. On any error m is unchanged. */
 hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);
+/* The configuration a snapshot was taken with (its header and checksum
+ * verified), to size and init a model that decodes it. HDP_ERR_SNAP_CONFIG
+ * when it was written by a build of another real type. */
+hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg);
 
 #ifdef __cplusplus
 }

@@ -14,9 +14,21 @@ FEATURES_OBJS := $(FEATURES_SRCS:%.cpp=$(BUILD)/%.o)
 LIBHDP_FEATURES := $(BUILD)/libhdp_features.a
 
 # -O3 for the spin-image and nearest-word loops; PCL headers are noisy under -Wextra.
-$(FEATURES_OBJS): CXXFLAGS_ALL += -O3 $(PCL_CFLAGS) -Wno-deprecated-declarations -Wno-maybe-uninitialized
+FEATURES_CXXFLAGS := -O3 $(PCL_CFLAGS) -Wno-deprecated-declarations -Wno-maybe-uninitialized
+$(FEATURES_OBJS): CXXFLAGS_ALL += $(FEATURES_CXXFLAGS)
 
 $(LIBHDP_FEATURES): $(FEATURES_OBJS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+# Position-independent copy for the Python extension (bindings/python).
+FEATURES_PIC_OBJS := $(FEATURES_SRCS:%.cpp=$(BUILD)/pic/%.o)
+LIBHDP_FEATURES_PIC := $(BUILD)/pic/libhdp_features.a
+$(FEATURES_PIC_OBJS): CXXFLAGS_ALL += $(FEATURES_CXXFLAGS)
+$(BUILD)/pic/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS_ALL) -fPIC -MMD -MP -c $< -o $@
+$(LIBHDP_FEATURES_PIC): $(FEATURES_PIC_OBJS)
 	@rm -f $@
 	$(AR) rcs $@ $^
 

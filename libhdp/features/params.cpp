@@ -3,36 +3,51 @@
 
 #include "internal.hpp"
 
-static const char *const status_text[HDP_FEAT_STATUS_COUNT] = {
-    "ok",
-    "a required pointer argument is NULL",
-    "a parameter is out of its documented range",
-    "the cloud has no points",
-    "the cloud has a NaN or infinite coordinate",
-    "the cloud spans too many voxels for 21-bit voxel indices (voxel too small)",
-    "out of memory",
-    "an output buffer is too small",
-    "fewer distinct descriptors than dictionary words",
-    "descriptor length differs from the dictionary's",
-    "cannot open the file",
-    "cannot read the file, or it ended early",
-    "cannot write the file",
-    "malformed PCD header, or no x y z fields",
-    "unsupported PCD variant (binary_compressed or an odd TYPE/SIZE)",
-    "malformed PCD data (bad number, fewer points than POINTS)",
-    "not a libhdp dictionary file",
-    "a dictionary format version this build does not read",
-    "dictionary file shorter than its header states",
-    "dictionary checksum mismatch: the file is corrupt",
-    "dictionary content inconsistent (sizes, parameters or non-finite words)",
-    "internal library failure",
+// Each status's enumerator name and reason, in the enum's order.
+struct status_entry {
+    const char *name, *text;
 };
+#define STATUS(code, text) {#code, text}
+static const status_entry status_table[] = {
+    STATUS(HDP_FEAT_OK, "ok"),
+    STATUS(HDP_FEAT_ERR_NULL, "a required pointer argument is NULL"),
+    STATUS(HDP_FEAT_ERR_PARAM, "a parameter is out of its documented range"),
+    STATUS(HDP_FEAT_ERR_CLOUD_EMPTY, "the cloud has no points"),
+    STATUS(HDP_FEAT_ERR_CLOUD_NONFINITE, "the cloud has a NaN or infinite coordinate"),
+    STATUS(HDP_FEAT_ERR_VOXEL_RANGE, "the cloud spans too many voxels for 21-bit voxel indices (voxel too small)"),
+    STATUS(HDP_FEAT_ERR_NO_MEMORY, "out of memory"),
+    STATUS(HDP_FEAT_ERR_BUFFER_SMALL, "an output buffer is too small"),
+    STATUS(HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS, "fewer distinct descriptors than dictionary words"),
+    STATUS(HDP_FEAT_ERR_DIM, "descriptor length differs from the dictionary's"),
+    STATUS(HDP_FEAT_ERR_IO_OPEN, "cannot open the file"),
+    STATUS(HDP_FEAT_ERR_IO_READ, "cannot read the file, or it ended early"),
+    STATUS(HDP_FEAT_ERR_IO_WRITE, "cannot write the file"),
+    STATUS(HDP_FEAT_ERR_PCD_HEADER, "malformed PCD header, or no x y z fields"),
+    STATUS(HDP_FEAT_ERR_PCD_UNSUPPORTED, "unsupported PCD variant (binary_compressed or an odd TYPE/SIZE)"),
+    STATUS(HDP_FEAT_ERR_PCD_DATA, "malformed PCD data (bad number, fewer points than POINTS)"),
+    STATUS(HDP_FEAT_ERR_DICT_MAGIC, "not a libhdp dictionary file"),
+    STATUS(HDP_FEAT_ERR_DICT_VERSION, "a dictionary format version this build does not read"),
+    STATUS(HDP_FEAT_ERR_DICT_TRUNCATED, "dictionary file shorter than its header states"),
+    STATUS(HDP_FEAT_ERR_DICT_CHECKSUM, "dictionary checksum mismatch: the file is corrupt"),
+    STATUS(HDP_FEAT_ERR_DICT_CORRUPT, "dictionary content inconsistent (sizes, parameters or non-finite words)"),
+    STATUS(HDP_FEAT_ERR_INTERNAL, "internal library failure"),
+};
+#undef STATUS
+static_assert(sizeof status_table / sizeof status_table[0] == HDP_FEAT_STATUS_COUNT,
+              "one entry per hdp_feat_status");
 
 extern "C" const char *hdp_feat_status_str(hdp_feat_status status)
 {
     if (static_cast<unsigned>(status) >= HDP_FEAT_STATUS_COUNT)
         return "unknown status";
-    return status_text[status];
+    return status_table[status].text;
+}
+
+extern "C" const char *hdp_feat_status_name(hdp_feat_status status)
+{
+    if (static_cast<unsigned>(status) >= HDP_FEAT_STATUS_COUNT)
+        return "HDP_FEAT_STATUS_UNKNOWN";
+    return status_table[status].name;
 }
 
 extern "C" void hdp_feat_params_default(hdp_feat_params *p)

@@ -17,10 +17,18 @@ typedef struct fuzz_slot {
     void *arena;
     hdp_model *m;
     uint8_t *before, *after;
-    size_t cap;
+    size_t cap, n_before; /* n_before: bytes of `before`, the model's encoding now */
 } fuzz_slot;
 
 static fuzz_slot slots[HDP_METHOD_COUNT];
+
+static size_t encode(const hdp_model *m, uint8_t *buf, size_t cap)
+{
+    size_t n = 0;
+    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
+        abort();
+    return n;
+}
 
 static fuzz_slot *slot(hdp_method method)
 {
@@ -38,15 +46,8 @@ static fuzz_slot *slot(hdp_method method)
     s->after = malloc(s->cap);
     if (!s->before || !s->after)
         abort();
+    s->n_before = encode(s->m, s->before, s->cap);
     return s;
-}
-
-static size_t encode(const hdp_model *m, uint8_t *buf, size_t cap)
-{
-    size_t n = 0;
-    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
-        abort();
-    return n;
 }
 
 /* Stated size (u64 at byte 8) and trailing CRC-32 made to match the bytes. */
@@ -72,18 +73,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(in, data + 1, size - 1);
     if (data[0] & 0x80)
         reseal(in, size - 1);
-    size_t n_before = encode(s->m, s->before, s->cap);
     hdp_status st = hdp_decode(s->m, in, size - 1);
     free(in);
+    size_t n = encode(s->m, s->after, s->cap);
     if (st != HDP_OK) {
-        size_t n_after = encode(s->m, s->after, s->cap);
-        if (n_after != n_before || memcmp(s->before, s->after, n_before) != 0)
+        if (n != s->n_before || memcmp(s->before, s->after, n) != 0)
             abort(); /* a refused snapshot changed the model */
         return 0;
     }
-    size_t n = encode(s->m, s->after, s->cap);
     if (hdp_decode(s->m, s->after, n) != HDP_OK)
         abort(); /* an accepted snapshot does not round-trip */
+    uint8_t *swap = s->before; /* the model's encoding now, for the next input */
+    s->before = s->after;
+    s->after = swap;
+    s->n_before = n;
     uint32_t ids[FUZZ_VOCAB], ranked[4];
     hdp_real counts[FUZZ_VOCAB], scores[4];
     hdp_bow v;

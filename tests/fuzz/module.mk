@@ -27,8 +27,17 @@ $(FUZZ_OBJ)/%.o: %.cpp | $(LCMTYPES_STAMP)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CXX) -std=c++17 $(FUZZ_CFLAGS) -MMD -MP -c $< -o $@
 
+# The core as the recognizer-file and request targets link it: ASan and UBSan
+# and edge coverage, but no tracing of comparisons, which in the model's
+# floating-point loops (replayed teaches) took over half of their time.
+FUZZ_QUIET := $(FUZZ_DIR)/obj-quiet
+$(FUZZ_QUIET)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -std=c11 $(FUZZ_CFLAGS) -fno-sanitize-coverage=trace-cmp -MMD -MP -c $< -o $@
+
 # Instrumented copies of the code under test.
 FUZZ_CORE  := $(CORE_SRCS:%.c=$(FUZZ_OBJ)/%.o)
+FUZZ_CORE_QUIET := $(CORE_SRCS:%.c=$(FUZZ_QUIET)/%.o)
 FUZZ_STORE := $(addprefix $(FUZZ_OBJ)/runtime/recognizer/,journal.o store.o change.o status.o)
 FUZZ_REC   := $(REC_SRCS:%.c=$(FUZZ_OBJ)/%.o)
 FUZZ_MSG   := $(LCMTYPES_C:%.c=$(FUZZ_OBJ)/%.o)
@@ -48,13 +57,13 @@ FUZZ_GENS := $(addprefix $(FUZZ_DIR)/,gen_snapshot gen_store gen_request gen_lcm
 FUZZ_LINK = $(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $(filter %.o %.a,$^)
 $(FUZZ_DIR)/fuzz_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_snapshot.o $(FUZZ_CORE)
 	$(FUZZ_LINK) -lm
-$(FUZZ_DIR)/fuzz_journal: $(FUZZ_OBJ)/tests/fuzz/fuzz_journal.o $(FUZZ_STORE) $(FUZZ_CORE)
+$(FUZZ_DIR)/fuzz_journal: $(FUZZ_OBJ)/tests/fuzz/fuzz_journal.o $(FUZZ_STORE) $(FUZZ_CORE_QUIET)
 	$(FUZZ_LINK) -lz -lm
-$(FUZZ_DIR)/fuzz_rec_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_rec_snapshot.o $(FUZZ_STORE) $(FUZZ_CORE)
+$(FUZZ_DIR)/fuzz_rec_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_rec_snapshot.o $(FUZZ_STORE) $(FUZZ_CORE_QUIET)
 	$(FUZZ_LINK) -lz -lm
 # The cloud path needs a dictionary, which the target has not: the feature
 # pipeline (PCL) is linked uninstrumented.
-$(FUZZ_DIR)/fuzz_request: $(FUZZ_OBJ)/tests/fuzz/fuzz_request.o $(FUZZ_REC) $(FUZZ_MSG) $(FUZZ_CORE) $(LIBHDP_FEATURES)
+$(FUZZ_DIR)/fuzz_request: $(FUZZ_OBJ)/tests/fuzz/fuzz_request.o $(FUZZ_REC) $(FUZZ_MSG) $(FUZZ_CORE_QUIET) $(LIBHDP_FEATURES)
 	$(FUZZ_LINK) $(LCM_LIBS) -linih -lz $(FEATURES_LIBS)
 $(FUZZ_DIR)/fuzz_lcm: $(FUZZ_OBJ)/tests/fuzz/fuzz_lcm.o $(FUZZ_MSG)
 	$(FUZZ_LINK) $(LCM_LIBS)
