@@ -1,0 +1,550 @@
+/* localhdp._core: the CPython extension over include/hdp/hdp.h. It holds one
+ * model per object (the arena allocated once, at construction), converts
+ * nothing itself (localhdp/__init__.py turns numpy arrays into the exact
+ * buffers it takes: uint32 ids, float64 counts, C-contiguous, 1-D), raises
+ * the exceptions of localhdp.errors with the library's status, and releases
+ * the GIL around every call into the library. A per-model lock serialises
+ * calls on one model (the library's rule: a model is not thread-safe);
+ * distinct models run in parallel. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <pythread.h>
+#include <stdalign.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hdp/hdp.h"
+#include "pyhdp.h"
+
+#if defined(HDP_REAL_FLOAT) && HDP_REAL_FLOAT
+#error "the bindings exchange float64 counts and scores: build libhdp with REAL=double"
+#endif
+
+static PyObject *error_for; /* localhdp.errors.error_for(status, detail) */
+
+static PyObject *raise_status(hdp_status st)
+{
+    return pyhdp_raise(error_for, (int)st, NULL);
+}
+
+/* ids (uint32) and counts (float64) of one length as an hdp_bow. */
+static int get_bow(PyObject *ids, PyObject *counts, Py_buffer *bi, Py_buffer *bc, hdp_bow *bow)
+{
+    if (pyhdp_buffer(ids, bi, 'I', 4, 0, "ids") != 0)
+        return -1;
+    if (pyhdp_buffer(counts, bc, 'd', 8, 0, "counts") != 0) {
+        PyBuffer_Release(bi);
+        return -1;
+    }
+    const Py_ssize_t n = bi->len / 4;
+    if (bc->len / 8 != n || n > UINT32_MAX) {
+        PyErr_SetString(PyExc_ValueError, "ids and counts must have one length");
+        PyBuffer_Release(bi);
+        PyBuffer_Release(bc);
+        return -1;
+    }
+    *bow = (hdp_bow){bi->buf, bc->buf, (uint32_t)n};
+    return 0;
+}
+
+static void release_bow(Py_buffer *bi, Py_buffer *bc)
+{
+    PyBuffer_Release(bi);
+    PyBuffer_Release(bc);
+}
+
+/* ---- configuration <-> dict ------------------------------------------------- */
+
+typedef enum field_type { F_U32, F_F64, F_U64, F_ENUM } field_type;
+typedef struct field {
+    const char *name;
+    size_t offset;
+    field_type type;
+} field;
+
+#define FIELD(name, type) {#name, offsetof(hdp_config, name), type}
+static const field fields[] = {
+    FIELD(max_categories, F_U32), FIELD(max_topics, F_U32), FIELD(max_view_topics, F_U32),
+    FIELD(vocab_size, F_U32), FIELD(max_view_words, F_U32), FIELD(max_stored_views, F_U32),
+    FIELD(alpha0, F_F64), FIELD(gamma, F_F64), FIELD(eta, F_F64), FIELD(tau0, F_F64), FIELD(kappa, F_F64),
+    FIELD(estep_tolerance, F_F64), FIELD(estep_max_iter, F_U32), FIELD(estep_prune_weight, F_F64),
+    FIELD(replay_views, F_U32), FIELD(topic_threshold, F_F64), FIELD(score, F_ENUM),
+    FIELD(ask_tolerance, F_F64), FIELD(ask_max_iter, F_U32), FIELD(ask_score_tolerance, F_F64),
+    FIELD(ask_prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
+    FIELD(max_view_tokens, F_U32),
+};
+#undef FIELD
+#define N_FIELDS (sizeof fields / sizeof fields[0])
+
+static PyObject *config_to_dict(const hdp_config *cfg)
+{
+    PyObject *d = PyDict_New();
+    for (size_t i = 0; d && i < N_FIELDS; i++) {
+        const char *at = (const char *)cfg + fields[i].offset;
+        PyObject *v = NULL;
+        if (fields[i].type == F_U32)
+            v = PyLong_FromUnsignedLong(*(const uint32_t *)at);
+        else if (fields[i].type == F_F64)
+            v = PyFloat_FromDouble(*(const double *)at);
+        else if (fields[i].type == F_U64)
+            v = PyLong_FromUnsignedLongLong(*(const uint64_t *)at);
+        else
+            v = PyLong_FromLong(*(const int *)at);
+        if (!v || PyDict_SetItemString(d, fields[i].name, v) != 0)
+            Py_CLEAR(d);
+        Py_XDECREF(v);
+    }
+    return d;
+}
+
+static int set_field(hdp_config *cfg, const field *f, PyObject *v)
+{
+    char *at = (char *)cfg + f->offset;
+    if (f->type == F_F64) {
+        const double x = PyFloat_AsDouble(v);
+        if (x == -1.0 && PyErr_Occurred())
+            return -1;
+        *(double *)at = x;
+        return 0;
+    }
+    if (!PyLong_Check(v)) {
+        PyErr_Format(PyExc_TypeError, "config field %s takes an int", f->name);
+        return -1;
+    }
+    const unsigned long long x = PyLong_AsUnsignedLongLong(v);
+    if (PyErr_Occurred())
+        return -1;
+    if ((f->type == F_U32 && x > UINT32_MAX) || (f->type == F_ENUM && x > INT32_MAX)) {
+        PyErr_Format(PyExc_OverflowError, "config field %s: %llu is out of range", f->name, x);
+        return -1;
+    }
+    if (f->type == F_U64)
+        *(uint64_t *)at = x;
+    else if (f->type == F_U32)
+        *(uint32_t *)at = (uint32_t)x;
+    else
+        *(int *)at = (int)x;
+    return 0;
+}
+
+/* cfg = method defaults overridden by the dict's fields; -1 with an exception. */
+static int config_from_dict(PyObject *d, hdp_config *cfg)
+{
+    if (!PyDict_Check(d)) {
+        PyErr_SetString(PyExc_TypeError, "a config is a dict of hdp_config fields");
+        return -1;
+    }
+    PyObject *method = PyDict_GetItemString(d, "method");
+    long m = method ? PyLong_AsLong(method) : 0;
+    if (m == -1 && PyErr_Occurred())
+        return -1;
+    hdp_config_method_default(cfg, (hdp_method)m);
+    PyObject *key, *value;
+    Py_ssize_t pos = 0;
+    while (PyDict_Next(d, &pos, &key, &value)) {
+        const char *name = PyUnicode_Check(key) ? PyUnicode_AsUTF8(key) : NULL;
+        size_t i = 0;
+        while (name && i < N_FIELDS && strcmp(fields[i].name, name) != 0)
+            i++;
+        if (!name || i == N_FIELDS) {
+            PyErr_Format(PyExc_TypeError, "unknown hdp_config field %R", key);
+            return -1;
+        }
+        if (set_field(cfg, &fields[i], value) != 0)
+            return -1;
+    }
+    const hdp_status st = hdp_config_check(cfg);
+    return st == HDP_OK ? 0 : (raise_status(st), -1);
+}
+
+/* ---- the model object ---------------------------------------------------- */
+
+typedef struct model_object {
+    PyObject_HEAD
+    hdp_config cfg;
+    void *arena;
+    size_t arena_bytes;
+    hdp_model *m;
+    uint32_t *ranked;
+    hdp_real *scores;
+    PyThread_type_lock lock;
+} model_object;
+
+/* Takes the model's lock, waiting without the GIL when another thread has it. */
+static void model_lock(model_object *self)
+{
+    if (!PyThread_acquire_lock(self->lock, NOWAIT_LOCK)) {
+        Py_BEGIN_ALLOW_THREADS
+        PyThread_acquire_lock(self->lock, WAIT_LOCK);
+        Py_END_ALLOW_THREADS
+    }
+}
+
+static void model_unlock(model_object *self)
+{
+    PyThread_release_lock(self->lock);
+}
+
+static int model_init(model_object *self, PyObject *args, PyObject *kwds)
+{
+    static char *kw[] = {"config", NULL};
+    PyObject *d;
+    if (self->m) {
+        PyErr_SetString(PyExc_RuntimeError, "a model is initialised once");
+        return -1;
+    }
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "O", kw, &d) || config_from_dict(d, &self->cfg) != 0)
+        return -1;
+    self->arena_bytes = hdp_arena_bytes(&self->cfg);
+    const size_t rounded = (self->arena_bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN;
+    self->arena = aligned_alloc(HDP_ARENA_ALIGN, rounded);
+    self->ranked = PyMem_RawMalloc(self->cfg.max_categories * sizeof *self->ranked);
+    self->scores = PyMem_RawMalloc(self->cfg.max_categories * sizeof *self->scores);
+    self->lock = PyThread_allocate_lock();
+    if (!self->arena || !self->ranked || !self->scores || !self->lock) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    hdp_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = hdp_init(&self->cfg, self->arena, self->arena_bytes, &self->m);
+    Py_END_ALLOW_THREADS
+    return st == HDP_OK ? 0 : (raise_status(st), -1);
+}
+
+static void model_dealloc(model_object *self)
+{
+    free(self->arena);
+    PyMem_RawFree(self->ranked);
+    PyMem_RawFree(self->scores);
+    if (self->lock)
+        PyThread_free_lock(self->lock);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static int ready(model_object *self)
+{
+    if (self->m)
+        return 1;
+    PyErr_SetString(PyExc_RuntimeError, "the model was not initialised");
+    return 0;
+}
+
+typedef hdp_status (*learn_fn)(hdp_model *, const char *, const hdp_bow *);
+
+/* teach / correct: (label, ids, counts). */
+static PyObject *learn(model_object *self, PyObject *args, learn_fn fn)
+{
+    const char *label;
+    Py_ssize_t label_len;
+    PyObject *ids, *counts;
+    if (!ready(self) || !PyArg_ParseTuple(args, "s#OO", &label, &label_len, &ids, &counts))
+        return NULL;
+    if ((size_t)label_len != strlen(label)) {
+        PyErr_SetString(PyExc_ValueError, "a label cannot hold a NUL character");
+        return NULL;
+    }
+    Py_buffer bi, bc;
+    hdp_bow bow;
+    if (get_bow(ids, counts, &bi, &bc, &bow) != 0)
+        return NULL;
+    hdp_status st;
+    model_lock(self);
+    Py_BEGIN_ALLOW_THREADS
+    st = fn(self->m, label, &bow);
+    Py_END_ALLOW_THREADS
+    model_unlock(self);
+    release_bow(&bi, &bc);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+static PyObject *model_teach(model_object *self, PyObject *args)
+{
+    return learn(self, args, hdp_teach);
+}
+
+static PyObject *model_correct(model_object *self, PyObject *args)
+{
+    return learn(self, args, hdp_correct);
+}
+
+/* ask(ids, counts) -> [(category index, score), ...] best first */
+static PyObject *model_ask(model_object *self, PyObject *args)
+{
+    PyObject *ids, *counts;
+    if (!ready(self) || !PyArg_ParseTuple(args, "OO", &ids, &counts))
+        return NULL;
+    Py_buffer bi, bc;
+    hdp_bow bow;
+    if (get_bow(ids, counts, &bi, &bc, &bow) != 0)
+        return NULL;
+    hdp_answer ans = {self->ranked, self->scores, self->cfg.max_categories, 0, 0};
+    hdp_status st;
+    model_lock(self);
+    Py_BEGIN_ALLOW_THREADS
+    st = hdp_ask(self->m, &bow, &ans);
+    Py_END_ALLOW_THREADS
+    PyObject *out = st == HDP_OK ? PyList_New(ans.n) : NULL;
+    for (uint32_t i = 0; out && i < ans.n; i++) {
+        PyObject *pair = Py_BuildValue("(Id)", ans.ranked[i], (double)ans.scores[i]);
+        if (!pair) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, pair);
+    }
+    model_unlock(self);
+    release_bow(&bi, &bc);
+    return st == HDP_OK ? out : raise_status(st);
+}
+
+static PyObject *model_num_categories(model_object *self, PyObject *unused)
+{
+    (void)unused;
+    if (!ready(self))
+        return NULL;
+    model_lock(self);
+    const uint32_t n = hdp_num_categories(self->m);
+    model_unlock(self);
+    return PyLong_FromUnsignedLong(n);
+}
+
+/* category(index) -> dict of hdp_category_info */
+static PyObject *model_category(model_object *self, PyObject *args)
+{
+    unsigned int index;
+    if (!ready(self) || !PyArg_ParseTuple(args, "I", &index))
+        return NULL;
+    hdp_category_info info;
+    model_lock(self);
+    const hdp_status st = hdp_category(self->m, index, &info);
+    PyObject *out = st != HDP_OK ? NULL
+                                 : Py_BuildValue("{s:s,s:I,s:I,s:I,s:I,s:I}", "label", info.label,
+                                                 "views_taught", info.views_taught, "corrections",
+                                                 info.corrections, "views_stored", info.views_stored,
+                                                 "updates", info.updates, "topics_used", info.topics_used);
+    model_unlock(self);
+    return st == HDP_OK ? out : raise_status(st);
+}
+
+/* topics(index, weight, word): fills writable float64 buffers [K] and [K*V]. */
+static PyObject *model_topics(model_object *self, PyObject *args)
+{
+    unsigned int index;
+    PyObject *wo, *vo;
+    if (!ready(self) || !PyArg_ParseTuple(args, "IOO", &index, &wo, &vo))
+        return NULL;
+    Py_buffer bw, bv;
+    if (pyhdp_buffer(wo, &bw, 'd', 8, 1, "weight") != 0)
+        return NULL;
+    if (pyhdp_buffer(vo, &bv, 'd', 8, 1, "word") != 0) {
+        PyBuffer_Release(&bw);
+        return NULL;
+    }
+    const size_t K = self->cfg.max_topics, V = self->cfg.vocab_size;
+    hdp_status st = HDP_ERR_BUFFER_SMALL;
+    if ((size_t)bw.len >= K * 8 && (size_t)bv.len >= K * V * 8) {
+        model_lock(self);
+        Py_BEGIN_ALLOW_THREADS
+        st = hdp_category_topics(self->m, index, bw.buf, bv.buf);
+        Py_END_ALLOW_THREADS
+        model_unlock(self);
+    }
+    PyBuffer_Release(&bw);
+    PyBuffer_Release(&bv);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+/* view(index, j) -> (ids bytes, counts bytes): a copy of stored view j */
+static PyObject *model_view(model_object *self, PyObject *args)
+{
+    unsigned int index, j;
+    if (!ready(self) || !PyArg_ParseTuple(args, "II", &index, &j))
+        return NULL;
+    hdp_bow v;
+    model_lock(self);
+    const hdp_status st = hdp_category_view(self->m, index, j, &v);
+    PyObject *out = st != HDP_OK ? NULL
+                                 : Py_BuildValue("(y#y#)", (const char *)v.ids, (Py_ssize_t)v.n * 4,
+                                                 (const char *)v.counts, (Py_ssize_t)v.n * 8);
+    model_unlock(self);
+    return st == HDP_OK ? out : raise_status(st);
+}
+
+static PyObject *model_encode(model_object *self, PyObject *unused)
+{
+    (void)unused;
+    if (!ready(self))
+        return NULL;
+    model_lock(self);
+    const size_t n = hdp_encoded_bytes(self->m);
+    PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)n);
+    hdp_status st = HDP_OK;
+    if (out) {
+        char *buf = PyBytes_AS_STRING(out);
+        Py_BEGIN_ALLOW_THREADS
+        st = hdp_encode(self->m, buf, n, NULL);
+        Py_END_ALLOW_THREADS
+    }
+    model_unlock(self);
+    if (st != HDP_OK) {
+        Py_XDECREF(out);
+        return raise_status(st);
+    }
+    return out;
+}
+
+static PyObject *model_decode(model_object *self, PyObject *args)
+{
+    Py_buffer b;
+    if (!ready(self) || !PyArg_ParseTuple(args, "y*", &b))
+        return NULL;
+    hdp_status st;
+    model_lock(self);
+    Py_BEGIN_ALLOW_THREADS
+    st = hdp_decode(self->m, b.buf, (size_t)b.len);
+    Py_END_ALLOW_THREADS
+    model_unlock(self);
+    PyBuffer_Release(&b);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+static PyObject *model_get_config(model_object *self, void *unused)
+{
+    (void)unused;
+    return ready(self) ? config_to_dict(&self->cfg) : NULL;
+}
+
+static PyObject *model_get_arena_bytes(model_object *self, void *unused)
+{
+    (void)unused;
+    return ready(self) ? PyLong_FromSize_t(self->arena_bytes) : NULL;
+}
+
+static PyMethodDef model_methods[] = {
+    {"teach", (PyCFunction)model_teach, METH_VARARGS, "teach(label, ids, counts)"},
+    {"correct", (PyCFunction)model_correct, METH_VARARGS, "correct(true_label, ids, counts)"},
+    {"ask", (PyCFunction)model_ask, METH_VARARGS, "ask(ids, counts) -> [(index, score), ...] best first"},
+    {"num_categories", (PyCFunction)model_num_categories, METH_NOARGS, "number of categories"},
+    {"category", (PyCFunction)model_category, METH_VARARGS, "category(index) -> dict"},
+    {"topics", (PyCFunction)model_topics, METH_VARARGS, "topics(index, weight[K], word[K*V])"},
+    {"view", (PyCFunction)model_view, METH_VARARGS, "view(index, j) -> (ids bytes, counts bytes)"},
+    {"encode", (PyCFunction)model_encode, METH_NOARGS, "the snapshot bytes"},
+    {"decode", (PyCFunction)model_decode, METH_VARARGS, "decode(bytes): replace the learned state"},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyGetSetDef model_getset[] = {
+    {"config", (getter)model_get_config, NULL, "the hdp_config as a dict", NULL},
+    {"arena_bytes", (getter)model_get_arena_bytes, NULL, "bytes of the model's arena", NULL},
+    {NULL, NULL, NULL, NULL, NULL},
+};
+
+static PyTypeObject model_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "localhdp._core.Model",
+    .tp_basicsize = sizeof(model_object),
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "One libhdp model in an arena of its own (see localhdp.Model).",
+    .tp_new = PyType_GenericNew,
+    .tp_init = (initproc)model_init,
+    .tp_dealloc = (destructor)model_dealloc,
+    .tp_methods = model_methods,
+    .tp_getset = model_getset,
+};
+
+/* ---- module functions ------------------------------------------------------ */
+
+static PyObject *mod_config_default(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    int method = 0;
+    if (!PyArg_ParseTuple(args, "|i", &method))
+        return NULL;
+    hdp_config cfg;
+    hdp_config_method_default(&cfg, (hdp_method)method);
+    return config_to_dict(&cfg);
+}
+
+static PyObject *mod_config_check(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *d;
+    hdp_config cfg;
+    if (!PyArg_ParseTuple(args, "O", &d) || config_from_dict(d, &cfg) != 0)
+        return NULL;
+    return config_to_dict(&cfg);
+}
+
+static PyObject *mod_arena_bytes(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *d;
+    hdp_config cfg;
+    if (!PyArg_ParseTuple(args, "O", &d) || config_from_dict(d, &cfg) != 0)
+        return NULL;
+    return PyLong_FromSize_t(hdp_arena_bytes(&cfg));
+}
+
+static PyObject *mod_snapshot_config(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    Py_buffer b;
+    if (!PyArg_ParseTuple(args, "y*", &b))
+        return NULL;
+    hdp_config cfg;
+    const hdp_status st = hdp_snapshot_config(b.buf, (size_t)b.len, &cfg);
+    PyBuffer_Release(&b);
+    return st == HDP_OK ? config_to_dict(&cfg) : raise_status(st);
+}
+
+static PyObject *mod_status_name(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    int st;
+    return PyArg_ParseTuple(args, "i", &st) ? PyUnicode_FromString(hdp_status_name((hdp_status)st)) : NULL;
+}
+
+static PyObject *mod_status_reason(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    int st;
+    return PyArg_ParseTuple(args, "i", &st) ? PyUnicode_FromString(hdp_status_str((hdp_status)st)) : NULL;
+}
+
+static PyMethodDef module_methods[] = {
+    {"config_default", mod_config_default, METH_VARARGS, "config_default(method=0) -> dict"},
+    {"config_check", mod_config_check, METH_VARARGS, "config_check(dict) -> the full checked dict"},
+    {"arena_bytes", mod_arena_bytes, METH_VARARGS, "arena_bytes(dict) -> bytes of the arena"},
+    {"snapshot_config", mod_snapshot_config, METH_VARARGS, "snapshot_config(bytes) -> dict"},
+    {"status_name", mod_status_name, METH_VARARGS, "status_name(int) -> 'HDP_ERR_...'"},
+    {"status_reason", mod_status_reason, METH_VARARGS, "status_reason(int) -> the library's reason"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "localhdp._core", "libhdp's C API (include/hdp/hdp.h).", -1, module_methods,
+    NULL, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__core(void)
+{
+    PyObject *errors = PyImport_ImportModule("localhdp.errors");
+    if (!errors)
+        return NULL;
+    error_for = PyObject_GetAttrString(errors, "error_for");
+    Py_DECREF(errors);
+    if (!error_for || PyType_Ready(&model_type) < 0)
+        return NULL;
+    PyObject *mod = PyModule_Create(&module_def);
+    if (!mod)
+        return NULL;
+    if (PyModule_AddObjectRef(mod, "Model", (PyObject *)&model_type) < 0 ||
+        PyModule_AddIntConstant(mod, "STATUS_COUNT", HDP_STATUS_COUNT) < 0 ||
+        PyModule_AddIntConstant(mod, "LABEL_MAX", HDP_LABEL_MAX) < 0 ||
+        PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0) {
+        Py_DECREF(mod);
+        return NULL;
+    }
+    return mod;
+}
