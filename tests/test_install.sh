@@ -1,28 +1,46 @@
 #!/usr/bin/env bash
-# make install into a temporary prefix; a program builds against it with
-# nothing but pkg-config --static and runs.
+# make install into a temporary prefix; the examples of tools/examples build
+# against it with nothing but pkg-config --static (their Makefile) and run:
+# teach_ask checks its own answers, cloud_bow runs the pipeline on real views
+# rendered by the dataset builder.
 set -u
 cd "$(dirname "$0")/.."
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
 if ! make -s install PREFIX="$prefix" >"$prefix/log" 2>&1; then
-    echo "FAIL install_puts_headers_library_and_pc: make install failed: $(tail -n 3 "$prefix/log")"
+    echo "FAIL install_puts_headers_libraries_and_pc: make install failed: $(tail -n 3 "$prefix/log")"
     exit 1
 fi
-cat > "$prefix/app.c" <<'C'
-#include <hdp/hdp.h>
-#include <stdio.h>
-int main(void)
-{
-    hdp_config cfg;
-    hdp_config_default(&cfg);
-    return hdp_arena_bytes(&cfg) > 0 && hdp_config_check(&cfg) == HDP_OK ? 0 : 1;
-}
-C
-flags=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --static --cflags --libs hdp) || {
-    echo "FAIL install_puts_headers_library_and_pc: pkg-config does not find hdp"; exit 1; }
-if cc -std=c11 "$prefix/app.c" -o "$prefix/app" $flags && "$prefix/app"; then
-    echo "PASS install_puts_headers_library_and_pc"
+missing=""
+for f in include/hdp/hdp.h include/hdp/features.h lib/libhdp.a lib/libhdp_features.a lib/pkgconfig/hdp.pc \
+         lib/pkgconfig/hdp-features.pc; do
+    [ -e "$prefix/$f" ] || missing="$missing $f"
+done
+[ -z "$missing" ] && echo "PASS install_puts_headers_libraries_and_pc" ||
+    echo "FAIL install_puts_headers_libraries_and_pc: missing$missing"
+
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+if ! make -s -C tools/examples OUT="$prefix" >"$prefix/build.log" 2>&1; then
+    echo "FAIL examples_build_with_pkg_config_static: $(grep -m1 -iE 'error|undefined' "$prefix/build.log")"
+    exit 1
+fi
+echo "PASS examples_build_with_pkg_config_static"
+
+if out=$("$prefix/teach_ask" 2>&1) && grep -q "restored model answers alike" <<<"$out"; then
+    echo "PASS example_teach_ask_runs"
 else
-    echo "FAIL install_puts_headers_library_and_pc: a program built with pkg-config --static hdp did not run"
+    echo "FAIL example_teach_ask_runs: $(tr '\n' ';' <<<"$out")"
+fi
+
+if [ ! -d /usr/share/sweethome3d/furniture ]; then
+    echo "SKIP example_cloud_bow_runs: sweethome3d-furniture is not installed (make deps)"
+    exit 0
+fi
+build/hdp-dataset --out "$prefix/views" --views 3 --only chair,lamp --max-instances 1 --min-instances 1 \
+    --classes-tsv tools/dataset/classes.tsv >"$prefix/dataset.log" 2>&1
+views=$(find "$prefix/views" -name '*.pcd' | sort)
+if out=$("$prefix/cloud_bow" 30 $views 2>&1) && grep -qE '^[0-9]+ of [1-9][0-9]* asked views named right' <<<"$out"; then
+    echo "PASS example_cloud_bow_runs"
+else
+    echo "FAIL example_cloud_bow_runs: $(tail -n 3 <<<"$out" | tr '\n' ';')"
 fi

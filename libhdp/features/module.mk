@@ -41,3 +41,13 @@ $(LIBHDP_SENSOR): $(SENSOR_OBJS)
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(LIBHDP_FEATURES) $(LIBHDP_SENSOR)
+
+# The pipeline beside the core: features.h, libhdp_features.a, hdp-features.pc.
+install: install-features
+.PHONY: install-features
+install-features: $(LIBHDP_FEATURES)
+	install -d $(DESTDIR)$(PREFIX)/include/hdp $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 include/hdp/features.h $(DESTDIR)$(PREFIX)/include/hdp/
+	install -m 644 $(LIBHDP_FEATURES) $(DESTDIR)$(PREFIX)/lib/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' libhdp/features/hdp-features.pc.in \
+	    > $(DESTDIR)$(PREFIX)/lib/pkgconfig/hdp-features.pc
