@@ -1,10 +1,9 @@
-# The C core: libhdp.a (no dependencies beyond libm) and libhdp.so for the
-# Python tools and reference tests.
+# The C core: libhdp.a (no dependencies beyond libm), and the same objects
+# built position-independent for the Python extension (bindings/python).
 CORE_SRCS := $(wildcard libhdp/*.c)
 CORE_OBJS := $(CORE_SRCS:%.c=$(BUILD)/%.o)
 CORE_PIC_OBJS := $(CORE_SRCS:%.c=$(BUILD)/pic/%.o)
 LIBHDP    := $(BUILD)/libhdp.a
-LIBHDP_SO := $(BUILD)/libhdp.so
 
 $(LIBHDP): $(CORE_OBJS)
 	@rm -f $@
@@ -14,16 +13,12 @@ $(BUILD)/pic/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -fPIC -MMD -MP -c $< -o $@
 
-$(LIBHDP_SO): $(CORE_PIC_OBJS)
-	$(CC) -shared -o $@ $^ -lm
-
-# The same objects as a static archive, for the Python extension (bindings/python).
 LIBHDP_PIC := $(BUILD)/pic/libhdp.a
 $(LIBHDP_PIC): $(CORE_PIC_OBJS)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-ALL_TARGETS += $(LIBHDP) $(LIBHDP_SO)
+ALL_TARGETS += $(LIBHDP)
 
 # hdp.pc is written at install time, for the PREFIX and real type installed.
 install: $(LIBHDP)

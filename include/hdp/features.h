@@ -31,6 +31,7 @@
 extern "C" {
 #endif
 
+/* What every call of the pipeline returns: HDP_FEAT_OK, or why it failed. */
 typedef enum hdp_feat_status {
     HDP_FEAT_OK = 0,
     HDP_FEAT_ERR_NULL,            /* a required pointer argument is NULL */
@@ -65,6 +66,7 @@ const char *hdp_feat_status_name(hdp_feat_status status);
 
 /* ---- parameters of the descriptor pipeline ---------------------------- */
 
+/* The pipeline's parameters (the paper's IW, VS, SL and the normals' radius). */
 typedef struct hdp_feat_params {
     uint32_t image_width;     /* IW: spin-image bins along the radial axis, 2..32;
                                  a descriptor has (IW+1)*(2*IW+1) values (153 for 8) */
@@ -165,6 +167,7 @@ hdp_feat_status hdp_feat_cloud_bow(const hdp_dict *d, const float *xyz, size_t n
 
 /* ---- PCD files ------------------------------------------------------------ */
 
+/* A point cloud as hdp_pcd_read() returns it. */
 typedef struct hdp_cloud {
     float *xyz;   /* [n][3] metres */
     uint8_t *rgb; /* [n][3] 0..255, or NULL when the file has no colour */

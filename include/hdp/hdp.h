@@ -36,6 +36,8 @@ typedef double hdp_real;
 
 #define HDP_LABEL_MAX 32u /* bytes of a label, including the terminating NUL */
 
+/* What every call returns: HDP_OK, or why it did nothing. Numbers are
+ * stable: new statuses are added before HDP_STATUS_COUNT. */
 typedef enum hdp_status {
     HDP_OK = 0,
     HDP_ERR_NULL,                 /* a required pointer argument is NULL */
@@ -117,6 +119,8 @@ typedef enum hdp_score {
     HDP_SCORE_HDP_BOUND /* the view-level HDP lower bound of the category's E-step */
 } hdp_score;
 
+/* Everything fixed at init: the truncations and sizes the arena is laid out
+ * for, the priors, the learning rate and the stopping rules. */
 typedef struct hdp_config {
     uint32_t max_categories;   /* C_max: category slots, preallocated */
     uint32_t max_topics;       /* K: topics per category (gensim's T) */
@@ -160,7 +164,7 @@ void hdp_config_method_default(hdp_config *cfg, hdp_method method);
 /* HDP_OK, or the status naming the first invalid field. */
 hdp_status hdp_config_check(const hdp_config *cfg);
 
-#define HDP_ARENA_ALIGN 64u
+#define HDP_ARENA_ALIGN 64u /* bytes: the arena's required alignment (a cache line) */
 
 /* Exact arena size for a valid configuration, in bytes; 0 when cfg is invalid. */
 size_t hdp_arena_bytes(const hdp_config *cfg);
@@ -198,6 +202,7 @@ typedef struct hdp_answer {
  * the model has learned (it uses only scratch memory in the arena). */
 hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *answer);
 
+/* One category as hdp_category() reports it. */
 typedef struct hdp_category_info {
     const char *label;     /* points into the model; valid until the next decode */
     uint32_t views_taught; /* |c|: views taught or corrected into this category */
@@ -208,10 +213,13 @@ typedef struct hdp_category_info {
                               Local-LDA: topics holding tokens; 0 for the other methods */
 } hdp_category_info;
 
+/* Categories taught so far; their indices are 0..n-1 in the order first taught. */
 uint32_t hdp_num_categories(const hdp_model *m);
+/* The category at index (HDP_ERR_CATEGORY_INDEX past the last). */
 hdp_status hdp_category(const hdp_model *m, uint32_t index, hdp_category_info *info);
 /* HDP_OK and *index for a known label, HDP_ERR_UNKNOWN_LABEL otherwise. */
 hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index);
+/* The configuration the model was initialised with (NULL for NULL). */
 const hdp_config *hdp_model_config(const hdp_model *m);
 
 /* What a category has learned, for inspection (read-only; nothing changes).
@@ -235,6 +243,8 @@ size_t hdp_encoded_bytes(const hdp_model *m);
 /* An upper bound of hdp_encoded_bytes() for any model of this configuration
  * (0 when cfg is invalid): size a snapshot buffer once, at start. */
 size_t hdp_encoded_bytes_max(const hdp_config *cfg);
+/* Writes the snapshot into buf (HDP_ERR_BUFFER_SMALL when capacity is less
+ * than hdp_encoded_bytes()); *written (may be NULL) receives its size. */
 hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
 /* Replaces m's learned state with the snapshot's. On any error m is unchanged. */
 hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);

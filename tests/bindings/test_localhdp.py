@@ -347,3 +347,13 @@ def test_feature_errors_carry_the_librarys_status(real_views, tmp_path):
     assert info.value.name == "HDP_FEAT_ERR_DICT_CHECKSUM"
     features.write_pcd(tmp_path / "w.pcd", cloud.xyz, binary=False)
     assert np.array_equal(features.read_pcd(tmp_path / "w.pcd").xyz, cloud.xyz)
+
+
+def test_python_reference_covers_the_api(root):
+    """docs/python.md names every public name of the package and every public method."""
+    page = open(os.path.join(root, "docs", "python.md")).read()
+    names = set(localhdp.__all__) | {n for n in dir(localhdp.Model) if not n.startswith("_")}
+    if localhdp.HAVE_FEATURES:
+        names |= set(features.__all__) | {n for n in dir(features.Dictionary) if not n.startswith("_")}
+    missing = sorted(n for n in names if not re.search(r"\b%s\b" % re.escape(n), page))
+    assert not missing, "docs/python.md does not mention %s" % ", ".join(missing)
