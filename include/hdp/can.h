@@ -5,7 +5,9 @@
  * payloads, in the spirit of CANopen CiA 301/402: the controller sends one
  * command frame per node and then a SYNC each cycle; every node answers the
  * SYNC with one state frame. Nodes 1..6 are the UR5e joints (base to wrist 3),
- * node 7 the parallel gripper.
+ * node 7 the parallel gripper. The last data byte of every frame is a
+ * CRC-8 (SAE J1850) over the frame's id and its other data bytes, as in
+ * AUTOSAR's E2E profile 1: a corrupted frame is rejected, not latched.
  *
  * The transport carries Linux `struct can_frame` either over a real PF_CAN /
  * CAN_RAW socket (SocketCAN, e.g. vcan0) or, where the kernel has no CAN,
@@ -35,6 +37,7 @@ typedef enum hdp_can_status {
     HDP_CAN_ERR_TIMEOUT,  /* nothing received in the time given */
     HDP_CAN_ERR_NO_PEER,  /* local transport: the other side is not listening */
     HDP_CAN_ERR_NO_SOCKETCAN, /* the kernel or the interface has no SocketCAN */
+    HDP_CAN_ERR_CRC,      /* the frame's CRC-8 does not match its id and data */
     HDP_CAN_STATUS_COUNT
 } hdp_can_status;
 
@@ -47,11 +50,11 @@ const char *hdp_can_status_str(hdp_can_status s);
 #define HDP_CAN_MASTER_NODE  0x10u /* the controller's own node id (heartbeat) */
 
 /* Function codes (CANopen predefined connection set). */
-#define HDP_CAN_ID_SYNC      0x080u /* DLC 1 */
-#define HDP_CAN_ID_EMCY      0x080u /* + node, DLC 3 */
+#define HDP_CAN_ID_SYNC      0x080u /* DLC 2 */
+#define HDP_CAN_ID_EMCY      0x080u /* + node, DLC 4 */
 #define HDP_CAN_ID_STATE     0x180u /* + node, DLC 8 (TPDO1) */
 #define HDP_CAN_ID_COMMAND   0x200u /* + node, DLC 8 (RPDO1) */
-#define HDP_CAN_ID_HEARTBEAT 0x700u /* + node, DLC 1 */
+#define HDP_CAN_ID_HEARTBEAT 0x700u /* + node, DLC 2 */
 
 /* Command control word bits. */
 #define HDP_CAN_CTL_ENABLE      0x01u
@@ -96,9 +99,14 @@ typedef struct hdp_can_msg {
     uint16_t emcy;     /* EMCY error code */
 } hdp_can_msg;
 
-/* Frame from message; range-checked. */
+/* CRC-8/SAE-J1850 (polynomial 0x1D, initial value and final XOR 0xFF) of
+ * the 11-bit id (two bytes, little-endian) followed by n data bytes: what
+ * the last data byte of every frame holds, over the bytes before it. */
+uint8_t hdp_can_crc8(uint32_t id, const uint8_t *data, size_t n);
+
+/* Frame from message; range-checked; the CRC-8 appended. */
 hdp_can_status hdp_can_encode(const hdp_can_msg *msg, struct can_frame *out);
-/* Message from frame; id, length and range checked (no sequence check). */
+/* Message from frame; id, length, CRC-8 and range checked (no sequence check). */
 hdp_can_status hdp_can_decode(const struct can_frame *frame, hdp_can_msg *out);
 
 /* A receiver: decode plus per-(kind, node) sequence check, counting rejects.

@@ -1,4 +1,5 @@
-/* CAN frame codec: bounds-checked encode/decode and a sequence-checking receiver. */
+/* CAN frame codec: bounds-checked encode/decode, a CRC-8 in the last data
+ * byte of every frame, and a sequence-checking receiver. */
 #include "hdp/can.h"
 
 #include <math.h>
@@ -8,6 +9,7 @@ static const char *const status_str[HDP_CAN_STATUS_COUNT] = {
     "ok", "null pointer", "unknown frame id", "wrong data length",
     "value out of range", "stale sequence counter", "node id out of range",
     "socket error", "timeout", "peer not listening", "no SocketCAN",
+    "CRC-8 mismatch",
 };
 
 const char *hdp_can_status_str(hdp_can_status s)
@@ -15,19 +17,30 @@ const char *hdp_can_status_str(hdp_can_status s)
     return (unsigned)s < HDP_CAN_STATUS_COUNT ? status_str[s] : "unknown status";
 }
 
-static void put_i32(uint8_t *p, int32_t v)
+uint8_t hdp_can_crc8(uint32_t id, const uint8_t *data, size_t n)
 {
-    uint32_t u = (uint32_t)v;
-    for (int i = 0; i < 4; i++)
+    const uint8_t head[2] = {(uint8_t)id, (uint8_t)(id >> 8)};
+    uint8_t crc = 0xFF;
+    for (size_t i = 0; i < n + 2; i++) {
+        crc ^= i < 2 ? head[i] : data[i - 2];
+        for (int bit = 0; bit < 8; bit++)
+            crc = (uint8_t)(crc & 0x80 ? (crc << 1) ^ 0x1D : crc << 1);
+    }
+    return (uint8_t)(crc ^ 0xFF);
+}
+
+/* 24-bit two's complement: positions (|x| <= 8 388 607 micro-units). */
+static void put_i24(uint8_t *p, int32_t v)
+{
+    const uint32_t u = (uint32_t)v;
+    for (int i = 0; i < 3; i++)
         p[i] = (uint8_t)(u >> (8 * i));
 }
 
-static int32_t get_i32(const uint8_t *p)
+static int32_t get_i24(const uint8_t *p)
 {
-    uint32_t u = 0;
-    for (int i = 0; i < 4; i++)
-        u |= (uint32_t)p[i] << (8 * i);
-    return (int32_t)u;
+    const uint32_t u = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16;
+    return (int32_t)(u ^ 0x800000u) - 0x800000;
 }
 
 static void put_u16(uint8_t *p, uint16_t v)
@@ -56,11 +69,18 @@ static int pos_ok(uint8_t node, double pos)
 
 static int vel_ok(double vel) { return isfinite(vel) && fabs(vel) <= HDP_CAN_VEL_MAX; }
 
-static void frame_init(struct can_frame *f, uint32_t id, uint8_t len)
+/* A frame of `payload` data bytes plus the CRC-8 byte. */
+static void frame_init(struct can_frame *f, uint32_t id, uint8_t payload)
 {
     memset(f, 0, sizeof *f);
     f->can_id = id;
-    f->len = len;
+    f->len = (uint8_t)(payload + 1);
+}
+
+static hdp_can_status seal(struct can_frame *f)
+{
+    f->data[f->len - 1] = hdp_can_crc8(f->can_id, f->data, f->len - 1u);
+    return HDP_CAN_OK;
 }
 
 static hdp_can_status encode_pdo(const hdp_can_msg *m, uint32_t base, struct can_frame *f)
@@ -69,12 +89,12 @@ static hdp_can_status encode_pdo(const hdp_can_msg *m, uint32_t base, struct can
         return HDP_CAN_ERR_NODE;
     if (!pos_ok(m->node, m->position) || !vel_ok(m->velocity))
         return HDP_CAN_ERR_RANGE;
-    frame_init(f, base + m->node, 8);
-    put_i32(f->data, (int32_t)lround(m->position * HDP_CAN_POS_SCALE));
-    put_u16(f->data + 4, (uint16_t)(int16_t)lround(m->velocity * HDP_CAN_VEL_SCALE));
-    f->data[6] = m->flags;
-    f->data[7] = m->seq;
-    return HDP_CAN_OK;
+    frame_init(f, base + m->node, 7);
+    put_i24(f->data, (int32_t)lround(m->position * HDP_CAN_POS_SCALE));
+    put_u16(f->data + 3, (uint16_t)(int16_t)lround(m->velocity * HDP_CAN_VEL_SCALE));
+    f->data[5] = m->flags;
+    f->data[6] = m->seq;
+    return seal(f);
 }
 
 hdp_can_status hdp_can_encode(const hdp_can_msg *m, struct can_frame *f)
@@ -85,7 +105,7 @@ hdp_can_status hdp_can_encode(const hdp_can_msg *m, struct can_frame *f)
     case HDP_CAN_SYNC:
         frame_init(f, HDP_CAN_ID_SYNC, 1);
         f->data[0] = m->seq;
-        return HDP_CAN_OK;
+        return seal(f);
     case HDP_CAN_COMMAND:
         return encode_pdo(m, HDP_CAN_ID_COMMAND, f);
     case HDP_CAN_STATE:
@@ -95,14 +115,14 @@ hdp_can_status hdp_can_encode(const hdp_can_msg *m, struct can_frame *f)
             return HDP_CAN_ERR_NODE;
         frame_init(f, HDP_CAN_ID_HEARTBEAT + m->node, 1);
         f->data[0] = m->nmt;
-        return HDP_CAN_OK;
+        return seal(f);
     case HDP_CAN_EMCY:
         if (!is_node(m->node))
             return HDP_CAN_ERR_NODE;
         frame_init(f, HDP_CAN_ID_EMCY + m->node, 3);
         put_u16(f->data, m->emcy);
         f->data[2] = m->seq;
-        return HDP_CAN_OK;
+        return seal(f);
     default:
         return HDP_CAN_ERR_ID;
     }
@@ -111,45 +131,56 @@ hdp_can_status hdp_can_encode(const hdp_can_msg *m, struct can_frame *f)
 static hdp_can_status decode_pdo(const struct can_frame *f, hdp_can_kind kind, uint8_t node,
                                  hdp_can_msg *m)
 {
-    if (f->len != 8)
-        return HDP_CAN_ERR_LENGTH;
     m->kind = kind;
     m->node = node;
-    m->position = get_i32(f->data) / HDP_CAN_POS_SCALE;
-    m->velocity = (int16_t)get_u16(f->data + 4) / HDP_CAN_VEL_SCALE;
-    m->flags = f->data[6];
-    m->seq = f->data[7];
+    m->position = get_i24(f->data) / HDP_CAN_POS_SCALE;
+    m->velocity = (int16_t)get_u16(f->data + 3) / HDP_CAN_VEL_SCALE;
+    m->flags = f->data[5];
+    m->seq = f->data[6];
     return pos_ok(node, m->position) && vel_ok(m->velocity) ? HDP_CAN_OK : HDP_CAN_ERR_RANGE;
 }
 
-static hdp_can_status decode_small(const struct can_frame *f, uint32_t fn, uint8_t node,
-                                   hdp_can_msg *m)
+/* SYNC, EMCY or HEARTBEAT, the id already checked by check_shape. */
+static hdp_can_status decode_small(const struct can_frame *f, uint32_t fn, uint8_t node, hdp_can_msg *m)
 {
-    if (fn == HDP_CAN_ID_SYNC && node == 0) {
-        if (f->len != 1)
-            return HDP_CAN_ERR_LENGTH;
+    m->node = node;
+    if (fn == HDP_CAN_ID_HEARTBEAT) {
+        m->kind = HDP_CAN_HEARTBEAT;
+        m->nmt = f->data[0];
+    } else if (node == 0) {
         m->kind = HDP_CAN_SYNC;
         m->seq = f->data[0];
-        return HDP_CAN_OK;
-    }
-    if (fn == HDP_CAN_ID_EMCY && is_node(node)) {
-        if (f->len != 3)
-            return HDP_CAN_ERR_LENGTH;
+    } else {
         m->kind = HDP_CAN_EMCY;
-        m->node = node;
         m->emcy = get_u16(f->data);
         m->seq = f->data[2];
-        return HDP_CAN_OK;
     }
-    if (fn == HDP_CAN_ID_HEARTBEAT && (is_node(node) || node == HDP_CAN_MASTER_NODE)) {
-        if (f->len != 1)
-            return HDP_CAN_ERR_LENGTH;
-        m->kind = HDP_CAN_HEARTBEAT;
-        m->node = node;
-        m->nmt = f->data[0];
-        return HDP_CAN_OK;
-    }
-    return HDP_CAN_ERR_ID;
+    return HDP_CAN_OK;
+}
+
+/* The frame's expected length for its id (0: no such frame). */
+static uint8_t frame_len(uint32_t fn, uint8_t node)
+{
+    if ((fn == HDP_CAN_ID_STATE || fn == HDP_CAN_ID_COMMAND) && is_node(node))
+        return 8;
+    if (fn == HDP_CAN_ID_SYNC && node == 0)
+        return 2;
+    if (fn == HDP_CAN_ID_EMCY && is_node(node))
+        return 4;
+    if (fn == HDP_CAN_ID_HEARTBEAT && (is_node(node) || node == HDP_CAN_MASTER_NODE))
+        return 2;
+    return 0;
+}
+
+/* Id, then length, then the CRC-8: the checks before any field is read. */
+static hdp_can_status check_shape(const struct can_frame *f, uint32_t fn, uint8_t node)
+{
+    const uint8_t len = frame_len(fn, node);
+    if (len == 0)
+        return HDP_CAN_ERR_ID;
+    if (f->len != len)
+        return HDP_CAN_ERR_LENGTH;
+    return f->data[len - 1] == hdp_can_crc8(f->can_id, f->data, len - 1u) ? HDP_CAN_OK : HDP_CAN_ERR_CRC;
 }
 
 hdp_can_status hdp_can_decode(const struct can_frame *f, hdp_can_msg *m)
@@ -161,10 +192,11 @@ hdp_can_status hdp_can_decode(const struct can_frame *f, hdp_can_msg *m)
     memset(m, 0, sizeof *m);
     uint32_t fn = f->can_id & 0x780u;
     uint8_t node = (uint8_t)(f->can_id & 0x7Fu);
-    if (fn == HDP_CAN_ID_STATE && is_node(node))
-        return decode_pdo(f, HDP_CAN_STATE, node, m);
-    if (fn == HDP_CAN_ID_COMMAND && is_node(node))
-        return decode_pdo(f, HDP_CAN_COMMAND, node, m);
+    const hdp_can_status shape = check_shape(f, fn, node);
+    if (shape != HDP_CAN_OK)
+        return shape;
+    if (fn == HDP_CAN_ID_STATE || fn == HDP_CAN_ID_COMMAND)
+        return decode_pdo(f, fn == HDP_CAN_ID_STATE ? HDP_CAN_STATE : HDP_CAN_COMMAND, node, m);
     return decode_small(f, fn, node, m);
 }
 

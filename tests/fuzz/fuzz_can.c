@@ -1,6 +1,7 @@
 /* libFuzzer target: CAN frames (include/hdp/can.h) as the sim's drive nodes
- * take them. Input: a sequence of 16-byte Linux struct can_frame images,
- * each fed to hdp_can_decode, then to the drives (hdp_can_rx_accept inside
+ * take them. Input: one mode byte (bit 0: "reseal", i.e. write each frame's
+ * CRC-8 over its id and data first, so that mutations reach the field
+ * checks behind it), then 16-byte Linux struct can_frame images, each fed to hdp_can_decode, then to the drives (hdp_can_rx_accept inside
  * sim_drives_on_frame) with the clock advancing 1 ms per frame and the
  * watchdog run after each. Checks: every frame is accepted or counted as a
  * reject, and no drive target ever leaves the protocol's range. */
@@ -30,9 +31,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sim_drives_init(&dr, home);
     int64_t now_ns = 0;
     uint32_t frames = 0;
-    for (size_t at = 0; at + sizeof(struct can_frame) <= size; at += sizeof(struct can_frame)) {
+    const int reseal = size > 0 && (data[0] & 1);
+    for (size_t at = 1; at + sizeof(struct can_frame) <= size; at += sizeof(struct can_frame)) {
         struct can_frame f;
         memcpy(&f, data + at, sizeof f);
+        if (reseal && f.len >= 1 && f.len <= CAN_MAX_DLEN)
+            f.data[f.len - 1] = hdp_can_crc8(f.can_id, f.data, f.len - 1u);
         hdp_can_msg m;
         hdp_can_status st = hdp_can_decode(&f, &m);
         if (st >= HDP_CAN_STATUS_COUNT)

@@ -1,6 +1,7 @@
 /* Seeds for fuzz_can: one cycle of controller traffic (a command to each
  * node, then a SYNC) encoded with hdp_can_encode, a few cycles in a row,
- * and single frames of every kind. */
+ * and single frames of every kind; each once as is and once in reseal
+ * mode (the mode byte that starts every input). */
 #include <stdio.h>
 #include <string.h>
 
@@ -26,6 +27,19 @@ static size_t cycle(struct can_frame *out, size_t n, uint8_t seq)
     return put(out, n, &sync);
 }
 
+/* Writes NAME (mode 0) and NAME-resealed (mode 1) with n frames. */
+static void seed_frames(const char *dir, const char *name, const struct can_frame *f, size_t n)
+{
+    static unsigned char buf[1 + 64 * sizeof(struct can_frame)];
+    for (unsigned char mode = 0; mode < 2; mode++) {
+        char file[64];
+        snprintf(file, sizeof file, "%s%s", name, mode ? "-resealed" : "");
+        buf[0] = mode;
+        memcpy(buf + 1, f, n * sizeof f[0]);
+        seed_write(dir, file, buf, 1 + n * sizeof f[0]);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -34,12 +48,13 @@ int main(int argc, char **argv)
     }
     struct can_frame f[64];
     memset(f, 0, sizeof f);
+    seed_frames(argv[1], "empty", f, 0);
     size_t n = 0;
     for (uint8_t seq = 1; seq <= 4; seq++)
         n = cycle(f, n, seq);
-    seed_write(argv[1], "cycles", f, n * sizeof f[0]);
+    seed_frames(argv[1], "cycles", f, n);
     n = cycle(f, 0, 1);
-    seed_write(argv[1], "one-cycle", f, n * sizeof f[0]);
+    seed_frames(argv[1], "one-cycle", f, n);
     hdp_can_msg others[] = {
         {HDP_CAN_STATE, 3, 9, -1.0, 0.5, HDP_CAN_ST_ENABLED, 0, 0},
         {HDP_CAN_HEARTBEAT, HDP_CAN_MASTER_NODE, 0, 0, 0, 0, HDP_CAN_NMT_OPERATIONAL, 0},
@@ -50,7 +65,7 @@ int main(int argc, char **argv)
         char name[32];
         snprintf(name, sizeof name, "kind%d", (int)others[i].kind);
         put(f, 0, &others[i]);
-        seed_write(argv[1], name, f, sizeof f[0]);
+        seed_frames(argv[1], name, f, 1);
     }
     return 0;
 }

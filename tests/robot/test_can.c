@@ -45,7 +45,7 @@ static void sync_heartbeat_emcy_round_trip(void)
 {
     struct can_frame f;
     hdp_can_msg d, m = msg(HDP_CAN_SYNC, 0, 77, 0, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == HDP_CAN_ID_SYNC && f.len == 1);
+    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == HDP_CAN_ID_SYNC && f.len == 2);
     CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK && d.kind == HDP_CAN_SYNC && d.seq == 77);
 
     m = msg(HDP_CAN_HEARTBEAT, HDP_CAN_MASTER_NODE, 0, 0, 0);
@@ -56,7 +56,7 @@ static void sync_heartbeat_emcy_round_trip(void)
 
     m = msg(HDP_CAN_EMCY, 3, 9, 0, 0);
     m.emcy = HDP_CAN_EMCY_HEARTBEAT;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == 0x083u && f.len == 3);
+    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == 0x083u && f.len == 4);
     CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK && d.kind == HDP_CAN_EMCY);
     CHECK(d.node == 3 && d.emcy == HDP_CAN_EMCY_HEARTBEAT && d.seq == 9);
 }
@@ -64,11 +64,61 @@ static void sync_heartbeat_emcy_round_trip(void)
 static void little_endian_micro_radians_on_the_wire(void)
 {
     struct can_frame f;
-    hdp_can_msg m = msg(HDP_CAN_COMMAND, 2, 5, 1.5, 0.25);
+    hdp_can_msg m = msg(HDP_CAN_COMMAND, 2, 5, -1.5, 0.25);
     CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-    int32_t micro = (int32_t)(f.data[0] | f.data[1] << 8 | f.data[2] << 16 | (uint32_t)f.data[3] << 24);
-    int16_t milli = (int16_t)(f.data[4] | f.data[5] << 8);
-    CHECK_MSG(micro == 1500000 && milli == 250, "micro %d milli %d", micro, milli);
+    const uint32_t raw = (uint32_t)f.data[0] | (uint32_t)f.data[1] << 8 | (uint32_t)f.data[2] << 16;
+    int32_t micro = (int32_t)(raw ^ 0x800000u) - 0x800000;
+    int16_t milli = (int16_t)(f.data[3] | f.data[4] << 8);
+    CHECK_MSG(micro == -1500000 && milli == 250, "micro %d milli %d", micro, milli);
+    CHECK(f.data[5] == m.flags && f.data[6] == 5 && f.data[7] == hdp_can_crc8(f.can_id, f.data, 7));
+    /* CRC-8/SAE-J1850's check value: "123456789" -> 0x4B (id bytes '1' '2') */
+    const uint8_t tail[7] = {'3', '4', '5', '6', '7', '8', '9'};
+    CHECK(hdp_can_crc8('1' | '2' << 8, tail, 7) == 0x4B);
+}
+
+/* Every frame of the protocol, each kind once. */
+static int every_kind(struct can_frame *f)
+{
+    hdp_can_msg ms[] = {msg(HDP_CAN_COMMAND, 2, 5, 1.5, 0.25), msg(HDP_CAN_STATE, 7, 9, 0.05, -0.1),
+                        msg(HDP_CAN_SYNC, 0, 3, 0, 0), msg(HDP_CAN_HEARTBEAT, 4, 0, 0, 0),
+                        msg(HDP_CAN_EMCY, 6, 1, 0, 0)};
+    ms[3].nmt = HDP_CAN_NMT_OPERATIONAL;
+    ms[4].emcy = HDP_CAN_EMCY_HEARTBEAT;
+    for (int i = 0; i < 5; i++)
+        if (hdp_can_encode(&ms[i], &f[i]) != HDP_CAN_OK)
+            return 0;
+    return 5;
+}
+
+static void flip(struct can_frame *f, int bit)
+{
+    if (bit < 11)
+        f->can_id ^= 1u << bit;
+    else
+        f->data[(bit - 11) / 8] ^= (uint8_t)(1u << ((bit - 11) % 8));
+}
+
+/* No corruption of one or two bits of a frame's id or data is decoded: the
+ * CRC-8 (Hamming distance 4 at these lengths) catches what a range check
+ * cannot, e.g. a position bit that keeps the target in range. */
+static void one_and_two_bit_errors_are_rejected(void)
+{
+    struct can_frame frames[5];
+    const int n = every_kind(frames);
+    CHECK(n == 5);
+    for (int k = 0; k < n; k++) {
+        const int bits = 11 + 8 * frames[k].len;
+        for (int a = 0; a < bits; a++)
+            for (int b = a; b < bits; b++) {
+                struct can_frame f = frames[k];
+                hdp_can_msg d;
+                flip(&f, a);
+                if (b != a)
+                    flip(&f, b);
+                CHECK_MSG(hdp_can_decode(&f, &d) != HDP_CAN_OK, "frame %d with bits %d and %d flipped decoded", k,
+                          a, b);
+            }
+    }
 }
 
 static void encode_rejects_out_of_range(void)
@@ -108,8 +158,11 @@ static void malformed_frames_rejected_and_counted(void)
     bad.can_id |= CAN_EFF_FLAG;
     CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_ID);
     bad = f;
-    bad.data[3] = 0x7F; /* ~2147 rad */
+    bad.data[2] = 0x7F; /* ~8.3 rad, resealed: the range check's */
+    bad.data[7] = hdp_can_crc8(bad.can_id, bad.data, 7);
     CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_RANGE);
+    bad.data[7] ^= 0x10;
+    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_CRC);
     CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_ERR_STALE); /* same seq again */
     m.seq = 5;
     CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
@@ -120,7 +173,7 @@ static void malformed_frames_rejected_and_counted(void)
     CHECK(rx.accepted == 2);
     CHECK(rx.rejected[HDP_CAN_ERR_LENGTH] == 1 && rx.rejected[HDP_CAN_ERR_ID] == 3);
     CHECK(rx.rejected[HDP_CAN_ERR_RANGE] == 1 && rx.rejected[HDP_CAN_ERR_STALE] == 2);
-    CHECK(hdp_can_rx_rejected_total(&rx) == 7);
+    CHECK(rx.rejected[HDP_CAN_ERR_CRC] == 1 && hdp_can_rx_rejected_total(&rx) == 8);
 }
 
 static void sequence_wraps_and_resyncs(void)
@@ -213,6 +266,7 @@ int main(void)
     RUN(state_round_trip_every_node);
     RUN(sync_heartbeat_emcy_round_trip);
     RUN(little_endian_micro_radians_on_the_wire);
+    RUN(one_and_two_bit_errors_are_rejected);
     RUN(encode_rejects_out_of_range);
     RUN(malformed_frames_rejected_and_counted);
     RUN(sequence_wraps_and_resyncs);
