@@ -671,7 +671,7 @@ static void topics_are_readable_for_every_method(void)
         synth_shape shapes[2] = {synth_random_shape(&w, 2), synth_random_shape(&w, 2)};
         CHECK(teach_shapes(f.m, &w, shapes, 2, 3, &view_a) == HDP_OK);
         const size_t K = cfg.max_topics, KV = K * cfg.vocab_size;
-        hdp_real *weight = malloc(K * sizeof *weight), *word = malloc(KV * sizeof *word);
+        hdp_real *weight = calloc(K, sizeof *weight), *word = calloc(KV, sizeof *word); /* BoW writes none */
         CHECK(weight && word);
         const hdp_status st = hdp_category_topics(f.m, 1, weight, word);
         double wsum = 0, vsum = 0, vmin = INFINITY;
