@@ -680,13 +680,14 @@ static void topics_are_readable_for_every_method(void)
         for (size_t i = 0; i < KV; i++)
             vsum += word[i], vmin = fmin(vmin, word[i]);
         const bool shared = method == HDP_METHOD_SHARED_LDA || method == HDP_METHOD_SHARED_HDP;
+        const double tol = sizeof(hdp_real) == sizeof(float) ? 1e-5 : 1e-9; /* of the weights' sum */
         if (method == HDP_METHOD_BOW)
             CHECK(st == HDP_ERR_NO_TOPICS);
         else if (method == HDP_METHOD_LOCAL_HDP || method == HDP_METHOD_SHARED_HDP)
-            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < 1e-9 && vmin > 0,
+            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < tol && vmin > 0,
                       "method %d: weights sum %g, least lambda %g", method, wsum, vmin);
         else
-            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < 1e-9 && vsum == stored_tokens(f.m, shared ? UINT32_MAX : 1),
+            CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < tol && vsum == stored_tokens(f.m, shared ? UINT32_MAX : 1),
                       "method %d: weights sum %g, %g counts for %g stored tokens", method, wsum, vsum,
                       stored_tokens(f.m, shared ? UINT32_MAX : 1));
         CHECK(hdp_category_topics(f.m, 2, weight, word) == HDP_ERR_CATEGORY_INDEX);
