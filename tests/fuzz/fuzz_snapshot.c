@@ -1,9 +1,11 @@
-/* libFuzzer target: hdp_decode (model snapshots, include/hdp/hdp.h).
+/* libFuzzer target: hdp_decode and hdp_snapshot_config (model snapshots,
+ * include/hdp/hdp.h).
  * Input: one mode byte (method in the low bits; bit 7: "reseal", i.e. fix
  * the stated size and the CRC-32 first, so that mutations reach the decoder
  * behind the checksum), then snapshot bytes. Checks that a refused
- * snapshot leaves the model as it was and that an accepted one encodes,
- * re-decodes and answers an ask. */
+ * snapshot leaves the model as it was, that an accepted one encodes,
+ * re-decodes and answers an ask, and that the config read from a snapshot is
+ * valid and, when the snapshot is accepted, the model's. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -62,6 +64,19 @@ static void reseal(uint8_t *p, size_t n)
         p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
 }
 
+/* Field by field (a struct compare would read padding). */
+static int same_config(const hdp_config *a, const hdp_config *b)
+{
+#define SAME(f) (a->f == b->f)
+    return SAME(max_categories) && SAME(max_topics) && SAME(max_view_topics) && SAME(vocab_size) &&
+           SAME(max_view_words) && SAME(max_stored_views) && SAME(alpha0) && SAME(gamma) && SAME(eta) &&
+           SAME(tau0) && SAME(kappa) && SAME(estep_tolerance) && SAME(estep_max_iter) &&
+           SAME(estep_prune_weight) && SAME(replay_views) && SAME(topic_threshold) && SAME(score) &&
+           SAME(ask_tolerance) && SAME(ask_max_iter) && SAME(ask_score_tolerance) && SAME(ask_prune_weight) &&
+           SAME(seed) && SAME(method) && SAME(gibbs_sweeps) && SAME(max_view_tokens);
+#undef SAME
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size < 1 || size - 1 > (1u << 22))
@@ -73,8 +88,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(in, data + 1, size - 1);
     if (data[0] & 0x80)
         reseal(in, size - 1);
+    hdp_config snap_cfg;
+    const hdp_status cfg_st = hdp_snapshot_config(in, size - 1, &snap_cfg);
+    if (cfg_st == HDP_OK && hdp_config_check(&snap_cfg) != HDP_OK)
+        abort(); /* a snapshot's config that no model could take */
     hdp_status st = hdp_decode(s->m, in, size - 1);
     free(in);
+    if (st == HDP_OK && (cfg_st != HDP_OK || !same_config(&snap_cfg, hdp_model_config(s->m))))
+        abort(); /* an accepted snapshot whose config reads back otherwise */
     size_t n = encode(s->m, s->after, s->cap);
     if (st != HDP_OK) {
         if (n != s->n_before || memcmp(s->before, s->after, n) != 0)
