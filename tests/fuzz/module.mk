@@ -6,6 +6,7 @@
 #   make fuzz FUZZ_RUNS=10000000 FUZZ_SECONDS=7200
 #                                   each target until 10 million executions
 #                                   (failing a target that gets fewer in 2 h)
+#   make fuzz FUZZ_TARGETS="snapshot can" ...   only these targets
 #   tests/fuzz/fuzz                  the short run of `make test` (also reruns
 #                                   tests/fuzz/regress/<target>/*.hex)
 FUZZ_CC  ?= clang
