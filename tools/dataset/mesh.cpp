@@ -46,6 +46,12 @@ std::string check_lines(const std::string &text)
 std::string collect(const tinyobj::ObjReader &r, mesh &m)
 {
     const tinyobj::attrib_t &a = r.GetAttrib();
+    // check_lines reads numbers as strtod does; tinyobjloader has its own
+    // parser ("0e444" is 0 to strtod, 0 * 10^444 = NaN to it): what it read
+    // is what the mesh keeps, so that is checked too.
+    for (size_t i = 0; i < a.vertices.size(); i++)
+        if (!std::isfinite(a.vertices[i]))
+            return "vertex " + std::to_string(i / 3 + 1) + ": a coordinate is not finite as read";
     m.v.assign(a.vertices.begin(), a.vertices.end());
     const size_t nv = m.v.size() / 3;
     m.tri.clear();
