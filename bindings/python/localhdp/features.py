@@ -40,6 +40,15 @@ def _points(xyz):
     return np.ascontiguousarray(xyz, dtype=np.float32)
 
 
+def _descriptors(descriptors):
+    desc = np.asarray(descriptors)
+    if desc.dtype.kind != "f":
+        raise TypeError("descriptors must be floats, not %s" % desc.dtype)
+    if desc.ndim != 2:
+        raise ValueError("descriptors must be an n x dim array, not of shape %s" % (desc.shape,))
+    return np.ascontiguousarray(desc, dtype=np.float32)
+
+
 def _viewpoint(viewpoint):
     if viewpoint is None:
         return None
@@ -92,12 +101,7 @@ class Dictionary:
     def build(cls, descriptors, words, seed=1, max_iter=100, **params):
         """k-means++ and Lloyd over descriptors [n, dim] (dim of the parameters'
         image width); deterministic for (descriptors, words, seed)."""
-        desc = np.asarray(descriptors)
-        if desc.dtype.kind != "f":
-            raise TypeError("descriptors must be floats, not %s" % desc.dtype)
-        if desc.ndim != 2:
-            raise ValueError("descriptors must be an n x dim array, not of shape %s" % (desc.shape,))
-        desc = np.ascontiguousarray(desc, dtype=np.float32)
+        desc = _descriptors(descriptors)
         return cls(_features.dict_build(desc, desc.shape[1], params or None, int(words), int(seed), int(max_iter)))
 
     def save(self, path):
@@ -105,12 +109,7 @@ class Dictionary:
 
     def nearest(self, descriptors):
         """The nearest word of each descriptor [n, dim], as uint32 ids."""
-        desc = np.asarray(descriptors)
-        if desc.dtype.kind != "f":
-            raise TypeError("descriptors must be floats, not %s" % desc.dtype)
-        if desc.ndim != 2:
-            raise ValueError("descriptors must be an n x dim array, not of shape %s" % (desc.shape,))
-        return np.frombuffer(self._d.nearest(np.ascontiguousarray(desc, dtype=np.float32)), np.uint32).copy()
+        return np.frombuffer(self._d.nearest(_descriptors(descriptors)), np.uint32).copy()
 
     def bow(self, xyz, viewpoint=None):
         """The whole pipeline with this dictionary's parameters: cloud -> Bow."""
