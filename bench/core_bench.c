@@ -77,10 +77,25 @@ static void override_config(hdp_config *cfg)
     env_real("HDP_BENCH_ESTEP_PRUNE", &cfg->estep_prune_weight);
     env_real("HDP_BENCH_TAU0", &cfg->tau0);
     env_real("HDP_BENCH_KAPPA", &cfg->kappa);
+    env_real("HDP_BENCH_ALPHA0", &cfg->alpha0);
+    env_real("HDP_BENCH_GAMMA", &cfg->gamma);
+    env_real("HDP_BENCH_ETA", &cfg->eta);
+    env_real("HDP_BENCH_INIT_MASS", &cfg->init_mass);
+    env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->topic_threshold);
     env_u32("HDP_BENCH_REPLAY", &cfg->replay_views);
-    uint32_t score = (uint32_t)cfg->score;
-    env_u32("HDP_BENCH_SCORE", &score);
-    cfg->score = (hdp_score)score;
+    env_u32("HDP_BENCH_STORED", &cfg->max_stored_views);
+    env_u32("HDP_BENCH_PASSES", &cfg->teach_passes);
+    env_u32("HDP_BENCH_TOPICS", &cfg->max_topics);
+    env_u32("HDP_BENCH_VIEW_TOPICS", &cfg->max_view_topics);
+    uint32_t e = (uint32_t)cfg->score; /* enums by number, as in hdp.h */
+    env_u32("HDP_BENCH_SCORE", &e);
+    cfg->score = (hdp_score)e;
+    e = (uint32_t)cfg->replay_order;
+    env_u32("HDP_BENCH_REPLAY_ORDER", &e);
+    cfg->replay_order = (hdp_replay)e;
+    e = (uint32_t)cfg->rate_step;
+    env_u32("HDP_BENCH_RATE", &e);
+    cfg->rate_step = (hdp_rate)e;
 }
 
 int main(int argc, char **argv)

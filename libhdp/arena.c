@@ -56,6 +56,8 @@ static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat
     }
     if (is_lda(cfg->method, false) && !shared_slot)
         d->z = TAKE(c, uint16_t, S * Z);
+    if (cfg->method == HDP_METHOD_BOW_CATEGORY && !shared_slot)
+        d->word_total = TAKE(c, hdp_real, V + 1);
     if (cfg->method == HDP_METHOD_SHARED_HDP && !shared_slot)
         d->theta = TAKE(c, hdp_real, S * K);
 }
@@ -95,6 +97,11 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->words = TAKE(c, uint32_t, cfg->max_view_tokens);
     d->ndk = TAKE(c, uint32_t, K);
     d->prob = TAKE(c, hdp_real, K);
+    if (cfg->method == HDP_METHOD_LOCAL_HDP) {
+        d->plan = TAKE(c, uint32_t, cfg->max_stored_views + 1);
+        d->keep_lambda = TAKE(c, hdp_real, K * V);
+        d->keep_sums = TAKE(c, hdp_real, 2 * K);
+    }
 }
 
 size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m)

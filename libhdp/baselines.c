@@ -10,6 +10,10 @@
  *               taught refer to topics that have moved on since)
  *   BoW         nearest stored view by chi-squared distance of normalised
  *               bags of words
+ *   category BoW one word histogram per category over every view taught, not
+ *               only the stored ones (multinomial naive Bayes, the category
+ *               model of Kasaei et al. 2015); ask: log p(view | category)
+ *               with counts smoothed by eta
  * The LDA document prior is alpha0 / K per topic, the word prior eta. */
 #include "internal.h"
 
@@ -89,6 +93,8 @@ void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t inde
     c->rng = slot_seed(m, index);
     if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
         clear_counts(m, c);
+    if (m->cfg.method == HDP_METHOD_BOW_CATEGORY)
+        memset(c->word_total, 0, sizeof(hdp_real) * (m->cfg.vocab_size + 1u));
 }
 
 /* ---- collapsed Gibbs ---- */
@@ -261,6 +267,13 @@ hdp_status hdpi_baseline_teach(hdp_model *m, hdpi_category *c, const hdp_bow *vi
     case HDP_METHOD_SHARED_LDA:
         lda_teach(m, c, view);
         return HDP_OK;
+    case HDP_METHOD_BOW_CATEGORY:
+        for (uint32_t n = 0; n < view->n; n++) {
+            c->word_total[view->ids[n]] += view->counts[n];
+            c->word_total[m->cfg.vocab_size] += view->counts[n];
+        }
+        hdpi_ring_store(m, c, view);
+        return HDP_OK;
     default: /* BoW: the stored views are the model */
         hdpi_ring_store(m, c, view);
         return HDP_OK;
@@ -357,10 +370,23 @@ static double local_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bo
     return score;
 }
 
+/* log p(view | category) under the category's smoothed word histogram. */
+static double category_bow_score(const hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+{
+    const uint32_t V = m->cfg.vocab_size;
+    const double eta = m->cfg.eta, log_total = log(c->word_total[V] + V * eta);
+    double score = 0.0;
+    for (uint32_t n = 0; n < view->n; n++)
+        score += view->counts[n] * (log(c->word_total[view->ids[n]] + eta) - log_total);
+    return score;
+}
+
 hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
         return (hdp_real)local_lda_score(m, c, view);
+    if (m->cfg.method == HDP_METHOD_BOW_CATEGORY)
+        return (hdp_real)category_bow_score(m, c, view);
     double best = INFINITY;
     for (uint32_t slot = 0; slot < c->ring_count; slot++) {
         const double d = stored_distance(m, c, slot);

@@ -31,6 +31,10 @@ void hdp_config_default(hdp_config *cfg)
         .method = HDP_METHOD_LOCAL_HDP,
         .gibbs_sweeps = 20,
         .max_view_tokens = 1024,
+        .replay_order = HDP_REPLAY_NEWEST,
+        .teach_passes = 1,
+        .rate_step = HDP_RATE_PER_UPDATE,
+        .init_mass = 100.0,
     };
 }
 
@@ -48,6 +52,8 @@ void hdp_config_method_default(hdp_config *cfg, hdp_method method)
         cfg->tau0 = 64.0;
         cfg->kappa = 1.0;
     }
+    if (method == HDP_METHOD_BOW_CATEGORY)
+        cfg->eta = 1.0; /* Laplace smoothing of the word counts */
 }
 
 hdp_status hdp_config_check(const hdp_config *c)
@@ -92,5 +98,10 @@ hdp_status hdp_config_check(const hdp_config *c)
         return HDP_ERR_CFG_METHOD;
     if (!iter_cap(c->gibbs_sweeps) || c->max_view_tokens < 1 || c->max_view_tokens > 65535)
         return HDP_ERR_CFG_GIBBS;
+    if ((unsigned)c->replay_order >= HDP_REPLAY_COUNT || (unsigned)c->rate_step >= HDP_RATE_COUNT ||
+        c->teach_passes < 1 || c->teach_passes > 100)
+        return HDP_ERR_CFG_TEACH;
+    if (!positive(c->init_mass))
+        return HDP_ERR_CFG_INIT;
     return HDP_OK;
 }

@@ -8,7 +8,9 @@
 #include <math.h>
 #include <stdbool.h>
 
-#define HDP_SNAPSHOT_VERSION 2u /* 2: no shared-HDP proportions (derived, see baselines.c) */
+/* 2: no shared-HDP proportions (derived, see baselines.c); 3: the teach
+ * schedule in the config block, the category BoW. Version 2 still reads. */
+#define HDP_SNAPSHOT_VERSION 3u
 
 /* ---- math (hmath.c) ---- */
 double hm_digamma(double x);              /* x > 0 */
@@ -52,6 +54,8 @@ typedef struct hdpi_category {
     uint16_t *z;            /* LDA: [S][max_view_tokens] topic of each token of each stored view */
     uint32_t *nkw;          /* LDA: [K][V] token counts (derived from z and the ring) */
     uint32_t *nk;           /* LDA: [K] (derived) */
+    hdp_real *word_total;   /* category BoW: [V + 1] counts of each word over every view
+                             * taught, then their sum */
     hdp_real *theta;        /* shared HDP: [S][K] topic proportions of each stored view, a
                              * cache recomputed at ask after the shared topics changed */
 } hdpi_category;
@@ -86,6 +90,11 @@ typedef struct hdp_scratch {
     uint32_t *words;      /* [max_view_tokens]: word of each token */
     uint32_t *ndk;        /* [K] */
     hdp_real *prob;       /* [K] */
+    /* Local-HDP's teach: the plan of one pass and the state it may restore */
+    uint32_t *plan;       /* [S + 1] ring slots */
+    hdp_real *keep_lambda; /* [K][V] */
+    hdp_real *keep_sums;  /* [2K]: lambda_sum, then stick_ss */
+    uint32_t keep_updates;
 } hdp_scratch;
 
 struct hdp_model {

@@ -3,20 +3,18 @@
 
 #include <string.h>
 
-/* gensim's random initial lambda, Gamma(1, 1) D 100 / (K V) per entry. A
- * category's HDP takes the corpus size D of one view: gensim's own default,
- * D = 0, would start every topic at exactly eta (the trap of ALGORITHM.md),
- * and a larger D lets the random start outweigh a category's first views
- * (measured in docs/core.md). The shared HDP takes its corpus, see
- * shared_corpus() in baselines.c. */
-#define LAMBDA_INIT_WORDS 100.0
-
+/* gensim's random initial lambda is Gamma(1, 1) D 100 / (K V) per entry; here
+ * the 100 is cfg->init_mass. A category's HDP takes the corpus size D of one
+ * view: gensim's own default, D = 0, would start every topic at exactly eta
+ * (the trap of ALGORITHM.md), and a larger D lets the random start outweigh a
+ * category's first views (measured in docs/core.md). The shared HDP takes its
+ * corpus, see shared_corpus() in baselines.c. */
 void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
     uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
-    const double scale = corpus_views * LAMBDA_INIT_WORDS / ((double)K * V);
+    const double scale = corpus_views * cfg->init_mass / ((double)K * V);
     c->updates = 0;
     for (uint32_t k = 0; k < K; k++) {
         double sum = 0.0;
@@ -147,12 +145,21 @@ static void order_topics(const hdp_model *m, hdpi_category *c)
     }
 }
 
-/* Natural-gradient step with rho = (tau0 + t_c)^-kappa and the scale |c|. */
+/* The learning-rate counter t_c before this update (rate_step): M-steps so
+ * far, or views taught before this one (the shared HDP's: views it has seen). */
+static double rate_count(const hdp_model *m, const hdpi_category *c)
+{
+    if (m->cfg.rate_step == HDP_RATE_PER_UPDATE)
+        return c->updates;
+    return c == m->shared ? m->views_seen : c->views_taught;
+}
+
+/* Natural-gradient step with rho = (tau0 + t_c + 1)^-kappa and the scale |c|. */
 static void m_step(const hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     const uint32_t K = m->cfg.max_topics, V = m->cfg.vocab_size, N = view->n;
     const hdp_scratch *s = &m->s;
-    const double rho = pow(m->cfg.tau0 + c->updates + 1.0, -m->cfg.kappa);
+    const double rho = pow(m->cfg.tau0 + rate_count(m, c) + 1.0, -m->cfg.kappa);
     const hdp_real keep = (hdp_real)(1.0 - rho), gain = (hdp_real)(rho * scale);
     for (uint32_t k = 0; k < K; k++) {
         hdp_real *row = &c->lambda[(size_t)k * V];
@@ -202,26 +209,100 @@ hdp_bow hdpi_ring_view(const hdp_model *m, const hdpi_category *c, uint32_t slot
     return (hdp_bow){&c->ring_ids[slot * W], &c->ring_counts[slot * W], c->ring_n[slot]};
 }
 
-/* Algorithm 1 repeats "use an object view to update the parameters": replay
- * the category's most recent stored views (not the one just taught), at most
- * replay_views of them, each one bounded E-step and M-step. */
-static void replay(hdp_model *m, hdpi_category *c, double scale)
+/* Up to replay_views stored views besides the one being taught, as ring
+ * slots, newest first: those still stored after this teach (a full ring
+ * evicts its oldest). */
+static uint32_t others_newest_first(const hdp_model *m, const hdpi_category *c, uint32_t *slots)
 {
     const uint32_t S = m->cfg.max_stored_views;
-    for (uint32_t r = 1; r <= m->cfg.replay_views && r < c->ring_count; r++) {
-        const hdp_bow stored = hdpi_ring_view(m, c, (c->ring_next + 2 * S - 1 - r) % S);
-        if (hdpi_update(m, c, &stored, scale) != HDP_OK)
-            break; /* the model is still the valid one before this replay */
+    const uint32_t kept = c->ring_count < S ? c->ring_count : S - 1;
+    const uint32_t n = m->cfg.replay_views < kept ? m->cfg.replay_views : kept;
+    for (uint32_t r = 0; r < n; r++)
+        slots[r] = (c->ring_next + S - 1 - r) % S;
+    return n;
+}
+
+/* replay_views of the kept views in a random order (a partial Fisher-Yates
+ * shuffle), seeded by the seed, the category and its teach count. */
+static uint32_t others_random(const hdp_model *m, const hdpi_category *c, uint32_t *slots)
+{
+    const uint32_t S = m->cfg.max_stored_views;
+    const uint32_t kept = c->ring_count < S ? c->ring_count : S - 1;
+    const uint32_t n = m->cfg.replay_views < kept ? m->cfg.replay_views : kept;
+    uint64_t rng = m->cfg.seed ^ (0x9e3779b97f4a7c15ull * (uint64_t)(c - m->cat + 1)) ^
+                   ((uint64_t)c->views_taught << 32);
+    for (uint32_t r = 0; r < kept; r++)
+        slots[r] = (c->ring_next + S - 1 - r) % S;
+    for (uint32_t r = 0; r < n; r++) {
+        const uint32_t j = r + (uint32_t)(hdpi_rng_next(&rng) % (kept - r));
+        const uint32_t t = slots[r];
+        slots[r] = slots[j];
+        slots[j] = t;
+    }
+    return n;
+}
+
+/* The views of one pass of a teach (Algorithm 1 repeats "use an object view
+ * to update the parameters"), in order, as ring slots, the new view as
+ * NEW_VIEW; returns their number. */
+#define NEW_VIEW UINT32_MAX
+static uint32_t pass_plan(const hdp_model *m, const hdpi_category *c, uint32_t *plan)
+{
+    switch (m->cfg.replay_order) {
+    case HDP_REPLAY_NEW_LAST: {
+        uint32_t n = others_newest_first(m, c, plan + 1);
+        for (uint32_t i = 0; i < n; i++)
+            plan[i] = plan[n - i];
+        plan[n] = NEW_VIEW;
+        return n + 1;
+    }
+    case HDP_REPLAY_RANDOM: {
+        const uint32_t n = others_random(m, c, plan);
+        plan[n] = NEW_VIEW;
+        return n + 1;
+    }
+    default:
+        plan[0] = NEW_VIEW;
+        return 1 + others_newest_first(m, c, plan + 1);
     }
 }
 
+/* The category's learned state, kept in scratch while a teach runs. */
+static void save_topics(hdp_model *m, const hdpi_category *c)
+{
+    const size_t K = m->cfg.max_topics, V = m->cfg.vocab_size;
+    memcpy(m->s.keep_lambda, c->lambda, sizeof(hdp_real) * K * V);
+    memcpy(m->s.keep_sums, c->lambda_sum, sizeof(hdp_real) * K);
+    memcpy(m->s.keep_sums + K, c->stick_ss, sizeof(hdp_real) * K);
+    m->s.keep_updates = c->updates;
+}
+
+static void restore_topics(hdp_model *m, hdpi_category *c)
+{
+    const size_t K = m->cfg.max_topics, V = m->cfg.vocab_size;
+    memcpy(c->lambda, m->s.keep_lambda, sizeof(hdp_real) * K * V);
+    memcpy(c->lambda_sum, m->s.keep_sums, sizeof(hdp_real) * K);
+    memcpy(c->stick_ss, m->s.keep_sums + K, sizeof(hdp_real) * K);
+    c->updates = m->s.keep_updates;
+    hdpi_refresh(m, c);
+}
+
+/* teach_passes passes of the plan; all of them or none (on a non-finite
+ * result the category is restored and the view not stored). */
 static hdp_status local_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
-    const hdp_status st = hdpi_update(m, c, view, scale);
-    if (st != HDP_OK)
-        return st;
+    uint32_t *plan = m->s.plan;
+    const uint32_t n = pass_plan(m, c, plan);
+    save_topics(m, c);
+    for (uint32_t pass = 0; pass < m->cfg.teach_passes; pass++)
+        for (uint32_t i = 0; i < n; i++) {
+            const hdp_bow stored = plan[i] == NEW_VIEW ? *view : hdpi_ring_view(m, c, plan[i]);
+            if (hdpi_update(m, c, &stored, scale) != HDP_OK) {
+                restore_topics(m, c);
+                return HDP_ERR_NUMERIC;
+            }
+        }
     hdpi_ring_store(m, c, view);
-    replay(m, c, scale);
     hdpi_refresh(m, c);
     return HDP_OK;
 }

@@ -4,12 +4,14 @@
  *   per category: label[32] u32 views_taught corrections updates ring_count
  *     ring_next | [Local-LDA: u64 rng] | ring_count stored views: u32 n,
  *     u32 ids[n], real counts[n], [LDA: u16 topic per token] [shared HDP:
- *     real theta[K]] | [Local-HDP: stick_ss[K] lambda_sum[K] lambda[K][V]] |
+ *     real theta[K]] | [Local-HDP: stick_ss[K] lambda_sum[K] lambda[K][V]]
+ *     [category BoW: word_total[V + 1]] |
  *   [shared LDA: u64 rng] [shared HDP: u32 views_seen updates, its topics] |
  *   u32 CRC-32 of all before it
  *
  * Reals are IEEE 754 of the build's hdp_real (the config block records its
- * width). Decoding validates everything in a first pass that writes nothing,
+ * width; version 2's block lacks the teach schedule, which then must be
+ * version 2's own). Decoding validates everything in a first pass that writes nothing,
  * then applies the same bytes in a second pass that cannot fail. */
 #include "internal.h"
 
@@ -116,7 +118,11 @@ static hdp_real get_real(reader *r)
 }
 
 /* ---- config block ---- */
-static void put_config(writer *w, const hdp_config *c)
+/* What version 2 did where version 3 has a field: its teach schedule. */
+static const hdp_config v2_schedule = {
+    .replay_order = HDP_REPLAY_NEWEST, .teach_passes = 1, .rate_step = HDP_RATE_PER_UPDATE, .init_mass = 100.0};
+
+static void put_config(writer *w, const hdp_config *c, uint32_t version)
 {
     put_u32(w, (uint32_t)sizeof(hdp_real));
     put_u32(w, c->max_categories);
@@ -144,13 +150,19 @@ static void put_config(writer *w, const hdp_config *c)
     put_u32(w, (uint32_t)c->method);
     put_u32(w, c->gibbs_sweeps);
     put_u32(w, c->max_view_tokens);
+    if (version < 3)
+        return;
+    put_u32(w, (uint32_t)c->replay_order);
+    put_u32(w, c->teach_passes);
+    put_u32(w, (uint32_t)c->rate_step);
+    put_f64(w, c->init_mass);
 }
 
-#define CONFIG_BYTES 152u /* put_config's block */
+#define CONFIG_BYTES_MAX 172u /* put_config's block: 152 bytes in version 2 */
 
 /* The config block, as put_config writes it; *real_bytes is sizeof(hdp_real)
  * of the build that wrote it. */
-static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes)
+static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t version)
 {
     *real_bytes = get_u32(r);
     c->max_categories = get_u32(r);
@@ -178,16 +190,36 @@ static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes)
     c->method = (hdp_method)get_u32(r);
     c->gibbs_sweeps = get_u32(r);
     c->max_view_tokens = get_u32(r);
+    if (version < 3) {
+        c->replay_order = v2_schedule.replay_order;
+        c->teach_passes = v2_schedule.teach_passes;
+        c->rate_step = v2_schedule.rate_step;
+        c->init_mass = v2_schedule.init_mass;
+        return;
+    }
+    c->replay_order = (hdp_replay)get_u32(r);
+    c->teach_passes = get_u32(r);
+    c->rate_step = (hdp_rate)get_u32(r);
+    c->init_mass = get_f64(r);
+}
+
+/* A version-2 snapshot fits a model whose schedule is version 2's and whose
+ * method existed then. */
+static bool v2_compatible(const hdp_config *c)
+{
+    return c->method < HDP_METHOD_BOW_CATEGORY && c->replay_order == v2_schedule.replay_order &&
+           c->teach_passes == v2_schedule.teach_passes && c->rate_step == v2_schedule.rate_step &&
+           c->init_mass == v2_schedule.init_mass;
 }
 
 /* True when the block is the one cfg writes (bit-equal reals, this build's real type). */
-static bool config_matches(reader *r, const hdp_config *c)
+static bool config_matches(reader *r, const hdp_config *c, uint32_t version)
 {
-    unsigned char mine[CONFIG_BYTES];
+    unsigned char mine[CONFIG_BYTES_MAX];
     writer w = {mine, 0};
-    put_config(&w, c);
-    const unsigned char *theirs = get_bytes(r, CONFIG_BYTES);
-    return w.len == CONFIG_BYTES && theirs && memcmp(theirs, mine, CONFIG_BYTES) == 0;
+    put_config(&w, c, version);
+    const unsigned char *theirs = get_bytes(r, w.len);
+    return (version >= 3 || v2_compatible(c)) && theirs && memcmp(theirs, mine, w.len) == 0;
 }
 
 /* ---- categories ---- */
@@ -232,6 +264,8 @@ static void put_category(writer *w, const hdp_model *m, const hdpi_category *c)
         put_stored_view(w, m, c, i);
     if (m->cfg.method == HDP_METHOD_LOCAL_HDP)
         put_topics(w, &m->cfg, c);
+    if (m->cfg.method == HDP_METHOD_BOW_CATEGORY)
+        put_reals(w, c->word_total, m->cfg.vocab_size + 1u);
 }
 
 /* The shared model of the shared-topic baselines, after the categories. */
@@ -252,7 +286,7 @@ static size_t walk_encode(const hdp_model *m, unsigned char *out)
     put_bytes(&w, magic, 4);
     put_u32(&w, HDP_SNAPSHOT_VERSION);
     put_u64(&w, 0); /* total bytes, patched below */
-    put_config(&w, &m->cfg);
+    put_config(&w, &m->cfg, HDP_SNAPSHOT_VERSION);
     put_u32(&w, m->n_categories);
     for (uint32_t i = 0; i < m->n_categories; i++)
         put_category(&w, m, &m->cat[i]);
@@ -277,7 +311,7 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg)
     put_bytes(&header, magic, 4);
     put_u32(&header, 0);
     put_u64(&header, 0);
-    put_config(&header, cfg);
+    put_config(&header, cfg, HDP_SNAPSHOT_VERSION);
     put_u32(&header, 0);
     const size_t lda = lda_method(cfg) ? 2 * (size_t)cfg->max_view_tokens : 0;
     const size_t view = 4 + W * (4 + R) + lda;
@@ -285,6 +319,7 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg)
     size_t category = HDP_LABEL_MAX + 5 * 4 + cfg->max_stored_views * view;
     category += cfg->method == HDP_METHOD_LOCAL_LDA ? 8 : 0;
     category += cfg->method == HDP_METHOD_LOCAL_HDP ? topics : 0;
+    category += cfg->method == HDP_METHOD_BOW_CATEGORY ? (V + 1) * R : 0;
     size_t shared = cfg->method == HDP_METHOD_SHARED_LDA ? 8 : 0;
     shared += cfg->method == HDP_METHOD_SHARED_HDP ? 8 + topics : 0;
     return header.len + cfg->max_categories * category + shared + CRC_BYTES;
@@ -442,6 +477,8 @@ static bool category_ok(hdp_model *m, reader *r, uint32_t index, bool apply)
         ok = stored_view_ok(m, r, dst, i);
     if (ok && cfg->method == HDP_METHOD_LOCAL_HDP)
         ok = topics_ok(r, cfg, dst);
+    if (ok && cfg->method == HDP_METHOD_BOW_CATEGORY) /* counts >= 0 */
+        ok = reals_ok(r, dst ? dst->word_total : NULL, cfg->vocab_size + 1u, -1e-300, apply);
     return ok;
 }
 
@@ -465,14 +502,16 @@ static bool shared_ok(hdp_model *m, reader *r, bool apply)
     return !r->bad;
 }
 
-static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *total)
+/* The snapshot's total size and format version, its checksum verified. */
+static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *total, uint32_t *version)
 {
     if (bytes < HEADER_BYTES)
         return HDP_ERR_SNAP_TRUNCATED;
     if (memcmp(p, magic, 4) != 0)
         return HDP_ERR_SNAP_MAGIC;
     reader r = {p, bytes, 4, false};
-    if (get_u32(&r) != HDP_SNAPSHOT_VERSION)
+    *version = get_u32(&r);
+    if (*version < 2 || *version > HDP_SNAPSHOT_VERSION)
         return HDP_ERR_SNAP_VERSION;
     const uint64_t stated = get_u64(&r);
     if (stated > bytes)
@@ -486,10 +525,10 @@ static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *tot
     return HDP_OK;
 }
 
-static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total, bool apply)
+static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total, uint32_t version, bool apply)
 {
     reader r = {p, total - CRC_BYTES, HEADER_BYTES, false};
-    if (!config_matches(&r, &m->cfg))
+    if (!config_matches(&r, &m->cfg, version))
         return HDP_ERR_SNAP_CONFIG;
     const uint32_t n = get_u32(&r);
     if (r.bad || n > m->cfg.max_categories)
@@ -513,13 +552,14 @@ hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg)
     if (!buf || !cfg)
         return HDP_ERR_NULL;
     size_t total = 0;
-    const hdp_status st = check_header(buf, bytes, &total);
+    uint32_t version = 0;
+    const hdp_status st = check_header(buf, bytes, &total, &version);
     if (st != HDP_OK)
         return st;
     reader r = {buf, total - CRC_BYTES, HEADER_BYTES, false};
     hdp_config snap;
     uint32_t real_bytes = 0;
-    get_config(&r, &snap, &real_bytes);
+    get_config(&r, &snap, &real_bytes, version);
     if (r.bad || hdp_config_check(&snap) != HDP_OK)
         return HDP_ERR_SNAP_CORRUPT;
     if (real_bytes != sizeof(hdp_real))
@@ -533,10 +573,11 @@ hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes)
     if (!m || !buf)
         return HDP_ERR_NULL;
     size_t total = 0;
-    hdp_status st = check_header(buf, bytes, &total);
+    uint32_t version = 0;
+    hdp_status st = check_header(buf, bytes, &total, &version);
     if (st == HDP_OK)
-        st = walk_decode(m, buf, total, false);
+        st = walk_decode(m, buf, total, version, false);
     if (st == HDP_OK)
-        st = walk_decode(m, buf, total, true);
+        st = walk_decode(m, buf, total, version, true);
     return st;
 }

@@ -50,7 +50,9 @@ static const status_entry status_table[HDP_STATUS_COUNT] = {
     STATUS(HDP_ERR_SNAP_CONFIG, "snapshot made with another configuration or real type"),
     STATUS(HDP_ERR_SNAP_CORRUPT, "snapshot content inconsistent"),
     STATUS(HDP_ERR_VIEW_INDEX, "stored-view index out of range"),
-    STATUS(HDP_ERR_NO_TOPICS, "this method (BoW) has no topics"),
+    STATUS(HDP_ERR_NO_TOPICS, "this method (a BoW) has no topics"),
+    STATUS(HDP_ERR_CFG_TEACH, "config: replay_order and rate_step must be enum values, teach_passes 1..100"),
+    STATUS(HDP_ERR_CFG_INIT, "config: init_mass must be finite and > 0"),
 };
 
 #undef STATUS

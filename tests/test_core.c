@@ -82,7 +82,7 @@ static synth_view view_a, view_b; /* large: kept off the stack */
     X(max_view_words) X(max_stored_views) X(alpha0) X(gamma) X(eta) X(tau0) X(kappa) \
     X(estep_tolerance) X(estep_max_iter) X(estep_prune_weight) X(replay_views) X(topic_threshold) \
     X(score) X(ask_tolerance) X(ask_max_iter) X(ask_score_tolerance) X(ask_prune_weight) X(seed) \
-    X(method) X(gibbs_sweeps) X(max_view_tokens)
+    X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass)
 #define SAME_FIELD(f) same = same && c.f == expect.f;
 
 /* Each method's defaults are the common ones but for the shared HDP's rate. */
@@ -98,6 +98,10 @@ static void method_defaults_differ_only_where_documented(void)
             CHECK(c.tau0 == 64.0 && c.kappa == 1.0);
             expect.tau0 = 64.0;
             expect.kappa = 1.0;
+        }
+        if (method == HDP_METHOD_BOW_CATEGORY) {
+            CHECK(c.eta == 1.0);
+            expect.eta = 1.0;
         }
         bool same = true;
         CONFIG_FIELDS(SAME_FIELD)
@@ -137,6 +141,12 @@ static void config_rejects_each_invalid_field(void)
     EXPECT(replay_views = 7, HDP_ERR_CFG_REPLAY);
     EXPECT(topic_threshold = 1, HDP_ERR_CFG_THRESHOLD);
     EXPECT(ask_prune_weight = -0.1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(replay_order = HDP_REPLAY_COUNT, HDP_ERR_CFG_TEACH);
+    EXPECT(rate_step = HDP_RATE_COUNT, HDP_ERR_CFG_TEACH);
+    EXPECT(teach_passes = 0, HDP_ERR_CFG_TEACH);
+    EXPECT(teach_passes = 101, HDP_ERR_CFG_TEACH);
+    EXPECT(init_mass = 0, HDP_ERR_CFG_INIT);
+    EXPECT(init_mass = NAN, HDP_ERR_CFG_INIT);
     EXPECT(estep_prune_weight = 2, HDP_ERR_CFG_THRESHOLD);
     EXPECT(score = (hdp_score)7, HDP_ERR_CFG_SCORE);
 #undef EXPECT
@@ -681,7 +691,7 @@ static void topics_are_readable_for_every_method(void)
             vsum += word[i], vmin = fmin(vmin, word[i]);
         const bool shared = method == HDP_METHOD_SHARED_LDA || method == HDP_METHOD_SHARED_HDP;
         const double tol = sizeof(hdp_real) == sizeof(float) ? 1e-5 : 1e-9; /* of the weights' sum */
-        if (method == HDP_METHOD_BOW)
+        if (method == HDP_METHOD_BOW || method == HDP_METHOD_BOW_CATEGORY)
             CHECK(st == HDP_ERR_NO_TOPICS);
         else if (method == HDP_METHOD_LOCAL_HDP || method == HDP_METHOD_SHARED_HDP)
             CHECK_MSG(st == HDP_OK && fabs(wsum - 1) < tol && vmin > 0,

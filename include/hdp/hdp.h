@@ -88,7 +88,10 @@ typedef enum hdp_status {
     HDP_ERR_SNAP_CORRUPT,         /* checksum ok but the content is inconsistent */
     /* inspection */
     HDP_ERR_VIEW_INDEX,           /* a stored-view index >= the category's views_stored */
-    HDP_ERR_NO_TOPICS,            /* the method (BoW) has no topics */
+    HDP_ERR_NO_TOPICS,            /* the method (a BoW) has no topics */
+    /* configuration, fields added later */
+    HDP_ERR_CFG_TEACH,            /* replay_order or rate_step not an enum value, teach_passes not 1..100 */
+    HDP_ERR_CFG_INIT,             /* init_mass must be finite and > 0 */
     HDP_STATUS_COUNT
 } hdp_status;
 
@@ -110,6 +113,9 @@ typedef enum hdp_method {
     HDP_METHOD_SHARED_HDP,    /* one online HDP over all categories; ask: nearest stored
                                  view by topic proportions */
     HDP_METHOD_BOW,           /* ask: nearest stored view by normalised bag of words */
+    HDP_METHOD_BOW_CATEGORY,  /* one word histogram per category, every view taught
+                                 (multinomial naive Bayes, Kasaei et al. 2015); ask: the
+                                 view's log-likelihood, counts smoothed by eta */
     HDP_METHOD_COUNT
 } hdp_method;
 
@@ -118,6 +124,24 @@ typedef enum hdp_score {
     HDP_SCORE_LDA = 0,  /* the paper's default: convert the category to an LDA, bound of its E-step */
     HDP_SCORE_HDP_BOUND /* the view-level HDP lower bound of the category's E-step */
 } hdp_score;
+
+/* Which views one teach updates the category with, in order (Algorithm 1
+ * repeats "use an object view to update the parameters"). "Others" are up to
+ * replay_views stored views of the category besides the new one. */
+typedef enum hdp_replay {
+    HDP_REPLAY_NEWEST = 0, /* the new view, then the others newest first */
+    HDP_REPLAY_NEW_LAST,   /* the newest others oldest first, then the new view */
+    HDP_REPLAY_RANDOM,     /* others drawn at random from the ring, in random order
+                              (seeded by seed, category and teach), then the new view */
+    HDP_REPLAY_COUNT
+} hdp_replay;
+
+/* What the learning-rate counter t of rho = (tau0 + t)^-kappa counts. */
+typedef enum hdp_rate {
+    HDP_RATE_PER_UPDATE = 0, /* every M-step, replays included (gensim's updatect) */
+    HDP_RATE_PER_VIEW,       /* views taught: every update of one teach takes one rho */
+    HDP_RATE_COUNT
+} hdp_rate;
 
 /* Everything fixed at init: the truncations and sizes the arena is laid out
  * for, the priors, the learning rate and the stopping rules. */
@@ -150,6 +174,12 @@ typedef struct hdp_config {
     uint32_t gibbs_sweeps;     /* LDA baselines: Gibbs sweeps per teach over the new view
                                   and the replayed ones, and per ask over the view */
     uint32_t max_view_tokens;  /* LDA baselines: tokens (rounded counts) per view */
+    hdp_replay replay_order;   /* which stored views a teach replays, in what order */
+    uint32_t teach_passes;     /* passes over that sequence per teach, 1..100 */
+    hdp_rate rate_step;        /* what the learning-rate counter counts */
+    double init_mass;          /* the random start of a category's topics: Gamma(1, 1)
+                                  pseudo-counts, init_mass / (K V) per entry and view of
+                                  corpus (gensim: 100, with D = 1 view for a category) */
 } hdp_config;
 
 /* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and Wang's. */
@@ -158,7 +188,8 @@ void hdp_config_default(hdp_config *cfg);
 /* The defaults for one method: hdp_config_default() with cfg->method set,
  * except the shared HDP, which takes gensim HdpModel's learning rate
  * (tau0 64, kappa 1): one model of every category sees many views, and at
- * Local-HDP's faster rate each new view overwrites the shared topics. */
+ * Local-HDP's faster rate each new view overwrites the shared topics; and
+ * the category BoW, whose eta is 1 (Laplace smoothing of word counts). */
 void hdp_config_method_default(hdp_config *cfg, hdp_method method);
 
 /* HDP_OK, or the status naming the first invalid field. */
@@ -230,7 +261,7 @@ const hdp_config *hdp_model_config(const hdp_model *m);
  *   Local-LDA: weight = the share of the category's tokens on topic k;
  *     word = token counts n_kw.
  *   Shared HDP / shared LDA: the one shared model's, whatever the index.
- *   BoW: HDP_ERR_NO_TOPICS. */
+ *   BoW, category BoW: HDP_ERR_NO_TOPICS. */
 hdp_status hdp_category_topics(const hdp_model *m, uint32_t index, hdp_real *weight, hdp_real *word);
 /* Stored view j of category `index`, j = 0 the oldest of its views_stored.
  * The arrays point into the model: valid until the next teach, correct or

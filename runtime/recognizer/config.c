@@ -8,23 +8,32 @@
 
 #include <ini.h>
 
-enum kind { K_U32, K_U64, K_F64, K_SCORE };
+enum kind { K_U32, K_U64, K_F64, K_ENUM };
 
 typedef struct field {
     const char *key;
     enum kind kind;
     size_t offset;
+    const char *const *names; /* K_ENUM: value i is names[i], NULL-terminated */
 } field;
 
-#define CORE(name, kind) {#name, kind, offsetof(hdp_config, name)}
+static const char *const score_names[] = {"lda", "hdp_bound", NULL};
+static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
+static const char *const rate_names[] = {"per_update", "per_view", NULL};
+
+#define CORE(name, kind) {#name, kind, offsetof(hdp_config, name), NULL}
+#define CORE_ENUM(name, names) {#name, K_ENUM, offsetof(hdp_config, name), names}
 static const field core_fields[] = {
     CORE(max_categories, K_U32), CORE(max_topics, K_U32),      CORE(max_view_topics, K_U32),
     CORE(vocab_size, K_U32),     CORE(max_view_words, K_U32),  CORE(max_stored_views, K_U32),
     CORE(alpha0, K_F64),         CORE(gamma, K_F64),           CORE(eta, K_F64),
     CORE(tau0, K_F64),           CORE(kappa, K_F64),           CORE(estep_tolerance, K_F64),
     CORE(estep_max_iter, K_U32), CORE(replay_views, K_U32),    CORE(topic_threshold, K_F64),
-    CORE(score, K_SCORE),        CORE(ask_tolerance, K_F64),   CORE(ask_max_iter, K_U32),
+    CORE_ENUM(score, score_names), CORE(ask_tolerance, K_F64), CORE(ask_max_iter, K_U32),
     CORE(ask_prune_weight, K_F64), CORE(seed, K_U64),
+    CORE(estep_prune_weight, K_F64), CORE(ask_score_tolerance, K_F64),
+    CORE_ENUM(replay_order, replay_names), CORE(teach_passes, K_U32),
+    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64),
 };
 
 void rec_config_default(rec_config *c)
@@ -79,11 +88,12 @@ static rec_status set_core(hdp_config *core, const char *key, const char *v, rec
                 return REC_OK;
             }
             break;
-        case K_SCORE:
-            if (strcmp(v, "lda") == 0 || strcmp(v, "hdp_bound") == 0) {
-                *(hdp_score *)(void *)p = v[0] == 'l' ? HDP_SCORE_LDA : HDP_SCORE_HDP_BOUND;
-                return REC_OK;
-            }
+        case K_ENUM: /* enums are int-sized */
+            for (int e = 0; f->names[e]; e++)
+                if (strcmp(v, f->names[e]) == 0) {
+                    *(int *)(void *)p = e;
+                    return REC_OK;
+                }
             break;
         }
         return rec_fail(why, REC_ERR_CONFIG, "core.%s: bad value \"%s\"", key, v);

@@ -1,6 +1,7 @@
 #include "evaldata.h"
 
 #include <dirent.h>
+#include <stddef.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -22,17 +23,124 @@ const char ev_options_usage[] =
     "  --tools DIR      where hdp-dict and hdp-bow are (default: next to this program)\n"
     "  --out DIR        output folder (default build/eval)\n"
     "  --iw N --vs M --sl M --words V   features (default 8, 0.03, 0.1, 90)\n"
-    "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow or all (default all)\n"
+    "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow,bow_category or all\n"
+    "                   (default all)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
-    "  --topics K --view-topics T --replay N --score lda|hdp_bound\n"
-    "  --stored N       the core's ring of stored views per category (default: the core's, 20)\n"
-    "  --eta E --tau0 T --kappa K   topic word prior and learning rate (default: the method's)\n";
+    "  learner settings (default: each method's, hdp_config_method_default; docs/core.md):\n"
+    "  --topics K --view-topics T --stored S (ring of stored views per category)\n"
+    "  --replay N --replay-order newest|new_last|random --passes P (per teach)\n"
+    "  --rate per_update|per_view --tau0 T --kappa K --init-mass M (random start)\n"
+    "  --alpha0 A --gamma G --eta E --topic-threshold W\n"
+    "  --estep-tol X --estep-max-iter N --estep-prune W\n"
+    "  --score lda|hdp_bound --ask-tol X --ask-max-iter N --ask-score-tol X --ask-prune W\n"
+    "  --gibbs-sweeps N (the LDA baselines)\n";
 
 void ev_options_default(ev_options *o)
 {
     *o = (ev_options){.work = "build/eval/work", .tools = "", .out = "build/eval",
                       .feat = {8, 0.03, 0.1, 90}, .methods = (1u << HDP_METHOD_COUNT) - 1u,
-                      .seed = 1, .jobs = 2, .replay = -1, .score = -1};
+                      .seed = 1, .jobs = 2};
+}
+
+/* ---- learner settings: one table, flag -> hdp_config field ---------------- */
+
+typedef enum knob_type { KNOB_U32, KNOB_F64, KNOB_ENUM } knob_type;
+
+typedef struct knob {
+    const char *flag;
+    size_t offset;           /* in hdp_config */
+    knob_type type;
+    const char *const *names; /* KNOB_ENUM: value i is names[i], NULL-terminated */
+} knob;
+
+static const char *const score_names[] = {"lda", "hdp_bound", NULL};
+static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
+static const char *const rate_names[] = {"per_update", "per_view", NULL};
+
+#define KNOB(flag, field, type) {flag, offsetof(hdp_config, field), type, NULL}
+#define KNOB_NAMED(flag, field, names) {flag, offsetof(hdp_config, field), KNOB_ENUM, names}
+static const knob knobs[] = {
+    KNOB("--topics", max_topics, KNOB_U32),
+    KNOB("--view-topics", max_view_topics, KNOB_U32),
+    KNOB("--stored", max_stored_views, KNOB_U32),
+    KNOB("--replay", replay_views, KNOB_U32),
+    KNOB_NAMED("--replay-order", replay_order, replay_names),
+    KNOB("--passes", teach_passes, KNOB_U32),
+    KNOB_NAMED("--rate", rate_step, rate_names),
+    KNOB("--tau0", tau0, KNOB_F64),
+    KNOB("--kappa", kappa, KNOB_F64),
+    KNOB("--init-mass", init_mass, KNOB_F64),
+    KNOB("--alpha0", alpha0, KNOB_F64),
+    KNOB("--gamma", gamma, KNOB_F64),
+    KNOB("--eta", eta, KNOB_F64),
+    KNOB("--topic-threshold", topic_threshold, KNOB_F64),
+    KNOB("--estep-tol", estep_tolerance, KNOB_F64),
+    KNOB("--estep-max-iter", estep_max_iter, KNOB_U32),
+    KNOB("--estep-prune", estep_prune_weight, KNOB_F64),
+    KNOB_NAMED("--score", score, score_names),
+    KNOB("--ask-tol", ask_tolerance, KNOB_F64),
+    KNOB("--ask-max-iter", ask_max_iter, KNOB_U32),
+    KNOB("--ask-score-tol", ask_score_tolerance, KNOB_F64),
+    KNOB("--ask-prune", ask_prune_weight, KNOB_F64),
+    KNOB("--gibbs-sweeps", gibbs_sweeps, KNOB_U32),
+};
+#define N_KNOBS (sizeof knobs / sizeof knobs[0])
+
+/* The value of knob k from text; 0, or -1 when it is not one. hdp_config_check
+ * judges the range when the configuration is made. */
+static int knob_parse(const knob *k, const char *text, double *value)
+{
+    char *end;
+    if (k->type == KNOB_ENUM) {
+        for (uint32_t i = 0; k->names[i]; i++)
+            if (strcmp(text, k->names[i]) == 0)
+                return *value = i, 0;
+        return -1;
+    }
+    *value = strtod(text, &end);
+    if (end == text || *end || !isfinite(*value) || *value < 0)
+        return -1;
+    return k->type == KNOB_U32 && (*value != floor(*value) || *value > UINT32_MAX) ? -1 : 0;
+}
+
+static void knob_apply(const knob *k, double value, hdp_config *cfg)
+{
+    unsigned char *field = (unsigned char *)cfg + k->offset;
+    if (k->type == KNOB_F64) {
+        memcpy(field, &value, sizeof value);
+    } else { /* uint32_t fields and enums (int-sized) */
+        const uint32_t u = (uint32_t)value;
+        memcpy(field, &u, sizeof u);
+    }
+}
+
+/* 1 when a is a learner setting (stored in o), -1 on a bad value, 0 otherwise. */
+static int set_knob(ev_options *o, const char *a, const char *v)
+{
+    for (uint32_t k = 0; k < N_KNOBS; k++) {
+        if (strcmp(a, knobs[k].flag))
+            continue;
+        double value;
+        if (knob_parse(&knobs[k], v, &value) || o->n_knobs == sizeof o->knobs / sizeof o->knobs[0])
+            return -1;
+        o->knobs[o->n_knobs++] = (struct ev_knob_value){k, value};
+        return 1;
+    }
+    return 0;
+}
+
+void ev_knobs_describe(const ev_options *o, char *buf, size_t bytes)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    for (uint32_t i = 0; i < o->n_knobs && len < bytes; i++) {
+        const knob *k = &knobs[o->knobs[i].knob];
+        const double v = o->knobs[i].value;
+        if (k->type == KNOB_ENUM)
+            len += (size_t)snprintf(buf + len, bytes - len, "%s%s %s", len ? " " : "", k->flag, k->names[(int)v]);
+        else
+            len += (size_t)snprintf(buf + len, bytes - len, "%s%s %.10g", len ? " " : "", k->flag, v);
+    }
 }
 
 static int parse_methods(const char *list, uint32_t *mask)
@@ -72,7 +180,6 @@ static int parse_pos(const char *s, double *v)
 /* The option a that takes value v; 1, 0 unknown, -1 bad value. */
 static int set_option(ev_options *o, const char *a, const char *v)
 {
-    uint32_t u = 0;
     if (!strcmp(a, "--input")) o->input = v;
     else if (!strcmp(a, "--work")) o->work = v;
     else if (!strcmp(a, "--tools")) o->tools = v;
@@ -84,19 +191,8 @@ static int set_option(ev_options *o, const char *a, const char *v)
     else if (!strcmp(a, "--methods")) return parse_methods(v, &o->methods) ? -1 : 1;
     else if (!strcmp(a, "--seed")) return o->seed = strtoull(v, NULL, 10), 1;
     else if (!strcmp(a, "--jobs")) return parse_u32(v, &o->jobs) || !o->jobs ? -1 : 1;
-    else if (!strcmp(a, "--topics")) return parse_u32(v, &o->topics) ? -1 : 1;
-    else if (!strcmp(a, "--view-topics")) return parse_u32(v, &o->view_topics) ? -1 : 1;
-    else if (!strcmp(a, "--replay")) return parse_u32(v, &u) ? -1 : (o->replay = (int)u, 1);
-    else if (!strcmp(a, "--stored")) return parse_u32(v, &o->stored) ? -1 : 1;
-    else if (!strcmp(a, "--eta")) return parse_pos(v, &o->eta) ? -1 : 1;
-    else if (!strcmp(a, "--tau0")) return parse_pos(v, &o->tau0) ? -1 : 1;
-    else if (!strcmp(a, "--kappa")) return parse_pos(v, &o->kappa) ? -1 : 1;
-    else if (!strcmp(a, "--score")) {
-        if (strcmp(v, "lda") && strcmp(v, "hdp_bound"))
-            return -1;
-        o->score = strcmp(v, "lda") ? HDP_SCORE_HDP_BOUND : HDP_SCORE_LDA;
-    } else
-        return 0;
+    else
+        return set_knob(o, a, v);
     return 1;
 }
 
@@ -116,7 +212,8 @@ int ev_parse_option(ev_options *o, int argc, char **argv, int *i, char *err, siz
 
 static const char *const method_keys[HDP_METHOD_COUNT] = {
     [HDP_METHOD_LOCAL_HDP] = "local_hdp", [HDP_METHOD_LOCAL_LDA] = "local_lda",
-    [HDP_METHOD_SHARED_LDA] = "lda", [HDP_METHOD_SHARED_HDP] = "hdp", [HDP_METHOD_BOW] = "bow"};
+    [HDP_METHOD_SHARED_LDA] = "lda", [HDP_METHOD_SHARED_HDP] = "hdp", [HDP_METHOD_BOW] = "bow",
+    [HDP_METHOD_BOW_CATEGORY] = "bow_category"};
 
 const char *ev_method_key(hdp_method m)
 {
@@ -140,23 +237,9 @@ void ev_config(const ev_options *o, const ev_data *d, hdp_method m, hdp_config *
     cfg->vocab_size = d->vocab;
     cfg->max_view_words = d->max_view_words;
     cfg->max_view_tokens = d->max_view_tokens;
-    if (o->stored)
-        cfg->max_stored_views = o->stored;
     cfg->seed = o->seed;
-    if (o->topics)
-        cfg->max_topics = o->topics;
-    if (o->view_topics)
-        cfg->max_view_topics = o->view_topics;
-    if (o->replay >= 0)
-        cfg->replay_views = (uint32_t)o->replay;
-    if (o->score >= 0)
-        cfg->score = (hdp_score)o->score;
-    if (o->eta > 0)
-        cfg->eta = o->eta;
-    if (o->tau0 > 0)
-        cfg->tau0 = o->tau0;
-    if (o->kappa > 0)
-        cfg->kappa = o->kappa;
+    for (uint32_t i = 0; i < o->n_knobs; i++)
+        knob_apply(&knobs[o->knobs[i].knob], o->knobs[i].value, cfg);
 }
 
 hdp_status ev_model_init(ev_model *em, const hdp_config *cfg)

@@ -29,13 +29,13 @@ typedef struct ev_options {
     uint32_t methods;         /* bit m set: evaluate hdp_method m */
     uint64_t seed;
     uint32_t jobs;            /* threads */
-    /* configuration overrides (ablations); 0 / -1 = the core's default */
-    uint32_t topics;          /* K */
-    uint32_t view_topics;     /* T */
-    int replay;               /* replay_views */
-    int score;                /* hdp_score */
-    uint32_t stored;          /* max_stored_views; 0 = the core's default */
-    double eta, tau0, kappa;  /* 0 = the method's default */
+    /* learner settings given on the command line, applied over each
+     * method's defaults in the order given (ablations) */
+    uint32_t n_knobs;
+    struct ev_knob_value {
+        uint32_t knob;        /* index in the tool's table of settings */
+        double value;         /* enums as their numeric value */
+    } knobs[48];
 } ev_options;
 
 /* Defaults, then argv[*i] (and its value) if it is a common option: 1 when
@@ -43,6 +43,9 @@ typedef struct ev_options {
 void ev_options_default(ev_options *o);
 int ev_parse_option(ev_options *o, int argc, char **argv, int *i, char *err, size_t err_bytes);
 extern const char ev_options_usage[];
+/* The settings of the command line, as "--flag value" pairs in one line
+ * (for the tools' reports); "" when none. */
+void ev_knobs_describe(const ev_options *o, char *buf, size_t bytes);
 
 /* The views, grouped by class, with an instance per view. */
 typedef struct ev_data {

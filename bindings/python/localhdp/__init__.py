@@ -32,7 +32,7 @@ __all__ = ["Model", "Bow", "CategoryInfo", "METHODS", "SCORES", "LABEL_MAX", "HA
            "UnknownLabelError", "CapacityError", "StateError", "SnapshotError", "FeatureError",
            "FeatureInputError", "FeatureFileError"]
 
-METHODS = {"local-hdp": 0, "local-lda": 1, "shared-lda": 2, "shared-hdp": 3, "bow": 4}
+METHODS = {"local-hdp": 0, "local-lda": 1, "shared-lda": 2, "shared-hdp": 3, "bow": 4, "bow-category": 5}
 SCORES = {"lda": 0, "hdp-bound": 1}
 LABEL_MAX = _core.LABEL_MAX  # bytes of a label with its terminating NUL
 _METHOD_NAMES = {v: k for k, v in METHODS.items()}
