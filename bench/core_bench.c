@@ -81,6 +81,7 @@ static void override_config(hdp_config *cfg)
     env_real("HDP_BENCH_GAMMA", &cfg->gamma);
     env_real("HDP_BENCH_ETA", &cfg->eta);
     env_real("HDP_BENCH_INIT_MASS", &cfg->init_mass);
+    env_real("HDP_BENCH_NEAREST_WEIGHT", &cfg->nearest_weight);
     env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->topic_threshold);
     env_u32("HDP_BENCH_REPLAY", &cfg->replay_views);
     env_u32("HDP_BENCH_STORED", &cfg->max_stored_views);

@@ -291,12 +291,17 @@ void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view)
             shared_hdp_refresh_thetas(m);
         shared_hdp_theta(m, view, s->view_theta);
     } else if (m->cfg.method == HDP_METHOD_BOW) {
-        double total = 0.0; /* hist[w] is valid where seen[w] holds the view's stamp */
-        for (uint32_t n = 0; n < view->n; n++)
-            total += view->counts[n];
-        for (uint32_t n = 0; n < view->n; n++)
-            s->hist[view->ids[n]] = (hdp_real)(view->counts[n] / total);
+        hdpi_hist_prepare(m, view);
     }
+}
+
+void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view)
+{
+    double total = 0.0; /* hist[w] is valid where seen[w] holds the view's stamp */
+    for (uint32_t n = 0; n < view->n; n++)
+        total += view->counts[n];
+    for (uint32_t n = 0; n < view->n; n++)
+        m->s.hist[view->ids[n]] = (hdp_real)(view->counts[n] / total);
 }
 
 static double chi2(double p, double q)
@@ -379,6 +384,17 @@ static double category_bow_score(const hdp_model *m, const hdpi_category *c, con
     for (uint32_t n = 0; n < view->n; n++)
         score += view->counts[n] * (log(c->word_total[view->ids[n]] + eta) - log_total);
     return score;
+}
+
+double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c)
+{
+    double best = INFINITY;
+    for (uint32_t slot = 0; slot < c->ring_count; slot++) {
+        const hdp_bow stored = hdpi_ring_view(m, c, slot);
+        const double d = chi2_bow(m, &stored);
+        best = d < best ? d : best;
+    }
+    return best;
 }
 
 hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)

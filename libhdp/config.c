@@ -34,6 +34,7 @@ void hdp_config_default(hdp_config *cfg)
         .replay_order = HDP_REPLAY_NEWEST,
         .teach_passes = 1,
         .rate_step = HDP_RATE_PER_UPDATE,
+        .nearest_weight = 1.0,
         .init_mass = 100.0,
     };
 }
@@ -92,7 +93,7 @@ hdp_status hdp_config_check(const hdp_config *c)
     if (!unit_interval(c->topic_threshold) || !unit_interval(c->ask_prune_weight) ||
         !unit_interval(c->estep_prune_weight))
         return HDP_ERR_CFG_THRESHOLD;
-    if (c->score != HDP_SCORE_LDA && c->score != HDP_SCORE_HDP_BOUND)
+    if ((unsigned)c->score >= HDP_SCORE_COUNT || !(isfinite(c->nearest_weight) && c->nearest_weight >= 0.0))
         return HDP_ERR_CFG_SCORE;
     if ((unsigned)c->method >= HDP_METHOD_COUNT)
         return HDP_ERR_CFG_METHOD;

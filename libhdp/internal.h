@@ -95,6 +95,7 @@ typedef struct hdp_scratch {
     hdp_real *keep_lambda; /* [K][V] */
     hdp_real *keep_sums;  /* [2K]: lambda_sum, then stick_ss */
     uint32_t keep_updates;
+    double view_tokens;   /* the asked view's total count (HDP_SCORE_LDA_NEAREST) */
 } hdp_scratch;
 
 struct hdp_model {
@@ -119,6 +120,10 @@ hdp_status hdpi_baseline_teach(hdp_model *m, hdpi_category *c, const hdp_bow *vi
 hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
 /* Per-ask work shared by all categories (the view's proportions). */
 void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view);
+/* The asked view's normalised histogram into scratch (hist), then the
+ * chi-squared distance to category c's nearest stored view. */
+void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view);
+double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c);
 /* Rebuild derived counts after a decode. */
 void hdpi_baseline_rebuild(hdp_model *m);
 /* The ring slot the next stored view goes to, evicting the oldest. */

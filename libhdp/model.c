@@ -357,8 +357,21 @@ static hdp_real score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
         return hdpi_baseline_score(m, c, view);
     if (m->cfg.score == HDP_SCORE_LDA)
         return hdpi_lda_score(m, c, view, NULL);
+    if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
+        return (hdp_real)(hdpi_lda_score(m, c, view, NULL) / m->s.view_tokens -
+                          m->cfg.nearest_weight * hdpi_nearest_chi2(m, c));
     hdpi_category_expectations(m, c, view);
     return hdpi_view_estep(m, view, NULL).bound;
+}
+
+/* The view's histogram and token count for HDP_SCORE_LDA_NEAREST. */
+static void prepare_nearest(hdp_model *m, const hdp_bow *view)
+{
+    double tokens = 0.0;
+    for (uint32_t n = 0; n < view->n; n++)
+        tokens += view->counts[n];
+    m->s.view_tokens = tokens;
+    hdpi_hist_prepare(m, view);
 }
 
 hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
@@ -377,6 +390,8 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
     uint32_t *order = m->s.order;
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
         hdpi_baseline_prepare(m, view);
+    else if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
+        prepare_nearest(m, view);
     for (uint32_t i = 0; i < C; i++) {
         scores[i] = score(m, &m->cat[i], view);
         if (!isfinite(scores[i]))

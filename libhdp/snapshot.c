@@ -155,10 +155,11 @@ static void put_config(writer *w, const hdp_config *c, uint32_t version)
     put_u32(w, (uint32_t)c->replay_order);
     put_u32(w, c->teach_passes);
     put_u32(w, (uint32_t)c->rate_step);
+    put_f64(w, c->nearest_weight);
     put_f64(w, c->init_mass);
 }
 
-#define CONFIG_BYTES_MAX 172u /* put_config's block: 152 bytes in version 2 */
+#define CONFIG_BYTES_MAX 180u /* put_config's block: 152 bytes in version 2 */
 
 /* The config block, as put_config writes it; *real_bytes is sizeof(hdp_real)
  * of the build that wrote it. */
@@ -195,11 +196,13 @@ static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t 
         c->teach_passes = v2_schedule.teach_passes;
         c->rate_step = v2_schedule.rate_step;
         c->init_mass = v2_schedule.init_mass;
+        c->nearest_weight = 1.0; /* unused by version 2's scores */
         return;
     }
     c->replay_order = (hdp_replay)get_u32(r);
     c->teach_passes = get_u32(r);
     c->rate_step = (hdp_rate)get_u32(r);
+    c->nearest_weight = get_f64(r);
     c->init_mass = get_f64(r);
 }
 
@@ -207,7 +210,7 @@ static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t 
  * method existed then. */
 static bool v2_compatible(const hdp_config *c)
 {
-    return c->method < HDP_METHOD_BOW_CATEGORY && c->replay_order == v2_schedule.replay_order &&
+    return c->method < HDP_METHOD_BOW_CATEGORY && c->score < HDP_SCORE_LDA_NEAREST && c->replay_order == v2_schedule.replay_order &&
            c->teach_passes == v2_schedule.teach_passes && c->rate_step == v2_schedule.rate_step &&
            c->init_mass == v2_schedule.init_mass;
 }

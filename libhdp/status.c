@@ -24,7 +24,7 @@ static const status_entry status_table[HDP_STATUS_COUNT] = {
     STATUS(HDP_ERR_CFG_MAX_ITER, "config: estep_max_iter and ask_max_iter must be 1..10000"),
     STATUS(HDP_ERR_CFG_REPLAY, "config: replay_views must be 0..max_stored_views"),
     STATUS(HDP_ERR_CFG_THRESHOLD, "config: topic_threshold, estep_prune_weight and ask_prune_weight must be in [0, 1)"),
-    STATUS(HDP_ERR_CFG_SCORE, "config: score is not an hdp_score value"),
+    STATUS(HDP_ERR_CFG_SCORE, "config: score is not an hdp_score value, or nearest_weight is negative or not finite"),
     STATUS(HDP_ERR_CFG_METHOD, "config: method is not an hdp_method value"),
     STATUS(HDP_ERR_CFG_GIBBS, "config: gibbs_sweeps must be 1..10000 and max_view_tokens 1..65535"),
     STATUS(HDP_ERR_ARENA_SMALL, "arena smaller than hdp_arena_bytes()"),

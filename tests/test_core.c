@@ -82,7 +82,7 @@ static synth_view view_a, view_b; /* large: kept off the stack */
     X(max_view_words) X(max_stored_views) X(alpha0) X(gamma) X(eta) X(tau0) X(kappa) \
     X(estep_tolerance) X(estep_max_iter) X(estep_prune_weight) X(replay_views) X(topic_threshold) \
     X(score) X(ask_tolerance) X(ask_max_iter) X(ask_score_tolerance) X(ask_prune_weight) X(seed) \
-    X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass)
+    X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass) X(nearest_weight)
 #define SAME_FIELD(f) same = same && c.f == expect.f;
 
 /* Each method's defaults are the common ones but for the shared HDP's rate. */

@@ -57,7 +57,7 @@ typedef enum hdp_status {
     HDP_ERR_CFG_MAX_ITER,         /* estep_max_iter and ask_max_iter must be 1..10000 */
     HDP_ERR_CFG_REPLAY,           /* replay_views must be 0..max_stored_views */
     HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and the prune weights must be in [0, 1) */
-    HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value */
+    HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value, or nearest_weight < 0 */
     HDP_ERR_CFG_METHOD,           /* method is not an hdp_method value */
     HDP_ERR_CFG_GIBBS,            /* gibbs_sweeps must be 1..10000, max_view_tokens 1..65535 */
     /* init */
@@ -122,7 +122,11 @@ typedef enum hdp_method {
 /* How ask() scores a view against a category. */
 typedef enum hdp_score {
     HDP_SCORE_LDA = 0,  /* the paper's default: convert the category to an LDA, bound of its E-step */
-    HDP_SCORE_HDP_BOUND /* the view-level HDP lower bound of the category's E-step */
+    HDP_SCORE_HDP_BOUND, /* the view-level HDP lower bound of the category's E-step */
+    HDP_SCORE_LDA_NEAREST, /* beyond the paper: the LDA score per token of the view minus
+                              nearest_weight times the chi-squared distance of its
+                              normalised words to the category's nearest stored view */
+    HDP_SCORE_COUNT
 } hdp_score;
 
 /* Which views one teach updates the category with, in order (Algorithm 1
@@ -177,6 +181,9 @@ typedef struct hdp_config {
     hdp_replay replay_order;   /* which stored views a teach replays, in what order */
     uint32_t teach_passes;     /* passes over that sequence per teach, 1..100 */
     hdp_rate rate_step;        /* what the learning-rate counter counts */
+    double nearest_weight;     /* HDP_SCORE_LDA_NEAREST: weight of the nearest-view distance
+                                  (a chi-squared distance, 0..2) against the mean
+                                  log-likelihood per token; >= 0 */
     double init_mass;          /* the random start of a category's topics: Gamma(1, 1)
                                   pseudo-counts, init_mass / (K V) per entry and view of
                                   corpus (gensim: 100, with D = 1 view for a category) */

@@ -17,7 +17,7 @@ typedef struct field {
     const char *const *names; /* K_ENUM: value i is names[i], NULL-terminated */
 } field;
 
-static const char *const score_names[] = {"lda", "hdp_bound", NULL};
+static const char *const score_names[] = {"lda", "hdp_bound", "lda_nearest", NULL};
 static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
 static const char *const rate_names[] = {"per_update", "per_view", NULL};
 
@@ -33,7 +33,7 @@ static const field core_fields[] = {
     CORE(ask_prune_weight, K_F64), CORE(seed, K_U64),
     CORE(estep_prune_weight, K_F64), CORE(ask_score_tolerance, K_F64),
     CORE_ENUM(replay_order, replay_names), CORE(teach_passes, K_U32),
-    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64),
+    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64), CORE(nearest_weight, K_F64),
 };
 
 void rec_config_default(rec_config *c)

@@ -74,7 +74,7 @@ static int same_config(const hdp_config *a, const hdp_config *b)
            SAME(estep_prune_weight) && SAME(replay_views) && SAME(topic_threshold) && SAME(score) &&
            SAME(ask_tolerance) && SAME(ask_max_iter) && SAME(ask_score_tolerance) && SAME(ask_prune_weight) &&
            SAME(seed) && SAME(method) && SAME(gibbs_sweeps) && SAME(max_view_tokens) && SAME(replay_order) &&
-           SAME(teach_passes) && SAME(rate_step) && SAME(init_mass);
+           SAME(teach_passes) && SAME(rate_step) && SAME(init_mass) && SAME(nearest_weight);
 #undef SAME
 }
 

@@ -32,7 +32,7 @@ const char ev_options_usage[] =
     "  --rate per_update|per_view --tau0 T --kappa K --init-mass M (random start)\n"
     "  --alpha0 A --gamma G --eta E --topic-threshold W\n"
     "  --estep-tol X --estep-max-iter N --estep-prune W\n"
-    "  --score lda|hdp_bound --ask-tol X --ask-max-iter N --ask-score-tol X --ask-prune W\n"
+    "  --score lda|hdp_bound|lda_nearest --nearest-weight W --ask-tol X --ask-max-iter N --ask-score-tol X --ask-prune W\n"
     "  --gibbs-sweeps N (the LDA baselines)\n";
 
 void ev_options_default(ev_options *o)
@@ -53,7 +53,7 @@ typedef struct knob {
     const char *const *names; /* KNOB_ENUM: value i is names[i], NULL-terminated */
 } knob;
 
-static const char *const score_names[] = {"lda", "hdp_bound", NULL};
+static const char *const score_names[] = {"lda", "hdp_bound", "lda_nearest", NULL};
 static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
 static const char *const rate_names[] = {"per_update", "per_view", NULL};
 
@@ -82,6 +82,7 @@ static const knob knobs[] = {
     KNOB("--ask-max-iter", ask_max_iter, KNOB_U32),
     KNOB("--ask-score-tol", ask_score_tolerance, KNOB_F64),
     KNOB("--ask-prune", ask_prune_weight, KNOB_F64),
+    KNOB("--nearest-weight", nearest_weight, KNOB_F64),
     KNOB("--gibbs-sweeps", gibbs_sweeps, KNOB_U32),
 };
 #define N_KNOBS (sizeof knobs / sizeof knobs[0])

@@ -33,7 +33,7 @@ __all__ = ["Model", "Bow", "CategoryInfo", "METHODS", "SCORES", "LABEL_MAX", "HA
            "FeatureInputError", "FeatureFileError"]
 
 METHODS = {"local-hdp": 0, "local-lda": 1, "shared-lda": 2, "shared-hdp": 3, "bow": 4, "bow-category": 5}
-SCORES = {"lda": 0, "hdp-bound": 1}
+SCORES = {"lda": 0, "hdp-bound": 1, "lda-nearest": 2}
 LABEL_MAX = _core.LABEL_MAX  # bytes of a label with its terminating NUL
 _METHOD_NAMES = {v: k for k, v in METHODS.items()}
 _SCORE_NAMES = {v: k for k, v in SCORES.items()}

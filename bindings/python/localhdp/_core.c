@@ -73,7 +73,7 @@ static const field fields[] = {
     FIELD(ask_tolerance, F_F64), FIELD(ask_max_iter, F_U32), FIELD(ask_score_tolerance, F_F64),
     FIELD(ask_prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
     FIELD(max_view_tokens, F_U32), FIELD(replay_order, F_ENUM), FIELD(teach_passes, F_U32),
-    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64),
+    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64), FIELD(nearest_weight, F_F64),
 };
 #undef FIELD
 #define N_FIELDS (sizeof fields / sizeof fields[0])
