@@ -165,6 +165,14 @@ void hdpi_category_init(const hdp_model *m, uint32_t index);
 void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views);
 hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
 hdp_status hdpi_check_label(const char *label);
+/* The views one pass of a teach into c updates with, in order (Algorithm 1
+ * repeats "use an object view to update the parameters"): ring slots, the
+ * view being taught as HDPI_NEW_VIEW; plan has room for S + 1. Returns their
+ * number. Computed before the new view is stored. */
+#define HDPI_NEW_VIEW UINT32_MAX
+uint32_t hdpi_pass_plan(const hdp_model *m, const hdpi_category *c, uint32_t *plan);
+/* The learning rate of c's next M-step, (tau0 + t + 1)^-kappa, t as rate_step says. */
+double hdpi_rho(const hdp_model *m, const hdpi_category *c);
 /* E-step and M-step of one view with the scale |c|; nothing changes on error. */
 hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
 /* A fresh stamp for the scratch seen[] array (duplicate checks). */

@@ -145,21 +145,20 @@ static void order_topics(const hdp_model *m, hdpi_category *c)
     }
 }
 
-/* The learning-rate counter t_c before this update (rate_step): M-steps so
- * far, or views taught before this one (the shared HDP's: views it has seen). */
-static double rate_count(const hdp_model *m, const hdpi_category *c)
+double hdpi_rho(const hdp_model *m, const hdpi_category *c)
 {
-    if (m->cfg.rate_step == HDP_RATE_PER_UPDATE)
-        return c->updates;
-    return c == m->shared ? m->views_seen : c->views_taught;
+    const double t = m->cfg.rate_step == HDP_RATE_PER_UPDATE ? c->updates
+                     : c == m->shared                         ? m->views_seen
+                                                              : c->views_taught;
+    return pow(m->cfg.tau0 + t + 1.0, -m->cfg.kappa);
 }
 
-/* Natural-gradient step with rho = (tau0 + t_c + 1)^-kappa and the scale |c|. */
+/* Natural-gradient step with rho = hdpi_rho() and the scale |c|. */
 static void m_step(const hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     const uint32_t K = m->cfg.max_topics, V = m->cfg.vocab_size, N = view->n;
     const hdp_scratch *s = &m->s;
-    const double rho = pow(m->cfg.tau0 + rate_count(m, c) + 1.0, -m->cfg.kappa);
+    const double rho = hdpi_rho(m, c);
     const hdp_real keep = (hdp_real)(1.0 - rho), gain = (hdp_real)(rho * scale);
     for (uint32_t k = 0; k < K; k++) {
         hdp_real *row = &c->lambda[(size_t)k * V];
@@ -242,11 +241,8 @@ static uint32_t others_random(const hdp_model *m, const hdpi_category *c, uint32
     return n;
 }
 
-/* The views of one pass of a teach (Algorithm 1 repeats "use an object view
- * to update the parameters"), in order, as ring slots, the new view as
- * NEW_VIEW; returns their number. */
-#define NEW_VIEW UINT32_MAX
-static uint32_t pass_plan(const hdp_model *m, const hdpi_category *c, uint32_t *plan)
+#define NEW_VIEW HDPI_NEW_VIEW
+uint32_t hdpi_pass_plan(const hdp_model *m, const hdpi_category *c, uint32_t *plan)
 {
     switch (m->cfg.replay_order) {
     case HDP_REPLAY_NEW_LAST: {
@@ -292,7 +288,7 @@ static void restore_topics(hdp_model *m, hdpi_category *c)
 static hdp_status local_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     uint32_t *plan = m->s.plan;
-    const uint32_t n = pass_plan(m, c, plan);
+    const uint32_t n = hdpi_pass_plan(m, c, plan);
     save_topics(m, c);
     for (uint32_t pass = 0; pass < m->cfg.teach_passes; pass++)
         for (uint32_t i = 0; i < n; i++) {

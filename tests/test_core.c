@@ -737,6 +737,167 @@ static void snapshot_config_is_the_writers(void)
     fixture_free(&f);
 }
 
+
+/* ---- the teach schedule and the ask shortcuts (docs/core.md, the study) ---- */
+
+/* Teaches n views of one shape to "c0"; views[i] keeps view i. */
+static void teach_views(hdp_model *m, synth_world *w, const synth_shape *shape, uint32_t n, synth_view *views)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        synth_draw_view(w, shape, 100 + 10 * i, m->cfg.max_view_words, &views[i]);
+        const hdp_bow bow = synth_bow(&views[i]);
+        if (hdp_teach(m, "c0", &bow) != HDP_OK)
+            return;
+    }
+}
+
+/* The stored view in slot is views[i]: same first word and length. */
+static int slot_holds(const hdp_model *m, uint32_t slot, const synth_view *v)
+{
+    const hdp_bow b = hdpi_ring_view(m, &m->cat[0], slot);
+    return b.n == v->n && b.ids[0] == v->ids[0] && b.counts[0] == v->counts[0];
+}
+
+static synth_view plan_views[5];
+
+/* Ring of 4 holding views 0..3, teaching view 4 (view 0 is then evicted). */
+static void replay_plans_follow_the_order(void)
+{
+    synth_world w;
+    CHECK(synth_world_init(&w, 90, 8, 0.2, 0, 3) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    const hdp_replay orders[3] = {HDP_REPLAY_NEWEST, HDP_REPLAY_NEW_LAST, HDP_REPLAY_RANDOM};
+    for (int o = 0; o < 3; o++) {
+        hdp_config cfg = small_config();
+        cfg.max_stored_views = 4;
+        cfg.replay_views = orders[o] == HDP_REPLAY_RANDOM ? 3 : 2;
+        cfg.replay_order = orders[o];
+        fixture f;
+        CHECK(fixture_init(&f, &cfg) == 0);
+        w.rng = 11;
+        teach_views(f.m, &w, &shape, 4, plan_views);
+        uint32_t plan[5];
+        const uint32_t n = hdpi_pass_plan(f.m, &f.m->cat[0], plan);
+        if (orders[o] == HDP_REPLAY_NEWEST)
+            CHECK(n == 3 && plan[0] == HDPI_NEW_VIEW && slot_holds(f.m, plan[1], &plan_views[3]) &&
+                  slot_holds(f.m, plan[2], &plan_views[2]));
+        if (orders[o] == HDP_REPLAY_NEW_LAST)
+            CHECK(n == 3 && slot_holds(f.m, plan[0], &plan_views[2]) && slot_holds(f.m, plan[1], &plan_views[3]) &&
+                  plan[2] == HDPI_NEW_VIEW);
+        if (orders[o] == HDP_REPLAY_RANDOM) {
+            CHECK(n == 4 && plan[3] == HDPI_NEW_VIEW);
+            uint32_t seen = 0, again[5];
+            for (uint32_t i = 0; i < 3; i++) {
+                CHECK_MSG(!slot_holds(f.m, plan[i], &plan_views[0]), "the view a full ring evicts is replayed");
+                seen |= 1u << plan[i];
+            }
+            CHECK(__builtin_popcount(seen) == 3);
+            CHECK(hdpi_pass_plan(f.m, &f.m->cat[0], again) == n && memcmp(again, plan, sizeof plan[0] * n) == 0);
+        }
+        fixture_free(&f);
+    }
+    synth_world_free(&w);
+}
+
+/* Each teach is teach_passes passes of its plan; per_view keeps one rho per teach. */
+static void teach_updates_and_rate_follow_the_schedule(void)
+{
+    synth_world w;
+    CHECK(synth_world_init(&w, 90, 8, 0.2, 0, 5) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    for (int rate = 0; rate < HDP_RATE_COUNT; rate++) {
+        hdp_config cfg = small_config();
+        cfg.replay_views = 2;
+        cfg.teach_passes = 3;
+        cfg.rate_step = (hdp_rate)rate;
+        fixture f;
+        CHECK(fixture_init(&f, &cfg) == 0);
+        teach_views(f.m, &w, &shape, 4, plan_views);
+        hdp_category_info info;
+        CHECK(hdp_category(f.m, 0, &info) == HDP_OK);
+        CHECK_MSG(info.updates == 3 * (1 + 2 + 3 + 3), "updates %u", info.updates); /* plans of 1, 2, 3, 3 views */
+        const double t = rate == HDP_RATE_PER_VIEW ? 4.0 : info.updates;
+        CHECK(fabs(hdpi_rho(f.m, &f.m->cat[0]) - pow(cfg.tau0 + t + 1.0, -cfg.kappa)) < 1e-15);
+        fixture_free(&f);
+    }
+    synth_world_free(&w);
+}
+
+static synth_view shapes_views[3];
+
+/* An ambiguous view (a 55 / 45 mixture of the two shapes) that "c0" claims,
+ * corrected to "c1": afterwards c1 wins it, under either score. */
+static void correction_moves_the_view_to_its_category(void)
+{
+    const hdp_score scores[2] = {HDP_SCORE_LDA_NEAREST, HDP_SCORE_LDA};
+    for (int sc = 0; sc < 2; sc++) {
+        hdp_config cfg = small_config();
+        cfg.score = scores[sc];
+        fixture f;
+        synth_world w;
+        CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 0, 17) == 0);
+        synth_shape shapes[2] = {synth_random_shape(&w, 2), synth_random_shape(&w, 2)};
+        CHECK(teach_shapes(f.m, &w, shapes, 2, 4, &view_a) == HDP_OK);
+        synth_shape mix = {4, {0}, {0}};
+        for (uint32_t i = 0; i < 2; i++)
+            for (uint32_t k = 0; k < 2; k++) {
+                mix.topic[2 * i + k] = shapes[i].topic[k];
+                mix.weight[2 * i + k] = (i == 0 ? 0.55 : 0.45) * shapes[i].weight[k];
+            }
+        synth_draw_view(&w, &mix, 300, cfg.max_view_words, &shapes_views[0]);
+        const hdp_bow x = synth_bow(&shapes_views[0]);
+        uint32_t ranked[2], c1;
+        hdp_real s[2];
+        hdp_answer a = {ranked, s, 2, 0, 0};
+        CHECK(hdp_find(f.m, "c1", &c1) == HDP_OK);
+        CHECK_MSG(hdp_ask(f.m, &x, &a) == HDP_OK && a.best != c1, "score %d: c1 wins before", (int)scores[sc]);
+        CHECK(hdp_correct(f.m, "c1", &x) == HDP_OK);
+        CHECK(hdp_ask(f.m, &x, &a) == HDP_OK);
+        CHECK_MSG(a.best == c1, "score %d: after the correction c1 scores %g, c0 %g", (int)scores[sc],
+                  s[ranked[0] == c1 ? 0 : 1], s[ranked[0] == c1 ? 1 : 0]);
+        synth_world_free(&w);
+        fixture_free(&f);
+    }
+}
+
+/* The shipped shortcuts of ask (topics pruned below ask_prune_weight, the
+ * score-based stop) depart from the exact LDA score by a bounded amount and
+ * never change the best label on well-separated categories. */
+static void exact_and_pruned_ask_agree(void)
+{
+    hdp_config cfg = small_config(), exact_cfg;
+    cfg.score = HDP_SCORE_LDA;
+    exact_cfg = cfg;
+    exact_cfg.ask_prune_weight = 0;
+    exact_cfg.ask_score_tolerance = 0;
+    fixture f, e;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && fixture_init(&e, &exact_cfg) == 0);
+    CHECK(synth_world_init(&w, 90, 12, 0.1, 1, 23) == 0);
+    synth_shape shapes[4];
+    for (int i = 0; i < 4; i++)
+        shapes[i] = synth_random_shape(&w, 2);
+    const uint64_t rng = w.rng;
+    CHECK(teach_shapes(f.m, &w, shapes, 4, 5, &view_a) == HDP_OK);
+    w.rng = rng;
+    CHECK(teach_shapes(e.m, &w, shapes, 4, 5, &view_a) == HDP_OK);
+    double worst = 0;
+    for (int t = 0; t < 20; t++) {
+        synth_draw_view(&w, &shapes[t % 4], 200, cfg.max_view_words, &view_b);
+        const hdp_bow x = synth_bow(&view_b);
+        uint32_t rf[4], re[4];
+        hdp_real sf[4], se[4];
+        hdp_answer af = {rf, sf, 4, 0, 0}, ae = {re, se, 4, 0, 0};
+        CHECK(hdp_ask(f.m, &x, &af) == HDP_OK && hdp_ask(e.m, &x, &ae) == HDP_OK);
+        CHECK_MSG(af.best == ae.best, "view %d: pruned says %u, exact %u", t, af.best, ae.best);
+        worst = fmax(worst, fabs(sf[0] - se[0]) / fabs(se[0]));
+    }
+    CHECK_MSG(worst < 0.01, "the best score departs from the exact one by %g (relative)", worst);
+    synth_world_free(&w);
+    fixture_free(&f);
+    fixture_free(&e);
+}
+
 int main(void)
 {
     RUN(method_defaults_differ_only_where_documented);
@@ -757,5 +918,9 @@ int main(void)
     RUN(stored_views_read_back_oldest_first);
     RUN(topics_are_readable_for_every_method);
     RUN(snapshot_config_is_the_writers);
+    RUN(replay_plans_follow_the_order);
+    RUN(teach_updates_and_rate_follow_the_schedule);
+    RUN(correction_moves_the_view_to_its_category);
+    RUN(exact_and_pruned_ask_agree);
     CHECK_EXIT();
 }
