@@ -898,6 +898,74 @@ static void exact_and_pruned_ask_agree(void)
     fixture_free(&e);
 }
 
+
+/* The shipped teach truncation (estep_prune_weight) departs from gensim's
+ * exact E-step (the reference test's mode) by a bounded amount: the topics
+ * after the same teaches differ by under 1e-3 of their mass (measured: 9e-5
+ * on this fixture). */
+static void teach_truncation_departs_from_exact_by_under_1e3(void)
+{
+    hdp_config cfg = small_config(), exact_cfg;
+    exact_cfg = cfg;
+    exact_cfg.estep_prune_weight = 0;
+    CHECK(cfg.estep_prune_weight > 0);
+    fixture f, e;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && fixture_init(&e, &exact_cfg) == 0);
+    CHECK(synth_world_init(&w, 90, 12, 0.2, 0, 29) == 0);
+    synth_shape shapes[2] = {synth_random_shape(&w, 3), synth_random_shape(&w, 3)};
+    const uint64_t rng = w.rng;
+    CHECK(teach_shapes(f.m, &w, shapes, 2, 6, &view_a) == HDP_OK);
+    w.rng = rng;
+    CHECK(teach_shapes(e.m, &w, shapes, 2, 6, &view_a) == HDP_OK);
+    const size_t KV = (size_t)cfg.max_topics * cfg.vocab_size;
+    for (uint32_t c = 0; c < 2; c++) {
+        double diff = 0, mass = 0;
+        for (size_t i = 0; i < KV; i++) {
+            diff += fabs((double)f.m->cat[c].lambda[i] - e.m->cat[c].lambda[i]);
+            mass += e.m->cat[c].lambda[i] + cfg.eta;
+        }
+        CHECK_MSG(diff < 1e-3 * mass, "category %u: |lambda - exact| = %g of %g", c, diff, mass);
+    }
+    synth_world_free(&w);
+    fixture_free(&f);
+    fixture_free(&e);
+}
+
+/* HDP_SCORE_LDA_NEAREST is the paper's LDA score per token plus a distance
+ * term: at nearest_weight 0 it is exactly the LDA score over the tokens, and
+ * a category holding the asked view gains exactly nothing from the term. */
+static void nearest_score_is_the_lda_score_per_token_plus_a_distance(void)
+{
+    hdp_config lda = small_config(), near;
+    lda.score = HDP_SCORE_LDA;
+    near = lda;
+    near.score = HDP_SCORE_LDA_NEAREST;
+    near.nearest_weight = 0;
+    fixture f, g;
+    synth_world w;
+    CHECK(fixture_init(&f, &lda) == 0 && fixture_init(&g, &near) == 0);
+    CHECK(synth_world_init(&w, 90, 10, 0.2, 0, 31) == 0);
+    synth_shape shapes[3] = {synth_random_shape(&w, 2), synth_random_shape(&w, 2), synth_random_shape(&w, 2)};
+    const uint64_t rng = w.rng;
+    CHECK(teach_shapes(f.m, &w, shapes, 3, 3, &view_a) == HDP_OK);
+    w.rng = rng;
+    CHECK(teach_shapes(g.m, &w, shapes, 3, 3, &view_a) == HDP_OK);
+    const hdp_bow x = synth_bow(&view_a); /* the last view taught, stored in c2 */
+    double tokens = 0;
+    for (uint32_t n = 0; n < x.n; n++)
+        tokens += x.counts[n];
+    uint32_t rf[3], rg[3];
+    hdp_real sf[3], sg[3];
+    hdp_answer af = {rf, sf, 3, 0, 0}, ag = {rg, sg, 3, 0, 0};
+    CHECK(hdp_ask(f.m, &x, &af) == HDP_OK && hdp_ask(g.m, &x, &ag) == HDP_OK);
+    for (uint32_t i = 0; i < 3; i++)
+        CHECK_MSG(rf[i] == rg[i] && fabs(sf[i] / tokens - sg[i]) <= 1e-12 * fabs(sg[i]), "rank %u", i);
+    synth_world_free(&w);
+    fixture_free(&f);
+    fixture_free(&g);
+}
+
 int main(void)
 {
     RUN(method_defaults_differ_only_where_documented);
@@ -922,5 +990,7 @@ int main(void)
     RUN(teach_updates_and_rate_follow_the_schedule);
     RUN(correction_moves_the_view_to_its_category);
     RUN(exact_and_pruned_ask_agree);
+    RUN(teach_truncation_departs_from_exact_by_under_1e3);
+    RUN(nearest_score_is_the_lda_score_per_token_plus_a_distance);
     CHECK_EXIT();
 }

@@ -25,3 +25,9 @@ ALL_TARGETS += $(EVAL_OFFLINE) $(EVAL_OPEN)
 results: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 	@[ -f data/views/manifest.tsv ] || $(MAKE) --no-print-directory dataset
 	BUILD=$(BUILD) tools/eval/results.sh
+
+# The learner study of docs/core.md, on the selection seeds (tools/eval/study.sh).
+.PHONY: study
+study: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
+	@[ -f data/views/manifest.tsv ] || $(MAKE) --no-print-directory dataset
+	BUILD=$(BUILD) tools/eval/study.sh
