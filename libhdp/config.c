@@ -22,7 +22,7 @@ void hdp_config_default(hdp_config *cfg)
         .estep_prune_weight = 1e-5,
         .replay_views = 2,
         .topic_threshold = 1e-3,
-        .score = HDP_SCORE_LDA,
+        .score = HDP_SCORE_LDA_NEAREST,
         .ask_tolerance = 1e-5,
         .ask_max_iter = 100,
         .ask_score_tolerance = 1e-6,
@@ -34,7 +34,7 @@ void hdp_config_default(hdp_config *cfg)
         .replay_order = HDP_REPLAY_NEWEST,
         .teach_passes = 1,
         .rate_step = HDP_RATE_PER_UPDATE,
-        .nearest_weight = 1.0,
+        .nearest_weight = 3.0,
         .init_mass = 100.0,
     };
 }

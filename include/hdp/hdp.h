@@ -121,7 +121,7 @@ typedef enum hdp_method {
 
 /* How ask() scores a view against a category. */
 typedef enum hdp_score {
-    HDP_SCORE_LDA = 0,  /* the paper's default: convert the category to an LDA, bound of its E-step */
+    HDP_SCORE_LDA = 0,  /* the paper's: convert the category to an LDA, bound of its E-step */
     HDP_SCORE_HDP_BOUND, /* the view-level HDP lower bound of the category's E-step */
     HDP_SCORE_LDA_NEAREST, /* beyond the paper: the LDA score per token of the view minus
                               nearest_weight times the chi-squared distance of its
@@ -189,7 +189,9 @@ typedef struct hdp_config {
                                   corpus (gensim: 100, with D = 1 view for a category) */
 } hdp_config;
 
-/* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and Wang's. */
+/* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and
+ * Wang's, but for the score: HDP_SCORE_LDA_NEAREST with nearest_weight 3,
+ * chosen by the study of docs/core.md (cfg.score = HDP_SCORE_LDA is the paper's). */
 void hdp_config_default(hdp_config *cfg);
 
 /* The defaults for one method: hdp_config_default() with cfg->method set,
