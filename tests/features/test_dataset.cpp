@@ -2,6 +2,7 @@
 // the BVH on the true surface, and a small built dataset against its manifest.
 #include <sys/stat.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -100,6 +101,30 @@ void obj_broken_input_gives_error_naming_file(void)
     CHECK_MSG(err.find(p) != std::string::npos && err.find("fewer than 3") != std::string::npos, "'%s'", err.c_str());
 }
 
+// The camera of a viewpoint looking at (0, 0, target_z), as render_view places it:
+// eye and the camera's x (right), y (down), f (forward) axes in the world.
+struct camera_pose {
+    double eye[3], x[3], y[3], f[3];
+};
+
+camera_pose pose_of(const viewpoint &vp, double target_z)
+{
+    camera_pose p;
+    const double deg = M_PI / 180, az = vp.azimuth_deg * deg, el = vp.elevation_deg * deg;
+    p.eye[0] = vp.distance_m * std::cos(el) * std::cos(az);
+    p.eye[1] = vp.distance_m * std::cos(el) * std::sin(az);
+    p.eye[2] = target_z + vp.distance_m * std::sin(el);
+    double *f = p.f, *x = p.x, *y = p.y;
+    f[0] = -p.eye[0], f[1] = -p.eye[1], f[2] = target_z - p.eye[2];
+    const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    for (int a = 0; a < 3; a++)
+        f[a] /= fl;
+    const double xl = std::hypot(f[0], f[1]);
+    x[0] = f[1] / xl, x[1] = -f[0] / xl, x[2] = 0;
+    y[0] = f[1] * x[2] - f[2] * x[1], y[1] = f[2] * x[0] - f[0] * x[2], y[2] = f[0] * x[1] - f[1] * x[0];
+    return p;
+}
+
 // A box of known size: the rendered points lie on its surface within the noise bounds.
 void box_view_lies_on_true_surface(void)
 {
@@ -121,15 +146,8 @@ void box_view_lies_on_true_surface(void)
         render_view(cam, tree, sz, vp, j, xyz);
         CHECK(xyz.size() / 3 > 300);
         // back to the world: the camera looks at (0, 0, sz/2) from vp
-        const double deg = M_PI / 180, az = vp.azimuth_deg * deg, el = vp.elevation_deg * deg;
-        double eye[3] = {vp.distance_m * std::cos(el) * std::cos(az), vp.distance_m * std::cos(el) * std::sin(az),
-                         sz / 2 + vp.distance_m * std::sin(el)};
-        double f[3] = {-eye[0], -eye[1], sz / 2 - eye[2]}, fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-        for (double &c : f)
-            c /= fl;
-        double x[3] = {f[1], -f[0], 0}, xl = std::hypot(x[0], x[1]);
-        x[0] /= xl, x[1] /= xl;
-        double y[3] = {f[1] * x[2] - f[2] * x[1], f[2] * x[0] - f[0] * x[2], f[0] * x[1] - f[1] * x[0]};
+        const camera_pose p = pose_of(vp, sz / 2);
+        const double *eye = p.eye, *x = p.x, *y = p.y, *f = p.f;
         for (size_t i = 0; i < xyz.size(); i += 3) {
             // the pixel's ray in the world, and its analytic entry into the box (slabs)
             const double len = std::sqrt(double(xyz[i]) * xyz[i] + double(xyz[i + 1]) * xyz[i + 1] +
@@ -194,6 +212,94 @@ void small_dataset_consistent_with_manifest(void)
     CHECK(rc == 0 && read_text(out + "/manifest.tsv") != read_text(dir + "/other/manifest.tsv"));
 }
 
+// The catalogue entry a manifest row's source (<archive file>:<model>) names.
+bool catalogue_entry(const std::string &source, const std::string &name, model_entry &out)
+{
+    for (const std::string &a : furniture_archives()) {
+        std::vector<model_entry> models;
+        if (!read_catalog(a, models).empty())
+            continue;
+        for (const model_entry &e : models)
+            if (e.name == name && source == a.substr(a.rfind('/') + 1) + ":" + e.model) {
+                out = e;
+                return true;
+            }
+    }
+    return false;
+}
+
+// Per instance of a built dataset: the world-frame bounds of all its views'
+// points, the object's centre at target_z(instance) (its height / 2).
+void instance_bounds(const std::string &out, const tsv &t, std::map<std::string, double> &height_m,
+                     std::map<std::string, std::array<double, 6>> &b)
+{
+    for (const auto &r : t.rows) {
+        viewpoint vp{std::stod(r[4]), std::stod(r[5]), std::stod(r[6])};
+        const camera_pose p = pose_of(vp, height_m[r[2]] / 2);
+        hdp_cloud c{};
+        CHECK_MSG(hdp_pcd_read((out + "/" + r[1]).c_str(), &c) == HDP_FEAT_OK, "%s unreadable", r[1].c_str());
+        auto it = b.emplace(r[2], std::array<double, 6>{{HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL}});
+        std::array<double, 6> &bb = it.first->second;
+        for (size_t i = 0; i < c.n; i++) {
+            const float *q = c.xyz + 3 * i;
+            for (int a = 0; a < 3; a++) {
+                const double w = p.eye[a] + p.x[a] * q[0] + p.y[a] * q[1] + p.f[a] * q[2];
+                bb[size_t(a)] = std::min(bb[size_t(a)], w);
+                bb[size_t(a) + 3] = std::max(bb[size_t(a) + 3], w);
+            }
+        }
+        hdp_cloud_free(&c);
+    }
+}
+
+// --size metric keeps the catalogue's width/depth/height (seen from 12 sides,
+// an instance's points span them within the sensor noise) and leaves out
+// what does not fit the view; --size normalised makes the largest extent 0.3 m.
+void metric_size_keeps_catalogue_dimensions(void)
+{
+    const std::string sel = " --views 12 --seed 2 --jobs 2 --only cup,bottle,bed --max-instances 2 --min-instances 1";
+    // the depth noise bound at the farthest distance (1.2 m), as in the box test
+    hdp_depth_camera cam;
+    hdp_depth_camera_default(&cam);
+    const double noise = 5 * (cam.noise_a_m + cam.noise_b_per_m * 1.44) + cam.quant_per_m * 1.44;
+    for (const bool metric : {true, false}) {
+        const std::string out = dir + (metric ? "/metric" : "/normalised");
+        int rc = run_tool("--out " + out + (metric ? " --size metric" : "") + sel);
+        CHECK_MSG(rc == 0, "hdp-dataset exited %d: %s", rc, read_text(dir + "/tool.err").c_str());
+        tsv t;
+        CHECK(read_tsv(out + "/manifest.tsv", t).empty());
+        std::map<std::string, model_entry> entry;
+        std::map<std::string, double> height;
+        for (const auto &r : t.rows) {
+            CHECK_MSG(catalogue_entry(r[8], r[9], entry[r[2]]), "%s: no catalogue entry", r[8].c_str());
+            const double *s = entry[r[2]].size_m;
+            height[r[2]] = metric ? s[2] : 0.3 * s[2] / std::max(s[0], std::max(s[1], s[2]));
+        }
+        std::map<std::string, std::array<double, 6>> b;
+        instance_bounds(out, t, height, b);
+        // 2 cups, 2 bottles, and 2 beds only when normalised (a metric bed is too large)
+        CHECK_MSG(b.size() == (metric ? 4u : 6u), "%s: %zu instances", out.c_str(), b.size());
+        for (const auto &kv : b) {
+            const double *s = entry[kv.first].size_m, largest = std::max(s[0], std::max(s[1], s[2]));
+            for (int a = 0; a < 3; a++) {
+                const double want = metric ? s[a] : 0.3 * s[a] / largest, got = kv.second[size_t(a) + 3] - kv.second[size_t(a)];
+                CHECK_MSG(got <= want + 2 * noise && got >= 0.9 * want - noise, "%s %s axis %d: extent %.3f m, catalogue %.3f m",
+                          metric ? "metric" : "normalised", kv.first.c_str(), a, got, want);
+            }
+        }
+        const std::string params = read_text(out + "/params.tsv"), skipped = read_text(out + "/skipped.tsv");
+        CHECK(params.find(metric ? "size\tmetric" : "size\tnormalised") != std::string::npos);
+        CHECK(metric == (params.find("max_diagonal_m\t0.6\t") != std::string::npos));
+        CHECK_MSG(metric == (skipped.find("bed:") != std::string::npos && skipped.find("too large") != std::string::npos),
+                  "%s skipped.tsv: %s", out.c_str(), skipped.c_str());
+    }
+    // the two size options do not mix, and a bad size is refused with a reason
+    CHECK(run_tool("--out " + dir + "/refused --size metric --object-size 0.3") != 0);
+    CHECK(read_text(dir + "/tool.err").find("--object-size applies to --size normalised") != std::string::npos);
+    CHECK(run_tool("--out " + dir + "/refused --size large") != 0);
+    CHECK(read_text(dir + "/tool.err").find("--size large") != std::string::npos);
+}
+
 void user_meshes_broken_ones_reported_build_goes_on(void)
 {
     const std::string m = dir + "/meshes";
@@ -236,6 +342,7 @@ int main(void)
     RUN(obj_broken_input_gives_error_naming_file);
     RUN(box_view_lies_on_true_surface);
     RUN(small_dataset_consistent_with_manifest);
+    RUN(metric_size_keeps_catalogue_dimensions);
     RUN(user_meshes_broken_ones_reported_build_goes_on);
     CHECK_EXIT();
 }

@@ -35,7 +35,8 @@ struct options {
     std::set<std::string> only; // restrict to these classes
     uint32_t views = 12, max_instances = 0, min_instances = 4, jobs = 2, min_points = 30;
     uint64_t seed = 1;
-    double object_size_m = 0.3;
+    double object_size_m = 0.3; // normalised: the largest extent of every object
+    bool metric = false;        // --size metric: the catalogue's own dimensions
     bool z_up = false; // user meshes: z is up (default: y up, as OBJ usually is)
     view_ranges ranges;
     hdp_depth_camera cam;
@@ -58,8 +59,11 @@ void usage()
     std::fprintf(stderr,
                  "usage: hdp-dataset [--out DIR] [--views N] [--seed S] [--jobs J] [--classes-tsv F]\n"
                  "         [--furniture-dir D] [--only c1,c2] [--max-instances N] [--min-instances N]\n"
-                 "         [--object-size M] [--distance LO:HI] [--elevation LO:HI] [--resolution WxH]\n"
-                 "         [--mesh-manifest F [--up y|z]]\n");
+                 "         [--size normalised|metric] [--object-size M] [--distance LO:HI] [--elevation LO:HI]\n"
+                 "         [--resolution WxH] [--mesh-manifest F [--up y|z]]\n"
+                 "  --size normalised (default): every object scaled so its largest extent is --object-size\n"
+                 "  --size metric: the catalogue's width/depth/height (user meshes: metres as they are);\n"
+                 "                 objects whose bounding sphere leaves the view at the nearest distance are left out\n");
 }
 
 bool parse_pair(const char *s, char sep, double &a, double &b)
@@ -72,14 +76,41 @@ bool parse_pair(const char *s, char sep, double &a, double &b)
     return end && *end == '\0';
 }
 
-bool parse_args(int argc, char **argv, options &o)
+// --size metric: the largest bounding-sphere radius (metres) of an object that
+// stays whole in the view and beyond the sensor's minimum range from every
+// viewpoint; the camera looks at the object's centre, nearest at dist_lo_m.
+double max_radius_m(const options &o)
+{
+    const double half_h = 0.5 * o.cam.hfov_rad;
+    const double half_v = std::atan(std::tan(half_h) * double(o.cam.height_px) / double(o.cam.width_px));
+    const double d = o.ranges.dist_lo_m;
+    return std::min(d * std::sin(std::min(half_h, half_v)), d - o.cam.min_range_m);
+}
+
+// "" when an object of these dimensions (metres) fits, else why not.
+std::string too_large(const options &o, const double size_m[3])
+{
+    const double diag = std::sqrt(size_m[0] * size_m[0] + size_m[1] * size_m[1] + size_m[2] * size_m[2]);
+    if (!(size_m[0] > 0 && size_m[1] > 0 && size_m[2] > 0))
+        return "no catalogue dimensions for --size metric";
+    if (diag <= 2 * max_radius_m(o))
+        return "";
+    char why[160];
+    std::snprintf(why, sizeof why, "too large for --size metric: diagonal %.2f m > %.2f m (%.0fx%.0fx%.0f cm)", diag,
+                  2 * max_radius_m(o), 100 * size_m[0], 100 * size_m[1], 100 * size_m[2]);
+    return why;
+}
+
+// "" or why the options are refused.
+std::string parse_args(int argc, char **argv, options &o)
 {
     hdp_depth_camera_default(&o.cam);
+    bool object_size_given = false;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : nullptr;
         if (!v)
-            return false;
+            return a + " needs a value";
         double lo, hi;
         if (a == "--out") o.out = v;
         else if (a == "--views") o.views = uint32_t(std::atoi(v));
@@ -91,7 +122,9 @@ bool parse_args(int argc, char **argv, options &o)
         else if (a == "--up") o.z_up = std::string(v) == "z";
         else if (a == "--max-instances") o.max_instances = uint32_t(std::atoi(v));
         else if (a == "--min-instances") o.min_instances = uint32_t(std::atoi(v));
-        else if (a == "--object-size") o.object_size_m = std::atof(v);
+        else if (a == "--object-size") o.object_size_m = std::atof(v), object_size_given = true;
+        else if (a == "--size" && (std::string(v) == "normalised" || std::string(v) == "metric"))
+            o.metric = std::string(v) == "metric";
         else if (a == "--only") {
             std::istringstream in(v);
             for (std::string c; std::getline(in, c, ',');)
@@ -99,15 +132,34 @@ bool parse_args(int argc, char **argv, options &o)
         } else if (a == "--distance" && parse_pair(v, ':', lo, hi)) o.ranges.dist_lo_m = lo, o.ranges.dist_hi_m = hi;
         else if (a == "--elevation" && parse_pair(v, ':', lo, hi)) o.ranges.elev_lo_deg = lo, o.ranges.elev_hi_deg = hi;
         else if (a == "--resolution" && parse_pair(v, 'x', lo, hi)) o.cam.width_px = uint32_t(lo), o.cam.height_px = uint32_t(hi);
-        else return false;
+        else return "unknown option or bad value: " + a + " " + v;
         i++;
     }
     o.cam.seed = o.seed;
-    return o.views > 0 && o.object_size_m > 0 && hdp_depth_camera_check(&o.cam) == HDP_DEPTH_OK;
+    if (o.metric && object_size_given)
+        return "--object-size applies to --size normalised only (metric keeps each model's dimensions)";
+    if (o.views == 0 || !(o.object_size_m > 0))
+        return "--views and --object-size must be positive";
+    if (!(o.ranges.dist_lo_m > 0) || o.ranges.dist_hi_m < o.ranges.dist_lo_m)
+        return "--distance needs 0 < LO <= HI";
+    if (hdp_depth_camera_check(&o.cam) != HDP_DEPTH_OK)
+        return "bad camera (--resolution)";
+    if (o.metric && max_radius_m(o) <= 0)
+        return "--size metric: at the nearest --distance nothing fits the view beyond the sensor's minimum range";
+    return "";
+}
+
+std::string clean(std::string s)
+{
+    std::replace(s.begin(), s.end(), '\t', ' ');
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    return s;
 }
 
 // Catalogue models that the mapping keeps, in archive and catalogue order.
-std::string collect_catalog(const options &o, std::vector<instance> &out, std::vector<std::string> &skipped)
+// With --size metric, models too large for the view go to too_big ("what\twhy" rows).
+std::string collect_catalog(const options &o, std::vector<instance> &out, std::vector<std::string> &skipped,
+                            std::vector<std::string> &too_big)
 {
     class_map map;
     std::string err = read_class_map(o.classes_tsv, map);
@@ -130,8 +182,13 @@ std::string collect_catalog(const options &o, std::vector<instance> &out, std::v
         }
         for (const model_entry &m : models) {
             std::string cls = m.door_or_window ? "" : map.classify(m.name);
-            if (!cls.empty() && (o.only.empty() || o.only.count(cls)))
+            if (cls.empty() || !(o.only.empty() || o.only.count(cls)))
+                continue;
+            const std::string why = o.metric ? too_large(o, m.size_m) : "";
+            if (why.empty())
                 out.push_back(instance{cls, "", m, ""});
+            else
+                too_big.push_back(cls + ":" + clean(m.name) + "\t" + why);
         }
     }
     return "";
@@ -210,7 +267,15 @@ std::string load_instance_mesh(const options &o, const instance &in, mesh &m)
         if (err.empty() && !o.z_up)
             mesh_rotate(m, y_up_to_z_up);
         if (err.empty())
-            mesh_normalise(m, std::array<double, 3>{{0, 0, 0}}.data(), o.object_size_m);
+            mesh_normalise(m, std::array<double, 3>{{0, 0, 0}}.data(), o.metric ? 0.0 : o.object_size_m);
+        if (err.empty() && o.metric) { // user meshes: metres as they are
+            double lo[3], hi[3];
+            mesh_bounds(m, lo, hi);
+            const double size[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+            err = too_large(o, size);
+            if (!err.empty())
+                err = in.mesh_path + ": " + err;
+        }
         return err;
     }
     std::string text;
@@ -221,15 +286,8 @@ std::string load_instance_mesh(const options &o, const instance &in, mesh &m)
         return in.src.archive + ":" + in.src.model + ": " + err;
     mesh_rotate(m, in.src.rotation);
     mesh_rotate(m, y_up_to_z_up);
-    mesh_normalise(m, in.src.size_m, o.object_size_m);
+    mesh_normalise(m, in.src.size_m, o.metric ? 0.0 : o.object_size_m);
     return "";
-}
-
-std::string clean(std::string s)
-{
-    std::replace(s.begin(), s.end(), '\t', ' ');
-    std::replace(s.begin(), s.end(), '\n', ' ');
-    return s;
 }
 
 result build_instance(const options &o, const instance &in)
@@ -358,7 +416,16 @@ void write_params(const options &o)
     f << "parameter\tvalue\tmeaning\n"
       << "seed\t" << o.seed << "\tseeds viewpoints and sensor noise\n"
       << "views\t" << o.views << "\tviews rendered per instance\n"
-      << "object_size_m\t" << o.object_size_m << "\tlargest extent of every object after scale normalisation\n"
+      << "size\t" << (o.metric ? "metric" : "normalised")
+      << (o.metric ? "\tthe catalogue's width/depth/height in cm (user meshes: metres as they are)\n"
+                   : "\tevery object scaled uniformly to object_size_m\n");
+    if (o.metric)
+        f << "max_diagonal_m\t" << 2 * max_radius_m(o)
+          << "\tlarger objects are left out: their bounding sphere would leave the view or come nearer than the "
+             "minimum range at the nearest distance\n";
+    else
+        f << "object_size_m\t" << o.object_size_m << "\tlargest extent of every object after scale normalisation\n";
+    f
       << "distance_m\t" << o.ranges.dist_lo_m << ".." << o.ranges.dist_hi_m << "\tcamera to object centre\n"
       << "elevation_deg\t" << o.ranges.elev_lo_deg << ".." << o.ranges.elev_hi_deg << "\tcamera above the table plane\n"
       << "resolution_px\t" << c.width_px << "x" << c.height_px << "\tdepth image size\n"
@@ -378,20 +445,21 @@ void write_params(const options &o)
 int main(int argc, char **argv)
 {
     options o;
-    if (!parse_args(argc, argv, o)) {
+    std::string err = parse_args(argc, argv, o);
+    if (!err.empty()) {
+        std::fprintf(stderr, "hdp-dataset: %s\n", err.c_str());
         usage();
         return 2;
     }
     std::vector<instance> all;
-    std::vector<std::string> skipped;
-    std::string err = o.mesh_manifest.empty() ? collect_catalog(o, all, skipped) : collect_user(o, all);
+    std::vector<std::string> skipped, dropped;
+    err = o.mesh_manifest.empty() ? collect_catalog(o, all, skipped, dropped) : collect_user(o, all);
     if (!err.empty()) {
         std::fprintf(stderr, "hdp-dataset: %s\n", err.c_str());
         return 1;
     }
     for (const std::string &s : skipped)
         std::fprintf(stderr, "hdp-dataset: skipped %s\n", s.c_str());
-    std::vector<std::string> dropped;
     assign_ids(o, all, dropped);
     std::error_code ec;
     fs::create_directories(o.out, ec);

@@ -134,7 +134,7 @@ void mesh_normalise(mesh &m, const double size[3], double max_extent_m)
         s[a] = (size[a] > 0.0 && ext > 0.0) ? size[a] / ext : 1.0;
         largest = std::max(largest, ext * s[a]);
     }
-    double u = largest > 0.0 ? max_extent_m / largest : 1.0;
+    double u = largest > 0.0 && max_extent_m > 0.0 ? max_extent_m / largest : 1.0;
     const double base[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]};
     for (size_t i = 0; i < m.v.size(); i++) {
         size_t a = i % 3;

@@ -29,8 +29,9 @@ void mesh_rotate(mesh &m, const std::array<double, 9> &R);
 void mesh_bounds(const mesh &m, double lo[3], double hi[3]);
 
 // Scales each axis so the bounds measure size[3] (a zero entry keeps that
-// axis' extent), then uniformly so the largest extent is max_extent_m, and
-// moves the bounds' bottom centre to the origin (the object stands on z = 0).
+// axis' extent), then uniformly so the largest extent is max_extent_m (0:
+// no uniform scale, the sizes stay metric), and moves the bounds' bottom
+// centre to the origin (the object stands on z = 0).
 void mesh_normalise(mesh &m, const double size[3], double max_extent_m);
 
 #endif
