@@ -1,8 +1,11 @@
 /*
  * Table-top scene segmentation (PCL 1.13 behind a C interface): the table
  * plane is found by RANSAC (SACSegmentation, a plane perpendicular to z) and
- * removed, the rest is split into objects by Euclidean clustering, and each
- * object gets an oriented box standing on the table. World frame, metres.
+ * removed; the rest, downsampled first to a voxel grid, is split into objects
+ * by Euclidean clustering of the voxels, where neighbouring voxels whose
+ * vertical runs end at heights more than step_m apart are cut (two touching
+ * objects of different heights); each object gets an oriented box standing on
+ * the table. World frame, metres.
  * Planning-side code: it allocates (PCL) and runs outside any control loop.
  */
 #ifndef HDP_SCENE_H
@@ -21,6 +24,8 @@ typedef struct hdp_scene_params {
     double plane_tol_m;       /* RANSAC inlier distance to the table plane */
     double min_height_m;      /* points closer than this to the plane are table too */
     double cluster_tol_m;     /* Euclidean cluster tolerance */
+    double cell_m;            /* voxel edge: points above the table are clustered as voxels */
+    double step_m;            /* neighbours whose columns' tops differ by more are two objects */
     size_t min_cluster;       /* points of the smallest object */
     size_t max_cluster;       /* and of the largest */
     double viewpoint[3];      /* camera position: objects are seen from here */

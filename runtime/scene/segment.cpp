@@ -1,12 +1,11 @@
-// Table-plane removal (RANSAC) and Euclidean clustering with PCL 1.13.
+// Table-plane removal (RANSAC, PCL 1.13) and Euclidean clustering of the
+// points above it, downsampled first to a voxel grid.
 #include "hdp/scene.h"
 #include "hdp/workcell.h"
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/console/print.h>
 #include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -23,6 +22,8 @@ extern "C" void hdp_scene_params_default(hdp_scene_params *p)
     p->plane_tol_m = 0.008;
     p->min_height_m = 0.008;
     p->cluster_tol_m = 0.015;
+    p->cell_m = 0.005;
+    p->step_m = 0.025;
     p->min_cluster = 80;
     p->max_cluster = 100000;
     p->viewpoint[0] = HDP_WC_CAM_X;
@@ -34,6 +35,8 @@ namespace {
 
 const size_t PLANE_SAMPLE = 20000; // points the plane is fitted to
 const double STACKED_M = 0.03;     // clusters closer than this horizontally are one object
+const double PLANE_SHARE = 1.0 / 3; // the table holds at least this share of the points (an object's top is a plane too)
+const int RUN_GAP = 2;             // empty voxels a vertical run bridges
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
@@ -45,7 +48,7 @@ bool inside(const hdp_scene_params &p, const float *q)
     return true;
 }
 
-// The table plane z = c (normal along z within 10 degrees).
+// The table plane z = c (normal along z within 10 degrees), fitted to cloud.
 bool fit_plane(const hdp_scene_params &p, Cloud::Ptr cloud, pcl::ModelCoefficients &coef)
 {
     pcl::SACSegmentation<pcl::PointXYZ> seg;
@@ -59,7 +62,8 @@ bool fit_plane(const hdp_scene_params &p, Cloud::Ptr cloud, pcl::ModelCoefficien
     seg.setMaxIterations(200);
     seg.setInputCloud(cloud);
     seg.segment(inliers, coef);
-    return inliers.indices.size() >= 100 && coef.values.size() == 4 && std::fabs(coef.values[2]) > 0.5;
+    return inliers.indices.size() >= 100 && double(inliers.indices.size()) >= PLANE_SHARE * double(cloud->size()) &&
+           coef.values.size() == 4 && std::fabs(coef.values[2]) > 0.5;
 }
 
 // Extents of pts along the unit horizontal axis (ax, ay) through c: lo, hi.
@@ -122,29 +126,125 @@ void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_
 }
 
 // Clusters one above the other belong to one object (a glass's bowl and its
-// foot, split where the stem has too few points): merged when their
-// horizontal centres are closer than STACKED_M.
-void merge_stacked(const Cloud &pts, std::vector<pcl::PointIndices> &cl)
+// foot, a bottle's neck and body, cut apart by their steps in height): merged
+// when their horizontal centres are closer than STACKED_M.
+void merge_stacked(const Cloud &pts, std::vector<std::vector<int>> &cl)
 {
-    auto centre = [&](const pcl::PointIndices &c, double &x, double &y) {
-        x = y = 0;
-        for (int i : c.indices) {
-            x += pts[size_t(i)].x;
-            y += pts[size_t(i)].y;
+    std::vector<double> sx(cl.size(), 0), sy(cl.size(), 0); // sums of x and y
+    for (size_t k = 0; k < cl.size(); k++)
+        for (int i : cl[k]) {
+            sx[k] += pts[size_t(i)].x;
+            sy[k] += pts[size_t(i)].y;
         }
-        x /= double(c.indices.size());
-        y /= double(c.indices.size());
-    };
     for (size_t a = 0; a < cl.size(); a++)
         for (size_t b = cl.size(); b-- > a + 1;) {
-            double ax, ay, bx, by;
-            centre(cl[a], ax, ay);
-            centre(cl[b], bx, by);
-            if (std::hypot(ax - bx, ay - by) < STACKED_M) {
-                cl[a].indices.insert(cl[a].indices.end(), cl[b].indices.begin(), cl[b].indices.end());
+            double na = double(cl[a].size()), nb = double(cl[b].size());
+            if (std::hypot(sx[a] / na - sx[b] / nb, sy[a] / na - sy[b] / nb) < STACKED_M) {
+                cl[a].insert(cl[a].end(), cl[b].begin(), cl[b].end());
+                sx[a] += sx[b];
+                sy[a] += sy[b];
                 cl.erase(cl.begin() + long(b));
+                sx.erase(sx.begin() + long(b));
+                sy.erase(sy.begin() + long(b));
             }
         }
+}
+
+// The points above the table, downsampled first: a dense grid of voxels of
+// edge cell_m over the region of interest, heights above the table plane.
+struct voxels {
+    int nx, ny, nz;
+    std::vector<int> cell;      // [nx][ny][nz]: voxel index, -1 empty
+    std::vector<int> key;       // per voxel: its cell
+    std::vector<int> top;       // per voxel: the top of its vertical run (voxel rows)
+    std::vector<int> of_point;  // per point: its voxel
+};
+
+void voxelise(const hdp_scene_params &p, const Cloud &pts, const std::vector<float> &height, voxels &v)
+{
+    const double c = p.cell_m;
+    v.nx = int(std::ceil((p.roi_max[0] - p.roi_min[0]) / c)) + 1;
+    v.ny = int(std::ceil((p.roi_max[1] - p.roi_min[1]) / c)) + 1;
+    v.nz = int(std::ceil((p.roi_max[2] - p.roi_min[2]) / c)) + 1;
+    v.cell.assign(size_t(v.nx) * size_t(v.ny) * size_t(v.nz), -1);
+    v.key.clear();
+    v.of_point.resize(pts.size());
+    for (size_t i = 0; i < pts.size(); i++) {
+        int ix = std::clamp(int((pts[i].x - p.roi_min[0]) / c), 0, v.nx - 1);
+        int iy = std::clamp(int((pts[i].y - p.roi_min[1]) / c), 0, v.ny - 1);
+        int iz = std::clamp(int(height[i] / c), 0, v.nz - 1);
+        int &k = v.cell[(size_t(ix) * size_t(v.ny) + size_t(iy)) * size_t(v.nz) + size_t(iz)];
+        if (k < 0) {
+            k = int(v.key.size());
+            v.key.push_back(int((size_t(ix) * size_t(v.ny) + size_t(iy)) * size_t(v.nz) + size_t(iz)));
+        }
+        v.of_point[i] = k;
+    }
+    // Each voxel's run: the occupied voxels of its column, gaps of up to
+    // RUN_GAP empty voxels bridged (drop-outs); a wall's voxels share their
+    // run's top, a sloped surface's rise with it.
+    v.top.assign(v.key.size(), 0);
+    for (size_t col = 0; col < size_t(v.nx) * size_t(v.ny); col++) {
+        const int *z = &v.cell[col * size_t(v.nz)];
+        for (int lo = 0; lo < v.nz;) {
+            if (z[lo] < 0) {
+                lo++;
+                continue;
+            }
+            int hi = lo;
+            for (int k = lo + 1; k < v.nz && k <= hi + RUN_GAP + 1; k++)
+                if (z[k] >= 0)
+                    hi = k;
+            for (int k = lo; k <= hi; k++)
+                if (z[k] >= 0)
+                    v.top[size_t(z[k])] = hi;
+            lo = hi + 1;
+        }
+    }
+}
+
+int find(std::vector<int> &parent, int a)
+{
+    while (parent[size_t(a)] != a)
+        a = parent[size_t(a)] = parent[size_t(parent[size_t(a)])];
+    return a;
+}
+
+// Euclidean clustering of the voxels: two voxels whose centres are within
+// cluster_tol_m are one object, unless the tops of their runs differ by more
+// than step_m (two touching objects of different heights).
+std::vector<std::vector<int>> cluster(const hdp_scene_params &p, const voxels &v, size_t n_points)
+{
+    const int r = int(std::lround(p.cluster_tol_m / p.cell_m)), step = int(std::lround(p.step_m / p.cell_m));
+    std::vector<int> parent(v.key.size());
+    for (size_t i = 0; i < parent.size(); i++)
+        parent[i] = int(i);
+    for (size_t i = 0; i < v.key.size(); i++) {
+        const int iz = v.key[i] % v.nz, iy = (v.key[i] / v.nz) % v.ny, ix = v.key[i] / v.nz / v.ny;
+        for (int dx = 0; dx <= r; dx++)
+            for (int dy = -r; dy <= r; dy++)
+                for (int dz = -r; dz <= r; dz++) {
+                    if (dx * dx + dy * dy + dz * dz > r * r || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))))
+                        continue; // outside the ball, or the other half of it
+                    int jx = ix + dx, jy = iy + dy, jz = iz + dz;
+                    if (jx >= v.nx || jy < 0 || jy >= v.ny || jz < 0 || jz >= v.nz)
+                        continue;
+                    int j = v.cell[(size_t(jx) * size_t(v.ny) + size_t(jy)) * size_t(v.nz) + size_t(jz)];
+                    if (j >= 0 && std::abs(v.top[i] - v.top[size_t(j)]) <= step)
+                        parent[size_t(find(parent, int(i)))] = find(parent, j);
+                }
+    }
+    std::vector<int> label(v.key.size(), -1);
+    std::vector<std::vector<int>> out;
+    for (size_t i = 0; i < n_points; i++) {
+        int root = find(parent, v.of_point[i]);
+        if (label[size_t(root)] < 0) {
+            label[size_t(root)] = int(out.size());
+            out.emplace_back();
+        }
+        out[size_t(label[size_t(root)])].push_back(int(i));
+    }
+    return out;
 }
 
 } // namespace
@@ -170,30 +270,34 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
     const float a = coef.values[0], b = coef.values[1], c = coef.values[2], d = coef.values[3];
     const double plane_z = -d / c; // at the origin; the table is level within 10 degrees
     Cloud::Ptr above(new Cloud);
-    for (const auto &q : *roi)
-        if ((a * q.x + b * q.y + c * q.z + d) / c > p->min_height_m) // height above the plane
+    std::vector<float> height;
+    for (const auto &q : *roi) {
+        const float h = (a * q.x + b * q.y + c * q.z + d) / c; // height above the plane
+        if (h > p->min_height_m) {
             above->push_back(q);
+            height.push_back(h);
+        }
+    }
     if (table_z)
         *table_z = plane_z;
     if (above->empty())
         return HDP_RB_OK;
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(above);
-    std::vector<pcl::PointIndices> clusters;
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    ec.setClusterTolerance(p->cluster_tol_m);
-    ec.setMinClusterSize(int(p->min_cluster));
-    ec.setMaxClusterSize(int(p->max_cluster));
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(above);
-    ec.extract(clusters); // sorted, largest first
-    merge_stacked(*above, clusters);
+    voxels vox;
+    voxelise(*p, *above, height, vox);
+    std::vector<std::vector<int>> parts = cluster(*p, vox, above->size()), clusters;
+    auto larger = [](const std::vector<int> &x, const std::vector<int> &y) { return x.size() > y.size(); };
+    std::stable_sort(parts.begin(), parts.end(), larger);
+    merge_stacked(*above, parts);
+    for (auto &cl : parts)
+        if (cl.size() >= p->min_cluster && cl.size() <= p->max_cluster)
+            clusters.push_back(std::move(cl));
+    std::stable_sort(clusters.begin(), clusters.end(), larger);
     size_t written = 0;
     for (const auto &cl : clusters) {
         if (*n_objs >= cap)
             break;
         Cloud pts;
-        for (int i : cl.indices)
+        for (int i : cl)
             pts.push_back((*above)[size_t(i)]);
         hdp_scene_object &o = objs[(*n_objs)++];
         box(*p, pts, plane_z, o);

@@ -102,6 +102,30 @@ static void two_objects_on_a_table_are_found(void)
     CHECK(o[0].n + o[1].n < n - table_pts / 2);
 }
 
+/* A cube standing against a taller bottle: one cluster by distance alone; the
+ * step in height between their tops cuts it in two. */
+static void touching_objects_of_different_heights_are_separated(void)
+{
+    n = 0;
+    table(0.0);
+    cylinder(0.5, 0.0, 0.03, 0.15);
+    box(0.5, 0.06, 0.0, 0.06, 0.06, 0.06); /* its face at y = 0.03 touches the cylinder */
+    hdp_scene_params p;
+    hdp_scene_params_default(&p);
+    hdp_scene_object o[8];
+    int k = 0;
+    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == HDP_RB_OK);
+    CHECK_MSG(k == 2, "%d objects", k);
+    const hdp_scene_object *cyl = near(o, k, 0.5, 0.0), *bx = near(o, k, 0.5, 0.06);
+    CHECK(cyl && bx);
+    CHECK_MSG(fabs(cyl->half[2] * 2 - 0.15) < 0.01, "cylinder height %g", cyl->half[2] * 2);
+    CHECK_MSG(fabs(bx->half[2] * 2 - 0.06) < 0.01, "box height %g", bx->half[2] * 2);
+    size_t stray = 0; /* box points that are the cylinder's: only where they touch */
+    for (size_t j = bx->first; j < bx->first + bx->n; j++)
+        stray += out[3 * j + 2] > 0.065 || out[3 * j + 1] < 0.027;
+    CHECK_MSG(stray * 50 < bx->n, "%zu of %zu box points are the cylinder's", stray, bx->n);
+}
+
 static void points_outside_the_region_are_ignored(void)
 {
     n = 0;
@@ -146,6 +170,7 @@ static void capacity_keeps_the_largest(void)
 int main(void)
 {
     RUN(two_objects_on_a_table_are_found);
+    RUN(touching_objects_of_different_heights_are_separated);
     RUN(points_outside_the_region_are_ignored);
     RUN(no_table_is_reported);
     RUN(capacity_keeps_the_largest);
