@@ -1,10 +1,13 @@
-/* The depth camera: mj_ray per pixel for the true hit, the shared sensor model
- * (include/hdp/depth_sensor.h) for noise, quantisation and drop-outs, and PNG
- * pictures of the scene and of the depth image. mj_ray gives no surface
- * normal, so each pixel's normal comes from its neighbours' hit points. */
+/* The depth camera: Embree (or the reference, mj_ray and the meshes' BVH) per
+ * pixel for the true hit, the shared sensor model (include/hdp/depth_sensor.h)
+ * for noise, quantisation and drop-outs, and PNG pictures of the scene and of
+ * the depth image. A primitive's hit has no surface normal, so its pixel's
+ * normal comes from its neighbours' hit points. The rays are fixed: computed
+ * once. */
 #include "sim.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <stb/stb_image_write.h>
@@ -49,6 +52,7 @@ static void look_at(double R[9], double t[3])
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
 {
     memset(c, 0, sizeof *c);
+    c->threads = 2;
     hdp_depth_camera_default(&c->cam);
     c->cam.width_px = width_px;
     c->cam.height_px = height_px;
@@ -56,15 +60,24 @@ int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
         return -1;
     look_at(c->R, c->t);
     size_t n = (size_t)width_px * height_px;
+    c->cam_dir = malloc(3 * n * sizeof *c->cam_dir);
+    c->dir = malloc(3 * n * sizeof *c->dir);
     c->hit_dist = malloc(n * sizeof *c->hit_dist);
     c->hit_geom = malloc(n * sizeof *c->hit_geom);
     c->hit_normal = malloc(3 * n * sizeof *c->hit_normal);
     c->xyz = malloc(3 * n * sizeof *c->xyz);
     c->depth = malloc(n * sizeof *c->depth);
-    if (!c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth) {
+    if (!c->cam_dir || !c->dir || !c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth) {
         sim_camera_free(c);
         return -1;
     }
+    for (uint32_t v = 0; v < height_px; v++)
+        for (uint32_t u = 0; u < width_px; u++) {
+            double *cd = c->cam_dir + 3 * ((size_t)v * width_px + u), *dir = c->dir + 3 * ((size_t)v * width_px + u);
+            hdp_depth_ray(&c->cam, u, v, cd);
+            for (int i = 0; i < 3; i++)
+                dir[i] = c->R[3 * i] * cd[0] + c->R[3 * i + 1] * cd[1] + c->R[3 * i + 2] * cd[2];
+        }
     return 0;
 }
 
@@ -78,6 +91,8 @@ int sim_camera_bind(sim_camera *c, const mjModel *m)
 void sim_camera_free(sim_camera *c)
 {
     sim_mesh_rays_free(c->rays);
+    free(c->cam_dir);
+    free(c->dir);
     free(c->hit_normal);
     free(c->hit_dist);
     free(c->hit_geom);
@@ -86,11 +101,9 @@ void sim_camera_free(sim_camera *c)
     memset(c, 0, sizeof *c);
 }
 
-static void world_ray(const sim_camera *c, uint32_t u, uint32_t v, double cam_dir[3], double dir[3])
+static const double *pixel_dir(const sim_camera *c, int u, int v)
 {
-    hdp_depth_ray(&c->cam, u, v, cam_dir);
-    for (int i = 0; i < 3; i++)
-        dir[i] = c->R[3 * i] * cam_dir[0] + c->R[3 * i + 1] * cam_dir[1] + c->R[3 * i + 2] * cam_dir[2];
+    return c->dir + 3 * ((size_t)v * c->cam.width_px + (size_t)u);
 }
 
 static int hit_point(const sim_camera *c, int u, int v, double p[3])
@@ -98,8 +111,7 @@ static int hit_point(const sim_camera *c, int u, int v, double p[3])
     int w = (int)c->cam.width_px, h = (int)c->cam.height_px;
     if (u < 0 || v < 0 || u >= w || v >= h || c->hit_dist[v * w + u] <= 0)
         return 0;
-    double cd[3], dir[3];
-    world_ray(c, (uint32_t)u, (uint32_t)v, cd, dir);
+    const double *dir = pixel_dir(c, u, v);
     for (int i = 0; i < 3; i++)
         p[i] = c->t[i] + c->hit_dist[v * w + u] * dir[i];
     return 1;
@@ -132,41 +144,103 @@ static double incidence(const sim_camera *c, int u, int v, const double dir[3])
     return 1;
 }
 
-void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame)
+/* The reference: mj_ray for the work cell, the BVH for the object meshes. */
+static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
 {
-    uint32_t w = c->cam.width_px, h = c->cam.height_px;
     const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1}; /* not the object meshes */
-    for (uint32_t v = 0; v < h; v++)
-        for (uint32_t u = 0; u < w; u++) {
-            double cd[3], dir[3], normal[3] = {0, 0, 0};
-            int geom = -1;
-            size_t px = (size_t)v * w + u;
-            world_ray(c, u, v, cd, dir);
-            mjtNum dist = mj_ray(m, d, c->t, dir, groups, 1, -1, &geom);
-            if (c->rays)
-                sim_mesh_rays_cast(c->rays, m, d, c->t, dir, &dist, &geom, normal);
-            c->hit_dist[px] = (float)dist;
-            c->hit_geom[px] = geom;
-            for (int i = 0; i < 3; i++)
-                c->hit_normal[3 * px + i] = (float)normal[i];
-        }
-    c->n = 0;
-    for (uint32_t v = 0; v < h; v++)
+    size_t n = (size_t)c->cam.width_px * c->cam.height_px;
+    for (size_t px = 0; px < n; px++) {
+        double normal[3] = {0, 0, 0};
+        int geom = -1;
+        mjtNum dist = mj_ray(m, d, c->t, c->dir + 3 * px, groups, 1, -1, &geom);
+        if (c->rays)
+            sim_mesh_rays_cast(c->rays, m, d, c->t, c->dir + 3 * px, &dist, &geom, normal);
+        c->hit_dist[px] = (float)dist;
+        c->hit_geom[px] = geom;
+        for (int i = 0; i < 3; i++)
+            c->hit_normal[3 * px + i] = (float)normal[i];
+    }
+}
+
+/* One share of a render: rows [v0, v1) of camera c, cast or measured. */
+typedef struct band {
+    sim_camera *c;
+    const mjData *d;
+    uint64_t frame;
+    uint32_t v0, v1;
+    size_t n; /* returns, written from pixel v0 * w on */
+} band;
+
+static void *cast_band(void *arg)
+{
+    band *b = arg;
+    size_t w = b->c->cam.width_px, first = b->v0 * w, n = (b->v1 - b->v0) * w;
+    sim_mesh_rays_cast_all(b->c->rays, b->c->t, b->c->dir + 3 * first, n, b->c->hit_dist + first,
+                           b->c->hit_geom + first, b->c->hit_normal + 3 * first);
+    return NULL;
+}
+
+static void *measure_band(void *arg)
+{
+    band *b = arg;
+    sim_camera *c = b->c;
+    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    float *xyz = c->xyz + 3 * (size_t)b->v0 * w;
+    b->n = 0;
+    for (uint32_t v = b->v0; v < b->v1; v++)
         for (uint32_t u = 0; u < w; u++) {
             size_t px = (size_t)v * w + u;
             c->depth[px] = 0;
             if (c->hit_dist[px] <= 0)
                 continue;
-            double cd[3], dir[3], z;
-            world_ray(c, u, v, cd, dir);
-            double cos_inc = incidence(c, (int)u, (int)v, dir);
-            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, frame * w * h + px, &z))
+            const double *cd = c->cam_dir + 3 * px, *dir = c->dir + 3 * px;
+            double z, cos_inc = incidence(c, (int)u, (int)v, dir);
+            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, b->frame * w * h + px, &z))
                 continue;
             c->depth[px] = (float)z;
             for (int i = 0; i < 3; i++) /* along the ray to depth z */
-                c->xyz[3 * c->n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
-            c->n++;
+                xyz[3 * b->n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
+            b->n++;
         }
+    return NULL;
+}
+
+/* fn over the camera's rows in c->threads bands, the first on this thread. */
+static void run_bands(sim_camera *c, band *b, int k, void *(*fn)(void *))
+{
+    pthread_t th[SIM_CAMERA_MAX_THREADS];
+    int started[SIM_CAMERA_MAX_THREADS] = {0};
+    for (int i = 1; i < k; i++)
+        started[i] = pthread_create(&th[i], NULL, fn, &b[i]) == 0;
+    fn(&b[0]);
+    for (int i = 1; i < k; i++) {
+        if (started[i])
+            pthread_join(th[i], NULL);
+        else
+            fn(&b[i]); /* no thread: done here */
+    }
+    (void)c;
+}
+
+void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame)
+{
+    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    int k = c->threads < 1 ? 1 : c->threads > SIM_CAMERA_MAX_THREADS ? SIM_CAMERA_MAX_THREADS : c->threads;
+    band b[SIM_CAMERA_MAX_THREADS];
+    for (int i = 0; i < k; i++)
+        b[i] = (band){c, d, frame, (uint32_t)((uint64_t)h * i / k), (uint32_t)((uint64_t)h * (i + 1) / k), 0};
+    if (c->cast == SIM_CAST_EMBREE && c->rays) {
+        sim_mesh_rays_update(c->rays, d);
+        run_bands(c, b, k, cast_band);
+    } else {
+        cast_reference(c, m, d);
+    }
+    run_bands(c, b, k, measure_band); /* after every cast: a pixel's normal needs its neighbours */
+    c->n = b[0].n;
+    for (int i = 1; i < k; i++) { /* the bands' returns, in pixel order */
+        memmove(c->xyz + 3 * c->n, c->xyz + 3 * (size_t)b[i].v0 * w, 3 * b[i].n * sizeof *c->xyz);
+        c->n += b[i].n;
+    }
 }
 
 int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,
@@ -182,9 +256,7 @@ int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scen
     for (int v = 0; v < h; v++)
         for (int u = 0; u < w; u++) {
             int px = v * w + u, g = c->hit_geom[px];
-            double cd[3], dir[3];
-            world_ray(c, (uint32_t)u, (uint32_t)v, cd, dir);
-            double shade = g >= 0 && c->hit_dist[px] > 0 ? 0.25 + 0.75 * incidence(c, u, v, dir) : 0;
+            double shade = g >= 0 && c->hit_dist[px] > 0 ? 0.25 + 0.75 * incidence(c, u, v, pixel_dir(c, u, v)) : 0;
             for (int k = 0; k < 3; k++)
                 rgb[3 * px + k] = g >= 0 ? (unsigned char)(255 * shade * m->geom_rgba[4 * g + k])
                                          : (unsigned char)(k == 2 ? 230 : 200);

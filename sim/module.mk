@@ -4,7 +4,7 @@
 SIM_SRCS   := sim/mjcf.c sim/world.c sim/drives.c sim/camera.c sim/mesh_rays.cpp
 SIM_LIB    := $(BUILD)/sim/libhdp_sim.a
 SIM_SENSOR := $(BUILD)/libhdp/sensor/depth_sensor.o
-SIM_LIBS   := -lmujoco -lstb -ltinyobjloader -lpthread -lm
+SIM_LIBS   := -lmujoco -lembree3 -lstb -ltinyobjloader -lpthread -lm
 SIM_MESHES := $(BUILD)/sim/meshes/inventory.tsv
 FURNITURE  ?= /usr/share/sweethome3d/furniture
 

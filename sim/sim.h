@@ -87,18 +87,29 @@ int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
 int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out);
 int sim_drives_any_fault(const sim_drives *dr);
 
-/* ---- ray casts against the object meshes (sim/mesh_rays.cpp) ---- */
+/* ---- ray casts (sim/mesh_rays.cpp): Embree over every geom the camera sees,
+ * and the reference it replaced, mj_ray plus a BVH per object mesh ---- */
 #define SIM_MESH_GROUP 3 /* geom group of the object meshes: mj_ray skips them */
 typedef struct sim_mesh_rays sim_mesh_rays;
+/* NULL when out of memory, Embree fails or a visible geom is a height field. */
 sim_mesh_rays *sim_mesh_rays_create(const mjModel *m);
 void sim_mesh_rays_free(sim_mesh_rays *r);
+/* The reference's mesh part, after mj_ray: updates *dist, *geom, normal when a mesh is nearer. */
 void sim_mesh_rays_cast(const sim_mesh_rays *r, const mjModel *m, const mjData *d, const double origin[3],
                         const double dir[3], double *dist, int *geom, double normal[3]);
+/* Embree: moves the scene to the poses of d (kept until the next update), then
+ * casts n rays from origin along unit dirs[n][3]: dist (m, <= 0 none), geom
+ * (-1 none), world normal of mesh hits (0 0 0 for primitives). */
+void sim_mesh_rays_update(sim_mesh_rays *r, const mjData *d);
+void sim_mesh_rays_cast_all(const sim_mesh_rays *r, const double origin[3], const double *dirs, size_t n,
+                            float *dist, int *geom, float *normal);
 
-/* ---- depth camera: mj_ray for the work cell, the BVH for object meshes ---- */
+/* ---- depth camera ---- */
+typedef enum sim_cast { SIM_CAST_EMBREE = 0, SIM_CAST_REFERENCE = 1 } sim_cast;
 typedef struct sim_camera {
     hdp_depth_camera cam;
     double R[9], t[3];        /* camera to world (camera x right, y down, z forward) */
+    double *cam_dir, *dir;    /* [h][w][3] each pixel's ray, in the camera and the world frame */
     float *hit_dist;          /* [h][w] metres along each ray, <= 0: no hit */
     float *hit_normal;        /* [h][w][3] world-frame normal of mesh hits; 0 0 0: from the neighbours */
     int *hit_geom;            /* [h][w] */
@@ -106,13 +117,17 @@ typedef struct sim_camera {
     float *depth;             /* [h][w] measured depth (m), 0: no return */
     size_t n;                 /* returns in xyz */
     sim_mesh_rays *rays;
+    sim_cast cast;            /* SIM_CAST_EMBREE unless set after init */
+    int threads;              /* rows are cast and measured in this many bands at once (2 after init) */
 } sim_camera;
+#define SIM_CAMERA_MAX_THREADS 8
 
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);
 /* Builds the mesh ray caster of model m (once per model). */
 int sim_camera_bind(sim_camera *c, const mjModel *m);
 void sim_camera_free(sim_camera *c);
-/* Casts every pixel in the data d (kinematics done) and applies the sensor model. */
+/* Casts every pixel in the data d (kinematics done) and applies the sensor
+ * model; the same returns with either cast up to float rounding. */
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame);
 /* A Lambert-shaded picture and a depth picture of the last render (PNG). */
 int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,
