@@ -23,7 +23,7 @@ extern "C" void hdp_scene_params_default(hdp_scene_params *p)
     p->min_height_m = 0.008;
     p->cluster_tol_m = 0.015;
     p->cell_m = 0.005;
-    p->step_m = 0.025;
+    p->step_m = 0.005;
     p->min_cluster = 80;
     p->max_cluster = 100000;
     p->viewpoint[0] = HDP_WC_CAM_X;
