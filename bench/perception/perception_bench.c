@@ -13,7 +13,9 @@
  *     list's published_us. One instance of each category is taught first,
  *     three views, through hdp_scene as the demo does.
  * Writes the figures as JSON to OUT (keys in docs/robot.md).
- *   perception_bench SCENE_BIN INVENTORY OUT [SCENES] */
+ * CPU time of the product's part: the scene process's and the recognizer's
+ * threads over that interval (/proc/PID/task/TID/schedstat).
+ *   perception_bench SCENE_BIN INVENTORY RECOGNIZER_PID OUT [SCENES] */
 #define _GNU_SOURCE
 #include <lcm/lcm.h>
 #include <math.h>
@@ -21,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -328,6 +331,31 @@ static pid_t fresh_scene(const char *bin, pid_t old)
     return -1;
 }
 
+/* CPU time of every thread of process pid (the first field of each
+ * /proc/PID/task/TID/schedstat), nanoseconds; -1 when unreadable. */
+static double proc_cpu_ns(pid_t pid)
+{
+    char path[64];
+    snprintf(path, sizeof path, "/proc/%d/task", (int)pid);
+    DIR *d = opendir(path);
+    if (!d)
+        return -1;
+    double sum = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        char f[sizeof path + sizeof e->d_name + 16];
+        unsigned long long ns;
+        snprintf(f, sizeof f, "%s/%s/schedstat", path, e->d_name);
+        FILE *in = e->d_name[0] != '.' ? fopen(f, "r") : NULL;
+        if (in && fscanf(in, "%llu", &ns) == 1)
+            sum += (double)ns;
+        if (in)
+            fclose(in);
+    }
+    closedir(d);
+    return sum;
+}
+
 static const hdpmsg_robot_object_t *object_near(double x, double y)
 {
     const hdpmsg_robot_object_t *best = NULL;
@@ -369,11 +397,12 @@ static int teach(int i, int32_t *seq)
 
 int main(int argc, char **argv)
 {
-    if (argc < 4) {
-        fprintf(stderr, "usage: %s SCENE_BIN INVENTORY OUT [SCENES]\n", argv[0]);
+    if (argc < 5) {
+        fprintf(stderr, "usage: %s SCENE_BIN INVENTORY RECOGNIZER_PID OUT [SCENES]\n", argv[0]);
         return 2;
     }
-    int nscenes = argc > 4 ? atoi(argv[4]) : 20, ninv = 0;
+    pid_t rec_pid = (pid_t)atoi(argv[3]);
+    int nscenes = argc > 5 ? atoi(argv[5]) : 20, ninv = 0;
     if (nscenes < 1 || nscenes > MAX_SCENES) {
         fprintf(stderr, "perception_bench: SCENES must be 1..%d\n", MAX_SCENES);
         return 2;
@@ -413,7 +442,7 @@ int main(int argc, char **argv)
         }
 
     static render_stats rs;
-    static double seg_ms[MAX_SCENES], lat_frame[MAX_SCENES], lat_obj[MAX_SAMPLES];
+    static double seg_ms[MAX_SCENES], lat_frame[MAX_SCENES], lat_obj[MAX_SAMPLES], cpu_frame[MAX_SCENES];
     int found = 0, extra = 0, placed_n = 0, pair_found = 0, nlat_obj = 0, nlat_frame = 0, asked = 0, right = 0;
     int unanswered = 0;
     for (int s = 0; s < nscenes; s++) {
@@ -444,12 +473,14 @@ int main(int argc, char **argv)
         placed_n += sc.n;
 
         int64_t t_pub; /* the last render, published */
+        double cpu0 = proc_cpu_ns(scene_pid) + proc_cpu_ns(rec_pid);
         int32_t f = publish_cloud(&cam, &t_pub);
         if (wait_list(f, 0, 20) != 0 || L.list->frame != f) {
             unanswered++;
             continue;
         }
         double ms = (double)(L.list->published_us - t_pub) / 1e3;
+        cpu_frame[nlat_frame] = (proc_cpu_ns(scene_pid) + proc_cpu_ns(rec_pid) - cpu0) / 1e6;
         lat_frame[nlat_frame++] = ms;
         for (int i = 0; i < sc.n; i++) {
             const hdpmsg_robot_object_t *ob = object_near(sc.p[i].x, sc.p[i].y);
@@ -459,12 +490,12 @@ int main(int argc, char **argv)
             asked++;
             right += !strcmp(ob->label, W.obj[sc.p[i].obj].label);
         }
-        fprintf(stderr, "scene %d: %d objects, %d segments, render %.1f ms (reference %.1f), frame to labels %.1f ms\n",
-                s + 1, sc.n, k, rs.wall2[s], rs.wall_ref[s], ms);
+        fprintf(stderr, "scene %d: %d objects, %d segments, render %.1f ms (reference %.1f), frame to labels %.1f ms "
+                "(CPU %.1f ms)\n", s + 1, sc.n, k, rs.wall2[s], rs.wall_ref[s], ms, cpu_frame[nlat_frame - 1]);
     }
     stop_scene(scene_pid);
 
-    FILE *out = fopen(argv[3], "w");
+    FILE *out = fopen(argv[4], "w");
     if (!out)
         return 1;
     double same_px = rs.same_pixels / nscenes, same_ret = rs.same_returns / nscenes;
@@ -473,6 +504,8 @@ int main(int argc, char **argv)
     fprintf(out, " \"perception_median_ms\": %.1f,\n", quantile(lat_obj, nlat_obj, 0.5));
     fprintf(out, " \"perception_max_ms\": %.1f,\n", quantile(lat_frame, nlat_frame, 1.0));
     fprintf(out, " \"perception_samples\": %d,\n", nlat_obj);
+    fprintf(out, " \"perception_cpu_median_ms\": %.1f,\n", quantile(cpu_frame, nlat_frame, 0.5));
+    fprintf(out, " \"perception_cpu_max_ms\": %.1f,\n", quantile(cpu_frame, nlat_frame, 1.0));
     fprintf(out, " \"perception_frames\": %d,\n", nlat_frame);
     fprintf(out, " \"perception_frames_unanswered\": %d,\n", unanswered);
     fprintf(out, " \"perception_asks_right_rate\": %.3f,\n", asked ? (double)right / asked : 0);

@@ -49,7 +49,22 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
     (void)rb;
     (void)ch;
     scene_proc *p = user;
-    if (r->client_id != p->client_id || r->request_id != p->request_id)
+    if (r->client_id != p->client_id)
+        return;
+    for (int i = 0; i < p->ntracks; i++) { /* an ask of recognise_new */
+        scene_track *t = &p->tracks[i];
+        if (t->pending != r->request_id)
+            continue;
+        t->pending = 0;
+        p->pending--;
+        if (r->status == HDPMSG_RESULT_T_STATUS_OK) {
+            snprintf(t->label, sizeof t->label, "%.31s", (const char *)r->label);
+            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
+            t->score = r->n_ranked > 0 ? r->scores[0] : 0;
+            p->asked++;
+        }
+    }
+    if (r->request_id != p->request_id)
         return;
     p->have_result = 1;
     p->result_status = r->status;
@@ -57,9 +72,9 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
     p->result_score = r->n_ranked > 0 ? r->scores[0] : 0;
 }
 
-/* Sends the track's cloud (in the camera frame) as op with label, waits for the
- * answer; returns 1 when it came back OK. */
-static int ask_recognizer(scene_proc *p, const scene_track *t, int8_t op, const char *label)
+/* Publishes the track's cloud (in the camera frame) as op with label; returns
+ * the request id, 0 when it could not be sent. */
+static int64_t send_request(scene_proc *p, const scene_track *t, int8_t op, const char *label)
 {
     memset(&request, 0, sizeof request);
     request.header.utime = wall_us();
@@ -76,13 +91,29 @@ static int ask_recognizer(scene_proc *p, const scene_track *t, int8_t op, const 
             request.view.xyz[i][a] = (float)(p->cam_R[a] * d[0] + p->cam_R[3 + a] * d[1] + p->cam_R[6 + a] * d[2]);
     }
     p->have_result = 0;
-    if (hdpmsg_request_cloud_t_publish(p->lcm_rec, "HDP_REQUEST_CLOUD", &request) != 0)
-        return 0;
+    return hdpmsg_request_cloud_t_publish(p->lcm_rec, "HDP_REQUEST_CLOUD", &request) == 0 ? p->request_id : 0;
+}
+
+/* Handles the recognizer's answers until done(p) or the timeout. */
+static void wait_results(scene_proc *p, int (*done)(const scene_proc *))
+{
     double waited = 0;
-    while (!p->have_result && !p->stop && waited < p->cfg.result_timeout_s) {
+    while (!done(p) && !p->stop && waited < p->cfg.result_timeout_s) {
         lcm_handle_timeout(p->lcm_rec, 100);
         waited += 0.1; /* an upper bound: each call waits at most 100 ms */
     }
+}
+
+static int have_result(const scene_proc *p) { return p->have_result; }
+static int none_pending(const scene_proc *p) { return p->pending == 0; }
+
+/* Sends the track's cloud as op with label, waits for the answer; returns 1
+ * when it came back OK. */
+static int ask_recognizer(scene_proc *p, const scene_track *t, int8_t op, const char *label)
+{
+    if (!send_request(p, t, op, label))
+        return 0;
+    wait_results(p, have_result);
     return p->have_result && p->result_status == HDPMSG_RESULT_T_STATUS_OK;
 }
 
@@ -145,19 +176,23 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
     p->ntracks = w;
 }
 
+/* Every new object's cloud to the recognizer at once, then the answers (it
+ * works through them in turn; no round trip waits for the one before). */
 static void recognise_new(scene_proc *p)
 {
+    p->pending = 0;
     for (int i = 0; i < p->ntracks && !p->stop; i++) {
         scene_track *t = &p->tracks[i];
+        t->pending = 0;
         if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE || !t->matched)
             continue;
-        if (ask_recognizer(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) {
-            snprintf(t->label, sizeof t->label, "%s", p->result_label);
-            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
-            t->score = p->result_score;
-            p->asked++;
-        }
+        if ((t->pending = send_request(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) != 0)
+            p->pending++;
     }
+    wait_results(p, none_pending); /* an unanswered ask is asked again with the next frame */
+    for (int i = 0; i < p->ntracks; i++)
+        p->tracks[i].pending = 0;
+    p->pending = 0;
 }
 
 static void publish_objects(scene_proc *p)

@@ -21,6 +21,7 @@ typedef struct scene_track {
     double score;
     int matched;              /* seen in the current frame */
     int hidden_frames;        /* frames in a row it was not seen (occluded by the arm, say) */
+    int64_t pending;          /* the request id of its ask in flight, 0: none */
     uint32_t n;               /* points in xyz (world frame) */
     float xyz[SCENE_MAX_POINTS][3];
 } scene_track;
@@ -43,6 +44,7 @@ typedef struct scene_proc {
     int64_t utime, capture_us, client_id, request_id;
     double cam_R[9], cam_t[3];
     int have_result;          /* the answer to request_id has arrived */
+    int pending;              /* asks in flight */
     int8_t result_status;
     char result_label[SCENE_LABEL_MAX];
     double result_score;

@@ -66,13 +66,43 @@ bool fit_plane(const hdp_scene_params &p, Cloud::Ptr cloud, pcl::ModelCoefficien
            coef.values.size() == 4 && std::fabs(coef.values[2]) > 0.5;
 }
 
-// Extents of pts along the unit horizontal axis (ax, ay) through c: lo, hi.
-void extent(const Cloud &pts, const double c[3], double ax, double ay, double &lo, double &hi)
+// The convex hull of pts in the horizontal plane (Andrew's monotone chain):
+// extents along any horizontal axis are the hull's.
+std::vector<Eigen::Vector2d> hull(const Cloud &pts)
+{
+    std::vector<Eigen::Vector2d> q(pts.size()), h(2 * pts.size() + 1);
+    for (size_t i = 0; i < pts.size(); i++)
+        q[i] = Eigen::Vector2d(pts[i].x, pts[i].y);
+    std::sort(q.begin(), q.end(), [](const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+        return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+    });
+    auto turn = [](const Eigen::Vector2d &o, const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+        return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+    };
+    size_t k = 0;
+    for (size_t i = 0; i < q.size(); i++) { // lower chain
+        while (k >= 2 && turn(h[k - 2], h[k - 1], q[i]) <= 0)
+            k--;
+        h[k++] = q[i];
+    }
+    for (size_t i = q.size() - 1, lo = k + 1; i-- > 0;) { // upper chain
+        while (k >= lo && turn(h[k - 2], h[k - 1], q[i]) <= 0)
+            k--;
+        h[k++] = q[i];
+    }
+    h.resize(q.size() < 3 ? q.size() : k - 1);
+    if (q.size() < 3)
+        std::copy(q.begin(), q.end(), h.begin());
+    return h;
+}
+
+// Extents of the points along the unit horizontal axis (ax, ay) through c: lo, hi.
+void extent(const std::vector<Eigen::Vector2d> &pts, const double c[3], double ax, double ay, double &lo, double &hi)
 {
     lo = 1e9;
     hi = -1e9;
     for (const auto &q : pts) {
-        double u = (q.x - c[0]) * ax + (q.y - c[1]) * ay;
+        double u = (q.x() - c[0]) * ax + (q.y() - c[1]) * ay;
         lo = std::min(lo, u);
         hi = std::max(hi, u);
     }
@@ -94,11 +124,12 @@ void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_
     }
     for (double &v : c)
         v /= double(pts.size());
+    const std::vector<Eigen::Vector2d> outline = hull(pts);
     double yaw = 0, lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0, best = 1e18;
     for (int k = 0; k < 90; k += 2) {
         double a = k * M_PI / 180, l1, h1, l2, h2;
-        extent(pts, c, std::cos(a), std::sin(a), l1, h1);
-        extent(pts, c, -std::sin(a), std::cos(a), l2, h2);
+        extent(outline, c, std::cos(a), std::sin(a), l1, h1);
+        extent(outline, c, -std::sin(a), std::cos(a), l2, h2);
         if ((h1 - l1) * (h2 - l2) < best) {
             best = (h1 - l1) * (h2 - l2);
             bool first_major = h1 - l1 >= h2 - l2; // the major axis first
@@ -112,8 +143,8 @@ void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_
     double ux = c[0] - p.viewpoint[0], uy = c[1] - p.viewpoint[1], un = std::hypot(ux, uy), ulo, uhi, wlo, whi;
     ux /= un;
     uy /= un;
-    extent(pts, c, ux, uy, ulo, uhi);
-    extent(pts, c, -uy, ux, wlo, whi);
+    extent(outline, c, ux, uy, ulo, uhi);
+    extent(outline, c, -uy, ux, wlo, whi);
     double depth = std::max(uhi - ulo, whi - wlo), mu = ulo + depth / 2, mw = (wlo + whi) / 2;
     std::memcpy(o.centroid, c, sizeof c);
     o.center[0] = c[0] + mu * ux - mw * uy;
