@@ -176,12 +176,13 @@ static void time_render(sim_camera *c, int threads, int frame, double *wall, dou
     *cpu = 1e3 * (clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
 }
 
-/* Pixels with the same geom and distance within 0.1 mm; returns in both. */
+/* Pixels with the same hit within 0.1 mm (or both none; the geom may differ
+ * where two faces coincide); returns equal in both. */
 static void compare(const sim_camera *a, const sim_camera *b, double *same_px, double *same_ret)
 {
     size_t n = (size_t)a->cam.width_px * a->cam.height_px, px = 0, ret = 0, either = 0;
     for (size_t i = 0; i < n; i++) {
-        px += a->hit_geom[i] == b->hit_geom[i] && fabsf(a->hit_dist[i] - b->hit_dist[i]) < 1e-4f;
+        px += (a->hit_geom[i] >= 0) == (b->hit_geom[i] >= 0) && fabsf(a->hit_dist[i] - b->hit_dist[i]) < 1e-4f;
         ret += a->depth[i] > 0 && b->depth[i] > 0 && a->depth[i] == b->depth[i];
         either += a->depth[i] > 0 || b->depth[i] > 0;
     }

@@ -196,7 +196,7 @@ void voxelise(const hdp_scene_params &p, const Cloud &pts, const std::vector<flo
     const double c = p.cell_m;
     v.nx = int(std::ceil((p.roi_max[0] - p.roi_min[0]) / c)) + 1;
     v.ny = int(std::ceil((p.roi_max[1] - p.roi_min[1]) / c)) + 1;
-    v.nz = int(std::ceil((p.roi_max[2] - p.roi_min[2]) / c)) + 1;
+    v.nz = int(std::ceil(double(*std::max_element(height.begin(), height.end())) / c)) + 1; // up to the highest point
     v.cell.assign(size_t(v.nx) * size_t(v.ny) * size_t(v.nz), -1);
     v.key.clear();
     v.of_point.resize(pts.size());
@@ -289,6 +289,7 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
     *n_objs = 0;
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); // the library never prints
     Cloud::Ptr roi(new Cloud), sample(new Cloud);
+    roi->reserve(n);
     for (size_t i = 0; i < n; i++)
         if (inside(*p, xyz + 3 * i))
             roi->push_back(pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));

@@ -266,6 +266,48 @@ static void camera_sees_the_object_on_the_table(void)
     sim_camera_free(&cam);
 }
 
+/* Embree (the camera's default, 2 bands) and the reference it replaced
+ * (mj_ray + the meshes' BVH) see the same: objects, the arm in view, the bin. */
+static void embree_and_reference_casts_agree(void)
+{
+    static sim_camera a, b;
+    CHECK(sim_camera_init(&a, 320, 240) == 0 && sim_camera_bind(&a, W.m) == 0);
+    CHECK(sim_camera_init(&b, 320, 240) == 0 && sim_camera_bind(&b, W.m) == 0);
+    b.cast = SIM_CAST_REFERENCE;
+    b.threads = 1;
+    for (int i = 0; i < W.nobj; i++)
+        sim_world_place(&W, i, 0.42 + 0.13 * (i % 3), -0.24 + 0.06 * i, 0.7 * i);
+    const double reach[6] = {0.3, -1.2, 1.4, -1.8, -1.57, 0}; /* the arm over the table */
+    for (int j = 0; j < 6; j++)
+        W.d->qpos[W.qadr[j]] = reach[j];
+    mj_forward(W.m, W.d);
+    sim_camera_render(&a, W.m, W.d, 3);
+    sim_camera_render(&b, W.m, W.d, 3);
+    size_t n = 320 * 240, same = 0, both[64] = {0}, ref_px[64] = {0};
+    for (size_t k = 0; k < n; k++) {
+        /* the same hit within 0.1 mm; the geom may differ where two faces
+         * coincide (the bin's floor on the table top) */
+        int ok = (a.hit_geom[k] >= 0) == (b.hit_geom[k] >= 0) && fabsf(a.hit_dist[k] - b.hit_dist[k]) < 1e-4f;
+        same += ok;
+        if (b.hit_geom[k] >= 0 && b.hit_geom[k] < 64) {
+            ref_px[b.hit_geom[k]]++;
+            both[b.hit_geom[k]] += ok;
+        }
+    }
+    CHECK_MSG(same * 1000 >= n * 995, "%zu of %zu pixels agree", same, n);
+    size_t geoms = 0;
+    for (int g = 0; g < 64; g++) {
+        CHECK_MSG(both[g] * 100 >= ref_px[g] * 95, "geom %d: %zu of %zu pixels agree", g, both[g], ref_px[g]);
+        geoms += ref_px[g] > 0;
+    }
+    CHECK_MSG(geoms >= (size_t)W.nobj + 3, "%zu geoms seen", geoms);
+    CHECK_MSG(a.n > n / 2 && (a.n > b.n ? a.n - b.n : b.n - a.n) * 1000 < b.n, "%zu vs %zu returns", a.n, b.n);
+    for (int i = 0; i < W.nobj; i++)
+        sim_world_park(&W, i);
+    sim_camera_free(&a);
+    sim_camera_free(&b);
+}
+
 int main(int argc, char **argv)
 {
     const char *inventory = argc > 1 ? argv[1] : "build/sim/meshes/inventory.tsv";
@@ -281,6 +323,7 @@ int main(int argc, char **argv)
     RUN(grasp_lift_and_release);
     RUN(drives_latch_on_sync_and_hold_on_watchdog);
     RUN(camera_sees_the_object_on_the_table);
+    RUN(embree_and_reference_casts_agree);
     sim_world_free(&W);
     CHECK_EXIT();
 }
