@@ -474,14 +474,15 @@ int main(int argc, char **argv)
         placed_n += sc.n;
 
         int64_t t_pub; /* the last render, published */
-        double cpu0 = proc_cpu_ns(scene_pid) + proc_cpu_ns(rec_pid);
+        double cpu_s0 = proc_cpu_ns(scene_pid), cpu_r0 = proc_cpu_ns(rec_pid);
         int32_t f = publish_cloud(&cam, &t_pub);
         if (wait_list(f, 0, 20) != 0 || L.list->frame != f) {
             unanswered++;
             continue;
         }
         double ms = (double)(L.list->published_us - t_pub) / 1e3;
-        cpu_frame[nlat_frame] = (proc_cpu_ns(scene_pid) + proc_cpu_ns(rec_pid) - cpu0) / 1e6;
+        double cpu_s = (proc_cpu_ns(scene_pid) - cpu_s0) / 1e6, cpu_r = (proc_cpu_ns(rec_pid) - cpu_r0) / 1e6;
+        cpu_frame[nlat_frame] = cpu_s + cpu_r;
         lat_frame[nlat_frame++] = ms;
         for (int i = 0; i < sc.n; i++) {
             const hdpmsg_robot_object_t *ob = object_near(sc.p[i].x, sc.p[i].y);
@@ -492,7 +493,7 @@ int main(int argc, char **argv)
             right += !strcmp(ob->label, W.obj[sc.p[i].obj].label);
         }
         fprintf(stderr, "scene %d: %d objects, %d segments, render %.1f ms (reference %.1f), frame to labels %.1f ms "
-                "(CPU %.1f ms)\n", s + 1, sc.n, k, rs.wall2[s], rs.wall_ref[s], ms, cpu_frame[nlat_frame - 1]);
+                "(CPU: scene %.1f ms, recognizer %.1f ms)\n", s + 1, sc.n, k, rs.wall2[s], rs.wall_ref[s], ms, cpu_s, cpu_r);
     }
     stop_scene(scene_pid);
 
