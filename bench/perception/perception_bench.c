@@ -164,7 +164,7 @@ static void make_scene(scene *s, const int *skip, int nskip)
 typedef struct render_stats {
     double wall2[MAX_SCENES], cpu2[MAX_SCENES], wall1[MAX_SCENES], cpu1[MAX_SCENES];
     double wall_ref[MAX_SCENES], cpu_ref[MAX_SCENES];
-    double same_pixels, same_returns;
+    double pixels_differing, returns_differing; /* summed over the scenes */
 } render_stats;
 
 static void time_render(sim_camera *c, int threads, int frame, double *wall, double *cpu)
@@ -176,18 +176,15 @@ static void time_render(sim_camera *c, int threads, int frame, double *wall, dou
     *cpu = 1e3 * (clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
 }
 
-/* Pixels with the same hit within 0.1 mm (or both none; the geom may differ
- * where two faces coincide); returns equal in both. */
-static void compare(const sim_camera *a, const sim_camera *b, double *same_px, double *same_ret)
+/* Pixels whose hits differ by more than 0.1 mm (or one has none; the geom may
+ * differ where two faces coincide), and pixels whose returns differ. */
+static void compare(const sim_camera *a, const sim_camera *b, double *px_differ, double *ret_differ)
 {
-    size_t n = (size_t)a->cam.width_px * a->cam.height_px, px = 0, ret = 0, either = 0;
+    size_t n = (size_t)a->cam.width_px * a->cam.height_px;
     for (size_t i = 0; i < n; i++) {
-        px += (a->hit_geom[i] >= 0) == (b->hit_geom[i] >= 0) && fabsf(a->hit_dist[i] - b->hit_dist[i]) < 1e-4f;
-        ret += a->depth[i] > 0 && b->depth[i] > 0 && a->depth[i] == b->depth[i];
-        either += a->depth[i] > 0 || b->depth[i] > 0;
+        *px_differ += (a->hit_geom[i] >= 0) != (b->hit_geom[i] >= 0) || fabsf(a->hit_dist[i] - b->hit_dist[i]) >= 1e-4f;
+        *ret_differ += a->depth[i] != b->depth[i];
     }
-    *same_px += (double)px / (double)n;
-    *same_ret += either ? (double)ret / (double)either : 1;
 }
 
 /* ---- 2. segmentation ---- */
@@ -459,7 +456,7 @@ int main(int argc, char **argv)
         time_render(&ref, 1, frame, &rs.wall_ref[s], &rs.cpu_ref[s]);
         time_render(&cam, 1, frame, &rs.wall1[s], &rs.cpu1[s]);
         time_render(&cam, 2, frame, &rs.wall2[s], &rs.cpu2[s]);
-        compare(&cam, &ref, &rs.same_pixels, &rs.same_returns);
+        compare(&cam, &ref, &rs.pixels_differing, &rs.returns_differing);
 
         hdp_scene_params sp;
         hdp_scene_params_default(&sp);
@@ -500,7 +497,6 @@ int main(int argc, char **argv)
     FILE *out = fopen(argv[4], "w");
     if (!out)
         return 1;
-    double same_px = rs.same_pixels / nscenes, same_ret = rs.same_returns / nscenes;
     fprintf(out, "{\n");
     fprintf(out, " \"perception_p99_ms\": %.1f,\n", quantile(lat_obj, nlat_obj, 0.99));
     fprintf(out, " \"perception_median_ms\": %.1f,\n", quantile(lat_obj, nlat_obj, 0.5));
@@ -510,11 +506,11 @@ int main(int argc, char **argv)
     fprintf(out, " \"perception_cpu_max_ms\": %.1f,\n", quantile(cpu_frame, nlat_frame, 1.0));
     fprintf(out, " \"perception_frames\": %d,\n", nlat_frame);
     fprintf(out, " \"perception_frames_unanswered\": %d,\n", unanswered);
-    fprintf(out, " \"perception_asks_right_rate\": %.3f,\n", asked ? (double)right / asked : 0);
+    fprintf(out, " \"perception_asks_right_rate\": %.6g,\n", asked ? (double)right / asked : 0);
     fprintf(out, " \"segment_cpu_median_ms\": %.1f,\n", quantile(seg_ms, nscenes, 0.5));
-    fprintf(out, " \"segment_found_rate\": %.3f,\n", placed_n ? (double)found / placed_n : 0);
+    fprintf(out, " \"segment_found_rate\": %.6g,\n", placed_n ? (double)found / placed_n : 0);
     fprintf(out, " \"segment_extra_segments\": %d,\n", extra);
-    fprintf(out, " \"segment_touching_found_rate\": %.3f,\n", (double)pair_found / (2.0 * nscenes));
+    fprintf(out, " \"segment_touching_found_rate\": %.6g,\n", (double)pair_found / (2.0 * nscenes));
     fprintf(out, " \"render_p99_ms\": %.1f,\n", quantile(rs.wall2, nscenes, 0.99));
     fprintf(out, " \"render_median_ms\": %.1f,\n", quantile(rs.wall2, nscenes, 0.5));
     fprintf(out, " \"render_cpu_median_ms\": %.1f,\n", quantile(rs.cpu2, nscenes, 0.5));
@@ -523,8 +519,9 @@ int main(int argc, char **argv)
     fprintf(out, " \"render_reference_p99_ms\": %.1f,\n", quantile(rs.wall_ref, nscenes, 0.99));
     fprintf(out, " \"render_reference_median_ms\": %.1f,\n", quantile(rs.wall_ref, nscenes, 0.5));
     fprintf(out, " \"render_reference_cpu_median_ms\": %.1f,\n", quantile(rs.cpu_ref, nscenes, 0.5));
-    fprintf(out, " \"render_same_pixels\": %.5f,\n", same_px);
-    fprintf(out, " \"render_same_returns\": %.5f,\n", same_ret);
+    fprintf(out, " \"render_pixels\": %.0f,\n", 640.0 * 480.0 * nscenes);
+    fprintf(out, " \"render_pixels_differing\": %.0f,\n", rs.pixels_differing);
+    fprintf(out, " \"render_returns_differing\": %.0f,\n", rs.returns_differing);
     fprintf(out, " \"scenes\": %d\n}\n", nscenes);
     fclose(out);
     sim_camera_free(&cam);
