@@ -42,7 +42,8 @@ typedef struct hdp_scene_object {
     size_t first, n;     /* its points: out_xyz[first .. first + n) */
 } hdp_scene_object;
 
-/* Segments n points xyz[n][3]. Object points are written to out_xyz (room for
+/* Segments n points xyz[n][3]; HDP_RB_ERR_RANGE when cell_m < 1 mm, step_m < 0
+ * or cluster_tol_m is not in (0, 10 cell_m]. Object points are written to out_xyz (room for
  * n points), objects to objs (room for cap; the largest are kept). The plane
  * height goes to *table_z (may be NULL). HDP_RB_ERR_EMPTY when no plane is found. */
 hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const float *xyz, size_t n,

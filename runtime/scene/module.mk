@@ -1,4 +1,4 @@
-# Scene perception: table-plane removal and Euclidean clustering (PCL), and the
+# Scene perception: table-plane removal (PCL) and clustering of the voxels above it, and the
 # scene process that sends each object's cloud to the recognizer over LCM.
 SCENE_LIB    := $(BUILD)/runtime/libhdp_scene.a
 SCENE_PCL_CFLAGS := $(shell pkg-config --cflags pcl_segmentation pcl_search 2>/dev/null || echo -I/usr/include/pcl-1.13 -I/usr/include/eigen3)

@@ -287,6 +287,8 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
     if (!p || !xyz || !out_xyz || !objs || !n_objs)
         return HDP_RB_ERR_NULL;
     *n_objs = 0;
+    if (!(p->cell_m >= 0.001 && p->cluster_tol_m > 0 && p->step_m >= 0 && p->cluster_tol_m <= 10 * p->cell_m))
+        return HDP_RB_ERR_RANGE; // voxels under 1 mm, or a tolerance over 10 voxels: the grid or the search explodes
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); // the library never prints
     Cloud::Ptr roi(new Cloud), sample(new Cloud);
     roi->reserve(n);

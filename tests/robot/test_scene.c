@@ -152,6 +152,21 @@ static void no_table_is_reported(void)
     CHECK(k == 0);
 }
 
+static void bad_voxel_sizes_are_refused(void)
+{
+    n = 0;
+    table(0.0);
+    hdp_scene_params p;
+    hdp_scene_params_default(&p);
+    hdp_scene_object o[2];
+    int k = 3;
+    p.cell_m = 0;
+    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == HDP_RB_ERR_RANGE && k == 0);
+    hdp_scene_params_default(&p);
+    p.cluster_tol_m = 11 * p.cell_m;
+    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == HDP_RB_ERR_RANGE);
+}
+
 static void capacity_keeps_the_largest(void)
 {
     n = 0;
@@ -173,6 +188,7 @@ int main(void)
     RUN(touching_objects_of_different_heights_are_separated);
     RUN(points_outside_the_region_are_ignored);
     RUN(no_table_is_reported);
+    RUN(bad_voxel_sizes_are_refused);
     RUN(capacity_keeps_the_largest);
     CHECK_EXIT();
 }
