@@ -8,3 +8,10 @@ $(CAN_LIB): $(CAN_SRCS:%.c=$(BUILD)/%.o)
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(CAN_LIB)
+
+# hdp-can: the codec at the command line (example frames; decoding candump output)
+CAN_TOOL := $(BUILD)/runtime/hdp-can
+$(CAN_TOOL): $(BUILD)/runtime/can/can_tool.o $(CAN_LIB)
+	$(CC) -o $@ $^ -lm
+
+ALL_TARGETS += $(CAN_TOOL)

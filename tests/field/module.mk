@@ -1,0 +1,19 @@
+# The field (issue 15): the DBC against the codec (cantools), LCM sessions
+# recorded and replayed, and a Debian guest kernel under QEMU (tools/guest)
+# for SocketCAN over vcan0 and for power cuts. docs/field.md.
+FIELD_DIR := $(BUILD)/tests/field
+
+$(FIELD_DIR)/can_field.o: CFLAGS_ALL += -Iruntime/controller -Isim -Itests
+$(FIELD_DIR)/can_field: $(FIELD_DIR)/can_field.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+
+$(FIELD_DIR)/power_teacher.o: CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
+$(FIELD_DIR)/power_teacher.o: | $(LCMTYPES_STAMP)
+$(FIELD_DIR)/power_teacher: $(FIELD_DIR)/power_teacher.o $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+	$(CXX) -o $@ $< $(LIBTEACHER) $(REC_LIBS)
+
+FIELD_GUEST_BINS := $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(CAN_TOOL) $(REC_BIN) $(TEACHER_BIN) \
+                    $(BUILD)/tests/robot/test_can
+ALL_TARGETS += $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher
+
+TEST_PROGS += tests/field/test_dbc.sh
