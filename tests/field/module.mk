@@ -16,4 +16,5 @@ FIELD_GUEST_BINS := $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(CAN_TOOL
                     $(BUILD)/tests/robot/test_can
 ALL_TARGETS += $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher
 
-TEST_PROGS += tests/field/test_dbc.sh
+TEST_PROGS += tests/field/test_dbc.sh tests/field/test_lcm_replay.sh
+test-only: $(FIELD_DIR)/power_teacher
