@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Collects the reliability figures of issue 6 into bench/out/reliability.json:
 the fuzz executions per target (the long run's table when there is one, else
-the short run's), and the fault-injection figures. Prints the table it wrote.
+the short run's), and the fault-injection figures; and those of issue 15's
+power cuts (make bench-power: BUILD/field/power-cuts.json). Prints the table
+it wrote.
 Usage: report.py BUILD OUT_JSON"""
 import json
 import os
@@ -23,6 +25,8 @@ def main():
     faults_path = os.path.join(build, "hardening", "faults.json")
     faults = json.load(open(faults_path)) if os.path.exists(faults_path) else {}
     rej = faults.get("corrupt_inputs_rejected", {})
+    power_path = os.path.join(build, "field", "power-cuts.json")
+    power = json.load(open(power_path)) if os.path.exists(power_path) else {}
     report = {
         "fuzz_run": mode,
         "fuzz_execs": {t: v["execs"] for t, v in fuzz.items()},
@@ -40,13 +44,19 @@ def main():
         "corrupt_inputs_rejected_detail": rej,
         "faults_injected": {"lcm": faults.get("lcm_faults_injected"), "can": faults.get("can_faults_injected")},
         "process_crashes": faults.get("crashes"),
+        "power_cuts": power.get("power_cuts"),
+        "power_cuts_survived": power.get("power_cuts_survived"),
+        "acked_teaches_power": power.get("acked_teaches_power"),
+        "acked_teaches_lost_power": power.get("acked_teaches_lost_power"),
+        "acked_teaches_doubled_power": power.get("acked_teaches_doubled_power"),
     }
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as f:
         json.dump(report, f, indent=1)
     print("fuzz (%s run): %s" % (mode, ", ".join("%s %d" % kv for kv in report["fuzz_execs"].items())))
     for k in ("kills_survived", "acked_teaches_lost", "acked_teaches_doubled", "unsafe_motion_events",
-              "corrupt_inputs_rejected"):
+              "corrupt_inputs_rejected", "power_cuts_survived", "acked_teaches_lost_power",
+              "acked_teaches_doubled_power"):
         print("%s: %s" % (k, report[k]))
     print("wrote %s" % out)
 

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -349,6 +350,33 @@ static rec_status replay(rec_store *s, rec_state *st, uint32_t *applied, int *cu
     return rs;
 }
 
+/* A new model directory's own name must be durable before the first change
+ * in it is acknowledged: POSIX makes only an fsync of the parent promise that
+ * (ext4 happens to commit it with the first file's fsync; docs/reliability.md). */
+static int sync_parent(const char *dir)
+{
+    char parent[PATH_MAX];
+    size_t n = strlen(dir);
+    while (n > 1 && dir[n - 1] == '/')
+        n--;
+    while (n > 0 && dir[n - 1] != '/')
+        n--;
+    if (n == 0)
+        snprintf(parent, sizeof parent, ".");
+    else if (snprintf(parent, sizeof parent, "%.*s", (int)n, dir) >= (int)sizeof parent) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    int fd = open(parent, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    int rc = fd >= 0 ? fsync(fd) : -1;
+    if (fd >= 0) {
+        int err = errno;
+        close(fd);
+        errno = err;
+    }
+    return rc;
+}
+
 rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_fn log,
                           void *log_user, rec_why *why)
 {
@@ -358,8 +386,12 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
     s->journal.fd = -1;
     s->log = log;
     s->log_user = log_user;
-    if (mkdir(dir, 0755) != 0 && errno != EEXIST)
+    if (mkdir(dir, 0755) == 0) {
+        if (sync_parent(dir) != 0)
+            return rec_fail(why, REC_ERR_IO, "fsync the directory holding %s: %s", dir, strerror(errno));
+    } else if (errno != EEXIST) {
         return rec_fail(why, REC_ERR_IO, "create model directory %s: %s", dir, strerror(errno));
+    }
     s->dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (s->dirfd < 0)
         return rec_fail(why, REC_ERR_IO, "open model directory %s: %s", dir, strerror(errno));

@@ -16,5 +16,13 @@ FIELD_GUEST_BINS := $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(CAN_TOOL
                     $(BUILD)/tests/robot/test_can
 ALL_TARGETS += $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher
 
-TEST_PROGS += tests/field/test_dbc.sh tests/field/test_lcm_replay.sh
-test-only: $(FIELD_DIR)/power_teacher
+TEST_PROGS += tests/field/test_dbc.sh tests/field/test_lcm_replay.sh tests/field/test_guest.sh
+
+# make bench-power: POWER_CUTS (at least 20) power cuts, figures into
+# bench/out/reliability.json (bench/reliability/report.py); make test runs 3.
+POWER_CUTS ?= 20
+.PHONY: bench-power
+bench-power: deps all
+	python3 tests/field/power_cuts.py $(BUILD) --cuts $(POWER_CUTS) --json $(BUILD)/field/power-cuts.json; p=$$?; \
+	bench/reliability/report.py $(BUILD) bench/out/reliability.json && [ $$p -eq 0 ]
+bench: bench-power
