@@ -6,7 +6,8 @@
 #   * a short pick, the controller's loop and the sim's drives over vcan0
 #     (tests/field/can_field pick), captured by candump and decoded by the
 #     project's codec (hdp-can decode): every frame sent is in the capture,
-#     none refused, one COMMAND and one STATE per node and cycle;
+#     none refused, a SYNC and a STATE per node every cycle, a COMMAND per
+#     node every cycle once the controller has the drives' state;
 #   * frames sent with cansend, judged by the sim's drive nodes: accepted,
 #     or refused with the reason.
 # Then the power cuts, a few of them (tests/field/power_cuts.py, TEST_POWER_CUTS, default 3; make
@@ -73,8 +74,9 @@ kind() { sed -n "s/^capture-kind $1 \([0-9]*\)$/\1/p" "$log.txt"; }
 sync=$(kind sync) cmd=$(kind command) st=$(kind state)
 echo "pick: $cycles cycles; sent: controller ${sent_c:-?} drives ${sent_d:-?}; candump: ${cap_n:-?} frames, ${cap_ok:-?} decoded, ${cap_ref:-?} refused; sync $sync command $cmd state $st heartbeat $(kind heartbeat) emcy $(kind emcy)"
 [ -n "${sent_c:-}" ] && [ -n "${cap_n:-}" ] && [ "$cap_n" -eq $((sent_c + sent_d)) ] && [ "$cap_ref" -eq 0 ] &&
-    [ "$sync" -eq "$cycles" ] && [ "$cmd" -eq $((7 * cycles)) ] && [ "$st" -eq $((7 * cycles)) ]
-verdict guest_candump_capture_decoded_by_the_codec $? "capture $cap_n frames ($cap_ok ok, $cap_ref refused) for $((sent_c + sent_d)) sent; sync $sync command $cmd state $st for $cycles cycles"
+    [ "$sync" -eq "$cycles" ] && [ "$st" -eq $((7 * sync)) ] && [ $((cmd % 7)) -eq 0 ] &&
+    [ "$cmd" -ge $((7 * (cycles - 5))) ] && [ $((cmd + sync + $(kind heartbeat))) -eq "$sent_c" ]
+verdict guest_candump_capture_decoded_by_the_codec $? "capture $cap_n frames ($cap_ok ok, $cap_ref refused) for $((sent_c + sent_d)) sent; sync $sync command $cmd state $st heartbeat $(kind heartbeat) for $cycles cycles"
 # cansend frames judged by the drives
 want="accepted command 2
 accepted sync 0
