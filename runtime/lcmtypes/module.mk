@@ -38,3 +38,23 @@ $(LIBHDPMSG): $(LCMTYPES_OBJS)
 	$(AR) rcs $@ $^
 
 ALL_TARGETS += $(LIBHDPMSG)
+
+# Java types (lcm-gen -j) in build/lcmtypes/hdpmsg.jar, so that lcm-spy can
+# show the messages (docs/runtime.md); built with `all` when a JDK (javac)
+# and liblcm-java's lcm.jar are there, else `make lcm-java` says what is missing.
+LCM_JAR     ?= /usr/share/java/lcm.jar
+LCMTYPES_JAR := $(LCMTYPES_DIR)/hdpmsg.jar
+.PHONY: lcm-java
+lcm-java: $(LCMTYPES_JAR)
+$(LCMTYPES_JAR): $(LCMTYPES_STAMP)
+	@command -v javac >/dev/null && [ -f $(LCM_JAR) ] || \
+	    { echo "lcm-java: needs javac (a JDK) and $(LCM_JAR) (liblcm-java)"; exit 1; }
+	@rm -rf $(LCMTYPES_DIR)/java && mkdir -p $(LCMTYPES_DIR)/java/classes
+	lcm-gen -j --jpath $(LCMTYPES_DIR)/java $(LCMTYPES_DEFS)
+	javac -nowarn -cp $(LCM_JAR) -d $(LCMTYPES_DIR)/java/classes $$(find $(LCMTYPES_DIR)/java -name '*.java')
+	jar cf $@ -C $(LCMTYPES_DIR)/java/classes .
+ifneq ($(shell command -v javac 2>/dev/null),)
+ifneq ($(wildcard $(LCM_JAR)),)
+ALL_TARGETS += $(LCMTYPES_JAR)
+endif
+endif

@@ -53,6 +53,10 @@ def job_script(first, last, final):
         "n=0; until %s > /tmp/st 2>/dev/null; do n=$((n+1)); [ $n -gt 60 ] && { echo 'no recognizer'; exit 1; }; "
         "sleep 1; done" % status,
         "sed 's/^/status-before: /' /tmp/st",
+        # the model directory as it changes, sampled every 20 ms: the last
+        # listing the host saw before a cut says what the cut interrupted
+        "(p=; while :; do l=$(ls /mnt/model | tr '\\n' ' '); [ \"$l\" != \"$p\" ] && echo \"dir: $l\"; "
+        "p=$l; usleep 20000; done) &",
         "echo teaching",
         teach,
     ]
@@ -187,13 +191,15 @@ def main():
     rc, err = boot.wait()
     seconds = time.monotonic() - t0
     found_by_boot.append(boot.lines)
-    where = {"snapshot_tmp_left": 0, "journal_tail_cut": 0, "clean": 0}
-    for lines in found_by_boot[1:]:
-        tmp = any(line.startswith("found: ") and line.endswith(".tmp") for line in lines)
-        torn = any(line.startswith("rec: ") and "cut to" in line for line in lines)
-        where["snapshot_tmp_left"] += tmp
-        where["journal_tail_cut"] += torn
-        where["clean"] += not tmp and not torn
+    # where the cuts fell: the last listing seen before each cut (a snapshot
+    # being written shows as snap-*.hdps.tmp), and what the next boot found
+    where = {"during_snapshot_write": 0, "between_snapshots": 0, "tmp_found_after": 0, "torn_tail_cut_after": 0}
+    for k, lines in enumerate(found_by_boot[:-1]):
+        seen = [line for line in lines if line.startswith("dir: ")]
+        where["during_snapshot_write" if seen and ".tmp" in seen[-1] else "between_snapshots"] += 1
+        after = found_by_boot[k + 1]
+        where["tmp_found_after"] += any(line.startswith("found: ") and line.endswith(".tmp") for line in after)
+        where["torn_tail_cut_after"] += any(line.startswith("rec: ") and "cut to" in line for line in after)
     before_seq, _, _ = status_of(boot.lines, "status-before: ")
     after_seq, after_hash, taught = status_of(boot.lines, "status-after: ")
     final = {r: (seq, dup) for r, seq, dup in boot.acks}
@@ -217,7 +223,7 @@ def main():
         "acked_teaches_doubled_power": doubled, "requests_sent": sent_max, "journal_seq_before": before_seq,
         "journal_seq_after": after_seq, "model_hash": after_hash, "model_hash_fresh": ref_hash,
         "snapshot_every": SNAPSHOT_EVERY, "cut_delays_s": cut_delays, "acks_per_boot": acks_per_boot,
-        "after_cut_found": where, "wall_seconds": round(seconds, 1),
+        "cuts_where": where, "wall_seconds": round(seconds, 1),
         "corrupt_files_found": len(corrupt),
     }
     if args.json:
