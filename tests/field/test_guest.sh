@@ -50,7 +50,10 @@ JOB
 log=$B/field/guest-can.log
 tools/guest/guest run --timeout 900 "$job" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
-if [ $rc -eq 125 ]; then
+if [ $rc -eq 124 ]; then
+    echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"
+    exit 1
+elif [ $rc -eq 125 ]; then
     echo "SKIP guest_socketcan: $(tail -n1 "$B/field/guest-can.err")"
     exit 0
 fi
