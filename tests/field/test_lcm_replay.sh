@@ -13,6 +13,11 @@ if [ "${HDP_IN_NETNS:-}" != 1 ]; then
 fi
 ip link set lo up && ip route add 224.0.0.0/4 dev lo
 URL="udpm://239.255.76.69:7669?ttl=0"
+# What clients sent: the recognizer's own answers in the log are not played
+# back (LCM over UDP: every message on the group lands in the recognizer's
+# socket buffer, and a replay faster than the recognizer overflows it).
+REQUESTS='^HDP_(REQUEST_BOW|REQUEST_CLOUD|STATUS_REQUEST)$'
+BIG_BUF="$URL&recv_buf_size=4194304"
 T=$(mktemp -d)
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; rm -rf "$T"; }
@@ -43,9 +48,9 @@ acked=$(grep -c '^ack ' "$T/acks")
 echo "live session: $acked teaches acknowledged, model at change $live_change, log $(stat -c %s "$T/session.lcm") bytes"
 
 # the replay, into a fresh recognizer
-"$B/runtime/hdp-recognizer" --lcm-url "$URL" --model-dir "$T/replay" 2>"$T/replay.log" & replay=$!; pids+=($replay)
+"$B/runtime/hdp-recognizer" --lcm-url "$BIG_BUF" --model-dir "$T/replay" 2>"$T/replay.log" & replay=$!; pids+=($replay)
 wait_ready || { echo "FAIL lcm_replay_fresh: the recognizer did not answer"; exit 1; }
-lcm-logplayer -s 4 --lcm-url="$URL" "$T/session.lcm" >/dev/null
+lcm-logplayer -e "$REQUESTS" --lcm-url="$URL" "$T/session.lcm" >/dev/null
 for _ in $(seq 100); do [ "$(change_of)" = "$live_change" ] && break; sleep 0.1; done
 replay_change=$(change_of)
 stop "$replay"
@@ -57,9 +62,9 @@ else
     echo "FAIL lcm_replay_gives_a_byte_equal_snapshot: acked $acked, live change $live_change, replay $replay_change, $(cmp "$a" "$b" 2>&1)"
 fi
 # the replayed log is the session: a recognizer that has the model answers every request as a duplicate
-"$B/runtime/hdp-recognizer" --lcm-url "$URL" --model-dir "$T/replay" 2>/dev/null & again=$!; pids+=($again)
+"$B/runtime/hdp-recognizer" --lcm-url "$BIG_BUF" --model-dir "$T/replay" 2>/dev/null & again=$!; pids+=($again)
 wait_ready
-lcm-logplayer -s 4 --lcm-url="$URL" "$T/session.lcm" >/dev/null
+lcm-logplayer -e "$REQUESTS" --lcm-url="$URL" "$T/session.lcm" >/dev/null
 sleep 0.5
 after=$(change_of)
 stop "$again"
