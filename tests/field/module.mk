@@ -1,0 +1,28 @@
+# The field (issue 15): the DBC against the codec (cantools), LCM sessions
+# recorded and replayed, and a Debian guest kernel under QEMU (tools/guest)
+# for SocketCAN over vcan0 and for power cuts. docs/field.md.
+FIELD_DIR := $(BUILD)/tests/field
+
+$(FIELD_DIR)/can_field.o: CFLAGS_ALL += -Iruntime/controller -Isim -Itests
+$(FIELD_DIR)/can_field: $(FIELD_DIR)/can_field.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+
+$(FIELD_DIR)/power_teacher.o: CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
+$(FIELD_DIR)/power_teacher.o: | $(LCMTYPES_STAMP)
+$(FIELD_DIR)/power_teacher: $(FIELD_DIR)/power_teacher.o $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+	$(CXX) -o $@ $< $(LIBTEACHER) $(REC_LIBS)
+
+FIELD_GUEST_BINS := $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(CAN_TOOL) $(REC_BIN) $(TEACHER_BIN) \
+                    $(BUILD)/tests/robot/test_can
+ALL_TARGETS += $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher
+
+TEST_PROGS += tests/field/test_dbc.sh tests/field/test_lcm_replay.sh tests/field/test_guest.sh
+
+# make bench-power: POWER_CUTS (at least 20) power cuts, figures into
+# bench/out/reliability.json (bench/reliability/report.py); make test runs 3.
+POWER_CUTS ?= 20
+.PHONY: bench-power
+bench-power: deps all
+	python3 tests/field/power_cuts.py $(BUILD) --cuts $(POWER_CUTS) --json $(BUILD)/field/power-cuts.json; p=$$?; \
+	bench/reliability/report.py $(BUILD) bench/out/reliability.json && [ $$p -eq 0 ]
+bench: bench-power
