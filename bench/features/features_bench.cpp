@@ -98,7 +98,7 @@ timing time_bow(const hdp_dict *d, const std::vector<std::vector<float>> &views,
 {
     hdp_feat_params p;
     hdp_dict_params(d, &p);
-    std::vector<uint32_t> ids(hdp_dict_words(d));
+    std::vector<uint32_t> ids(hdp_dict_vocab(d));
     std::vector<hdp_real> counts(ids.size());
     std::vector<std::vector<double>> cpu(views.size()), desc(views.size()), wall(views.size());
     for (int r = 0; r < runs; r++) {

@@ -4,7 +4,10 @@
  * The paper's pre-processing layers: voxel-grid key-points (the cloud point
  * nearest each occupied voxel's centre), a surface normal at each key-point,
  * a spin image at each key-point over the whole cloud, and the nearest word of
- * a dictionary of V words (k-means++ over training spin images).
+ * a dictionary of V words (k-means++ over training spin images); and,
+ * beyond the paper, a global-shape channel: words V.. of the view's whole-cloud
+ * shape (a D2 distance histogram and the three principal extents), appended to
+ * every bag of words (docs/features.md).
  *
  * Built as build/libhdp_features.a (C++17 over PCL 1.13 and Eigen); link it
  * with $(FEATURES_LIBS) of libhdp/features/module.mk, i.e. `pkg-config
@@ -42,7 +45,7 @@ typedef enum hdp_feat_status {
     HDP_FEAT_ERR_NO_MEMORY,       /* an allocation failed */
     HDP_FEAT_ERR_BUFFER_SMALL,    /* an output buffer is smaller than stated */
     HDP_FEAT_ERR_TOO_FEW_DESCRIPTORS, /* dictionary build with fewer distinct descriptors than words */
-    HDP_FEAT_ERR_DIM,             /* descriptor length differs from the dictionary's */
+    HDP_FEAT_ERR_DIM,             /* descriptor length or shape words differ from the dictionary's */
     HDP_FEAT_ERR_IO_OPEN,         /* a file could not be opened */
     HDP_FEAT_ERR_IO_READ,         /* reading failed or the file ended early */
     HDP_FEAT_ERR_IO_WRITE,        /* writing failed (disk full, permissions) */
@@ -66,7 +69,8 @@ const char *hdp_feat_status_name(hdp_feat_status status);
 
 /* ---- parameters of the descriptor pipeline ---------------------------- */
 
-/* The pipeline's parameters (the paper's IW, VS, SL and the normals' radius). */
+/* The pipeline's parameters (the paper's IW, VS, SL and the normals' radius)
+ * and the global-shape channel's. */
 typedef struct hdp_feat_params {
     uint32_t image_width;     /* IW: spin-image bins along the radial axis, 2..32;
                                  a descriptor has (IW+1)*(2*IW+1) values (153 for 8) */
@@ -75,10 +79,23 @@ typedef struct hdp_feat_params {
     double support_angle_cos; /* neighbours whose normal is within acos() of the key-point's
                                  (either sign) count; 0 = all (the default), in [0, 1) */
     double normal_radius_m;   /* radius of the neighbourhood for normals, metres, > 0 */
+    /* Global-shape channel (not in the paper): shape words numbered after the V
+     * spin-image words. D2 word V+j (j < shape_bins): the share of 2000 seeded
+     * random point pairs of the whole cloud whose distance falls in bin j of
+     * shape_bins linear bins over [0, shape_max_m) (longer ones in the last bin),
+     * scaled to sum shape_tokens. Extent word V+shape_bins+i*extent_bins+q: the
+     * cloud's i-th largest principal extent (PCA axes, 3rd-to-97th percentile
+     * range) falls in bin q of extent_bins linear bins over [0, shape_max_m)
+     * (longer in the last); each of the 3 counts shape_tokens/3. */
+    uint32_t shape_bins;      /* D2 bins, 0..1024; 0 = channel off (no shape words) */
+    uint32_t extent_bins;     /* bins per principal extent, 0..1024 (0 = D2 only) */
+    double shape_tokens;      /* tokens of the D2 words, and of the extent words, (0, 1e6] */
+    double shape_max_m;       /* range of the D2 and extent bins, metres, > 0 */
 } hdp_feat_params;
 
 /* The paper's best: IW 8, VS 0.03 m, SL 0.1 m, support angle 0 (cos = 0),
- * normal radius 0.03 m. */
+ * normal radius 0.03 m; and the shape channel on: 16 D2 bins, 8 extent bins,
+ * 30 tokens, 0.45 m (40 shape words). */
 void hdp_feat_params_default(hdp_feat_params *p);
 
 /* HDP_FEAT_OK or HDP_FEAT_ERR_PARAM / HDP_FEAT_ERR_NULL. */
@@ -86,6 +103,10 @@ hdp_feat_status hdp_feat_params_check(const hdp_feat_params *p);
 
 /* Values in one spin image: (IW+1)*(2*IW+1); 0 when p is NULL. */
 uint32_t hdp_feat_descriptor_len(const hdp_feat_params *p);
+
+/* Shape words of the parameters: shape_bins + 3*extent_bins, 0 when the
+ * channel is off (shape_bins 0) or p is NULL. */
+uint32_t hdp_feat_shape_words(const hdp_feat_params *p);
 
 /* ---- one view's descriptors --------------------------------------------- */
 
@@ -110,6 +131,10 @@ const float *hdp_feat_view_normals(const hdp_feat_view *v);
  * [IW+1 radial rows][2*IW+1 elevation columns] and sums to 1, or is all zero when no
  * other point lies in its support (PCL's layout). */
 const float *hdp_feat_view_descriptors(const hdp_feat_view *v);
+/* The view's shape-word counts, [hdp_feat_shape_words(p)] (entry s is word
+ * V+s of a dictionary); NULL when the channel is off. Computed from every
+ * point of the cloud; the same cloud gives the same counts. */
+const hdp_real *hdp_feat_view_shape(const hdp_feat_view *v);
 
 /* Key-points only: the index of the cloud point nearest the centre of each
  * occupied voxel of edge voxel_size_m (voxels aligned to the origin, like
@@ -131,14 +156,18 @@ hdp_feat_status hdp_dict_build(const float *descriptors, size_t n, uint32_t dim,
                                const hdp_feat_params *p, uint32_t words, uint64_t seed,
                                uint32_t max_iter, hdp_dict **out);
 
-/* Little-endian file with a magic, a version, the parameters, the words and
+/* Little-endian file with a magic, a version (2), the parameters, the words and
  * a 64-bit FNV-1a checksum; written to path.tmp then renamed. */
 hdp_feat_status hdp_dict_save(const hdp_dict *d, const char *path);
-/* Reads a file written by hdp_dict_save; a bad file gives a status, never a crash. */
+/* Reads a file written by hdp_dict_save; a bad file gives a status, never a
+ * crash. A version-1 file (before the shape channel) loads with the channel off. */
 hdp_feat_status hdp_dict_load(const char *path, hdp_dict **out);
 void hdp_dict_free(hdp_dict *d); /* NULL is fine */
 
-uint32_t hdp_dict_words(const hdp_dict *d);            /* V */
+uint32_t hdp_dict_words(const hdp_dict *d);            /* V: spin-image words */
+/* V + the shape words: the size of every bag of words' id space, i.e. the
+ * vocab_size a core model (hdp_config) must have. */
+uint32_t hdp_dict_vocab(const hdp_dict *d);
 uint32_t hdp_dict_dim(const hdp_dict *d);              /* descriptor length */
 const float *hdp_dict_centres(const hdp_dict *d);      /* [V][dim] */
 void hdp_dict_params(const hdp_dict *d, hdp_feat_params *p); /* the pipeline it was built for */
@@ -152,9 +181,12 @@ hdp_feat_status hdp_dict_nearest(const hdp_dict *d, const float *descriptors, si
 /* ---- bag of words -------------------------------------------------------- */
 
 /* The bag of words of a described view: distinct word ids in increasing
- * order with their counts (key-points assigned to each). ids and counts have
- * room for cap entries; cap >= hdp_dict_words(d) is always enough. The counts
- * sum to the view's key-point count. Use as hdp_bow { ids, counts, *n_out }. */
+ * order with their counts: key-points assigned to each spin-image word (ids
+ * < V), then the view's non-zero shape words (ids V.., real counts). ids and
+ * counts have room for cap entries; cap >= hdp_dict_vocab(d) is always
+ * enough. The spin-image counts sum to the view's key-point count. The view
+ * must have been described with the dictionary's parameters (hdp_dict_params):
+ * HDP_FEAT_ERR_DIM otherwise. Use as hdp_bow { ids, counts, *n_out }. */
 hdp_feat_status hdp_feat_view_bow(const hdp_dict *d, const hdp_feat_view *v, uint32_t *ids,
                                   hdp_real *counts, uint32_t cap, uint32_t *n_out);
 

@@ -1,15 +1,29 @@
-// Bag of words of a view: the nearest word of each key-point, counted.
+// Bag of words of a view: the nearest word of each key-point, counted, then
+// the view's shape words.
 #include <algorithm>
 #include <memory>
 
 #include "internal.hpp"
+
+namespace {
+
+// Whether the view's shape words are the dictionary's (same layout and scale).
+bool same_shape(const hdp_feat_params &a, const hdp_feat_params &b)
+{
+    if (hdp_feat_shape_words(&a) != hdp_feat_shape_words(&b))
+        return false;
+    return hdp_feat_shape_words(&a) == 0 || (a.shape_bins == b.shape_bins && a.extent_bins == b.extent_bins &&
+                                             a.shape_tokens == b.shape_tokens && a.shape_max_m == b.shape_max_m);
+}
+
+} // namespace
 
 extern "C" hdp_feat_status hdp_feat_view_bow(const hdp_dict *d, const hdp_feat_view *v, uint32_t *ids,
                                              hdp_real *counts, uint32_t cap, uint32_t *n_out)
 {
     if (!d || !v || !ids || !counts || !n_out)
         return HDP_FEAT_ERR_NULL;
-    if (v->dim != d->dim)
+    if (v->dim != d->dim || !same_shape(v->params, d->params))
         return HDP_FEAT_ERR_DIM;
     return hdp_feat::guard([&] {
         std::vector<uint32_t> word(v->keypoints.size());
@@ -28,6 +42,15 @@ extern "C" hdp_feat_status hdp_feat_view_bow(const hdp_dict *d, const hdp_feat_v
             counts[n] = hdp_real(e - i);
             n++;
             i = e;
+        }
+        for (size_t s = 0; s < v->shape.size(); s++) {
+            if (!(v->shape[s] > 0))
+                continue;
+            if (n == cap)
+                return HDP_FEAT_ERR_BUFFER_SMALL;
+            ids[n] = d->words + uint32_t(s);
+            counts[n] = v->shape[s];
+            n++;
         }
         *n_out = n;
         return HDP_FEAT_OK;

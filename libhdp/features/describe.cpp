@@ -1,4 +1,4 @@
-// Normals and spin images at the key-points of one view.
+// Normals and spin images at the key-points of one view (and its shape words, shape.cpp).
 // Normals: PCL's plane fit (pcl::computePointNormal) over a radius
 // neighbourhood; neighbours come from neighbour_grid (grid.hpp).
 // Spin images: the rectangular, non-angular spin image of
@@ -200,8 +200,11 @@ extern "C" hdp_feat_status hdp_feat_describe(const float *xyz, size_t n_points, 
         Eigen::Vector3f vp = viewpoint ? Eigen::Vector3f(viewpoint[0], viewpoint[1], viewpoint[2])
                                        : Eigen::Vector3f::Zero();
         s = describe(xyz, n_points, vp, *p, *v);
-        if (s == HDP_FEAT_OK)
-            *out = v.release();
+        if (s != HDP_FEAT_OK)
+            return s;
+        v->params = *p;
+        hdp_feat::shape_words(xyz, n_points, *p, v->shape);
+        *out = v.release();
         return s;
     });
 }
@@ -223,4 +226,9 @@ extern "C" const float *hdp_feat_view_normals(const hdp_feat_view *v) { return v
 extern "C" const float *hdp_feat_view_descriptors(const hdp_feat_view *v)
 {
     return v ? v->descriptors.data() : nullptr;
+}
+
+extern "C" const hdp_real *hdp_feat_view_shape(const hdp_feat_view *v)
+{
+    return v && !v->shape.empty() ? v->shape.data() : nullptr;
 }

@@ -14,18 +14,7 @@ namespace {
 using mat_t = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using cmap_t = Eigen::Map<const mat_t>;
 
-// splitmix64: a portable generator, so a seed gives the same words everywhere.
-struct rng {
-    uint64_t s;
-    uint64_t next()
-    {
-        uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); } // [0, 1)
-};
+using rng = hdp_feat::splitmix64;
 
 // k-means++ seeding: each next centre drawn with probability proportional to
 // the squared distance to the nearest centre chosen so far.
@@ -146,6 +135,10 @@ extern "C" hdp_feat_status hdp_dict_build(const float *descriptors, size_t n, ui
 
 extern "C" void hdp_dict_free(hdp_dict *d) { delete d; }
 extern "C" uint32_t hdp_dict_words(const hdp_dict *d) { return d ? d->words : 0; }
+extern "C" uint32_t hdp_dict_vocab(const hdp_dict *d)
+{
+    return d ? d->words + hdp_feat_shape_words(&d->params) : 0;
+}
 extern "C" uint32_t hdp_dict_dim(const hdp_dict *d) { return d ? d->dim : 0; }
 extern "C" const float *hdp_dict_centres(const hdp_dict *d) { return d ? d->centres.data() : nullptr; }
 extern "C" uint64_t hdp_dict_checksum(const hdp_dict *d) { return d ? d->checksum : 0; }

@@ -1,11 +1,13 @@
 // The dictionary file: little-endian, checksummed, written atomically.
 //   0  char[8]  magic "HDPDICT\0"
-//   8  u32      version (1)
+//   8  u32      version (2; 1 is still read)
 //  12  u32      words V
 //  16  u32      dim (descriptor length)
 //  20  u32      image width IW
 //  24  f64 x4   voxel size, support length, support angle cosine, normal radius (m)
-//  56  f32      centres [V][dim]
+//  56  u32 x2   shape bins, extent bins (version 2 only; version 1: channel off)
+//  64  f64 x2   shape tokens, shape range (m) (version 2 only)
+//  80  f32      centres [V][dim] (at 56 in version 1)
 //  ..  u64      FNV-1a 64 of every byte before it
 #include <cmath>
 #include <cstdio>
@@ -18,8 +20,10 @@
 namespace {
 
 const char magic[8] = {'H', 'D', 'P', 'D', 'I', 'C', 'T', '\0'};
-constexpr uint32_t version = 1;
-constexpr size_t header_bytes = 56;
+constexpr uint32_t version = 2;
+constexpr size_t v1_header_bytes = 56, header_bytes = 80;
+
+size_t header_of(uint64_t file_version) { return file_version == 1 ? v1_header_bytes : header_bytes; }
 constexpr size_t max_file_bytes = size_t(1) << 31;
 
 void put_u(std::vector<unsigned char> &b, uint64_t v, int bytes)
@@ -62,6 +66,10 @@ std::vector<unsigned char> serialise(const hdp_dict &d)
     put_f64(b, d.params.support_length_m);
     put_f64(b, d.params.support_angle_cos);
     put_f64(b, d.params.normal_radius_m);
+    put_u(b, d.params.shape_bins, 4);
+    put_u(b, d.params.extent_bins, 4);
+    put_f64(b, d.params.shape_tokens);
+    put_f64(b, d.params.shape_max_m);
     for (float c : d.centres) {
         uint32_t u;
         std::memcpy(&u, &c, 4);
@@ -95,12 +103,25 @@ hdp_feat_status parse(const std::vector<unsigned char> &b, hdp_dict &d)
     d.params.support_length_m = get_f64(&b[32]);
     d.params.support_angle_cos = get_f64(&b[40]);
     d.params.normal_radius_m = get_f64(&b[48]);
+    const size_t header = header_of(get_u(&b[8], 4));
+    if (header == v1_header_bytes) { // before the shape channel: off
+        hdp_feat_params defaults;
+        hdp_feat_params_default(&defaults);
+        d.params.shape_bins = d.params.extent_bins = 0;
+        d.params.shape_tokens = defaults.shape_tokens;
+        d.params.shape_max_m = defaults.shape_max_m;
+    } else {
+        d.params.shape_bins = uint32_t(get_u(&b[56], 4));
+        d.params.extent_bins = uint32_t(get_u(&b[60], 4));
+        d.params.shape_tokens = get_f64(&b[64]);
+        d.params.shape_max_m = get_f64(&b[72]);
+    }
     if (hdp_feat_params_check(&d.params) != HDP_FEAT_OK || d.dim != hdp_feat_descriptor_len(&d.params) ||
         d.words < 2)
         return HDP_FEAT_ERR_DICT_CORRUPT;
     d.centres.resize(size_t(d.words) * d.dim);
     for (size_t i = 0; i < d.centres.size(); i++) {
-        uint32_t u = uint32_t(get_u(&b[header_bytes + 4 * i], 4));
+        uint32_t u = uint32_t(get_u(&b[header + 4 * i], 4));
         std::memcpy(&d.centres[i], &u, 4);
         if (!std::isfinite(d.centres[i]))
             return HDP_FEAT_ERR_DICT_CORRUPT;
@@ -115,13 +136,15 @@ hdp_feat_status check_frame(const std::vector<unsigned char> &b)
                                                                                        : HDP_FEAT_ERR_DICT_TRUNCATED;
     if (std::memcmp(b.data(), magic, 8) != 0)
         return HDP_FEAT_ERR_DICT_MAGIC;
-    if (get_u(&b[8], 4) != version)
+    const uint64_t file_version = get_u(&b[8], 4);
+    if (file_version != 1 && file_version != version)
         return HDP_FEAT_ERR_DICT_VERSION;
-    if (b.size() < header_bytes + 8)
+    const size_t header = header_of(file_version);
+    if (b.size() < header + 8)
         return HDP_FEAT_ERR_DICT_TRUNCATED;
     if (get_u(&b[12], 4) > 100000 || get_u(&b[16], 4) > 4096)
         return HDP_FEAT_ERR_DICT_CORRUPT;
-    uint64_t stated = header_bytes + 8 + 4 * get_u(&b[12], 4) * get_u(&b[16], 4);
+    uint64_t stated = header + 8 + 4 * get_u(&b[12], 4) * get_u(&b[16], 4);
     if (b.size() < stated)
         return HDP_FEAT_ERR_DICT_TRUNCATED;
     if (b.size() > stated)

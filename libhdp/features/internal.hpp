@@ -12,6 +12,8 @@ struct hdp_feat_view {
     std::vector<uint32_t> keypoints; // [K] indices into the cloud
     std::vector<float> normals;      // [K][3]
     std::vector<float> descriptors;  // [K][dim]
+    std::vector<hdp_real> shape;     // [hdp_feat_shape_words(&params)] shape-word counts
+    hdp_feat_params params{};        // the parameters it was described with
     uint32_t dim = 0;
 };
 
@@ -36,6 +38,19 @@ struct hdp_dict {
 
 namespace hdp_feat {
 
+// splitmix64: a portable generator, so a seed gives the same values everywhere.
+struct splitmix64 {
+    uint64_t s;
+    uint64_t next()
+    {
+        uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); } // [0, 1)
+};
+
 // Runs f and turns any escaping exception into a status: nothing crosses the C API.
 template <class F> hdp_feat_status guard(F &&f) noexcept
 {
@@ -50,6 +65,10 @@ template <class F> hdp_feat_status guard(F &&f) noexcept
 
 // Key-point indices of a cloud (keypoints.cpp).
 hdp_feat_status keypoints(const float *xyz, size_t n, double voxel, std::vector<uint32_t> &out);
+
+// The shape-word counts of a whole cloud [n][3] (shape.cpp): shape.size() ==
+// hdp_feat_shape_words(&p), D2 words then extent words.
+void shape_words(const float *xyz, size_t n, const hdp_feat_params &p, std::vector<hdp_real> &shape);
 
 void index_build(const float *centres, uint32_t words, uint32_t dim, word_index &ix);
 // Nearest word of each of n rows of x [n][dim] (lowest id on ties) and its squared distance (may be NULL).

@@ -59,7 +59,13 @@ extern "C" void hdp_feat_params_default(hdp_feat_params *p)
     p->support_length_m = 0.1;
     p->support_angle_cos = 0.0;
     p->normal_radius_m = 0.03;
+    p->shape_bins = 16;
+    p->extent_bins = 8;
+    p->shape_tokens = 30.0;
+    p->shape_max_m = 0.45;
 }
+
+constexpr uint32_t max_shape_bins = 1024;
 
 static bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 
@@ -73,6 +79,9 @@ extern "C" hdp_feat_status hdp_feat_params_check(const hdp_feat_params *p)
         return HDP_FEAT_ERR_PARAM;
     if (!(p->support_angle_cos >= 0.0 && p->support_angle_cos < 1.0))
         return HDP_FEAT_ERR_PARAM;
+    if (p->shape_bins > max_shape_bins || p->extent_bins > max_shape_bins || !positive(p->shape_max_m) ||
+        !(positive(p->shape_tokens) && p->shape_tokens <= 1e6))
+        return HDP_FEAT_ERR_PARAM;
     return HDP_FEAT_OK;
 }
 
@@ -81,4 +90,11 @@ extern "C" uint32_t hdp_feat_descriptor_len(const hdp_feat_params *p)
     if (!p)
         return 0;
     return (p->image_width + 1) * (2 * p->image_width + 1);
+}
+
+extern "C" uint32_t hdp_feat_shape_words(const hdp_feat_params *p)
+{
+    if (!p || p->shape_bins == 0)
+        return 0;
+    return p->shape_bins + 3 * p->extent_bins;
 }

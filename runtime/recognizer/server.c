@@ -430,9 +430,11 @@ static rec_status load_dictionary(rec_server *s, rec_why *why)
     if (fs != HDP_FEAT_OK)
         return rec_fail(why, REC_ERR_FEATURES, "dictionary %s: %s", s->cfg.dictionary,
                         hdp_feat_status_str(fs));
-    if (hdp_dict_words(s->dict) != s->cfg.core.vocab_size)
-        return rec_fail(why, REC_ERR_CONFIG, "dictionary %s has %u words but core.vocab_size is %u",
-                        s->cfg.dictionary, hdp_dict_words(s->dict), s->cfg.core.vocab_size);
+    if (hdp_dict_vocab(s->dict) != s->cfg.core.vocab_size)
+        return rec_fail(why, REC_ERR_CONFIG,
+                        "dictionary %s has %u words (%u spin-image + %u shape) but core.vocab_size is %u",
+                        s->cfg.dictionary, hdp_dict_vocab(s->dict), hdp_dict_words(s->dict),
+                        hdp_dict_vocab(s->dict) - hdp_dict_words(s->dict), s->cfg.core.vocab_size);
     return REC_OK;
 }
 

@@ -143,7 +143,7 @@ static int run_cloudbow(const char *dict_path, char **pcds, int n)
 {
     hdp_dict *d = NULL;
     hdp_feat_status st = hdp_dict_load(dict_path, &d);
-    const uint32_t cap = d ? hdp_dict_words(d) : 0;
+    const uint32_t cap = d ? hdp_dict_vocab(d) : 0;
     uint32_t *ids = malloc(cap * sizeof *ids + 1);
     hdp_real *counts = malloc(cap * sizeof *counts + 1);
     for (int i = 0; st == HDP_FEAT_OK && i < n; i++) {

@@ -302,7 +302,9 @@ def test_dictionary_and_cloud_bows_equal_the_c_pipeline(real_views, c_calls, tmp
         bow = d.bow(cloud.xyz, cloud.viewpoint)
         theirs = [(int(i), float.fromhex(c)) for i, c in (f.split(":") for f in line.split()[1:])]
         assert theirs == list(zip(bow.ids.tolist(), bow.counts.tolist()))
-        assert bow.counts.sum() == features.describe(cloud.xyz, cloud.viewpoint).keypoint_index.size
+        spin = bow.ids < d.words
+        assert bow.counts[spin].sum() == features.describe(cloud.xyz, cloud.viewpoint).keypoint_index.size
+        assert abs(bow.counts[~spin].sum() - 2 * d.params["shape_tokens"]) < 1e-6 and bow.ids.max() < d.vocab
 
 
 @needs_features
@@ -310,7 +312,7 @@ def test_real_views_teach_and_ask(real_views):
     clouds = {p: features.read_pcd(p) for p in real_views}
     desc = np.concatenate([features.describe(c.xyz, c.viewpoint).descriptors for c in clouds.values()])
     d = features.Dictionary.build(desc, words=40, seed=3)
-    model = localhdp.Model(max_categories=4, vocab_size=d.words, max_view_words=d.words)
+    model = localhdp.Model(max_categories=4, vocab_size=d.vocab, max_view_words=d.vocab)
     for path, cloud in clouds.items():
         model.teach(d.bow(cloud.xyz, cloud.viewpoint), os.path.basename(os.path.dirname(path)))
     assert sorted(model.labels) == ["chair", "lamp", "table"]

@@ -1,5 +1,6 @@
 // Feature pipeline: key-points, normals and spin images against PCL on real
 // rendered views, bag of words, dictionary determinism and its file.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -301,18 +302,26 @@ void bag_of_words_counts_sum_to_keypoints(void)
     std::vector<float> d = all_descriptors(p);
     hdp_dict *dict = nullptr;
     CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 60, 2, 20, &dict) == HDP_FEAT_OK);
+    const uint32_t vocab = hdp_dict_vocab(dict);
+    CHECK(hdp_dict_words(dict) == 60 && vocab == 60 + 16 + 3 * 8);
     for (const auto &xyz : views()) {
-        std::vector<uint32_t> ids(60);
-        std::vector<hdp_real> counts(60);
+        std::vector<uint32_t> ids(vocab);
+        std::vector<hdp_real> counts(vocab);
         uint32_t n = 0, kp = 0;
-        CHECK(hdp_feat_cloud_bow(dict, xyz.data(), n_points(xyz), nullptr, ids.data(), counts.data(), 60, &n, &kp) ==
-              HDP_FEAT_OK);
-        double sum = 0;
+        CHECK(hdp_feat_cloud_bow(dict, xyz.data(), n_points(xyz), nullptr, ids.data(), counts.data(), vocab, &n,
+                                 &kp) == HDP_FEAT_OK);
+        double sum = 0, shape = 0;
         for (uint32_t i = 0; i < n; i++) {
-            CHECK(counts[i] >= 1 && (i == 0 || ids[i] > ids[i - 1]) && ids[i] < 60);
-            sum += counts[i];
+            CHECK((i == 0 || ids[i] > ids[i - 1]) && ids[i] < vocab && counts[i] > 0);
+            if (ids[i] < 60) {
+                CHECK(counts[i] >= 1 && counts[i] == std::floor(counts[i]));
+                sum += counts[i];
+            } else {
+                shape += counts[i];
+            }
         }
         CHECK_MSG(sum == kp && kp > 0, "counts sum to %g, %u key-points", sum, kp);
+        CHECK_MSG(std::fabs(shape - 2 * p.shape_tokens) < 1e-4, "shape words sum to %g", shape);
         // each key-point's word is the nearest centre (brute force, double precision)
         hdp_feat_view *v = nullptr;
         CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
@@ -425,6 +434,8 @@ void dictionary_file_roundtrip_and_corruption(void)
     hdp_feat_params q;
     hdp_dict_params(b, &q);
     CHECK(q.voxel_size_m == 0.025 && q.image_width == 8 && q.support_length_m == 0.1);
+    CHECK(q.shape_bins == 16 && q.extent_bins == 8 && q.shape_tokens == 30 && q.shape_max_m == 0.45);
+    CHECK(hdp_dict_vocab(b) == 30 + 40);
     hdp_dict_free(a);
     hdp_dict_free(b);
     const std::vector<unsigned char> good = slurp(path);
@@ -469,6 +480,197 @@ void dictionary_file_roundtrip_and_corruption(void)
     }
     std::remove(bad);
     std::remove(path);
+}
+
+// A seeded uniform solid box lx x ly x lz (metres), rotated by R and moved to t.
+std::vector<float> box_cloud(size_t n, double lx, double ly, double lz, const double R[9], const double t[3])
+{
+    std::vector<float> x = random_cloud(n, 77), out(3 * n);
+    for (size_t i = 0; i < n; i++) {
+        const double u[3] = {(x[3 * i] + 0.05) / 0.4 * lx, (x[3 * i + 1] + 0.05) / 0.4 * ly, (x[3 * i + 2] + 0.05) / 0.4 * lz};
+        for (int r = 0; r < 3; r++)
+            out[3 * i + size_t(r)] = float(R[3 * r] * u[0] + R[3 * r + 1] * u[1] + R[3 * r + 2] * u[2] + t[r]);
+    }
+    return out;
+}
+
+// The rotation by angle a about the unit axis of (x, y, z), row-major.
+void rotation(double x, double y, double z, double a, double R[9])
+{
+    const double l = std::sqrt(x * x + y * y + z * z), c = std::cos(a), s = std::sin(a);
+    x /= l, y /= l, z /= l;
+    const double r[9] = {c + x * x * (1 - c),     x * y * (1 - c) - z * s, x * z * (1 - c) + y * s,
+                         y * x * (1 - c) + z * s, c + y * y * (1 - c),     y * z * (1 - c) - x * s,
+                         z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)};
+    std::copy(r, r + 9, R);
+}
+
+std::vector<hdp_real> shape_of(const std::vector<float> &xyz, const hdp_feat_params &p)
+{
+    hdp_feat_view *v = nullptr;
+    std::vector<hdp_real> out;
+    if (hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK && hdp_feat_view_shape(v))
+        out.assign(hdp_feat_view_shape(v), hdp_feat_view_shape(v) + hdp_feat_shape_words(&p));
+    hdp_feat_view_free(v);
+    return out;
+}
+
+// Sum of |a - b| over entries [from, to).
+double l1(const std::vector<hdp_real> &a, const std::vector<hdp_real> &b, size_t from, size_t to)
+{
+    double s = 0;
+    for (size_t i = from; i < to; i++)
+        s += std::fabs(double(a[i]) - double(b[i]));
+    return s;
+}
+
+// The bin of each principal extent (largest first), -1 when its block is not one word of tokens/3.
+std::vector<int> extent_bins_of(const std::vector<hdp_real> &s, const hdp_feat_params &p)
+{
+    std::vector<int> bins;
+    for (uint32_t i = 0; i < 3; i++) {
+        int bin = -1, nonzero = 0;
+        for (uint32_t q = 0; q < p.extent_bins; q++)
+            if (s[p.shape_bins + i * p.extent_bins + q] != 0) {
+                nonzero++;
+                bin = std::fabs(s[p.shape_bins + i * p.extent_bins + q] - p.shape_tokens / 3) < 1e-5 ? int(q) : -1;
+            }
+        bins.push_back(nonzero == 1 ? bin : -1);
+    }
+    return bins;
+}
+
+// Rotation invariance tolerance: the same point pairs are drawn, so a rigid
+// motion changes a D2 distance only by float rounding (~1e-7 m); at most 5
+// of the 2000 pairs may cross a bin edge (L1 <= 10 pairs' weight, 0.15 tokens
+// of 30), and the extents (PCA on the moved cloud) must land in the same bins.
+void shape_words_deterministic_rigid_invariant_scale_variant(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    const size_t S = hdp_feat_shape_words(&p), B = p.shape_bins;
+    CHECK(S == 40);
+    double R[9];
+    rotation(1, 2, 3, 0.7, R);
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0.3, -0.2, 1.1}, zero[3] = {0, 0, 0};
+    // a box of known extents: 94 % of each edge between the 3rd and 97th percentiles
+    std::vector<float> box = box_cloud(20000, 0.4, 0.2, 0.1, I, zero);
+    std::vector<hdp_real> a = shape_of(box, p), b = shape_of(box, p), moved = shape_of(box_cloud(20000, 0.4, 0.2, 0.1, R, t), p);
+    CHECK(a.size() == S && b.size() == S && moved.size() == S);
+    if (a.size() != S || moved.size() != S)
+        return;
+    CHECK(std::memcmp(a.data(), b.data(), S * sizeof(hdp_real)) == 0);
+    CHECK((extent_bins_of(a, p) == std::vector<int>{6, 3, 1})); // 0.376, 0.188, 0.094 m in 0.05625 m bins
+    CHECK(extent_bins_of(moved, p) == extent_bins_of(a, p));
+    CHECK_MSG(l1(a, moved, 0, B) <= 0.15, "D2 moved by %g tokens", l1(a, moved, 0, B));
+    std::vector<hdp_real> half = shape_of(box_cloud(20000, 0.2, 0.1, 0.05, I, zero), p);
+    CHECK((extent_bins_of(half, p) == std::vector<int>{3, 1, 0}));
+    CHECK_MSG(l1(a, half, 0, B) > 10, "D2 of the half-size box moved by only %g tokens", l1(a, half, 0, B));
+    for (const auto &xyz : views()) {
+        std::vector<float> rot(xyz.size()), big(xyz.size());
+        for (size_t i = 0; i < n_points(xyz); i++)
+            for (int r = 0; r < 3; r++) {
+                const float *q = &xyz[3 * i];
+                rot[3 * i + size_t(r)] = float(R[3 * r] * q[0] + R[3 * r + 1] * q[1] + R[3 * r + 2] * q[2] + t[r]);
+                big[3 * i + size_t(r)] = 1.5f * q[r];
+            }
+        std::vector<hdp_real> s = shape_of(xyz, p), again = shape_of(xyz, p), r = shape_of(rot, p), g = shape_of(big, p);
+        CHECK(s.size() == S && r.size() == S && g.size() == S && again == s);
+        if (s.size() != S || r.size() != S || g.size() != S)
+            continue;
+        double d2 = 0, ext = 0;
+        for (size_t i = 0; i < S; i++)
+            (i < B ? d2 : ext) += s[i];
+        CHECK_MSG(std::fabs(d2 - p.shape_tokens) < 1e-4 && std::fabs(ext - p.shape_tokens) < 1e-4,
+                  "D2 words sum to %g, extent words to %g (want %g each)", d2, ext, p.shape_tokens);
+        CHECK_MSG(l1(s, r, 0, B) <= 0.15, "D2 of a rotated view moved by %g tokens", l1(s, r, 0, B));
+        CHECK(extent_bins_of(s, p) == extent_bins_of(r, p) && extent_bins_of(s, p)[0] >= 0);
+        CHECK_MSG(l1(s, g, 0, S) > 1, "the 1.5x view's shape words moved by only %g tokens", l1(s, g, 0, S));
+    }
+    p.shape_bins = 0; // channel off
+    CHECK(hdp_feat_shape_words(&p) == 0 && shape_of(box, p).empty());
+}
+
+void shape_params_checked(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_OK);
+    p.shape_bins = 1025;
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_ERR_PARAM);
+    hdp_feat_params_default(&p);
+    p.extent_bins = 5000;
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_ERR_PARAM);
+    hdp_feat_params_default(&p);
+    p.shape_tokens = 0;
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_ERR_PARAM);
+    p.shape_tokens = NAN;
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_ERR_PARAM);
+    hdp_feat_params_default(&p);
+    p.shape_max_m = -0.1;
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_ERR_PARAM);
+    hdp_feat_params_default(&p);
+    p.extent_bins = 0; // D2 only
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_OK && hdp_feat_shape_words(&p) == 16);
+}
+
+uint64_t fnv1a(const std::vector<unsigned char> &b)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : b)
+        h = (h ^ c) * 0x100000001b3ull;
+    return h;
+}
+
+// A version-1 file (56-byte header, no shape fields) loads with the channel
+// off; its bags of words have only spin-image words.
+void version1_dictionary_loads_with_shape_off(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    std::vector<float> d = all_descriptors(p);
+    hdp_dict *a = nullptr, *b = nullptr;
+    CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 20, 4, 10, &a) == HDP_FEAT_OK);
+    const std::string path_s = HDP_BUILD_DIR "/test-features-v2.bin", v1_s = HDP_BUILD_DIR "/test-features-v1.bin";
+    CHECK(hdp_dict_save(a, path_s.c_str()) == HDP_FEAT_OK);
+    const std::vector<unsigned char> v2 = slurp(path_s.c_str());
+    CHECK(v2.size() == 80 + 20 * 153 * 4 + 8 && v2[8] == 2);
+    std::vector<unsigned char> v1(v2.begin(), v2.begin() + 56);
+    v1[8] = 1;
+    v1.insert(v1.end(), v2.begin() + 80, v2.end() - 8);
+    const uint64_t h = fnv1a(v1);
+    for (int i = 0; i < 8; i++)
+        v1.push_back(uint8_t(h >> (8 * i)));
+    spit(v1_s.c_str(), v1);
+    CHECK(hdp_dict_load(v1_s.c_str(), &b) == HDP_FEAT_OK);
+    if (!b) {
+        hdp_dict_free(a);
+        return;
+    }
+    hdp_feat_params q;
+    hdp_dict_params(b, &q);
+    CHECK(q.shape_bins == 0 && hdp_dict_words(b) == 20 && hdp_dict_vocab(b) == 20 && hdp_dict_vocab(a) == 60);
+    CHECK(std::memcmp(hdp_dict_centres(a), hdp_dict_centres(b), 20 * 153 * sizeof(float)) == 0);
+    const std::vector<float> &xyz = views()[0];
+    std::vector<uint32_t> ids(60);
+    std::vector<hdp_real> counts(60);
+    uint32_t n = 0, kp = 0;
+    CHECK(hdp_feat_cloud_bow(b, xyz.data(), n_points(xyz), nullptr, ids.data(), counts.data(), 60, &n, &kp) ==
+          HDP_FEAT_OK);
+    double sum = 0;
+    for (uint32_t i = 0; i < n; i++)
+        sum += ids[i] < 20 ? counts[i] : 1e9;
+    CHECK_MSG(sum == kp, "v1 bag of words sums to %g, %u key-points", sum, kp);
+    // a view described with the shape channel does not fit a dictionary without it
+    hdp_feat_view *v = nullptr;
+    CHECK(hdp_feat_describe(xyz.data(), n_points(xyz), nullptr, &p, &v) == HDP_FEAT_OK);
+    CHECK(hdp_feat_view_bow(b, v, ids.data(), counts.data(), 60, &n) == HDP_FEAT_ERR_DIM);
+    CHECK(hdp_feat_view_bow(a, v, ids.data(), counts.data(), 60, &n) == HDP_FEAT_OK);
+    hdp_feat_view_free(v);
+    hdp_dict_free(a);
+    hdp_dict_free(b);
+    std::remove(path_s.c_str());
+    std::remove(v1_s.c_str());
 }
 
 void describe_rejects_bad_clouds(void)
@@ -551,5 +753,8 @@ int main(void)
     RUN(dictionary_file_roundtrip_and_corruption);
     RUN(describe_rejects_bad_clouds);
     RUN(support_angle_keeps_only_aligned_neighbours);
+    RUN(shape_words_deterministic_rigid_invariant_scale_variant);
+    RUN(shape_params_checked);
+    RUN(version1_dictionary_loads_with_shape_off);
     CHECK_EXIT();
 }

@@ -41,7 +41,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (d) {
         std::vector<float> q(hdp_dict_dim(d), 0.01f);
         uint32_t word = 0;
-        if (hdp_dict_nearest(d, q.data(), 1, &word) != HDP_FEAT_OK || word >= hdp_dict_words(d))
+        if (hdp_dict_nearest(d, q.data(), 1, &word) != HDP_FEAT_OK || word >= hdp_dict_words(d) ||
+            hdp_dict_vocab(d) < hdp_dict_words(d))
             abort();
     }
     hdp_dict_free(d);

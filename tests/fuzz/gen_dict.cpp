@@ -1,11 +1,23 @@
 // Seeds for fuzz_dict: dictionaries built by hdp_dict_build from a few
-// synthetic descriptors and written by hdp_dict_save, with and without the
-// reseal bit (see fuzz_dict.cpp).
+// synthetic descriptors and written by hdp_dict_save (version 2), and the same
+// as a version-1 file (no shape fields), with and without the reseal bit (see
+// fuzz_dict.cpp).
 #include <cstdio>
 #include <vector>
 
 #include "fuzz_file.h"
 #include "hdp/features.h"
+
+// b (mode byte first) under both modes.
+static void write_modes(const char *dir, uint32_t width, uint32_t words, const char *tag, std::vector<uint8_t> &b)
+{
+    char name[160];
+    for (int mode = 0; mode < 2; mode++) {
+        b[0] = uint8_t(mode);
+        std::snprintf(name, sizeof name, "dict-iw%u-v%u%s-mode%d", width, words, tag, mode);
+        seed_write(dir, name, b.data(), b.size());
+    }
+}
 
 static void seed(const char *dir, uint32_t width, uint32_t words)
 {
@@ -30,11 +42,17 @@ static void seed(const char *dir, uint32_t width, uint32_t words)
     if (f)
         std::fclose(f);
     std::remove(path);
-    for (int mode = 0; mode < 2; mode++) {
-        b[0] = uint8_t(mode);
-        std::snprintf(path, sizeof path, "dict-iw%u-v%u-mode%d", width, words, mode);
-        seed_write(dir, path, b.data(), b.size());
-    }
+    write_modes(dir, width, words, "", b);
+    // version 1: the 56-byte header (mode byte first), version 1, no shape fields, resealed
+    std::vector<uint8_t> v1(b.begin(), b.begin() + 1 + 56);
+    v1[1 + 8] = 1;
+    v1.insert(v1.end(), b.begin() + 1 + 80, b.end() - 8);
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 1; i < v1.size(); i++)
+        h = (h ^ v1[i]) * 1099511628211ull;
+    for (int i = 0; i < 8; i++)
+        v1.push_back(uint8_t(h >> (8 * i)));
+    write_modes(dir, width, words, "-v1", v1);
 }
 
 int main(int argc, char **argv)

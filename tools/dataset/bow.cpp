@@ -1,4 +1,5 @@
-// hdp-bow: the bag of words of every view of a manifest, as a TSV (docs/features.md).
+// hdp-bow: the bag of words of every view of a manifest, as a TSV (docs/features.md);
+// "words N" of the header is the dictionary's whole vocabulary (spin-image and shape words).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -18,7 +19,7 @@ std::string view_words(const hdp_dict *d, const manifest_view &mv, uint32_t &key
     std::string err = describe_file(mv.path, p, &v);
     if (!err.empty())
         return err;
-    std::vector<uint32_t> ids(hdp_dict_words(d));
+    std::vector<uint32_t> ids(hdp_dict_vocab(d));
     std::vector<hdp_real> counts(ids.size());
     uint32_t n = 0;
     hdp_feat_status st = hdp_feat_view_bow(d, v, ids.data(), counts.data(), uint32_t(ids.size()), &n);
@@ -26,8 +27,11 @@ std::string view_words(const hdp_dict *d, const manifest_view &mv, uint32_t &key
     hdp_feat_view_free(v);
     if (st != HDP_FEAT_OK)
         return mv.path + ": " + hdp_feat_status_str(st);
-    for (uint32_t k = 0; k < n; k++)
-        words += (k ? " " : "") + std::to_string(ids[k]) + ":" + std::to_string(uint64_t(counts[k]));
+    char count[32];
+    for (uint32_t k = 0; k < n; k++) { // key-point counts are whole; shape-word counts real
+        std::snprintf(count, sizeof count, "%.6g", double(counts[k]));
+        words += (k ? " " : "") + std::to_string(ids[k]) + ":" + count;
+    }
     return "";
 }
 
@@ -70,8 +74,10 @@ int main(int argc, char **argv)
     if (f) {
         hdp_feat_params p;
         hdp_dict_params(d, &p);
-        std::fprintf(f, "# hdp-bow 1\twords %u\tdict %016llx\tiw %u\tvs %g\tsl %g\n", hdp_dict_words(d),
-                     (unsigned long long)hdp_dict_checksum(d), p.image_width, p.voxel_size_m, p.support_length_m);
+        std::fprintf(f, "# hdp-bow 1\twords %u\tdict %016llx\tiw %u\tvs %g\tsl %g\tspin_words %u\tshape %u %u %g %g\n",
+                     hdp_dict_vocab(d), (unsigned long long)hdp_dict_checksum(d), p.image_width, p.voxel_size_m,
+                     p.support_length_m, hdp_dict_words(d), p.shape_bins, p.extent_bins, p.shape_tokens,
+                     p.shape_max_m);
         std::fprintf(f, "view_id\tclass\tinstance\tkeypoints\twords\n");
         for (size_t i = 0; i < views.size(); i++) {
             if (!errs[i].empty()) {

@@ -34,6 +34,10 @@ bool parse_args(int argc, char **argv, options &o)
         else if (a == "--iw") o.p.image_width = uint32_t(std::atoi(v));
         else if (a == "--vs") o.p.voxel_size_m = std::atof(v);
         else if (a == "--sl") o.p.support_length_m = std::atof(v);
+        else if (a == "--shape-bins") o.p.shape_bins = uint32_t(std::atoi(v));
+        else if (a == "--extent-bins") o.p.extent_bins = uint32_t(std::atoi(v));
+        else if (a == "--shape-tokens") o.p.shape_tokens = std::atof(v);
+        else if (a == "--shape-max") o.p.shape_max_m = std::atof(v);
         else return false;
     }
     return argc % 2 == 1 && !o.manifest.empty() && !o.out.empty() && hdp_feat_params_check(&o.p) == HDP_FEAT_OK;
@@ -92,7 +96,9 @@ int main(int argc, char **argv)
     options o;
     if (!parse_args(argc, argv, o)) {
         std::fprintf(stderr, "usage: hdp-dict --manifest M --out DICT [--words V] [--seed S] [--max-iter N]\n"
-                             "         [--max-descriptors N] [--jobs J] [--iw IW] [--vs M] [--sl M]\n");
+                             "         [--max-descriptors N] [--jobs J] [--iw IW] [--vs M] [--sl M]\n"
+                             "         [--shape-bins N (0 = no shape words)] [--extent-bins N] [--shape-tokens T]\n"
+                             "         [--shape-max M]\n");
         return 2;
     }
     std::vector<manifest_view> views;
@@ -116,8 +122,9 @@ int main(int argc, char **argv)
         hdp_dict_free(d);
         return 1;
     }
-    std::printf("hdp-dict: %u words from %zu of %zu descriptors of %zu views -> %s (checksum %016llx)\n", o.words,
-                desc.size() / dim, total, views.size(), o.out.c_str(), (unsigned long long)hdp_dict_checksum(d));
+    std::printf("hdp-dict: %u words (+%u shape words) from %zu of %zu descriptors of %zu views -> %s (checksum %016llx)\n",
+                o.words, hdp_dict_vocab(d) - o.words, desc.size() / dim, total, views.size(), o.out.c_str(),
+                (unsigned long long)hdp_dict_checksum(d));
     hdp_dict_free(d);
     return 0;
 }

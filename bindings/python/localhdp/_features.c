@@ -25,9 +25,11 @@ static PyObject *raise_status(hdp_feat_status st, const char *detail)
 
 static PyObject *params_to_dict(const hdp_feat_params *p)
 {
-    return Py_BuildValue("{s:I,s:d,s:d,s:d,s:d}", "image_width", p->image_width, "voxel_size_m",
-                         p->voxel_size_m, "support_length_m", p->support_length_m, "support_angle_cos",
-                         p->support_angle_cos, "normal_radius_m", p->normal_radius_m);
+    return Py_BuildValue("{s:I,s:d,s:d,s:d,s:d,s:I,s:I,s:d,s:d}", "image_width", p->image_width,
+                         "voxel_size_m", p->voxel_size_m, "support_length_m", p->support_length_m,
+                         "support_angle_cos", p->support_angle_cos, "normal_radius_m", p->normal_radius_m,
+                         "shape_bins", p->shape_bins, "extent_bins", p->extent_bins, "shape_tokens",
+                         p->shape_tokens, "shape_max_m", p->shape_max_m);
 }
 
 /* p = the defaults overridden by the dict's keys, checked; -1 with an exception. */
@@ -37,8 +39,11 @@ static int params_from_dict(PyObject *d, hdp_feat_params *p)
     if (d == Py_None)
         return 0;
     static const char *const reals[] = {"voxel_size_m", "support_length_m", "support_angle_cos",
-                                        "normal_radius_m"};
-    double *const slots[] = {&p->voxel_size_m, &p->support_length_m, &p->support_angle_cos, &p->normal_radius_m};
+                                        "normal_radius_m", "shape_tokens", "shape_max_m"};
+    double *const slots[] = {&p->voxel_size_m, &p->support_length_m, &p->support_angle_cos, &p->normal_radius_m,
+                             &p->shape_tokens, &p->shape_max_m};
+    static const char *const ints[] = {"image_width", "shape_bins", "extent_bins"};
+    uint32_t *const int_slots[] = {&p->image_width, &p->shape_bins, &p->extent_bins};
     PyObject *key, *value;
     Py_ssize_t pos = 0;
     if (!PyDict_Check(d)) {
@@ -47,19 +52,23 @@ static int params_from_dict(PyObject *d, hdp_feat_params *p)
     }
     while (PyDict_Next(d, &pos, &key, &value)) {
         const char *name = PyUnicode_Check(key) ? PyUnicode_AsUTF8(key) : "";
-        if (name && strcmp(name, "image_width") == 0) {
+        size_t k = 0;
+        while (name && k < 3 && strcmp(ints[k], name) != 0)
+            k++;
+        if (name && k < 3) {
             const unsigned long w = PyLong_Check(value) ? PyLong_AsUnsignedLong(value) : (unsigned long)-1;
             if (PyErr_Occurred() || w > UINT32_MAX) {
-                PyErr_SetString(PyExc_TypeError, "image_width takes a non-negative int");
+                PyErr_Clear();
+                PyErr_Format(PyExc_TypeError, "%s takes a non-negative int", name);
                 return -1;
             }
-            p->image_width = (uint32_t)w;
+            *int_slots[k] = (uint32_t)w;
             continue;
         }
         size_t i = 0;
-        while (name && i < 4 && strcmp(reals[i], name) != 0)
+        while (name && i < 6 && strcmp(reals[i], name) != 0)
             i++;
-        if (!name || i == 4) {
+        if (!name || i == 6) {
             PyErr_Format(PyExc_TypeError, "unknown feature parameter %R", key);
             return -1;
         }
@@ -219,7 +228,8 @@ static PyObject *dict_info(dict_object *self, PyObject *unused)
     hdp_feat_params p;
     hdp_dict_params(self->d, &p);
     const size_t V = hdp_dict_words(self->d), dim = hdp_dict_dim(self->d);
-    return Py_BuildValue("{s:I,s:I,s:K,s:N,s:N}", "words", (unsigned)V, "dim", (unsigned)dim, "checksum",
+    return Py_BuildValue("{s:I,s:I,s:I,s:K,s:N,s:N}", "words", (unsigned)V, "vocab",
+                         (unsigned)hdp_dict_vocab(self->d), "dim", (unsigned)dim, "checksum",
                          (unsigned long long)hdp_dict_checksum(self->d), "params", params_to_dict(&p),
                          "centres", bytes_of(hdp_dict_centres(self->d), V * dim * 4));
 }
@@ -265,7 +275,7 @@ static PyObject *dict_cloud_bow(dict_object *self, PyObject *args)
     const float *vpp;
     if (get_cloud(xyz, vp, &b, viewpoint, &vpp) != 0)
         return NULL;
-    const uint32_t cap = hdp_dict_words(self->d);
+    const uint32_t cap = hdp_dict_vocab(self->d);
     uint32_t *ids = PyMem_RawMalloc(cap * sizeof *ids);
     hdp_real *counts = PyMem_RawMalloc(cap * sizeof *counts);
     uint32_t n = 0, keypoints = 0;
@@ -286,7 +296,7 @@ static PyObject *dict_cloud_bow(dict_object *self, PyObject *args)
 
 static PyMethodDef dict_methods[] = {
     {"save", (PyCFunction)dict_save, METH_VARARGS, "save(path)"},
-    {"info", (PyCFunction)dict_info, METH_NOARGS, "words, dim, checksum, params, centres"},
+    {"info", (PyCFunction)dict_info, METH_NOARGS, "words, vocab, dim, checksum, params, centres"},
     {"nearest", (PyCFunction)dict_nearest, METH_VARARGS, "nearest(descriptors) -> uint32 ids as bytes"},
     {"cloud_bow", (PyCFunction)dict_cloud_bow, METH_VARARGS, "cloud_bow(xyz, viewpoint) -> (ids, counts, K)"},
     {NULL, NULL, 0, NULL},

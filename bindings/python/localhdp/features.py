@@ -8,8 +8,10 @@ dictionary -> a bag of words for localhdp.Model.
     model.teach(bow, "mug")
 
 Parameters go by hdp_feat_params' names (image_width, voxel_size_m,
-support_length_m, support_angle_cos, normal_radius_m); a dictionary records
-the ones it was built with and uses them. Only present when the extension
+support_length_m, support_angle_cos, normal_radius_m, and the shape channel's
+shape_bins, extent_bins, shape_tokens, shape_max_m); a dictionary records
+the ones it was built with and uses them. A bag of words holds the spin-image
+words (ids < Dictionary.words) then the shape words (ids < Dictionary.vocab). Only present when the extension
 was built with PCL (localhdp.HAVE_FEATURES).
 """
 import collections
@@ -27,7 +29,8 @@ Cloud.__doc__ = "A PCD file's points [n, 3] float32 (metres), colours [n, 3] uin
 
 
 def default_params():
-    """The paper's best parameters: IW 8, VS 0.03 m, SL 0.1 m, all angles, normals over 0.03 m."""
+    """The paper's best parameters: IW 8, VS 0.03 m, SL 0.1 m, all angles, normals over 0.03 m;
+    the shape channel on (16 D2 bins, 8 extent bins, 30 tokens, 0.45 m)."""
     return _features.params_default()
 
 
@@ -90,6 +93,7 @@ class Dictionary:
         self._d = handle
         info = handle.info()
         self.words, self.dim, self.checksum, self.params = info["words"], info["dim"], info["checksum"], info["params"]
+        self.vocab = info["vocab"]  # words + shape words: a Model's vocab_size
         self.centres = np.frombuffer(info["centres"], np.float32).reshape(self.words, self.dim).copy()
 
     @classmethod
@@ -117,4 +121,5 @@ class Dictionary:
         return Bow(np.frombuffer(ids, np.uint32).copy(), np.frombuffer(counts, np.float64).copy())
 
     def __repr__(self):
-        return "<localhdp.features.Dictionary %d words of %d, checksum %016x>" % (self.words, self.dim, self.checksum)
+        return "<localhdp.features.Dictionary %d words of %d (vocab %d), checksum %016x>" % (
+            self.words, self.dim, self.vocab, self.checksum)
