@@ -1,5 +1,5 @@
 // Feature pipeline benchmark (issue 3): cloud -> bag of words per view at the
-// default parameters (V = 90) and at V = 2000, over real rendered views, and
+// default parameters (V = 90, shape channel on; also with it off) and at V = 2000, over real rendered views, and
 // the wall time of the full default dataset build. Prints a JSON summary and
 // writes it to bench/out/features.json; exits 1 when a budget is missed.
 //   usage: features_bench [--runs N] [--no-dataset]
@@ -69,10 +69,13 @@ std::vector<std::vector<float>> bench_views()
     return all;
 }
 
-hdp_dict *build_dict(const std::vector<std::vector<float>> &views, uint32_t words)
+// A dictionary at the default parameters; shape = false turns the shape channel off.
+hdp_dict *build_dict(const std::vector<std::vector<float>> &views, uint32_t words, bool shape = true)
 {
     hdp_feat_params p;
     hdp_feat_params_default(&p);
+    if (!shape)
+        p.shape_bins = 0;
     std::vector<float> d;
     for (const auto &xyz : views) {
         hdp_feat_view *v = nullptr;
@@ -176,10 +179,10 @@ int main(int argc, char **argv)
     std::vector<double> pts;
     for (const auto &v : views)
         pts.push_back(double(v.size() / 3));
-    hdp_dict *d90 = build_dict(views, 90), *d2000 = build_dict(views, 2000);
-    if (!d90 || !d2000)
+    hdp_dict *d90 = build_dict(views, 90), *d2000 = build_dict(views, 2000), *d90_off = build_dict(views, 90, false);
+    if (!d90 || !d2000 || !d90_off)
         return 1;
-    timing t90 = time_bow(d90, views, runs), t2000 = time_bow(d2000, views, runs);
+    timing t90 = time_bow(d90, views, runs), t2000 = time_bow(d2000, views, runs), t90_off = time_bow(d90_off, views, runs);
     dataset_stats ds = dataset ? time_dataset() : dataset_stats{};
     char json[2048];
     std::snprintf(json, sizeof json,
@@ -189,9 +192,10 @@ int main(int argc, char **argv)
                   "  \"bow_wall_p50_ms\": %.3f,\n  \"bow_wall_p99_ms\": %.3f,\n"
                   "  \"bow_v2000_p50_ms\": %.3f,\n  \"bow_v2000_p99_ms\": %.3f,\n"
                   "  \"bow_v2000_wall_p50_ms\": %.3f,\n  \"bow_v2000_wall_p99_ms\": %.3f,\n"
+                  "  \"bow_no_shape_p50_ms\": %.3f,\n  \"bow_no_shape_p99_ms\": %.3f,\n"
                   "  \"budget_bow_p99_ms\": %.1f,\n  \"dataset_build_s\": %.2f,\n  \"budget_dataset_build_s\": %.0f,\n"
                   "  \"dataset_classes\": %zu,\n  \"dataset_instances\": %zu,\n  \"dataset_views\": %zu\n}\n",
-                  views.size(), median(pts), runs, t90.p50, t90.p99, t90.describe_p50, t90.describe_p99, t90.wall_p50, t90.wall_p99, t2000.p50, t2000.p99, t2000.wall_p50, t2000.wall_p99, budget_bow_p99_ms,
+                  views.size(), median(pts), runs, t90.p50, t90.p99, t90.describe_p50, t90.describe_p99, t90.wall_p50, t90.wall_p99, t2000.p50, t2000.p99, t2000.wall_p50, t2000.wall_p99, t90_off.p50, t90_off.p99, budget_bow_p99_ms,
                   ds.seconds, budget_dataset_s, ds.classes, ds.instances, ds.views);
     std::fputs(json, stdout);
     mkdir("bench/out", 0755);
@@ -201,6 +205,7 @@ int main(int argc, char **argv)
     }
     hdp_dict_free(d90);
     hdp_dict_free(d2000);
+    hdp_dict_free(d90_off);
     bool ok = t90.p99 <= budget_bow_p99_ms && (!dataset || (ds.seconds >= 0 && ds.seconds <= budget_dataset_s));
     if (!ok)
         std::fprintf(stderr, "features_bench: a budget is missed\n");

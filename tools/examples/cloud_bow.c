@@ -79,23 +79,24 @@ int main(int argc, char **argv)
         fprintf(stderr, "dictionary: %s\n", hdp_feat_status_str(fst));
         return 1;
     }
-    printf("dictionary: %u words over %zu spin images\n", words, rows);
+    const uint32_t vocab = hdp_dict_vocab(dict); /* the words and the shape words */
+    printf("dictionary: %u words (vocabulary %u) over %zu spin images\n", words, vocab, rows);
 
     hdp_config cfg;
     hdp_config_default(&cfg);
     cfg.max_categories = MAX_CATEGORIES;
-    cfg.vocab_size = cfg.max_view_words = words;
+    cfg.vocab_size = cfg.max_view_words = vocab;
     const size_t bytes = hdp_arena_bytes(&cfg);
     void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
     hdp_model *m = NULL;
     if (!arena || hdp_init(&cfg, arena, bytes, &m) != HDP_OK)
         return 1;
-    uint32_t *ids = malloc(words * sizeof *ids), ranked[MAX_CATEGORIES];
-    hdp_real *counts = malloc(words * sizeof *counts), scores[MAX_CATEGORIES];
+    uint32_t *ids = malloc(vocab * sizeof *ids), ranked[MAX_CATEGORIES];
+    hdp_real *counts = malloc(vocab * sizeof *counts), scores[MAX_CATEGORIES];
     int asked = 0, right = 0;
     for (int i = 0; ids && counts && i < n; i++) {
         uint32_t nw = 0, keypoints = 0;
-        fst = hdp_feat_cloud_bow(dict, clouds[i].xyz, clouds[i].n, clouds[i].viewpoint, ids, counts, words, &nw,
+        fst = hdp_feat_cloud_bow(dict, clouds[i].xyz, clouds[i].n, clouds[i].viewpoint, ids, counts, vocab, &nw,
                                  &keypoints);
         if (fst != HDP_FEAT_OK)
             continue;
