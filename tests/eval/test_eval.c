@@ -1,7 +1,8 @@
 /* The evaluation (issue 7): folds, the simulated teacher's rules and metrics
  * on scripted learners, identical orders for every learner, reading BoW
- * files, user manifests and class folders, unknown instances, and both tools
- * end to end on a small separable task. */
+ * files, user manifests and class folders, unknown instances, both tools
+ * end to end on a small separable task, the pipe learner's protocol, the
+ * gensim peer in both tools, output folders made or refused before work. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 #include "evaldata.h"
 #include "folds.h"
 #include "hdp/features.h"
+#include "peer.h"
 #include "protocol.h"
 
 static char tmp[256];
@@ -444,7 +446,7 @@ static int read_text(const char *path, char *buf, size_t bytes)
 
 static int run(const char *cmd)
 {
-    char full[2048];
+    char full[4096];
     snprintf(full, sizeof full, "%s >%s/tool.log 2>&1", cmd, tmp);
     return system(full);
 }
@@ -490,6 +492,170 @@ static void open_ended_tool_learns_every_category_and_writes_traces(void)
     CHECK_MSG(lines >= 1 + 3 * (1 + 2 + 3 + 4 + 5), "%u trace lines", lines); /* at least n questions per category */
 }
 
+
+/* ---- the pipe learner and the gensim peer ----------------------------------- */
+
+/* A peer server written as a shell script in tmp; its path in path. */
+static void write_server(char *path, size_t bytes, const char *name, const char *body)
+{
+    path_in_tmp(path, bytes, name);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "%s\n", body);
+    fclose(f);
+}
+
+/* Starts /bin/sh on a script; 0 when started. */
+static int start_sh(ev_peer *p, const char *server)
+{
+    char *argv[] = {"/bin/sh", (char *)server, NULL};
+    return ev_peer_start(p, argv);
+}
+
+static void peer_protocol_refuses_bad_replies_with_a_reason(void)
+{
+    char bogus[512], refuses[512], dies[512], empty[512], good[512];
+    static const uint32_t ids[2] = {1, 4};
+    static const hdp_real counts[2] = {2, 0.5f};
+    const hdp_bow view = {ids, counts, 2};
+    char best[HDP_LABEL_MAX];
+    ev_peer p;
+    write_server(bogus, sizeof bogus, "bogus.sh", "while read l; do echo 'okay then'; done");
+    write_server(refuses, sizeof refuses, "refuses.sh", "while read l; do printf 'error\\tno views of that\\n'; done");
+    write_server(dies, sizeof dies, "dies.sh", "read l; exit 3");
+    write_server(empty, sizeof empty, "empty.sh", "read l; echo ok; read l; printf 'best\\t\\n'");
+    /* echoes each request's first field and the view field back as the label */
+    write_server(good, sizeof good, "good.sh",
+                 "while IFS='\t' read -r op a b; do case $op in reset|teach|correct) echo ok;; "
+                 "ask) printf 'best\\t%s\\n' \"$a\";; stored) printf 'stored\\t2.5\\n';; esac; done");
+    CHECK(start_sh(&p, bogus) == 0);
+    CHECK(ev_peer_reset(&p, 1, 10) == -1);
+    CHECK_MSG(strstr(p.err, "malformed reply to reset") && strstr(p.err, "okay then"), "%s", p.err);
+    ev_peer_stop(&p);
+    CHECK(start_sh(&p, refuses) == 0);
+    CHECK(ev_peer_teach(&p, "mug", &view) == -1);
+    CHECK_MSG(strstr(p.err, "refused teach: no views of that"), "%s", p.err);
+    ev_peer_stop(&p);
+    CHECK(start_sh(&p, dies) == 0);
+    CHECK(ev_peer_reset(&p, 1, 10) == -1);
+    CHECK_MSG(strstr(p.err, "exited with status 3"), "%s", p.err);
+    CHECK(ev_peer_reset(&p, 1, 10) == -1); /* and stays refused, without a signal */
+    ev_peer_stop(&p);
+    CHECK(start_sh(&p, empty) == 0);
+    CHECK(ev_peer_reset(&p, 1, 10) == 0);
+    CHECK(ev_peer_ask(&p, &view, best) == -1);
+    CHECK_MSG(strstr(p.err, "malformed reply to ask"), "%s", p.err);
+    ev_peer_stop(&p);
+    CHECK(start_sh(&p, good) == 0);
+    double mean = 0;
+    CHECK(ev_peer_reset(&p, 1, 10) == 0 && ev_peer_teach(&p, "mug", &view) == 0);
+    CHECK(ev_peer_ask(&p, &view, best) == 0);
+    CHECK_MSG(strcmp(best, "1:2 4:0.5") == 0, "the view as sent: '%s'", best);
+    CHECK(ev_peer_stored(&p, &mean) == 0 && mean == 2.5);
+    CHECK(ev_peer_teach(&p, "two\twords", &view) == -1 && strstr(p.err, "cannot be sent"));
+    ev_peer_stop(&p);
+    /* a tool refuses a peer that does not speak the protocol, before any work */
+    char bow[512], cmd[2048], log[4096] = "";
+    path_in_tmp(bow, sizeof bow, "bogus-peer.tsv");
+    write_bow(bow, 3, 3, 2, -1);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods local_hdp,gensim_local_hdp --folds 2 "
+             "--permutations 1 --peer-python /bin/sh --peer-server %s", TOOLS_DIR, bow, bogus);
+    CHECK(run(cmd) != 0);
+    path_in_tmp(cmd, sizeof cmd, "tool.log");
+    CHECK(read_text(cmd, log, sizeof log) == 0);
+    CHECK_MSG(strstr(log, "malformed reply to reset") && !strstr(log, "| local_hdp |"), "%s", log);
+}
+
+/* The number after "key": in the JSON object of method in buf; -1 if absent. */
+static double json_number(const char *buf, const char *method, const char *key)
+{
+    char k[128];
+    double v = -1;
+    snprintf(k, sizeof k, "\"%s\"", method);
+    const char *p = strstr(buf, k);
+    snprintf(k, sizeof k, "\"%s\": ", key);
+    p = p ? strstr(p, k) : NULL;
+    if (!p || sscanf(p + strlen(k), "%lf", &v) != 1)
+        return -1;
+    return v;
+}
+
+static void gensim_peer_learns_a_separable_task_in_both_tools(void)
+{
+    char bow[512], json[512], cmd[2048], buf[8192] = "";
+    path_in_tmp(bow, sizeof bow, "peer.tsv");
+    path_in_tmp(json, sizeof json, "peer-offline.json");
+    write_bow(bow, 3, 3, 2, -1);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods local_hdp,gensim_local_hdp --folds 3 "
+             "--permutations 2 --peer-permutations 1 --peer-folds 1 --json %s", TOOLS_DIR, bow, json);
+    CHECK_MSG(run(cmd) == 0, "%s (see %s/tool.log)", cmd, tmp);
+    CHECK(read_text(json, buf, sizeof buf) == 0);
+    double view = json_number(buf, "gensim_local_hdp", "accuracy_view_folds"),
+           inst = json_number(buf, "gensim_local_hdp", "accuracy_instance_folds");
+    CHECK_MSG(view > 0.95 && inst > 0.95, "peer accuracy %.3f / %.3f on a separable task: %s", view, inst, buf);
+    CHECK_MSG(json_number(buf, "gensim_local_hdp", "permutations") == 1 &&
+                  json_number(buf, "gensim_local_hdp", "folds_tested") == 1 &&
+                  json_number(buf, "local_hdp", "permutations") == 2 && json_number(buf, "local_hdp", "folds_tested") == 3,
+              "%s", buf);
+    path_in_tmp(json, sizeof json, "peer-open.json");
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-open-ended --input %s --methods local_hdp,gensim_local_hdp --experiments 2 "
+             "--peer-experiments 1 --out %s/peer-open --json %s", TOOLS_DIR, bow, tmp, json);
+    CHECK_MSG(run(cmd) == 0, "%s (see %s/tool.log)", cmd, tmp);
+    CHECK(read_text(json, buf, sizeof buf) == 0);
+    CHECK_MSG(json_number(buf, "gensim_local_hdp", "LC") == 3 && json_number(buf, "gensim_local_hdp", "AIC") >= 3,
+              "%s", buf);
+    snprintf(json, sizeof json, "%s/peer-open/open_ended_experiments.tsv", tmp);
+    CHECK(read_text(json, buf, sizeof buf) == 0);
+    uint32_t peer_rows = 0;
+    for (const char *p = strstr(buf, "\ngensim_local_hdp\t"); p; p = strstr(p + 1, "\ngensim_local_hdp\t"))
+        peer_rows++;
+    CHECK_MSG(peer_rows == 1 && strstr(buf, "\nlocal_hdp\t2\t"), "%s", buf);
+}
+
+/* ---- output paths ------------------------------------------------------------ */
+
+static int exists_file(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static void output_folders_are_made_or_refused_before_work(void)
+{
+    char bow[512], cmd[2048], path[1024], log[8192] = "", file[512];
+    path_in_tmp(bow, sizeof bow, "out.tsv");
+    write_bow(bow, 3, 2, 3, -1);
+    path_in_tmp(file, sizeof file, "a-file");
+    FILE *f = fopen(file, "w");
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-open-ended --input %s --methods bow --experiments 1 --out %s/new/deeper "
+             "--json %s/new-json/o.json", TOOLS_DIR, bow, tmp, tmp);
+    CHECK(run(cmd) == 0);
+    snprintf(path, sizeof path, "%s/new/deeper/open_ended_experiments.tsv", tmp);
+    CHECK_MSG(exists_file(path), "%s not written", path);
+    snprintf(path, sizeof path, "%s/new-json/o.json", tmp);
+    CHECK_MSG(exists_file(path), "%s not written", path);
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods bow --folds 2 --permutations 1 "
+             "--json %s/new-off/o.json", TOOLS_DIR, bow, tmp);
+    CHECK(run(cmd) == 0);
+    snprintf(path, sizeof path, "%s/new-off/o.json", tmp);
+    CHECK_MSG(exists_file(path), "%s not written", path);
+    /* under a regular file: refused, even as root, and nothing is run */
+    const char *refused[] = {"hdp-eval-open-ended --experiments 1 --out %s/sub", "hdp-eval-open-ended --experiments 1 "
+                             "--json %s/o.json", "hdp-eval-offline --folds 2 --permutations 1 --json %s/o.json",
+                             "hdp-eval-offline --folds 2 --permutations 1 --input %s/m.tsv --work %s/w"};
+    for (int k = 0; k < 4; k++) {
+        char opts[1024];
+        snprintf(opts, sizeof opts, refused[k], file, file);
+        snprintf(cmd, sizeof cmd, "%s/%s --input %s --methods bow", TOOLS_DIR, opts, bow);
+        if (k == 3) /* a manifest (so --work is used) that does not exist */
+            snprintf(cmd, sizeof cmd, "%s/%s --methods bow", TOOLS_DIR, opts);
+        CHECK(run(cmd) != 0);
+        path_in_tmp(path, sizeof path, "tool.log");
+        CHECK(read_text(path, log, sizeof log) == 0);
+        CHECK_MSG(strstr(log, file) && strstr(log, "Not a directory") && !strstr(log, "| bow |"), "%s: %s", cmd, log);
+    }
+}
+
 int main(void)
 {
     snprintf(tmp, sizeof tmp, "/tmp/hdp-eval-test-XXXXXX");
@@ -508,6 +674,9 @@ int main(void)
     RUN(reads_a_class_folder);
     RUN(offline_tool_separable_task_is_learned);
     RUN(open_ended_tool_learns_every_category_and_writes_traces);
+    RUN(peer_protocol_refuses_bad_replies_with_a_reason);
+    RUN(gensim_peer_learns_a_separable_task_in_both_tools);
+    RUN(output_folders_are_made_or_refused_before_work);
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
     if (system(cmd) != 0)

@@ -8,9 +8,9 @@ import os
 import sys
 import time
 
-METHODS = ["local_hdp", "local_lda", "hdp", "lda", "bow"]
-NAMES = {"local_hdp": "Local-HDP", "local_lda": "Local-LDA", "hdp": "HDP (shared topics)",
-         "lda": "LDA (shared topics)", "bow": "BoW"}
+METHODS = ["local_hdp", "gensim_local_hdp", "local_lda", "hdp", "lda", "bow", "bow_category"]
+NAMES = {"local_hdp": "Local-HDP", "gensim_local_hdp": "gensim Local-HDP (the lab's peer)", "local_lda": "Local-LDA",
+         "hdp": "HDP (shared topics)", "lda": "LDA (shared topics)", "bow": "BoW", "bow_category": "BoW per category"}
 # The paper's Table 2 (10-class restaurant set; accuracy %, run time s) and Table 3 (Washington RGB-D, 51 classes).
 PAPER_OFFLINE = {"local_hdp": (97.11, 352), "local_lda": (91.0, 348), "hdp": (90.33, 233), "lda": (88.0, 227),
                  "bow": (89.0, 195.6)}
@@ -59,18 +59,25 @@ def offline_section(out, off):
     lines += ["```sh", cmd, "```", "", "took %s s. The tool's table:" % fmt(secs, "%d"), "",
               tables(read(os.path.join(out, "offline.out"))), "",
               "Beside the paper (their 10-class restaurant set, folds by view, 10 permutations):", "",
-              "| method | ours, folds by view % | ours, folds by instance % | ours, s | paper % | paper, s |",
-              "|---|---|---|---|---|---|"]
+              "| method | ours, folds by view % | ours, folds by instance % | ours, s (folds by view) | runs | "
+              "paper % | paper, s |",
+              "|---|---|---|---|---|---|---|"]
     for m in METHODS:
         r = off.get(m)
-        p = PAPER_OFFLINE[m]
+        p = PAPER_OFFLINE.get(m)
+        paper = "%.2f | %.0f" % p if p else "- | -"
         if r:
-            inst = r["accuracy_instance_folds"]
-            lines.append("| %s | %.2f | %s | %.0f | %.2f | %.0f |" % (
-                NAMES[m], 100 * r["accuracy_view_folds"], fmt(None if inst is None else 100 * inst), r["seconds"],
-                p[0], p[1]))
-        else:
-            lines.append("| %s | not run | | | %.2f | %.0f |" % (NAMES[m], p[0], p[1]))
+            view, inst = r["accuracy_view_folds"], r["accuracy_instance_folds"]
+            runs = "%s permutation(s) x %s fold(s)" % (r.get("permutations", "?"), r.get("folds_tested", "?"))
+            lines.append("| %s | %s | %s | %.0f | %s | %s |" % (
+                NAMES[m], fmt(None if view is None else 100 * view), fmt(None if inst is None else 100 * inst),
+                r["seconds"], runs, paper))
+        elif p:
+            lines.append("| %s | not run | | | | %s |" % (NAMES[m], paper))
+    lines += ["", "The lab's peer (`gensim_local_hdp`: tools/eval/gensim_learner.py, one gensim HdpModel per "
+              "category rebuilt from its views and updated 10 passes, the highest evaluate_test_corpus score) "
+              "runs on the first of the same permutations and folds, in the same run; its seconds are for the "
+              "runs it made (column runs), the others' for all of theirs."]
     return lines
 
 
@@ -81,15 +88,21 @@ def open_section(out, oe):
              "build/venv/bin/python tools/eval/plot_open_ended.py build/eval/results", "```", "",
              "took %s s. Averages over the experiments, beside the paper (Washington RGB-D, 51 classes):" %
              fmt(secs, "%d"), "",
-             "| method | #LC | #QCI | AIC | GCA % | APA % | paper #LC | paper #QCI | paper AIC | paper GCA % |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| method | experiments | #LC | #QCI | AIC | GCA % | APA % | s per experiment | paper #LC | paper #QCI | "
+             "paper AIC | paper GCA % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = experiments(os.path.join(out, "open_ended_experiments.tsv"))
     for m in METHODS:
         r, p = oe.get(m), PAPER_OPEN.get(m, {})
         if not r:
             continue
-        lines.append("| %s | %.1f | %.1f | %.2f | %.2f | %.2f | %s | %s | %s | %s |" % (
-            NAMES[m], r["LC"], r["QCI"], r["AIC"], 100 * r["GCA"], 100 * r["APA"], p.get("LC", "-"),
-            p.get("QCI", "-"), p.get("AIC", "-"), p.get("GCA", "-")))
+        mine = [float(x["seconds"]) for x in rows if x["method"] == m]
+        lines.append("| %s | %d | %.1f | %.1f | %.2f | %.2f | %.2f | %s | %s | %s | %s | %s |" % (
+            NAMES[m], len(mine), r["LC"], r["QCI"], r["AIC"], 100 * r["GCA"], 100 * r["APA"],
+            fmt(sum(mine) / len(mine) if mine else None, "%.1f"), p.get("LC", "-"), p.get("QCI", "-"),
+            p.get("AIC", "-"), p.get("GCA", "-")))
+    lines += ["", "The lab's peer runs the first of the same experiments (the same category and view orders); "
+              "seconds are wall-clock with experiments in parallel."]
     lines += ["", "The tool's tables (per experiment, then averages):", "", tables(text), "",
               "![learned categories vs iterations](results/learned_vs_iterations.png)",
               "![global accuracy vs learned categories](results/accuracy_vs_learned.png)",
@@ -141,18 +154,29 @@ def sweep_section(out):
 
 def goals_section(off, oe, out, n_classes):
     lines = ["## The issue's goals, as measured", ""]
-    acc = {m: r["accuracy_view_folds"] for m, r in off.items()}
+    acc = {m: r["accuracy_view_folds"] for m, r in off.items() if r.get("accuracy_view_folds") is not None}
     if acc:
         best = max(acc, key=acc.get)
         lines.append("- highest offline accuracy (folds by view): %s (%.2f%%; Local-HDP %s) -> %s" % (
-            NAMES[best], 100 * acc[best], fmt(100 * acc["local_hdp"] if "local_hdp" in acc else None),
+            NAMES.get(best, best), 100 * acc[best], fmt(100 * acc["local_hdp"] if "local_hdp" in acc else None),
             "met" if best == "local_hdp" else "missed by %.2f points" % (100 * (acc[best] - acc.get("local_hdp", 0)))))
     gca = {m: r["GCA"] for m, r in oe.items()}
     if gca:
         best = max(gca, key=gca.get)
         lines.append("- highest GCA: %s (%.2f%%) -> %s" % (
-            NAMES[best], 100 * gca[best],
+            NAMES.get(best, best), 100 * gca[best],
             "met" if best == "local_hdp" else "missed by %.2f points" % (100 * (gca[best] - gca.get("local_hdp", 0)))))
+    peer_off, ours_off = off.get("gensim_local_hdp"), off.get("local_hdp")
+    for split in ("view", "instance"):
+        key = "accuracy_%s_folds" % split
+        if peer_off and ours_off and peer_off.get(key) is not None and ours_off.get(key) is not None:
+            a, b = ours_off[key], peer_off[key]
+            lines.append("- offline, folds by %s: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (
+                split, 100 * a, 100 * b, "met" if a >= b else "missed by %.2f points" % (100 * (b - a))))
+    if "gensim_local_hdp" in oe and "local_hdp" in oe:
+        a, b = oe["local_hdp"]["GCA"], oe["gensim_local_hdp"]["GCA"]
+        lines.append("- open-ended GCA: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (
+            100 * a, 100 * b, "met" if a >= b else "missed by %.2f points" % (100 * (b - a))))
     rows = [r for r in experiments(os.path.join(out, "open_ended_experiments.tsv")) if r["method"] == "local_hdp"]
     if rows:
         learned = sum(1 for r in rows if r["stop"].startswith("lack of data"))

@@ -24,7 +24,7 @@ const char ev_options_usage[] =
     "  --out DIR        output folder (default build/eval)\n"
     "  --iw N --vs M --sl M --words V   features (default 8, 0.03, 0.1, 90)\n"
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow,bow_category or all\n"
-    "                   (default all)\n"
+    "                   (default all), and gensim_local_hdp (the lab's peer: only when named)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
     "  learner settings (default: each method's, hdp_config_method_default; docs/core.md):\n"
     "  --topics K --view-topics T --stored S (ring of stored views per category)\n"
@@ -211,19 +211,19 @@ int ev_parse_option(ev_options *o, int argc, char **argv, int *i, char *err, siz
 
 /* ---- methods and configuration ------------------------------------------ */
 
-static const char *const method_keys[HDP_METHOD_COUNT] = {
+static const char *const method_keys[EV_METHOD_COUNT] = {
     [HDP_METHOD_LOCAL_HDP] = "local_hdp", [HDP_METHOD_LOCAL_LDA] = "local_lda",
     [HDP_METHOD_SHARED_LDA] = "lda", [HDP_METHOD_SHARED_HDP] = "hdp", [HDP_METHOD_BOW] = "bow",
-    [HDP_METHOD_BOW_CATEGORY] = "bow_category"};
+    [HDP_METHOD_BOW_CATEGORY] = "bow_category", [EV_METHOD_PEER] = "gensim_local_hdp"};
 
 const char *ev_method_key(hdp_method m)
 {
-    return (unsigned)m < HDP_METHOD_COUNT ? method_keys[m] : "unknown";
+    return (unsigned)m < EV_METHOD_COUNT ? method_keys[m] : "unknown";
 }
 
 int ev_method_parse(const char *key, hdp_method *m)
 {
-    for (int k = 0; k < HDP_METHOD_COUNT; k++)
+    for (int k = 0; k < EV_METHOD_COUNT; k++)
         if (strcmp(key, method_keys[k]) == 0) {
             *m = (hdp_method)k;
             return 0;

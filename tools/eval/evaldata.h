@@ -75,7 +75,11 @@ int ev_index(ev_data *d);
 /* The one-line account of the data (classes, views, instances, unknown ones). */
 void ev_describe(const ev_data *d, char *buf, size_t bytes);
 
-/* Method keys: local_hdp, local_lda, lda, hdp, bow (hdp_method order). */
+/* Method keys: local_hdp, local_lda, lda, hdp, bow, bow_category (hdp_method
+ * order), then EV_METHOD_PEER, gensim_local_hdp: the lab's gensim Local-HDP,
+ * an external learner (peer.h), evaluated when named ("all" is the core's). */
+#define EV_METHOD_PEER HDP_METHOD_COUNT
+#define EV_METHOD_COUNT (HDP_METHOD_COUNT + 1)
 const char *ev_method_key(hdp_method m);
 int ev_method_parse(const char *key, hdp_method *m);
 

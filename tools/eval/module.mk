@@ -2,7 +2,7 @@
 # and build/hdp-eval-open-ended (the simulated teacher, 10 experiments per
 # method); `make results` writes docs/results.md from the default dataset.
 # See docs/evaluation.md.
-EVAL_LIB_OBJS := $(addprefix $(BUILD)/tools/eval/,evaldata.o folds.o)
+EVAL_LIB_OBJS := $(addprefix $(BUILD)/tools/eval/,evaldata.o folds.o outpaths.o peer.o)
 EVAL_OFFLINE  := $(BUILD)/hdp-eval-offline
 EVAL_OPEN     := $(BUILD)/hdp-eval-open-ended
 EVAL_CFLAGS   := $(REC_CFLAGS) -Itools/eval $(TEACHER_CFLAGS)

@@ -9,20 +9,28 @@
 
 #include "evaldata.h"
 #include "folds.h"
+#include "outpaths.h"
+#include "peer.h"
 
 typedef struct cv_result {
     double mean, std;   /* accuracy over the permutations, fractions */
     double seconds;     /* wall-clock, all permutations and folds */
-    hdp_status status;  /* HDP_OK, or the first failure */
+    uint32_t perms, folds_run; /* permutations run, folds of each tested */
+    int ok;             /* 0: failed, why says why */
+    char why[512];
 } cv_result;
 
 typedef struct cv_job {
     const ev_data *d;
     const hdp_config *cfg;
+    const ev_peer_options *peer; /* NULL: the core's cfg->method */
     uint32_t n_folds, n_perms;
+    uint32_t folds_run;       /* folds 0..folds_run-1 of each permutation are tested */
     uint32_t *fold, *order;   /* [perm][view] */
-    uint32_t *right, *tested; /* [perm * n_folds + fold] */
-    hdp_status *status;
+    uint32_t *right, *tested; /* [perm * folds_run + fold] */
+    int *failed;              /* [perm * folds_run + fold] */
+    int why_taken;
+    char why[512];            /* the first failure's reason */
     uint32_t done;            /* tasks finished, for the progress line */
     const char *what;
 } cv_job;
@@ -33,59 +41,52 @@ static const char *label_of(const ev_data *d, uint32_t v)
 }
 
 /* Teaches the training views of (perm, fold) in the permutation's order. */
-static hdp_status train(const cv_job *j, hdp_model *m, uint32_t p, uint32_t f)
+static int train(const cv_job *j, const tp_learner *L, uint32_t p, uint32_t f)
 {
     const uint32_t *order = j->order + (size_t)p * j->d->n_views, *fold = j->fold + (size_t)p * j->d->n_views;
     for (uint32_t i = 0; i < j->d->n_views; i++) {
         uint32_t v = order[i];
-        if (fold[v] == f)
-            continue;
-        hdp_status st = hdp_teach(m, label_of(j->d, v), &j->d->set.views[v]);
-        if (st != HDP_OK)
-            return st;
+        if (fold[v] != f && L->teach(L->user, label_of(j->d, v), &j->d->set.views[v]) != 0)
+            return -1;
     }
-    return HDP_OK;
+    return 0;
 }
 
 /* Asks every test view of (perm, fold); a class never taught is a wrong answer. */
-static hdp_status test(cv_job *j, hdp_model *m, uint32_t p, uint32_t f, uint32_t *answer_buf, hdp_real *scores)
+static int test(cv_job *j, const tp_learner *L, uint32_t p, uint32_t f)
 {
     const uint32_t *fold = j->fold + (size_t)p * j->d->n_views;
-    size_t k = (size_t)p * j->n_folds + f;
+    size_t k = (size_t)p * j->folds_run + f;
     for (uint32_t v = 0; v < j->d->n_views; v++) {
+        char best[HDP_LABEL_MAX];
         if (fold[v] != f)
             continue;
-        hdp_answer a = {answer_buf, scores, j->cfg->max_categories, 0, 0};
-        uint32_t truth;
-        hdp_status st = hdp_ask(m, &j->d->set.views[v], &a);
-        if (st != HDP_OK)
-            return st;
+        if (L->ask(L->user, &j->d->set.views[v], best) != 0)
+            return -1;
         j->tested[k]++;
-        j->right[k] += hdp_find(m, label_of(j->d, v), &truth) == HDP_OK && truth == a.best;
+        j->right[k] += strcmp(best, label_of(j->d, v)) == 0;
     }
-    return HDP_OK;
+    return 0;
 }
 
 static void cv_task(void *user, uint32_t k)
 {
     cv_job *j = user;
-    uint32_t p = k / j->n_folds, f = k % j->n_folds;
-    ev_model em;
-    uint32_t *ranked = calloc(j->cfg->max_categories, sizeof *ranked);
-    hdp_real *scores = calloc(j->cfg->max_categories, sizeof *scores);
-    hdp_status st = ranked && scores ? ev_model_init(&em, j->cfg) : HDP_ERR_NULL;
-    if (st == HDP_OK) {
-        st = train(j, em.m, p, f);
-        if (st == HDP_OK)
-            st = test(j, em.m, p, f, ranked, scores);
-        ev_model_free(&em);
-    }
-    j->status[k] = st;
-    free(ranked);
-    free(scores);
+    uint32_t p = k / j->folds_run, f = k % j->folds_run;
+    ev_learner l;
+    int rc = ev_learner_open(&l, j->cfg, j->peer);
+    if (rc == 0)
+        rc = train(j, &l.L, p, f);
+    if (rc == 0)
+        rc = test(j, &l.L, p, f);
+    int expected = 0;
+    if (rc != 0 && __atomic_compare_exchange_n(&j->why_taken, &expected, 1, 0, __ATOMIC_ACQ_REL, __ATOMIC_RELAXED))
+        snprintf(j->why, sizeof j->why, "%s", ev_learner_error(&l));
+    ev_learner_close(&l);
+    j->failed[k] = rc != 0;
     uint32_t done = __atomic_add_fetch(&j->done, 1, __ATOMIC_RELAXED);
     if (ev_progress_on())
-        fprintf(stderr, "\r%s: %u/%u folds   ", j->what, done, j->n_perms * j->n_folds);
+        fprintf(stderr, "\r%s: %u/%u folds   ", j->what, done, j->n_perms * j->folds_run);
 }
 
 /* Mean and sample standard deviation of n accuracies. */
@@ -99,20 +100,24 @@ static void mean_std(const double *acc, uint32_t n, double *mean, double *std)
 }
 
 /* Accuracy: right / tested over everything (each permutation tests every view
- * once); its spread over permutations, or over folds when there is one. */
+ * once, or the views of its first folds_run folds); its spread over
+ * permutations, or over folds when there is one. */
 static void summarise(const cv_job *j, cv_result *r)
 {
-    uint32_t n = j->n_perms > 1 ? j->n_perms : j->n_folds, per = j->n_perms > 1 ? j->n_folds : 1;
+    uint32_t n = j->n_perms > 1 ? j->n_perms : j->folds_run, per = j->n_perms > 1 ? j->folds_run : 1;
     uint32_t all_right = 0, all_tested = 0;
     double *acc = calloc(n, sizeof *acc);
-    r->status = acc ? HDP_OK : HDP_ERR_NULL;
+    r->ok = acc != NULL;
+    snprintf(r->why, sizeof r->why, "%s", acc ? "" : "out of memory");
     for (uint32_t u = 0; acc && u < n; u++) {
         uint32_t right = 0, tested = 0;
         for (uint32_t k = u * per; k < (u + 1) * per; k++) {
             right += j->right[k];
             tested += j->tested[k];
-            if (j->status[k] != HDP_OK && r->status == HDP_OK)
-                r->status = j->status[k];
+            if (j->failed[k] && r->ok) {
+                r->ok = 0;
+                snprintf(r->why, sizeof r->why, "%s", j->why);
+            }
         }
         acc[u] = tested ? (double)right / tested : 0;
         all_right += right;
@@ -121,17 +126,21 @@ static void summarise(const cv_job *j, cv_result *r)
     if (acc)
         mean_std(acc, n, &r->mean, &r->std);
     r->mean = all_tested ? (double)all_right / all_tested : 0;
+    r->perms = j->n_perms;
+    r->folds_run = j->folds_run;
     free(acc);
 }
 
-/* Cross-validates one method on one split. */
-static int cross_validate(const ev_data *d, const hdp_config *cfg, ev_split split, uint32_t n_folds,
-                          uint32_t n_perms, uint64_t seed, uint32_t jobs, cv_result *r)
+/* Cross-validates one learner (cfg's method, or the peer) on one split. */
+static int cross_validate(const ev_data *d, const hdp_config *cfg, const ev_peer_options *peer, ev_split split,
+                          uint32_t n_folds, uint32_t folds_run, uint32_t n_perms, uint64_t seed, uint32_t jobs,
+                          cv_result *r)
 {
-    size_t cells = (size_t)n_perms * n_folds, views = (size_t)n_perms * d->n_views;
-    cv_job j = {d, cfg, n_folds, n_perms, malloc(views * 4 + 4), malloc(views * 4 + 4), calloc(cells, 4),
-                calloc(cells, 4), calloc(cells, sizeof(hdp_status)), 0, ev_method_key(cfg->method)};
-    int rc = j.fold && j.order && j.right && j.tested && j.status ? 0 : -1;
+    size_t cells = (size_t)n_perms * folds_run, views = (size_t)n_perms * d->n_views;
+    cv_job j = {d, cfg, peer, n_folds, n_perms, folds_run, malloc(views * 4 + 4), malloc(views * 4 + 4),
+                calloc(cells, 4), calloc(cells, 4), calloc(cells, sizeof(int)), 0, "", 0,
+                peer ? EV_PEER_KEY : ev_method_key(cfg->method)};
+    int rc = j.fold && j.order && j.right && j.tested && j.failed ? 0 : -1;
     for (uint32_t p = 0; rc == 0 && p < n_perms; p++)
         rc = ev_folds(d, split, n_folds, seed + p, j.fold + (size_t)p * d->n_views,
                       j.order + (size_t)p * d->n_views);
@@ -147,7 +156,7 @@ static int cross_validate(const ev_data *d, const hdp_config *cfg, ev_split spli
     free(j.order);
     free(j.right);
     free(j.tested);
-    free(j.status);
+    free(j.failed);
     return rc;
 }
 
@@ -155,7 +164,9 @@ static int cross_validate(const ev_data *d, const hdp_config *cfg, ev_split spli
 
 typedef struct offline_opts {
     ev_options ev;
+    ev_peer_options peer;     /* runs: --peer-permutations */
     uint32_t folds, perms;
+    uint32_t peer_folds;      /* folds tested per permutation by the peer (0: all) */
     int splits;               /* bit 0 by view, bit 1 by instance */
     const char *json;         /* NULL = none */
     const char *sweep[4];     /* comma lists of IW, VS, SL, V values; NULL = not swept */
@@ -164,13 +175,16 @@ typedef struct offline_opts {
 static void usage(void)
 {
     fprintf(stderr,
-            "usage: hdp-eval-offline --input PATH [options]\n%s"
+            "usage: hdp-eval-offline --input PATH [options]\n%s%s"
             "  --folds F (10)  --permutations P (10)  --splits view,instance (both)\n"
-            "  --json PATH      write {method: {accuracy_view_folds, accuracy_instance_folds, seconds}}\n"
+            "  --peer-permutations P  the peer on the first P permutations only (default: all)\n"
+            "  --peer-folds F   the peer tests the first F folds of each permutation (default: all)\n"
+            "  --json PATH      write {method: {accuracy_view_folds, accuracy_instance_folds, seconds,\n"
+            "                   permutations, folds_tested}}\n"
             "  --sweep-iw LIST --sweep-vs LIST --sweep-sl LIST --sweep-words LIST\n"
             "                   instead of the method table: one row per value, the other\n"
             "                   parameters at --iw/--vs/--sl/--words (needs views, not a BoW file)\n",
-            ev_options_usage);
+            ev_options_usage, ev_peer_usage);
 }
 
 static int parse(int argc, char **argv, offline_opts *o)
@@ -185,6 +199,12 @@ static int parse(int argc, char **argv, offline_opts *o)
             fprintf(stderr, "hdp-eval-offline: %s\n", err);
             return -1;
         }
+        if (rc == 0)
+            rc = ev_peer_parse_option(&o->peer, "--peer-permutations", argc, argv, &i);
+        if (rc < 0)
+            fprintf(stderr, "hdp-eval-offline: bad value for %s: %s\n", argv[i], argv[i + 1]);
+        if (rc < 0)
+            return -1;
         if (rc > 0)
             continue;
         if (i + 1 >= argc)
@@ -196,13 +216,14 @@ static int parse(int argc, char **argv, offline_opts *o)
                 o->sweep[s] = v, known = 1;
         if (!strcmp(a, "--folds")) o->folds = (uint32_t)atoi(v), known = 1;
         if (!strcmp(a, "--permutations")) o->perms = (uint32_t)atoi(v), known = 1;
+        if (!strcmp(a, "--peer-folds")) o->peer_folds = (uint32_t)atoi(v), known = o->peer_folds > 0;
         if (!strcmp(a, "--json")) o->json = v, known = 1;
         if (!strcmp(a, "--splits"))
             o->splits = (strstr(v, "view") ? 1 : 0) | (strstr(v, "instance") ? 2 : 0), known = 1;
         if (!known)
             return -1;
     }
-    return o->ev.input && o->folds >= 2 && o->perms >= 1 && o->splits ? 0 : -1;
+    return o->ev.input && o->folds >= 2 && o->perms >= 1 && o->splits && o->peer_folds <= o->folds ? 0 : -1;
 }
 
 typedef struct method_row {
@@ -212,8 +233,8 @@ typedef struct method_row {
 
 static void print_result(FILE *f, const cv_result *r)
 {
-    if (r->status != HDP_OK)
-        fprintf(f, " not run: %s |", hdp_status_str(r->status));
+    if (!r->ok)
+        fprintf(f, " not run: %s |", r->why);
     else
         fprintf(f, " %.2f ± %.2f |", 100 * r->mean, 100 * r->std);
 }
@@ -221,7 +242,7 @@ static void print_result(FILE *f, const cv_result *r)
 /* One split's accuracy as JSON: a fraction, or null when not run or failed. */
 static void json_accuracy(FILE *f, const method_row *r, int s)
 {
-    if (r->ran & (1 << s) && r->split[s].status == HDP_OK)
+    if (r->ran & (1 << s) && r->split[s].ok)
         fprintf(f, "%.6f", r->split[s].mean);
     else
         fprintf(f, "null");
@@ -236,45 +257,51 @@ static void write_json(const char *path, const method_row *rows)
     }
     fprintf(f, "{");
     int first = 1;
-    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+    for (int m = 0; m < EV_METHOD_COUNT; m++) {
         const method_row *r = &rows[m];
         if (!r->ran)
             continue;
+        const cv_result *timed = &r->split[r->ran & 1 ? 0 : 1];
         fprintf(f, "%s\n  \"%s\": {\"accuracy_view_folds\": ", first ? "" : ",", ev_method_key((hdp_method)m));
         json_accuracy(f, r, 0);
         fprintf(f, ", \"accuracy_instance_folds\": ");
         json_accuracy(f, r, 1);
-        fprintf(f, ", \"seconds\": %.3f}", r->split[r->ran & 1 ? 0 : 1].seconds);
+        fprintf(f, ", \"seconds\": %.3f, \"permutations\": %u, \"folds_tested\": %u}", timed->seconds, timed->perms,
+                timed->folds_run);
         first = 0;
     }
     fprintf(f, "\n}\n");
     fclose(f);
 }
 
-/* Runs the selected methods on the selected splits into rows. */
-static void run_methods(const offline_opts *o, const ev_data *d, method_row rows[HDP_METHOD_COUNT])
+/* Runs the selected methods on the selected splits into rows; the peer on
+ * the first of the same permutations and folds. */
+static void run_methods(const offline_opts *o, const ev_data *d, method_row rows[EV_METHOD_COUNT])
 {
-    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+    for (int m = 0; m < EV_METHOD_COUNT; m++) {
         if (!(o->ev.methods & (1u << m)))
             continue;
+        int is_peer = m == EV_METHOD_PEER;
         hdp_config cfg;
-        ev_config(&o->ev, d, (hdp_method)m, &cfg);
+        ev_config(&o->ev, d, is_peer ? HDP_METHOD_LOCAL_HDP : (hdp_method)m, &cfg);
+        uint32_t perms = is_peer && o->peer.runs ? o->peer.runs : o->perms;
+        uint32_t folds_run = is_peer && o->peer_folds ? o->peer_folds : o->folds;
         for (int s = 0; s < 2; s++)
             if (o->splits & (1 << s) &&
-                cross_validate(d, &cfg, (ev_split)s, o->folds, o->perms, o->ev.seed, o->ev.jobs,
-                               &rows[m].split[s]) == 0)
+                cross_validate(d, &cfg, is_peer ? &o->peer : NULL, (ev_split)s, o->folds, folds_run, perms,
+                               o->ev.seed, o->ev.jobs, &rows[m].split[s]) == 0)
                 rows[m].ran |= 1 << s;
     }
 }
 
 static int method_table(const offline_opts *o, const ev_data *d)
 {
-    method_row rows[HDP_METHOD_COUNT];
+    method_row rows[EV_METHOD_COUNT];
     memset(rows, 0, sizeof rows);
     run_methods(o, d, rows);
     printf("\n| method | accuracy %%, folds by view | accuracy %%, folds by instance | seconds, by view | seconds, by "
            "instance |\n|---|---|---|---|---|\n");
-    for (int m = 0; m < HDP_METHOD_COUNT; m++) {
+    for (int m = 0; m < EV_METHOD_COUNT; m++) {
         if (!rows[m].ran)
             continue;
         printf("| %s |", ev_method_key((hdp_method)m));
@@ -287,6 +314,9 @@ static int method_table(const offline_opts *o, const ev_data *d)
     printf("\n(mean ± std over %u permutation(s) of %u-fold cross-validation (with one permutation, the std is over "
            "its folds); wall-clock seconds on %u threads)\n",
            o->perms, o->folds, o->ev.jobs);
+    if (o->ev.methods & (1u << EV_METHOD_PEER))
+        printf("(%s: the first %u permutation(s), testing the first %u of the %u folds of each)\n", EV_PEER_KEY,
+               o->peer.runs ? o->peer.runs : o->perms, o->peer_folds ? o->peer_folds : o->folds, o->folds);
     if (o->json)
         write_json(o->json, rows);
     return 0;
@@ -306,10 +336,10 @@ static void sweep_row(const offline_opts *o, const ev_features *f)
         return;
     }
     double feat_s = ev_now() - t0;
-    method_row rows[HDP_METHOD_COUNT];
+    method_row rows[EV_METHOD_COUNT];
     memset(rows, 0, sizeof rows);
     run_methods(&p, &d, rows);
-    for (int m = 0; m < HDP_METHOD_COUNT; m++)
+    for (int m = 0; m < EV_METHOD_COUNT; m++)
         for (int s = 0; s < 2; s++)
             if (rows[m].ran & (1 << s)) {
                 printf("| %u | %g | %g | %u | %s, by %s |", f->image_width, f->voxel_size_m, f->support_length_m,
@@ -347,6 +377,21 @@ static int sweep(const offline_opts *o)
     return 0;
 }
 
+/* Refuses, before any work, outputs that cannot be written and a peer that
+ * cannot run. */
+static int prepare(offline_opts *o)
+{
+    char err[1024];
+    int rc = o->json ? ev_out_file(o->json, err, sizeof err) : 0;
+    if (rc == 0 && !ev_is_bow(o->ev.input))
+        rc = ev_out_dir(o->ev.work, err, sizeof err);
+    if (rc == 0 && o->ev.methods & (1u << EV_METHOD_PEER))
+        rc = ev_peer_prepare(&o->peer, err, sizeof err);
+    if (rc != 0)
+        fprintf(stderr, "hdp-eval-offline: %s\n", err);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     offline_opts o;
@@ -354,6 +399,8 @@ int main(int argc, char **argv)
         usage();
         return 2;
     }
+    if (prepare(&o) != 0)
+        return 1;
     if (o.sweep[0] || o.sweep[1] || o.sweep[2] || o.sweep[3])
         return sweep(&o);
     ev_data d;

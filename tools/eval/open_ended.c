@@ -8,7 +8,8 @@
 #include <string.h>
 
 #include "evaldata.h"
-#include "learners.h"
+#include "outpaths.h"
+#include "peer.h"
 
 typedef struct answer_row {
     uint32_t iteration, truth, predicted, learned, correct_so_far;
@@ -20,21 +21,23 @@ typedef struct category_row {
 } category_row;
 
 typedef struct experiment {
-    hdp_method method;
+    hdp_method method;         /* or EV_METHOD_PEER */
     uint32_t index;
     tp_result res;
-    hdp_status status;
+    int ok;                    /* 0: failed, why says why */
+    char why[512];
     double seconds;
     answer_row *trace;
     uint32_t n_trace, cap_trace;
     category_row *cats;        /* [n_cats] at the end */
     uint32_t n_cats;
-    hdp_model *m;              /* during the run */
+    const ev_learner *l;       /* during the run */
     const ev_data *d;
 } experiment;
 
 typedef struct oe_job {
     const ev_options *o;
+    const ev_peer_options *peer;
     const ev_data *d;
     experiment *exps;
     uint32_t n_exps, done;
@@ -60,49 +63,41 @@ static void on_answer(void *user, uint32_t iteration, const char *truth, const c
         x->cap_trace = cap;
     }
     uint32_t t = class_index(x->d, truth), prev = x->n_trace ? x->trace[x->n_trace - 1].correct_so_far : 0;
-    x->trace[x->n_trace++] = (answer_row){iteration, t, class_index(x->d, predicted), hdp_num_categories(x->m),
+    x->trace[x->n_trace++] = (answer_row){iteration, t, class_index(x->d, predicted), ev_learner_categories(x->l),
                                           prev + (strcmp(truth, predicted) == 0)};
 }
 
 static void keep_categories(experiment *x)
 {
-    x->n_cats = hdp_num_categories(x->m);
+    x->n_cats = ev_learner_categories(x->l);
     x->cats = calloc(x->n_cats + 1, sizeof *x->cats);
     for (uint32_t i = 0; x->cats && i < x->n_cats; i++) {
-        hdp_category_info info;
-        if (hdp_category(x->m, i, &info) != HDP_OK)
-            continue;
-        x->cats[i] = (category_row){.stored = info.views_stored, .taught = info.views_taught,
-                                    .corrections = info.corrections};
-        snprintf(x->cats[i].label, HDP_LABEL_MAX, "%s", info.label);
+        category_row *c = &x->cats[i];
+        if (ev_learner_category(x->l, i, c->label, &c->stored, &c->taught, &c->corrections) != 0)
+            memset(c, 0, sizeof *c);
     }
 }
 
 static void run_experiment(void *user, uint32_t k)
 {
     oe_job *j = user;
-    experiment *x = &j->exps[k];
+    experiment *x = &j->exps[j->n_exps - 1 - k]; /* the last first: the slow peer's start early */
+    int is_peer = x->method == EV_METHOD_PEER;
     hdp_config cfg;
-    ev_model em;
-    ev_config(j->o, j->d, x->method, &cfg);
+    ev_learner l;
+    ev_config(j->o, j->d, is_peer ? HDP_METHOD_LOCAL_HDP : x->method, &cfg);
     double t0 = ev_now();
-    x->status = ev_model_init(&em, &cfg);
-    if (x->status == HDP_OK) {
-        tp_inproc p;
-        tp_learner L;
-        x->m = em.m;
-        if (tp_inproc_init(&p, em.m) == 0) {
-            p.aic_taught = 1; /* the paper's stored instances, whatever the core's ring holds */
-            tp_inproc_learner(&p, &L);
-            tp_run(&j->d->set.data, j->o->seed + x->index, &L, on_answer, x, &x->res);
-            if (x->res.stop == TP_STOP_LEARNER_ERROR)
-                x->status = p.last;
-            keep_categories(x);
-        }
-        tp_inproc_free(&p);
-        ev_model_free(&em);
-        x->m = NULL;
+    x->ok = ev_learner_open(&l, &cfg, is_peer ? j->peer : NULL) == 0;
+    if (x->ok) {
+        x->l = &l;
+        x->ok = tp_run(&j->d->set.data, j->o->seed + x->index, &l.L, on_answer, x, &x->res) == 0 &&
+                x->res.stop != TP_STOP_LEARNER_ERROR;
+        keep_categories(x);
+        x->l = NULL;
     }
+    if (!x->ok)
+        snprintf(x->why, sizeof x->why, "%s", ev_learner_error(&l)[0] ? ev_learner_error(&l) : "unusable data");
+    ev_learner_close(&l);
     x->seconds = ev_now() - t0;
     uint32_t done = __atomic_add_fetch(&j->done, 1, __ATOMIC_RELAXED);
     if (ev_progress_on())
@@ -121,7 +116,7 @@ static averages average(const experiment *x, uint32_t n, uint32_t n_classes)
 {
     averages a = {0};
     for (uint32_t i = 0; i < n; i++) {
-        if (x[i].status != HDP_OK)
+        if (!x[i].ok)
             continue;
         a.qci += x[i].res.iterations;
         a.lc += x[i].res.learned;
@@ -144,9 +139,8 @@ static void print_experiments(const experiment *x, uint32_t n)
     printf("\n| method | experiment | #QCI | #LC | AIC | GCA %% | APA %% | stop | seconds |\n"
            "|---|---|---|---|---|---|---|---|---|\n");
     for (uint32_t i = 0; i < n; i++) {
-        if (x[i].status != HDP_OK) {
-            printf("| %s | %u | not run: %s |||||||\n", ev_method_key(x[i].method), x[i].index + 1,
-                   hdp_status_str(x[i].status));
+        if (!x[i].ok) {
+            printf("| %s | %u | not run: %s |||||||\n", ev_method_key(x[i].method), x[i].index + 1, x[i].why);
             continue;
         }
         const tp_result *r = &x[i].res;
@@ -155,8 +149,8 @@ static void print_experiments(const experiment *x, uint32_t n)
     }
 }
 
-static void print_averages(const experiment *x, uint32_t n_exps, uint32_t per_method, uint32_t n_classes,
-                           const char *json)
+/* The averages of each method's experiments (consecutive in x). */
+static void print_averages(const experiment *x, uint32_t n_exps, uint32_t n_classes, const char *json)
 {
     FILE *f = json ? fopen(json, "w") : NULL;
     if (json && !f)
@@ -165,7 +159,9 @@ static void print_averages(const experiment *x, uint32_t n_exps, uint32_t per_me
            "|\n|---|---|---|---|---|---|---|---|\n",
            n_classes);
     int first = 1;
-    for (uint32_t i = 0; i < n_exps; i += per_method) {
+    for (uint32_t i = 0, per_method = 0; i < n_exps; i += per_method) {
+        for (per_method = 1; i + per_method < n_exps && x[i + per_method].method == x[i].method; per_method++)
+            ;
         averages a = average(x + i, per_method, n_classes);
         if (!a.n)
             continue;
@@ -194,7 +190,8 @@ static FILE *open_out(const char *dir, const char *name, const char *header)
     return f;
 }
 
-static void write_tables(const char *dir, const ev_data *d, const experiment *x, uint32_t n)
+/* Writes the three tables into dir; 0, or -1 when one could not be written. */
+static int write_tables(const char *dir, const ev_data *d, const experiment *x, uint32_t n)
 {
     FILE *e = open_out(dir, "open_ended_experiments.tsv",
                        "method\texperiment\tstop\tQCI\tLC\tAIC\tGCA\tAPA\tseconds\ttrace_hash\n");
@@ -204,7 +201,7 @@ static void write_tables(const char *dir, const ev_data *d, const experiment *x,
     const tp_category *cats = d->set.data.categories;
     for (uint32_t i = 0; e && t && c && i < n; i++) {
         const char *key = ev_method_key(x[i].method);
-        if (x[i].status != HDP_OK)
+        if (!x[i].ok)
             continue;
         fprintf(e, "%s\t%u\t%s\t%u\t%u\t%.4f\t%.6f\t%.6f\t%.3f\t%016llx\n", key, x[i].index + 1,
                 tp_stop_str(x[i].res.stop), x[i].res.iterations, x[i].res.learned, x[i].res.aic, x[i].res.gca,
@@ -219,75 +216,107 @@ static void write_tables(const char *dir, const ev_data *d, const experiment *x,
             fprintf(c, "%s\t%u\t%s\t%u\t%u\t%u\n", key, x[i].index + 1, x[i].cats[k].label, x[i].cats[k].stored,
                     x[i].cats[k].taught, x[i].cats[k].corrections);
     }
-    if (e) fclose(e);
-    if (t) fclose(t);
-    if (c) fclose(c);
+    int rc = e && t && c ? 0 : -1;
+    if (e) rc |= fclose(e) ? -1 : 0;
+    if (t) rc |= fclose(t) ? -1 : 0;
+    if (c) rc |= fclose(c) ? -1 : 0;
+    return rc;
 }
 
 /* ---- the command --------------------------------------------------------- */
 
-static int parse(int argc, char **argv, ev_options *o, uint32_t *n_exps, const char **json)
+typedef struct oe_opts {
+    ev_options ev;
+    ev_peer_options peer;      /* runs: --peer-experiments */
+    uint32_t experiments;      /* per method */
+    const char *json;
+} oe_opts;
+
+static int parse(int argc, char **argv, oe_opts *o)
 {
     char err[256];
-    ev_options_default(o);
+    *o = (oe_opts){.experiments = 10};
+    ev_options_default(&o->ev);
     for (int i = 1; i < argc; i++) {
-        int rc = ev_parse_option(o, argc, argv, &i, err, sizeof err);
+        int rc = ev_parse_option(&o->ev, argc, argv, &i, err, sizeof err);
         if (rc < 0)
             fprintf(stderr, "hdp-eval-open-ended: %s\n", err);
+        if (rc == 0 && (rc = ev_peer_parse_option(&o->peer, "--peer-experiments", argc, argv, &i)) < 0)
+            fprintf(stderr, "hdp-eval-open-ended: bad value for %s: %s\n", argv[i], argv[i + 1]);
         if (rc < 0 || (rc == 0 && i + 1 >= argc))
             return -1;
         if (rc > 0)
             continue;
         if (!strcmp(argv[i], "--experiments"))
-            *n_exps = (uint32_t)atoi(argv[++i]);
+            o->experiments = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(argv[i], "--json"))
-            *json = argv[++i];
+            o->json = argv[++i];
         else
             return -1;
     }
-    return o->input && *n_exps >= 1 ? 0 : -1;
+    return o->ev.input && o->experiments >= 1 ? 0 : -1;
+}
+
+/* Refuses, before any work, outputs that cannot be written (making missing
+ * folders) and a peer that cannot run. */
+static int prepare(oe_opts *o)
+{
+    char err[1024];
+    int rc = ev_out_dir(o->ev.out, err, sizeof err);
+    if (rc == 0 && o->json)
+        rc = ev_out_file(o->json, err, sizeof err);
+    if (rc == 0 && !ev_is_bow(o->ev.input))
+        rc = ev_out_dir(o->ev.work, err, sizeof err);
+    if (rc == 0 && o->ev.methods & (1u << EV_METHOD_PEER))
+        rc = ev_peer_prepare(&o->peer, err, sizeof err);
+    if (rc != 0)
+        fprintf(stderr, "hdp-eval-open-ended: %s\n", err);
+    return rc;
 }
 
 int main(int argc, char **argv)
 {
-    ev_options o;
-    uint32_t per_method = 10, n = 0;
-    const char *json = NULL;
-    if (parse(argc, argv, &o, &per_method, &json) != 0) {
-        fprintf(stderr, "usage: hdp-eval-open-ended --input PATH [options]\n%s"
+    oe_opts o;
+    uint32_t n = 0;
+    if (parse(argc, argv, &o) != 0) {
+        fprintf(stderr, "usage: hdp-eval-open-ended --input PATH [options]\n%s%s"
                         "  --experiments N  per method (default 10); experiment e uses seed + e - 1\n"
+                        "  --peer-experiments N  the peer's experiments: the first N (default: as many)\n"
                         "  --json PATH      write {method: {LC, QCI, AIC, GCA, APA}} (averages)\n"
-                        "  writes open_ended_{experiments,trace,categories}.tsv into --out\n",
-                ev_options_usage);
+                        "  writes open_ended_{experiments,trace,categories}.tsv into --out (made if missing)\n",
+                ev_options_usage, ev_peer_usage);
         return 2;
     }
+    if (prepare(&o) != 0)
+        return 1;
     ev_data d;
     char err[512], about[1024];
-    if (ev_load(&o, &d, err, sizeof err) != 0) {
+    if (ev_load(&o.ev, &d, err, sizeof err) != 0) {
         fprintf(stderr, "hdp-eval-open-ended: %s\n", err);
         return 1;
     }
     ev_describe(&d, about, sizeof about);
     printf("data: %s\n", about);
-    experiment *x = calloc((size_t)HDP_METHOD_COUNT * per_method, sizeof *x);
-    for (int m = 0; x && m < HDP_METHOD_COUNT; m++)
-        for (uint32_t e = 0; o.methods & (1u << m) && e < per_method; e++)
+    uint32_t peer_exps = o.peer.runs ? o.peer.runs : o.experiments;
+    experiment *x = calloc((size_t)HDP_METHOD_COUNT * o.experiments + peer_exps, sizeof *x);
+    for (int m = 0; x && m < EV_METHOD_COUNT; m++)
+        for (uint32_t e = 0; o.ev.methods & (1u << m) && e < (m == EV_METHOD_PEER ? peer_exps : o.experiments); e++)
             x[n++] = (experiment){.method = (hdp_method)m, .index = e, .d = &d};
-    oe_job j = {&o, &d, x, n, 0};
-    ev_parallel(n, o.jobs, run_experiment, &j);
+    oe_job j = {&o.ev, &o.peer, &d, x, n, 0};
+    ev_parallel(n, o.ev.jobs, run_experiment, &j);
     if (ev_progress_on())
         fprintf(stderr, "\n");
     print_experiments(x, n);
-    print_averages(x, n, per_method, d.set.data.n_categories, json);
-    write_tables(o.out, &d, x, n);
+    print_averages(x, n, d.set.data.n_categories, o.json);
+    int rc = write_tables(o.ev.out, &d, x, n) == 0 ? 0 : 1;
     printf("\n(experiment e: category and view orders from seed %llu + e - 1, the same for every method; "
            "seconds are wall-clock with %u experiments in parallel)\n",
-           (unsigned long long)o.seed, o.jobs);
+           (unsigned long long)o.ev.seed, o.ev.jobs);
     for (uint32_t i = 0; i < n; i++) {
         free(x[i].trace);
         free(x[i].cats);
     }
     free(x);
     ev_free(&d);
-    return 0;
+    return rc;
 }

@@ -5,6 +5,10 @@
 # paper's 10 x 10, about 40 min on 2 quiet cores), RESULTS_ABLATION_PERMUTATIONS
 # (offline ablations and sweep, default 3),
 # RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2),
+# the lab's gensim peer (method gensim_local_hdp, in the method table and the
+# open-ended runs): RESULTS_PEER_PERMUTATIONS (default 1), RESULTS_PEER_FOLDS
+# (folds tested per permutation, default 10: all), RESULTS_PEER_EXPERIMENTS
+# (default 3); RESULTS_PEER=0 leaves it out. It is slow: docs/evaluation.md.
 # RESULTS_OFFLINE_ABLATIONS (which ablations also run offline), RESULTS_SWEEP.
 # RESULTS_RESUME=1 keeps the steps already done in build/eval/results.
 set -euo pipefail
@@ -16,6 +20,12 @@ PERMS=${RESULTS_PERMUTATIONS:-10}
 APERMS=${RESULTS_ABLATION_PERMUTATIONS:-3}
 EXPS=${RESULTS_EXPERIMENTS:-10}
 JOBS=${RESULTS_JOBS:-2}
+PEER_METHODS=()
+if [ "${RESULTS_PEER:-1}" = 1 ]; then
+    PEER_METHODS=(--methods all,gensim_local_hdp)
+fi
+PEER_OFFLINE=(--peer-permutations "${RESULTS_PEER_PERMUTATIONS:-1}" --peer-folds "${RESULTS_PEER_FOLDS:-10}")
+PEER_OPEN=(--peer-experiments "${RESULTS_PEER_EXPERIMENTS:-3}")
 [ "${RESULTS_RESUME:-0}" = 1 ] || rm -rf "$OUT"
 mkdir -p "$OUT" bench/out docs/results
 PY=$(tools/pyenv)
@@ -39,8 +49,8 @@ step() {
 
 COMMON=(--input "$IN" --jobs "$JOBS" --work "$B/eval/work")
 # The open-ended runs of every method (the paper's Table 3 and figures).
-step open_ended "$B/hdp-eval-open-ended" "${COMMON[@]}" --experiments "$EXPS" --out "$OUT" \
-    --json bench/out/openended.json
+step open_ended "$B/hdp-eval-open-ended" "${COMMON[@]}" "${PEER_METHODS[@]}" "${PEER_OPEN[@]}" \
+    --experiments "$EXPS" --out "$OUT" --json bench/out/openended.json
 "$PY" tools/eval/plot_open_ended.py "$OUT" >/dev/null
 cp "$OUT"/*.png docs/results/
 
@@ -69,7 +79,8 @@ for a in "${ABLATIONS[@]}"; do
 done
 
 # The method table (the paper's Table 2), both splits.
-step offline "$B/hdp-eval-offline" "${COMMON[@]}" --permutations "$PERMS" --json bench/out/offline.json
+step offline "$B/hdp-eval-offline" "${COMMON[@]}" "${PEER_METHODS[@]}" "${PEER_OFFLINE[@]}" --permutations "$PERMS" \
+    --json bench/out/offline.json
 
 for a in "${ABLATIONS[@]}"; do
     name=${a%% *}
