@@ -10,3 +10,5 @@ $(EVAL_TEST): $(BUILD)/tests/eval/test_eval.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(L
 
 TEST_PROGS  += $(EVAL_TEST)
 ALL_TARGETS += $(EVAL_TEST)
+# The gensim peer's server: lazy builds answer as rebuilding at every teach.
+TEST_PROGS  += tests/eval/test_gensim_learner.sh

@@ -93,7 +93,10 @@ class LocalHdp:
             word, sep, count = pair.partition(":")
             if not sep or not word.isdigit() or int(word) >= self.vocab:
                 raise ValueError("bad word %r (want ID:COUNT with ID < %d)" % (pair, self.vocab))
-            doc.append((int(word), float(count)))
+            value = float(count)
+            if not 0 <= value < float("inf"):
+                raise ValueError("bad count in %r (want a finite count >= 0)" % pair)
+            doc.append((int(word), value))
         return doc
 
 
