@@ -43,9 +43,16 @@ void rec_config_default(rec_config *c)
     c->snapshot_every = 100;
     c->dedup_entries = 4096;
     hdp_config_default(&c->core);
-    c->core.vocab_size = 90;
-    if (c->core.max_view_words > c->core.vocab_size)
-        c->core.max_view_words = c->core.vocab_size;
+    c->core.vocab_size = 0;     /* the dictionary's (rec_config_resolve) */
+    c->core.max_view_words = 0; /* vocab_size */
+}
+
+void rec_config_resolve(hdp_config *core, uint32_t dictionary_vocab)
+{
+    if (core->vocab_size == 0)
+        core->vocab_size = dictionary_vocab;
+    if (core->max_view_words == 0)
+        core->max_view_words = core->vocab_size;
 }
 
 static int parse_u64(const char *v, uint64_t max, uint64_t *out)
@@ -221,9 +228,13 @@ rec_status rec_config_args(rec_config *c, int argc, char **argv, int first, rec_
 
 rec_status rec_config_check(const rec_config *c, rec_why *why)
 {
-    hdp_status hs = hdp_config_check(&c->core);
+    hdp_config core = c->core;
+    rec_config_resolve(&core, 65536); /* any valid size: the dictionary's is checked at start */
+    hdp_status hs = hdp_config_check(&core);
     if (hs != HDP_OK)
         return rec_fail(why, REC_ERR_CONFIG, "core configuration: %s", hdp_status_str(hs));
+    if (c->core.vocab_size == 0 && !c->dictionary[0])
+        return rec_fail(why, REC_ERR_CONFIG, "core.vocab_size: set it, or give recognizer.dictionary to take its vocabulary");
     if (!c->model_dir[0])
         return rec_fail(why, REC_ERR_CONFIG, "recognizer.model_dir is empty");
     return REC_OK;

@@ -36,5 +36,9 @@ rec_status rec_config_load(rec_config *c, const char *path, const char *only_sec
 rec_status rec_config_args(rec_config *c, int argc, char **argv, int first, rec_why *why);
 /* Checks the recognizer settings and the core configuration. */
 rec_status rec_config_check(const rec_config *c, rec_why *why);
+/* Fills the sizes left 0 ("from the dictionary", the defaults): vocab_size
+ * from the dictionary's vocabulary (hdp_dict_vocab), max_view_words from
+ * vocab_size. */
+void rec_config_resolve(hdp_config *core, uint32_t dictionary_vocab);
 
 #endif

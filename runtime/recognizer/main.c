@@ -66,7 +66,7 @@ int main(int argc, char **argv)
     }
     rt_log("serving: model %s, %u categories, change %llu, V %u", cfg.model_dir,
            hdp_num_categories(server.model), (unsigned long long)server.state.seq,
-           cfg.core.vocab_size);
+           server.cfg.core.vocab_size);
     while (!stop_requested) {
         rec_lcm_serve(&lcm, 200);
         report_refusals(&server);

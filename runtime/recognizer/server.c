@@ -424,12 +424,15 @@ rec_status rec_server_snapshot(rec_server *s, rec_why *why)
 
 static rec_status load_dictionary(rec_server *s, rec_why *why)
 {
-    if (!s->cfg.dictionary[0])
+    if (!s->cfg.dictionary[0]) {
+        rec_config_resolve(&s->cfg.core, 0);
         return REC_OK;
+    }
     hdp_feat_status fs = hdp_dict_load(s->cfg.dictionary, &s->dict);
     if (fs != HDP_FEAT_OK)
         return rec_fail(why, REC_ERR_FEATURES, "dictionary %s: %s", s->cfg.dictionary,
                         hdp_feat_status_str(fs));
+    rec_config_resolve(&s->cfg.core, hdp_dict_vocab(s->dict));
     if (hdp_dict_vocab(s->dict) != s->cfg.core.vocab_size)
         return rec_fail(why, REC_ERR_CONFIG,
                         "dictionary %s has %u words (%u spin-image + %u shape) but core.vocab_size is %u",
@@ -481,9 +484,9 @@ rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log,
     measure_types(s);
     rec_status rs = rec_config_check(cfg, why);
     if (rs == REC_OK)
-        rs = allocate(s, why);
+        rs = load_dictionary(s, why); /* first: the core may take its vocabulary */
     if (rs == REC_OK)
-        rs = load_dictionary(s, why);
+        rs = allocate(s, why);
     if (rs == REC_OK)
         rs = rec_store_open(&s->store, cfg->model_dir, &s->state, log, log_user, why);
     if (rs != REC_OK)

@@ -37,8 +37,10 @@ static int proc_setup(proc *p, uint32_t snapshot_every, const char *dictionary)
     snprintf(p->log_path, sizeof p->log_path, "%s/recognizer.log", p->dir);
     snprintf(p->model_dir, sizeof p->model_dir, "%s/model", p->dir);
     test_config(&p->cfg, p->model_dir, snapshot_every);
-    if (dictionary)
+    if (dictionary) { /* the core's vocabulary is the dictionary's (spin-image and shape words) */
         snprintf(p->cfg.dictionary, sizeof p->cfg.dictionary, "%s", dictionary);
+        p->cfg.core.vocab_size = p->cfg.core.max_view_words = 0;
+    }
     p->pid = -1;
     return write_config(p->cfg_path, &p->cfg);
 }
