@@ -181,8 +181,8 @@ static void paper_config(rec_config *cfg, const char *dir)
     snprintf(cfg->dictionary, sizeof cfg->dictionary, "%s/dict-90.bin", dir);
     hdp_config_default(&cfg->core);
     cfg->core.max_categories = 64;
-    cfg->core.vocab_size = 90;
-    cfg->core.max_view_words = 90;
+    cfg->core.vocab_size = 0; /* the dictionary's: 90 spin-image words and the shape words */
+    cfg->core.max_view_words = 0;
 }
 
 int main(int argc, char **argv)

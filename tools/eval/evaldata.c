@@ -1,5 +1,7 @@
 #include "evaldata.h"
 
+#include "hdp/features.h"
+
 #include <dirent.h>
 #include <stddef.h>
 #include <errno.h>
@@ -23,6 +25,8 @@ const char ev_options_usage[] =
     "  --tools DIR      where hdp-dict and hdp-bow are (default: next to this program)\n"
     "  --out DIR        output folder (default build/eval)\n"
     "  --iw N --vs M --sl M --words V   features (default 8, 0.03, 0.1, 90)\n"
+    "  --shape-bins N --extent-bins N --shape-tokens T --shape-max M   the global-shape\n"
+    "                   channel (default 16, 8, 30, 0.45; --shape-bins 0 = off)\n"
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow,bow_category or all\n"
     "                   (default all), and gensim_local_hdp (the lab's peer: only when named)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
@@ -37,9 +41,12 @@ const char ev_options_usage[] =
 
 void ev_options_default(ev_options *o)
 {
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
     *o = (ev_options){.work = "build/eval/work", .tools = "", .out = "build/eval",
-                      .feat = {8, 0.03, 0.1, 90}, .methods = (1u << HDP_METHOD_COUNT) - 1u,
-                      .seed = 1, .jobs = 2};
+                      .feat = {p.image_width, p.voxel_size_m, p.support_length_m, 90, p.shape_bins, p.extent_bins,
+                               p.shape_tokens, p.shape_max_m},
+                      .methods = (1u << HDP_METHOD_COUNT) - 1u, .seed = 1, .jobs = 2};
 }
 
 /* ---- learner settings: one table, flag -> hdp_config field ---------------- */
@@ -189,6 +196,10 @@ static int set_option(ev_options *o, const char *a, const char *v)
     else if (!strcmp(a, "--vs")) return parse_pos(v, &o->feat.voxel_size_m) ? -1 : 1;
     else if (!strcmp(a, "--sl")) return parse_pos(v, &o->feat.support_length_m) ? -1 : 1;
     else if (!strcmp(a, "--words")) return parse_u32(v, &o->feat.words) ? -1 : 1;
+    else if (!strcmp(a, "--shape-bins")) return parse_u32(v, &o->feat.shape_bins) ? -1 : 1;
+    else if (!strcmp(a, "--extent-bins")) return parse_u32(v, &o->feat.extent_bins) ? -1 : 1;
+    else if (!strcmp(a, "--shape-tokens")) return parse_pos(v, &o->feat.shape_tokens) ? -1 : 1;
+    else if (!strcmp(a, "--shape-max")) return parse_pos(v, &o->feat.shape_max_m) ? -1 : 1;
     else if (!strcmp(a, "--methods")) return parse_methods(v, &o->methods) ? -1 : 1;
     else if (!strcmp(a, "--seed")) return o->seed = strtoull(v, NULL, 10), 1;
     else if (!strcmp(a, "--jobs")) return parse_u32(v, &o->jobs) || !o->jobs ? -1 : 1;
@@ -614,7 +625,7 @@ static void tools_dir(const ev_options *o, char *dir, size_t bytes)
 static int features(const ev_options *o, const char *manifest, uint64_t hash, char *bow, size_t bow_bytes,
                     char *err, size_t err_bytes)
 {
-    char dir[PATH_MAX], dict_bin[PATH_MAX + 16], bow_bin[PATH_MAX + 16], dict[PATH_MAX + 128], a[4][32];
+    char dir[PATH_MAX], dict_bin[PATH_MAX + 16], bow_bin[PATH_MAX + 16], dict[PATH_MAX + 192], a[8][32];
     const ev_features *f = &o->feat;
     tools_dir(o, dir, sizeof dir);
     snprintf(dict_bin, sizeof dict_bin, "%s/hdp-dict", dir);
@@ -623,8 +634,12 @@ static int features(const ev_options *o, const char *manifest, uint64_t hash, ch
     snprintf(a[1], sizeof a[1], "%g", f->voxel_size_m);
     snprintf(a[2], sizeof a[2], "%g", f->support_length_m);
     snprintf(a[3], sizeof a[3], "%u", f->words);
-    snprintf(dict, sizeof dict, "%s/%016llx-V%s-iw%s-vs%s-sl%s.dict", o->work, (unsigned long long)hash, a[3], a[0],
-             a[1], a[2]);
+    snprintf(a[4], sizeof a[4], "%u", f->shape_bins);
+    snprintf(a[5], sizeof a[5], "%u", f->extent_bins);
+    snprintf(a[6], sizeof a[6], "%g", f->shape_tokens);
+    snprintf(a[7], sizeof a[7], "%g", f->shape_max_m);
+    snprintf(dict, sizeof dict, "%s/%016llx-V%s-iw%s-vs%s-sl%s-shape%s-%s-%s-%s.dict", o->work,
+             (unsigned long long)hash, a[3], a[0], a[1], a[2], a[4], a[5], a[6], a[7]);
     snprintf(bow, bow_bytes, "%.*s.bow.tsv", (int)(strlen(dict) - 5), dict);
     if (exists(bow)) {
         printf("features: cached %s\n", bow);
@@ -633,7 +648,8 @@ static int features(const ev_options *o, const char *manifest, uint64_t hash, ch
     char jobs[16];
     snprintf(jobs, sizeof jobs, "%u", o->jobs);
     char *dargv[] = {dict_bin, "--manifest", (char *)manifest, "--out", dict, "--words", a[3], "--iw", a[0],
-                     "--vs", a[1], "--sl", a[2], "--jobs", jobs, NULL};
+                     "--vs", a[1], "--sl", a[2], "--shape-bins", a[4], "--extent-bins", a[5],
+                     "--shape-tokens", a[6], "--shape-max", a[7], "--jobs", jobs, NULL};
     char *bargv[] = {bow_bin, "--manifest", (char *)manifest, "--dict", dict, "--out", bow, "--jobs", jobs, NULL};
     if ((!exists(dict) && run_tool(dargv, err, err_bytes) != 0) || run_tool(bargv, err, err_bytes) != 0) {
         remove(bow);

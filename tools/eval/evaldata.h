@@ -17,6 +17,10 @@ typedef struct ev_features {
     double voxel_size_m;      /* VS */
     double support_length_m;  /* SL */
     uint32_t words;           /* V, dictionary size */
+    uint32_t shape_bins;      /* the global-shape channel (features.h): D2 bins, 0 = off */
+    uint32_t extent_bins;     /* bins of each principal extent */
+    double shape_tokens;      /* tokens of each of its two parts */
+    double shape_max_m;       /* range of the D2 distances and the extents */
 } ev_features;
 
 /* Options common to both tools. */
