@@ -395,7 +395,8 @@ static void reads_a_user_manifest_ascii_binary_colour(void)
     CHECK(d.set.data.n_categories == 2 && d.n_views == 6);
     CHECK_MSG(d.unknown_instances == 2 && d.n_instances == 4, "%u unknown, %u instances", d.unknown_instances,
               d.n_instances);
-    CHECK(d.vocab == 6);
+    const ev_features *sh = &o.feat; /* 6 spin-image words, then the shape channel's */
+    CHECK_MSG(d.vocab == 6 + sh->shape_bins + 3 * sh->extent_bins, "vocab %u", d.vocab);
     for (uint32_t v = 0; v < d.n_views; v++)
         CHECK(d.set.views[v].n > 0);
     ev_free(&d);
