@@ -3,13 +3,13 @@
 # (data/views, rendered by `make dataset`), then docs/results.md itself.
 # Sizes (environment): RESULTS_PERMUTATIONS (offline table, default 10: the
 # paper's 10 x 10, about 40 min on 2 quiet cores), RESULTS_ABLATION_PERMUTATIONS
-# (offline ablations and sweep, default 3),
+# (the feature sweep, default 3; the learner study is `make study`),
 # RESULTS_EXPERIMENTS (open-ended, default 10), RESULTS_JOBS (default 2),
 # the lab's gensim peer (method gensim_local_hdp, in the method table and the
 # open-ended runs): RESULTS_PEER_PERMUTATIONS (default 1), RESULTS_PEER_FOLDS
 # (folds tested per permutation, default 10: all), RESULTS_PEER_EXPERIMENTS
 # (default 3); RESULTS_PEER=0 leaves it out. It is slow: docs/evaluation.md.
-# RESULTS_OFFLINE_ABLATIONS (which ablations also run offline), RESULTS_SWEEP.
+# RESULTS_SWEEP (the sweep's options, or off).
 # RESULTS_RESUME=1 keeps the steps already done in build/eval/results.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -56,40 +56,19 @@ cp "$OUT"/*.png docs/results/
 
 # Ablations of Local-HDP, one change each from the defaults: open-ended (all
 # experiments) and, for the first few, offline (folds by view).
-ablate_open() {
-    local name=$1
-    shift
-    mkdir -p "$OUT/ab_$name"
-    step "ab_${name}_open" "$B/hdp-eval-open-ended" "${COMMON[@]}" --methods local_hdp --experiments "$EXPS" \
-        --out "$OUT/ab_$name" --json "$OUT/ab_$name/open.json" "$@"
-}
-ablate_offline() {
-    local name=$1
-    shift
-    step "ab_${name}_offline" "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view \
-        --permutations "$APERMS" --json "$OUT/ab_$name/offline.json" "$@"
-}
-ABLATIONS=("defaults" "score_hdp_bound --score hdp_bound" "replay_0 --replay 0" "replay_6 --replay 6"
-    "K_50 --topics 50" "K_200 --topics 200" "T_5 --view-topics 5" "T_20 --view-topics 20"
-    "V_200 --words 200" "V_500 --words 500" "ring_100 --stored 100" "ring_1000 --stored 1000")
-OFFLINE_ABLATIONS=${RESULTS_OFFLINE_ABLATIONS:-"score_hdp_bound replay_0 V_200"}
-for a in "${ABLATIONS[@]}"; do
-    # shellcheck disable=SC2086
-    ablate_open $a
-done
+# The paper's Local-HDP (its score alone) beside the shipped one, same data, folds and orders.
+mkdir -p "$OUT/variant_paper"
+step variant_paper_open "$B/hdp-eval-open-ended" "${COMMON[@]}" --methods local_hdp --score lda \
+    --experiments "$EXPS" --out "$OUT/variant_paper" --json "$OUT/variant_paper/open.json"
+step variant_paper_offline "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --score lda \
+    --permutations "$PERMS" --json "$OUT/variant_paper/offline.json"
 
-# The method table (the paper's Table 2), both splits.
 step offline "$B/hdp-eval-offline" "${COMMON[@]}" "${PEER_METHODS[@]}" "${PEER_OFFLINE[@]}" --permutations "$PERMS" \
     --json bench/out/offline.json
 
-for a in "${ABLATIONS[@]}"; do
-    name=${a%% *}
-    # shellcheck disable=SC2086
-    case " $OFFLINE_ABLATIONS " in *" $name "*) ablate_offline $a ;; esac
-done
-
-# The parameter sweep (the paper's table tbl1), one factor at a time around IW 8, VS 0.03, SL 0.1, V 90.
-step sweep "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view --permutations "$APERMS" \
+# The feature sweep (the paper's table tbl1) on the selection seed (docs/core.md): no choice looks at
+# the reported permutations.
+[ "${RESULTS_SWEEP:-}" = off ] || step sweep "$B/hdp-eval-offline" "${COMMON[@]}" --methods local_hdp --splits view --permutations "$APERMS" --seed 101 \
     ${RESULTS_SWEEP:---sweep-iw 4 --sweep-vs 0.05 --sweep-sl 0.2 --sweep-words 200}
 
 echo $(($(date +%s) - start)) >"$OUT/total_seconds"
