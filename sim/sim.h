@@ -34,6 +34,7 @@ typedef struct sim_world {
     sim_object obj[SIM_MAX_OBJECTS];
     int nobj;
     int grasped;              /* object index, -1 when none */
+    int target;               /* the object the controller plans to grasp, -1 when none */
     double grasp_pos[3];      /* object pose in the gripper body frame while grasped */
     double grasp_quat[4];
     double grasp_width;       /* finger opening when the grasp closed, metres */
@@ -58,6 +59,10 @@ int sim_world_find(const sim_world *w, const char *name);
 /* Puts object i on the table at (x, y) with yaw, or parks it off the table. */
 void sim_world_place(sim_world *w, int i, double x, double y, double yaw);
 void sim_world_park(sim_world *w, int i);
+/* The object whose body is nearest (x, y) within 5 cm, or -1. */
+int sim_world_object_at(const sim_world *w, double x, double y);
+/* The controller's planned grasp target (-1: none). */
+void sim_world_set_target(sim_world *w, int i);
 /* The torque the PD drive applies for joint j (N m), for the tests. */
 double sim_world_torque(const sim_world *w, int j);
 

@@ -95,6 +95,7 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[H
 {
     memset(w, 0, sizeof *w);
     w->grasped = -1;
+    w->target = -1;
     if (n > SIM_MAX_OBJECTS) {
         snprintf(err, errlen, "too many objects");
         return -1;
@@ -200,6 +201,26 @@ void sim_world_park(sim_world *w, int i)
         release(w);
     double pos[3] = {3.0 + 0.3 * i, 3.0, -0.745}, quat[4] = {1, 0, 0, 0};
     set_free_pose(w, i, pos, quat);
+}
+
+int sim_world_object_at(const sim_world *w, double x, double y)
+{
+    int best = -1;
+    double bd = 0.05;
+    for (int i = 0; i < w->nobj; i++) {
+        const mjtNum *p = w->d->xpos + 3 * w->obj[i].body;
+        double d = hypot(p[0] - x, p[1] - y);
+        if (d < bd) {
+            bd = d;
+            best = i;
+        }
+    }
+    return best;
+}
+
+void sim_world_set_target(sim_world *w, int i)
+{
+    w->target = i;
 }
 
 double sim_world_torque(const sim_world *w, int j)

@@ -97,4 +97,19 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
 hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
                             ctl_plan *plan);
 
+/* ---- the gripper's report after closing, and while carrying ---- */
+#define CTL_GRASP_STALL_M 0.003 /* fingers stopped this much wider than commanded: something is between them */
+
+typedef enum ctl_grasp_outcome {
+    CTL_GRASP_HELD,            /* the gripper holds the target (and only it) */
+    CTL_GRASP_MISSED,          /* the fingers closed on nothing */
+    CTL_GRASP_NOT_ONLY_TARGET, /* stopped by something, but not the target alone: another object in the pinch */
+    CTL_GRASP_SLIPPED          /* held, then the object left the fingers */
+} ctl_grasp_outcome;
+
+/* The outcome of a closed gripper from its commanded and measured openings
+ * (metres) and its "target held" report. */
+ctl_grasp_outcome ctl_grasp_judge(double width_cmd_m, double width_m, int target_held);
+const char *ctl_grasp_outcome_str(ctl_grasp_outcome g);
+
 #endif

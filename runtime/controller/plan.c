@@ -306,3 +306,21 @@ hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_D
     }
     return s;
 }
+
+ctl_grasp_outcome ctl_grasp_judge(double width_cmd_m, double width_m, int target_held)
+{
+    if (target_held)
+        return CTL_GRASP_HELD;
+    return width_m > width_cmd_m + CTL_GRASP_STALL_M ? CTL_GRASP_NOT_ONLY_TARGET : CTL_GRASP_MISSED;
+}
+
+const char *ctl_grasp_outcome_str(ctl_grasp_outcome g)
+{
+    switch (g) {
+    case CTL_GRASP_HELD: return "held";
+    case CTL_GRASP_MISSED: return "grasp missed";
+    case CTL_GRASP_NOT_ONLY_TARGET: return "the pinch touches another object";
+    case CTL_GRASP_SLIPPED: return "the object slipped out of the fingers";
+    }
+    return "?";
+}

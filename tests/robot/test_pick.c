@@ -18,25 +18,53 @@ static sim_world W;
 static sim_camera cam;
 static float seg[640 * 480 * 3];
 static const double home[6] = HDP_WC_HOME_Q;
+static uint64_t frame;
+#define PI 3.14159265358979323846
 
-/* Follows the plan with the sim's drives: 1 when the object was held through it. */
-static int run_plan(const ctl_plan *plan, int obj)
+static void settle(double width, int steps)
 {
     double q[6], qd[6];
-    int held = 0;
+    sim_world_joints(&W, q, qd);
+    for (int i = 0; i < steps; i++)
+        sim_world_step(&W, q, (double[6]){0}, width);
+}
+
+/* Follows the plan with the sim's drives as the controller does (ctl_proc.c
+ * execute): after the fingers close, and after each motion while holding, the
+ * grasp is judged from the gripper's report and measured opening. A knock
+ * (push_n newtons down on the object) is applied during the first lift. */
+static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double push_n)
+{
+    double q[6], qd[6], width = -1;
+    int holding = 0;
     for (int k = 0; k < plan->n; k++) {
         const ctl_step *s = &plan->step[k];
-        sim_world_joints(&W, q, qd);
-        for (int i = 0; i < 600; i++) /* the fingers settle */
-            sim_world_step(&W, q, (double[6]){0}, s->width);
-        held |= W.grasped == obj;
+        if (s->width != width) {
+            settle(s->width, 600); /* the fingers settle */
+            if (width > 0 && s->width < width) {
+                ctl_grasp_outcome g = ctl_grasp_judge(s->width, sim_world_gripper_width(&W), W.grasped >= 0);
+                if (g != CTL_GRASP_HELD) {
+                    settle(plan->step[0].width, 600);
+                    return g;
+                }
+                holding = 1;
+            }
+            else if (s->width > width)
+                holding = 0;
+            width = s->width;
+        }
         int steps = (int)(s->traj.duration / SIM_TIMESTEP_S) + 200;
         for (int i = 0; i < steps; i++) {
             hdp_traj_eval(&s->traj, i * SIM_TIMESTEP_S, q, qd);
+            W.d->xfrc_applied[6 * W.obj[obj].body + 2] = holding && push_n > 0 && i < 400 ? -push_n : 0;
             sim_world_step(&W, q, qd, s->width);
         }
+        W.d->xfrc_applied[6 * W.obj[obj].body + 2] = 0;
+        push_n = holding ? 0 : push_n;
+        if (holding && ctl_grasp_judge(s->width, sim_world_gripper_width(&W), W.grasped >= 0) != CTL_GRASP_HELD)
+            return CTL_GRASP_SLIPPED;
     }
-    return held;
+    return CTL_GRASP_HELD;
 }
 
 static int in_bin(const double *p)
@@ -53,38 +81,137 @@ static void reset_arm(void)
     mj_forward(W.m, W.d);
 }
 
+/* Renders, segments and returns the seen object nearest (x, y) as a target. */
+static int perceive(double x, double y, ctl_object *target)
+{
+    sim_camera_render(&cam, W.m, W.d, ++frame);
+    hdp_scene_params sp;
+    hdp_scene_params_default(&sp);
+    hdp_scene_object o[8];
+    int n = 0, best = -1;
+    if (hdp_scene_segment(&sp, cam.xyz, cam.n, seg, o, 8, &n, NULL) != HDP_RB_OK)
+        return -1;
+    for (int k = 0; k < n; k++)
+        if (best < 0 || hypot(o[k].center[0] - x, o[k].center[1] - y) <
+                            hypot(o[best].center[0] - x, o[best].center[1] - y))
+            best = k;
+    if (best < 0)
+        return -1;
+    *target = (ctl_object){7, {o[best].center[0], o[best].center[1], o[best].center[2]},
+                           {o[best].half[0], o[best].half[1], o[best].half[2]}, o[best].yaw};
+    return n;
+}
+
+static hdp_rb_status plan_for(const ctl_object *target, int slot, ctl_plan *plan)
+{
+    hdp_cl_world *w = NULL;
+    hdp_rb_status s = hdp_cl_create(&w);
+    if (s == HDP_RB_OK)
+        s = ctl_world_build(w, target, 1);
+    if (s == HDP_RB_OK)
+        s = ctl_plan_pick_place(w, home, target, slot, 0.8, plan);
+    hdp_cl_destroy(w);
+    return s;
+}
+
+/* The arm at home, no target, every object off the table. */
+static void reset_scene(void)
+{
+    sim_world_set_target(&W, -1);
+    for (int i = 0; i < W.nobj; i++)
+        sim_world_park(&W, i);
+    reset_arm();
+}
+
 static void every_object_is_seen_picked_and_put_in_the_bin(void)
 {
     for (int i = 0; i < W.nobj; i++) {
-        reset_arm();
+        reset_scene();
         double x = 0.5 + 0.05 * (i % 3), y = -0.15 + 0.1 * (i % 4), yaw = 0.7 * i;
         sim_world_place(&W, i, x, y, yaw);
-        for (int k = 0; k < 300; k++)
-            sim_world_step(&W, home, (double[6]){0}, 0.08);
-        sim_camera_render(&cam, W.m, W.d, (uint64_t)i + 1);
-        hdp_scene_params sp;
-        hdp_scene_params_default(&sp);
-        hdp_scene_object o[4];
-        int n = 0;
-        CHECK(hdp_scene_segment(&sp, cam.xyz, cam.n, seg, o, 4, &n, NULL) == HDP_RB_OK);
+        settle(0.08, 300);
+        ctl_object target;
+        int n = perceive(x, y, &target);
         CHECK_MSG(n == 1, "%s: %d objects seen", W.obj[i].name, n);
-        double err = hypot(o[0].center[0] - x, o[0].center[1] - y);
+        double err = hypot(target.center[0] - x, target.center[1] - y);
         CHECK_MSG(err < 0.015, "%s: centre off by %.3f m", W.obj[i].name, err);
-        CHECK_MSG(fabs(2 * o[0].half[2] - W.obj[i].size[2]) < 0.02, "%s: height %.3f vs %.3f", W.obj[i].name,
-                  2 * o[0].half[2], W.obj[i].size[2]);
-        ctl_object target = {7, {o[0].center[0], o[0].center[1], o[0].center[2]},
-                             {o[0].half[0], o[0].half[1], o[0].half[2]}, o[0].yaw};
-        hdp_cl_world *w = NULL;
+        CHECK_MSG(fabs(2 * target.half[2] - W.obj[i].size[2]) < 0.02, "%s: height %.3f vs %.3f", W.obj[i].name,
+                  2 * target.half[2], W.obj[i].size[2]);
         ctl_plan plan;
-        CHECK(hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, &target, 1) == HDP_RB_OK);
-        hdp_rb_status s = ctl_plan_pick_place(w, home, &target, i, 0.8, &plan);
-        hdp_cl_destroy(w);
+        hdp_rb_status s = plan_for(&target, i, &plan);
         CHECK_MSG(s == HDP_RB_OK, "%s: %s", W.obj[i].name, hdp_rb_status_str(s));
-        CHECK_MSG(run_plan(&plan, i), "%s: not grasped", W.obj[i].name);
+        sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
+        ctl_grasp_outcome g = run_plan(&plan, i, 0);
+        CHECK_MSG(g == CTL_GRASP_HELD, "%s: %s", W.obj[i].name, ctl_grasp_outcome_str(g));
         const double *p = W.d->xpos + 3 * W.obj[i].body;
         CHECK_MSG(in_bin(p), "%s: ended at %.3f %.3f %.3f", W.obj[i].name, p[0], p[1], p[2]);
         sim_world_park(&W, i);
     }
+}
+
+/* The demo's failure (issue 14): a cube standing against the target bottle.
+ * Seen as one box (touching objects), the fingers close on the wider cube; the
+ * gripper must not report a grasp of the bottle, and the pinch is aborted
+ * before anything is lifted. */
+static void a_pinch_touching_another_object_is_aborted(void)
+{
+    int t = sim_world_find(&W, "beer_bottle"), o = sim_world_find(&W, "rubiks_cube");
+    CHECK(t >= 0 && o >= 0);
+    reset_scene();
+    double x = 0.5, y = 0.05, r = W.obj[t].size[1] / 2, h = W.obj[o].size[1] / 2;
+    sim_world_place(&W, t, x, y, 0);
+    sim_world_place(&W, o, x, y + r + h + 0.001, 0);
+    settle(0.08, 300);
+    double before[2][3];
+    memcpy(before[0], W.d->xpos + 3 * W.obj[t].body, sizeof before[0]);
+    memcpy(before[1], W.d->xpos + 3 * W.obj[o].body, sizeof before[1]);
+    double lo = y - r, hi = y + r + 2 * h + 0.001, top = fmax(W.obj[t].size[2], W.obj[o].size[2]) / 2;
+    ctl_object merged = {7, {x, (lo + hi) / 2, top}, {(hi - lo) / 2, h, top}, PI / 2};
+    ctl_plan plan;
+    hdp_rb_status s = plan_for(&merged, 0, &plan);
+    CHECK_MSG(s == HDP_RB_OK, "%s", hdp_rb_status_str(s));
+    sim_world_set_target(&W, sim_world_object_at(&W, x, y)); /* the controller's target: the bottle */
+    CHECK(W.target == t);
+    ctl_grasp_outcome g = run_plan(&plan, t, 0);
+    CHECK_MSG(g == CTL_GRASP_NOT_ONLY_TARGET, "outcome %s", ctl_grasp_outcome_str(g));
+    for (int k = 0; k < 2; k++) {
+        const double *p = W.d->xpos + 3 * W.obj[k ? o : t].body;
+        CHECK_MSG(hypot(p[0] - before[k][0], p[1] - before[k][1]) < 0.02 && fabs(p[2] - before[k][2]) < 0.01,
+                  "%s moved to %.3f %.3f %.3f", W.obj[k ? o : t].name, p[0], p[1], p[2]);
+    }
+    sim_world_set_target(&W, -1);
+    sim_world_park(&W, t);
+    sim_world_park(&W, o);
+}
+
+/* A knock during the lift pulls the object out of the fingers: the slip is
+ * seen, and the object, seen again where it fell, is picked again. */
+static void a_slip_is_detected_and_the_pick_retried(void)
+{
+    int i = sim_world_find(&W, "rubiks_cube_small");
+    CHECK(i >= 0);
+    reset_scene();
+    sim_world_place(&W, i, 0.55, -0.05, 0.4);
+    settle(0.08, 300);
+    ctl_object target;
+    ctl_plan plan;
+    CHECK(perceive(0.55, -0.05, &target) == 1 && plan_for(&target, 4, &plan) == HDP_RB_OK);
+    sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
+    ctl_grasp_outcome g = run_plan(&plan, i, 60.0);
+    CHECK_MSG(g == CTL_GRASP_SLIPPED, "outcome %s", ctl_grasp_outcome_str(g));
+    const double *p = W.d->xpos + 3 * W.obj[i].body;
+    CHECK_MSG(!in_bin(p) && p[2] < 0.01, "after the slip at %.3f %.3f %.3f", p[0], p[1], p[2]);
+    reset_arm();
+    settle(0.1, 500);
+    double x = p[0], y = p[1];
+    CHECK(perceive(x, y, &target) >= 1 && plan_for(&target, 4, &plan) == HDP_RB_OK);
+    sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
+    CHECK(W.target == i);
+    g = run_plan(&plan, i, 0);
+    CHECK_MSG(g == CTL_GRASP_HELD, "retry: %s", ctl_grasp_outcome_str(g));
+    CHECK_MSG(in_bin(p), "retry ended at %.3f %.3f %.3f", p[0], p[1], p[2]);
+    sim_world_set_target(&W, -1);
+    sim_world_park(&W, i);
 }
 
 int main(int argc, char **argv)
@@ -97,6 +224,8 @@ int main(int argc, char **argv)
         printf("FAIL pick_setup: %s\n", err);
         return 1;
     }
+    RUN(a_pinch_touching_another_object_is_aborted);
+    RUN(a_slip_is_detected_and_the_pick_retried);
     RUN(every_object_is_seen_picked_and_put_in_the_bin);
     sim_camera_free(&cam);
     sim_world_free(&W);
