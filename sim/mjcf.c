@@ -56,7 +56,7 @@ static void gripper(out *o)
         put(o, "<joint name=\"finger%d\" type=\"slide\" axis=\"%g 0 0\" limited=\"true\" range=\"0 %.4f\" "
                "damping=\"5\" armature=\"0.01\"/>\n", s, sign, HDP_GRIPPER_OPEN_MAX / 2);
         put(o, "<geom name=\"finger%d\" class=\"arm\" type=\"box\" pos=\"%.4f 0 0\" size=\"%.4f %.4f %.4f\" "
-               "friction=\"1.5 0.02 0.001\"/>\n", s, sign * HDP_GRIPPER_FINGER_HX,
+               "condim=\"4\" friction=\"1.5 0.02 0.001\"/>\n", s, sign * HDP_GRIPPER_FINGER_HX,
             HDP_GRIPPER_FINGER_HX, HDP_GRIPPER_FINGER_HY, HDP_GRIPPER_FINGER_HZ);
         put(o, "</body>\n");
     }
@@ -120,7 +120,9 @@ size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap)
     put(&o, "<mujoco model=\"ur5e_workcell\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n");
     /* multiccd: several contact points between convex shapes (mesh on table), or flat-bottomed
      * objects rock on MPR's single point and walk across the table */
-    put(&o, "<option timestep=\"%g\" integrator=\"Euler\" gravity=\"0 0 -9.81\">"
+    /* elliptic friction cones with impratio 10: friction grasps hold without the slow creep of
+     * MuJoCo's soft pyramidal contacts */
+    put(&o, "<option timestep=\"%g\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" gravity=\"0 0 -9.81\">"
             "<flag multiccd=\"enable\"/></option>\n", SIM_TIMESTEP_S);
     put(&o, "<size njmax=\"3000\" nconmax=\"1000\"/>\n");
     put(&o, "<default>\n<default class=\"arm\"><geom contype=\"2\" conaffinity=\"0\" rgba=\".55 .6 .7 1\"/></default>\n"

@@ -13,6 +13,7 @@
 
 #define SIM_MAX_OBJECTS 24
 #define SIM_NAME_MAX 32
+#define SIM_GRIP_STALL_M 0.002 /* fingers this much wider than commanded: stopped by an object */
 #define SIM_TIMESTEP_S 0.001 /* physics at 1 kHz: two steps per 2 ms control cycle */
 
 typedef struct sim_object {
@@ -22,22 +23,19 @@ typedef struct sim_object {
     double size[3];    /* metres, bounding box at zero yaw */
     double mass;       /* kg */
     int body, qadr, dofadr, geom;
-    int contype, conaffinity; /* saved while grasped */
 } sim_object;
 
 typedef struct sim_world {
     mjModel *m;
     mjData *d;
     int qadr[HDP_UR5E_DOF], dofadr[HDP_UR5E_DOF], act[HDP_UR5E_DOF];
-    int finger_qadr[2], finger_act[2];
+    int finger_qadr[2], finger_act[2], finger_geom[2];
     int gripper_body;
     sim_object obj[SIM_MAX_OBJECTS];
     int nobj;
-    int grasped;              /* object index, -1 when none */
+    int grasped;              /* the gripper's report: object held (by friction) alone by both fingers, -1 none */
     int target;               /* the object the controller plans to grasp, -1 when none */
-    double grasp_pos[3];      /* object pose in the gripper body frame while grasped */
-    double grasp_quat[4];
-    double grasp_width;       /* finger opening when the grasp closed, metres */
+    unsigned finger_touch;    /* objects touching a finger (bit i: object i) */
     double servo_q[HDP_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
 } sim_world;
 

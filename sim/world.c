@@ -12,6 +12,11 @@
 static const double kp[HDP_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};
 static const double kd[HDP_UR5E_DOF] = {150, 150, 100, 20, 20, 10};
 #define OBJECT_MASS_KG 0.15
+/* The velocity loop's set-point limit, a fraction of the rated speed: its
+ * overshoot under the other joints' reaction torques reached 8 % with the
+ * limit at the rating (test_sim an_over_fast_command_is_held_to_the_rated_speed,
+ * joint 4), so the drives keep that headroom. */
+#define DRIVE_V_REF_MAX 0.9
 
 int sim_read_inventory(const char *path, sim_object *obj, int cap, int *n, char *err, size_t errlen)
 {
@@ -67,9 +72,10 @@ static int bind_ids(sim_world *w)
     for (int s = 0; s < 2; s++) {
         snprintf(name, sizeof name, "finger%d", s);
         int jid = id_of(m, mjOBJ_JOINT, name);
+        w->finger_geom[s] = id_of(m, mjOBJ_GEOM, name);
         snprintf(name, sizeof name, "f%d", s);
         w->finger_act[s] = id_of(m, mjOBJ_ACTUATOR, name);
-        if (jid < 0 || w->finger_act[s] < 0)
+        if (jid < 0 || w->finger_act[s] < 0 || w->finger_geom[s] < 0)
             return -1;
         w->finger_qadr[s] = m->jnt_qposadr[jid];
     }
@@ -84,8 +90,6 @@ static int bind_ids(sim_world *w)
             return -1;
         o->qadr = m->jnt_qposadr[jid];
         o->dofadr = m->jnt_dofadr[jid];
-        o->contype = m->geom_contype[o->geom];
-        o->conaffinity = m->geom_conaffinity[o->geom];
     }
     return w->gripper_body < 0 ? -1 : 0;
 }
@@ -176,20 +180,8 @@ static void set_free_pose(sim_world *w, int i, const double pos[3], const double
         w->d->qvel[w->obj[i].dofadr + k] = 0;
 }
 
-static void release(sim_world *w)
-{
-    if (w->grasped < 0)
-        return;
-    sim_object *o = &w->obj[w->grasped];
-    w->m->geom_contype[o->geom] = o->contype;
-    w->m->geom_conaffinity[o->geom] = o->conaffinity;
-    w->grasped = -1;
-}
-
 void sim_world_place(sim_world *w, int i, double x, double y, double yaw)
 {
-    if (i == w->grasped)
-        release(w);
     double pos[3] = {x, y, 0.002}, quat[4] = {cos(yaw / 2), 0, 0, sin(yaw / 2)};
     set_free_pose(w, i, pos, quat);
     mj_forward(w->m, w->d);
@@ -197,8 +189,6 @@ void sim_world_place(sim_world *w, int i, double x, double y, double yaw)
 
 void sim_world_park(sim_world *w, int i)
 {
-    if (i == w->grasped)
-        release(w);
     double pos[3] = {3.0 + 0.3 * i, 3.0, -0.745}, quat[4] = {1, 0, 0, 0};
     set_free_pose(w, i, pos, quat);
 }
@@ -228,72 +218,65 @@ double sim_world_torque(const sim_world *w, int j)
     return w->d->ctrl[w->act[j]];
 }
 
-/* The object index touched by both fingers, or -1. */
-static int pinched_object(const sim_world *w)
+/* The objects touching each finger, as bit masks over the object indices. */
+static void finger_touches(const sim_world *w, unsigned touch[2])
 {
-    const mjModel *m = w->m;
     const mjData *d = w->d;
-    int f0 = mj_name2id(m, mjOBJ_GEOM, "finger0"), f1 = mj_name2id(m, mjOBJ_GEOM, "finger1");
-    for (int i = 0; i < w->nobj; i++) {
-        int g = w->obj[i].geom, touch0 = 0, touch1 = 0;
-        for (int c = 0; c < d->ncon; c++) {
-            int a = d->contact[c].geom1, b = d->contact[c].geom2;
-            touch0 |= (a == f0 && b == g) || (b == f0 && a == g);
-            touch1 |= (a == f1 && b == g) || (b == f1 && a == g);
+    touch[0] = touch[1] = 0;
+    for (int c = 0; c < d->ncon; c++) {
+        int a = d->contact[c].geom1, b = d->contact[c].geom2;
+        for (int s = 0; s < 2; s++) {
+            int other = a == w->finger_geom[s] ? b : b == w->finger_geom[s] ? a : -1;
+            for (int i = 0; other >= 0 && i < w->nobj; i++)
+                if (w->obj[i].geom == other)
+                    touch[s] |= 1u << i;
         }
-        if (touch0 && touch1)
-            return i;
     }
-    return -1;
 }
 
-/* Grasped objects follow the gripper rigidly (kinematic attachment): the
- * fingers close physically until both touch the object, then it is held. */
+/* The gripper's report: the fingers stopped wider than commanded, both on the
+ * target and on nothing else. Without a declared target, on one object. The
+ * object is held by the fingers' friction only. */
 static void grasp_update(sim_world *w, double width_cmd)
 {
-    mjData *d = w->d;
-    const mjtNum *gp = d->xpos + 3 * w->gripper_body, *gq = d->xquat + 4 * w->gripper_body;
-    if (w->grasped < 0) {
-        int i = width_cmd < sim_world_gripper_width(w) ? pinched_object(w) : -1;
-        if (i < 0)
-            return;
-        sim_object *o = &w->obj[i];
-        mjtNum inv[4], dp[3];
-        mju_negQuat(inv, gq);
-        mju_sub3(dp, d->xpos + 3 * o->body, gp);
-        mju_rotVecQuat(w->grasp_pos, dp, inv);
-        mju_mulQuat(w->grasp_quat, inv, d->xquat + 4 * o->body);
-        w->m->geom_contype[o->geom] = 0;
-        w->m->geom_conaffinity[o->geom] = 0;
-        w->grasped = i;
-        w->grasp_width = sim_world_gripper_width(w);
-        return;
-    }
-    mjtNum pos[3], quat[4];
-    mju_rotVecQuat(pos, w->grasp_pos, gq);
-    mju_addTo3(pos, gp);
-    mju_mulQuat(quat, gq, w->grasp_quat);
-    set_free_pose(w, w->grasped, pos, quat);
+    unsigned t[2];
+    finger_touches(w, t);
+    w->finger_touch = t[0] | t[1];
+    int stalled = sim_world_gripper_width(w) > width_cmd + SIM_GRIP_STALL_M;
+    unsigned want = w->target >= 0 ? 1u << w->target : t[0] & t[1];
+    int one = want && !(want & (want - 1));
+    w->grasped = -1;
+    if (stalled && one && t[0] == want && t[1] == want)
+        for (int i = 0; i < w->nobj; i++)
+            if (want == 1u << i)
+                w->grasped = i;
+}
+
+/* A drive: position loop into a velocity loop whose set-point never exceeds
+ * the joint's rated speed (a cascaded servo drive), gravity compensated. The
+ * position set-point itself moves at most at the rated speed. */
+static double drive_torque(sim_world *w, int j, double q_cmd, double qd_cmd)
+{
+    const mjData *d = w->d;
+    double vmax = hdp_ur5e_v_max[j], step = vmax * SIM_TIMESTEP_S;
+    double dq = fmax(-step, fmin(step, q_cmd - w->servo_q[j]));
+    int limited = fabs(q_cmd - w->servo_q[j]) > step;
+    w->servo_q[j] += dq;
+    double v_ff = limited ? dq / SIM_TIMESTEP_S : fmax(-vmax, fmin(vmax, qd_cmd));
+    double v_ref = v_ff + kp[j] / kd[j] * (w->servo_q[j] - d->qpos[w->qadr[j]]);
+    v_ref = fmax(-DRIVE_V_REF_MAX * vmax, fmin(DRIVE_V_REF_MAX * vmax, v_ref));
+    double tau = kd[j] * (v_ref - d->qvel[w->dofadr[j]]) + d->qfrc_bias[w->dofadr[j]];
+    return fmax(-hdp_ur5e_torque_max[j], fmin(hdp_ur5e_torque_max[j], tau));
 }
 
 void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[HDP_UR5E_DOF],
                     double width_m)
 {
     mjData *d = w->d;
-    for (int j = 0; j < HDP_UR5E_DOF; j++) {
-        /* a drive never moves its set-point faster than the joint's speed limit */
-        double step = hdp_ur5e_v_max[j] * SIM_TIMESTEP_S;
-        w->servo_q[j] += fmax(-step, fmin(step, q[j] - w->servo_q[j]));
-        double tau = kp[j] * (w->servo_q[j] - d->qpos[w->qadr[j]]) + kd[j] * (qd[j] - d->qvel[w->dofadr[j]]) +
-                     d->qfrc_bias[w->dofadr[j]];
-        d->ctrl[w->act[j]] = fmax(-hdp_ur5e_torque_max[j], fmin(hdp_ur5e_torque_max[j], tau));
-    }
-    /* the fingers stay on a held object until commanded wider than it */
-    if (w->grasped >= 0 && width_m > w->grasp_width + 0.005)
-        release(w);
-    double target = w->grasped >= 0 ? w->grasp_width : width_m;
+    for (int j = 0; j < HDP_UR5E_DOF; j++)
+        d->ctrl[w->act[j]] = drive_torque(w, j, q[j], qd[j]);
     for (int s = 0; s < 2; s++)
-        d->ctrl[w->finger_act[s]] = fmax(0.0, fmin(HDP_GRIPPER_OPEN_MAX, target)) / 2;
+        d->ctrl[w->finger_act[s]] = fmax(0.0, fmin(HDP_GRIPPER_OPEN_MAX, width_m)) / 2;
     mj_step(w->m, d);
     grasp_update(w, width_m);
 }

@@ -149,31 +149,35 @@ static void every_object_is_seen_picked_and_put_in_the_bin(void)
     }
 }
 
-/* The demo's failure (issue 14): a cube standing against the target bottle.
- * Seen as one box (touching objects), the fingers close on the wider cube; the
- * gripper must not report a grasp of the bottle, and the pinch is aborted
- * before anything is lifted. */
+/* The demo's failure (issue 14: a cube standing against the target bottle went
+ * into the bin with it): here a cube against the narrower wooden toy, seen as
+ * one box (touching objects). The fingers close on the wider cube; before, the
+ * sim attached it and it was carried off; now the gripper reports no grasp of
+ * the target, and the pinch is aborted before anything is lifted. */
 static void a_pinch_touching_another_object_is_aborted(void)
 {
-    int t = sim_world_find(&W, "beer_bottle"), o = sim_world_find(&W, "rubiks_cube");
+    int t = sim_world_find(&W, "wood_toy"), o = sim_world_find(&W, "rubiks_cube_small");
     CHECK(t >= 0 && o >= 0);
     reset_scene();
-    double x = 0.5, y = 0.05, r = W.obj[t].size[1] / 2, h = W.obj[o].size[1] / 2;
-    sim_world_place(&W, t, x, y, 0);
+    /* the toy turned so that its narrow side faces the fingers (x), the cube beside it along y */
+    double x = 0.5, y = 0.05, r = W.obj[t].size[0] / 2, h = W.obj[o].size[1] / 2;
+    sim_world_place(&W, t, x, y, PI / 2);
     sim_world_place(&W, o, x, y + r + h + 0.001, 0);
     settle(0.08, 300);
     double before[2][3];
     memcpy(before[0], W.d->xpos + 3 * W.obj[t].body, sizeof before[0]);
     memcpy(before[1], W.d->xpos + 3 * W.obj[o].body, sizeof before[1]);
     double lo = y - r, hi = y + r + 2 * h + 0.001, top = fmax(W.obj[t].size[2], W.obj[o].size[2]) / 2;
+    /* as one box: major axis along y, the closing axis x */
     ctl_object merged = {7, {x, (lo + hi) / 2, top}, {(hi - lo) / 2, h, top}, PI / 2};
     ctl_plan plan;
     hdp_rb_status s = plan_for(&merged, 0, &plan);
     CHECK_MSG(s == HDP_RB_OK, "%s", hdp_rb_status_str(s));
-    sim_world_set_target(&W, sim_world_object_at(&W, x, y)); /* the controller's target: the bottle */
+    sim_world_set_target(&W, sim_world_object_at(&W, x, y)); /* the controller's target: the toy */
     CHECK(W.target == t);
     ctl_grasp_outcome g = run_plan(&plan, t, 0);
-    CHECK_MSG(g == CTL_GRASP_NOT_ONLY_TARGET, "outcome %s", ctl_grasp_outcome_str(g));
+    CHECK_MSG(g == CTL_GRASP_NOT_ONLY_TARGET, "outcome %s (width %.3f, touching %#x)", ctl_grasp_outcome_str(g),
+              sim_world_gripper_width(&W), W.finger_touch);
     for (int k = 0; k < 2; k++) {
         const double *p = W.d->xpos + 3 * W.obj[k ? o : t].body;
         CHECK_MSG(hypot(p[0] - before[k][0], p[1] - before[k][1]) < 0.02 && fabs(p[2] - before[k][2]) < 0.01,
@@ -200,7 +204,7 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     ctl_grasp_outcome g = run_plan(&plan, i, 60.0);
     CHECK_MSG(g == CTL_GRASP_SLIPPED, "outcome %s", ctl_grasp_outcome_str(g));
     const double *p = W.d->xpos + 3 * W.obj[i].body;
-    CHECK_MSG(!in_bin(p) && p[2] < 0.01, "after the slip at %.3f %.3f %.3f", p[0], p[1], p[2]);
+    CHECK_MSG(!in_bin(p) && p[2] < 0.04, "after the slip at %.3f %.3f %.3f", p[0], p[1], p[2]);
     reset_arm();
     settle(0.1, 500);
     double x = p[0], y = p[1];

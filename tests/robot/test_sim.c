@@ -72,6 +72,38 @@ static void drives_hold_against_gravity_within_torque_limits(void)
     CHECK(fabs(sim_world_gripper_width(&W) - 0.08) < 2e-3);
 }
 
+static void move_to(const double q_to[6], double width);
+
+/* Each drive in turn fed a step of 1.5 rad with a 10 rad/s velocity command
+ * (a controller gone wrong): no joint moves faster than its rated speed. */
+static void an_over_fast_command_is_held_to_the_rated_speed(void)
+{
+    double q0[6], v[6], q[6], qd[6];
+    sim_world_joints(&W, q0, v);
+    double worst = 0;
+    int wj = 0;
+    for (int c = 0; c < 12; c++) {
+        int dir = c % 2 ? -1 : 1;
+        sim_world_joints(&W, q, v);
+        memset(qd, 0, sizeof qd);
+        q[c / 2] += dir * 1.5;
+        qd[c / 2] = dir * 10.0;
+        for (int k = 0; k < 1500; k++) {
+            sim_world_step(&W, q, qd, 0.08);
+            sim_world_joints(&W, q0, v);
+            for (int j = 0; j < 6; j++)
+                if (fabs(v[j]) / hdp_ur5e_v_max[j] > worst) {
+                    worst = fabs(v[j]) / hdp_ur5e_v_max[j];
+                    wj = j;
+                }
+        }
+    }
+    move_to(home, 0.08);
+    printf("# joint speed: at most %.4f of the rated speed (joint %d)\n", worst, wj + 1);
+    CHECK_MSG(worst <= 1.0 + 1e-6, "joint %d at %.4f of its rated speed", wj + 1, worst);
+    CHECK(worst > 0.9); /* the step was fast enough to reach the rating */
+}
+
 /* Gripper pointing down, TCP at (x, y, z), fingers closing along yaw. */
 static int down_at(double x, double y, double z, double yaw, const double ref[6], double q[6])
 {
@@ -114,6 +146,7 @@ static void move_to(const double q_to[6], double width)
         sim_world_step(&W, q, qd, width);
     }
 }
+
 
 static void grasp_lift_and_release(void)
 {
@@ -321,6 +354,7 @@ int main(int argc, char **argv)
     RUN(mjcf_matches_dh_kinematics);
     RUN(drives_hold_against_gravity_within_torque_limits);
     RUN(grasp_lift_and_release);
+    RUN(an_over_fast_command_is_held_to_the_rated_speed);
     RUN(drives_latch_on_sync_and_hold_on_watchdog);
     RUN(camera_sees_the_object_on_the_table);
     RUN(embree_and_reference_casts_agree);
