@@ -4,7 +4,7 @@
 #
 #   make            build everything (build/)
 #   make test       install missing dependencies, build, run every test
-#   make bench      run the benchmarks; they fail when a budget is missed
+#   make bench      run every benchmark (BENCHES), then fail listing those that missed a budget
 #   make demo       the end-to-end demo
 #   make install    PREFIX=/usr/local: headers, libhdp.a, hdp.pc
 #   make clean
@@ -31,11 +31,18 @@ CXXFLAGS_ALL = -std=c++17 -Wall -Wextra $(REAL_DEF) -Iinclude $(CXXFLAGS)
 ALL_TARGETS :=
 TEST_PROGS  :=
 BENCH_PROGS :=
+BENCHES     := # the bench-* targets make bench runs
 
 .PHONY: all test test-only deps bench demo install clean
 all:
 
+# Each benchmark runs even when one before it misses a budget; the misses are
+# listed at the end and make bench fails.
 bench: deps
+	@missed=""; for b in $(BENCHES); do \
+	    echo "== $$b"; $(MAKE) --no-print-directory $$b || missed="$$missed $$b"; done; \
+	if [ -n "$$missed" ]; then echo "bench: budget missed in:$$missed"; exit 1; fi; \
+	echo "bench: every budget met ($(BENCHES))"
 
 # Every module.mk in the tree, libraries before their users: a module may use
 # the variables (LIBHDP, ...) of the modules listed before it.

@@ -14,4 +14,4 @@ ALL_TARGETS += $(CONTROL_PROBE) $(PLATFORM_PROBE)
 .PHONY: bench-control
 bench-control: $(CONTROL_PROBE) $(PLATFORM_PROBE) $(ROBOT_PROCS)
 	BUILD=$(BUILD) bench/control_bench
-bench: bench-control
+BENCHES += bench-control

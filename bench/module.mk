@@ -7,4 +7,4 @@ BENCH_PROGS += $(BUILD)/bench/core_bench
 .PHONY: bench-core
 bench-core: $(BUILD)/bench/core_bench
 	bench/core_bench.sh
-bench: bench-core
+BENCHES += bench-core

@@ -9,4 +9,4 @@ BENCH_PROGS += $(BUILD)/bench/features/features_bench
 .PHONY: bench-features
 bench-features: $(BUILD)/bench/features/features_bench $(HDP_DATASET)
 	$(BUILD)/bench/features/features_bench
-bench: bench-features
+BENCHES += bench-features

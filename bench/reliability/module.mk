@@ -7,4 +7,4 @@ bench-reliability: fuzz-build $(REC_BIN) $(SIM_BIN) $(CTL_BIN)
 	BUILD=$(BUILD) tests/fuzz/fuzz --seconds $(RELIABILITY_FUZZ_SECONDS); f=$$?; \
 	BUILD=$(BUILD) tests/hardening/faults; i=$$?; \
 	bench/reliability/report.py $(BUILD) bench/out/reliability.json && [ $$f -eq 0 ] && [ $$i -eq 0 ]
-bench: bench-reliability
+BENCHES += bench-reliability

@@ -11,4 +11,4 @@ BENCH_PROGS += $(BUILD)/bench/runtime/runtime_bench
 .PHONY: bench-runtime
 bench-runtime: $(BUILD)/bench/runtime/runtime_bench
 	$(BUILD)/bench/runtime/runtime_bench
-bench: bench-runtime
+BENCHES += bench-runtime

@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "hdpmsg_robot_object_list_t.h"
+#include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_task_cmd_t.h"
 #include "hdpmsg_robot_task_status_t.h"
 #include "hdp/robot_lcm.h"
@@ -19,6 +20,8 @@
 
 #define FINGER_SETTLE_MS 600
 #define FRESH_WAIT_MS 30000
+#define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
+#define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
 
 static int64_t mono_ns(void)
 {
@@ -159,26 +162,67 @@ static int grasped(ctl_proc *p)
     return (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0;
 }
 
-/* Runs a plan; returns 1 when the object was held through it, 0 when the grasp
- * missed (the arm went home), -1 on a drive fault. */
+/* The gripper's report judged against the commanded opening. */
+static ctl_grasp_outcome grasp_now(ctl_proc *p, double width_cmd)
+{
+    ctl_state st;
+    ctl_loop_read_state(&p->loop, &st);
+    return ctl_grasp_judge(width_cmd, st.width, (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0);
+}
+
+/* Runs a plan: PICK_MOVED when the object was held through it, PICK_MISSED or
+ * PICK_NOT_ONLY_TARGET when the closed fingers did not hold the target alone
+ * (the fingers open again before anything is lifted), PICK_SLIPPED when the
+ * object left the fingers on the way, PICK_FAULT on a drive fault. */
+enum { PICK_FAULT = -1, PICK_MISSED = 0, PICK_MOVED = 1, PICK_NOT_ONLY_TARGET = 2, PICK_SLIPPED = 3 };
+
 static int execute(ctl_proc *p, const ctl_plan *plan)
 {
     double width = -1;
+    int holding = 0;
     for (int k = 0; k < plan->n; k++) {
         const ctl_step *s = &plan->step[k];
         if (s->width != width) {
             ctl_loop_set_gripper(&p->loop, s->width);
             pump(p, FINGER_SETTLE_MS);
-            if (width > 0 && s->width < width && !grasped(p)) { /* a missed grasp */
-                ctl_loop_set_gripper(&p->loop, plan->step[0].width);
-                return 0;
+            if (width > 0 && s->width < width) {
+                ctl_grasp_outcome g = grasp_now(p, s->width);
+                if (g != CTL_GRASP_HELD) {
+                    ctl_loop_set_gripper(&p->loop, plan->step[0].width);
+                    pump(p, FINGER_SETTLE_MS);
+                    return g == CTL_GRASP_NOT_ONLY_TARGET ? PICK_NOT_ONLY_TARGET : PICK_MISSED;
+                }
+                holding = 1;
+            } else if (s->width > width) {
+                holding = 0;
             }
             width = s->width;
         }
         if (ctl_loop_run_traj(&p->loop, &s->traj) != 0)
-            return -1;
+            return PICK_FAULT;
+        if (holding && grasp_now(p, s->width) != CTL_GRASP_HELD) { /* the object left the fingers */
+            ctl_loop_set_gripper(&p->loop, plan->step[0].width);
+            return PICK_SLIPPED;
+        }
     }
-    return 1;
+    return PICK_MOVED;
+}
+
+static void say(const ctl_proc *p, const char *msg)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    fprintf(stderr, "%lld.%03ld controller: task %d: %s\n", (long long)ts.tv_sec, ts.tv_nsec / 1000000L, p->task_id,
+            msg);
+    fflush(stderr);
+}
+
+/* Tells the sim which object the next grasp is for (robot_sim_cmd_t.OP_TARGET). */
+static void declare_target(ctl_proc *p, const ctl_object *o)
+{
+    hdpmsg_robot_sim_cmd_t c = {0, HDPMSG_ROBOT_SIM_CMD_T_OP_TARGET, "", {o ? o->center[0] : 1e3, o ? o->center[1] : 1e3},
+                                0, ""};
+    hdpmsg_robot_sim_cmd_t_publish(p->lcm, "ROBOT_SIM_CMD", &c);
 }
 
 /* Home, around the objects last seen. */
@@ -192,7 +236,7 @@ static int go_home(ctl_proc *p)
     hdp_cl_world *w = NULL;
     ctl_plan plan;
     int ok = hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, objs, p->nseen) == HDP_RB_OK &&
-             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == HDP_RB_OK && execute(p, &plan) == 1;
+             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == HDP_RB_OK && execute(p, &plan) == PICK_MOVED;
     hdp_cl_destroy(w);
     return ok ? 0 : -1;
 }
@@ -221,8 +265,8 @@ static int next_target(const ctl_proc *p, const char *label, const double skip[]
 }
 
 /* One pick and place of tgt, a copy of seen[t] (the list is replaced while
- * the arm moves): 1 moved, 0 skipped, -1 fault. */
-static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int *rejected)
+ * the arm moves), with the grasp directions from the first-th on: a PICK_*. */
+static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int first, int *rejected)
 {
     ctl_object others[CTL_MAX_OBJECTS];
     int n = 0;
@@ -233,35 +277,77 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int *re
     others[n++] = target; /* in the world too: ignored only near the grasp */
     hdp_cl_world *w = NULL;
     ctl_plan plan;
+    plan.rejected = 0;
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
-    int r = 0;
+    int r = PICK_MISSED;
     hdp_rb_status s = hdp_cl_create(&w);
     if (s == HDP_RB_OK)
         s = ctl_world_build(w, others, n);
     if (s == HDP_RB_OK)
-        s = ctl_plan_pick_place(w, st.q, &target, slot, p->cfg.speed, &plan);
-    if (s == HDP_RB_OK)
+        s = ctl_plan_pick_place_from(w, st.q, &target, slot, p->cfg.speed, first, &plan);
+    if (s == HDP_RB_OK) {
+        declare_target(p, &target);
         r = execute(p, &plan);
-    for (int tries = 0; r < 0 && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
+    }
+    for (int tries = 0; r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
             r = execute(p, &plan);
     }
-    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1],
-             s != HDP_RB_OK ? hdp_rb_status_str(s) : r == 0 ? "grasp missed" : r < 0 ? "drive fault" : "moved");
+    declare_target(p, NULL);
+    const char *what = s != HDP_RB_OK       ? hdp_rb_status_str(s)
+                       : r == PICK_MOVED    ? "moved"
+                       : r == PICK_FAULT    ? "drive fault"
+                       : r == PICK_SLIPPED  ? ctl_grasp_outcome_str(CTL_GRASP_SLIPPED)
+                       : r == PICK_MISSED   ? ctl_grasp_outcome_str(CTL_GRASP_MISSED)
+                                            : ctl_grasp_outcome_str(CTL_GRASP_NOT_ONLY_TARGET);
+    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1], what);
     *rejected += plan.rejected;
     hdp_cl_destroy(w);
-    if (r == 0)
+    if (s != HDP_RB_OK && s != HDP_RB_ERR_RANGE)
+        r = PICK_MISSED;
+    else if (s == HDP_RB_ERR_RANGE && first > 0)
+        r = PICK_MISSED; /* no grasp direction left after a re-plan */
+    if (r != PICK_MOVED && r != PICK_FAULT)
         go_home(p);
     return r;
+}
+
+/* After a place: every object seen before it but the target is looked for
+ * where it stood; one not found there moved without being the target. */
+static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const ctl_seen *target, char *msg,
+                       size_t len)
+{
+    int moved = 0;
+    msg[0] = 0;
+    if (fresh_objects(p) != 0)
+        return 0;
+    for (int i = 0; i < nbefore; i++) {
+        const ctl_seen *b = &before[i];
+        if (hypot(b->o.center[0] - target->o.center[0], b->o.center[1] - target->o.center[1]) < 1e-6)
+            continue;
+        int found = 0;
+        for (int k = 0; k < p->nseen && !found; k++)
+            found = hypot(p->seen[k].o.center[0] - b->o.center[0], p->seen[k].o.center[1] - b->o.center[1]) <
+                    SCENE_MOVED_M;
+        if (!found) {
+            size_t at = strlen(msg);
+            snprintf(msg + at, len - at, "%s%s at %.2f %.2f", moved ? ", " : "", b->label, b->o.center[0],
+                     b->o.center[1]);
+            moved++;
+        }
+    }
+    return moved;
 }
 
 static void clear_label(ctl_proc *p, const char *label)
 {
     double skip[CTL_MAX_OBJECTS][2];
-    int nskip = 0, moved = 0, rejected = 0, faults = 0;
+    int nskip = 0, moved = 0, rejected = 0, faults = 0, slips = 0, replans = 0, first = 0, wrong = 0;
+    static ctl_seen before[CTL_MAX_OBJECTS];
+    char msg[400], report[240];
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
     for (int round = 0; round < 2 * CTL_MAX_OBJECTS && !p->stop; round++) {
         if (fresh_objects(p) != 0) {
@@ -270,27 +356,48 @@ static void clear_label(ctl_proc *p, const char *label)
         }
         int t = next_target(p, label, skip, nskip);
         if (t < 0) {
-            char msg[200];
-            snprintf(msg, sizeof msg, "done%s%s", nskip ? "; last skipped: " : "", nskip ? p->why : "");
+            snprintf(msg, sizeof msg, "done; grasps re-planned %d, slips %d, other objects moved %d%s%s", replans,
+                     slips, wrong, nskip ? "; last skipped: " : "", nskip ? p->why : "");
+            say(p, msg);
             status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, msg);
             return;
         }
         const ctl_seen target = p->seen[t];
-        int r = pick_place(p, &target, t, moved, &rejected);
-        if (r < 0) { /* a drive fault stopped the motion: recover at home, look again */
+        int nbefore = p->nseen;
+        memcpy(before, p->seen, (size_t)nbefore * sizeof *before);
+        int r = pick_place(p, &target, t, moved, first, &rejected);
+        first = 0;
+        if (r == PICK_FAULT) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
                 status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
                 return;
             }
             continue;
         }
-        if (r == 1)
+        if (r == PICK_NOT_ONLY_TARGET) { /* re-plan with the next grasp direction, from a fresh look */
+            replans++;
+            first = 1;
+            snprintf(msg, sizeof msg, "grasp aborted, re-planning: %s", p->why);
+        } else if (r == PICK_SLIPPED && slips < CTL_MAX_SLIPS) {
+            slips++;
+            snprintf(msg, sizeof msg, "slip, picking again: %s", p->why);
+        } else if (r == PICK_MOVED) {
             moved++;
-        else if (nskip < CTL_MAX_OBJECTS) {
-            skip[nskip][0] = target.o.center[0];
-            skip[nskip++][1] = target.o.center[1];
+            int n = check_scene(p, before, nbefore, &target, report, sizeof report);
+            wrong += n;
+            if (n)
+                snprintf(msg, sizeof msg, "%s; moved without being the target: %s", p->why, report);
+            else
+                snprintf(msg, sizeof msg, "%s", p->why);
+        } else {
+            if (nskip < CTL_MAX_OBJECTS) {
+                skip[nskip][0] = target.o.center[0];
+                skip[nskip++][1] = target.o.center[1];
+            }
+            snprintf(msg, sizeof msg, "skipped: %s", p->why);
         }
-        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, p->why);
+        say(p, msg);
+        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, msg);
     }
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "too many rounds");
 }

@@ -292,14 +292,22 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
 {
+    return ctl_plan_pick_place_from(w, q_now, o, slot, speed, 0, plan);
+}
+
+hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
+                                       int slot, double speed, int first, ctl_plan *plan)
+{
     memset(plan, 0, sizeof *plan);
     if (2 * o->half[1] > OPEN_WIDTH - 0.015)
         return HDP_RB_ERR_RANGE; /* wider than the open gripper */
-    /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees */
-    double yaws[4] = {o->yaw + PI / 2, o->yaw + PI / 4, o->yaw - PI / 4, o->yaw};
-    int n = o->half[0] - o->half[1] < ROUND_M ? 4 : 1;
-    hdp_rb_status s = HDP_RB_ERR_UNREACHABLE;
-    for (int i = 0; i < n; i++) {
+    /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees; an
+     * elongated one also across its major axis when that fits the gripper */
+    int round = o->half[0] - o->half[1] < ROUND_M;
+    double yaws[4] = {o->yaw + PI / 2, round ? o->yaw + PI / 4 : o->yaw, o->yaw - PI / 4, o->yaw};
+    int n = round ? 4 : 2 * o->half[0] <= OPEN_WIDTH - 0.015 ? 2 : 1;
+    hdp_rb_status s = first < n ? HDP_RB_ERR_UNREACHABLE : HDP_RB_ERR_RANGE;
+    for (int i = first; i < n; i++) {
         s = plan_with_yaw(w, q_now, o, slot, speed, yaws[i], plan);
         if (s == HDP_RB_OK)
             break;

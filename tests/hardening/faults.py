@@ -28,6 +28,7 @@ Usage: faults.py BUILD [--seed N] [--teaches N] [--json FILE]
 """
 import argparse
 import json
+import math
 import os
 import random
 import select
@@ -48,7 +49,8 @@ REC_URL = "udpm://239.255.76.69:7669?ttl=0"
 CLIENT = 0x5EED
 WATCHDOG_S = 0.100                # sim/sim.h SIM_WATCHDOG_NS
 STATE_PERIOD_S = 0.100            # the sim publishes its state every 50 cycles
-SPEED_LIMIT = 3.2                 # rad/s: the UR5e's 180 deg/s, plus rounding
+SPEED_LIMIT = math.pi             # rad/s: the UR5e's rated 180 deg/s (include/hdp/ur5e.h); the
+                                  # sim's drives cap their velocity loop at 0.9 of it (sim/world.c)
 HOLD_SPEED = 0.02                 # rad/s: "not moving", mean over the hold so far
 HOLD_SPEED_WINDOW_S = 0.1         # s: shortest span a mean speed is taken over; the
                                   # instantaneous joint speed jitters with contact noise
@@ -618,9 +620,10 @@ def main():
                   "; ".join(unsafe_details[:3]) or "no sim state received")
     ok &= verdict("faults_every_reject_has_a_reason", teacher.unexplained == 0,
                   "%d refusals without a reason" % teacher.unexplained)
-    if fast[0]:  # seen without any fault too: the drives' tuning, not a fault's effect
-        print("SKIP faults_joint_speed_within_rating: %d of %d sim states above %.1f rad/s (max %.2f)"
-              % (fast[0], len(robot.states), SPEED_LIMIT, fast[1]))
+    ok &= verdict("faults_joint_speed_within_rating (max %.2f rad/s over %d sim states)"
+                  % (fast[1], len(robot.states)), fast[0] == 0 and len(robot.states) > 0,
+                  "%d of %d sim states above %.3f rad/s (max %.2f)"
+                  % (fast[0], len(robot.states), SPEED_LIMIT, fast[1]))
     print("# figures: %s" % json.dumps(figures))
     if ok:
         subprocess.run(["rm", "-rf", tmp])
