@@ -59,6 +59,11 @@ void sim_world_place(sim_world *w, int i, double x, double y, double yaw);
 void sim_world_park(sim_world *w, int i);
 /* The object whose body is nearest (x, y) within 5 cm, or -1. */
 int sim_world_object_at(const sim_world *w, double x, double y);
+/* The controller's target: the object of that label (as the user taught or
+ * corrected it) nearest (x, y) within SIM_TARGET_LABEL_M, else the object
+ * nearest (x, y) within 5 cm; -1 when none. */
+#define SIM_TARGET_LABEL_M 0.06
+int sim_world_target_at(const sim_world *w, const char *label, double x, double y);
 /* The controller's planned grasp target (-1: none). */
 void sim_world_set_target(sim_world *w, int i);
 /* The torque the PD drive applies for joint j (N m), for the tests. */

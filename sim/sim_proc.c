@@ -64,7 +64,7 @@ static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_
     else if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_PARK && i >= 0)
         sim_world_park(&p->w, i);
     else if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_TARGET)
-        sim_world_set_target(&p->w, sim_world_object_at(&p->w, msg->pos[0], msg->pos[1]));
+        sim_world_set_target(&p->w, sim_world_target_at(&p->w, msg->name, msg->pos[0], msg->pos[1]));
     else if (msg->op == HDPMSG_ROBOT_SIM_CMD_T_OP_PNG) {
         snprintf(p->png_prefix, sizeof p->png_prefix, "%s", msg->path);
         p->png_due = 1;

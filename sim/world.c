@@ -208,6 +208,21 @@ int sim_world_object_at(const sim_world *w, double x, double y)
     return best;
 }
 
+int sim_world_target_at(const sim_world *w, const char *label, double x, double y)
+{
+    int best = -1;
+    double bd = SIM_TARGET_LABEL_M;
+    for (int i = 0; label[0] && i < w->nobj; i++) {
+        const mjtNum *p = w->d->xpos + 3 * w->obj[i].body;
+        double d = hypot(p[0] - x, p[1] - y);
+        if (d < bd && strcmp(w->obj[i].label, label) == 0) {
+            bd = d;
+            best = i;
+        }
+    }
+    return best >= 0 ? best : sim_world_object_at(w, x, y);
+}
+
 void sim_world_set_target(sim_world *w, int i)
 {
     w->target = i;

@@ -218,10 +218,10 @@ static void say(const ctl_proc *p, const char *msg)
 }
 
 /* Tells the sim which object the next grasp is for (robot_sim_cmd_t.OP_TARGET). */
-static void declare_target(ctl_proc *p, const ctl_object *o)
+static void declare_target(ctl_proc *p, const ctl_seen *t)
 {
-    hdpmsg_robot_sim_cmd_t c = {0, HDPMSG_ROBOT_SIM_CMD_T_OP_TARGET, "", {o ? o->center[0] : 1e3, o ? o->center[1] : 1e3},
-                                0, ""};
+    hdpmsg_robot_sim_cmd_t c = {0, HDPMSG_ROBOT_SIM_CMD_T_OP_TARGET, t ? (char *)t->label : "",
+                                {t ? t->o.center[0] : 1e3, t ? t->o.center[1] : 1e3}, 0, ""};
     hdpmsg_robot_sim_cmd_t_publish(p->lcm, "ROBOT_SIM_CMD", &c);
 }
 
@@ -287,7 +287,7 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int fir
     if (s == HDP_RB_OK)
         s = ctl_plan_pick_place_from(w, st.q, &target, slot, p->cfg.speed, first, &plan);
     if (s == HDP_RB_OK) {
-        declare_target(p, &target);
+        declare_target(p, tgt);
         r = execute(p, &plan);
     }
     for (int tries = 0; r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
@@ -306,10 +306,6 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int fir
     snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1], what);
     *rejected += plan.rejected;
     hdp_cl_destroy(w);
-    if (s != HDP_RB_OK && s != HDP_RB_ERR_RANGE)
-        r = PICK_MISSED;
-    else if (s == HDP_RB_ERR_RANGE && first > 0)
-        r = PICK_MISSED; /* no grasp direction left after a re-plan */
     if (r != PICK_MOVED && r != PICK_FAULT)
         go_home(p);
     return r;
@@ -345,7 +341,8 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
 static void clear_label(ctl_proc *p, const char *label)
 {
     double skip[CTL_MAX_OBJECTS][2];
-    int nskip = 0, moved = 0, rejected = 0, faults = 0, slips = 0, replans = 0, first = 0, wrong = 0;
+    int nskip = 0, moved = 0, rejected = 0, faults = 0, slips = 0, replans = 0, wrong = 0;
+    double replan_at[2] = {1e3, 1e3}; /* the target of an aborted grasp */
     static ctl_seen before[CTL_MAX_OBJECTS];
     char msg[400], report[240];
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
@@ -365,8 +362,9 @@ static void clear_label(ctl_proc *p, const char *label)
         const ctl_seen target = p->seen[t];
         int nbefore = p->nseen;
         memcpy(before, p->seen, (size_t)nbefore * sizeof *before);
+        int first = hypot(target.o.center[0] - replan_at[0], target.o.center[1] - replan_at[1]) < SCENE_MOVED_M;
+        replan_at[0] = replan_at[1] = 1e3;
         int r = pick_place(p, &target, t, moved, first, &rejected);
-        first = 0;
         if (r == PICK_FAULT) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
                 status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
@@ -374,9 +372,10 @@ static void clear_label(ctl_proc *p, const char *label)
             }
             continue;
         }
-        if (r == PICK_NOT_ONLY_TARGET) { /* re-plan with the next grasp direction, from a fresh look */
+        if (r == PICK_NOT_ONLY_TARGET && !first) { /* re-plan with the other grasp direction, from a fresh look */
             replans++;
-            first = 1;
+            replan_at[0] = target.o.center[0];
+            replan_at[1] = target.o.center[1];
             snprintf(msg, sizeof msg, "grasp aborted, re-planning: %s", p->why);
         } else if (r == PICK_SLIPPED && slips < CTL_MAX_SLIPS) {
             slips++;
