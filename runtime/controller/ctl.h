@@ -89,10 +89,13 @@ hdp_rb_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);
  * within the arm's limits and collision-checked. */
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *target, int slot, double speed, ctl_plan *plan);
-/* The same, trying the grasp directions from the first-th on (a re-plan after
- * a grasp that pinched another object); HDP_RB_ERR_RANGE when none is left. */
+/* The place of bin slot k: x, y, and the height the object's bottom is let go at. */
+void ctl_bin_slot(int slot, double to[3]);
+/* The same to the place to (x, y, bottom height; the bin's or a spot on the
+ * table), trying the grasp directions from the first-th on (a re-plan after a
+ * grasp that pinched another object); HDP_RB_ERR_RANGE when none is left. */
 hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target,
-                                       int slot, double speed, int first, ctl_plan *plan);
+                                       const double to[3], double speed, int first, ctl_plan *plan);
 /* After a fault while holding target: straight up, over the bin (slot k),
  * open, home. */
 hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target, int slot,

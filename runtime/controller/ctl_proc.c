@@ -22,6 +22,7 @@
 #define FRESH_WAIT_MS 30000
 #define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
 #define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
+#define PUT_BACK_SEARCH_M 0.15 /* an unknown object this near one that moved, of its label, is it */
 
 static int64_t mono_ns(void)
 {
@@ -265,9 +266,12 @@ static int next_target(const ctl_proc *p, const char *label, const double skip[]
 }
 
 /* One pick and place of tgt, a copy of seen[t] (the list is replaced while
- * the arm moves), with the grasp directions from the first-th on: a PICK_*. */
-static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int first, int *rejected)
+ * the arm moves), into bin slot k or, when to is given, onto the table there
+ * (x, y, bottom height), with the grasp directions from the first-th on: a PICK_*. */
+static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const double *to, int first, int *rejected)
 {
+    double bin[3];
+    ctl_bin_slot(slot, bin);
     ctl_object others[CTL_MAX_OBJECTS];
     int n = 0;
     for (int i = 0; i < p->nseen; i++)
@@ -285,12 +289,12 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int fir
     if (s == HDP_RB_OK)
         s = ctl_world_build(w, others, n);
     if (s == HDP_RB_OK)
-        s = ctl_plan_pick_place_from(w, st.q, &target, slot, p->cfg.speed, first, &plan);
+        s = ctl_plan_pick_place_from(w, st.q, &target, to ? to : bin, p->cfg.speed, first, &plan);
     if (s == HDP_RB_OK) {
         declare_target(p, tgt);
         r = execute(p, &plan);
     }
-    for (int tries = 0; r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
+    for (int tries = 0; !to && r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
@@ -311,15 +315,38 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, int fir
     return r;
 }
 
+/* The object of the fresh list matching none seen before, nearest b (within
+ * PUT_BACK_SEARCH_M) with b's label: where b went; -1 when none. */
+static int moved_to(const ctl_proc *p, const ctl_seen *before, int nbefore, const ctl_seen *b)
+{
+    int best = -1;
+    double bd = PUT_BACK_SEARCH_M;
+    for (int k = 0; k < p->nseen; k++) {
+        const ctl_seen *s = &p->seen[k];
+        int known = 0;
+        for (int i = 0; i < nbefore && !known; i++)
+            known = hypot(s->o.center[0] - before[i].o.center[0], s->o.center[1] - before[i].o.center[1]) <
+                    SCENE_MOVED_M;
+        double d = hypot(s->o.center[0] - b->o.center[0], s->o.center[1] - b->o.center[1]);
+        if (!known && d < bd && strcmp(s->label, b->label) == 0) {
+            bd = d;
+            best = k;
+        }
+    }
+    return best;
+}
+
 /* After a place: every object seen before it but the target is looked for
- * where it stood; one not found there moved without being the target. */
+ * where it stood; one not found there moved without being the target. One
+ * seen nearby is put back where it stood. Returns the count moved, -1 when
+ * no fresh list came. */
 static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const ctl_seen *target, char *msg,
-                       size_t len)
+                       size_t len, int *rejected)
 {
     int moved = 0;
     msg[0] = 0;
     if (fresh_objects(p) != 0)
-        return 0;
+        return -1;
     for (int i = 0; i < nbefore; i++) {
         const ctl_seen *b = &before[i];
         if (hypot(b->o.center[0] - target->o.center[0], b->o.center[1] - target->o.center[1]) < 1e-6)
@@ -328,12 +355,21 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
         for (int k = 0; k < p->nseen && !found; k++)
             found = hypot(p->seen[k].o.center[0] - b->o.center[0], p->seen[k].o.center[1] - b->o.center[1]) <
                     SCENE_MOVED_M;
-        if (!found) {
-            size_t at = strlen(msg);
-            snprintf(msg + at, len - at, "%s%s at %.2f %.2f", moved ? ", " : "", b->label, b->o.center[0],
-                     b->o.center[1]);
-            moved++;
+        if (found)
+            continue;
+        int k = moved_to(p, before, nbefore, b);
+        const char *fate = "not seen: not put back";
+        if (k >= 0) {
+            const ctl_seen there = p->seen[k];
+            const double to[3] = {b->o.center[0], b->o.center[1], 0.005};
+            fate = pick_place(p, &there, k, 0, to, 0, rejected) == PICK_MOVED ? "put back" : "could not be put back";
+            if (fresh_objects(p) != 0)
+                return -1;
         }
+        size_t at = strlen(msg);
+        snprintf(msg + at, len - at, "%s%s at %.2f %.2f (%s)", moved ? ", " : "", b->label, b->o.center[0],
+                 b->o.center[1], fate);
+        moved++;
     }
     return moved;
 }
@@ -346,11 +382,13 @@ static void clear_label(ctl_proc *p, const char *label)
     static ctl_seen before[CTL_MAX_OBJECTS];
     char msg[400], report[240];
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
+    int looked = 0; /* the list is from a look after the last motion */
     for (int round = 0; round < 2 * CTL_MAX_OBJECTS && !p->stop; round++) {
-        if (fresh_objects(p) != 0) {
+        if (!looked && fresh_objects(p) != 0) {
             status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "no object list");
             return;
         }
+        looked = 0;
         int t = next_target(p, label, skip, nskip);
         if (t < 0) {
             snprintf(msg, sizeof msg, "done; grasps re-planned %d, slips %d, other objects moved %d%s%s", replans,
@@ -364,7 +402,7 @@ static void clear_label(ctl_proc *p, const char *label)
         memcpy(before, p->seen, (size_t)nbefore * sizeof *before);
         int first = hypot(target.o.center[0] - replan_at[0], target.o.center[1] - replan_at[1]) < SCENE_MOVED_M;
         replan_at[0] = replan_at[1] = 1e3;
-        int r = pick_place(p, &target, t, moved, first, &rejected);
+        int r = pick_place(p, &target, t, moved, NULL, first, &rejected);
         if (r == PICK_FAULT) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
                 status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
@@ -382,9 +420,13 @@ static void clear_label(ctl_proc *p, const char *label)
             snprintf(msg, sizeof msg, "slip, picking again: %s", p->why);
         } else if (r == PICK_MOVED) {
             moved++;
-            int n = check_scene(p, before, nbefore, &target, report, sizeof report);
-            wrong += n;
-            if (n)
+            char why[sizeof p->why];
+            memcpy(why, p->why, sizeof why);
+            int n = check_scene(p, before, nbefore, &target, report, sizeof report, &rejected);
+            memcpy(p->why, why, sizeof why);
+            looked = n >= 0;
+            wrong += n > 0 ? n : 0;
+            if (n > 0)
                 snprintf(msg, sizeof msg, "%s; moved without being the target: %s", p->why, report);
             else
                 snprintf(msg, sizeof msg, "%s", p->why);

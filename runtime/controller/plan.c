@@ -223,7 +223,7 @@ hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], d
 
 /* The pick and place with the fingers closing along yaw. */
 static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
-                                   int slot, double speed, double yaw, ctl_plan *plan)
+                                   const double to[3], double speed, double yaw, ctl_plan *plan)
 {
     int rejected = plan->rejected;
     memset(plan, 0, sizeof *plan);
@@ -249,17 +249,16 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     double half[3] = {o->half[1], o->half[0], o->half[2] - 0.005};
     hdp_cl_set_carried(w, &held, half);
     c.width = 2 * o->half[1];
-    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
-    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift;
+    double drop_z = to[2] + lift;
     if (s == HDP_RB_OK)
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+        s = step_to(plan, &c, q, to[0], to[1], fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
     if (s == HDP_RB_OK)
         s = step_line(plan, &c, q, drop_z, 0.0);
     hdp_cl_set_carried(w, NULL, NULL);
     c.width = OPEN_WIDTH;
-    if (s == HDP_RB_OK) /* open over the bin, then up and home */
+    if (s == HDP_RB_OK) /* open there, then up and home */
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), OPEN_WIDTH);
     if (s == HDP_RB_OK)
         s = step_home(plan, &c, q);
@@ -275,8 +274,9 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
     hdp_pose f;
     hdp_ur5e_fk(q, &f);
     double yaw = atan2(f.r[3], f.r[0]), lift = 2 * o->half[2] * 0.6; /* the grasp height is not known: assume */
-    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
-    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift, width = 2 * o->half[1];
+    double to[3];
+    ctl_bin_slot(slot, to);
+    double bx = to[0], by = to[1], drop_z = to[2] + lift, width = 2 * o->half[1];
     motion_ctx c = {w, width, o->id, speed, &plan->rejected};
     hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == HDP_RB_OK)
@@ -289,14 +289,23 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
     return s;
 }
 
+void ctl_bin_slot(int slot, double to[3])
+{
+    to[0] = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1);
+    to[1] = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
+    to[2] = HDP_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
+}
+
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
 {
-    return ctl_plan_pick_place_from(w, q_now, o, slot, speed, 0, plan);
+    double to[3];
+    ctl_bin_slot(slot, to);
+    return ctl_plan_pick_place_from(w, q_now, o, to, speed, 0, plan);
 }
 
 hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
-                                       int slot, double speed, int first, ctl_plan *plan)
+                                       const double to[3], double speed, int first, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (2 * o->half[1] > OPEN_WIDTH - 0.015)
@@ -308,7 +317,7 @@ hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_U
     int n = round ? 4 : 2 * o->half[0] <= OPEN_WIDTH - 0.015 ? 2 : 1;
     hdp_rb_status s = first < n ? HDP_RB_ERR_UNREACHABLE : HDP_RB_ERR_RANGE;
     for (int i = first; i < n; i++) {
-        s = plan_with_yaw(w, q_now, o, slot, speed, yaws[i], plan);
+        s = plan_with_yaw(w, q_now, o, to, speed, yaws[i], plan);
         if (s == HDP_RB_OK)
             break;
     }

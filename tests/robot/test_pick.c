@@ -218,6 +218,35 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     sim_world_park(&W, i);
 }
 
+/* An object pushed off its place is put back there (the controller's
+ * check after a place): picked where it is seen, set down on the table. */
+static void a_moved_object_is_put_back_on_the_table(void)
+{
+    int i = sim_world_find(&W, "glass");
+    CHECK(i >= 0);
+    reset_scene();
+    sim_world_place(&W, i, 0.62, 0.12, 0.2);
+    settle(0.08, 300);
+    ctl_object target;
+    ctl_plan plan;
+    CHECK(perceive(0.62, 0.12, &target) == 1);
+    hdp_cl_world *w = NULL;
+    const double to[3] = {0.48, -0.1, 0.005};
+    CHECK(hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, &target, 1) == HDP_RB_OK);
+    hdp_rb_status s = ctl_plan_pick_place_from(w, home, &target, to, 0.8, 0, &plan);
+    hdp_cl_destroy(w);
+    CHECK_MSG(s == HDP_RB_OK, "%s", hdp_rb_status_str(s));
+    sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
+    ctl_grasp_outcome g = run_plan(&plan, i, 0);
+    CHECK_MSG(g == CTL_GRASP_HELD, "%s", ctl_grasp_outcome_str(g));
+    settle(0.1, 500);
+    const double *p = W.d->xpos + 3 * W.obj[i].body, *q = W.d->xquat + 4 * W.obj[i].body;
+    CHECK_MSG(hypot(p[0] - to[0], p[1] - to[1]) < 0.02 && fabs(p[2]) < 0.01 && fabs(q[0] * q[0] + q[3] * q[3] - 1) < 0.01,
+              "set down at %.3f %.3f %.3f, quat %.2f %.2f %.2f %.2f", p[0], p[1], p[2], q[0], q[1], q[2], q[3]);
+    sim_world_set_target(&W, -1);
+    sim_world_park(&W, i);
+}
+
 int main(int argc, char **argv)
 {
     const char *inventory = argc > 1 ? argv[1] : "build/sim/meshes/inventory.tsv";
@@ -230,6 +259,7 @@ int main(int argc, char **argv)
     }
     RUN(a_pinch_touching_another_object_is_aborted);
     RUN(a_slip_is_detected_and_the_pick_retried);
+    RUN(a_moved_object_is_put_back_on_the_table);
     RUN(every_object_is_seen_picked_and_put_in_the_bin);
     sim_camera_free(&cam);
     sim_world_free(&W);
