@@ -19,7 +19,7 @@
 #include "hdp/workcell.h"
 
 #define FINGER_SETTLE_MS 600
-#define FRESH_WAIT_MS 30000
+#define FRESH_WAIT_MS 90000 /* a fresh look took over 30 s with the 2-core VM at load 16 */
 #define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
 #define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
 #define PUT_BACK_SEARCH_M 0.15 /* an unknown object this near one that moved, of its label, is it */

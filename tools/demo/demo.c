@@ -354,7 +354,7 @@ int main(int argc, char **argv)
     unsigned seed = 1;
     const char *label = NULL, *out = "build/demo";
     int n_new = 6;
-    double timeout = 150;
+    double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
     if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
         fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S]\n", argv[0]);
         return 2;
