@@ -143,7 +143,7 @@ size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap)
         put(&o, "<motor name=\"m%d\" joint=\"j%d\" ctrllimited=\"true\" ctrlrange=\"%g %g\"/>\n", i + 1, i + 1,
             -hdp_ur5e_torque_max[i], hdp_ur5e_torque_max[i]);
     for (int s = 0; s < 2; s++)
-        put(&o, "<position name=\"f%d\" joint=\"finger%d\" kp=\"400\" ctrllimited=\"true\" ctrlrange=\"0 %.4f\" "
+        put(&o, "<position name=\"f%d\" joint=\"finger%d\" kp=\"1000\" ctrllimited=\"true\" ctrlrange=\"0 %.4f\" "
                 "forcelimited=\"true\" forcerange=\"-40 40\"/>\n", s, s, HDP_GRIPPER_OPEN_MAX / 2);
     put(&o, "</actuator>\n</mujoco>\n");
     return o.overflow ? 0 : o.len;

@@ -14,6 +14,7 @@
 #define SIM_MAX_OBJECTS 24
 #define SIM_NAME_MAX 32
 #define SIM_GRIP_STALL_M 0.002 /* fingers this much wider than commanded: stopped by an object */
+#define SIM_FINGER_SPEED_M_S 0.1 /* each finger's closing and opening speed */
 #define SIM_TIMESTEP_S 0.001 /* physics at 1 kHz: two steps per 2 ms control cycle */
 
 typedef struct sim_object {
@@ -37,6 +38,7 @@ typedef struct sim_world {
     int target;               /* the object the controller plans to grasp, -1 when none */
     unsigned finger_touch;    /* objects touching a finger (bit i: object i) */
     double servo_q[HDP_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
+    double finger_sp;         /* gripper opening set-point, rate-limited toward the command (metres) */
 } sim_world;
 
 /* Reads the inventory (mesh_export's inventory.tsv). */

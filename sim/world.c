@@ -131,6 +131,7 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[H
         for (int i = 0; i < n; i++)
             sim_world_park(w, i);
         mj_forward(w->m, w->d);
+        w->finger_sp = sim_world_gripper_width(w);
         rc = 0;
     } else if (w->m) {
         snprintf(err, errlen, "model lacks an expected joint, actuator or body");
@@ -290,8 +291,12 @@ void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[
     mjData *d = w->d;
     for (int j = 0; j < HDP_UR5E_DOF; j++)
         d->ctrl[w->act[j]] = drive_torque(w, j, q[j], qd[j]);
+    /* the fingers' set-point moves at the gripper's closing speed: fingers driven at the
+     * servo's full force hit an object at metres per second and fling it away */
+    double want = fmax(0.0, fmin(HDP_GRIPPER_OPEN_MAX, width_m)), step = 2 * SIM_FINGER_SPEED_M_S * SIM_TIMESTEP_S;
+    w->finger_sp += fmax(-step, fmin(step, want - w->finger_sp));
     for (int s = 0; s < 2; s++)
-        d->ctrl[w->finger_act[s]] = fmax(0.0, fmin(HDP_GRIPPER_OPEN_MAX, width_m)) / 2;
+        d->ctrl[w->finger_act[s]] = w->finger_sp / 2;
     mj_step(w->m, d);
     grasp_update(w, width_m);
 }

@@ -100,6 +100,10 @@ hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_U
  * open, home. */
 hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target, int slot,
                             double speed, ctl_plan *plan);
+/* After a grasp let go: straight up with the fingers open at width (the
+ * obstacle ignore, the object they were around, not checked), then home. */
+hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+                               double speed, ctl_plan *plan);
 /* A collision-checked motion from q_now to the home pose. */
 hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
                             ctl_plan *plan);

@@ -18,7 +18,10 @@
 #include "hdp/robot_lcm.h"
 #include "hdp/workcell.h"
 
-#define FINGER_SETTLE_MS 600
+#define FINGER_SETTLE_MS 300
+#define FINGER_POLL_MS 100
+#define FINGER_WAIT_MS 6000
+#define FINGER_STILL_M 0.0005
 #define FRESH_WAIT_MS 90000 /* a fresh look took over 30 s with the 2-core VM at load 16 */
 #define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
 #define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
@@ -171,6 +174,25 @@ static ctl_grasp_outcome grasp_now(ctl_proc *p, double width_cmd)
     return ctl_grasp_judge(width_cmd, st.width, (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0);
 }
 
+/* Waits until the measured opening stood still (FINGER_STILL_M over
+ * FINGER_POLL_MS, three times in a row; at least FINGER_SETTLE_MS, at most
+ * FINGER_WAIT_MS): a fixed wait judged fingers still closing as stopped by
+ * something when the sim ran slower than real time. */
+static void fingers_settle(ctl_proc *p)
+{
+    ctl_state st;
+    ctl_loop_read_state(&p->loop, &st);
+    double last = st.width;
+    int still = 0;
+    pump(p, FINGER_SETTLE_MS);
+    for (int waited = FINGER_SETTLE_MS; waited < FINGER_WAIT_MS && still < 3 && !p->stop; waited += FINGER_POLL_MS) {
+        pump(p, FINGER_POLL_MS);
+        ctl_loop_read_state(&p->loop, &st);
+        still = fabs(st.width - last) < FINGER_STILL_M ? still + 1 : 0;
+        last = st.width;
+    }
+}
+
 /* Runs a plan: PICK_MOVED when the object was held through it, PICK_MISSED or
  * PICK_NOT_ONLY_TARGET when the closed fingers did not hold the target alone
  * (the fingers open again before anything is lifted), PICK_SLIPPED when the
@@ -185,12 +207,12 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
         const ctl_step *s = &plan->step[k];
         if (s->width != width) {
             ctl_loop_set_gripper(&p->loop, s->width);
-            pump(p, FINGER_SETTLE_MS);
+            fingers_settle(p);
             if (width > 0 && s->width < width) {
                 ctl_grasp_outcome g = grasp_now(p, s->width);
                 if (g != CTL_GRASP_HELD) {
                     ctl_loop_set_gripper(&p->loop, plan->step[0].width);
-                    pump(p, FINGER_SETTLE_MS);
+                    fingers_settle(p);
                     return g == CTL_GRASP_NOT_ONLY_TARGET ? PICK_NOT_ONLY_TARGET : PICK_MISSED;
                 }
                 holding = 1;
@@ -309,8 +331,15 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
                                             : ctl_grasp_outcome_str(CTL_GRASP_NOT_ONLY_TARGET);
     snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1], what);
     *rejected += plan.rejected;
+    int home = r != PICK_MOVED && r != PICK_FAULT;
+    if (home && s == HDP_RB_OK) { /* up from where the fingers let go, then home */
+        double open = plan.step[0].width;
+        ctl_loop_read_state(&p->loop, &st);
+        home = !(ctl_plan_retreat(w, st.q, target.id, open, p->cfg.speed, &plan) == HDP_RB_OK &&
+                 execute(p, &plan) == PICK_MOVED);
+    }
     hdp_cl_destroy(w);
-    if (r != PICK_MOVED && r != PICK_FAULT)
+    if (home)
         go_home(p);
     return r;
 }

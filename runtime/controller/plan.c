@@ -221,6 +221,22 @@ hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], d
     return step_home(plan, &c, q);
 }
 
+hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+                               double speed, ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    double q[HDP_UR5E_DOF];
+    memcpy(q, q_now, sizeof q);
+    hdp_pose f;
+    hdp_ur5e_fk(q, &f);
+    motion_ctx c = {w, width, ignore, speed, &plan->rejected};
+    hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, f.p[2] - HDP_GRIPPER_TCP_Z), width);
+    c.width = OPEN_WIDTH;
+    if (s == HDP_RB_OK)
+        s = step_home(plan, &c, q);
+    return s;
+}
+
 /* The pick and place with the fingers closing along yaw. */
 static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
                                    const double to[3], double speed, double yaw, ctl_plan *plan)

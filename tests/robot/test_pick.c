@@ -20,6 +20,8 @@ static float seg[640 * 480 * 3];
 static const double home[6] = HDP_WC_HOME_Q;
 static uint64_t frame;
 #define PI 3.14159265358979323846
+#define FINGER_MU 1.5 /* sim/mjcf.c */
+#define OBJECT_MU 1.2
 
 static void settle(double width, int steps)
 {
@@ -31,9 +33,18 @@ static void settle(double width, int steps)
 
 /* Follows the plan with the sim's drives as the controller does (ctl_proc.c
  * execute): after the fingers close, and after each motion while holding, the
- * grasp is judged from the gripper's report and measured opening. A knock
- * (push_n newtons down on the object) is applied during the first lift. */
-static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double push_n)
+ * grasp is judged from the gripper's report and measured opening. With
+ * slip_mu > 0 the fingers' friction is that during the first lift (oily
+ * fingers: the object slides out under its weight). */
+/* Sliding friction of the fingers and of object obj (MuJoCo takes the larger of a pair's). */
+static void set_friction(int obj, double finger_mu, double obj_mu)
+{
+    for (int f = 0; f < 2; f++)
+        W.m->geom_friction[3 * W.finger_geom[f]] = finger_mu;
+    W.m->geom_friction[3 * W.obj[obj].geom] = obj_mu;
+}
+
+static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double slip_mu)
 {
     double q[6], qd[6], width = -1;
     int holding = 0;
@@ -54,13 +65,14 @@ static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double push_n)
             width = s->width;
         }
         int steps = (int)(s->traj.duration / SIM_TIMESTEP_S) + 200;
+        if (holding && slip_mu > 0)
+            set_friction(obj, slip_mu, slip_mu);
         for (int i = 0; i < steps; i++) {
             hdp_traj_eval(&s->traj, i * SIM_TIMESTEP_S, q, qd);
-            W.d->xfrc_applied[6 * W.obj[obj].body + 2] = holding && push_n > 0 && i < 400 ? -push_n : 0;
             sim_world_step(&W, q, qd, s->width);
         }
-        W.d->xfrc_applied[6 * W.obj[obj].body + 2] = 0;
-        push_n = holding ? 0 : push_n;
+        set_friction(obj, FINGER_MU, OBJECT_MU);
+        slip_mu = holding ? 0 : slip_mu;
         if (holding && ctl_grasp_judge(s->width, sim_world_gripper_width(&W), W.grasped >= 0) != CTL_GRASP_HELD)
             return CTL_GRASP_SLIPPED;
     }
@@ -188,8 +200,9 @@ static void a_pinch_touching_another_object_is_aborted(void)
     sim_world_park(&W, o);
 }
 
-/* A knock during the lift pulls the object out of the fingers: the slip is
- * seen, and the object, seen again where it fell, is picked again. */
+/* Oily fingers and object during the lift (friction 0.01): the object slides out under
+ * its weight; the slip is seen, and the object, seen again where it fell, is
+ * picked again with the fingers clean. */
 static void a_slip_is_detected_and_the_pick_retried(void)
 {
     int i = sim_world_find(&W, "rubiks_cube_small");
@@ -201,14 +214,18 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     ctl_plan plan;
     CHECK(perceive(0.55, -0.05, &target) == 1 && plan_for(&target, 4, &plan) == HDP_RB_OK);
     sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
-    ctl_grasp_outcome g = run_plan(&plan, i, 60.0);
+    ctl_grasp_outcome g = run_plan(&plan, i, 0.01);
     CHECK_MSG(g == CTL_GRASP_SLIPPED, "outcome %s", ctl_grasp_outcome_str(g));
     const double *p = W.d->xpos + 3 * W.obj[i].body;
     CHECK_MSG(!in_bin(p) && p[2] < 0.04, "after the slip at %.3f %.3f %.3f", p[0], p[1], p[2]);
+    settle(0.1, 800); /* the fingers open and the arm stands still before it goes home */
     reset_arm();
     settle(0.1, 500);
     double x = p[0], y = p[1];
-    CHECK(perceive(x, y, &target) >= 1 && plan_for(&target, 4, &plan) == HDP_RB_OK);
+    int n = perceive(x, y, &target);
+    hdp_rb_status s = n >= 1 ? plan_for(&target, 4, &plan) : HDP_RB_ERR_RANGE;
+    CHECK_MSG(s == HDP_RB_OK, "fell to %.3f %.3f %.3f (quat w %.2f), %d seen, box %.3f %.3f %.3f: %s", p[0], p[1], p[2],
+              W.d->xquat[4 * W.obj[i].body], n, target.half[0], target.half[1], target.half[2], hdp_rb_status_str(s));
     sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
     CHECK(W.target == i);
     g = run_plan(&plan, i, 0);
