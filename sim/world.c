@@ -12,11 +12,11 @@
 static const double kp[HDP_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};
 static const double kd[HDP_UR5E_DOF] = {150, 150, 100, 20, 20, 10};
 #define OBJECT_MASS_KG 0.15
-/* The velocity loop's set-point limit, a fraction of the rated speed: its
- * overshoot under the other joints' reaction torques reached 8 % with the
- * limit at the rating (test_sim an_over_fast_command_is_held_to_the_rated_speed,
- * joint 4), so the drives keep that headroom. */
-#define DRIVE_V_REF_MAX 0.9
+/* The velocity loop's set-point limit, a fraction of the rated speed: the
+ * joints overshoot it under the other joints' reaction torques (test_sim
+ * an_over_fast_command_is_held_to_the_rated_speed: 1.08 of the rating on
+ * joint 4 with the limit at the rating, 1.004 on joint 3 at 0.9, 0.96 at 0.85). */
+#define DRIVE_V_REF_MAX 0.85
 
 int sim_read_inventory(const char *path, sim_object *obj, int cap, int *n, char *err, size_t errlen)
 {

@@ -79,7 +79,7 @@ static void move_to(const double q_to[6], double width);
 static void an_over_fast_command_is_held_to_the_rated_speed(void)
 {
     double q0[6], v[6], q[6], qd[6];
-    sim_world_joints(&W, q0, v);
+    move_to(home, 0.08);
     double worst = 0;
     int wj = 0;
     for (int c = 0; c < 12; c++) {
@@ -164,8 +164,9 @@ static void grasp_lift_and_release(void)
     move_to(above, 0.1);
     move_to(at, 0.1);
     CHECK(W.grasped < 0);
-    run_steps(&W, at, 0.0, 400);
-    CHECK_MSG(W.grasped == i, "grasped %d", W.grasped);
+    run_steps(&W, at, 0.0, 800); /* the fingers close at 0.1 m/s each */
+    CHECK_MSG(W.grasped == i, "grasped %d (width %.3f, touching %#x)", W.grasped, sim_world_gripper_width(&W),
+              W.finger_touch);
     CHECK(fabs(sim_world_gripper_width(&W) - W.obj[i].size[0]) < 0.01);
     move_to(above, 0.0);
     CHECK_MSG(p[2] > 0.12, "lifted to %g", p[2]);
