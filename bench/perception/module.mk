@@ -12,4 +12,4 @@ ALL_TARGETS += $(PERCEPTION_BENCH)
 .PHONY: bench-perception
 bench-perception: $(PERCEPTION_BENCH) $(ROBOT_PROCS)
 	BUILD=$(BUILD) bench/perception/run
-bench: bench-perception
+BENCHES += bench-perception

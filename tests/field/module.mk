@@ -25,4 +25,4 @@ POWER_CUTS ?= 20
 bench-power: deps all
 	python3 tests/field/power_cuts.py $(BUILD) --cuts $(POWER_CUTS) --json $(BUILD)/field/power-cuts.json; p=$$?; \
 	bench/reliability/report.py $(BUILD) bench/out/reliability.json && [ $$p -eq 0 ]
-bench: bench-power
+BENCHES += bench-power
