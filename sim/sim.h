@@ -13,6 +13,8 @@
 
 #define SIM_MAX_OBJECTS 24
 #define SIM_NAME_MAX 32
+#define SIM_GRIP_STALL_M 0.002 /* fingers this much wider than commanded: stopped by an object */
+#define SIM_FINGER_SPEED_M_S 0.1 /* each finger's closing and opening speed */
 #define SIM_TIMESTEP_S 0.001 /* physics at 1 kHz: two steps per 2 ms control cycle */
 
 typedef struct sim_object {
@@ -22,22 +24,21 @@ typedef struct sim_object {
     double size[3];    /* metres, bounding box at zero yaw */
     double mass;       /* kg */
     int body, qadr, dofadr, geom;
-    int contype, conaffinity; /* saved while grasped */
 } sim_object;
 
 typedef struct sim_world {
     mjModel *m;
     mjData *d;
     int qadr[HDP_UR5E_DOF], dofadr[HDP_UR5E_DOF], act[HDP_UR5E_DOF];
-    int finger_qadr[2], finger_act[2];
+    int finger_qadr[2], finger_act[2], finger_geom[2];
     int gripper_body;
     sim_object obj[SIM_MAX_OBJECTS];
     int nobj;
-    int grasped;              /* object index, -1 when none */
-    double grasp_pos[3];      /* object pose in the gripper body frame while grasped */
-    double grasp_quat[4];
-    double grasp_width;       /* finger opening when the grasp closed, metres */
+    int grasped;              /* the gripper's report: object held (by friction) alone by both fingers, -1 none */
+    int target;               /* the object the controller plans to grasp, -1 when none */
+    unsigned finger_touch;    /* objects touching a finger (bit i: object i) */
     double servo_q[HDP_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
+    double finger_sp;         /* gripper opening set-point, rate-limited toward the command (metres) */
 } sim_world;
 
 /* Reads the inventory (mesh_export's inventory.tsv). */
@@ -58,6 +59,15 @@ int sim_world_find(const sim_world *w, const char *name);
 /* Puts object i on the table at (x, y) with yaw, or parks it off the table. */
 void sim_world_place(sim_world *w, int i, double x, double y, double yaw);
 void sim_world_park(sim_world *w, int i);
+/* The object whose body is nearest (x, y) within 5 cm, or -1. */
+int sim_world_object_at(const sim_world *w, double x, double y);
+/* The controller's target: the object of that label (as the user taught or
+ * corrected it) nearest (x, y) within SIM_TARGET_LABEL_M, else the object
+ * nearest (x, y) within 5 cm; -1 when none. */
+#define SIM_TARGET_LABEL_M 0.06
+int sim_world_target_at(const sim_world *w, const char *label, double x, double y);
+/* The controller's planned grasp target (-1: none). */
+void sim_world_set_target(sim_world *w, int i);
 /* The torque the PD drive applies for joint j (N m), for the tests. */
 double sim_world_torque(const sim_world *w, int j);
 

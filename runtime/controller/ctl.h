@@ -89,12 +89,38 @@ hdp_rb_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);
  * within the arm's limits and collision-checked. */
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *target, int slot, double speed, ctl_plan *plan);
+/* The place of bin slot k: x, y, and the height the object's bottom is let go at. */
+void ctl_bin_slot(int slot, double to[3]);
+/* The same to the place to (x, y, bottom height; the bin's or a spot on the
+ * table), trying the grasp directions from the first-th on (a re-plan after a
+ * grasp that pinched another object); HDP_RB_ERR_RANGE when none is left. */
+hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target,
+                                       const double to[3], double speed, int first, ctl_plan *plan);
 /* After a fault while holding target: straight up, over the bin (slot k),
  * open, home. */
 hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target, int slot,
                             double speed, ctl_plan *plan);
+/* After a grasp let go: straight up with the fingers open at width (the
+ * obstacle ignore, the object they were around, not checked), then home. */
+hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+                               double speed, ctl_plan *plan);
 /* A collision-checked motion from q_now to the home pose. */
 hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
                             ctl_plan *plan);
+
+/* ---- the gripper's report after closing, and while carrying ---- */
+#define CTL_GRASP_STALL_M 0.003 /* fingers stopped this much wider than commanded: something is between them */
+
+typedef enum ctl_grasp_outcome {
+    CTL_GRASP_HELD,            /* the gripper holds the target (and only it) */
+    CTL_GRASP_MISSED,          /* the fingers closed on nothing */
+    CTL_GRASP_NOT_ONLY_TARGET, /* stopped by something, but not the target alone: another object in the pinch */
+    CTL_GRASP_SLIPPED          /* held, then the object left the fingers */
+} ctl_grasp_outcome;
+
+/* The outcome of a closed gripper from its commanded and measured openings
+ * (metres) and its "target held" report. */
+ctl_grasp_outcome ctl_grasp_judge(double width_cmd_m, double width_m, int target_held);
+const char *ctl_grasp_outcome_str(ctl_grasp_outcome g);
 
 #endif

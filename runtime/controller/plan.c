@@ -221,9 +221,25 @@ hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], d
     return step_home(plan, &c, q);
 }
 
+hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+                               double speed, ctl_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    double q[HDP_UR5E_DOF];
+    memcpy(q, q_now, sizeof q);
+    hdp_pose f;
+    hdp_ur5e_fk(q, &f);
+    motion_ctx c = {w, width, ignore, speed, &plan->rejected};
+    hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, f.p[2] - HDP_GRIPPER_TCP_Z), width);
+    c.width = OPEN_WIDTH;
+    if (s == HDP_RB_OK)
+        s = step_home(plan, &c, q);
+    return s;
+}
+
 /* The pick and place with the fingers closing along yaw. */
 static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
-                                   int slot, double speed, double yaw, ctl_plan *plan)
+                                   const double to[3], double speed, double yaw, ctl_plan *plan)
 {
     int rejected = plan->rejected;
     memset(plan, 0, sizeof *plan);
@@ -249,17 +265,16 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     double half[3] = {o->half[1], o->half[0], o->half[2] - 0.005};
     hdp_cl_set_carried(w, &held, half);
     c.width = 2 * o->half[1];
-    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
-    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift;
+    double drop_z = to[2] + lift;
     if (s == HDP_RB_OK)
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == HDP_RB_OK)
-        s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
+        s = step_to(plan, &c, q, to[0], to[1], fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
     if (s == HDP_RB_OK)
         s = step_line(plan, &c, q, drop_z, 0.0);
     hdp_cl_set_carried(w, NULL, NULL);
     c.width = OPEN_WIDTH;
-    if (s == HDP_RB_OK) /* open over the bin, then up and home */
+    if (s == HDP_RB_OK) /* open there, then up and home */
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), OPEN_WIDTH);
     if (s == HDP_RB_OK)
         s = step_home(plan, &c, q);
@@ -275,8 +290,9 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
     hdp_pose f;
     hdp_ur5e_fk(q, &f);
     double yaw = atan2(f.r[3], f.r[0]), lift = 2 * o->half[2] * 0.6; /* the grasp height is not known: assume */
-    double bx = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1), by = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
-    double drop_z = HDP_WC_BIN_HEIGHT + 0.03 + lift, width = 2 * o->half[1];
+    double to[3];
+    ctl_bin_slot(slot, to);
+    double bx = to[0], by = to[1], drop_z = to[2] + lift, width = 2 * o->half[1];
     motion_ctx c = {w, width, o->id, speed, &plan->rejected};
     hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == HDP_RB_OK)
@@ -289,20 +305,55 @@ hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], c
     return s;
 }
 
+void ctl_bin_slot(int slot, double to[3])
+{
+    to[0] = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1);
+    to[1] = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
+    to[2] = HDP_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
+}
+
 hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
+{
+    double to[3];
+    ctl_bin_slot(slot, to);
+    return ctl_plan_pick_place_from(w, q_now, o, to, speed, 0, plan);
+}
+
+hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
+                                       const double to[3], double speed, int first, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (2 * o->half[1] > OPEN_WIDTH - 0.015)
         return HDP_RB_ERR_RANGE; /* wider than the open gripper */
-    /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees */
-    double yaws[4] = {o->yaw + PI / 2, o->yaw + PI / 4, o->yaw - PI / 4, o->yaw};
-    int n = o->half[0] - o->half[1] < ROUND_M ? 4 : 1;
-    hdp_rb_status s = HDP_RB_ERR_UNREACHABLE;
-    for (int i = 0; i < n; i++) {
-        s = plan_with_yaw(w, q_now, o, slot, speed, yaws[i], plan);
+    /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees; an
+     * elongated one also across its major axis when that fits the gripper */
+    int round = o->half[0] - o->half[1] < ROUND_M;
+    double yaws[4] = {o->yaw + PI / 2, round ? o->yaw + PI / 4 : o->yaw, o->yaw - PI / 4, o->yaw};
+    int n = round ? 4 : 2 * o->half[0] <= OPEN_WIDTH - 0.015 ? 2 : 1;
+    hdp_rb_status s = first < n ? HDP_RB_ERR_UNREACHABLE : HDP_RB_ERR_RANGE;
+    for (int i = first; i < n; i++) {
+        s = plan_with_yaw(w, q_now, o, to, speed, yaws[i], plan);
         if (s == HDP_RB_OK)
             break;
     }
     return s;
+}
+
+ctl_grasp_outcome ctl_grasp_judge(double width_cmd_m, double width_m, int target_held)
+{
+    if (target_held)
+        return CTL_GRASP_HELD;
+    return width_m > width_cmd_m + CTL_GRASP_STALL_M ? CTL_GRASP_NOT_ONLY_TARGET : CTL_GRASP_MISSED;
+}
+
+const char *ctl_grasp_outcome_str(ctl_grasp_outcome g)
+{
+    switch (g) {
+    case CTL_GRASP_HELD: return "held";
+    case CTL_GRASP_MISSED: return "grasp missed";
+    case CTL_GRASP_NOT_ONLY_TARGET: return "the pinch touches another object";
+    case CTL_GRASP_SLIPPED: return "the object slipped out of the fingers";
+    }
+    return "?";
 }
