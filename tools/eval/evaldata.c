@@ -313,7 +313,7 @@ int ev_index(ev_data *d)
             for (uint32_t w = 0; w < cat->views[k].n; w++) {
                 if (cat->views[k].ids[w] > max_id)
                     max_id = cat->views[k].ids[w];
-                tokens += floor((double)cat->views[k].counts[w] + 0.5);
+                tokens += fmax(1.0, floor((double)cat->views[k].counts[w] + 0.5)); /* the core's rounding */
             }
             if (tokens > d->max_view_tokens)
                 d->max_view_tokens = tokens < 65535 ? (uint32_t)tokens : 65535;
