@@ -8,7 +8,7 @@ import os
 import sys
 
 BUDGETS = [  # key, limit, unit (V=90)
-    ("ask_p99_us", 2000.0, "us"),
+    ("ask_p99_us", 1000.0, "us"),
     ("teach_p99_us", 10000.0, "us"),
     ("heap_calls_inference", 0, "calls"),
 ]
@@ -51,6 +51,9 @@ def main():
     missed = [(k, out[k], lim, unit) for k, lim, unit in BUDGETS if out[k] > lim]
     for k, val, lim, unit in missed:
         print("BUDGET MISSED: %s = %g %s > %g" % (k, val, unit, lim))
+    if out["accuracy"] < out["peer_accuracy"]:  # the goal of issue 13: at least the lab's peer
+        missed.append(("accuracy", out["accuracy"], out["peer_accuracy"], ""))
+        print("GOAL MISSED: accuracy %.4f < peer_accuracy %.4f" % (out["accuracy"], out["peer_accuracy"]))
     print("budgets: %s" % ("all met" if not missed else "%d missed" % len(missed)))
     return 1 if missed else 0
 
