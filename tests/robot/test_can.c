@@ -276,6 +276,6 @@ int main(void)
     if (socketcan_available(&why))
         RUN(socketcan_transport_on_vcan0);
     else
-        printf("SKIP socketcan_transport_on_vcan0: %s\n", why);
+        printf("SKIP socketcan_transport_on_vcan0: %s (tests/field/test_guest.sh runs it in a guest kernel)\n", why);
     CHECK_EXIT();
 }
