@@ -959,8 +959,10 @@ static void nearest_score_is_the_lda_score_per_token_plus_a_distance(void)
     hdp_real sf[3], sg[3];
     hdp_answer af = {rf, sf, 3, 0, 0}, ag = {rg, sg, 3, 0, 0};
     CHECK(hdp_ask(f.m, &x, &af) == HDP_OK && hdp_ask(g.m, &x, &ag) == HDP_OK);
+    const double tol = sizeof(hdp_real) == sizeof(float) ? 1e-6 : 1e-12; /* the build's precision */
     for (uint32_t i = 0; i < 3; i++)
-        CHECK_MSG(rf[i] == rg[i] && fabs(sf[i] / tokens - sg[i]) <= 1e-12 * fabs(sg[i]), "rank %u", i);
+        CHECK_MSG(rf[i] == rg[i] && fabs(sf[i] / tokens - sg[i]) <= tol * fabs(sg[i]), "rank %u: %g vs %g", i,
+                  sf[i] / tokens, (double)sg[i]);
     synth_world_free(&w);
     fixture_free(&f);
     fixture_free(&g);
