@@ -47,10 +47,14 @@ void rec_config_default(rec_config *c)
     c->core.max_view_words = 0; /* vocab_size */
 }
 
+/* vocab_size 0 without a dictionary: the V of the default dictionary's
+ * spin-image words (bags of words sent as such). */
+#define VOCAB_WITHOUT_DICTIONARY 90u
+
 void rec_config_resolve(hdp_config *core, uint32_t dictionary_vocab)
 {
     if (core->vocab_size == 0)
-        core->vocab_size = dictionary_vocab;
+        core->vocab_size = dictionary_vocab ? dictionary_vocab : VOCAB_WITHOUT_DICTIONARY;
     if (core->max_view_words == 0)
         core->max_view_words = core->vocab_size;
 }
@@ -233,8 +237,6 @@ rec_status rec_config_check(const rec_config *c, rec_why *why)
     hdp_status hs = hdp_config_check(&core);
     if (hs != HDP_OK)
         return rec_fail(why, REC_ERR_CONFIG, "core configuration: %s", hdp_status_str(hs));
-    if (c->core.vocab_size == 0 && !c->dictionary[0])
-        return rec_fail(why, REC_ERR_CONFIG, "core.vocab_size: set it, or give recognizer.dictionary to take its vocabulary");
     if (!c->model_dir[0])
         return rec_fail(why, REC_ERR_CONFIG, "recognizer.model_dir is empty");
     return REC_OK;

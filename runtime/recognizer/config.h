@@ -37,8 +37,8 @@ rec_status rec_config_args(rec_config *c, int argc, char **argv, int first, rec_
 /* Checks the recognizer settings and the core configuration. */
 rec_status rec_config_check(const rec_config *c, rec_why *why);
 /* Fills the sizes left 0 ("from the dictionary", the defaults): vocab_size
- * from the dictionary's vocabulary (hdp_dict_vocab), max_view_words from
- * vocab_size. */
+ * from the dictionary's vocabulary (hdp_dict_vocab; dictionary_vocab 0: no
+ * dictionary, then 90), max_view_words from vocab_size. */
 void rec_config_resolve(hdp_config *core, uint32_t dictionary_vocab);
 
 #endif
