@@ -135,31 +135,44 @@ void prim_intersect(const RTCIntersectFunctionNArguments *a)
     }
 }
 
-// An instance of a scene of triangles (v [k][3], in the geom's frame) for geom
-// g; mesh: the index of its mesh in r->meshes, or -1 (a box, a plane).
-void add_triangles(sim_mesh_rays *r, int g, const mesh &me, int mesh_index)
+// A committed triangle geometry over me's vertices and triangles (shared, not copied).
+RTCGeometry triangles(sim_mesh_rays *r, const mesh &me)
 {
-    RTCScene s = rtcNewScene(r->device);
     RTCGeometry tri = rtcNewGeometry(r->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(tri, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, me.v.data(), 0, 3 * sizeof(float),
                                me.v.size() / 3);
     rtcSetSharedGeometryBuffer(tri, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me.tri.data(), 0,
                                3 * sizeof(uint32_t), me.tri.size() / 3);
     rtcCommitGeometry(tri);
+    return tri;
+}
+
+// Attaches geom to the world scene (and releases it) as geom g's entity of this kind.
+void attach(sim_mesh_rays *r, RTCGeometry geom, int g, int mesh_index, int kind)
+{
+    unsigned eid = rtcAttachGeometry(r->scene, geom);
+    rtcReleaseGeometry(geom);
+    r->geom_of.resize(eid + 1, -1);
+    r->mesh_of.resize(eid + 1, -1);
+    r->kind.resize(eid + 1, STATIC);
+    r->geom_of[eid] = g;
+    r->mesh_of[eid] = mesh_index;
+    r->kind[eid] = kind;
+}
+
+// An instance of a scene of triangles (v [k][3], in the geom's frame) for geom
+// g; mesh: the index of its mesh in r->meshes, or -1 (a box, a plane).
+void add_triangles(sim_mesh_rays *r, int g, const mesh &me, int mesh_index)
+{
+    RTCScene s = rtcNewScene(r->device);
+    RTCGeometry tri = triangles(r, me);
     rtcAttachGeometry(s, tri);
     rtcReleaseGeometry(tri);
     rtcCommitScene(s);
     r->mesh_scenes.push_back(s);
     RTCGeometry inst = rtcNewGeometry(r->device, RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(inst, s);
-    unsigned eid = rtcAttachGeometry(r->scene, inst);
-    rtcReleaseGeometry(inst);
-    r->geom_of.resize(eid + 1, -1);
-    r->mesh_of.resize(eid + 1, -1);
-    r->kind.resize(eid + 1, STATIC);
-    r->geom_of[eid] = g;
-    r->mesh_of[eid] = mesh_index;
-    r->kind[eid] = INSTANCE;
+    attach(r, inst, g, mesh_index, INSTANCE);
 }
 
 // The same in world coordinates (m's pose of g: a static geom never moves).
@@ -173,18 +186,7 @@ void add_static(sim_mesh_rays *r, const mjModel *m, int g, mesh &me)
         for (int a = 0; a < 3; a++)
             me.v[k + size_t(a)] = float(c[a] + R[3 * a] * l[0] + R[3 * a + 1] * l[1] + R[3 * a + 2] * l[2]);
     }
-    RTCGeometry tri = rtcNewGeometry(r->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(tri, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, me.v.data(), 0, 3 * sizeof(float),
-                               me.v.size() / 3);
-    rtcSetSharedGeometryBuffer(tri, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me.tri.data(), 0,
-                               3 * sizeof(uint32_t), me.tri.size() / 3);
-    rtcCommitGeometry(tri);
-    unsigned eid = rtcAttachGeometry(r->scene, tri);
-    rtcReleaseGeometry(tri);
-    r->geom_of.resize(eid + 1, -1);
-    r->mesh_of.resize(eid + 1, -1);
-    r->kind.resize(eid + 1, STATIC);
-    r->geom_of[eid] = g;
+    attach(r, triangles(r, me), g, -1, STATIC);
 }
 
 void add_mesh(sim_mesh_rays *r, const mjModel *m, int g)
@@ -238,13 +240,7 @@ void add_user(sim_mesh_rays *r, int g)
     rtcSetGeometryBoundsFunction(u, prim_bounds, nullptr);
     rtcSetGeometryIntersectFunction(u, prim_intersect);
     rtcCommitGeometry(u);
-    unsigned eid = rtcAttachGeometry(r->scene, u);
-    rtcReleaseGeometry(u);
-    r->geom_of.resize(eid + 1, -1);
-    r->mesh_of.resize(eid + 1, -1);
-    r->kind.resize(eid + 1, STATIC);
-    r->geom_of[eid] = g;
-    r->kind[eid] = USER;
+    attach(r, u, g, -1, USER);
 }
 } // namespace
 
