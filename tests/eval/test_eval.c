@@ -372,6 +372,27 @@ static int features_options(ev_options *o, const char *input, const char *work)
     return 0;
 }
 
+static uint32_t methods_of(const char *list)
+{
+    ev_options o;
+    char flag[] = "--methods", value[64], err[128];
+    char *argv[] = {flag, value};
+    int i = 0;
+    snprintf(value, sizeof value, "%s", list);
+    ev_options_default(&o);
+    return ev_parse_option(&o, 2, argv, &i, err, sizeof err) == 1 ? o.methods : 0;
+}
+
+static void methods_list_all_keeps_a_named_peer(void)
+{
+    const uint32_t core = (1u << HDP_METHOD_COUNT) - 1u, peer = 1u << EV_METHOD_PEER;
+    CHECK(methods_of("all") == core);
+    CHECK(methods_of("gensim_local_hdp,all") == (core | peer));
+    CHECK(methods_of("all,gensim_local_hdp") == (core | peer));
+    CHECK(methods_of("bow,local_hdp") == ((1u << HDP_METHOD_BOW) | (1u << HDP_METHOD_LOCAL_HDP)));
+    CHECK(methods_of("bow,nonesuch") == 0);
+}
+
 static void reads_a_user_manifest_ascii_binary_colour(void)
 {
     char dir[512], man[512], work[512], p[600], err[512];
@@ -671,6 +692,7 @@ int main(void)
     RUN(teacher_window_and_threshold_pinned);
     RUN(teacher_metrics_equal_hand_computed_values);
     RUN(teacher_orders_identical_for_every_learner);
+    RUN(methods_list_all_keeps_a_named_peer);
     RUN(reads_a_user_manifest_ascii_binary_colour);
     RUN(reads_a_class_folder);
     RUN(offline_tool_separable_task_is_learned);

@@ -159,7 +159,7 @@ static int parse_methods(const char *list, uint32_t *mask)
     for (char *save = NULL, *k = strtok_r(buf, ",", &save); k; k = strtok_r(NULL, ",", &save)) {
         hdp_method m;
         if (strcmp(k, "all") == 0)
-            *mask = (1u << HDP_METHOD_COUNT) - 1u;
+            *mask |= (1u << HDP_METHOD_COUNT) - 1u; /* keeps a peer named before it */
         else if (ev_method_parse(k, &m) == 0)
             *mask |= 1u << m;
         else
