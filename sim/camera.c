@@ -29,11 +29,10 @@ static void cross(const double a[3], const double b[3], double o[3])
     o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* Camera-to-world rotation looking from the work cell's camera position at its target. */
-static void look_at(double R[9], double t[3])
+/* Camera-to-world rotation looking from eye at target. */
+static void look_at(double R[9], double t[3], const double eye[3], const double target[3])
 {
-    double z[3] = {HDP_WC_CAM_LOOK_X - HDP_WC_CAM_X, HDP_WC_CAM_LOOK_Y - HDP_WC_CAM_Y,
-                   HDP_WC_CAM_LOOK_Z - HDP_WC_CAM_Z};
+    double z[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
     double up[3] = {0, 0, 1}, x[3], y[3];
     normalise(z);
     cross(z, up, x);
@@ -44,12 +43,18 @@ static void look_at(double R[9], double t[3])
         R[3 * i + 1] = y[i];
         R[3 * i + 2] = z[i];
     }
-    t[0] = HDP_WC_CAM_X;
-    t[1] = HDP_WC_CAM_Y;
-    t[2] = HDP_WC_CAM_Z;
+    memcpy(t, eye, 3 * sizeof *t);
 }
 
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
+{
+    const double eye[3] = {HDP_WC_CAM_X, HDP_WC_CAM_Y, HDP_WC_CAM_Z};
+    const double target[3] = {HDP_WC_CAM_LOOK_X, HDP_WC_CAM_LOOK_Y, HDP_WC_CAM_LOOK_Z};
+    return sim_camera_init_at(c, width_px, height_px, eye, target);
+}
+
+int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, const double eye[3],
+                       const double target[3])
 {
     memset(c, 0, sizeof *c);
     c->threads = 2;
@@ -58,7 +63,7 @@ int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
     c->cam.height_px = height_px;
     if (hdp_depth_camera_check(&c->cam) != HDP_DEPTH_OK)
         return -1;
-    look_at(c->R, c->t);
+    look_at(c->R, c->t, eye, target);
     size_t n = (size_t)width_px * height_px;
     c->cam_dir = malloc(3 * n * sizeof *c->cam_dir);
     c->dir = malloc(3 * n * sizeof *c->dir);

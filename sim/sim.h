@@ -132,7 +132,10 @@ typedef struct sim_camera {
 } sim_camera;
 #define SIM_CAMERA_MAX_THREADS 8
 
+/* The work cell's main camera (HDP_WC_CAM_*), or one at eye looking at target (world frame, metres). */
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);
+int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, const double eye[3],
+                       const double target[3]);
 /* Builds the mesh ray caster of model m (once per model). */
 int sim_camera_bind(sim_camera *c, const mjModel *m);
 void sim_camera_free(sim_camera *c);

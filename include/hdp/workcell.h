@@ -35,6 +35,16 @@
 #define HDP_WC_CAM_LOOK_Y   0.0
 #define HDP_WC_CAM_LOOK_Z   0.0
 
+/* The second fixed camera, for a second look at an ambiguous object: on the
+ * -y side of the table, turned 60 degrees from the main camera about the
+ * middle of the objects' grid, so that it sees them from another side. */
+#define HDP_WC_CAM2_X       0.95
+#define HDP_WC_CAM2_Y      -0.69
+#define HDP_WC_CAM2_Z       0.55
+#define HDP_WC_CAM2_LOOK_X  0.55
+#define HDP_WC_CAM2_LOOK_Y  0.0
+#define HDP_WC_CAM2_LOOK_Z  0.0
+
 /* Arm home: upright, out of the camera's region of interest. */
 #define HDP_WC_HOME_Q { 0.0, -1.5707963267948966, 0.0, -1.5707963267948966, 0.0, 0.0 }
 

@@ -6,7 +6,7 @@ SCENE_LIBS   := -lpcl_segmentation -lpcl_sample_consensus -lpcl_search -lpcl_kdt
 
 $(BUILD)/runtime/scene/segment.o: CXXFLAGS_ALL += $(SCENE_PCL_CFLAGS) -Wno-deprecated-declarations
 
-$(SCENE_LIB): $(BUILD)/runtime/scene/segment.o
+$(SCENE_LIB): $(BUILD)/runtime/scene/segment.o $(BUILD)/runtime/scene/fusion.o
 	@mkdir -p $(dir $@)
 	@rm -f $@
 	$(AR) rcs $@ $^

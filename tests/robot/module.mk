@@ -43,6 +43,12 @@ $(ROBOT_TEST_DIR)/test_pick: $(BUILD)/tests/robot/test_pick.o $(CTL_LIB) $(SIM_L
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_pick
 
+$(ROBOT_TEST_DIR)/test_fusion: $(BUILD)/tests/robot/test_fusion.o $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) | $(SIM_MESHES)
+	@mkdir -p $(dir $@)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_fusion
+
 # Multi-process: sim, controller, recognizer, scene and the scripted user.
 $(BUILD)/tests/robot/test_e2e.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(BUILD)/tests/robot/test_e2e.o: $(BUILD)/libhdpmsg.a

@@ -1,0 +1,44 @@
+/* A second look (issue 14 item 5): the views of one tracked object are
+ * associated by position in the world frame, and their recognizer answers
+ * fused by summing each category's log-likelihood bound over the views (the
+ * views taken as independent given the category: the joint log-likelihood).
+ * No allocation, no I/O. */
+#ifndef HDP_SCENE_FUSION_H
+#define HDP_SCENE_FUSION_H
+
+#include "hdp/scene.h"
+
+#define SCENE_FUSION_LABELS 16   /* hdpmsg_result_t.MAX_RANKED */
+#define SCENE_FUSION_LABEL_MAX 32
+
+typedef struct scene_fusion {
+    int views;                   /* views added */
+    int n;                       /* labels in label[] */
+    char label[SCENE_FUSION_LABELS][SCENE_FUSION_LABEL_MAX];
+    double sum_nats[SCENE_FUSION_LABELS]; /* summed log-likelihood bounds over the views that ranked it */
+    int ranked_by[SCENE_FUSION_LABELS];   /* views that ranked it */
+} scene_fusion;
+
+void scene_fusion_reset(scene_fusion *f);
+/* Adds one view's answer: n labels (NUL-terminated, at most
+ * SCENE_FUSION_LABEL_MAX - 1 bytes) with their scores in nats, any order.
+ * Returns -1 (nothing added) when n is not in 1..SCENE_FUSION_LABELS, a label
+ * is empty or repeated, a score is not finite, or the view has labels the
+ * first did not (no room); else 0. */
+int scene_fusion_add(scene_fusion *f, const char (*labels)[SCENE_FUSION_LABEL_MAX], const double *scores, int n);
+/* The fused answer: the label of the highest sum among those ranked by every
+ * view (one missing from a view's list, say beyond its MAX_RANKED, is out);
+ * *margin_nats (may be NULL) gets its lead over the second, HUGE_VAL when
+ * there is no second. -1 when no label was ranked by every view. */
+int scene_fusion_best(const scene_fusion *f, double *margin_nats);
+/* 1 when the answer so far is one view whose margin is below threshold_nats
+ * (ambiguous: another view is wanted). */
+int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats);
+
+/* The object of objs[0..n) (segmented from another camera) that is the
+ * tracked object box: the nearest box centre within radius_m horizontally
+ * whose height is within height_tol_m of the track's; -1 when none. */
+int scene_fusion_associate(const hdp_scene_object *box, const hdp_scene_object *objs, int n, double radius_m,
+                           double height_tol_m);
+
+#endif
