@@ -1,6 +1,6 @@
 /* hdp_sim: the MuJoCo work cell driven over CAN, publishing over LCM.
  *   hdp_sim [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] [--camera-hz F]
- *           [--size WxH] [--duration S] */
+ *           [--size WxH] [--duration S] [--side-camera 0|1] */
 #include "sim_proc.h"
 
 #include <stdio.h>
@@ -33,6 +33,8 @@ static int parse(int argc, char **argv, sim_proc_config *c)
             sscanf(v, "%ux%u", &c->width_px, &c->height_px);
         else if (!strcmp(k, "--duration"))
             c->duration_s = atof(v);
+        else if (!strcmp(k, "--side-camera"))
+            c->side_camera = atoi(v);
         else
             return -1;
     }
@@ -45,7 +47,7 @@ int main(int argc, char **argv)
     sim_proc_config_default(&cfg);
     if (parse(argc, argv, &cfg) != 0) {
         fprintf(stderr, "usage: %s [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] "
-                        "[--camera-hz F] [--size WxH] [--duration S]\n", argv[0]);
+                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1]\n", argv[0]);
         return 2;
     }
     char err[512] = "";

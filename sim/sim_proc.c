@@ -1,6 +1,7 @@
 /* The sim process: a 500 Hz cycle (two 1 ms physics steps) paced by absolute
  * sleeps, the CAN drive nodes, LCM commands and state, and a camera thread that
- * ray-casts a copy of the world at the configured rate. */
+ * ray-casts a copy of the world at the configured rate, from the second
+ * camera too in the frame after a look request (ROBOT_LOOK). */
 #define _GNU_SOURCE
 #include "sim_proc.h"
 
@@ -10,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "hdpmsg_robot_look_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
@@ -40,6 +42,7 @@ void sim_proc_config_default(sim_proc_config *c)
     c->lcm_url = HDP_ROBOT_LCM_URL;
     c->cloud_url = HDP_ROBOT_CLOUD_URL;
     c->camera_hz = 1.0;
+    c->side_camera = 1;
     c->width_px = 640;
     c->height_px = 480;
     c->duration_s = 0;
@@ -71,6 +74,18 @@ static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_
     }
     if (msg->seq > p->applied_seq)
         p->applied_seq = msg->seq;
+    pthread_mutex_unlock(&p->mu);
+}
+
+static void on_look(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_look_t *msg, void *user)
+{
+    (void)rb;
+    (void)ch;
+    sim_proc *p = user;
+    if (msg->camera != HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE || !p->cfg.side_camera)
+        return;
+    pthread_mutex_lock(&p->mu);
+    p->look_due = 1;
     pthread_mutex_unlock(&p->mu);
 }
 
@@ -120,6 +135,24 @@ static size_t crop(const sim_camera *c, float *out)
     return n;
 }
 
+/* Camera c's returns in the work cell as a scene cloud on channel ch. */
+static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int32_t frame, int64_t utime,
+                          int64_t capture_us, int32_t seq)
+{
+    hdpmsg_robot_scene_cloud_t m;
+    m.utime = utime;
+    m.capture_us = capture_us;
+    m.frame = frame;
+    m.width_px = (int32_t)c->cam.width_px;
+    m.height_px = (int32_t)c->cam.height_px;
+    memcpy(m.camera_pos, c->t, sizeof m.camera_pos);
+    memcpy(m.camera_rot, c->R, sizeof m.camera_rot);
+    m.applied_cmd_seq = seq;
+    m.n = (int32_t)crop(c, p->crop);
+    m.xyz = p->rows;
+    hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, ch, &m);
+}
+
 static void *camera_main(void *arg)
 {
     sim_proc *p = arg;
@@ -138,7 +171,10 @@ static void *camera_main(void *arg)
         if (p->png_due)
             memcpy(prefix, p->png_prefix, sizeof prefix);
         p->png_due = 0;
+        const int look = p->look_due;
+        p->look_due = 0;
         pthread_mutex_unlock(&p->mu);
+        const int64_t capture_us = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
         sim_camera_render(&p->cam, p->w.m, p->dcam, (uint64_t)frame);
         if (prefix[0]) {
             char a[300], b[300];
@@ -147,18 +183,11 @@ static void *camera_main(void *arg)
             if (sim_camera_write_png(&p->cam, p->w.m, a, b) != 0)
                 fprintf(stderr, "sim: cannot write %s\n", a);
         }
-        hdpmsg_robot_scene_cloud_t c;
-        c.utime = utime;
-        c.capture_us = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
-        c.frame = frame;
-        c.width_px = (int32_t)p->cam.cam.width_px;
-        c.height_px = (int32_t)p->cam.cam.height_px;
-        memcpy(c.camera_pos, p->cam.t, sizeof c.camera_pos);
-        memcpy(c.camera_rot, p->cam.R, sizeof c.camera_rot);
-        c.applied_cmd_seq = seq;
-        c.n = (int32_t)crop(&p->cam, p->crop);
-        c.xyz = p->rows;
-        hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, "ROBOT_SCENE_CLOUD", &c);
+        publish_cloud(p, &p->cam, "ROBOT_SCENE_CLOUD", frame, utime, capture_us, seq);
+        if (look) { /* the same instant from the second camera */
+            sim_camera_render(&p->side, p->w.m, p->dcam, (uint64_t)frame);
+            publish_cloud(p, &p->side, "ROBOT_SCENE_CLOUD_SIDE", ++p->side_frame, utime, capture_us, seq);
+        }
     }
     return NULL;
 }
@@ -190,8 +219,11 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "cannot open LCM %s", cfg->lcm_url ? cfg->lcm_url : "(default)");
         return -1;
     }
+    const double eye2[3] = {HDP_WC_CAM2_X, HDP_WC_CAM2_Y, HDP_WC_CAM2_Z};
+    const double look2[3] = {HDP_WC_CAM2_LOOK_X, HDP_WC_CAM2_LOOK_Y, HDP_WC_CAM2_LOOK_Z};
     if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || sim_camera_bind(&p->cam, p->w.m) != 0 ||
-        !(p->dcam = mj_makeData(p->w.m))) {
+        sim_camera_init_at(&p->side, cfg->width_px, cfg->height_px, eye2, look2) != 0 ||
+        sim_camera_bind(&p->side, p->w.m) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
         snprintf(err, errlen, "camera: bad size or out of memory");
         return -1;
     }
@@ -209,6 +241,7 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     for (size_t i = 0; i < npx; i++)
         p->rows[i] = p->crop + 3 * i;
     hdpmsg_robot_sim_cmd_t_subscribe(p->lcm, "ROBOT_SIM_CMD", on_cmd, p);
+    hdpmsg_robot_look_t_subscribe(p->lcm, "ROBOT_LOOK", on_look, p);
     pthread_mutex_init(&p->mu, NULL);
     p->t0_ns = p->now_ns = now_ns();
     if (pthread_create(&p->cam_thread, NULL, camera_main, p) != 0) {
@@ -296,6 +329,7 @@ void sim_proc_close(sim_proc *p)
     free(p->rows);
     free(p->crop);
     sim_camera_free(&p->cam);
+    sim_camera_free(&p->side);
     if (p->lcm)
         lcm_destroy(p->lcm);
     if (p->lcm_cam)

@@ -14,6 +14,7 @@ typedef struct sim_proc_config {
     const char *lcm_url;    /* HDP_ROBOT_LCM_URL by default */
     const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
     double camera_hz;       /* scene clouds per second */
+    int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
     uint32_t width_px, height_px;
     double duration_s;      /* 0: until SIGTERM / SIGINT */
 } sim_proc_config;
@@ -32,6 +33,9 @@ typedef struct sim_proc {
     pthread_t cam_thread;
     int cam_started;
     sim_camera cam;
+    sim_camera side;        /* the second fixed camera, cast only when a look is asked for */
+    int look_due;           /* a look request came since the last side frame */
+    int32_t side_frame;
     mjData *dcam;
     float *crop;            /* [n][3] returns inside the work-cell box */
     float **rows;           /* row pointers into crop for the LCM message */

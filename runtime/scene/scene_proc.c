@@ -2,7 +2,8 @@
  * Euclidean clusters); objects are tracked by position; every new object's
  * cloud goes to the recognizer as an ask, and a user's teach or correction of
  * an object goes to it as a teach or correct request with that object's
- * cloud. The object list, with labels, is published after every frame. */
+ * cloud. An ambiguous answer gets a second look from the side camera
+ * (scene_look.c). The object list, with labels, is published after every frame. */
 #define _GNU_SOURCE
 #include "scene_proc.h"
 
@@ -42,6 +43,8 @@ void scene_proc_config_default(scene_proc_config *c)
     c->lcm_url = HDP_ROBOT_LCM_URL;
     c->cloud_url = HDP_ROBOT_CLOUD_URL;
     c->result_timeout_s = 3.0; /* an unanswered ask is asked again with the next frame */
+    c->look_margin_nats = SCENE_LOOK_MARGIN_NATS;
+    c->look_timeout_s = 4.0;   /* 8 frames of the main camera at 2 Hz */
 }
 
 static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_result_t *r, void *user)
@@ -57,12 +60,7 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
             continue;
         t->pending = 0;
         p->pending--;
-        if (r->status == HDPMSG_RESULT_T_STATUS_OK) {
-            snprintf(t->label, sizeof t->label, "%.31s", (const char *)r->label);
-            t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
-            t->score = r->n_ranked > 0 ? r->scores[0] : 0;
-            p->asked++;
-        }
+        scene_look_on_answer(p, t, r);
     }
     if (r->request_id != p->request_id)
         return;
@@ -72,9 +70,8 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
     p->result_score = r->n_ranked > 0 ? r->scores[0] : 0;
 }
 
-/* Publishes the track's cloud (in the camera frame) as op with label; returns
- * the request id, 0 when it could not be sent. */
-static int64_t send_request(scene_proc *p, const scene_track *t, int8_t op, const char *label)
+int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const double R[9], const double t[3],
+                        int8_t op, const char *label)
 {
     memset(&request, 0, sizeof request);
     request.header.utime = wall_us();
@@ -84,14 +81,21 @@ static int64_t send_request(scene_proc *p, const scene_track *t, int8_t op, cons
     snprintf((char *)request.header.label, sizeof request.header.label, "%s", label ? label : "");
     request.view.utime = p->utime;
     snprintf((char *)request.view.frame, sizeof request.view.frame, "camera");
-    request.view.n = (int32_t)t->n;
-    for (uint32_t i = 0; i < t->n; i++) {
-        double d[3] = {t->xyz[i][0] - p->cam_t[0], t->xyz[i][1] - p->cam_t[1], t->xyz[i][2] - p->cam_t[2]};
+    size_t stride = (n + SCENE_MAX_POINTS - 1) / SCENE_MAX_POINTS, k = 0;
+    for (size_t i = 0; i < n && k < SCENE_MAX_POINTS; i += stride, k++) {
+        double d[3] = {xyz[i][0] - t[0], xyz[i][1] - t[1], xyz[i][2] - t[2]};
         for (int a = 0; a < 3; a++) /* p_cam = R^T (p - t) */
-            request.view.xyz[i][a] = (float)(p->cam_R[a] * d[0] + p->cam_R[3 + a] * d[1] + p->cam_R[6 + a] * d[2]);
+            request.view.xyz[k][a] = (float)(R[a] * d[0] + R[3 + a] * d[1] + R[6 + a] * d[2]);
     }
+    request.view.n = (int32_t)k;
     p->have_result = 0;
     return hdpmsg_request_cloud_t_publish(p->lcm_rec, "HDP_REQUEST_CLOUD", &request) == 0 ? p->request_id : 0;
+}
+
+/* The track's cloud, seen by the main camera. */
+static int64_t send_request(scene_proc *p, const scene_track *t, int8_t op, const char *label)
+{
+    return scene_send_view(p, (const float(*)[3])t->xyz, t->n, p->cam_R, p->cam_t, op, label);
 }
 
 /* Handles the recognizer's answers until done(p) or the timeout. */
@@ -106,6 +110,8 @@ static void wait_results(scene_proc *p, int (*done)(const scene_proc *))
 
 static int have_result(const scene_proc *p) { return p->have_result; }
 static int none_pending(const scene_proc *p) { return p->pending == 0; }
+
+void scene_wait_pending(scene_proc *p) { wait_results(p, none_pending); }
 
 /* Sends the track's cloud as op with label, waits for the answer; returns 1
  * when it came back OK. */
@@ -158,6 +164,9 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
             t->id = ++p->next_id;
             t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE;
             t->score = 0;
+            scene_fusion_reset(&t->fusion);
+            t->look = SCENE_LOOK_NONE;
+            t->first_label[0] = 0;
         }
         if (!t)
             continue;
@@ -184,7 +193,7 @@ static void recognise_new(scene_proc *p)
     for (int i = 0; i < p->ntracks && !p->stop; i++) {
         scene_track *t = &p->tracks[i];
         t->pending = 0;
-        if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE || !t->matched)
+        if (t->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE || !t->matched || t->look != SCENE_LOOK_NONE)
             continue;
         if ((t->pending = send_request(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) != 0)
             p->pending++;
@@ -193,10 +202,12 @@ static void recognise_new(scene_proc *p)
     for (int i = 0; i < p->ntracks; i++)
         p->tracks[i].pending = 0;
     p->pending = 0;
+    scene_look_after_frame(p);
 }
 
-static void publish_objects(scene_proc *p)
+void scene_publish_objects(scene_proc *p)
 {
+    scene_look_publish(p); /* first: a reader of the list finds its record already there */
     static hdpmsg_robot_object_t objs[SCENE_MAX_TRACKS];
     int n = 0;
     for (int i = 0; i < p->ntracks; i++) {
@@ -250,7 +261,7 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     memcpy(p->cam_t, c->camera_pos, sizeof p->cam_t);
     update_tracks(p, objs, n);
     recognise_new(p);
-    publish_objects(p);
+    scene_publish_objects(p);
 }
 
 static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_teach_t *m, void *user)
@@ -269,7 +280,7 @@ static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
             t->score = 0;
             p->taught++;
         }
-        publish_objects(p);
+        scene_publish_objects(p);
         return;
     }
 }
@@ -292,6 +303,7 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
     hdpmsg_robot_scene_cloud_t_subscription_t *s =
         hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD", on_cloud, p);
     hdpmsg_robot_scene_cloud_t_subscription_set_queue_capacity(s, 1); /* only the newest frame */
+    scene_look_subscribe(p);
     return 0;
 }
 

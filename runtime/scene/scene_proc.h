@@ -7,11 +7,21 @@
 #include <signal.h>
 #include <stdint.h>
 
+#include "fusion.h"
 #include "hdp/scene.h"
+#include "hdpmsg_result_t.h"
 
 #define SCENE_MAX_TRACKS 32
 #define SCENE_LABEL_MAX 32
 #define SCENE_MAX_POINTS 16384 /* hdpmsg_point_cloud_t.MAX_POINTS */
+
+/* A track's second look (scene_look.c) */
+typedef enum scene_look_state {
+    SCENE_LOOK_NONE = 0,   /* one view was enough, or not answered yet */
+    SCENE_LOOK_WANTED,     /* the first view was ambiguous: waiting for the side camera's frame */
+    SCENE_LOOK_ASKED,      /* the side view is with the recognizer */
+    SCENE_LOOK_DONE        /* named from the views it got */
+} scene_look_state;
 
 typedef struct scene_track {
     int32_t id;
@@ -22,14 +32,30 @@ typedef struct scene_track {
     int matched;              /* seen in the current frame */
     int hidden_frames;        /* frames in a row it was not seen (occluded by the arm, say) */
     int64_t pending;          /* the request id of its ask in flight, 0: none */
+    scene_fusion fusion;      /* the answers of its views */
+    scene_look_state look;
+    int64_t look_since_us;    /* wall clock: when the look was wanted */
+    char first_label[SCENE_LABEL_MAX]; /* the first view's answer alone */
+    double first_margin, margin;       /* nats: lead of the first view's answer, of the fused one */
     uint32_t n;               /* points in xyz (world frame) */
     float xyz[SCENE_MAX_POINTS][3];
 } scene_track;
+
+/* The default of look_margin_nats: see docs/robot.md "A second look". */
+#define SCENE_LOOK_MARGIN_NATS 1e9
+/* A segment of the side camera is a track's object when its box centre is
+ * within this of the track's, horizontally, and its height within
+ * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
+#define SCENE_LOOK_RADIUS_M 0.04
+#define SCENE_LOOK_HEIGHT_TOL_M 0.02
 
 typedef struct scene_proc_config {
     const char *lcm_url;      /* HDP_ROBOT_LCM_URL by default */
     const char *cloud_url;    /* the camera's multicast group */
     double result_timeout_s;  /* wait for each recognizer answer */
+    double look_margin_nats;  /* a first view whose best category leads the second by less is ambiguous:
+                                 the side camera is asked for another view; 0: never */
+    double look_timeout_s;    /* a look not answered by then: named from the first view */
 } scene_proc_config;
 
 void scene_proc_config_default(scene_proc_config *c);
@@ -37,6 +63,7 @@ void scene_proc_config_default(scene_proc_config *c);
 typedef struct scene_proc {
     scene_proc_config cfg;
     lcm_t *lcm, *lcm_rec, *lcm_cloud; /* objects and teach; recognizer requests and results; clouds */
+    int32_t looks;            /* look requests sent */
     hdp_scene_params params;
     scene_track tracks[SCENE_MAX_TRACKS];
     int ntracks;
@@ -52,6 +79,28 @@ typedef struct scene_proc {
     float *seg_xyz;           /* segmentation output, [cap][3] */
     size_t seg_cap;
 } scene_proc;
+
+/* Publishes the points xyz[n][3] (world frame; evenly thinned to the
+ * request's bound) in the frame of the camera at (R, t), as op with label;
+ * returns the request id, 0 when it could not be sent. */
+int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const double R[9], const double t[3],
+                        int8_t op, const char *label);
+/* Handles the recognizer's answers until no ask is pending or the timeout. */
+void scene_wait_pending(scene_proc *p);
+/* The views' record, then the object list. */
+void scene_publish_objects(scene_proc *p);
+
+/* scene_look.c: the answer to a track's ask (any status) goes into its views;
+ * the track is named unless another view is wanted. */
+void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *r);
+/* After each main camera frame: asks the side camera for a frame while a
+ * track wants a look; names from its first view a track that waited longer
+ * than look_timeout_s. */
+void scene_look_after_frame(scene_proc *p);
+/* Subscribes to the side camera's clouds. */
+void scene_look_subscribe(scene_proc *p);
+/* Publishes the views' record of every named track (ROBOT_FUSION). */
+void scene_look_publish(scene_proc *p);
 
 int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size_t errlen);
 int scene_proc_run(scene_proc *p);

@@ -14,6 +14,7 @@
 
 #include "hdp/robot_lcm.h"
 #include "hdp/workcell.h"
+#include "hdpmsg_robot_fusion_list_t.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
@@ -42,6 +43,8 @@ typedef struct demo {
     double state_q[6];
     int32_t cmd_seq;
     hdpmsg_robot_object_list_t *list; /* latest, owned copy */
+    hdpmsg_robot_fusion_list_t *fusion; /* latest views' record (ROBOT_FUSION), owned copy */
+    int first_right, looks, looks_changed, no_record; /* the second look's figures (asks) */
     int task_state, task_moved, task_id, task_skipped, task_rejected;
     char task_msg[128];
     unsigned rng;
@@ -92,6 +95,46 @@ static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     if (d->list)
         hdpmsg_robot_object_list_t_destroy(d->list);
     d->list = hdpmsg_robot_object_list_t_copy(l);
+}
+
+static void on_fusion(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_fusion_list_t *l, void *u)
+{
+    (void)rb;
+    (void)ch;
+    demo *d = u;
+    if (d->fusion)
+        hdpmsg_robot_fusion_list_t_destroy(d->fusion);
+    d->fusion = hdpmsg_robot_fusion_list_t_copy(l);
+}
+
+static const hdpmsg_robot_view_fusion_t *fusion_of(const demo *d, int32_t id)
+{
+    for (int i = 0; d->fusion && i < d->fusion->n; i++)
+        if (d->fusion->objects[i].id == id)
+            return &d->fusion->objects[i];
+    return NULL;
+}
+
+/* The views behind the robot's answer o for item it: what the first view alone said. */
+static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
+{
+    const int32_t id = o->id; /* o goes with the list, which handling may replace */
+    char label[NAME_MAX_];
+    snprintf(label, sizeof label, "%s", o->label);
+    double end = now_s() + 2.0; /* the record goes out just before the list */
+    while (!fusion_of(d, id) && now_s() < end)
+        lcm_handle_timeout(d->lcm, 50);
+    const hdpmsg_robot_view_fusion_t *v = fusion_of(d, id);
+    if (!v) {
+        d->no_record++;
+        return;
+    }
+    d->first_right += !strcmp(v->first_label, it->label);
+    d->looks += v->looked;
+    d->looks_changed += v->looked && strcmp(v->first_label, label) != 0;
+    if (d->verbose || v->looked)
+        printf("    (first view: %s by %.1f nats; %d view%s: %s by %.1f nats)\n", v->first_label, v->first_margin,
+               v->views, v->views > 1 ? "s" : "", v->label, v->margin);
 }
 
 static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_status_t *s, void *u)
@@ -293,6 +336,7 @@ static int ask_phase(demo *d, int *asked, int *right, int *corrected)
         int ok = !strcmp(o->label, it->label);
         printf("  robot: is this a %s? (%s)  user: %s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
                ok ? "" : it->label);
+        tell_views(d, it, o);
         if (ok)
             (*right)++;
         else if (tell(d, it, it->label, 1) == 0)
@@ -368,6 +412,7 @@ int main(int argc, char **argv)
     hdpmsg_robot_sim_state_t_subscribe(d.lcm, "ROBOT_SIM_STATE", on_state, &d);
     hdpmsg_robot_object_list_t_subscribe(d.lcm, "ROBOT_OBJECTS", on_list, &d);
     hdpmsg_robot_task_status_t_subscribe(d.lcm, "ROBOT_TASK_STATUS", on_task, &d);
+    hdpmsg_robot_fusion_list_t_subscribe(d.lcm, "ROBOT_FUSION", on_fusion, &d);
     if (wait_for(&d, has_state, NULL, 60) != 0) {
         printf("demo: no sim state or object list (is everything running?)\n");
         return 1;
@@ -417,6 +462,8 @@ int main(int argc, char **argv)
         wrong += !target && (binned || shift > 0.03);
     }
     int ok = done && d.task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE && missed == 0 && wrong == 0;
+    printf("second look: asked %d, right from the first view alone %d, second looks %d, answers changed by them %d, "
+           "no record %d\n", asked, d.first_right, d.looks, d.looks_changed, d.no_record);
     printf("taught %d views, asked %d, right %d, corrected %d, objects moved %d, objects wrongly moved %d, "
            "left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, corrected, moved, wrong, missed,
            now_s() - t0, ok ? "SUCCESS" : "FAILURE", d.task_msg);

@@ -1,0 +1,169 @@
+/* A second look (issue 14 item 5): a track whose first view is ambiguous
+ * (its best category leads the second by less than look_margin_nats) is not
+ * named yet; the side camera is asked for a frame (ROBOT_LOOK), the frame is
+ * segmented, the track's object found in it by position in the world frame
+ * (scene_fusion_associate), and that view asked too; the track is named by
+ * the summed log-likelihoods of its two views (scene_fusion_best). When the
+ * side camera does not answer, or does not see the object, the first view
+ * names it. Every named track's record goes out on ROBOT_FUSION. */
+#define _GNU_SOURCE
+#include "scene_proc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hdpmsg_robot_fusion_list_t.h"
+#include "hdpmsg_request_header_t.h"
+#include "hdpmsg_robot_look_t.h"
+#include "hdpmsg_robot_object_t.h"
+#include "hdpmsg_robot_scene_cloud_t.h"
+
+#define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
+#define NO_SECOND 1e300         /* robot_view_fusion_t: a margin with no second category */
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+/* Names t by the fused answer of its views (the first view's when they share no label). */
+static void name_track(scene_track *t)
+{
+    int best = scene_fusion_best(&t->fusion, &t->margin);
+    snprintf(t->label, sizeof t->label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
+    t->score = best >= 0 ? t->fusion.sum_nats[best] : 0;
+    if (best < 0)
+        t->margin = t->first_margin;
+    t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
+    if (t->look != SCENE_LOOK_NONE)
+        t->look = SCENE_LOOK_DONE;
+}
+
+void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *r)
+{
+    const int ok = r->status == HDPMSG_RESULT_T_STATUS_OK &&
+                   scene_fusion_add(&t->fusion, (const char(*)[SCENE_FUSION_LABEL_MAX])r->ranked_labels, r->scores,
+                                    r->n_ranked) == 0;
+    p->asked += r->status == HDPMSG_RESULT_T_STATUS_OK;
+    if (t->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_USER)
+        return; /* taught meanwhile: the user's word stands */
+    if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */
+        name_track(t);
+        fprintf(stderr, "scene: object %d: first view %s by %.2f nats, side view %s by %.2f, fused %s by %.2f\n",
+                t->id, t->first_label, t->first_margin, ok ? (const char *)r->label : "(none)",
+                ok && r->n_ranked > 1 ? r->scores[0] - r->scores[1] : 0.0, t->label, t->margin);
+        return;
+    }
+    if (!ok || t->fusion.views != 1)
+        return; /* not answered: asked again with the next frame */
+    int best = scene_fusion_best(&t->fusion, &t->first_margin);
+    snprintf(t->first_label, sizeof t->first_label, "%s", best >= 0 ? t->fusion.label[best] : "");
+    if (p->cfg.look_margin_nats > 0 && scene_fusion_ambiguous(&t->fusion, p->cfg.look_margin_nats)) {
+        t->look = SCENE_LOOK_WANTED;
+        t->look_since_us = wall_us();
+        return;
+    }
+    name_track(t);
+}
+
+void scene_look_after_frame(scene_proc *p)
+{
+    int wanted = 0;
+    const int64_t now = wall_us();
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (t->look != SCENE_LOOK_WANTED)
+            continue;
+        if (now - t->look_since_us > (int64_t)(p->cfg.look_timeout_s * 1e6))
+            name_track(t); /* no side frame came: the first view names it */
+        else
+            wanted = 1;
+    }
+    if (!wanted)
+        return;
+    hdpmsg_robot_look_t look = {now, HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE};
+    if (hdpmsg_robot_look_t_publish(p->lcm, "ROBOT_LOOK", &look) == 0)
+        p->looks++;
+}
+
+/* The side camera's frame: each track wanting a look since before its
+ * capture finds its object in it and asks the recognizer about that view. */
+static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_scene_cloud_t *c, void *user)
+{
+    (void)rb;
+    (void)ch;
+    scene_proc *p = user;
+    int due = 0;
+    for (int i = 0; i < p->ntracks; i++)
+        due += p->tracks[i].look == SCENE_LOOK_WANTED && p->tracks[i].look_since_us <= c->capture_us;
+    if (!due || c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
+        return; /* nothing to look at, or an inconsistent size */
+    if ((size_t)c->n > p->seg_cap) {
+        float *grown = realloc(p->seg_xyz, 3 * (size_t)c->n * sizeof(float));
+        if (!grown)
+            return; /* the looks time out: named from their first views */
+        p->seg_xyz = grown;
+        p->seg_cap = (size_t)c->n;
+    }
+    static float flat[MAX_SCENE_POINTS * 3];
+    for (int i = 0; i < c->n; i++)
+        memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
+    hdp_scene_params params = p->params;
+    memcpy(params.viewpoint, c->camera_pos, sizeof params.viewpoint);
+    hdp_scene_object objs[SCENE_MAX_TRACKS];
+    int n = 0;
+    if (hdp_scene_segment(&params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != HDP_RB_OK)
+        n = 0;
+    p->pending = 0;
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (t->look != SCENE_LOOK_WANTED || t->look_since_us > c->capture_us)
+            continue;
+        int k = scene_fusion_associate(&t->box, objs, n, SCENE_LOOK_RADIUS_M, SCENE_LOOK_HEIGHT_TOL_M);
+        t->look = SCENE_LOOK_ASKED;
+        if (k >= 0)
+            t->pending = scene_send_view(p, (const float(*)[3])(p->seg_xyz + 3 * objs[k].first), objs[k].n,
+                                         c->camera_rot, c->camera_pos, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL);
+        if (t->pending)
+            p->pending++;
+        else
+            name_track(t); /* not seen from the side (hidden, say): the first view names it */
+    }
+    scene_wait_pending(p);
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (t->look == SCENE_LOOK_ASKED) /* no answer in time */
+            name_track(t);
+        t->pending = 0;
+    }
+    p->pending = 0;
+    scene_publish_objects(p);
+}
+
+void scene_look_subscribe(scene_proc *p)
+{
+    hdpmsg_robot_scene_cloud_t_subscription_t *s =
+        hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD_SIDE", on_side_cloud, p);
+    hdpmsg_robot_scene_cloud_t_subscription_set_queue_capacity(s, 1);
+}
+
+void scene_look_publish(scene_proc *p)
+{
+    static hdpmsg_robot_view_fusion_t v[SCENE_MAX_TRACKS];
+    int n = 0;
+    for (int i = 0; i < p->ntracks; i++) {
+        scene_track *t = &p->tracks[i];
+        if (!t->first_label[0] || (t->look != SCENE_LOOK_NONE && t->look != SCENE_LOOK_DONE))
+            continue; /* not named by the recognizer yet */
+        v[n++] = (hdpmsg_robot_view_fusion_t){t->id, (int8_t)t->fusion.views, (int8_t)(t->look == SCENE_LOOK_DONE),
+                                              t->first_label, fmin(t->first_margin, NO_SECOND), t->label,
+                                              fmin(t->margin, NO_SECOND)};
+    }
+    hdpmsg_robot_fusion_list_t list = {p->frame, n, v};
+    hdpmsg_robot_fusion_list_t_publish(p->lcm, "ROBOT_FUSION", &list);
+}
