@@ -5,7 +5,9 @@
  * (scene_fusion_associate), and that view asked too; the track is named by
  * the summed log-likelihoods of its two views (scene_fusion_best). When the
  * side camera does not answer, or does not see the object, the first view
- * names it. Every named track's record goes out on ROBOT_FUSION. */
+ * names it. A view the user teaches or corrects is taught from the side
+ * camera too (teach_side_view), in the same way. Every named track's record
+ * goes out on ROBOT_FUSION. */
 #define _GNU_SOURCE
 #include "scene_proc.h"
 
@@ -71,24 +73,60 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
     name_track(t);
 }
 
+static void request_look(scene_proc *p, int64_t now_us)
+{
+    hdpmsg_robot_look_t look = {now_us, HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE};
+    if (hdpmsg_robot_look_t_publish(p->lcm, "ROBOT_LOOK", &look) == 0)
+        p->looks++;
+}
+
+void scene_look_teach(scene_proc *p, scene_track *t, int8_t op)
+{
+    if (!p->cfg.teach_side_view)
+        return;
+    t->side_teach_op = op;
+    t->side_teach_since_us = wall_us();
+    request_look(p, t->side_teach_since_us);
+}
+
+static int timed_out(const scene_proc *p, int64_t since_us, int64_t now_us)
+{
+    return now_us - since_us > (int64_t)(p->cfg.look_timeout_s * 1e6);
+}
+
 void scene_look_after_frame(scene_proc *p)
 {
     int wanted = 0;
     const int64_t now = wall_us();
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
+        if (t->side_teach_op && timed_out(p, t->side_teach_since_us, now))
+            t->side_teach_op = 0; /* the main camera's view stays taught */
+        wanted |= t->side_teach_op != 0;
         if (t->look != SCENE_LOOK_WANTED)
             continue;
-        if (now - t->look_since_us > (int64_t)(p->cfg.look_timeout_s * 1e6))
+        if (timed_out(p, t->look_since_us, now))
             name_track(t); /* no side frame came: the first view names it */
         else
             wanted = 1;
     }
-    if (!wanted)
+    if (wanted)
+        request_look(p, now);
+}
+
+/* Teaches track t's object as the side camera's frame c sees it (objs[n]
+ * segmented from it), when the user taught or corrected it before c's capture. */
+static void side_teach(scene_proc *p, scene_track *t, const hdpmsg_robot_scene_cloud_t *c,
+                       const hdp_scene_object *objs, int n)
+{
+    if (!t->side_teach_op || t->side_teach_since_us > c->capture_us || !t->matched)
         return;
-    hdpmsg_robot_look_t look = {now, HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE};
-    if (hdpmsg_robot_look_t_publish(p->lcm, "ROBOT_LOOK", &look) == 0)
-        p->looks++;
+    int k = scene_fusion_associate(&t->box, objs, n, SCENE_LOOK_RADIUS_M, SCENE_LOOK_HEIGHT_TOL_M);
+    if (k >= 0)
+        t->side_teach_pending = scene_send_view(p, (const float(*)[3])(p->seg_xyz + 3 * objs[k].first), objs[k].n,
+                                                c->camera_rot, c->camera_pos, t->side_teach_op, t->label);
+    p->pending += t->side_teach_pending != 0;
+    t->side_teach_op = 0;
 }
 
 /* The side camera's frame: each track wanting a look since before its
@@ -100,7 +138,8 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
     scene_proc *p = user;
     int due = 0;
     for (int i = 0; i < p->ntracks; i++)
-        due += p->tracks[i].look == SCENE_LOOK_WANTED && p->tracks[i].look_since_us <= c->capture_us;
+        due += (p->tracks[i].look == SCENE_LOOK_WANTED && p->tracks[i].look_since_us <= c->capture_us) ||
+               (p->tracks[i].side_teach_op && p->tracks[i].side_teach_since_us <= c->capture_us);
     if (!due || c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
         return; /* nothing to look at, or an inconsistent size */
     if ((size_t)c->n > p->seg_cap) {
@@ -120,6 +159,8 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
     if (hdp_scene_segment(&params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != HDP_RB_OK)
         n = 0;
     p->pending = 0;
+    for (int i = 0; i < p->ntracks; i++)
+        side_teach(p, &p->tracks[i], c, objs, n);
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
         if (t->look != SCENE_LOOK_WANTED || t->look_since_us > c->capture_us)
@@ -140,6 +181,7 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
         if (t->look == SCENE_LOOK_ASKED) /* no answer in time */
             name_track(t);
         t->pending = 0;
+        t->side_teach_pending = 0;
     }
     p->pending = 0;
     scene_publish_objects(p);

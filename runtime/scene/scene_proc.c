@@ -45,6 +45,7 @@ void scene_proc_config_default(scene_proc_config *c)
     c->result_timeout_s = 3.0; /* an unanswered ask is asked again with the next frame */
     c->look_margin_nats = SCENE_LOOK_MARGIN_NATS;
     c->look_timeout_s = 4.0;   /* 8 frames of the main camera at 2 Hz */
+    c->teach_side_view = 1;
 }
 
 static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_result_t *r, void *user)
@@ -62,6 +63,12 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
         p->pending--;
         scene_look_on_answer(p, t, r);
     }
+    for (int i = 0; i < p->ntracks; i++) /* a side view taught (scene_look.c) */
+        if (p->tracks[i].side_teach_pending == r->request_id) {
+            p->tracks[i].side_teach_pending = 0;
+            p->pending--;
+            p->side_taught += r->status == HDPMSG_RESULT_T_STATUS_OK;
+        }
     if (r->request_id != p->request_id)
         return;
     p->have_result = 1;
@@ -167,6 +174,7 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
             scene_fusion_reset(&t->fusion);
             t->look = SCENE_LOOK_NONE;
             t->first_label[0] = 0;
+            t->side_teach_op = 0;
         }
         if (!t)
             continue;
@@ -279,6 +287,7 @@ static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
             t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_USER;
             t->score = 0;
             p->taught++;
+            scene_look_teach(p, t, op);
         }
         scene_publish_objects(p);
         return;

@@ -37,6 +37,8 @@ typedef struct scene_track {
     int64_t look_since_us;    /* wall clock: when the look was wanted */
     char first_label[SCENE_LABEL_MAX]; /* the first view's answer alone */
     double first_margin, margin;       /* nats: lead of the first view's answer, of the fused one */
+    int8_t side_teach_op;     /* the user taught or corrected it: the side camera's view is taught too (OP_*), 0: none */
+    int64_t side_teach_since_us, side_teach_pending; /* wall clock of the user's teach; request id in flight */
     uint32_t n;               /* points in xyz (world frame) */
     float xyz[SCENE_MAX_POINTS][3];
 } scene_track;
@@ -56,6 +58,8 @@ typedef struct scene_proc_config {
     double look_margin_nats;  /* a first view whose best category leads the second by less is ambiguous:
                                  the side camera is asked for another view; 0: never */
     double look_timeout_s;    /* a look not answered by then: named from the first view */
+    int teach_side_view;      /* 1: a view the user teaches or corrects is taught from the side camera too,
+                                 so that the model knows the objects as the second look sees them */
 } scene_proc_config;
 
 void scene_proc_config_default(scene_proc_config *c);
@@ -63,7 +67,7 @@ void scene_proc_config_default(scene_proc_config *c);
 typedef struct scene_proc {
     scene_proc_config cfg;
     lcm_t *lcm, *lcm_rec, *lcm_cloud; /* objects and teach; recognizer requests and results; clouds */
-    int32_t looks;            /* look requests sent */
+    int32_t looks, side_taught; /* look requests sent; side views taught */
     hdp_scene_params params;
     scene_track tracks[SCENE_MAX_TRACKS];
     int ntracks;
@@ -97,6 +101,8 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
  * track wants a look; names from its first view a track that waited longer
  * than look_timeout_s. */
 void scene_look_after_frame(scene_proc *p);
+/* The user taught or corrected track t (op): its side view is to be taught too. */
+void scene_look_teach(scene_proc *p, scene_track *t, int8_t op);
 /* Subscribes to the side camera's clouds. */
 void scene_look_subscribe(scene_proc *p);
 /* Publishes the views' record of every named track (ROBOT_FUSION). */
