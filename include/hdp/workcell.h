@@ -37,9 +37,10 @@
 
 /* The second fixed camera, for a second look at an ambiguous object: on the
  * -y side of the table, turned 60 degrees from the main camera about the
- * middle of the objects' grid, so that it sees them from another side. */
-#define HDP_WC_CAM2_X       0.95
-#define HDP_WC_CAM2_Y      -0.69
+ * middle of the objects' grid and about as far from it, so that it sees them
+ * from another side. */
+#define HDP_WC_CAM2_X       0.85
+#define HDP_WC_CAM2_Y      -0.52
 #define HDP_WC_CAM2_Z       0.55
 #define HDP_WC_CAM2_LOOK_X  0.55
 #define HDP_WC_CAM2_LOOK_Y  0.0
