@@ -26,6 +26,10 @@
 #define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
 #define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
 #define PUT_BACK_SEARCH_M 0.15 /* an unknown object this near one that moved, of its label, is it */
+/* An object seen but not named yet (the scene process may be taking a second
+ * look at it, up to its look_timeout_s of 4 s) may be of the task's label:
+ * before a task is done, its name is waited for this long. */
+#define NAMING_WAIT_MS 8000
 
 static int64_t mono_ns(void)
 {
@@ -157,6 +161,22 @@ static int fresh_objects(ctl_proc *p)
     while (!p->stop && mono_ns() < end && p->seen_capture_us <= since)
         lcm_handle_timeout(p->lcm, 50);
     return p->seen_capture_us > since ? 0 : -1;
+}
+
+static int unnamed_seen(const ctl_proc *p)
+{
+    for (int i = 0; i < p->nseen; i++)
+        if (p->seen[i].source == HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
+            return 1;
+    return 0;
+}
+
+/* Fresh object lists until every object seen is named, or NAMING_WAIT_MS. */
+static void wait_named(ctl_proc *p)
+{
+    int64_t end = mono_ns() + NAMING_WAIT_MS * 1000000LL;
+    while (!p->stop && unnamed_seen(p) && mono_ns() < end && fresh_objects(p) == 0)
+        ;
 }
 
 static int grasped(ctl_proc *p)
@@ -419,6 +439,10 @@ static void clear_label(ctl_proc *p, const char *label)
         }
         looked = 0;
         int t = next_target(p, label, skip, nskip);
+        if (t < 0 && unnamed_seen(p)) {
+            wait_named(p);
+            t = next_target(p, label, skip, nskip);
+        }
         if (t < 0) {
             snprintf(msg, sizeof msg, "done; grasps re-planned %d, slips %d, other objects moved %d%s%s", replans,
                      slips, wrong, nskip ? "; last skipped: " : "", nskip ? p->why : "");

@@ -43,8 +43,10 @@ typedef struct scene_track {
     float xyz[SCENE_MAX_POINTS][3];
 } scene_track;
 
-/* The default of look_margin_nats: see docs/robot.md "A second look". */
-#define SCENE_LOOK_MARGIN_NATS 1e9
+/* The default of look_margin_nats: 1 nat, a likelihood ratio of e between
+ * the best two categories (with even priors, the best at most 73 % likely of
+ * the two). See docs/robot.md "A second look". */
+#define SCENE_LOOK_MARGIN_NATS 1.0
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
