@@ -295,7 +295,8 @@ static pid_t start_scene(const char *bin)
     if (pid == 0) {
         if (!freopen("/dev/null", "w", stdout))
             _exit(127);
-        execl(bin, bin, (char *)NULL);
+        /* one frame, one view: no side camera here to answer a second look */
+        execl(bin, bin, "--look-margin", "0", "--teach-side", "0", (char *)NULL);
         _exit(127);
     }
     return pid;
