@@ -20,14 +20,18 @@ LCMTYPES_HARDEN := -e '1i \#include "lcm_checked.h"' \
     -e 's/^    thislen = __\(hdpmsg_[a-z0-9_]*\)_decode_array(buf, offset + pos, maxlen - pos, p, 1);$$/&\n    if (thislen < 0) __\1_decode_array_cleanup(p, 1);/'
 
 $(LCMTYPES_STAMP): $(LCMTYPES_DEFS) runtime/lcmtypes/lcm_checked.h
-	@rm -rf $(LCMTYPES_DIR) && mkdir -p $(LCMTYPES_DIR)/c $(LCMTYPES_DIR)/python
+	@rm -rf $(LCMTYPES_DIR)/python $(LCMTYPES_DIR)/c/*.[ch] && mkdir -p $(LCMTYPES_DIR)/c $(LCMTYPES_DIR)/python
 	lcm-gen -c --c-cpath $(LCMTYPES_DIR)/c --c-hpath $(LCMTYPES_DIR)/c $(LCMTYPES_DEFS)
 	cp runtime/lcmtypes/lcm_checked.h $(LCMTYPES_DIR)/c/
 	sed -i $(LCMTYPES_HARDEN) $(LCMTYPES_DIR)/c/*.c
 	lcm-gen -p --ppath $(LCMTYPES_DIR)/python $(LCMTYPES_DEFS)
 	@touch $@
 
-$(LCMTYPES_C): $(LCMTYPES_STAMP)
+# The empty recipe makes make look at the sources again after the stamp's
+# recipe wrote them, so every object is rebuilt from its new source (the
+# objects are kept: deleting them under a parallel build raced with the
+# archive's link).
+$(LCMTYPES_C): $(LCMTYPES_STAMP) ;
 
 # Generated code: compiled without the project's warning set.
 $(LCMTYPES_DIR)/c/%.o: $(LCMTYPES_DIR)/c/%.c
