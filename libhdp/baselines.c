@@ -386,6 +386,11 @@ static double category_bow_score(const hdp_model *m, const hdpi_category *c, con
     return score;
 }
 
+double hdpi_chi2_to(const hdp_model *m, const hdp_bow *stored)
+{
+    return chi2_bow(m, stored);
+}
+
 double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c)
 {
     double best = INFINITY;

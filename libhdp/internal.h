@@ -124,6 +124,8 @@ void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view);
  * chi-squared distance to category c's nearest stored view. */
 void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view);
 double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c);
+/* The chi-squared distance of the prepared histogram to one stored view. */
+double hdpi_chi2_to(const hdp_model *m, const hdp_bow *stored);
 /* Rebuild derived counts after a decode. */
 void hdpi_baseline_rebuild(hdp_model *m);
 /* The ring slot the next stored view goes to, evicting the oldest. */
@@ -177,6 +179,11 @@ double hdpi_rho(const hdp_model *m, const hdpi_category *c);
 hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
 /* A fresh stamp for the scratch seen[] array (duplicate checks). */
 uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
+
+/* Ask: the per-view work shared by all categories (after hdpi_check_view),
+ * then the view's score against one category. */
+void hdpi_ask_prepare(hdp_model *m, const hdp_bow *view);
+hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
 
 /* ---- snapshot (snapshot.c) ---- */
 uint32_t hdpi_crc32(const void *data, size_t bytes);

@@ -347,7 +347,7 @@ hdp_status hdp_correct(hdp_model *m, const char *true_label, const hdp_bow *view
     return learn(m, true_label, view, true);
 }
 
-static hdp_real score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
         return hdpi_baseline_score(m, c, view);
@@ -370,6 +370,14 @@ static void prepare_nearest(hdp_model *m, const hdp_bow *view)
     hdpi_hist_prepare(m, view);
 }
 
+void hdpi_ask_prepare(hdp_model *m, const hdp_bow *view)
+{
+    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
+        hdpi_baseline_prepare(m, view);
+    else if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
+        prepare_nearest(m, view);
+}
+
 hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
 {
     if (!m || !ans || !ans->ranked || !ans->scores)
@@ -384,12 +392,9 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
         return HDP_ERR_BUFFER_SMALL;
     hdp_real *scores = m->s.scores;
     uint32_t *order = m->s.order;
-    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
-        hdpi_baseline_prepare(m, view);
-    else if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
-        prepare_nearest(m, view);
+    hdpi_ask_prepare(m, view);
     for (uint32_t i = 0; i < C; i++) {
-        scores[i] = score(m, &m->cat[i], view);
+        scores[i] = hdpi_ask_score(m, &m->cat[i], view);
         if (!isfinite(scores[i]))
             return HDP_ERR_NUMERIC;
         uint32_t j = i; /* stable insertion, best first */

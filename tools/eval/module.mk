@@ -5,10 +5,12 @@
 EVAL_LIB_OBJS := $(addprefix $(BUILD)/tools/eval/,evaldata.o folds.o outpaths.o peer.o)
 EVAL_OFFLINE  := $(BUILD)/hdp-eval-offline
 EVAL_OPEN     := $(BUILD)/hdp-eval-open-ended
+EVAL_OPENSET  := $(BUILD)/hdp-eval-open-set
 EVAL_CFLAGS   := $(REC_CFLAGS) -Itools/eval $(TEACHER_CFLAGS)
 EVAL_LIBS     := $(LIBTEACHER) $(REC_LIBS) -lpthread -lm
 
-EVAL_OBJS := $(EVAL_LIB_OBJS) $(BUILD)/tools/eval/offline.o $(BUILD)/tools/eval/open_ended.o
+EVAL_OBJS := $(EVAL_LIB_OBJS) $(BUILD)/tools/eval/offline.o $(BUILD)/tools/eval/open_ended.o \
+    $(BUILD)/tools/eval/open_set.o
 $(EVAL_OBJS): CFLAGS_ALL += $(EVAL_CFLAGS)
 $(EVAL_OBJS): | $(LCMTYPES_STAMP)
 
@@ -18,7 +20,11 @@ $(EVAL_OFFLINE): $(BUILD)/tools/eval/offline.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(
 $(EVAL_OPEN): $(BUILD)/tools/eval/open_ended.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
-ALL_TARGETS += $(EVAL_OFFLINE) $(EVAL_OPEN)
+# hdp-eval-open-set: unknown-detection with classes held out (docs/evaluation.md).
+$(EVAL_OPENSET): $(BUILD)/tools/eval/open_set.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
+
+ALL_TARGETS += $(EVAL_OFFLINE) $(EVAL_OPEN) $(EVAL_OPENSET)
 
 # docs/results.md from the default dataset (renders it first when data/views is missing).
 .PHONY: results

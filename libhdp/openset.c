@@ -1,0 +1,114 @@
+/* Open-set support (include/hdp/openset.h): one category's score of a view,
+ * leave-one-out scores of a category's own stored views, and the unknown
+ * score built on them. Scratch memory only; nothing learned changes. */
+#include <math.h>
+
+#include "hdp/openset.h"
+#include "internal.h"
+
+static hdp_status check_index(const hdp_model *m, uint32_t index)
+{
+    if (!m)
+        return HDP_ERR_NULL;
+    return index < m->n_categories ? HDP_OK : HDP_ERR_CATEGORY_INDEX;
+}
+
+hdp_status hdp_score_category(hdp_model *m, const hdp_bow *view, uint32_t index, hdp_real *score)
+{
+    hdp_status st = score ? check_index(m, index) : HDP_ERR_NULL;
+    if (st == HDP_OK)
+        st = hdpi_check_view(m, view);
+    if (st != HDP_OK)
+        return st;
+    hdpi_ask_prepare(m, view);
+    const hdp_real s = hdpi_ask_score(m, &m->cat[index], view);
+    if (!isfinite(s))
+        return HDP_ERR_NUMERIC;
+    *score = s;
+    return HDP_OK;
+}
+
+hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t index, hdp_real *chi2)
+{
+    hdp_status st = chi2 ? check_index(m, index) : HDP_ERR_NULL;
+    if (st == HDP_OK)
+        st = hdpi_check_view(m, view);
+    if (st != HDP_OK)
+        return st;
+    hdpi_hist_prepare(m, view);
+    *chi2 = (hdp_real)hdpi_nearest_chi2(m, &m->cat[index]);
+    return HDP_OK;
+}
+
+/* The ring slot of stored view j, j = 0 the oldest (hdp_category_view's order). */
+static uint32_t ring_slot(const hdp_model *m, const hdpi_category *c, uint32_t j)
+{
+    const uint32_t S = m->cfg.max_stored_views;
+    return ((c->ring_count < S ? 0 : c->ring_next) + j) % S;
+}
+
+/* The nearest-view distance of the prepared histogram to c's stored views
+ * but slot `skip`; 2 (the largest chi-squared distance) when none is left. */
+static double nearest_but(const hdp_model *m, const hdpi_category *c, uint32_t skip)
+{
+    double best = 2.0;
+    for (uint32_t slot = 0; slot < c->ring_count; slot++) {
+        if (slot == skip)
+            continue;
+        const hdp_bow stored = hdpi_ring_view(m, c, slot);
+        const double d = hdpi_chi2_to(m, &stored);
+        best = d < best ? d : best;
+    }
+    return best;
+}
+
+hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_real *score)
+{
+    hdp_status st = score ? check_index(m, index) : HDP_ERR_NULL;
+    if (st != HDP_OK)
+        return st;
+    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
+        return HDP_ERR_CFG_METHOD;
+    const hdpi_category *c = &m->cat[index];
+    if (j >= c->ring_count)
+        return HDP_ERR_VIEW_INDEX;
+    const uint32_t slot = ring_slot(m, c, j);
+    const hdp_bow view = hdpi_ring_view(m, c, slot);
+    st = hdpi_check_view(m, &view); /* stamps the scratch histogram's words */
+    if (st != HDP_OK)
+        return st;
+    hdpi_ask_prepare(m, &view);
+    const double s = m->cfg.score == HDP_SCORE_LDA_NEAREST
+                         ? hdpi_lda_score(m, c, &view, NULL) / m->s.view_tokens -
+                               m->cfg.nearest_weight * nearest_but(m, c, slot)
+                         : (double)hdpi_ask_score(m, c, &view);
+    if (!isfinite(s))
+        return HDP_ERR_NUMERIC;
+    *score = (hdp_real)s;
+    return HDP_OK;
+}
+
+hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown)
+{
+    hdp_status st = unknown ? check_index(m, index) : HDP_ERR_NULL;
+    if (st != HDP_OK)
+        return st;
+    if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
+        return HDP_ERR_CFG_METHOD;
+    if (!isfinite(score))
+        return HDP_ERR_NUMERIC;
+    const uint32_t n = m->cat[index].ring_count;
+    double sum = 0.0, sq = 0.0;
+    for (uint32_t j = 0; j < n; j++) {
+        hdp_real s;
+        st = hdp_score_stored_view(m, index, j, &s);
+        if (st != HDP_OK)
+            return st;
+        sum += s;
+        sq += (double)s * s;
+    }
+    const double mean = sum / n, var = n > 1 ? (sq - sum * sum / n) / (n - 1) : 0.0;
+    const double sd = fmax(sqrt(fmax(var, 0.0)), HDP_UNKNOWN_SD_FLOOR);
+    *unknown = (hdp_real)((mean - score) / sd);
+    return HDP_OK;
+}

@@ -1,0 +1,425 @@
+/* hdp-eval-open-set: how well "unknown" is told from a known category, with
+ * classes held out (never taught). Per run (seed s): N classes drawn from a
+ * pool are held out; the views of the other classes are dealt to folds (by
+ * instance unless --split view); for each fold a Local-HDP model is taught
+ * every known-class view outside the fold and asked the fold's views, those
+ * of the known classes and those of the held-out ones. Every candidate
+ * unknown score of each answer is kept; the tool prints the AUROC of each,
+ * and for the shipped one (hdp_unknown_score) the true-unknown and
+ * false-unknown rates at the given threshold, or at the threshold that
+ * maximises their difference on these runs when none is given.
+ * docs/evaluation.md, "Open-set answers". */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "evaldata.h"
+#include "folds.h"
+#include "hdp/openset.h"
+#include "outpaths.h"
+
+/* The candidate unknown scores, higher = more unknown. */
+enum { U_SELF_Z, U_SELF_RANK, U_NEAREST, U_SCORE, U_MARGIN, U_COUNT };
+static const char *const u_names[U_COUNT] = {"self_z", "self_rank", "nearest_chi2", "neg_score", "neg_margin"};
+static const char *const u_about[U_COUNT] = {
+    "std devs below the best category's own stored views (hdp_unknown_score, shipped)",
+    "share of the best category's own stored views scoring above the view (conformal)",
+    "chi-squared distance to the nearest stored view of any category",
+    "minus the best category's score",
+    "minus (best score - second score)"};
+
+typedef struct answer {
+    double u[U_COUNT];
+    uint8_t unknown; /* the view's class was held out */
+    uint8_t right;   /* known class and the best label is it */
+} answer;
+
+typedef struct os_opts {
+    ev_options ev;
+    uint32_t held_out, runs, folds, folds_run;
+    int pool;            /* 0 every class, 1 the first half, 2 the second (classes shuffled by seed 0) */
+    ev_split split;
+    double threshold;    /* NAN: choose */
+    const char *json;
+} os_opts;
+
+typedef struct os_job {
+    const os_opts *o;
+    const ev_data *d;
+    hdp_config cfg;
+    uint64_t seed;
+    const uint8_t *held;        /* [classes] 1 = held out */
+    uint32_t *fold, *order;     /* [views] */
+    answer *ans;                /* [views]: one answer per view */
+    uint8_t *asked;             /* [views] */
+    int failed;
+    char why[256];
+} os_job;
+
+/* ---- one fold ------------------------------------------------------------ */
+
+static double rank_above(const hdp_real *self, uint32_t n, double score)
+{
+    uint32_t above = 0;
+    for (uint32_t j = 0; j < n; j++)
+        above += self[j] > score;
+    return (double)above / (n + 1);
+}
+
+/* The candidates of one answer a (best first) of view v. */
+static hdp_status candidates(hdp_model *m, const hdp_bow *v, const hdp_answer *a, hdp_real *self, answer *out)
+{
+    hdp_category_info info;
+    hdp_status st = hdp_category(m, a->best, &info);
+    double nearest = 2.0;
+    for (uint32_t j = 0; st == HDP_OK && j < info.views_stored; j++)
+        st = hdp_score_stored_view(m, a->best, j, &self[j]);
+    if (st == HDP_OK)
+        out->u[U_SELF_RANK] = rank_above(self, info.views_stored, a->scores[0]);
+    hdp_real u = 0;
+    if (st == HDP_OK)
+        st = hdp_unknown_score(m, a->best, a->scores[0], &u);
+    out->u[U_SELF_Z] = u;
+    for (uint32_t c = 0; st == HDP_OK && c < a->n; c++) {
+        hdp_real chi2;
+        st = hdp_nearest_distance(m, v, c, &chi2);
+        nearest = chi2 < nearest ? chi2 : nearest;
+    }
+    out->u[U_NEAREST] = nearest;
+    out->u[U_SCORE] = -a->scores[0];
+    out->u[U_MARGIN] = a->n > 1 ? -(a->scores[0] - a->scores[1]) : 0;
+    return st;
+}
+
+static const char *label_of(const ev_data *d, uint32_t v)
+{
+    return d->set.data.categories[d->view_class[v]].label;
+}
+
+static hdp_status run_fold(os_job *j, uint32_t f, hdp_model *m, uint32_t *ranked, hdp_real *scores, hdp_real *self)
+{
+    const ev_data *d = j->d;
+    hdp_status st = HDP_OK;
+    for (uint32_t i = 0; st == HDP_OK && i < d->n_views; i++) {
+        uint32_t v = j->order[i];
+        if (j->fold[v] != f && !j->held[d->view_class[v]])
+            st = hdp_teach(m, label_of(d, v), &d->set.views[v]);
+    }
+    for (uint32_t v = 0; st == HDP_OK && v < d->n_views; v++) {
+        if (j->fold[v] != f)
+            continue;
+        hdp_answer a = {ranked, scores, j->cfg.max_categories, 0, 0};
+        hdp_category_info info;
+        st = hdp_ask(m, &d->set.views[v], &a);
+        if (st == HDP_OK)
+            st = hdp_category(m, a.best, &info);
+        if (st == HDP_OK)
+            st = candidates(m, &d->set.views[v], &a, self, &j->ans[v]);
+        j->ans[v].unknown = j->held[d->view_class[v]];
+        j->ans[v].right = !j->ans[v].unknown && st == HDP_OK && strcmp(info.label, label_of(d, v)) == 0;
+        j->asked[v] = st == HDP_OK;
+    }
+    return st;
+}
+
+static void fold_task(void *user, uint32_t f)
+{
+    os_job *j = user;
+    ev_model em;
+    uint32_t *ranked = calloc(j->cfg.max_categories, sizeof *ranked);
+    hdp_real *scores = calloc(j->cfg.max_categories, sizeof *scores);
+    hdp_real *self = calloc(j->cfg.max_stored_views, sizeof *self);
+    hdp_status st = ranked && scores && self ? ev_model_init(&em, &j->cfg) : HDP_ERR_ARENA_SMALL;
+    if (st == HDP_OK) {
+        st = run_fold(j, f, em.m, ranked, scores, self);
+        ev_model_free(&em);
+    }
+    if (st != HDP_OK) {
+        j->failed = 1;
+        snprintf(j->why, sizeof j->why, "fold %u: %s", f, hdp_status_str(st));
+    }
+    free(ranked);
+    free(scores);
+    free(self);
+}
+
+/* ---- runs ---------------------------------------------------------------- */
+
+/* held[c] = 1 for n classes drawn with seed from the pool. */
+static void draw_held_out(const os_opts *o, uint32_t C, uint64_t seed, uint8_t *held)
+{
+    uint32_t *all = calloc(C, sizeof *all), *pick = calloc(C, sizeof *pick);
+    uint64_t rng0 = 0, rng = seed;
+    tp_shuffle(all, C, &rng0); /* the fixed split of the classes into two pools */
+    uint32_t lo = o->pool == 2 ? C / 2 : 0, hi = o->pool == 1 ? C / 2 : C, n = hi - lo;
+    tp_shuffle(pick, n, &rng);
+    memset(held, 0, C);
+    for (uint32_t k = 0; k < o->held_out && k < n; k++)
+        held[all[lo + pick[k]]] = 1;
+    free(all);
+    free(pick);
+}
+
+/* Runs one seed into ans[] / asked[]; 0 or -1 (why printed). */
+static int one_run(const os_opts *o, const ev_data *d, uint64_t seed, uint8_t *held, answer *ans, uint8_t *asked)
+{
+    os_job j = {.o = o, .d = d, .seed = seed, .held = held, .ans = ans, .asked = asked};
+    ev_options ev = o->ev;
+    ev.seed = seed;
+    ev_config(&ev, d, HDP_METHOD_LOCAL_HDP, &j.cfg);
+    draw_held_out(o, d->set.data.n_categories, seed, held);
+    j.fold = malloc(d->n_views * sizeof *j.fold);
+    j.order = malloc(d->n_views * sizeof *j.order);
+    int rc = j.fold && j.order ? ev_folds(d, o->split, o->folds, seed, j.fold, j.order) : -1;
+    if (rc == 0) {
+        ev_parallel(o->folds_run, o->ev.jobs, fold_task, &j);
+        if (j.failed)
+            fprintf(stderr, "hdp-eval-open-set: seed %llu: %s\n", (unsigned long long)seed, j.why);
+        rc = j.failed ? -1 : 0;
+    }
+    free(j.fold);
+    free(j.order);
+    return rc;
+}
+
+/* ---- figures -------------------------------------------------------------- */
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Mann-Whitney AUROC of score k, unknown the positive class (ties count half). */
+static double auroc(const answer *a, uint32_t n, int k)
+{
+    double *neg = malloc((n + 1) * sizeof *neg), sum = 0;
+    uint32_t nn = 0, np = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (!a[i].unknown)
+            neg[nn++] = a[i].u[k];
+    qsort(neg, nn, sizeof *neg, cmp_double);
+    for (uint32_t i = 0; i < n; i++) {
+        if (!a[i].unknown)
+            continue;
+        np++;
+        uint32_t lo = 0, hi = nn; /* negatives < x, then <= x */
+        while (lo < hi) {
+            uint32_t mid = (lo + hi) / 2;
+            if (neg[mid] < a[i].u[k]) lo = mid + 1; else hi = mid;
+        }
+        uint32_t below = lo;
+        for (hi = nn; lo < hi;) {
+            uint32_t mid = (lo + hi) / 2;
+            if (neg[mid] <= a[i].u[k]) lo = mid + 1; else hi = mid;
+        }
+        sum += below + 0.5 * (lo - below);
+    }
+    free(neg);
+    return np && nn ? sum / ((double)np * nn) : NAN;
+}
+
+typedef struct rates {
+    double tur, fur;          /* unknown views flagged; known views flagged */
+    double wrong, wrong_left; /* known views named wrong; of which not flagged (share of known) */
+    double right_left;        /* known views named right and not flagged (share of known) */
+} rates;
+
+static rates rates_at(const answer *a, uint32_t n, double t)
+{
+    uint32_t np = 0, nn = 0, tp = 0, fp = 0, wrong = 0, wrong_left = 0, right_left = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        int flag = a[i].u[U_SELF_Z] > t;
+        if (a[i].unknown) {
+            np++;
+            tp += flag;
+        } else {
+            nn++;
+            fp += flag;
+            wrong += !a[i].right;
+            wrong_left += !a[i].right && !flag;
+            right_left += a[i].right && !flag;
+        }
+    }
+    return (rates){np ? (double)tp / np : NAN, nn ? (double)fp / nn : NAN, nn ? (double)wrong / nn : NAN,
+                   nn ? (double)wrong_left / nn : NAN, nn ? (double)right_left / nn : NAN};
+}
+
+/* The threshold of the shipped score maximising TUR - FUR (Youden's J),
+ * midway between neighbouring values. */
+static double choose_threshold(const answer *a, uint32_t n)
+{
+    double *v = malloc((n + 1) * sizeof *v), best_t = 0, best_j = -2;
+    for (uint32_t i = 0; i < n; i++)
+        v[i] = a[i].u[U_SELF_Z];
+    qsort(v, n, sizeof *v, cmp_double);
+    for (uint32_t i = 0; i + 1 < n; i++) {
+        if (v[i] == v[i + 1])
+            continue;
+        double t = 0.5 * (v[i] + v[i + 1]);
+        rates r = rates_at(a, n, t);
+        if (r.tur - r.fur > best_j)
+            best_j = r.tur - r.fur, best_t = t;
+    }
+    free(v);
+    return best_t;
+}
+
+/* ---- the command ---------------------------------------------------------- */
+
+static void usage(void)
+{
+    fprintf(stderr,
+            "usage: hdp-eval-open-set --input PATH [options]\n%s"
+            "  --held-out-classes N (5)  classes never taught, drawn per run from the pool\n"
+            "  --pool all|first|second   (all) the classes' halves (a fixed shuffle): draw from one\n"
+            "                   half to choose the threshold, the other to report\n"
+            "  --runs R (3)     seeds S..S+R-1 (--seed S)\n"
+            "  --folds F (10) --folds-run F (all)  --split instance|view (instance)\n"
+            "  --threshold T    report at T (default: choose the best on these runs)\n"
+            "  --json PATH      write the figures (bench/out/open_set.json)\n",
+            ev_options_usage);
+}
+
+static int parse_one(os_opts *o, const char *a, const char *v)
+{
+    char *end;
+    if (!strcmp(a, "--held-out-classes")) o->held_out = (uint32_t)strtoul(v, &end, 10);
+    else if (!strcmp(a, "--runs")) o->runs = (uint32_t)strtoul(v, &end, 10);
+    else if (!strcmp(a, "--folds")) o->folds = (uint32_t)strtoul(v, &end, 10);
+    else if (!strcmp(a, "--folds-run")) o->folds_run = (uint32_t)strtoul(v, &end, 10);
+    else if (!strcmp(a, "--threshold")) o->threshold = strtod(v, &end);
+    else if (!strcmp(a, "--json")) return o->json = v, 0;
+    else if (!strcmp(a, "--pool"))
+        return (o->pool = !strcmp(v, "all") ? 0 : !strcmp(v, "first") ? 1 : !strcmp(v, "second") ? 2 : -1) < 0;
+    else if (!strcmp(a, "--split"))
+        return o->split = !strcmp(v, "view") ? EV_BY_VIEW : EV_BY_INSTANCE, strcmp(v, "view") && strcmp(v, "instance");
+    else
+        return -1;
+    return *end != '\0' || end == v;
+}
+
+static int parse(int argc, char **argv, os_opts *o)
+{
+    char err[256];
+    *o = (os_opts){.held_out = 5, .runs = 3, .folds = 10, .split = EV_BY_INSTANCE, .threshold = NAN};
+    ev_options_default(&o->ev);
+    for (int i = 1; i < argc; i++) {
+        int rc = ev_parse_option(&o->ev, argc, argv, &i, err, sizeof err);
+        if (rc < 0)
+            fprintf(stderr, "hdp-eval-open-set: %s\n", err);
+        if (rc < 0)
+            return -1;
+        if (rc > 0)
+            continue;
+        if (i + 1 >= argc || parse_one(o, argv[i], argv[i + 1]) != 0) {
+            fprintf(stderr, "hdp-eval-open-set: bad option %s%s%s\n", argv[i], i + 1 < argc ? " " : "",
+                    i + 1 < argc ? argv[i + 1] : "");
+            return -1;
+        }
+        i++;
+    }
+    if (!o->folds_run || o->folds_run > o->folds)
+        o->folds_run = o->folds;
+    return o->ev.input && o->folds >= 2 && o->runs >= 1 && o->held_out >= 1 ? 0 : -1;
+}
+
+static void report(const os_opts *o, const answer *a, uint32_t n, const char *held_names)
+{
+    double au[U_COUNT];
+    uint32_t unknown = 0;
+    for (uint32_t i = 0; i < n; i++)
+        unknown += a[i].unknown;
+    printf("\n| unknown score | AUROC |\n|---|---|\n");
+    for (int k = 0; k < U_COUNT; k++) {
+        au[k] = auroc(a, n, k);
+        printf("| %s: %s | %.4f |\n", u_names[k], u_about[k], au[k]);
+    }
+    int chosen = isnan(o->threshold);
+    double t = chosen ? choose_threshold(a, n) : o->threshold;
+    rates r = rates_at(a, n, t);
+    printf("\nthreshold on self_z: %.4f (%s)\n"
+           "| views | asked | flagged unknown |\n|---|---|---|\n"
+           "| of held-out classes (true-unknown rate) | %u | %.4f |\n"
+           "| of known classes (false-unknown rate) | %u | %.4f |\n"
+           "known classes: named wrong %.4f without the unknown answer, %.4f with it (wrong and not flagged); "
+           "named right and not flagged %.4f\n",
+           t, chosen ? "chosen on these runs: the largest true-unknown minus false-unknown rate" : "given",
+           unknown, r.tur, n - unknown, r.fur, r.wrong, r.wrong_left, r.right_left);
+    printf("held out: %s\n", held_names);
+    if (!o->json)
+        return;
+    FILE *f = fopen(o->json, "w");
+    if (!f) {
+        fprintf(stderr, "hdp-eval-open-set: cannot write %s\n", o->json);
+        return;
+    }
+    fprintf(f,
+            "{\n \"unknown_score\": \"self_z\",\n \"auroc\": %.6f,\n \"threshold\": %.6f,\n"
+            " \"threshold_chosen_here\": %s,\n \"true_unknown_rate\": %.6f,\n \"false_unknown_rate\": %.6f,\n"
+            " \"known_wrong_rate\": %.6f,\n \"known_wrong_unflagged_rate\": %.6f,\n"
+            " \"unknown_views\": %u,\n \"known_views\": %u,\n \"held_out_classes\": %u,\n"
+            " \"pool\": \"%s\",\n \"split\": \"%s\",\n \"seed_first\": %llu,\n \"runs\": %u,\n"
+            " \"held_out\": \"%s\",\n \"auroc_by_score\": {",
+            au[U_SELF_Z], t, chosen ? "true" : "false", r.tur, r.fur, r.wrong, r.wrong_left, unknown, n - unknown,
+            o->held_out, o->pool == 0 ? "all" : o->pool == 1 ? "first" : "second",
+            o->split == EV_BY_VIEW ? "view" : "instance", (unsigned long long)o->ev.seed, o->runs, held_names);
+    for (int k = 0; k < U_COUNT; k++)
+        fprintf(f, "%s\"%s\": %.6f", k ? ", " : "", u_names[k], au[k]);
+    fprintf(f, "}\n}\n");
+    fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+    os_opts o;
+    if (parse(argc, argv, &o) != 0) {
+        usage();
+        return 2;
+    }
+    char err[1024], about[1024];
+    if ((o.json && ev_out_file(o.json, err, sizeof err) != 0) ||
+        (!ev_is_bow(o.ev.input) && ev_out_dir(o.ev.work, err, sizeof err) != 0)) {
+        fprintf(stderr, "hdp-eval-open-set: %s\n", err);
+        return 1;
+    }
+    ev_data d;
+    if (ev_load(&o.ev, &d, err, sizeof err) != 0) {
+        fprintf(stderr, "hdp-eval-open-set: %s\n", err);
+        return 1;
+    }
+    ev_describe(&d, about, sizeof about);
+    printf("data: %s\n", about);
+    const uint32_t C = d.set.data.n_categories, V = d.n_views;
+    answer *all = calloc((size_t)V * o.runs, sizeof *all), *ans = calloc(V, sizeof *ans);
+    uint8_t *asked = calloc(V, 1), *held = calloc(C, 1);
+    char held_names[2048] = "";
+    size_t used = 0, n = 0;
+    int rc = all && ans && asked && held ? 0 : 1;
+    for (uint32_t r = 0; rc == 0 && r < o.runs; r++) {
+        uint64_t seed = o.ev.seed + r;
+        memset(asked, 0, V);
+        if (one_run(&o, &d, seed, held, ans, asked) != 0) {
+            rc = 1;
+            break;
+        }
+        used += (size_t)snprintf(held_names + used, sizeof held_names - used, "%sseed %llu:", r ? "; " : "",
+                                 (unsigned long long)seed);
+        for (uint32_t c = 0; c < C && used < sizeof held_names; c++)
+            if (held[c])
+                used += (size_t)snprintf(held_names + used, sizeof held_names - used, " %s",
+                                         d.set.data.categories[c].label);
+        for (uint32_t v = 0; v < V; v++)
+            if (asked[v])
+                all[n++] = ans[v];
+    }
+    if (rc == 0)
+        report(&o, all, (uint32_t)n, held_names);
+    free(all);
+    free(ans);
+    free(asked);
+    free(held);
+    ev_free(&d);
+    return rc;
+}
