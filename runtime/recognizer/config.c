@@ -42,6 +42,8 @@ void rec_config_default(rec_config *c)
     strcpy(c->model_dir, "hdp-model");
     c->snapshot_every = 100;
     c->dedup_entries = 4096;
+    c->unknown_on = 1;
+    c->unknown_threshold = REC_UNKNOWN_DEFAULT;
     hdp_config_default(&c->core);
     c->core.vocab_size = 0;     /* the dictionary's (rec_config_resolve) */
     c->core.max_view_words = 0; /* vocab_size */
@@ -129,6 +131,27 @@ static rec_status set_count(uint32_t *dst, const char *key, const char *v, rec_w
     return REC_OK;
 }
 
+/* "off", or a finite number of standard deviations in REC_UNKNOWN_MIN..MAX. */
+static rec_status set_unknown(rec_config *c, const char *v, rec_why *why)
+{
+    char *end;
+    if (strcmp(v, "off") == 0) {
+        c->unknown_on = 0;
+        return REC_OK;
+    }
+    double t = strtod(v, &end);
+    if (end == v || *end || !isfinite(t))
+        return rec_fail(why, REC_ERR_CONFIG,
+                        "recognizer.unknown_threshold: \"%s\" is not a number (standard deviations) or off", v);
+    if (t < REC_UNKNOWN_MIN || t > REC_UNKNOWN_MAX)
+        return rec_fail(why, REC_ERR_CONFIG,
+                        "recognizer.unknown_threshold: %s is out of range %g..%g standard deviations", v,
+                        REC_UNKNOWN_MIN, REC_UNKNOWN_MAX);
+    c->unknown_on = 1;
+    c->unknown_threshold = t;
+    return REC_OK;
+}
+
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
                           rec_why *why)
 {
@@ -146,6 +169,8 @@ rec_status rec_config_set(rec_config *c, const char *section, const char *key, c
         return set_count(&c->snapshot_every, key, value, why);
     if (strcmp(key, "dedup_entries") == 0)
         return set_count(&c->dedup_entries, key, value, why);
+    if (strcmp(key, "unknown_threshold") == 0)
+        return set_unknown(c, value, why);
     return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: unknown key", key);
 }
 
@@ -237,6 +262,9 @@ rec_status rec_config_check(const rec_config *c, rec_why *why)
     hdp_status hs = hdp_config_check(&core);
     if (hs != HDP_OK)
         return rec_fail(why, REC_ERR_CONFIG, "core configuration: %s", hdp_status_str(hs));
+    if (c->unknown_on && !(c->unknown_threshold >= REC_UNKNOWN_MIN && c->unknown_threshold <= REC_UNKNOWN_MAX))
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.unknown_threshold: %g is out of range %g..%g",
+                        c->unknown_threshold, REC_UNKNOWN_MIN, REC_UNKNOWN_MAX);
     if (!c->model_dir[0])
         return rec_fail(why, REC_ERR_CONFIG, "recognizer.model_dir is empty");
     return REC_OK;

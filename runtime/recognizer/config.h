@@ -1,6 +1,7 @@
 /* The recognizer's configuration: an INI file (inih) and command-line flags.
  *
- *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries
+ *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries,
+ *                 unknown_threshold
  *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
  *
  * Flags: --config FILE (all sections), --core-config FILE ([core] only),
@@ -20,11 +21,20 @@ typedef struct rec_config {
     char dictionary[512];    /* visual-word dictionary for clouds; "" = clouds refused */
     uint32_t snapshot_every; /* changes between snapshots, >= 1 */
     uint32_t dedup_entries;  /* (client, request) pairs remembered for retries, >= 1 */
+    int unknown_on;          /* 1: an ask whose unknown score exceeds unknown_threshold is "unknown" */
+    double unknown_threshold; /* hdp_unknown_score units (standard deviations), REC_UNKNOWN_MIN..MAX */
     hdp_config core;
 } rec_config;
 
+/* The range of recognizer.unknown_threshold, standard deviations. */
+#define REC_UNKNOWN_MIN (-10.0)
+#define REC_UNKNOWN_MAX 100.0
+/* The shipped threshold (docs/core.md, "Open set": chosen on the selection seeds). */
+#define REC_UNKNOWN_DEFAULT 0.43
+
 /* Defaults: LCM's URL, model_dir "hdp-model", no dictionary, a snapshot every
- * 100 changes, 4096 dedup entries, hdp_config_default() with V = 90. */
+ * 100 changes, 4096 dedup entries, unknown answers on at REC_UNKNOWN_DEFAULT,
+ * hdp_config_default() with V = 90. */
 void rec_config_default(rec_config *c);
 /* One setting; REC_ERR_CONFIG names an unknown key or a bad value. */
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,

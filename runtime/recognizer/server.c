@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "hdp/features.h"
+#include "hdp/openset.h"
 #include "hdpmsg_bow_t.h"
 #include "hdpmsg_category_status_t.h"
 #include "hdpmsg_point_cloud_t.h"
@@ -212,6 +213,17 @@ static void serve_ask(rec_server *s, hdpmsg_result_t *r)
         r->scores[i] = (double)a.scores[i];
     }
     memcpy(r->label, r->ranked_labels[0], HDP_LABEL_MAX);
+    hdp_real u = 0;
+    hs = hdp_unknown_score(s->model, a.best, a.scores[0], &u);
+    if (hs != HDP_OK) {
+        result_core(r, hs);
+        return;
+    }
+    r->unknown_score = (double)u;
+    r->unknown = s->cfg.unknown_on && r->unknown_score > s->cfg.unknown_threshold;
+    if (r->unknown)
+        result_set(r, HDPMSG_RESULT_T_STATUS_OK, "unknown: %.2f standard deviations below %s's own views (threshold %.2f)",
+                   r->unknown_score, (const char *)r->label, s->cfg.unknown_threshold);
 }
 
 /* After a failed journal write the model holds a change the disk does not:
@@ -288,6 +300,7 @@ static void finish(rec_server *s, hdpmsg_result_t *r, int64_t recv_ns)
         snprintf(s->last_refusal, sizeof s->last_refusal, "client %" PRId64 " request %" PRId64 ": %s",
                  r->client_id, r->request_id, (const char *)r->reason);
     }
+    r->unknown_threshold = s->cfg.unknown_on ? s->cfg.unknown_threshold : NAN;
     r->utime = rec_utime_now();
     r->elapsed_us = (rec_now_ns() - recv_ns) / 1000;
 }

@@ -5,7 +5,8 @@
  * (scene_fusion_associate), and that view asked too; the track is named by
  * the summed log-likelihoods of its two views (scene_fusion_best). When the
  * side camera does not answer, or does not see the object, the first view
- * names it. A view the user teaches or corrects is taught from the side
+ * names it; a track every view of which was answered "unknown" is unknown
+ * (name_track). A view the user teaches or corrects is taught from the side
  * camera too (teach_side_view), in the same way. Every named track's record
  * goes out on ROBOT_FUSION. */
 #define _GNU_SOURCE
@@ -33,17 +34,26 @@ static int64_t wall_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-/* Names t by the fused answer of its views (the first view's when they share no label). */
+/* Names t by the fused answer of its views (the first view's when they share
+ * no label); when every view was answered "unknown", t is unknown: no label,
+ * SOURCE_UNKNOWN (the robot asks the person, and never acts on it). */
 static void name_track(scene_track *t)
 {
+    if (t->look != SCENE_LOOK_NONE)
+        t->look = SCENE_LOOK_DONE;
+    if (t->fusion.views > 0 && t->unknown_views == t->fusion.views) {
+        t->label[0] = '\0';
+        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
+        t->score = 0;
+        t->margin = t->first_margin;
+        return;
+    }
     int best = scene_fusion_best(&t->fusion, &t->margin);
     snprintf(t->label, sizeof t->label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
     t->score = best >= 0 ? t->fusion.sum_nats[best] : 0;
     if (best < 0)
         t->margin = t->first_margin;
     t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
-    if (t->look != SCENE_LOOK_NONE)
-        t->look = SCENE_LOOK_DONE;
 }
 
 void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *r)
@@ -52,6 +62,7 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
                    scene_fusion_add(&t->fusion, (const char(*)[SCENE_FUSION_LABEL_MAX])r->ranked_labels, r->scores,
                                     r->n_ranked) == 0;
     p->asked += r->status == HDPMSG_RESULT_T_STATUS_OK;
+    t->unknown_views += ok && r->unknown;
     if (t->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_USER)
         return; /* taught meanwhile: the user's word stands */
     if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */

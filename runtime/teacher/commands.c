@@ -132,7 +132,8 @@ int tt_status(const tt_options *o)
 static void print_answer(void *user, uint32_t iteration, const char *truth, const char *predicted)
 {
     (void)user;
-    printf("%u\t%s\t%s\t%s\n", iteration, truth, predicted, strcmp(truth, predicted) ? "wrong" : "right");
+    printf("%u\t%s\t%s\t%s\n", iteration, truth, predicted[0] ? predicted : "(unknown)",
+           !predicted[0] ? "unknown" : strcmp(truth, predicted) ? "wrong" : "right");
 }
 
 static void print_result(const tp_result *r)
@@ -141,6 +142,8 @@ static void print_result(const tp_result *r)
            "\n",
            tp_stop_str(r->stop), r->learned, r->iterations, r->teaches, r->gca, r->apa, r->aic,
            r->trace_hash);
+    printf("unknown answers %u share %.4f (misses, corrected)\n", r->unknown,
+           r->iterations ? (double)r->unknown / r->iterations : 0.0);
 }
 
 typedef struct sim_args {
@@ -190,6 +193,8 @@ static int run_inproc(const tp_dataset *d, const sim_args *a, int argc, char **a
                  ? 0
                  : EXIT_REFUSED;
     if (rc == 0) {
+        p.unknown_on = cfg.unknown_on;
+        p.unknown_threshold = cfg.unknown_threshold;
         tp_inproc_learner(&p, &L);
         rc = tp_run(d, a->seed, &L, a->trace ? print_answer : NULL, NULL, res) == 0 ? 0 : EXIT_USAGE;
         if (res->stop == TP_STOP_LEARNER_ERROR)

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "hdp/openset.h"
 #include "hdpmsg_request_header_t.h"
 
 /* ---- in process --------------------------------------------------------- */
@@ -29,8 +30,15 @@ static int inproc_ask(void *user, const hdp_bow *view, char best[HDP_LABEL_MAX])
     p->last = hdp_ask(p->m, view, &a);
     if (p->last == HDP_OK)
         p->last = hdp_category(p->m, a.best, &info);
+    hdp_real u = 0;
+    if (p->last == HDP_OK && p->unknown_on)
+        p->last = hdp_unknown_score(p->m, a.best, a.scores[0], &u);
     if (p->last != HDP_OK)
         return -1;
+    if (p->unknown_on && u > p->unknown_threshold) {
+        best[0] = '\0';
+        return 0;
+    }
     strncpy(best, info.label, HDP_LABEL_MAX - 1);
     best[HDP_LABEL_MAX - 1] = '\0';
     return 0;
@@ -56,6 +64,8 @@ int tp_inproc_init(tp_inproc *p, hdp_model *m)
     p->m = m;
     p->last = HDP_OK;
     p->aic_taught = 0;
+    p->unknown_on = 0;
+    p->unknown_threshold = 0;
     p->ranked = calloc(cap, sizeof *p->ranked);
     p->scores = calloc(cap, sizeof *p->scores);
     return p->ranked && p->scores ? 0 : -1;
@@ -99,7 +109,7 @@ static int remote_ask(void *user, const hdp_bow *view, char best[HDP_LABEL_MAX])
     if (remote_call(r, HDPMSG_REQUEST_HEADER_T_OP_ASK, "", view) != 0)
         return -1;
     memcpy(best, r->last.label, HDP_LABEL_MAX);
-    best[HDP_LABEL_MAX - 1] = '\0';
+    best[r->last.unknown ? 0 : HDP_LABEL_MAX - 1] = '\0'; /* unknown: TP_UNKNOWN */
     return 0;
 }
 

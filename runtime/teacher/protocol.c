@@ -151,6 +151,7 @@ static int question(run *r, uint32_t c, tp_answer_fn on_answer, void *user)
         return -1;
     r->res->iterations++;
     r->res->correct += (uint32_t)ok;
+    r->res->unknown += best[0] == '\0';
     r->asked[c]++;
     r->right[c] += (uint32_t)ok;
     r->window[r->since_intro % (TP_WINDOW_FACTOR * r->data->n_categories)] = (uint8_t)ok;

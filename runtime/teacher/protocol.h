@@ -36,7 +36,12 @@ typedef struct tp_dataset {
     const tp_category *categories;
 } tp_dataset;
 
-/* What the protocol needs of a learner; each returns 0, or -1 to abort. */
+/* What the protocol needs of a learner; each returns 0, or -1 to abort. An
+ * ask that answers "unknown" (no known category: the open-set answer) leaves
+ * best empty (TP_UNKNOWN); since the teacher asks only about categories it
+ * introduced, that counts as a miss in the window, #QCI, GCA and APA, and is
+ * answered with a correction, as a wrong label is. */
+#define TP_UNKNOWN 
 typedef struct tp_learner {
     void *user;
     int (*teach)(void *user, const char *label, const hdp_bow *view);
@@ -68,6 +73,7 @@ typedef struct tp_result {
     uint32_t iterations;     /* #QCI: questions asked (each with its correction, if any) */
     uint32_t correct;        /* right answers */
     uint32_t teaches;        /* teach calls (3 per new category) */
+    uint32_t unknown;        /* answers "unknown" (TP_UNKNOWN), of iterations */
     double gca;              /* global classification accuracy: correct / iterations */
     double apa;              /* mean over learned categories of their accuracy */
     double aic;              /* mean views stored per category at the end */

@@ -122,6 +122,10 @@ int write_config(const char *path, const rec_config *c)
     fprintf(f, "[recognizer]\nlcm_url = %s\nmodel_dir = %s\ndictionary = %s\n", c->lcm_url,
             c->model_dir, c->dictionary);
     fprintf(f, "snapshot_every = %u\ndedup_entries = %u\n", c->snapshot_every, c->dedup_entries);
+    if (c->unknown_on)
+        fprintf(f, "unknown_threshold = %.17g\n", c->unknown_threshold);
+    else
+        fprintf(f, "unknown_threshold = off\n");
     fprintf(f, "[core]\nmax_categories = %u\nmax_topics = %u\nmax_view_topics = %u\n",
             k->max_categories, k->max_topics, k->max_view_topics);
     fprintf(f, "vocab_size = %u\nmax_view_words = %u\nmax_stored_views = %u\nseed = %llu\n",

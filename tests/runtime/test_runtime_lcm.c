@@ -81,6 +81,49 @@ static int load_final(const proc *p, uint64_t seq, ref_model *out, rec_dedup *d)
 static int file_has(const char *path, const char *needle);
 static int teacher(const char *args, char *out, size_t bytes);
 
+/* ---- the open-set answer over LCM ------------------------------------------ */
+
+static void recognizer_answers_unknown_over_lcm(void)
+{
+    static tp_owned_dataset d;
+    proc p;
+    tc_client c;
+    hdpmsg_result_t r;
+    int passed = 0;
+    CHECK(syn_make(&d, 5, 2, 4, 90, 60) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    p.cfg.unknown_threshold = 1.5; /* from the file, not the default */
+    CHECK(write_config(p.cfg_path, &p.cfg) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    uint8_t used[90] = {0};
+    for (uint32_t k = 0; k < 2; k++)
+        for (uint32_t v = 0; v < 3; v++) {
+            const hdp_bow *b = &d.categories[k].views[v];
+            CHECK(tc_call_bow(&c, TEACH, d.categories[k].label, b, 0, &r) == 0 && r.status == 0);
+            for (uint32_t i = 0; i < b->n; i++)
+                used[b->ids[i]] = 1;
+        }
+    uint32_t ids[8], n = 0;
+    hdp_real counts[8];
+    for (uint32_t w = 0; w < 90 && n < 8; w++)
+        if (!used[w])
+            ids[n] = w, counts[n++] = 20;
+    CHECK_MSG(n >= 3, "only %u words unused", n);
+    const hdp_bow far = {ids, counts, n};
+    CHECK(tc_call_bow(&c, ASK, "", &far, 0, &r) == 0);
+    CHECK_MSG(r.status == 0 && r.unknown == 1 && r.unknown_threshold == 1.5 && r.unknown_score > 1.5,
+              "far view: status %d unknown %d score %g threshold %g: %s", r.status, r.unknown, r.unknown_score,
+              r.unknown_threshold, (char *)r.reason);
+    CHECK(tc_call_bow(&c, ASK, "", &d.categories[0].views[1], 0, &r) == 0);
+    CHECK_MSG(r.status == 0 && r.unknown == 0 && r.unknown_score <= 1.5 &&
+                  strcmp((char *)r.label, d.categories[0].label) == 0,
+              "taught view: unknown %d score %g label %s", r.unknown, r.unknown_score, (char *)r.label);
+    passed = 1;
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&d);
+}
+
 /* ---- restart after SIGTERM, real rendered views -------------------------- */
 
 typedef struct real_views {
@@ -490,6 +533,8 @@ static void simulated_teacher_over_lcm_equals_in_process(void)
     CHECK(syn_make(&d, 21, 12, 25, 90, 12) == 0); /* few draws: answers go wrong */
     CHECK(proc_setup(&p, 25, NULL) == 0 && tc_open(&c, "", 0) == 0);
     CHECK(ref_init(&ref, &p.cfg.core) == 0 && tp_inproc_init(&ip, ref.m) == 0);
+    ip.unknown_on = p.cfg.unknown_on; /* the recognizer's open-set answers too */
+    ip.unknown_threshold = p.cfg.unknown_threshold;
     tp_inproc_learner(&ip, &L);
     CHECK(tp_run(&d.data, 99, &L, record, &local, &a) == 0 && a.stop != TP_STOP_LEARNER_ERROR);
     CHECK(proc_start(&p, &c) == 0);
@@ -702,6 +747,8 @@ int main(int argc, char **argv)
     RUN(missing_dictionary_stops_the_start_with_its_name);
     rec_kill_started();
     RUN(teacher_tool_commands);
+    rec_kill_started();
+    RUN(recognizer_answers_unknown_over_lcm);
     rec_kill_started();
     CHECK_EXIT();
 }

@@ -160,6 +160,27 @@ static void config_errors_name_the_key(void)
     CHECK(rec_config_load(&c, "/nonexistent/r.ini", NULL, &why) == REC_ERR_CONFIG);
 }
 
+static void config_refuses_a_bad_unknown_threshold(void)
+{
+    rec_config c;
+    rec_why why;
+    rec_config_default(&c);
+    CHECK(c.unknown_on && c.unknown_threshold == REC_UNKNOWN_DEFAULT);
+    static const char *const bad[] = {"nan", "NaN", "inf", "-inf", "1e9", "-11", "", "two", "0.5x"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        why.text[0] = '\0';
+        CHECK_MSG(rec_config_set(&c, "recognizer", "unknown_threshold", bad[i], &why) == REC_ERR_CONFIG,
+                  "\"%s\" accepted", bad[i]);
+        CHECK_MSG(strstr(why.text, "unknown_threshold") && (strstr(why.text, "range") || strstr(why.text, "number")),
+                  "\"%s\": %s", bad[i], why.text);
+        CHECK(c.unknown_on && c.unknown_threshold == REC_UNKNOWN_DEFAULT); /* unchanged */
+    }
+    char *argv[] = {"x", "--set", "recognizer.unknown_threshold=nan"};
+    CHECK(rec_config_args(&c, 3, argv, 1, &why) == REC_ERR_CONFIG && strstr(why.text, "unknown_threshold"));
+    CHECK(rec_config_set(&c, "recognizer", "unknown_threshold", "2.5", &why) == REC_OK && c.unknown_threshold == 2.5);
+    CHECK(rec_config_set(&c, "recognizer", "unknown_threshold", "off", &why) == REC_OK && !c.unknown_on);
+}
+
 /* ---- protocol ------------------------------------------------------------- */
 
 typedef struct fake {
@@ -364,6 +385,63 @@ static void server_teaches_asks_and_corrects(void)
     CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_FAILED && r.core_status == HDP_ERR_UNKNOWN_LABEL,
               "%d", r.status);
     CHECK(strcmp((char *)r.reason, hdp_status_str(HDP_ERR_UNKNOWN_LABEL)) == 0);
+    rec_server_close(&srv);
+    tmp_remove(dir);
+}
+
+/* A view of up to 8 words that no view of categories 0..cats-1 (views
+ * 0..k-1) holds, 20 counts each: far from every category. */
+static hdp_bow far_view(uint32_t cats, uint32_t k, uint32_t *ids, hdp_real *counts)
+{
+    uint8_t used[90] = {0};
+    for (uint32_t c = 0; c < cats; c++)
+        for (uint32_t v = 0; v < k; v++)
+            for (uint32_t i = 0; i < data.categories[c].views[v].n; i++)
+                used[data.categories[c].views[v].ids[i]] = 1;
+    uint32_t n = 0;
+    for (uint32_t w = 0; w < 90 && n < 8; w++)
+        if (!used[w]) {
+            ids[n] = w;
+            counts[n++] = 20;
+        }
+    return (hdp_bow){ids, counts, n};
+}
+
+static void server_answers_unknown_far_from_every_category(void)
+{
+    char dir[64];
+    uint32_t ids[8];
+    hdp_real counts[8];
+    CHECK(tmp_dir(dir, sizeof dir) == 0);
+    CHECK(open_server(dir, 100) == 0);
+    CHECK(teach_some(2, 3, NULL) == 0);
+    const hdp_bow far = far_view(2, 3, ids, counts);
+    CHECK_MSG(far.n >= 3, "only %u words unused", far.n);
+    hdpmsg_result_t r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &far, 60);
+    CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_OK && r.unknown == 1, "far view: status %d unknown %d score %g: %s",
+              r.status, r.unknown, r.unknown_score, (char *)r.reason);
+    CHECK(r.unknown_score > r.unknown_threshold && r.unknown_threshold == REC_UNKNOWN_DEFAULT);
+    CHECK(r.n_ranked == 2 && strcmp((char *)r.label, (char *)r.ranked_labels[0]) == 0); /* the guess stays */
+    CHECK_MSG(strstr((char *)r.reason, "unknown") != NULL, "%s", (char *)r.reason);
+    const double far_score = r.unknown_score;
+    r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &data.categories[1].views[2], 61); /* taught */
+    CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_OK && r.unknown == 0 && strcmp((char *)r.label, "syn01") == 0,
+              "taught view: unknown %d score %g label %s", r.unknown, r.unknown_score, (char *)r.label);
+    CHECK(r.unknown_score <= r.unknown_threshold && strcmp((char *)r.reason, "ok") == 0);
+    r = send(HDPMSG_REQUEST_HEADER_T_OP_TEACH, "syn00", &data.categories[0].views[4], 62);
+    CHECK(r.unknown == 0 && r.unknown_score == 0); /* only asks carry it */
+    rec_server_close(&srv);
+    /* the threshold off: the same far view is named, with the same score */
+    rec_config cfg;
+    rec_why why;
+    test_config(&cfg, dir, 100);
+    cfg.unknown_on = 0;
+    CHECK_MSG(rec_server_open(&srv, &cfg, capture, NULL, &why) == REC_OK, "%s", why.text);
+    r = send(HDPMSG_REQUEST_HEADER_T_OP_TEACH, "syn00", &data.categories[0].views[5], 63);
+    CHECK(r.status == HDPMSG_RESULT_T_STATUS_OK);
+    r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &far, 64);
+    CHECK(r.status == HDPMSG_RESULT_T_STATUS_OK && r.unknown == 0 && isnan(r.unknown_threshold));
+    CHECK(r.unknown_score > 1.0 && far_score > 1.0);
     rec_server_close(&srv);
     tmp_remove(dir);
 }
@@ -668,11 +746,13 @@ int main(void)
     RUN(dedup_remembers_the_newest_and_forgets_the_oldest);
     RUN(config_file_then_flags);
     RUN(config_errors_name_the_key);
+    RUN(config_refuses_a_bad_unknown_threshold);
     RUN(protocol_perfect_learner_learns_every_category);
     RUN(protocol_hopeless_learner_reaches_the_breakpoint);
     RUN(protocol_same_seed_same_run);
     RUN(bow_tsv_groups_views_by_class);
     RUN(server_teaches_asks_and_corrects);
+    RUN(server_answers_unknown_far_from_every_category);
     RUN(server_refuses_bad_messages_and_keeps_its_model);
     RUN(server_retried_teach_is_acknowledged_once_applied);
     RUN(server_full_table_and_missing_dictionary_are_clear_errors);

@@ -1,7 +1,8 @@
 /* hdp_demo: the scripted user of the robot demo. Over LCM it places objects in
  * the sim (the person's hands), teaches each of them to the robot from three
  * views, places new objects, hears the robot name them and corrects it where it
- * is wrong, then asks it to clear every object of one category into the bin,
+ * is wrong, or answers its "what is this?" where it does not know (the
+ * recognizer's "unknown": the robot never guesses, nor acts on it), then asks it to clear every object of one category into the bin,
  * and checks the outcome from the sim's own state.
  *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] */
 #define _GNU_SOURCE
@@ -313,7 +314,7 @@ static int all_new_named(const demo *d, const void *a)
     return 1;
 }
 
-static int ask_phase(demo *d, int *asked, int *right, int *corrected)
+static int ask_phase(demo *d, int *asked, int *right, int *unknown, int *corrected)
 {
     int32_t seq = 0;
     for (int i = 0; i < d->n; i++)
@@ -333,9 +334,13 @@ static int ask_phase(demo *d, int *asked, int *right, int *corrected)
             continue;
         const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
         (*asked)++;
-        int ok = !strcmp(o->label, it->label);
-        printf("  robot: is this a %s? (%s)  user: %s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
-               ok ? "" : it->label);
+        int dunno = o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN, ok = !dunno && !strcmp(o->label, it->label);
+        if (dunno)
+            printf("  robot: what is this? (%s)  user: a %s\n", it->name, it->label);
+        else
+            printf("  robot: is this a %s? (%s)  user: %s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
+                   ok ? "" : it->label);
+        *unknown += dunno;
         tell_views(d, it, o);
         if (ok)
             (*right)++;
@@ -422,14 +427,14 @@ int main(int argc, char **argv)
     choose(&d, n_new);
     if (!label) /* the category to clear: seeded */
         label = d.it[(int)(urand(&d) * d.n)].label;
-    int taught = 0, asked = 0, right = 0, corrected = 0;
+    int taught = 0, asked = 0, right = 0, unknown = 0, corrected = 0;
     printf("teaching:\n");
     if (teach_phase(&d, &taught) != 0) {
         printf("demo: teaching failed\n");
         return 1;
     }
     printf("new objects (%.1f s):\n", now_s() - t0);
-    if (ask_phase(&d, &asked, &right, &corrected) != 0) {
+    if (ask_phase(&d, &asked, &right, &unknown, &corrected) != 0) {
         printf("demo: naming failed\n");
         return 1;
     }
@@ -464,8 +469,9 @@ int main(int argc, char **argv)
     int ok = done && d.task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE && missed == 0 && wrong == 0;
     printf("second look: asked %d, right from the first view alone %d, second looks %d, answers changed by them %d, "
            "no record %d\n", asked, d.first_right, d.looks, d.looks_changed, d.no_record);
-    printf("taught %d views, asked %d, right %d, corrected %d, objects moved %d, objects wrongly moved %d, "
-           "left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, corrected, moved, wrong, missed,
+    printf("taught %d views, asked %d, right %d, unknown %d, wrong %d, corrected %d, objects moved %d, "
+           "objects wrongly moved %d, left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, unknown,
+           asked - right - unknown, corrected, moved, wrong, missed,
            now_s() - t0, ok ? "SUCCESS" : "FAILURE", d.task_msg);
     if (d.verbose)
         printf("controller: moved %d, skipped %d, motions refused by the collision check %d\n", d.task_moved,

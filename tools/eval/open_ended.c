@@ -3,6 +3,7 @@
  * the category and view orders, the same for every method. Writes per-
  * experiment rows, averages, per-answer traces and per-category stored views
  * as TSV (plotted by tools/eval/plot_open_ended.py). docs/evaluation.md. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +42,7 @@ typedef struct oe_job {
     const ev_data *d;
     experiment *exps;
     uint32_t n_exps, done;
+    double unknown_threshold;  /* local_hdp answers "unknown" above it; NAN = never */
 } oe_job;
 
 static uint32_t class_index(const ev_data *d, const char *label)
@@ -88,6 +90,10 @@ static void run_experiment(void *user, uint32_t k)
     ev_config(j->o, j->d, is_peer ? HDP_METHOD_LOCAL_HDP : x->method, &cfg);
     double t0 = ev_now();
     x->ok = ev_learner_open(&l, &cfg, is_peer ? j->peer : NULL) == 0;
+    if (x->ok && x->method == HDP_METHOD_LOCAL_HDP && !isnan(j->unknown_threshold)) {
+        l.inproc.unknown_on = 1;
+        l.inproc.unknown_threshold = j->unknown_threshold;
+    }
     if (x->ok) {
         x->l = &l;
         x->ok = tp_run(&j->d->set.data, j->o->seed + x->index, &l.L, on_answer, x, &x->res) == 0 &&
@@ -108,7 +114,7 @@ static void run_experiment(void *user, uint32_t k)
 /* ---- output -------------------------------------------------------------- */
 
 typedef struct averages {
-    double qci, lc, aic, gca, apa, seconds, max_seconds;
+    double qci, lc, aic, gca, apa, unknown, seconds, max_seconds;
     uint32_t n, all_learned;
 } averages;
 
@@ -123,29 +129,31 @@ static averages average(const experiment *x, uint32_t n, uint32_t n_classes)
         a.aic += x[i].res.aic;
         a.gca += x[i].res.gca;
         a.apa += x[i].res.apa;
+        a.unknown += x[i].res.iterations ? (double)x[i].res.unknown / x[i].res.iterations : 0;
         a.seconds += x[i].seconds;
         a.max_seconds = x[i].seconds > a.max_seconds ? x[i].seconds : a.max_seconds;
         a.all_learned += x[i].res.learned == n_classes && x[i].res.stop == TP_STOP_LACK_OF_DATA;
         a.n++;
     }
     if (a.n) {
-        a.qci /= a.n, a.lc /= a.n, a.aic /= a.n, a.gca /= a.n, a.apa /= a.n, a.seconds /= a.n;
+        a.qci /= a.n, a.lc /= a.n, a.aic /= a.n, a.gca /= a.n, a.apa /= a.n, a.unknown /= a.n, a.seconds /= a.n;
     }
     return a;
 }
 
 static void print_experiments(const experiment *x, uint32_t n)
 {
-    printf("\n| method | experiment | #QCI | #LC | AIC | GCA %% | APA %% | stop | seconds |\n"
-           "|---|---|---|---|---|---|---|---|---|\n");
+    printf("\n| method | experiment | #QCI | #LC | AIC | GCA %% | APA %% | unknown %% | stop | seconds |\n"
+           "|---|---|---|---|---|---|---|---|---|---|\n");
     for (uint32_t i = 0; i < n; i++) {
         if (!x[i].ok) {
-            printf("| %s | %u | not run: %s |||||||\n", ev_method_key(x[i].method), x[i].index + 1, x[i].why);
+            printf("| %s | %u | not run: %s ||||||||\n", ev_method_key(x[i].method), x[i].index + 1, x[i].why);
             continue;
         }
         const tp_result *r = &x[i].res;
-        printf("| %s | %u | %u | %u | %.2f | %.2f | %.2f | %s | %.1f |\n", ev_method_key(x[i].method), x[i].index + 1,
-               r->iterations, r->learned, r->aic, 100 * r->gca, 100 * r->apa, tp_stop_str(r->stop), x[i].seconds);
+        printf("| %s | %u | %u | %u | %.2f | %.2f | %.2f | %.2f | %s | %.1f |\n", ev_method_key(x[i].method),
+               x[i].index + 1, r->iterations, r->learned, r->aic, 100 * r->gca, 100 * r->apa,
+               r->iterations ? 100.0 * r->unknown / r->iterations : 0.0, tp_stop_str(r->stop), x[i].seconds);
     }
 }
 
@@ -155,8 +163,8 @@ static void print_averages(const experiment *x, uint32_t n_exps, uint32_t n_clas
     FILE *f = json ? fopen(json, "w") : NULL;
     if (json && !f)
         fprintf(stderr, "hdp-eval-open-ended: cannot write %s\n", json);
-    printf("\n| method | #QCI | #LC (of %u) | all learned | AIC | GCA %% | APA %% | seconds per experiment, mean / max "
-           "|\n|---|---|---|---|---|---|---|---|\n",
+    printf("\n| method | #QCI | #LC (of %u) | all learned | AIC | GCA %% | APA %% | unknown %% | seconds per experiment, "
+           "mean / max |\n|---|---|---|---|---|---|---|---|---|\n",
            n_classes);
     int first = 1;
     for (uint32_t i = 0, per_method = 0; i < n_exps; i += per_method) {
@@ -165,11 +173,14 @@ static void print_averages(const experiment *x, uint32_t n_exps, uint32_t n_clas
         averages a = average(x + i, per_method, n_classes);
         if (!a.n)
             continue;
-        printf("| %s | %.1f | %.1f | %u/%u | %.2f | %.2f | %.2f | %.1f / %.1f |\n", ev_method_key(x[i].method), a.qci,
-               a.lc, a.all_learned, a.n, a.aic, 100 * a.gca, 100 * a.apa, a.seconds, a.max_seconds);
+        printf("| %s | %.1f | %.1f | %u/%u | %.2f | %.2f | %.2f | %.2f | %.1f / %.1f |\n", ev_method_key(x[i].method),
+               a.qci, a.lc, a.all_learned, a.n, a.aic, 100 * a.gca, 100 * a.apa, 100 * a.unknown, a.seconds,
+               a.max_seconds);
         if (f)
-            fprintf(f, "%s\n  \"%s\": {\"LC\": %.4f, \"QCI\": %.2f, \"AIC\": %.4f, \"GCA\": %.6f, \"APA\": %.6f}",
-                    first ? "{" : ",", ev_method_key(x[i].method), a.lc, a.qci, a.aic, a.gca, a.apa);
+            fprintf(f,
+                    "%s\n  \"%s\": {\"LC\": %.4f, \"QCI\": %.2f, \"AIC\": %.4f, \"GCA\": %.6f, \"APA\": %.6f, "
+                    "\"unknown_share\": %.6f}",
+                    first ? "{" : ",", ev_method_key(x[i].method), a.lc, a.qci, a.aic, a.gca, a.apa, a.unknown);
         first = 0;
     }
     if (f) {
@@ -209,7 +220,7 @@ static int write_tables(const char *dir, const ev_data *d, const experiment *x, 
         for (uint32_t k = 0; k < x[i].n_trace; k++) {
             const answer_row *r = &x[i].trace[k];
             fprintf(t, "%s\t%u\t%u\t%s\t%s\t%u\t%.5f\n", key, x[i].index + 1, r->iteration, cats[r->truth].label,
-                    r->predicted < d->set.data.n_categories ? cats[r->predicted].label : "?", r->learned,
+                    r->predicted < d->set.data.n_categories ? cats[r->predicted].label : "(unknown)", r->learned,
                     (double)r->correct_so_far / r->iteration);
         }
         for (uint32_t k = 0; x[i].cats && k < x[i].n_cats; k++)
@@ -229,13 +240,26 @@ typedef struct oe_opts {
     ev_options ev;
     ev_peer_options peer;      /* runs: --peer-experiments */
     uint32_t experiments;      /* per method */
+    double unknown_threshold;  /* NAN: local_hdp never answers "unknown" */
     const char *json;
 } oe_opts;
+
+/* A finite threshold (standard deviations, include/hdp/openset.h); -1 otherwise. */
+static int unknown_threshold(const char *v, double *t)
+{
+    char *end;
+    *t = strtod(v, &end);
+    if (end == v || *end || !isfinite(*t)) {
+        fprintf(stderr, "hdp-eval-open-ended: --unknown-threshold %s: not a finite number\n", v);
+        return -1;
+    }
+    return 0;
+}
 
 static int parse(int argc, char **argv, oe_opts *o)
 {
     char err[256];
-    *o = (oe_opts){.experiments = 10};
+    *o = (oe_opts){.experiments = 10, .unknown_threshold = NAN};
     ev_options_default(&o->ev);
     for (int i = 1; i < argc; i++) {
         int rc = ev_parse_option(&o->ev, argc, argv, &i, err, sizeof err);
@@ -251,7 +275,10 @@ static int parse(int argc, char **argv, oe_opts *o)
             o->experiments = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(argv[i], "--json"))
             o->json = argv[++i];
-        else
+        else if (!strcmp(argv[i], "--unknown-threshold")) {
+            if (unknown_threshold(argv[++i], &o->unknown_threshold) != 0)
+                return -1;
+        } else
             return -1;
     }
     return o->ev.input && o->experiments >= 1 ? 0 : -1;
@@ -282,7 +309,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: hdp-eval-open-ended --input PATH [options]\n%s%s"
                         "  --experiments N  per method (default 10); experiment e uses seed + e - 1\n"
                         "  --peer-experiments N  the peer's experiments: the first N (default: as many)\n"
-                        "  --json PATH      write {method: {LC, QCI, AIC, GCA, APA}} (averages)\n"
+                        "  --json PATH      write {method: {LC, QCI, AIC, GCA, APA, unknown_share}} (averages)\n"
+                        "  --unknown-threshold T  local_hdp answers \"unknown\" when hdp_unknown_score > T\n"
+                        "                   (a miss, corrected; default: never)\n"
                         "  writes open_ended_{experiments,trace,categories}.tsv into --out (made if missing)\n",
                 ev_options_usage, ev_peer_usage);
         return 2;
@@ -302,7 +331,7 @@ int main(int argc, char **argv)
     for (int m = 0; x && m < EV_METHOD_COUNT; m++)
         for (uint32_t e = 0; o.ev.methods & (1u << m) && e < (m == EV_METHOD_PEER ? peer_exps : o.experiments); e++)
             x[n++] = (experiment){.method = (hdp_method)m, .index = e, .d = &d};
-    oe_job j = {&o.ev, &o.peer, &d, x, n, 0};
+    oe_job j = {&o.ev, &o.peer, &d, x, n, 0, o.unknown_threshold};
     ev_parallel(n, o.ev.jobs, run_experiment, &j);
     if (ev_progress_on())
         fprintf(stderr, "\n");

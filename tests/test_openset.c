@@ -1,0 +1,162 @@
+/* The core's open-set support (include/hdp/openset.h): a view far from every
+ * category gets a high unknown score, a taught view a low one; the
+ * leave-one-out scores of stored views; bad input. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "hdp/openset.h"
+#include "support/synth.h"
+
+typedef struct fixture {
+    void *arena;
+    hdp_model *m;
+} fixture;
+
+static int fixture_init(fixture *f, const hdp_config *cfg)
+{
+    const size_t bytes = hdp_arena_bytes(cfg);
+    f->arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    return f->arena && hdp_init(cfg, f->arena, bytes, &f->m) == HDP_OK ? 0 : -1;
+}
+
+static hdp_config small_config(void)
+{
+    hdp_config c;
+    hdp_config_default(&c); /* HDP_SCORE_LDA_NEAREST, the shipped score */
+    c.max_categories = 8;
+    c.max_topics = 30;
+    c.vocab_size = 90;
+    c.max_view_words = 90;
+    c.max_stored_views = 8;
+    return c;
+}
+
+static synth_view views[3][6]; /* [category][view] */
+
+/* Three categories of 6 views each from sparse disjoint topics (9 words each). */
+static int teach_three(hdp_model *m, synth_world *w)
+{
+    for (uint32_t c = 0; c < 3; c++) {
+        const synth_shape s = synth_random_shape(w, 1);
+        for (uint32_t v = 0; v < 6; v++) {
+            char label[8];
+            snprintf(label, sizeof label, "c%u", c);
+            synth_draw_view(w, &s, 200, 90, &views[c][v]);
+            const hdp_bow b = synth_bow(&views[c][v]);
+            if (hdp_teach(m, label, &b) != HDP_OK)
+                return -1;
+        }
+    }
+    return 0;
+}
+
+/* A view of up to 8 words that no taught view holds, 20 counts each. */
+static uint32_t far_view(uint32_t *ids, hdp_real *counts)
+{
+    uint8_t used[90] = {0};
+    for (uint32_t c = 0; c < 3; c++)
+        for (uint32_t v = 0; v < 6; v++)
+            for (uint32_t k = 0; k < views[c][v].n; k++)
+                used[views[c][v].ids[k]] = 1;
+    uint32_t n = 0;
+    for (uint32_t w = 0; w < 90 && n < 8; w++)
+        if (!used[w]) {
+            ids[n] = w;
+            counts[n++] = 20;
+        }
+    return n;
+}
+
+static int best_and_unknown(hdp_model *m, const hdp_bow *v, uint32_t *best, double *u)
+{
+    uint32_t ranked[8];
+    hdp_real scores[8], un;
+    hdp_answer a = {ranked, scores, 8, 0, 0};
+    if (hdp_ask(m, v, &a) != HDP_OK || hdp_unknown_score(m, a.best, a.scores[0], &un) != HDP_OK)
+        return -1;
+    *best = a.best;
+    *u = un;
+    return 0;
+}
+
+static void far_view_is_unknown_and_a_taught_view_is_not(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 5) == 0);
+    CHECK(teach_three(f.m, &w) == 0);
+    uint32_t ids[8], best;
+    hdp_real counts[8];
+    const uint32_t n = far_view(ids, counts);
+    CHECK_MSG(n >= 3, "only %u words unused by the taught views", n);
+    const hdp_bow far = {ids, counts, n}, taught = synth_bow(&views[1][4]);
+    double u_far, u_taught;
+    CHECK(best_and_unknown(f.m, &far, &best, &u_far) == 0);
+    CHECK(best_and_unknown(f.m, &taught, &best, &u_taught) == 0 && best == 1);
+    /* the shipped recognizer threshold is 0.43 standard deviations */
+    CHECK_MSG(u_far > 3.0, "far view: %g standard deviations", u_far);
+    CHECK_MSG(u_taught < 0.43, "taught view: %g standard deviations", u_taught);
+    synth_world_free(&w);
+    free(f.arena);
+}
+
+static void stored_view_scores_leave_the_view_out_of_the_nearest_term(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 6) == 0);
+    CHECK(teach_three(f.m, &w) == 0);
+    for (uint32_t j = 0; j < 6; j++) {
+        hdp_bow stored;
+        hdp_real loo, asked, chi2;
+        CHECK(hdp_category_view(f.m, 2, j, &stored) == HDP_OK);
+        CHECK(hdp_score_stored_view(f.m, 2, j, &loo) == HDP_OK);
+        CHECK(hdp_score_category(f.m, &stored, 2, &asked) == HDP_OK);
+        CHECK(hdp_nearest_distance(f.m, &stored, 2, &chi2) == HDP_OK && chi2 < 1e-9); /* itself */
+        /* the same LDA part; the nearest-view term of another view costs weight 3 x its distance */
+        CHECK_MSG(loo < asked - 1e-6, "view %u: leave-one-out %g, asked %g", j, (double)loo, (double)asked);
+    }
+    hdp_real s;
+    CHECK(hdp_score_stored_view(f.m, 2, 6, &s) == HDP_ERR_VIEW_INDEX);
+    synth_world_free(&w);
+    free(f.arena);
+}
+
+static void bad_input_is_refused(void)
+{
+    hdp_config cfg = small_config();
+    fixture f, g;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 7) == 0);
+    hdp_real u;
+    CHECK(hdp_unknown_score(f.m, 0, -1, &u) == HDP_ERR_CATEGORY_INDEX); /* nothing taught */
+    CHECK(teach_three(f.m, &w) == 0);
+    CHECK(hdp_unknown_score(f.m, 3, -1, &u) == HDP_ERR_CATEGORY_INDEX);
+    CHECK(hdp_unknown_score(f.m, 0, NAN, &u) == HDP_ERR_NUMERIC);
+    CHECK(hdp_unknown_score(f.m, 0, -1, NULL) == HDP_ERR_NULL);
+    CHECK(hdp_unknown_score(NULL, 0, -1, &u) == HDP_ERR_NULL);
+    const uint32_t dup_ids[2] = {3, 3};
+    const hdp_real dup_counts[2] = {1, 1};
+    const hdp_bow dup = {dup_ids, dup_counts, 2};
+    CHECK(hdp_score_category(f.m, &dup, 0, &u) == HDP_ERR_WORD_DUPLICATE);
+    cfg.method = HDP_METHOD_BOW;
+    CHECK(fixture_init(&g, &cfg) == 0);
+    const hdp_bow b = synth_bow(&views[0][0]);
+    CHECK(hdp_teach(g.m, "c0", &b) == HDP_OK);
+    CHECK(hdp_unknown_score(g.m, 0, -1, &u) == HDP_ERR_CFG_METHOD);
+    synth_world_free(&w);
+    free(f.arena);
+    free(g.arena);
+}
+
+int main(void)
+{
+    RUN(far_view_is_unknown_and_a_taught_view_is_not);
+    RUN(stored_view_scores_leave_the_view_out_of_the_nearest_term);
+    RUN(bad_input_is_refused);
+    CHECK_EXIT();
+}
