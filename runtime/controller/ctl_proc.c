@@ -292,13 +292,21 @@ static int is_skipped(const double skip[][2], int n, const double c[3])
     return 0;
 }
 
-/* The nearest object carrying label, not skipped; -1 when none. */
+/* 1 when the object has a name to act on: not yet recognised and the
+ * recognizer's "unknown" (the robot asks the person) never are targets. */
+static int named(const ctl_seen *s)
+{
+    return s->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE && s->source != HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN &&
+           s->label[0] != '\0';
+}
+
+/* The nearest named object carrying label, not skipped; -1 when none. */
 static int next_target(const ctl_proc *p, const char *label, const double skip[][2], int nskip)
 {
     int best = -1;
     for (int i = 0; i < p->nseen; i++) {
         const ctl_seen *s = &p->seen[i];
-        if (strcmp(s->label, label) != 0 || is_skipped(skip, nskip, s->o.center))
+        if (!named(s) || strcmp(s->label, label) != 0 || is_skipped(skip, nskip, s->o.center))
             continue;
         if (best < 0 || hypot(s->o.center[0], s->o.center[1]) <
                             hypot(p->seen[best].o.center[0], p->seen[best].o.center[1]))

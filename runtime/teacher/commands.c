@@ -91,7 +91,11 @@ int tt_ask(const tt_options *o, const char *view_path)
     if (rc == EXIT_NO_REPLY)
         rt_log("no reply from the recognizer");
     if (rc == 0 && (rc = verdict(&r)) == 0) {
-        printf("%s\n", (const char *)r.label);
+        if (r.unknown)
+            printf("unknown (best guess %s)\n", (const char *)r.label);
+        else
+            printf("%s\n", (const char *)r.label);
+        printf("  unknown score %.3f, threshold %.3f (standard deviations)\n", r.unknown_score, r.unknown_threshold);
         for (int32_t i = 0; i < r.n_ranked; i++)
             printf("  %-31s %.6g\n", (const char *)r.ranked_labels[i], r.scores[i]);
         printf("  (%" PRId64 " us in the recognizer)\n", r.elapsed_us);

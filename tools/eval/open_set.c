@@ -20,11 +20,13 @@
 #include "outpaths.h"
 
 /* The candidate unknown scores, higher = more unknown. */
-enum { U_SELF_Z, U_SELF_RANK, U_NEAREST, U_SCORE, U_MARGIN, U_COUNT };
-static const char *const u_names[U_COUNT] = {"self_z", "self_rank", "nearest_chi2", "neg_score", "neg_margin"};
+enum { U_SELF_Z, U_SELF_RANK, U_SELF_GAP, U_NEAREST, U_SCORE, U_MARGIN, U_COUNT };
+static const char *const u_names[U_COUNT] = {"self_z", "self_rank", "self_gap", "nearest_chi2", "neg_score",
+                                             "neg_margin"};
 static const char *const u_about[U_COUNT] = {
     "std devs below the best category's own stored views (hdp_unknown_score, shipped)",
     "share of the best category's own stored views scoring above the view (conformal)",
+    "mean score of the best category's own stored views minus the view's",
     "chi-squared distance to the nearest stored view of any category",
     "minus the best category's score",
     "minus (best score - second score)"};
@@ -42,6 +44,7 @@ typedef struct os_opts {
     ev_split split;
     double threshold;    /* NAN: choose */
     const char *json;
+    const char *answers; /* NULL, or a TSV of every answer's scores */
 } os_opts;
 
 typedef struct os_job {
@@ -75,6 +78,10 @@ static hdp_status candidates(hdp_model *m, const hdp_bow *v, const hdp_answer *a
     double nearest = 2.0;
     for (uint32_t j = 0; st == HDP_OK && j < info.views_stored; j++)
         st = hdp_score_stored_view(m, a->best, j, &self[j]);
+    double mean = 0;
+    for (uint32_t j = 0; st == HDP_OK && j < info.views_stored; j++)
+        mean += self[j] / info.views_stored;
+    out->u[U_SELF_GAP] = mean - a->scores[0];
     if (st == HDP_OK)
         out->u[U_SELF_RANK] = rank_above(self, info.views_stored, a->scores[0]);
     hdp_real u = 0;
@@ -278,7 +285,8 @@ static void usage(void)
             "  --runs R (3)     seeds S..S+R-1 (--seed S)\n"
             "  --folds F (10) --folds-run F (all)  --split instance|view (instance)\n"
             "  --threshold T    report at T (default: choose the best on these runs)\n"
-            "  --json PATH      write the figures (bench/out/open_set.json)\n",
+            "  --json PATH      write the figures (bench/out/open_set.json)\n"
+            "  --answers PATH   write every answer: unknown (held out), right, each candidate score\n",
             ev_options_usage);
 }
 
@@ -291,6 +299,7 @@ static int parse_one(os_opts *o, const char *a, const char *v)
     else if (!strcmp(a, "--folds-run")) o->folds_run = (uint32_t)strtoul(v, &end, 10);
     else if (!strcmp(a, "--threshold")) o->threshold = strtod(v, &end);
     else if (!strcmp(a, "--json")) return o->json = v, 0;
+    else if (!strcmp(a, "--answers")) return o->answers = v, 0;
     else if (!strcmp(a, "--pool"))
         return (o->pool = !strcmp(v, "all") ? 0 : !strcmp(v, "first") ? 1 : !strcmp(v, "second") ? 2 : -1) < 0;
     else if (!strcmp(a, "--split"))
@@ -325,8 +334,30 @@ static int parse(int argc, char **argv, os_opts *o)
     return o->ev.input && o->folds >= 2 && o->runs >= 1 && o->held_out >= 1 ? 0 : -1;
 }
 
+static void write_answers(const char *path, const answer *a, uint32_t n)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "hdp-eval-open-set: cannot write %s\n", path);
+        return;
+    }
+    fprintf(f, "unknown\tright");
+    for (int k = 0; k < U_COUNT; k++)
+        fprintf(f, "\t%s", u_names[k]);
+    fprintf(f, "\n");
+    for (uint32_t i = 0; i < n; i++) {
+        fprintf(f, "%u\t%u", a[i].unknown, a[i].right);
+        for (int k = 0; k < U_COUNT; k++)
+            fprintf(f, "\t%.9g", a[i].u[k]);
+        fprintf(f, "\n");
+    }
+    fclose(f);
+}
+
 static void report(const os_opts *o, const answer *a, uint32_t n, const char *held_names)
 {
+    if (o->answers)
+        write_answers(o->answers, a, n);
     double au[U_COUNT];
     uint32_t unknown = 0;
     for (uint32_t i = 0; i < n; i++)
@@ -380,6 +411,7 @@ int main(int argc, char **argv)
     }
     char err[1024], about[1024];
     if ((o.json && ev_out_file(o.json, err, sizeof err) != 0) ||
+        (o.answers && ev_out_file(o.answers, err, sizeof err) != 0) ||
         (!ev_is_bow(o.ev.input) && ev_out_dir(o.ev.work, err, sizeof err) != 0)) {
         fprintf(stderr, "hdp-eval-open-set: %s\n", err);
         return 1;
