@@ -107,8 +107,11 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
         sum += s;
         sq += (double)s * s;
     }
-    const double mean = sum / n, var = n > 1 ? (sq - sum * sum / n) / (n - 1) : 0.0;
-    const double sd = fmax(sqrt(fmax(var, 0.0)), HDP_UNKNOWN_SD_FLOOR);
+    /* the spread: the stored views' sum of squares, shrunk towards the prior
+     * spread with HDP_UNKNOWN_PRIOR_VIEWS pseudo-views */
+    const double mean = sum / n, ss = fmax(sq - sum * sum / n, 0.0);
+    const double n0 = HDP_UNKNOWN_PRIOR_VIEWS, sd0 = HDP_UNKNOWN_PRIOR_SD;
+    const double sd = sqrt((ss + n0 * sd0 * sd0) / (n - 1 + n0));
     *unknown = (hdp_real)((mean - score) / sd);
     return HDP_OK;
 }

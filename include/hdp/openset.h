@@ -31,12 +31,15 @@ hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t inde
 /* The unknown score of a view whose best category is `index` and whose ask
  * score against it is `score` (hdp_answer.scores[0]): how many standard
  * deviations the score lies below the mean of the leave-one-out scores of the
- * category's own stored views (hdp_score_stored_view), the standard deviation
- * floored at HDP_UNKNOWN_SD_FLOOR. Dimensionless, higher is more unknown; it
- * is measured against the category itself, so it does not depend on how many
- * categories there are. A category of one stored view has no spread: its
- * standard deviation is the floor. Local-HDP only (HDP_ERR_CFG_METHOD). */
-#define HDP_UNKNOWN_SD_FLOOR 0.05 /* score units (nats per token at HDP_SCORE_LDA_NEAREST) */
+ * category's own stored views (hdp_score_stored_view). Dimensionless, higher
+ * is more unknown; it is measured against the category itself, so it does not
+ * depend on how many categories there are. The standard deviation is the
+ * stored views' shrunk towards HDP_UNKNOWN_PRIOR_SD with
+ * HDP_UNKNOWN_PRIOR_VIEWS pseudo-views: a young category (3 views of one
+ * object) has not shown its spread yet. Local-HDP only (HDP_ERR_CFG_METHOD). */
+#define HDP_UNKNOWN_PRIOR_SD 0.6    /* score units (nats per token at HDP_SCORE_LDA_NEAREST): the
+                                       median spread of 20 stored views of real classes */
+#define HDP_UNKNOWN_PRIOR_VIEWS 3.0 /* weight of the prior spread, in views */
 hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown);
 
 #ifdef __cplusplus

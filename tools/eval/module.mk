@@ -37,3 +37,15 @@ results: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 study: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 	@[ -f data/views/manifest.tsv ] || $(MAKE) --no-print-directory dataset
 	BUILD=$(BUILD) tools/eval/study.sh
+
+# Unknown detection (docs/results.md, "Open-set answers"): the threshold
+# chosen on seeds 101-103 and the first half of the classes, then reported
+# on seeds 1-3 and the other half at the recognizer's shipped threshold.
+OPEN_SET_FOLDS_RUN ?= 3
+.PHONY: open-set
+open-set: $(EVAL_OPENSET)
+	@[ -f data/views/manifest.tsv ] || $(MAKE) --no-print-directory dataset
+	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 101 --runs 3 \
+	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool first --json $(BUILD)/eval/open_set_selection.json
+	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 1 --runs 3 \
+	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool second --threshold 0.40 --json bench/out/open_set.json
