@@ -41,7 +41,7 @@ typedef struct tp_dataset {
  * best empty (TP_UNKNOWN); since the teacher asks only about categories it
  * introduced, that counts as a miss in the window, #QCI, GCA and APA, and is
  * answered with a correction, as a wrong label is. */
-#define TP_UNKNOWN 
+#define TP_UNKNOWN ""
 typedef struct tp_learner {
     void *user;
     int (*teach)(void *user, const char *label, const hdp_bow *view);

@@ -184,7 +184,8 @@ static void config_refuses_a_bad_unknown_threshold(void)
 /* ---- protocol ------------------------------------------------------------- */
 
 typedef struct fake {
-    int mode;           /* 0 always right (echoes the truth it was told), 1 always wrong */
+    int mode;           /* 0 always right (echoes the truth it was told), 1 always wrong,
+                           2 "unknown" (TP_UNKNOWN) on odd asks, right on even ones */
     const char *truth;  /* set by the test's view lookup */
     uint32_t teaches, corrections, asks;
 } fake;
@@ -219,7 +220,8 @@ static int fake_ask(void *u, const hdp_bow *v, char best[HDP_LABEL_MAX])
 {
     fake *f = u;
     f->asks++;
-    strcpy(best, f->mode == 0 ? label_of(v) : "nothing");
+    const char *answer = f->mode == 1 ? "nothing" : f->mode == 2 && f->asks % 2 == 1 ? TP_UNKNOWN : label_of(v);
+    strcpy(best, answer);
     return 0;
 }
 
@@ -255,6 +257,20 @@ static void protocol_hopeless_learner_reaches_the_breakpoint(void)
     CHECK_MSG(r.iterations == TP_WINDOW_FACTOR + TP_BREAKPOINT, "%u iterations", r.iterations);
     CHECK(f.corrections == r.iterations && r.correct == 0);
     tp_free_dataset(&big);
+}
+
+static void protocol_unknown_answer_is_a_corrected_miss(void)
+{
+    fake f = {2, NULL, 0, 0, 0};
+    tp_learner L = {&f, fake_teach, fake_correct, fake_ask, fake_stored};
+    tp_result r;
+    CHECK(tp_run(&data.data, 3, &L, NULL, NULL, &r) == 0);
+    /* half right: the window never exceeds 0.67, so the first category stays
+     * until its 12 - 3 unseen views are asked */
+    CHECK_MSG(r.stop == TP_STOP_VIEWS_EXHAUSTED && r.learned == 1, "stop %d learned %u", r.stop, r.learned);
+    CHECK_MSG(r.iterations == 9 && r.unknown == 5, "%u iterations, %u unknown", r.iterations, r.unknown);
+    CHECK(r.correct == r.iterations - r.unknown && f.corrections == r.unknown);
+    CHECK(fabs(r.gca - 4.0 / 9) < 1e-12 && fabs(r.apa - r.gca) < 1e-12);
 }
 
 static void protocol_same_seed_same_run(void)
@@ -749,6 +765,7 @@ int main(void)
     RUN(config_refuses_a_bad_unknown_threshold);
     RUN(protocol_perfect_learner_learns_every_category);
     RUN(protocol_hopeless_learner_reaches_the_breakpoint);
+    RUN(protocol_unknown_answer_is_a_corrected_miss);
     RUN(protocol_same_seed_same_run);
     RUN(bow_tsv_groups_views_by_class);
     RUN(server_teaches_asks_and_corrects);
