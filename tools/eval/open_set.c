@@ -45,6 +45,7 @@ typedef struct os_opts {
     double threshold;    /* NAN: choose */
     const char *json;
     const char *answers; /* NULL, or a TSV of every answer's scores */
+    const char *from;    /* NULL, or such a TSV to report from instead of running */
 } os_opts;
 
 typedef struct os_job {
@@ -286,7 +287,9 @@ static void usage(void)
             "  --folds F (10) --folds-run F (all)  --split instance|view (instance)\n"
             "  --threshold T    report at T (default: choose the best on these runs)\n"
             "  --json PATH      write the figures (bench/out/open_set.json)\n"
-            "  --answers PATH   write every answer: unknown (held out), right, each candidate score\n",
+            "  --answers PATH   write every answer: unknown (held out), right, each candidate score\n"
+            "  --from-answers PATH  report from such a file (another --threshold) instead of running;\n"
+            "                   give the --seed --runs --pool of the run that wrote it, for the JSON\n",
             ev_options_usage);
 }
 
@@ -300,6 +303,7 @@ static int parse_one(os_opts *o, const char *a, const char *v)
     else if (!strcmp(a, "--threshold")) o->threshold = strtod(v, &end);
     else if (!strcmp(a, "--json")) return o->json = v, 0;
     else if (!strcmp(a, "--answers")) return o->answers = v, 0;
+    else if (!strcmp(a, "--from-answers")) return o->from = v, 0;
     else if (!strcmp(a, "--pool"))
         return (o->pool = !strcmp(v, "all") ? 0 : !strcmp(v, "first") ? 1 : !strcmp(v, "second") ? 2 : -1) < 0;
     else if (!strcmp(a, "--split"))
@@ -331,7 +335,7 @@ static int parse(int argc, char **argv, os_opts *o)
     }
     if (!o->folds_run || o->folds_run > o->folds)
         o->folds_run = o->folds;
-    return o->ev.input && o->folds >= 2 && o->runs >= 1 && o->held_out >= 1 ? 0 : -1;
+    return (o->ev.input || o->from) && o->folds >= 2 && o->runs >= 1 && o->held_out >= 1 ? 0 : -1;
 }
 
 static void write_answers(const char *path, const answer *a, uint32_t n)
@@ -402,6 +406,56 @@ static void report(const os_opts *o, const answer *a, uint32_t n, const char *he
     fclose(f);
 }
 
+/* The answers of a --answers file into *out (malloc'ed); their number, or -1. */
+static long read_answers(const char *path, answer **out)
+{
+    FILE *f = fopen(path, "r");
+    char line[1024];
+    long n = 0, cap = 0, bad = !f || !fgets(line, sizeof line, f) || strncmp(line, "unknown\tright\t", 14) != 0;
+    *out = NULL;
+    while (!bad && fgets(line, sizeof line, f)) {
+        if (n == cap) {
+            answer *p = realloc(*out, (size_t)(cap = cap ? 2 * cap : 4096) * sizeof *p);
+            if (!p)
+                break;
+            *out = p;
+        }
+        answer *a = &(*out)[n];
+        unsigned u, r;
+        char *at = line;
+        int used = 0;
+        bad = sscanf(at, "%u\t%u%n", &u, &r, &used) != 2;
+        for (int k = 0; !bad && k < U_COUNT; k++) {
+            at += used;
+            bad = sscanf(at, "%lf%n", &a->u[k], &used) != 1;
+        }
+        a->unknown = (uint8_t)u;
+        a->right = (uint8_t)r;
+        n += !bad;
+    }
+    if (f)
+        fclose(f);
+    return bad ? -1 : n;
+}
+
+static int report_from(const os_opts *o)
+{
+    answer *a;
+    long n = read_answers(o->from, &a);
+    char about[600];
+    if (n <= 0) {
+        fprintf(stderr, "hdp-eval-open-set: %s: not an --answers file\n", o->from);
+        free(a);
+        return 1;
+    }
+    snprintf(about, sizeof about, "(the runs of %s)", o->from);
+    os_opts p = *o;
+    p.answers = NULL;
+    report(&p, a, (uint32_t)n, about);
+    free(a);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     os_opts o;
@@ -410,6 +464,8 @@ int main(int argc, char **argv)
         return 2;
     }
     char err[1024], about[1024];
+    if (o.from)
+        return report_from(&o);
     if ((o.json && ev_out_file(o.json, err, sizeof err) != 0) ||
         (o.answers && ev_out_file(o.answers, err, sizeof err) != 0) ||
         (!ev_is_bow(o.ev.input) && ev_out_dir(o.ev.work, err, sizeof err) != 0)) {
