@@ -30,7 +30,7 @@ typedef struct rec_config {
 #define REC_UNKNOWN_MIN (-10.0)
 #define REC_UNKNOWN_MAX 100.0
 /* The shipped threshold (docs/core.md, "Open set": chosen on the selection seeds). */
-#define REC_UNKNOWN_DEFAULT 0.40
+#define REC_UNKNOWN_DEFAULT 0.496
 
 /* Defaults: LCM's URL, model_dir "hdp-model", no dictionary, a snapshot every
  * 100 changes, 4096 dedup entries, unknown answers on at REC_UNKNOWN_DEFAULT,
