@@ -23,7 +23,7 @@ ALL_TARGETS += $(LIBHDP)
 # hdp.pc is written at install time, for the PREFIX and real type installed.
 install: $(LIBHDP)
 	install -d $(DESTDIR)$(PREFIX)/include/hdp $(DESTDIR)$(PREFIX)/lib/pkgconfig
-	install -m 644 include/hdp/hdp.h $(DESTDIR)$(PREFIX)/include/hdp/
+	install -m 644 include/hdp/hdp.h include/hdp/openset.h include/hdp/fuse.h $(DESTDIR)$(PREFIX)/include/hdp/
 	install -m 644 $(LIBHDP) $(DESTDIR)$(PREFIX)/lib/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@CFLAGS@|$(REAL_DEF)|g' libhdp/hdp.pc.in \
 	    > $(DESTDIR)$(PREFIX)/lib/pkgconfig/hdp.pc

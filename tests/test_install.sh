@@ -12,7 +12,7 @@ if ! make -s install PREFIX="$prefix" >"$prefix/log" 2>&1; then
     exit 1
 fi
 missing=""
-for f in include/hdp/hdp.h include/hdp/features.h lib/libhdp.a lib/libhdp_features.a lib/pkgconfig/hdp.pc \
+for f in include/hdp/hdp.h include/hdp/openset.h include/hdp/fuse.h include/hdp/features.h lib/libhdp.a lib/libhdp_features.a lib/pkgconfig/hdp.pc \
          lib/pkgconfig/hdp-features.pc; do
     [ -e "$prefix/$f" ] || missing="$missing $f"
 done

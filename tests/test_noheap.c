@@ -1,10 +1,13 @@
 /* No heap after init: the allocation functions are interposed and counted
- * while teach, ask, correct, encode and decode run. */
+ * while teach, ask, correct, encode and decode run (and Local-HDP's unknown
+ * score and fused ask). */
 #include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
+#include "hdp/fuse.h"
 #include "hdp/hdp.h"
+#include "hdp/openset.h"
 #include "support/heapcount.h"
 #include "support/synth.h"
 
@@ -52,6 +55,11 @@ static void no_heap_in(hdp_method method)
             heapcount_on = 1;
             ok &= hdp_teach(m, label, &bow) == HDP_OK;
             ok &= hdp_ask(m, &bow, &ans) == HDP_OK;
+            hdp_real u;
+            const hdp_bow twice[2] = {bow, bow};
+            if (method == HDP_METHOD_LOCAL_HDP)
+                ok &= hdp_unknown_score(m, ans.best, ans.scores[0], &u) == HDP_OK &&
+                      hdp_ask_fused(m, twice, 2, &ans) == HDP_OK;
             ok &= hdp_correct(m, label, &bow) == HDP_OK;
             ok &= hdp_encode(m, snap, sizeof snap, &n) == HDP_OK;
             ok &= hdp_decode(copy, snap, n) == HDP_OK;

@@ -28,6 +28,13 @@ hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_r
  * and the nearest stored view of category `index`. Any method. */
 hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t index, hdp_real *chi2);
 
+/* The prior spread of hdp_unknown_score: score units (nats per token at
+ * HDP_SCORE_LDA_NEAREST), the median spread of 20 stored views of real
+ * classes (docs/core.md, "Open set"). */
+#define HDP_UNKNOWN_PRIOR_SD 0.6
+/* The weight of that prior spread, in views. */
+#define HDP_UNKNOWN_PRIOR_VIEWS 3.0
+
 /* The unknown score of a view whose best category is `index` and whose ask
  * score against it is `score` (hdp_answer.scores[0]): how many standard
  * deviations the score lies below the mean of the leave-one-out scores of the
@@ -37,9 +44,6 @@ hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t inde
  * stored views' shrunk towards HDP_UNKNOWN_PRIOR_SD with
  * HDP_UNKNOWN_PRIOR_VIEWS pseudo-views: a young category (3 views of one
  * object) has not shown its spread yet. Local-HDP only (HDP_ERR_CFG_METHOD). */
-#define HDP_UNKNOWN_PRIOR_SD 0.6    /* score units (nats per token at HDP_SCORE_LDA_NEAREST): the
-                                       median spread of 20 stored views of real classes */
-#define HDP_UNKNOWN_PRIOR_VIEWS 3.0 /* weight of the prior spread, in views */
 hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown);
 
 #ifdef __cplusplus
