@@ -91,7 +91,11 @@ int tt_ask(const tt_options *o, const char *view_path)
     if (rc == EXIT_NO_REPLY)
         rt_log("no reply from the recognizer");
     if (rc == 0 && (rc = verdict(&r)) == 0) {
-        printf("%s\n", (const char *)r.label);
+        if (r.unknown)
+            printf("unknown (best guess %s)\n", (const char *)r.label);
+        else
+            printf("%s\n", (const char *)r.label);
+        printf("  unknown score %.3f, threshold %.3f (standard deviations)\n", r.unknown_score, r.unknown_threshold);
         for (int32_t i = 0; i < r.n_ranked; i++)
             printf("  %-31s %.6g\n", (const char *)r.ranked_labels[i], r.scores[i]);
         printf("  (%" PRId64 " us in the recognizer)\n", r.elapsed_us);
@@ -132,7 +136,8 @@ int tt_status(const tt_options *o)
 static void print_answer(void *user, uint32_t iteration, const char *truth, const char *predicted)
 {
     (void)user;
-    printf("%u\t%s\t%s\t%s\n", iteration, truth, predicted, strcmp(truth, predicted) ? "wrong" : "right");
+    printf("%u\t%s\t%s\t%s\n", iteration, truth, predicted[0] ? predicted : "(unknown)",
+           !predicted[0] ? "unknown" : strcmp(truth, predicted) ? "wrong" : "right");
 }
 
 static void print_result(const tp_result *r)
@@ -141,6 +146,8 @@ static void print_result(const tp_result *r)
            "\n",
            tp_stop_str(r->stop), r->learned, r->iterations, r->teaches, r->gca, r->apa, r->aic,
            r->trace_hash);
+    printf("unknown answers %u share %.4f (misses, corrected)\n", r->unknown,
+           r->iterations ? (double)r->unknown / r->iterations : 0.0);
 }
 
 typedef struct sim_args {
@@ -190,6 +197,8 @@ static int run_inproc(const tp_dataset *d, const sim_args *a, int argc, char **a
                  ? 0
                  : EXIT_REFUSED;
     if (rc == 0) {
+        p.unknown_on = cfg.unknown_on;
+        p.unknown_threshold = cfg.unknown_threshold;
         tp_inproc_learner(&p, &L);
         rc = tp_run(d, a->seed, &L, a->trace ? print_answer : NULL, NULL, res) == 0 ? 0 : EXIT_USAGE;
         if (res->stop == TP_STOP_LEARNER_ERROR)
