@@ -1,6 +1,8 @@
 /* hdp_sim: the MuJoCo work cell driven over CAN, publishing over LCM.
  *   hdp_sim [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] [--camera-hz F]
- *           [--size WxH] [--duration S] [--side-camera 0|1] */
+ *           [--size WxH] [--duration S] [--side-camera 0|1]
+ * --camera-hz 0: no camera (no clouds published), for a machine too slow to
+ * ray-cast, as the emulated test guest (tests/field/test_guest.sh). */
 #include "sim_proc.h"
 
 #include <stdio.h>
@@ -38,7 +40,7 @@ static int parse(int argc, char **argv, sim_proc_config *c)
         else
             return -1;
     }
-    return argc % 2 == 1 && c->camera_hz > 0 ? 0 : -1;
+    return argc % 2 == 1 && c->camera_hz >= 0 ? 0 : -1;
 }
 
 int main(int argc, char **argv)

@@ -244,6 +244,8 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     hdpmsg_robot_look_t_subscribe(p->lcm, "ROBOT_LOOK", on_look, p);
     pthread_mutex_init(&p->mu, NULL);
     p->t0_ns = p->now_ns = now_ns();
+    if (cfg->camera_hz <= 0)
+        return 0; /* the camera is off */
     if (pthread_create(&p->cam_thread, NULL, camera_main, p) != 0) {
         snprintf(err, errlen, "cannot start the camera thread");
         return -1;

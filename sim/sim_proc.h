@@ -13,7 +13,7 @@ typedef struct sim_proc_config {
     const char *can_bus;    /* hdp_can_open name, e.g. "auto:vcan0" */
     const char *lcm_url;    /* HDP_ROBOT_LCM_URL by default */
     const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
-    double camera_hz;       /* scene clouds per second */
+    double camera_hz;       /* scene clouds per second; 0: no camera thread */
     int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
     uint32_t width_px, height_px;
     double duration_s;      /* 0: until SIGTERM / SIGINT */

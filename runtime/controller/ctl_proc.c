@@ -30,6 +30,10 @@
  * look at it, up to its look_timeout_s of 4 s) may be of the task's label:
  * before a task is done, its name is waited for this long. */
 #define NAMING_WAIT_MS 8000
+#define ARRIVE_RAD 0.005   /* in position: every joint this near where its motion ends, */
+#define ARRIVE_STILL_RAD_S 0.01 /* or every joint slower than this, three polls running */
+#define ARRIVE_POLL_MS 20
+#define ARRIVE_WAIT_MS 120000
 
 static int64_t mono_ns(void)
 {
@@ -213,6 +217,32 @@ static void fingers_settle(ctl_proc *p)
     }
 }
 
+/* Waits until the arm is where trajectory t ends (the in-position window)
+ * or has stopped short of it, at most ARRIVE_WAIT_MS: a motion is over for
+ * the loop when its trajectory is, but the arm of a sim running slower than
+ * real time (the emulated test guest, several times slower) is still on its
+ * way; the next motion would cut the corner, and fingers closed or opened
+ * before it arrives miss the object or drop it beside the bin. */
+static void arm_arrives(ctl_proc *p, const hdp_traj *t)
+{
+    double q_end[HDP_UR5E_DOF], qd_end[HDP_UR5E_DOF];
+    hdp_traj_eval(t, t->duration, q_end, qd_end);
+    int still = 0;
+    for (int waited = 0; waited < ARRIVE_WAIT_MS && still < 3 && !p->stop; waited += ARRIVE_POLL_MS) {
+        ctl_state st;
+        ctl_loop_read_state(&p->loop, &st);
+        double off = 0, speed = 0;
+        for (int j = 0; j < HDP_UR5E_DOF; j++) {
+            off = fmax(off, fabs(st.q[j] - q_end[j]));
+            speed = fmax(speed, fabs(st.qd[j]));
+        }
+        if (off < ARRIVE_RAD)
+            return;
+        still = speed < ARRIVE_STILL_RAD_S ? still + 1 : 0;
+        pump(p, ARRIVE_POLL_MS);
+    }
+}
+
 /* Runs a plan: PICK_MOVED when the object was held through it, PICK_MISSED or
  * PICK_NOT_ONLY_TARGET when the closed fingers did not hold the target alone
  * (the fingers open again before anything is lifted), PICK_SLIPPED when the
@@ -243,6 +273,7 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
         }
         if (ctl_loop_run_traj(&p->loop, &s->traj) != 0)
             return PICK_FAULT;
+        arm_arrives(p, &s->traj);
         if (holding && grasp_now(p, s->width) != CTL_GRASP_HELD) { /* the object left the fingers */
             ctl_loop_set_gripper(&p->loop, plan->step[0].width);
             return PICK_SLIPPED;

@@ -20,7 +20,12 @@ export BUILD=$B
 mkdir -p "$B/field"
 job=$(mktemp)
 trap 'rm -f "$job"' EXIT
-cat > "$job" <<'JOB'
+# The real pick: the object, where guest_pick puts it (x y, metres), the
+# controller's speed (a fraction of the arm's limits: the emulated sim runs
+# many times slower than real time) and guest_pick's time limit (s).
+PICK_OBJ=rubiks_cube_small PICK_X=0.5 PICK_Y=-0.1 PICK_SPEED=${TEST_PICK_SPEED:-0.3} PICK_TIMEOUT=${TEST_PICK_TIMEOUT:-400}
+echo "PICK_OBJ=$PICK_OBJ PICK_AT='$PICK_X $PICK_Y' PICK_SPEED=$PICK_SPEED PICK_TIMEOUT=$PICK_TIMEOUT" > "$job"
+cat >> "$job" <<'JOB'
 echo "== test_can"
 build/tests/robot/test_can | sed 's/^/test_can: /'
 echo "== pick"
@@ -33,6 +38,44 @@ kill $D
 build/runtime/hdp-can decode < /tmp/pick.log > /tmp/pick.dec
 echo "capture $(tail -n1 /tmp/pick.dec)"
 for k in sync command state heartbeat emcy; do echo "capture-kind $k $(grep -c "^ok $k " /tmp/pick.dec)"; done
+echo "== real pick"
+# build/sim/hdp_sim (MuJoCo, camera off: nothing in the guest looks) and
+# build/runtime/hdp_controller over vcan0, LCM on lo; guest_pick places the
+# object and plays the scene process from the sim's state. The sim gets the
+# one object (fewer bodies to step under emulation).
+grep -E "^#|^$PICK_OBJ\b" build/sim/meshes/inventory.tsv > /tmp/inv.tsv
+# The controller's SCHED_FIFO loop, always late under emulation, would take a
+# whole CPU catching up (and the sim, answering every SYNC, falls further
+# behind the more it gets): real-time threads get 3 ms in every 10 ms here.
+echo 3000 > /proc/sys/kernel/sched_rt_runtime_us && echo 10000 > /proc/sys/kernel/sched_rt_period_us
+candump -L -r 8388608 vcan0 > /tmp/real.log &
+D=$!
+sleep 0.3
+build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /tmp/inv.tsv > /tmp/sim.log 2>&1 &
+S=$!
+build/runtime/hdp_controller --can socketcan:vcan0 --speed $PICK_SPEED --stats /tmp/ctl.json > /tmp/ctl.log 2>&1 &
+C=$!
+T0=$(date +%s)
+build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT
+echo "real-pick-wall $(( $(date +%s) - T0 ))"
+kill $C; wait $C; kill $S; wait $S
+sleep 0.5
+kill $D
+echo "real-ctl-stats $(cat /tmp/ctl.json)"
+grep -v "LCM UDP receive buffer\|multicast_setup\|^ *$\|is smaller than" /tmp/sim.log /tmp/ctl.log | sed 's/^/real-log: /'
+build/runtime/hdp-can decode < /tmp/real.log > /tmp/real.dec
+echo "real-capture $(tail -n1 /tmp/real.dec)"
+awk -v master=16 '$1 == "ok" {
+        k = $2; n = $3; pos = $5; fl = $7
+        cnt[k]++
+        if (k == "heartbeat" && n == master) ctlhb++
+        if (k == "command") { last_c[n] = pos; if (!(n in min_c) || pos < min_c[n]) min_c[n] = pos; if (!(n in max_c) || pos > max_c[n]) max_c[n] = pos }
+        if (k == "state") { last_s[n] = pos; if (n == 7 && int(fl / 8) % 2 == 1) grasped++ }
+    }
+    END {
+        printf "real-kinds sync %d command %d state %d heartbeat %d ctl-heartbeat %d emcy %d grasped-states %d\n", cnt["sync"], cnt["command"], cnt["state"], cnt["heartbeat"], ctlhb, cnt["emcy"], grasped
+        for (n = 1; n <= 7; n++) printf "real-node %d last-command %.6f last-state %.6f command-min %.6f command-max %.6f\n", n, last_c[n], last_s[n], min_c[n], max_c[n]
+    }' /tmp/real.dec
 echo "== cansend"
 build/tests/field/can_field drives vcan0 9 20 > /tmp/drives.out &
 P=$!
@@ -48,7 +91,7 @@ wait $P
 sed 's/^/drives: /' /tmp/drives.out
 JOB
 log=$B/field/guest-can.log
-tools/guest/guest run --timeout 900 "$job" > "$log" 2> "$B/field/guest-can.err"
+tools/guest/guest run --smp 2 --timeout 900 "$job" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
 if [ $rc -eq 124 ]; then
     echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"
@@ -80,6 +123,35 @@ echo "pick: $cycles cycles; sent: controller ${sent_c:-?} drives ${sent_d:-?}; c
     [ "$sync" -eq "$cycles" ] && [ "$st" -eq $((7 * sync)) ] && [ $((cmd % 7)) -eq 0 ] &&
     [ "$cmd" -ge $((7 * (cycles - 5))) ] && [ $((cmd + sync + $(kind heartbeat))) -eq "$sent_c" ]
 verdict guest_candump_capture_decoded_by_the_codec $? "capture $cap_n frames ($cap_ok ok, $cap_ref refused) for $((sent_c + sent_d)) sent; sync $sync command $cmd state $st heartbeat $(kind heartbeat) for $cycles cycles"
+# the real pick: hdp_sim and hdp_controller over vcan0, and its capture
+sed -n 's/^\(PASS\|FAIL\) pick_by_the_real_processes/\1 guest_pick_by_hdp_sim_and_hdp_controller/p' "$log.txt"
+grep -q '^PASS pick_by_the_real_processes$' "$log.txt" || fail=1
+grep '^pick-\(task\|grasped\|end\|object\)\|^real-pick-wall\|^real-capture\|^real-kinds\|^real-ctl-stats' "$log.txt" | sed 's/^/real pick: /'
+read -r r_n r_ok r_ref < <(sed -n 's/^real-capture frames \([0-9]*\) ok \([0-9]*\) refused \([0-9]*\)$/\1 \2 \3/p' "$log.txt")
+read -r r_sync r_cmd r_st r_ctlhb r_grasp < <(sed -n 's/^real-kinds sync \([0-9]*\) command \([0-9]*\) state \([0-9]*\) heartbeat [0-9]* ctl-heartbeat \([0-9]*\) emcy [0-9]* grasped-states \([0-9]*\)$/\1 \2 \3 \4 \5/p' "$log.txt")
+r_sent=$(sed -n 's/^real-ctl-stats .*"frames_sent": \([0-9]*\),.*/\1/p' "$log.txt")
+# every frame the controller sent is in the capture, decoded (SYNC, a COMMAND
+# per node, its heartbeat), and the drives answered SYNCs, seven STATEs each
+[ -n "${r_n:-}" ] && [ -n "${r_sync:-}" ] && [ -n "${r_sent:-}" ] && [ "$r_n" -gt 0 ] && [ "$r_ref" -eq 0 ] &&
+    [ $((r_sync + r_cmd + r_ctlhb)) -eq "$r_sent" ] && [ $((r_cmd % 7)) -eq 0 ] &&
+    [ "$r_st" -gt 0 ] && [ $((r_st % 7)) -eq 0 ] && [ "$r_st" -le $((7 * r_sync)) ]
+verdict guest_real_pick_capture_decoded_by_the_codec $? "capture ${r_n:-?} frames (${r_ok:-?} ok, ${r_ref:-?} refused); sync ${r_sync:-?} command ${r_cmd:-?} controller heartbeat ${r_ctlhb:-?} for ${r_sent:-?} sent by the controller; state ${r_st:-?}"
+# the last targets the capture holds are where the sim (its own LCM state)
+# and the drives (their last STATE frames) say the arm is; the arm swung to
+# the bin and back; the gripper was commanded shut and reported the grasp
+awk -v grasp="${r_grasp:-0}" '
+    /^pick-end q / { for (j = 1; j <= 6; j++) q[j] = $(2 + j); q[7] = $10; have = 1 }
+    /^real-node / { c[$2] = $4; s[$2] = $6; lo[$2] = $8; hi[$2] = $10; nodes++ }
+    END {
+        ok = have && nodes == 7 && grasp > 0 && hi[1] - lo[1] > 1.0 && lo[7] < 0.03
+        for (j = 1; j <= 7; j++) {
+            tol = j == 7 ? 0.002 : 0.01
+            d1 = c[j] - q[j]; d2 = s[j] - q[j]
+            if (d1 < -tol || d1 > tol || d2 < -tol || d2 > tol) ok = 0
+        }
+        exit !ok
+    }' "$log.txt"
+verdict guest_real_pick_sim_reached_the_commanded_pose $? "$(grep '^pick-end\|^real-node' "$log.txt" | tr '\n' ';'); grasped states ${r_grasp:-?}"
 # cansend frames judged by the drives
 want="accepted command 2
 accepted sync 0
