@@ -3,11 +3,18 @@
 # under QEMU, vcan0 up). One boot runs:
 #   * build/tests/robot/test_can, whose socketcan_transport_on_vcan0 is a SKIP
 #     on this host's kernel (no PF_CAN): in the guest it must PASS;
-#   * a short pick, the controller's loop and the sim's drives over vcan0
-#     (tests/field/can_field pick), captured by candump and decoded by the
+#   * a short pick, the controller's loop and the sim's drive code over
+#     vcan0 in one program, an ideal plant (tests/field/can_field pick), captured by candump and decoded by the
 #     project's codec (hdp-can decode): every frame sent is in the capture,
 #     none refused, a SYNC and a STATE per node every cycle, a COMMAND per
 #     node every cycle once the controller has the drives' state;
+#   * a pick by the real processes: build/sim/hdp_sim (MuJoCo, camera off)
+#     and build/runtime/hdp_controller over vcan0, LCM on lo, the user and
+#     the scene played by tests/field/guest_pick from the sim's own state:
+#     the cube picked and put in the bin (the sim's state says so), the
+#     capture holding every frame the controller sent (its --stats), all
+#     decoded by the codec, seven STATEs per SYNC answered, and the last
+#     targets in it where the sim and the drives' last STATEs put the arm;
 #   * frames sent with cansend, judged by the sim's drive nodes: accepted,
 #     or refused with the reason.
 # Then the power cuts, a few of them (tests/field/power_cuts.py, TEST_POWER_CUTS, default 3; make
@@ -23,12 +30,12 @@ trap 'rm -f "$job"' EXIT
 # The real pick: the object, where guest_pick puts it (x y, metres), the
 # controller's speed (a fraction of the arm's limits: the emulated sim runs
 # many times slower than real time) and guest_pick's time limit (s).
-PICK_OBJ=rubiks_cube_small PICK_X=0.5 PICK_Y=-0.1 PICK_SPEED=${TEST_PICK_SPEED:-0.3} PICK_TIMEOUT=${TEST_PICK_TIMEOUT:-400}
+PICK_OBJ=rubiks_cube_small PICK_X=0.5 PICK_Y=-0.1 PICK_SPEED=${TEST_PICK_SPEED:-0.3} PICK_TIMEOUT=${TEST_PICK_TIMEOUT:-600}
 echo "PICK_OBJ=$PICK_OBJ PICK_AT='$PICK_X $PICK_Y' PICK_SPEED=$PICK_SPEED PICK_TIMEOUT=$PICK_TIMEOUT" > "$job"
 cat >> "$job" <<'JOB'
-echo "== test_can"
+echo "== test_can"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/robot/test_can | sed 's/^/test_can: /'
-echo "== pick"
+echo "== pick"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 candump -L -r 8388608 vcan0 > /tmp/pick.log &   # a big socket buffer: TCG is slow to drain it
 D=$!
 sleep 0.3
@@ -38,7 +45,7 @@ kill $D
 build/runtime/hdp-can decode < /tmp/pick.log > /tmp/pick.dec
 echo "capture $(tail -n1 /tmp/pick.dec)"
 for k in sync command state heartbeat emcy; do echo "capture-kind $k $(grep -c "^ok $k " /tmp/pick.dec)"; done
-echo "== real pick"
+echo "== real pick"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 # build/sim/hdp_sim (MuJoCo, camera off: nothing in the guest looks) and
 # build/runtime/hdp_controller over vcan0, LCM on lo; guest_pick places the
 # object and plays the scene process from the sim's state. The sim gets the
@@ -76,7 +83,7 @@ awk -v master=16 '$1 == "ok" {
         printf "real-kinds sync %d command %d state %d heartbeat %d ctl-heartbeat %d emcy %d grasped-states %d\n", cnt["sync"], cnt["command"], cnt["state"], cnt["heartbeat"], ctlhb, cnt["emcy"], grasped
         for (n = 1; n <= 7; n++) printf "real-node %d last-command %.6f last-state %.6f command-min %.6f command-max %.6f\n", n, last_c[n], last_s[n], min_c[n], max_c[n]
     }' /tmp/real.dec
-echo "== cansend"
+echo "== cansend"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/field/can_field drives vcan0 9 20 > /tmp/drives.out &
 P=$!
 n=0; until grep -q drives-ready /tmp/drives.out; do n=$((n+1)); [ $n -gt 100 ] && break; sleep 0.1; done
@@ -89,9 +96,10 @@ for f in $C $S $C $X 202#40420F0000 7FF#00 12345678#00 $F $(build/runtime/hdp-ca
 done
 wait $P
 sed 's/^/drives: /' /tmp/drives.out
+echo "== end"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 JOB
 log=$B/field/guest-can.log
-tools/guest/guest run --smp 2 --timeout 900 "$job" > "$log" 2> "$B/field/guest-can.err"
+tools/guest/guest run --smp 2 --timeout 1200 "$job" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
 if [ $rc -eq 124 ]; then
     echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"
@@ -123,6 +131,8 @@ echo "pick: $cycles cycles; sent: controller ${sent_c:-?} drives ${sent_d:-?}; c
     [ "$sync" -eq "$cycles" ] && [ "$st" -eq $((7 * sync)) ] && [ $((cmd % 7)) -eq 0 ] &&
     [ "$cmd" -ge $((7 * (cycles - 5))) ] && [ $((cmd + sync + $(kind heartbeat))) -eq "$sent_c" ]
 verdict guest_candump_capture_decoded_by_the_codec $? "capture $cap_n frames ($cap_ok ok, $cap_ref refused) for $((sent_c + sent_d)) sent; sync $sync command $cmd state $st heartbeat $(kind heartbeat) for $cycles cycles"
+# the guest's uptime at each part of the job: where the wall time goes
+echo "guest: $(sed -n '/^== /{s/^== //;N;s/\nat / at /;p}' "$log.txt" | tr '\n' ';')"
 # the real pick: hdp_sim and hdp_controller over vcan0, and its capture
 sed -n 's/^\(PASS\|FAIL\) pick_by_the_real_processes/\1 guest_pick_by_hdp_sim_and_hdp_controller/p' "$log.txt"
 grep -q '^PASS pick_by_the_real_processes$' "$log.txt" || fail=1
