@@ -70,19 +70,10 @@ sleep 0.5
 kill $D
 echo "real-ctl-stats $(cat /tmp/ctl.json)"
 grep -v "LCM UDP receive buffer\|multicast_setup\|^ *$\|is smaller than" /tmp/sim.log /tmp/ctl.log | sed 's/^/real-log: /'
-build/runtime/hdp-can decode < /tmp/real.log > /tmp/real.dec
-echo "real-capture $(tail -n1 /tmp/real.dec)"
-awk -v master=16 '$1 == "ok" {
-        k = $2; n = $3; pos = $5; fl = $7
-        cnt[k]++
-        if (k == "heartbeat" && n == master) ctlhb++
-        if (k == "command") { last_c[n] = pos; if (!(n in min_c) || pos < min_c[n]) min_c[n] = pos; if (!(n in max_c) || pos > max_c[n]) max_c[n] = pos }
-        if (k == "state") { last_s[n] = pos; if (n == 7 && int(fl / 8) % 2 == 1) grasped++ }
-    }
-    END {
-        printf "real-kinds sync %d command %d state %d heartbeat %d ctl-heartbeat %d emcy %d grasped-states %d\n", cnt["sync"], cnt["command"], cnt["state"], cnt["heartbeat"], ctlhb, cnt["emcy"], grasped
-        for (n = 1; n <= 7; n++) printf "real-node %d last-command %.6f last-state %.6f command-min %.6f command-max %.6f\n", n, last_c[n], last_s[n], min_c[n], max_c[n]
-    }' /tmp/real.dec
+# the capture goes out on the virtio disk, to be decoded by the host (the
+# codec under emulation took a minute for it)
+echo "real-capture-bytes $(wc -c < /tmp/real.log)"
+cat /tmp/real.log > /dev/vda && sync
 echo "== cansend"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/field/can_field drives vcan0 9 20 > /tmp/drives.out &
 P=$!
@@ -99,7 +90,9 @@ sed 's/^/drives: /' /tmp/drives.out
 echo "== end"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 JOB
 log=$B/field/guest-can.log
-tools/guest/guest run --smp 2 --timeout 1200 "$job" > "$log" 2> "$B/field/guest-can.err"
+disk=$B/field/guest-can.disk # the real pick's candump capture comes out here
+rm -f "$disk" && truncate -s 512M "$disk"
+tools/guest/guest run --smp 2 --timeout 1200 --disk "$disk" "$job" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
 if [ $rc -eq 124 ]; then
     echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"
@@ -113,6 +106,25 @@ verdict() { # name condition-status why
     if [ "$2" -eq 0 ]; then echo "PASS $1"; else echo "FAIL $1: $3"; fail=1; fi
 }
 tr -d '\r' < "$log" > "$log.txt"
+# the real pick's capture, decoded here by the codec: every frame, then its
+# kinds and each node's last and extreme targets and states
+cap=$B/field/real-pick.candump
+bytes=$(sed -n 's/^real-capture-bytes \([0-9]*\)$/\1/p' "$log.txt")
+head -c "${bytes:-0}" "$disk" > "$cap"
+rm -f "$disk"
+"$B/runtime/hdp-can" decode < "$cap" > "$cap.dec"
+echo "real-capture $(tail -n1 "$cap.dec")" >> "$log.txt"
+awk -v master=16 '$1 == "ok" {
+        k = $2; n = $3; pos = $5; fl = $7
+        cnt[k]++
+        if (k == "heartbeat" && n == master) ctlhb++
+        if (k == "command") { last_c[n] = pos; if (!(n in min_c) || pos < min_c[n]) min_c[n] = pos; if (!(n in max_c) || pos > max_c[n]) max_c[n] = pos }
+        if (k == "state") { last_s[n] = pos; if (n == 7 && int(fl / 8) % 2 == 1) grasped++ }
+    }
+    END {
+        printf "real-kinds sync %d command %d state %d heartbeat %d ctl-heartbeat %d emcy %d grasped-states %d\n", cnt["sync"], cnt["command"], cnt["state"], cnt["heartbeat"], ctlhb, cnt["emcy"], grasped
+        for (n = 1; n <= 7; n++) printf "real-node %d last-command %.6f last-state %.6f command-min %.6f command-max %.6f\n", n, last_c[n], last_s[n], min_c[n], max_c[n]
+    }' "$cap.dec" >> "$log.txt"
 # test_can in the guest: every test passes there, the SocketCAN one included
 sed -n 's/^test_can: \(PASS\|FAIL\|SKIP\) /\1 guest_test_can./p' "$log.txt"
 grep -q '^test_can: FAIL' "$log.txt" && fail=1
