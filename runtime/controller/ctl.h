@@ -43,7 +43,8 @@ typedef struct ctl_loop {
     uint8_t seq_cmd[HDP_CAN_NODES], seq_sync;
     int64_t last_heartbeat_ns;
     /* statistics */
-    uint64_t cycles, missed, frames_sent, frames_received, faults_seen;
+    uint64_t cycles, missed, frames_sent, frames_received;
+    atomic_uint_fast64_t faults_seen; /* also read by the task executor, while the loop runs */
     uint32_t jitter_hist[CTL_JITTER_BINS];
 } ctl_loop;
 

@@ -147,7 +147,7 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
                 atomic_store(&l->aborted, 1);
             }
             if (l->holding_init)
-                l->faults_seen += any_fault(l);
+                atomic_fetch_add(&l->faults_seen, (uint_fast64_t)any_fault(l));
             memcpy(l->q_cmd, l->state.q, sizeof l->q_cmd);
             memset(l->qd_cmd, 0, sizeof l->qd_cmd);
             l->holding_init = 1;

@@ -222,8 +222,10 @@ static void fingers_settle(ctl_proc *p)
  * the loop when its trajectory is, but the arm of a sim running slower than
  * real time (the emulated test guest, several times slower) is still on its
  * way; the next motion would cut the corner, and fingers closed or opened
- * before it arrives miss the object or drop it beside the bin. */
-static void arm_arrives(ctl_proc *p, const hdp_traj *t)
+ * before it arrives miss the object or drop it beside the bin. Returns -1
+ * when a drive fault was seen since the loop had faults0 (the loop then
+ * holds where the arm stood: it stopped, but short of the target), else 0. */
+static int arm_arrives(ctl_proc *p, const hdp_traj *t, uint_fast64_t faults0)
 {
     double q_end[HDP_UR5E_DOF], qd_end[HDP_UR5E_DOF];
     hdp_traj_eval(t, t->duration, q_end, qd_end);
@@ -236,11 +238,14 @@ static void arm_arrives(ctl_proc *p, const hdp_traj *t)
             off = fmax(off, fabs(st.q[j] - q_end[j]));
             speed = fmax(speed, fabs(st.qd[j]));
         }
+        if (atomic_load(&p->loop.faults_seen) != faults0)
+            return -1;
         if (off < ARRIVE_RAD)
-            return;
+            return 0;
         still = speed < ARRIVE_STILL_RAD_S ? still + 1 : 0;
         pump(p, ARRIVE_POLL_MS);
     }
+    return atomic_load(&p->loop.faults_seen) != faults0 ? -1 : 0;
 }
 
 /* Runs a plan: PICK_MOVED when the object was held through it, PICK_MISSED or
@@ -271,9 +276,9 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
             }
             width = s->width;
         }
-        if (ctl_loop_run_traj(&p->loop, &s->traj) != 0)
+        uint_fast64_t faults0 = atomic_load(&p->loop.faults_seen);
+        if (ctl_loop_run_traj(&p->loop, &s->traj) != 0 || arm_arrives(p, &s->traj, faults0) != 0)
             return PICK_FAULT;
-        arm_arrives(p, &s->traj);
         if (holding && grasp_now(p, s->width) != CTL_GRASP_HELD) { /* the object left the fingers */
             ctl_loop_set_gripper(&p->loop, plan->step[0].width);
             return PICK_SLIPPED;
@@ -538,7 +543,7 @@ static void write_stats(const ctl_proc *p)
                "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu}\n",
             (unsigned long long)l->cycles, (unsigned long long)l->missed, ctl_loop_jitter_us(l, 0.5),
             ctl_loop_jitter_us(l, 0.99), ctl_loop_jitter_us(l, 1.0), (unsigned long long)l->frames_sent,
-            (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)l->faults_seen);
+            (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen));
     fclose(f);
 }
 

@@ -123,8 +123,8 @@ static void pick_over_socketcan(void)
     CHECK_MSG(hdp_can_rx_rejected_total(&R.loop.rx) == 0 && hdp_can_rx_rejected_total(&R.dr.rx) == 0,
               "rejected: controller %u, drives %u", hdp_can_rx_rejected_total(&R.loop.rx),
               hdp_can_rx_rejected_total(&R.dr.rx));
-    CHECK_MSG(R.dr.watchdog_faults == 0 && R.loop.faults_seen == 0, "watchdog faults %u, seen by the controller %llu",
-              R.dr.watchdog_faults, (unsigned long long)R.loop.faults_seen);
+    CHECK_MSG(R.dr.watchdog_faults == 0 && atomic_load(&R.loop.faults_seen) == 0, "watchdog faults %u, seen by the controller %llu",
+              R.dr.watchdog_faults, (unsigned long long)atomic_load(&R.loop.faults_seen));
     printf("pick-steps %d cycles %llu\n", steps, (unsigned long long)R.loop.cycles);
     printf("pick-frames controller %llu drives %llu\n", (unsigned long long)R.loop.frames_sent,
            (unsigned long long)R.drv_sent);

@@ -33,15 +33,30 @@ trap 'rm -f "$job"' EXIT
 PICK_OBJ=rubiks_cube_small PICK_X=0.5 PICK_Y=-0.1 PICK_SPEED=${TEST_PICK_SPEED:-0.3} PICK_TIMEOUT=${TEST_PICK_TIMEOUT:-600}
 echo "PICK_OBJ=$PICK_OBJ PICK_AT='$PICK_X $PICK_Y' PICK_SPEED=$PICK_SPEED PICK_TIMEOUT=$PICK_TIMEOUT" > "$job"
 cat >> "$job" <<'JOB'
+# candump into FILE.raw from the moment it is seen capturing: a marker frame
+# (7FF, no data) sent until it shows up; under emulation candump takes more
+# than the 0.3 s once waited to start, and the first cycles were missing
+capture() {
+    candump -L -r 8388608 vcan0 > "$1.raw" &   # a big socket buffer: TCG is slow to drain it
+    D=$!
+    n=0
+    until grep -q ' 7FF#$' "$1.raw"; do
+        n=$((n+1)); [ $n -gt 100 ] && break
+        cansend vcan0 7FF#; sleep 0.1
+    done
+}
+# ends candump and leaves the markers out: FILE
+capture_end() {
+    sleep 0.5
+    kill $D; wait $D
+    grep -v ' 7FF#$' "$1.raw" > "$1"
+}
 echo "== test_can"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/robot/test_can | sed 's/^/test_can: /'
 echo "== pick"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
-candump -L -r 8388608 vcan0 > /tmp/pick.log &   # a big socket buffer: TCG is slow to drain it
-D=$!
-sleep 0.3
+capture /tmp/pick.log
 build/tests/field/can_field pick vcan0
-sleep 0.5
-kill $D
+capture_end /tmp/pick.log
 build/runtime/hdp-can decode < /tmp/pick.log > /tmp/pick.dec
 echo "capture $(tail -n1 /tmp/pick.dec)"
 for k in sync command state heartbeat emcy; do echo "capture-kind $k $(grep -c "^ok $k " /tmp/pick.dec)"; done
@@ -55,9 +70,7 @@ grep -E "^#|^$PICK_OBJ\b" build/sim/meshes/inventory.tsv > /tmp/inv.tsv
 # whole CPU catching up (and the sim, answering every SYNC, falls further
 # behind the more it gets): real-time threads get 3 ms in every 10 ms here.
 echo 3000 > /proc/sys/kernel/sched_rt_runtime_us && echo 10000 > /proc/sys/kernel/sched_rt_period_us
-candump -L -r 8388608 vcan0 > /tmp/real.log &
-D=$!
-sleep 0.3
+capture /tmp/real.log
 build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /tmp/inv.tsv > /tmp/sim.log 2>&1 &
 S=$!
 build/runtime/hdp_controller --can socketcan:vcan0 --speed $PICK_SPEED --stats /tmp/ctl.json > /tmp/ctl.log 2>&1 &
@@ -66,8 +79,7 @@ T0=$(date +%s)
 build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT
 echo "real-pick-wall $(( $(date +%s) - T0 ))"
 kill $C; wait $C; kill $S; wait $S
-sleep 0.5
-kill $D
+capture_end /tmp/real.log
 echo "real-ctl-stats $(cat /tmp/ctl.json)"
 grep -v "LCM UDP receive buffer\|multicast_setup\|^ *$\|is smaller than" /tmp/sim.log /tmp/ctl.log | sed 's/^/real-log: /'
 # the capture goes out on the virtio disk, to be decoded by the host (the
