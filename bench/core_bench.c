@@ -71,9 +71,9 @@ static void env_u32(const char *name, uint32_t *field)
 /* The HDP_BENCH_* variables of bench/ablate_core.sh. */
 static void override_config(hdp_config *cfg)
 {
-    env_real("HDP_BENCH_ASK_TOLERANCE", &cfg->ask_tolerance);
-    env_real("HDP_BENCH_ASK_PRUNE", &cfg->ask_prune_weight);
-    env_real("HDP_BENCH_ASK_SCORE_TOL", &cfg->ask_score_tolerance);
+    env_real("HDP_BENCH_ASK_TOLERANCE", &cfg->ask.tolerance);
+    env_real("HDP_BENCH_ASK_PRUNE", &cfg->ask.prune_weight);
+    env_real("HDP_BENCH_ASK_SCORE_TOL", &cfg->ask.score_tolerance);
     env_real("HDP_BENCH_ESTEP_PRUNE", &cfg->estep_prune_weight);
     env_real("HDP_BENCH_TAU0", &cfg->tau0);
     env_real("HDP_BENCH_KAPPA", &cfg->kappa);
@@ -81,16 +81,16 @@ static void override_config(hdp_config *cfg)
     env_real("HDP_BENCH_GAMMA", &cfg->gamma);
     env_real("HDP_BENCH_ETA", &cfg->eta);
     env_real("HDP_BENCH_INIT_MASS", &cfg->init_mass);
-    env_real("HDP_BENCH_NEAREST_WEIGHT", &cfg->nearest_weight);
-    env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->topic_threshold);
+    env_real("HDP_BENCH_NEAREST_WEIGHT", &cfg->ask.nearest_weight);
+    env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->ask.topic_threshold);
     env_u32("HDP_BENCH_REPLAY", &cfg->replay_views);
     env_u32("HDP_BENCH_STORED", &cfg->max_stored_views);
     env_u32("HDP_BENCH_PASSES", &cfg->teach_passes);
     env_u32("HDP_BENCH_TOPICS", &cfg->max_topics);
     env_u32("HDP_BENCH_VIEW_TOPICS", &cfg->max_view_topics);
-    uint32_t e = (uint32_t)cfg->score; /* enums by number, as in hdp.h */
+    uint32_t e = (uint32_t)cfg->ask.score; /* enums by number, as in hdp.h */
     env_u32("HDP_BENCH_SCORE", &e);
-    cfg->score = (hdp_score)e;
+    cfg->ask.score = (hdp_score)e;
     e = (uint32_t)cfg->replay_order;
     env_u32("HDP_BENCH_REPLAY_ORDER", &e);
     cfg->replay_order = (hdp_replay)e;

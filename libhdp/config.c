@@ -21,12 +21,6 @@ void hdp_config_default(hdp_config *cfg)
         .estep_max_iter = 100,
         .estep_prune_weight = 1e-5,
         .replay_views = 2,
-        .topic_threshold = 1e-3,
-        .score = HDP_SCORE_LDA_NEAREST,
-        .ask_tolerance = 1e-5,
-        .ask_max_iter = 100,
-        .ask_score_tolerance = 1e-6,
-        .ask_prune_weight = 3e-2,
         .seed = 1,
         .method = HDP_METHOD_LOCAL_HDP,
         .gibbs_sweeps = 20,
@@ -34,8 +28,16 @@ void hdp_config_default(hdp_config *cfg)
         .replay_order = HDP_REPLAY_NEWEST,
         .teach_passes = 1,
         .rate_step = HDP_RATE_PER_UPDATE,
-        .nearest_weight = 3.0,
         .init_mass = 100.0,
+        .ask = {
+            .score = HDP_SCORE_LDA_NEAREST,
+            .nearest_weight = 3.0,
+            .tolerance = 1e-5,
+            .max_iter = 100,
+            .score_tolerance = 1e-6,
+            .prune_weight = 3e-2,
+            .topic_threshold = 1e-3,
+        },
     };
 }
 
@@ -83,18 +85,17 @@ hdp_status hdp_config_check(const hdp_config *c)
         return HDP_ERR_CFG_TAU0;
     if (!(isfinite(c->kappa) && c->kappa > 0.5 && c->kappa <= 1.0))
         return HDP_ERR_CFG_KAPPA;
-    if (!positive(c->estep_tolerance) || !positive(c->ask_tolerance) ||
-        !(isfinite(c->ask_score_tolerance) && c->ask_score_tolerance >= 0.0))
+    if (!positive(c->estep_tolerance))
         return HDP_ERR_CFG_TOLERANCE;
-    if (!iter_cap(c->estep_max_iter) || !iter_cap(c->ask_max_iter))
+    if (!iter_cap(c->estep_max_iter))
         return HDP_ERR_CFG_MAX_ITER;
     if (c->replay_views > c->max_stored_views)
         return HDP_ERR_CFG_REPLAY;
-    if (!unit_interval(c->topic_threshold) || !unit_interval(c->ask_prune_weight) ||
-        !unit_interval(c->estep_prune_weight))
+    if (!unit_interval(c->estep_prune_weight))
         return HDP_ERR_CFG_THRESHOLD;
-    if ((unsigned)c->score >= HDP_SCORE_COUNT || !(isfinite(c->nearest_weight) && c->nearest_weight >= 0.0))
-        return HDP_ERR_CFG_SCORE;
+    const hdp_status ask = hdp_ask_check(&c->ask);
+    if (ask != HDP_OK)
+        return ask;
     if ((unsigned)c->method >= HDP_METHOD_COUNT)
         return HDP_ERR_CFG_METHOD;
     if (!iter_cap(c->gibbs_sweeps) || c->max_view_tokens < 1 || c->max_view_tokens > 65535)
@@ -104,5 +105,20 @@ hdp_status hdp_config_check(const hdp_config *c)
         return HDP_ERR_CFG_TEACH;
     if (!positive(c->init_mass))
         return HDP_ERR_CFG_INIT;
+    return HDP_OK;
+}
+
+hdp_status hdp_ask_check(const hdp_ask_options *a)
+{
+    if (!a)
+        return HDP_ERR_NULL;
+    if (!positive(a->tolerance) || !(isfinite(a->score_tolerance) && a->score_tolerance >= 0.0))
+        return HDP_ERR_CFG_TOLERANCE;
+    if (!iter_cap(a->max_iter))
+        return HDP_ERR_CFG_MAX_ITER;
+    if (!unit_interval(a->topic_threshold) || !unit_interval(a->prune_weight))
+        return HDP_ERR_CFG_THRESHOLD;
+    if ((unsigned)a->score >= HDP_SCORE_COUNT || !(isfinite(a->nearest_weight) && a->nearest_weight >= 0.0))
+        return HDP_ERR_CFG_SCORE;
     return HDP_OK;
 }

@@ -9,8 +9,9 @@
 #include <stdbool.h>
 
 /* 2: no shared-HDP proportions (derived, see baselines.c); 3: the teach
- * schedule in the config block, the category BoW. Version 2 still reads. */
-#define HDP_SNAPSHOT_VERSION 3u
+ * schedule in the config block, the category BoW; 4: no ask options in the
+ * config block. Versions 1 (but its shared HDP), 2 and 3 still read. */
+#define HDP_SNAPSHOT_VERSION 4u
 
 /* ---- math (hmath.c) ---- */
 double hm_digamma(double x);              /* x > 0 */

@@ -22,8 +22,8 @@ static void select_topics(const hdp_model *m, hdpi_category *c)
     uint32_t used = 0, n_active = 0, heaviest = 0;
     for (uint32_t k = 0; k < K; k++) {
         const double weight = c->lda_alpha[k] / alpha0; /* E[sigma_k] */
-        used += weight > m->cfg.topic_threshold;
-        if (weight >= m->cfg.ask_prune_weight)
+        used += weight > m->cfg.ask.topic_threshold;
+        if (weight >= m->cfg.ask.prune_weight)
             c->active[n_active++] = k;
         if (c->lda_alpha[k] > c->lda_alpha[heaviest])
             heaviest = k;
@@ -119,19 +119,19 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
 {
     hdp_scratch *s = &m->s;
     const uint32_t na = c->n_active;
-    const double score_tol = m->cfg.ask_score_tolerance;
+    const double score_tol = m->cfg.ask.score_tolerance;
     for (uint32_t a = 0; a < na; a++)
         s->gamma[a] = 1;
     expect_theta(s, na);
     word_norms(s, c, view);
     double last_score = -INFINITY;
     uint32_t it = 0;
-    while (it < m->cfg.ask_max_iter) {
+    while (it < m->cfg.ask.max_iter) {
         const double change = update_gamma(s, c, view);
         expect_theta(s, na);
         word_norms(s, c, view);
         it++;
-        if (change < m->cfg.ask_tolerance)
+        if (change < m->cfg.ask.tolerance)
             break;
         /* Near-identical topics (the unused tail: almost uniform beta) drift
          * apart for hundreds of iterations after the score has settled. */

@@ -351,11 +351,11 @@ static hdp_real score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
         return hdpi_baseline_score(m, c, view);
-    if (m->cfg.score == HDP_SCORE_LDA)
+    if (m->cfg.ask.score == HDP_SCORE_LDA)
         return hdpi_lda_score(m, c, view, NULL);
-    if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
+    if (m->cfg.ask.score == HDP_SCORE_LDA_NEAREST)
         return (hdp_real)(hdpi_lda_score(m, c, view, NULL) / m->s.view_tokens -
-                          m->cfg.nearest_weight * hdpi_nearest_chi2(m, c));
+                          m->cfg.ask.nearest_weight * hdpi_nearest_chi2(m, c));
     hdpi_category_expectations(m, c, view);
     return hdpi_view_estep(m, view, NULL).bound;
 }
@@ -386,7 +386,7 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
     uint32_t *order = m->s.order;
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
         hdpi_baseline_prepare(m, view);
-    else if (m->cfg.score == HDP_SCORE_LDA_NEAREST)
+    else if (m->cfg.ask.score == HDP_SCORE_LDA_NEAREST)
         prepare_nearest(m, view);
     for (uint32_t i = 0; i < C; i++) {
         scores[i] = score(m, &m->cat[i], view);
@@ -443,4 +443,18 @@ hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index)
 const hdp_config *hdp_model_config(const hdp_model *m)
 {
     return m ? &m->cfg : NULL;
+}
+
+hdp_status hdp_set_ask(hdp_model *m, const hdp_ask_options *ask)
+{
+    if (!m || !ask)
+        return HDP_ERR_NULL;
+    const hdp_status st = hdp_ask_check(ask);
+    if (st != HDP_OK)
+        return st;
+    m->cfg.ask = *ask;
+    for (uint32_t i = 0; i < m->n_categories && m->cfg.method == HDP_METHOD_LOCAL_HDP; i++)
+        hdpi_refresh(m, &m->cat[i]);
+    hdpi_baseline_rebuild(m);
+    return HDP_OK;
 }

@@ -10,8 +10,10 @@
  *   u32 CRC-32 of all before it
  *
  * Reals are IEEE 754 of the build's hdp_real (the config block records its
- * width; version 2's block lacks the teach schedule, which then must be
- * version 2's own). Decoding validates everything in a first pass that writes nothing,
+ * width). The config block holds what a model must match to decode it: its
+ * layout and learning, not its ask options (versions 1 to 3 held those too;
+ * they are skipped). Version 2's block lacks the teach schedule, which then
+ * must be version 2's own; version 1 is version 2 but for the shared HDP. Decoding validates everything in a first pass that writes nothing,
  * then applies the same bytes in a second pass that cannot fail. */
 #include "internal.h"
 
@@ -122,8 +124,11 @@ static hdp_real get_real(reader *r)
 static const hdp_config v2_schedule = {
     .replay_order = HDP_REPLAY_NEWEST, .teach_passes = 1, .rate_step = HDP_RATE_PER_UPDATE, .init_mass = 100.0};
 
+/* Versions 1 to 3 wrote the ask options inside the block; version 4 writes
+ * only what a model must match (the layout and the learning). */
 static void put_config(writer *w, const hdp_config *c, uint32_t version)
 {
+    const bool with_ask = version < 4;
     put_u32(w, (uint32_t)sizeof(hdp_real));
     put_u32(w, c->max_categories);
     put_u32(w, c->max_topics);
@@ -140,12 +145,14 @@ static void put_config(writer *w, const hdp_config *c, uint32_t version)
     put_u32(w, c->estep_max_iter);
     put_f64(w, c->estep_prune_weight);
     put_u32(w, c->replay_views);
-    put_f64(w, c->topic_threshold);
-    put_u32(w, (uint32_t)c->score);
-    put_f64(w, c->ask_tolerance);
-    put_u32(w, c->ask_max_iter);
-    put_f64(w, c->ask_score_tolerance);
-    put_f64(w, c->ask_prune_weight);
+    if (with_ask) {
+        put_f64(w, c->ask.topic_threshold);
+        put_u32(w, (uint32_t)c->ask.score);
+        put_f64(w, c->ask.tolerance);
+        put_u32(w, c->ask.max_iter);
+        put_f64(w, c->ask.score_tolerance);
+        put_f64(w, c->ask.prune_weight);
+    }
     put_u64(w, c->seed);
     put_u32(w, (uint32_t)c->method);
     put_u32(w, c->gibbs_sweeps);
@@ -155,16 +162,20 @@ static void put_config(writer *w, const hdp_config *c, uint32_t version)
     put_u32(w, (uint32_t)c->replay_order);
     put_u32(w, c->teach_passes);
     put_u32(w, (uint32_t)c->rate_step);
-    put_f64(w, c->nearest_weight);
+    if (with_ask)
+        put_f64(w, c->ask.nearest_weight);
     put_f64(w, c->init_mass);
 }
 
 #define CONFIG_BYTES_MAX 180u /* put_config's block: 152 bytes in version 2 */
 
 /* The config block, as put_config writes it; *real_bytes is sizeof(hdp_real)
- * of the build that wrote it. */
+ * of the build that wrote it. c->ask is the defaults, whatever the block of
+ * an older version says: ask options are not a snapshot's. */
 static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t version)
 {
+    const bool with_ask = version < 4;
+    hdp_config_default(c);
     *real_bytes = get_u32(r);
     c->max_categories = get_u32(r);
     c->max_topics = get_u32(r);
@@ -181,12 +192,8 @@ static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t 
     c->estep_max_iter = get_u32(r);
     c->estep_prune_weight = get_f64(r);
     c->replay_views = get_u32(r);
-    c->topic_threshold = get_f64(r);
-    c->score = (hdp_score)get_u32(r);
-    c->ask_tolerance = get_f64(r);
-    c->ask_max_iter = get_u32(r);
-    c->ask_score_tolerance = get_f64(r);
-    c->ask_prune_weight = get_f64(r);
+    if (with_ask) /* topic_threshold, score, tolerance, max_iter, score_tolerance, prune_weight */
+        get_bytes(r, 8 + 4 + 8 + 4 + 8 + 8);
     c->seed = get_u64(r);
     c->method = (hdp_method)get_u32(r);
     c->gibbs_sweeps = get_u32(r);
@@ -196,33 +203,43 @@ static void get_config(reader *r, hdp_config *c, uint32_t *real_bytes, uint32_t 
         c->teach_passes = v2_schedule.teach_passes;
         c->rate_step = v2_schedule.rate_step;
         c->init_mass = v2_schedule.init_mass;
-        c->nearest_weight = 1.0; /* unused by version 2's scores */
         return;
     }
     c->replay_order = (hdp_replay)get_u32(r);
     c->teach_passes = get_u32(r);
     c->rate_step = (hdp_rate)get_u32(r);
-    c->nearest_weight = get_f64(r);
+    if (with_ask) /* nearest_weight */
+        get_bytes(r, 8);
     c->init_mass = get_f64(r);
 }
 
-/* A version-2 snapshot fits a model whose schedule is version 2's and whose
- * method existed then. */
-static bool v2_compatible(const hdp_config *c)
+/* Methods whose layout a version changed: a snapshot of it from before that
+ * version is refused. Version 2 dropped the shared HDP's stored proportions
+ * (and changed how it learns); version 3 added the category BoW. */
+static bool readable(const hdp_config *snap, uint32_t version)
 {
-    return c->method < HDP_METHOD_BOW_CATEGORY && c->score < HDP_SCORE_LDA_NEAREST && c->replay_order == v2_schedule.replay_order &&
-           c->teach_passes == v2_schedule.teach_passes && c->rate_step == v2_schedule.rate_step &&
-           c->init_mass == v2_schedule.init_mass;
+    if (version < 2 && snap->method == HDP_METHOD_SHARED_HDP)
+        return false;
+    return version >= 3 || snap->method < HDP_METHOD_BOW_CATEGORY;
 }
 
-/* True when the block is the one cfg writes (bit-equal reals, this build's real type). */
-static bool config_matches(reader *r, const hdp_config *c, uint32_t version)
+/* HDP_OK when the snapshot's block (at r) is the one m's configuration writes
+ * in this version, ask options aside (bit-equal reals, this build's real type). */
+static hdp_status config_matches(reader *r, const hdp_config *c, uint32_t version)
 {
-    unsigned char mine[CONFIG_BYTES_MAX];
-    writer w = {mine, 0};
-    put_config(&w, c, version);
-    const unsigned char *theirs = get_bytes(r, w.len);
-    return (version >= 3 || v2_compatible(c)) && theirs && memcmp(theirs, mine, w.len) == 0;
+    hdp_config snap;
+    uint32_t real_bytes = 0;
+    get_config(r, &snap, &real_bytes, version);
+    if (r->bad)
+        return HDP_ERR_SNAP_CORRUPT;
+    if (!readable(&snap, version))
+        return HDP_ERR_SNAP_VERSION;
+    unsigned char mine[CONFIG_BYTES_MAX], theirs[CONFIG_BYTES_MAX];
+    writer wm = {mine, 0}, wt = {theirs, 0};
+    put_config(&wm, c, HDP_SNAPSHOT_VERSION);
+    put_config(&wt, &snap, HDP_SNAPSHOT_VERSION);
+    const bool same = real_bytes == sizeof(hdp_real) && memcmp(mine, theirs, wm.len) == 0;
+    return same ? HDP_OK : HDP_ERR_SNAP_CONFIG;
 }
 
 /* ---- categories ---- */
@@ -514,7 +531,7 @@ static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *tot
         return HDP_ERR_SNAP_MAGIC;
     reader r = {p, bytes, 4, false};
     *version = get_u32(&r);
-    if (*version < 2 || *version > HDP_SNAPSHOT_VERSION)
+    if (*version < 1 || *version > HDP_SNAPSHOT_VERSION)
         return HDP_ERR_SNAP_VERSION;
     const uint64_t stated = get_u64(&r);
     if (stated > bytes)
@@ -531,8 +548,9 @@ static hdp_status check_header(const unsigned char *p, size_t bytes, size_t *tot
 static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total, uint32_t version, bool apply)
 {
     reader r = {p, total - CRC_BYTES, HEADER_BYTES, false};
-    if (!config_matches(&r, &m->cfg, version))
-        return HDP_ERR_SNAP_CONFIG;
+    const hdp_status st = config_matches(&r, &m->cfg, version);
+    if (st != HDP_OK)
+        return st;
     const uint32_t n = get_u32(&r);
     if (r.bad || n > m->cfg.max_categories)
         return HDP_ERR_SNAP_CORRUPT;
@@ -565,6 +583,8 @@ hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg)
     get_config(&r, &snap, &real_bytes, version);
     if (r.bad || hdp_config_check(&snap) != HDP_OK)
         return HDP_ERR_SNAP_CORRUPT;
+    if (!readable(&snap, version))
+        return HDP_ERR_SNAP_VERSION;
     if (real_bytes != sizeof(hdp_real))
         return HDP_ERR_SNAP_CONFIG;
     *cfg = snap;

@@ -80,9 +80,9 @@ static synth_view view_a, view_b; /* large: kept off the stack */
 /* ---- configuration and arena ---- */
 #define CONFIG_FIELDS(X) X(max_categories) X(max_topics) X(max_view_topics) X(vocab_size) \
     X(max_view_words) X(max_stored_views) X(alpha0) X(gamma) X(eta) X(tau0) X(kappa) \
-    X(estep_tolerance) X(estep_max_iter) X(estep_prune_weight) X(replay_views) X(topic_threshold) \
-    X(score) X(ask_tolerance) X(ask_max_iter) X(ask_score_tolerance) X(ask_prune_weight) X(seed) \
-    X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass) X(nearest_weight)
+    X(estep_tolerance) X(estep_max_iter) X(estep_prune_weight) X(replay_views) X(ask.topic_threshold) \
+    X(ask.score) X(ask.tolerance) X(ask.max_iter) X(ask.score_tolerance) X(ask.prune_weight) X(seed) \
+    X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass) X(ask.nearest_weight)
 #define SAME_FIELD(f) same = same && c.f == expect.f;
 
 /* Each method's defaults are the common ones but for the shared HDP's rate. */
@@ -134,13 +134,13 @@ static void config_rejects_each_invalid_field(void)
     EXPECT(tau0 = INFINITY, HDP_ERR_CFG_TAU0);
     EXPECT(kappa = 0.5, HDP_ERR_CFG_KAPPA);
     EXPECT(estep_tolerance = 0, HDP_ERR_CFG_TOLERANCE);
-    EXPECT(ask_tolerance = NAN, HDP_ERR_CFG_TOLERANCE);
-    EXPECT(ask_score_tolerance = -1e-6, HDP_ERR_CFG_TOLERANCE);
+    EXPECT(ask.tolerance = NAN, HDP_ERR_CFG_TOLERANCE);
+    EXPECT(ask.score_tolerance = -1e-6, HDP_ERR_CFG_TOLERANCE);
     EXPECT(estep_max_iter = 0, HDP_ERR_CFG_MAX_ITER);
-    EXPECT(ask_max_iter = 20000, HDP_ERR_CFG_MAX_ITER);
+    EXPECT(ask.max_iter = 20000, HDP_ERR_CFG_MAX_ITER);
     EXPECT(replay_views = 7, HDP_ERR_CFG_REPLAY);
-    EXPECT(topic_threshold = 1, HDP_ERR_CFG_THRESHOLD);
-    EXPECT(ask_prune_weight = -0.1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(ask.topic_threshold = 1, HDP_ERR_CFG_THRESHOLD);
+    EXPECT(ask.prune_weight = -0.1, HDP_ERR_CFG_THRESHOLD);
     EXPECT(replay_order = HDP_REPLAY_COUNT, HDP_ERR_CFG_TEACH);
     EXPECT(rate_step = HDP_RATE_COUNT, HDP_ERR_CFG_TEACH);
     EXPECT(teach_passes = 0, HDP_ERR_CFG_TEACH);
@@ -148,7 +148,7 @@ static void config_rejects_each_invalid_field(void)
     EXPECT(init_mass = 0, HDP_ERR_CFG_INIT);
     EXPECT(init_mass = NAN, HDP_ERR_CFG_INIT);
     EXPECT(estep_prune_weight = 2, HDP_ERR_CFG_THRESHOLD);
-    EXPECT(score = (hdp_score)7, HDP_ERR_CFG_SCORE);
+    EXPECT(ask.score = (hdp_score)7, HDP_ERR_CFG_SCORE);
 #undef EXPECT
 }
 
@@ -713,13 +713,15 @@ static void snapshot_config_is_the_writers(void)
     hdp_config cfg = small_config();
     cfg.seed = 0x1234567890abcdefull;
     cfg.eta = 0.37;
-    cfg.score = HDP_SCORE_HDP_BOUND;
+    cfg.ask.score = HDP_SCORE_HDP_BOUND;
     fixture f;
     CHECK(fixture_init(&f, &cfg) == 0);
     size_t n;
     unsigned char *snap = encode(f.m, &n);
     CHECK(snap);
-    hdp_config c, expect = cfg;
+    hdp_config c, expect = cfg, defaults;
+    hdp_config_default(&defaults);
+    expect.ask = defaults.ask; /* a snapshot records no ask options */
     CHECK(hdp_snapshot_config(snap, n, &c) == HDP_OK);
     bool same = true;
     CONFIG_FIELDS(SAME_FIELD)
@@ -737,6 +739,182 @@ static void snapshot_config_is_the_writers(void)
     fixture_free(&f);
 }
 
+
+/* ---- ask options are not the snapshot's ---- */
+typedef struct asked {
+    uint32_t ranked[12];
+    hdp_real scores[12];
+    uint32_t n, topics_used;
+} asked;
+
+static hdp_status ask_into(hdp_model *m, const hdp_bow *view, asked *out)
+{
+    hdp_answer a = {out->ranked, out->scores, 12, 0, 0};
+    hdp_category_info info;
+    hdp_status st = hdp_ask(m, view, &a);
+    out->n = a.n;
+    if (st == HDP_OK)
+        st = hdp_category(m, 0, &info);
+    out->topics_used = st == HDP_OK ? info.topics_used : 0;
+    return st;
+}
+
+static bool same_answer(const asked *a, const asked *b)
+{
+    return a->n == b->n && a->topics_used == b->topics_used &&
+           memcmp(a->ranked, b->ranked, a->n * sizeof a->ranked[0]) == 0 &&
+           memcmp(a->scores, b->scores, a->n * sizeof a->scores[0]) == 0;
+}
+
+/* A snapshot written under the default ask options, decoded by a model made
+ * with one of them changed: it loads, encodes to the same bytes, and answers
+ * exactly as the writer does once hdp_set_ask gives the writer that option. */
+static void snapshot_survives_a_change_of_every_ask_option(void)
+{
+    hdp_config cfg = small_config();
+    fixture src;
+    synth_world w;
+    CHECK(fixture_init(&src, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 0, 23) == 0);
+    synth_shape shapes[3] = {synth_random_shape(&w, 2), synth_random_shape(&w, 2), synth_random_shape(&w, 2)};
+    CHECK(teach_shapes(src.m, &w, shapes, 3, 3, &view_a) == HDP_OK);
+    synth_draw_view(&w, &shapes[1], 250, cfg.max_view_words, &view_b);
+    const hdp_bow probe = synth_bow(&view_b);
+    size_t n;
+    unsigned char *snap = encode(src.m, &n);
+    CHECK(snap);
+    asked before;
+    CHECK(ask_into(src.m, &probe, &before) == HDP_OK);
+    hdp_ask_options changed[8];
+    const char *what[8];
+    int k = 0;
+#define CHANGE(field, value) (changed[k] = cfg.ask, changed[k].field = (value), what[k++] = #field " = " #value)
+    CHANGE(score, HDP_SCORE_LDA);
+    CHANGE(score, HDP_SCORE_HDP_BOUND);
+    CHANGE(nearest_weight, 0.5);
+    CHANGE(tolerance, 1e-2);
+    CHANGE(max_iter, 3);
+    CHANGE(score_tolerance, 0);
+    CHANGE(prune_weight, 0);
+    CHANGE(topic_threshold, 0.2);
+#undef CHANGE
+    int differ = 0;
+    for (int i = 0; i < k; i++) {
+        hdp_config other = cfg;
+        other.ask = changed[i];
+        fixture dst;
+        CHECK(fixture_init(&dst, &other) == 0);
+        const hdp_status st = hdp_decode(dst.m, snap, n);
+        size_t n2 = 0;
+        unsigned char *again = st == HDP_OK ? encode(dst.m, &n2) : NULL;
+        asked theirs = {0}, mine = {0};
+        CHECK(hdp_set_ask(src.m, &changed[i]) == HDP_OK);
+        const hdp_status a1 = ask_into(dst.m, &probe, &theirs), a2 = ask_into(src.m, &probe, &mine);
+        CHECK_MSG(st == HDP_OK && again && same_bytes(snap, n, again, n2) && a1 == HDP_OK && a2 == HDP_OK &&
+                      same_answer(&theirs, &mine),
+                  "%s: decode \"%s\", same bytes %d, same answer %d", what[i], hdp_status_str(st),
+                  again && same_bytes(snap, n, again, n2), same_answer(&theirs, &mine));
+        differ += !same_answer(&theirs, &before);
+        free(again);
+        fixture_free(&dst);
+    }
+    /* the options were in force: most of them change the answer */
+    CHECK_MSG(differ >= 6, "only %d of %d ask options changed the answer", differ, k);
+    CHECK(hdp_set_ask(src.m, &cfg.ask) == HDP_OK);
+    asked back;
+    CHECK(ask_into(src.m, &probe, &back) == HDP_OK && same_answer(&back, &before));
+    hdp_ask_options bad = cfg.ask;
+    bad.prune_weight = 2;
+    CHECK(hdp_set_ask(src.m, &bad) == HDP_ERR_CFG_THRESHOLD &&
+          hdp_model_config(src.m)->ask.prune_weight == cfg.ask.prune_weight);
+    free(snap);
+    synth_world_free(&w);
+    fixture_free(&src);
+}
+
+/* ---- version-1 snapshots (tests/ref/snap_v1, written by the version-1 core) ---- */
+static unsigned char *read_all(const char *path, size_t *bytes)
+{
+    FILE *f = fopen(path, "rb");
+    unsigned char *buf = f ? malloc(1 << 16) : NULL;
+    *bytes = buf ? fread(buf, 1, 1 << 16, f) : 0;
+    if (f)
+        fclose(f);
+    return buf;
+}
+
+/* One line of a fixture's answers: the view, then the labels it ranked. */
+static bool read_answer(FILE *f, uint32_t *ids, hdp_real *counts, uint32_t *n, char labels[][HDP_LABEL_MAX])
+{
+    if (fscanf(f, "%u", n) != 1 || *n > 16)
+        return false;
+    for (uint32_t i = 0; i < *n; i++) {
+        double c;
+        if (fscanf(f, " %u:%lf", &ids[i], &c) != 2)
+            return false;
+        counts[i] = (hdp_real)c;
+    }
+    return fscanf(f, " -> %31s %31s %31s", labels[0], labels[1], labels[2]) == 3;
+}
+
+/* Snapshots of format version 1 load for every method whose layout version 2
+ * kept, and answer as the version-1 core did; the shared HDP's, whose layout
+ * and learning changed, is refused as a version this build does not read. */
+static void v1_snapshots_load_where_the_layout_did_not_change(void)
+{
+    const char *const names[] = {"local_hdp", "local_lda", "shared_lda", "bow", "shared_hdp"};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        char path[128];
+        snprintf(path, sizeof path, "tests/ref/snap_v1/%s.hdps", names[k]);
+        size_t n;
+        unsigned char *snap = read_all(path, &n);
+        CHECK_MSG(snap && n > 16 && snap[4] == 1, "%s: not a version-1 snapshot (run from the tree's root)", path);
+        hdp_config cfg;
+        const hdp_status st = hdp_snapshot_config(snap, n, &cfg);
+        /* the shared HDP's is refused in any build; the others, written by a
+         * double build, are refused by a float build as another real type */
+        const hdp_status refusal = k == 4 ? HDP_ERR_SNAP_VERSION : HDP_ERR_SNAP_CONFIG;
+        if (k == 4 || sizeof(hdp_real) != 8) {
+            CHECK_MSG(st == refusal, "%s: \"%s\"", names[k], hdp_status_str(st));
+            free(snap);
+            continue;
+        }
+        cfg.ask.score = HDP_SCORE_LDA; /* the version-1 core's default */
+        fixture f, g;
+        CHECK_MSG(st == HDP_OK && fixture_init(&f, &cfg) == 0, "%s: \"%s\"", names[k], hdp_status_str(st));
+        const hdp_status dec = hdp_decode(f.m, snap, n);
+        CHECK_MSG(dec == HDP_OK && hdp_num_categories(f.m) == 3, "%s: decode \"%s\"", names[k], hdp_status_str(dec));
+        snprintf(path, sizeof path, "tests/ref/snap_v1/%s.answers", names[k]);
+        FILE *a = fopen(path, "r");
+        uint32_t ids[16], nw, ranked[4];
+        hdp_real counts[16], scores[4];
+        char labels[3][HDP_LABEL_MAX];
+        int lines = 0, agree = 0;
+        while (a && read_answer(a, ids, counts, &nw, labels)) {
+            const hdp_bow v = {ids, counts, nw};
+            hdp_answer ans = {ranked, scores, 4, 0, 0};
+            hdp_category_info info;
+            bool same = hdp_ask(f.m, &v, &ans) == HDP_OK && ans.n == 3;
+            for (uint32_t i = 0; same && i < 3; i++)
+                same = hdp_category(f.m, ans.ranked[i], &info) == HDP_OK && strcmp(info.label, labels[i]) == 0;
+            lines++;
+            agree += same;
+        }
+        if (a)
+            fclose(a);
+        CHECK_MSG(lines == 3 && agree == lines, "%s: %d of %d answers as the version-1 core's", names[k], agree, lines);
+        /* migrated: it encodes as this version and reads back to the same bytes */
+        size_t n1, n2;
+        unsigned char *v4 = encode(f.m, &n1);
+        CHECK(v4 && v4[4] == HDP_SNAPSHOT_VERSION && fixture_init(&g, &cfg) == 0 && hdp_decode(g.m, v4, n1) == HDP_OK);
+        unsigned char *again = encode(g.m, &n2);
+        CHECK(again && same_bytes(v4, n1, again, n2));
+        free(again);
+        free(v4);
+        free(snap);
+        fixture_free(&g);
+        fixture_free(&f);
+    }
+}
 
 /* ---- the teach schedule and the ask shortcuts (docs/core.md, the study) ---- */
 
@@ -832,7 +1010,7 @@ static void correction_moves_the_view_to_its_category(void)
     const hdp_score scores[2] = {HDP_SCORE_LDA_NEAREST, HDP_SCORE_LDA};
     for (int sc = 0; sc < 2; sc++) {
         hdp_config cfg = small_config();
-        cfg.score = scores[sc];
+        cfg.ask.score = scores[sc];
         fixture f;
         synth_world w;
         CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 0, 17) == 0);
@@ -866,10 +1044,10 @@ static void correction_moves_the_view_to_its_category(void)
 static void exact_and_pruned_ask_agree(void)
 {
     hdp_config cfg = small_config(), exact_cfg;
-    cfg.score = HDP_SCORE_LDA;
+    cfg.ask.score = HDP_SCORE_LDA;
     exact_cfg = cfg;
-    exact_cfg.ask_prune_weight = 0;
-    exact_cfg.ask_score_tolerance = 0;
+    exact_cfg.ask.prune_weight = 0;
+    exact_cfg.ask.score_tolerance = 0;
     fixture f, e;
     synth_world w;
     CHECK(fixture_init(&f, &cfg) == 0 && fixture_init(&e, &exact_cfg) == 0);
@@ -938,10 +1116,10 @@ static void teach_truncation_departs_from_exact_by_under_1e3(void)
 static void nearest_score_is_the_lda_score_per_token_plus_a_distance(void)
 {
     hdp_config lda = small_config(), near;
-    lda.score = HDP_SCORE_LDA;
+    lda.ask.score = HDP_SCORE_LDA;
     near = lda;
-    near.score = HDP_SCORE_LDA_NEAREST;
-    near.nearest_weight = 0;
+    near.ask.score = HDP_SCORE_LDA_NEAREST;
+    near.ask.nearest_weight = 0;
     fixture f, g;
     synth_world w;
     CHECK(fixture_init(&f, &lda) == 0 && fixture_init(&g, &near) == 0);
@@ -988,6 +1166,8 @@ int main(void)
     RUN(stored_views_read_back_oldest_first);
     RUN(topics_are_readable_for_every_method);
     RUN(snapshot_config_is_the_writers);
+    RUN(snapshot_survives_a_change_of_every_ask_option);
+    RUN(v1_snapshots_load_where_the_layout_did_not_change);
     RUN(replay_plans_follow_the_order);
     RUN(teach_updates_and_rate_follow_the_schedule);
     RUN(correction_moves_the_view_to_its_category);

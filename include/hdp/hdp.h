@@ -36,6 +36,7 @@ typedef double hdp_real;
 
 #define HDP_LABEL_MAX 32u /* bytes of a label, including the terminating NUL */
 
+
 /* What every call returns: HDP_OK, or why it did nothing. Numbers are
  * stable: new statuses are added before HDP_STATUS_COUNT. */
 typedef enum hdp_status {
@@ -53,11 +54,11 @@ typedef enum hdp_status {
     HDP_ERR_CFG_ETA,              /* eta must be finite and > 0 */
     HDP_ERR_CFG_TAU0,             /* tau0 must be finite and > 0 */
     HDP_ERR_CFG_KAPPA,            /* kappa must be in (0.5, 1] */
-    HDP_ERR_CFG_TOLERANCE,        /* estep_, ask_ tolerances > 0, ask_score_tolerance >= 0, finite */
-    HDP_ERR_CFG_MAX_ITER,         /* estep_max_iter and ask_max_iter must be 1..10000 */
+    HDP_ERR_CFG_TOLERANCE,        /* estep_tolerance, ask.tolerance > 0, ask.score_tolerance >= 0, finite */
+    HDP_ERR_CFG_MAX_ITER,         /* estep_max_iter and ask.max_iter must be 1..10000 */
     HDP_ERR_CFG_REPLAY,           /* replay_views must be 0..max_stored_views */
-    HDP_ERR_CFG_THRESHOLD,        /* topic_threshold and the prune weights must be in [0, 1) */
-    HDP_ERR_CFG_SCORE,            /* score is not an hdp_score value, or nearest_weight < 0 */
+    HDP_ERR_CFG_THRESHOLD,        /* ask.topic_threshold and the prune weights must be in [0, 1) */
+    HDP_ERR_CFG_SCORE,            /* ask.score is not an hdp_score value, or ask.nearest_weight < 0 */
     HDP_ERR_CFG_METHOD,           /* method is not an hdp_method value */
     HDP_ERR_CFG_GIBBS,            /* gibbs_sweeps must be 1..10000, max_view_tokens 1..65535 */
     /* init */
@@ -147,8 +148,27 @@ typedef enum hdp_rate {
     HDP_RATE_COUNT
 } hdp_rate;
 
+/* How ask() answers: options that may change per process or between calls
+ * (hdp_set_ask) without touching what the model learned. A snapshot does not
+ * record them: one written under some options loads and answers under others. */
+typedef struct hdp_ask_options {
+    hdp_score score;           /* ask() score */
+    double nearest_weight;     /* HDP_SCORE_LDA_NEAREST: weight of the nearest-view distance
+                                  (a chi-squared distance, 0..2) against the mean
+                                  log-likelihood per token; >= 0 */
+    double tolerance;          /* LDA E-step of ask(): stop when mean |d gamma| is below */
+    uint32_t max_iter;         /* and after at most this many iterations */
+    double score_tolerance;    /* or when the score's relative change over 4 iterations
+                                  is below this; 0 = off (gensim's rule only) */
+    double prune_weight;       /* ask() skips topics with E[sigma_k] below this; 0 = exact */
+    double topic_threshold;    /* a topic is "used" (hdp_category_info) when E[sigma_k]
+                                  exceeds this */
+} hdp_ask_options;
+
 /* Everything fixed at init: the truncations and sizes the arena is laid out
- * for, the priors, the learning rate and the stopping rules. */
+ * for, the priors, the learning rate and the stopping rules of teach (what a
+ * snapshot must match), and the ask options the model starts with (what it
+ * need not). */
 typedef struct hdp_config {
     uint32_t max_categories;   /* C_max: category slots, preallocated */
     uint32_t max_topics;       /* K: topics per category (gensim's T) */
@@ -166,13 +186,6 @@ typedef struct hdp_config {
     double estep_prune_weight; /* teach's E-step truncates after the last topic with
                                   E[sigma_k] >= this (used ones and spares); 0 = all K */
     uint32_t replay_views;     /* stored views of the category replayed after each teach */
-    double topic_threshold;    /* a topic is "used" when E[sigma_k] exceeds this */
-    hdp_score score;           /* ask() score */
-    double ask_tolerance;      /* LDA E-step of ask(): stop when mean |d gamma| is below */
-    uint32_t ask_max_iter;     /* and after at most this many iterations */
-    double ask_score_tolerance; /* or when the score's relative change over 4 iterations
-                                   is below this; 0 = off (gensim's rule only) */
-    double ask_prune_weight;   /* ask() skips topics with E[sigma_k] below this; 0 = exact */
     uint64_t seed;             /* seeds the random initialisation of each category slot */
     hdp_method method;         /* HDP_METHOD_LOCAL_HDP unless comparing with a baseline */
     uint32_t gibbs_sweeps;     /* LDA baselines: Gibbs sweeps per teach over the new view
@@ -181,17 +194,15 @@ typedef struct hdp_config {
     hdp_replay replay_order;   /* which stored views a teach replays, in what order */
     uint32_t teach_passes;     /* passes over that sequence per teach, 1..100 */
     hdp_rate rate_step;        /* what the learning-rate counter counts */
-    double nearest_weight;     /* HDP_SCORE_LDA_NEAREST: weight of the nearest-view distance
-                                  (a chi-squared distance, 0..2) against the mean
-                                  log-likelihood per token; >= 0 */
     double init_mass;          /* the random start of a category's topics: Gamma(1, 1)
                                   pseudo-counts, init_mass / (K V) per entry and view of
                                   corpus (gensim: 100, with D = 1 view for a category) */
+    hdp_ask_options ask;       /* not part of a snapshot's identity */
 } hdp_config;
 
 /* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and
- * Wang's, but for the score: HDP_SCORE_LDA_NEAREST with nearest_weight 3,
- * chosen by the study of docs/core.md (cfg.score = HDP_SCORE_LDA is the paper's). */
+ * Wang's, but for the score: HDP_SCORE_LDA_NEAREST with ask.nearest_weight 3,
+ * chosen by the study of docs/core.md (cfg.ask.score = HDP_SCORE_LDA is the paper's). */
 void hdp_config_default(hdp_config *cfg);
 
 /* The defaults for one method: hdp_config_default() with cfg->method set,
@@ -201,8 +212,10 @@ void hdp_config_default(hdp_config *cfg);
  * the category BoW, whose eta is 1 (Laplace smoothing of word counts). */
 void hdp_config_method_default(hdp_config *cfg, hdp_method method);
 
-/* HDP_OK, or the status naming the first invalid field. */
+/* HDP_OK, or the status naming the first invalid field (cfg->ask included). */
 hdp_status hdp_config_check(const hdp_config *cfg);
+/* HDP_OK, or the status naming the first invalid ask option. */
+hdp_status hdp_ask_check(const hdp_ask_options *ask);
 
 #define HDP_ARENA_ALIGN 64u /* bytes: the arena's required alignment (a cache line) */
 
@@ -259,8 +272,13 @@ uint32_t hdp_num_categories(const hdp_model *m);
 hdp_status hdp_category(const hdp_model *m, uint32_t index, hdp_category_info *info);
 /* HDP_OK and *index for a known label, HDP_ERR_UNKNOWN_LABEL otherwise. */
 hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index);
-/* The configuration the model was initialised with (NULL for NULL). */
+/* The model's configuration (NULL for NULL): the one it was initialised with,
+ * its ask options as hdp_set_ask last set them. */
 const hdp_config *hdp_model_config(const hdp_model *m);
+/* Changes how the model answers from the next ask() on; what it learned and
+ * its snapshot stay as they were. Costs one pass over every category's topics
+ * (the pruned LDA it asks is rebuilt). On error the options are unchanged. */
+hdp_status hdp_set_ask(hdp_model *m, const hdp_ask_options *ask);
 
 /* What a category has learned, for inspection (read-only; nothing changes).
  * Topics of category `index`, K = max_topics of them, into weight[K] and
@@ -286,10 +304,13 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg);
 /* Writes the snapshot into buf (HDP_ERR_BUFFER_SMALL when capacity is less
  * than hdp_encoded_bytes()); *written (may be NULL) receives its size. */
 hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
-/* Replaces m's learned state with the snapshot's. On any error m is unchanged. */
+/* Replaces m's learned state with the snapshot's; m keeps its own ask options.
+ * HDP_ERR_SNAP_CONFIG when the snapshot's layout or learning settings (every
+ * field but ask) differ from m's. On any error m is unchanged. */
 hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);
 /* The configuration a snapshot was taken with (its header and checksum
- * verified), to size and init a model that decodes it. HDP_ERR_SNAP_CONFIG
+ * verified), to size and init a model that decodes it; cfg->ask is
+ * hdp_config_default()'s (a snapshot does not record ask options). HDP_ERR_SNAP_CONFIG
  * when it was written by a build of another real type. */
 hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg);
 

@@ -23,17 +23,20 @@ static const char *const rate_names[] = {"per_update", "per_view", NULL};
 
 #define CORE(name, kind) {#name, kind, offsetof(hdp_config, name), NULL}
 #define CORE_ENUM(name, names) {#name, K_ENUM, offsetof(hdp_config, name), names}
+/* the ask options keep their flat keys (score, ask_tolerance, ...) */
+#define ASK(key, name, kind) {#key, kind, offsetof(hdp_config, ask.name), NULL}
 static const field core_fields[] = {
     CORE(max_categories, K_U32), CORE(max_topics, K_U32),      CORE(max_view_topics, K_U32),
     CORE(vocab_size, K_U32),     CORE(max_view_words, K_U32),  CORE(max_stored_views, K_U32),
     CORE(alpha0, K_F64),         CORE(gamma, K_F64),           CORE(eta, K_F64),
     CORE(tau0, K_F64),           CORE(kappa, K_F64),           CORE(estep_tolerance, K_F64),
-    CORE(estep_max_iter, K_U32), CORE(replay_views, K_U32),    CORE(topic_threshold, K_F64),
-    CORE_ENUM(score, score_names), CORE(ask_tolerance, K_F64), CORE(ask_max_iter, K_U32),
-    CORE(ask_prune_weight, K_F64), CORE(seed, K_U64),
-    CORE(estep_prune_weight, K_F64), CORE(ask_score_tolerance, K_F64),
+    CORE(estep_max_iter, K_U32), CORE(replay_views, K_U32),    ASK(topic_threshold, topic_threshold, K_F64),
+    {"score", K_ENUM, offsetof(hdp_config, ask.score), score_names}, ASK(ask_tolerance, tolerance, K_F64),
+    ASK(ask_max_iter, max_iter, K_U32),
+    ASK(ask_prune_weight, prune_weight, K_F64), CORE(seed, K_U64),
+    CORE(estep_prune_weight, K_F64), ASK(ask_score_tolerance, score_tolerance, K_F64),
     CORE_ENUM(replay_order, replay_names), CORE(teach_passes, K_U32),
-    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64), CORE(nearest_weight, K_F64),
+    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64), ASK(nearest_weight, nearest_weight, K_F64),
 };
 
 void rec_config_default(rec_config *c)

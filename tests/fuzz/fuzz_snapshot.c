@@ -64,17 +64,16 @@ static void reseal(uint8_t *p, size_t n)
         p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
 }
 
-/* Field by field (a struct compare would read padding). */
+/* Field by field (a struct compare would read padding), the ask options aside:
+ * a snapshot does not record them. */
 static int same_config(const hdp_config *a, const hdp_config *b)
 {
 #define SAME(f) (a->f == b->f)
     return SAME(max_categories) && SAME(max_topics) && SAME(max_view_topics) && SAME(vocab_size) &&
            SAME(max_view_words) && SAME(max_stored_views) && SAME(alpha0) && SAME(gamma) && SAME(eta) &&
            SAME(tau0) && SAME(kappa) && SAME(estep_tolerance) && SAME(estep_max_iter) &&
-           SAME(estep_prune_weight) && SAME(replay_views) && SAME(topic_threshold) && SAME(score) &&
-           SAME(ask_tolerance) && SAME(ask_max_iter) && SAME(ask_score_tolerance) && SAME(ask_prune_weight) &&
-           SAME(seed) && SAME(method) && SAME(gibbs_sweeps) && SAME(max_view_tokens) && SAME(replay_order) &&
-           SAME(teach_passes) && SAME(rate_step) && SAME(init_mass) && SAME(nearest_weight);
+           SAME(estep_prune_weight) && SAME(replay_views) && SAME(seed) && SAME(method) && SAME(gibbs_sweeps) && SAME(max_view_tokens) && SAME(replay_order) &&
+           SAME(teach_passes) && SAME(rate_step) && SAME(init_mass);
 #undef SAME
 }
 

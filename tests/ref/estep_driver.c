@@ -45,9 +45,9 @@ int main(void)
     cfg.estep_max_iter = max_iter;
     const double tolerance = cfg.estep_tolerance;
     cfg.estep_tolerance = 1e-4; /* replaced after init, see below */
-    cfg.ask_prune_weight = 0; /* exact: every topic */
+    cfg.ask.prune_weight = 0; /* exact: every topic */
     cfg.estep_prune_weight = 0;
-    cfg.ask_score_tolerance = 0; /* gensim's stopping rule only */
+    cfg.ask.score_tolerance = 0; /* gensim's stopping rule only */
     const size_t bytes = hdp_arena_bytes(&cfg);
     hdp_model *m;
     void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + 63) / 64 * 64);

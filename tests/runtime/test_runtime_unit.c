@@ -136,7 +136,7 @@ static void config_file_then_flags(void)
     CHECK_MSG(rec_config_args(&c, 7, argv, 1, &why) == REC_OK, "%s", why.text);
     CHECK(c.snapshot_every == 7 && strcmp(c.model_dir, "/y") == 0);
     CHECK(c.core.vocab_size == 150 && c.core.max_view_words == 100);
-    CHECK(c.core.score == HDP_SCORE_HDP_BOUND && c.core.kappa == 0.75);
+    CHECK(c.core.ask.score == HDP_SCORE_HDP_BOUND && c.core.kappa == 0.75);
     char *core_only[] = {"x", "--core-config", path};
     rec_config_default(&c);
     CHECK_MSG(rec_config_args(&c, 3, core_only, 1, &why) == REC_OK, "%s", why.text);

@@ -64,18 +64,22 @@ typedef struct field {
 } field;
 
 #define FIELD(name, type) {#name, offsetof(hdp_config, name), type}
+/* the ask options keep their flat keys (score, ask_tolerance, ...) */
+#define ASK(key, name, type) {#key, offsetof(hdp_config, ask.name), type}
 static const field fields[] = {
     FIELD(max_categories, F_U32), FIELD(max_topics, F_U32), FIELD(max_view_topics, F_U32),
     FIELD(vocab_size, F_U32), FIELD(max_view_words, F_U32), FIELD(max_stored_views, F_U32),
     FIELD(alpha0, F_F64), FIELD(gamma, F_F64), FIELD(eta, F_F64), FIELD(tau0, F_F64), FIELD(kappa, F_F64),
     FIELD(estep_tolerance, F_F64), FIELD(estep_max_iter, F_U32), FIELD(estep_prune_weight, F_F64),
-    FIELD(replay_views, F_U32), FIELD(topic_threshold, F_F64), FIELD(score, F_ENUM),
-    FIELD(ask_tolerance, F_F64), FIELD(ask_max_iter, F_U32), FIELD(ask_score_tolerance, F_F64),
-    FIELD(ask_prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
+    FIELD(replay_views, F_U32), ASK(topic_threshold, topic_threshold, F_F64), ASK(score, score, F_ENUM),
+    ASK(ask_tolerance, tolerance, F_F64), ASK(ask_max_iter, max_iter, F_U32),
+    ASK(ask_score_tolerance, score_tolerance, F_F64),
+    ASK(ask_prune_weight, prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
     FIELD(max_view_tokens, F_U32), FIELD(replay_order, F_ENUM), FIELD(teach_passes, F_U32),
-    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64), FIELD(nearest_weight, F_F64),
+    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64), ASK(nearest_weight, nearest_weight, F_F64),
 };
 #undef FIELD
+#undef ASK
 #define N_FIELDS (sizeof fields / sizeof fields[0])
 
 static PyObject *config_to_dict(const hdp_config *cfg)
