@@ -130,8 +130,15 @@ size_t hdp_arena_bytes(const hdp_config *cfg)
     return hdpi_layout(cfg, NULL, NULL);
 }
 
-hdp_status hdp_init(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out)
+uint32_t hdp_abi(void)
 {
+    return HDP_ABI;
+}
+
+hdp_status hdp_init_abi(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out, uint32_t abi)
+{
+    if (abi != HDP_ABI) /* before reading cfg, whose layout may be another build's */
+        return HDP_ERR_ABI;
     if (!cfg || !arena || !out)
         return HDP_ERR_NULL;
     const hdp_status st = hdp_config_check(cfg);

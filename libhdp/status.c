@@ -53,6 +53,7 @@ static const status_entry status_table[HDP_STATUS_COUNT] = {
     STATUS(HDP_ERR_NO_TOPICS, "this method (a BoW) has no topics"),
     STATUS(HDP_ERR_CFG_TEACH, "config: replay_order and rate_step must be enum values, teach_passes 1..100"),
     STATUS(HDP_ERR_CFG_INIT, "config: init_mass must be finite and > 0"),
+    STATUS(HDP_ERR_ABI, "the caller was built with another hdp.h version or hdp_real than the library"),
 };
 
 #undef STATUS

@@ -36,6 +36,12 @@ typedef double hdp_real;
 
 #define HDP_LABEL_MAX 32u /* bytes of a label, including the terminating NUL */
 
+/* This header's version: raised whenever a public struct or enum changes. */
+#define HDP_HEADER_VERSION 2u
+/* The interface a caller is compiled against: the header's version and the
+ * width of hdp_real in bytes. hdp_init passes it to the library, which refuses
+ * a caller whose value is not its own (HDP_ERR_ABI). */
+#define HDP_ABI (((uint32_t)HDP_HEADER_VERSION << 8) | (uint32_t)sizeof(hdp_real))
 
 /* What every call returns: HDP_OK, or why it did nothing. Numbers are
  * stable: new statuses are added before HDP_STATUS_COUNT. */
@@ -93,6 +99,8 @@ typedef enum hdp_status {
     /* configuration, fields added later */
     HDP_ERR_CFG_TEACH,            /* replay_order or rate_step not an enum value, teach_passes not 1..100 */
     HDP_ERR_CFG_INIT,             /* init_mass must be finite and > 0 */
+    /* init, added later */
+    HDP_ERR_ABI,                  /* the caller was built with another hdp.h version or hdp_real */
     HDP_STATUS_COUNT
 } hdp_status;
 
@@ -226,8 +234,13 @@ typedef struct hdp_model hdp_model; /* lives at the start of the arena */
 
 /* Lays out the arena and returns the model inside it. The arena must be
  * HDP_ARENA_ALIGN-aligned and at least hdp_arena_bytes(cfg) long, and it must
- * outlive the model; there is nothing to free. */
-hdp_status hdp_init(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out);
+ * outlive the model; there is nothing to free. Call it as hdp_init(cfg, arena,
+ * arena_bytes, out): the macro passes the caller's HDP_ABI, and a library
+ * built with another header version or hdp_real returns HDP_ERR_ABI. */
+hdp_status hdp_init_abi(const hdp_config *cfg, void *arena, size_t arena_bytes, hdp_model **out, uint32_t abi);
+#define hdp_init(cfg, arena, arena_bytes, out) hdp_init_abi((cfg), (arena), (arena_bytes), (out), HDP_ABI)
+/* The library's own HDP_ABI, as it was built. */
+uint32_t hdp_abi(void);
 
 /* One view: n distinct word ids with positive counts (two arrays of n). */
 typedef struct hdp_bow {
