@@ -24,7 +24,7 @@ printf '%-44s %8s %10s %10s %10s %10s\n' "configuration (V=90, 51 categories)" a
 row "defaults" HDP_BENCH_NONE=1
 row "ask: exact (no pruning, gensim's stop only)" HDP_BENCH_ASK_PRUNE=0 HDP_BENCH_ASK_SCORE_TOL=0
 row "ask: prune weight 1e-3" HDP_BENCH_ASK_PRUNE=1e-3
-row "ask: view-level HDP bound instead of LDA" HDP_BENCH_SCORE=1
+row "ask: view-level HDP bound instead of LDA" HDP_BENCH_SCORE=hdp_bound
 row "teach: no replay" HDP_BENCH_REPLAY=0
 row "teach: replay 6 views" HDP_BENCH_REPLAY=6
 row "teach: exact E-step (all K topics)" HDP_BENCH_ESTEP_PRUNE=0

@@ -68,6 +68,15 @@ static void env_u32(const char *name, uint32_t *field)
         *field = (uint32_t)atoi(v);
 }
 
+/* An enum by the core's name (hdp_score_names, ...), or by number as before. */
+static void env_enum(const char *name, const char *const *names, int *field)
+{
+    const char *v = getenv(name);
+    const int found = v ? hdp_name_find(names, v) : -1;
+    if (v)
+        *field = found >= 0 ? found : atoi(v);
+}
+
 /* The HDP_BENCH_* variables of bench/ablate_core.sh. */
 static void override_config(hdp_config *cfg)
 {
@@ -88,14 +97,14 @@ static void override_config(hdp_config *cfg)
     env_u32("HDP_BENCH_PASSES", &cfg->teach_passes);
     env_u32("HDP_BENCH_TOPICS", &cfg->max_topics);
     env_u32("HDP_BENCH_VIEW_TOPICS", &cfg->max_view_topics);
-    uint32_t e = (uint32_t)cfg->ask.score; /* enums by number, as in hdp.h */
-    env_u32("HDP_BENCH_SCORE", &e);
+    int e = (int)cfg->ask.score;
+    env_enum("HDP_BENCH_SCORE", hdp_score_names, &e);
     cfg->ask.score = (hdp_score)e;
-    e = (uint32_t)cfg->replay_order;
-    env_u32("HDP_BENCH_REPLAY_ORDER", &e);
+    e = (int)cfg->replay_order;
+    env_enum("HDP_BENCH_REPLAY_ORDER", hdp_replay_names, &e);
     cfg->replay_order = (hdp_replay)e;
-    e = (uint32_t)cfg->rate_step;
-    env_u32("HDP_BENCH_RATE", &e);
+    e = (int)cfg->rate_step;
+    env_enum("HDP_BENCH_RATE", hdp_rate_names, &e);
     cfg->rate_step = (hdp_rate)e;
 }
 

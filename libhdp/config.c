@@ -41,6 +41,28 @@ void hdp_config_default(hdp_config *cfg)
     };
 }
 
+const char *const hdp_method_names[HDP_METHOD_COUNT + 1] = {
+    "local_hdp", "local_lda", "shared_lda", "shared_hdp", "bow", "bow_category", NULL};
+const char *const hdp_score_names[HDP_SCORE_COUNT + 1] = {"lda", "hdp_bound", "lda_nearest", NULL};
+const char *const hdp_replay_names[HDP_REPLAY_COUNT + 1] = {"newest", "new_last", "random", NULL};
+const char *const hdp_rate_names[HDP_RATE_COUNT + 1] = {"per_update", "per_view", NULL};
+
+/* a and b equal, '-' in b read as '_' */
+static bool same_name(const char *a, const char *b)
+{
+    for (; *a && (*a == *b || (*a == '_' && *b == '-')); a++, b++)
+        ;
+    return *a == '\0' && *b == '\0';
+}
+
+int hdp_name_find(const char *const *names, const char *name)
+{
+    for (int i = 0; names && name && names[i]; i++)
+        if (same_name(names[i], name))
+            return i;
+    return -1;
+}
+
 static bool positive(double x) { return isfinite(x) && x > 0.0; }
 static bool unit_interval(double x) { return isfinite(x) && x >= 0.0 && x < 1.0; }
 static bool iter_cap(uint32_t n) { return n >= 1 && n <= 10000; }

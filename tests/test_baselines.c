@@ -7,8 +7,6 @@
 #include "check.h"
 #include "support/synth.h"
 
-static const char *const method_name[HDP_METHOD_COUNT] = {"local-hdp", "local-lda", "shared-lda", "shared-hdp",
-                                                          "bow"};
 static synth_view view;
 
 static hdp_config config_for(hdp_method method)
@@ -62,14 +60,14 @@ static void every_method_learns_separable_categories(void)
         const hdp_config cfg = config_for((hdp_method)method);
         void *arena;
         hdp_model *m = make(&cfg, &arena);
-        CHECK_MSG(m, "%s: init", method_name[method]);
+        CHECK_MSG(m, "%s: init", hdp_method_names[method]);
         synth_world w;
         CHECK(synth_world_init(&w, cfg.vocab_size, 8, 0.1, 1, 100 + (uint64_t)method) == 0); /* disjoint topics */
         synth_shape shapes[8];
         for (uint32_t i = 0; i < 8; i++)
             shapes[i] = (synth_shape){.n = 1, .topic = {i}, .weight = {1.0}};
         for (int r = 0; r < 4; r++)
-            CHECK_MSG(teach_round(m, &w, shapes, 8) == 0, "%s: teach", method_name[method]);
+            CHECK_MSG(teach_round(m, &w, shapes, 8) == 0, "%s: teach", hdp_method_names[method]);
         uint32_t ranked[10], right = 0;
         hdp_real scores[10];
         for (int r = 0; r < 5; r++)
@@ -77,10 +75,10 @@ static void every_method_learns_separable_categories(void)
                 synth_draw_view(&w, &shapes[i], 200, cfg.max_view_words, &view);
                 const hdp_bow bow = synth_bow(&view);
                 hdp_answer ans = {ranked, scores, 10, 0, 0};
-                CHECK_MSG(hdp_ask(m, &bow, &ans) == HDP_OK && ans.n == 8, "%s: ask", method_name[method]);
+                CHECK_MSG(hdp_ask(m, &bow, &ans) == HDP_OK && ans.n == 8, "%s: ask", hdp_method_names[method]);
                 right += ans.best == i;
             }
-        CHECK_MSG(right >= 38, "%s: %u of 40 right", method_name[method], right);
+        CHECK_MSG(right >= 38, "%s: %u of 40 right", hdp_method_names[method], right);
         synth_world_free(&w);
         free(arena);
     }
@@ -145,11 +143,11 @@ static void every_method_refuses_bad_input_unchanged(void)
         const int gibbs = method == HDP_METHOD_LOCAL_LDA || method == HDP_METHOD_SHARED_LDA;
         unsigned char *after = NULL;
         if (gibbs) {
-            CHECK_MSG(tokens == HDP_ERR_VIEW_TOO_MANY_TOKENS, "%s: %s", method_name[method], hdp_status_str(tokens));
+            CHECK_MSG(tokens == HDP_ERR_VIEW_TOO_MANY_TOKENS, "%s: %s", hdp_method_names[method], hdp_status_str(tokens));
             after = encode(m, &n1);
-            CHECK_MSG(after && n0 == n1 && memcmp(before, after, n0) == 0, "%s: model changed", method_name[method]);
+            CHECK_MSG(after && n0 == n1 && memcmp(before, after, n0) == 0, "%s: model changed", hdp_method_names[method]);
         } else {
-            CHECK_MSG(tokens == HDP_OK, "%s: tokens do not limit this method", method_name[method]);
+            CHECK_MSG(tokens == HDP_OK, "%s: tokens do not limit this method", hdp_method_names[method]);
         }
         free(before);
         free(after);
@@ -176,9 +174,9 @@ static void every_method_restores_and_continues_exactly(void)
         size_t n, n2;
         unsigned char *snap = encode(a, &n);
         CHECK(snap);
-        CHECK_MSG(hdp_decode(b, snap, n) == HDP_OK, "%s: decode", method_name[method]);
+        CHECK_MSG(hdp_decode(b, snap, n) == HDP_OK, "%s: decode", hdp_method_names[method]);
         unsigned char *again = encode(b, &n2);
-        CHECK_MSG(again && n == n2 && memcmp(snap, again, n) == 0, "%s: re-encoded bytes differ", method_name[method]);
+        CHECK_MSG(again && n == n2 && memcmp(snap, again, n) == 0, "%s: re-encoded bytes differ", hdp_method_names[method]);
         snap[n / 2] ^= 1;
         CHECK(hdp_decode(b, snap, n) == HDP_ERR_SNAP_CHECKSUM);
         const uint64_t rng = w.rng;
@@ -189,16 +187,16 @@ static void every_method_restores_and_continues_exactly(void)
         free(again);
         snap = encode(a, &n);
         again = encode(b, &n2);
-        CHECK_MSG(n == n2 && memcmp(snap, again, n) == 0, "%s: diverged after restore", method_name[method]);
+        CHECK_MSG(n == n2 && memcmp(snap, again, n) == 0, "%s: diverged after restore", hdp_method_names[method]);
         uint32_t ra[10], rb[10];
         hdp_real sa[10], sb[10];
         hdp_answer aa = {ra, sa, 10, 0, 0}, ab = {rb, sb, 10, 0, 0};
         const hdp_bow bow = synth_bow(&view);
         CHECK(hdp_ask(a, &bow, &aa) == HDP_OK && hdp_ask(b, &bow, &ab) == HDP_OK);
-        CHECK_MSG(memcmp(sa, sb, sizeof sa[0] * aa.n) == 0, "%s: scores differ", method_name[method]);
+        CHECK_MSG(memcmp(sa, sb, sizeof sa[0] * aa.n) == 0, "%s: scores differ", hdp_method_names[method]);
         size_t n3;
         unsigned char *after_ask = encode(a, &n3);
-        CHECK_MSG(n3 == n && memcmp(after_ask, snap, n) == 0, "%s: ask changed the model", method_name[method]);
+        CHECK_MSG(n3 == n && memcmp(after_ask, snap, n) == 0, "%s: ask changed the model", hdp_method_names[method]);
         free(after_ask);
         free(snap);
         free(again);
@@ -230,11 +228,11 @@ static void snapshot_bound_holds_when_full(void)
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) {
                 const char label[] = {(char)('a' + c), 0};
-                CHECK_MSG(hdp_teach(m, label, &full) == HDP_OK, "%s: teach", method_name[method]);
+                CHECK_MSG(hdp_teach(m, label, &full) == HDP_OK, "%s: teach", hdp_method_names[method]);
             }
         const size_t bound = hdp_encoded_bytes_max(&cfg), used = hdp_encoded_bytes(m);
-        CHECK_MSG(used <= bound && bound > 0, "%s: %zu bytes > bound %zu", method_name[method], used, bound);
-        CHECK_MSG(bound - used <= 64, "%s: bound %zu is loose for %zu", method_name[method], bound, used);
+        CHECK_MSG(used <= bound && bound > 0, "%s: %zu bytes > bound %zu", hdp_method_names[method], used, bound);
+        CHECK_MSG(bound - used <= 64, "%s: bound %zu is loose for %zu", hdp_method_names[method], bound, used);
         free(arena);
     }
 }

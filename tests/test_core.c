@@ -740,6 +740,29 @@ static void snapshot_config_is_the_writers(void)
 }
 
 
+/* One spelling per name: the core's tables cover every value, each name finds
+ * its value, the older spelling with '-' reads too, and nothing else does. */
+static void names_are_one_spelling_and_the_old_one_reads(void)
+{
+    const char *const *tables[4] = {hdp_method_names, hdp_score_names, hdp_replay_names, hdp_rate_names};
+    const int counts[4] = {HDP_METHOD_COUNT, HDP_SCORE_COUNT, HDP_REPLAY_COUNT, HDP_RATE_COUNT};
+    for (int t = 0; t < 4; t++) {
+        for (int i = 0; i < counts[t]; i++) {
+            char old[32];
+            snprintf(old, sizeof old, "%s", tables[t][i]);
+            for (char *c = old; *c; c++)
+                *c = *c == '_' ? '-' : *c;
+            CHECK_MSG(tables[t][i] && strchr(tables[t][i], '-') == NULL && hdp_name_find(tables[t], tables[t][i]) == i &&
+                          hdp_name_find(tables[t], old) == i,
+                      "table %d, value %d", t, i);
+        }
+        CHECK_MSG(tables[t][counts[t]] == NULL, "table %d is not NULL-terminated at its count", t);
+    }
+    CHECK(strcmp(hdp_method_names[HDP_METHOD_LOCAL_HDP], "local_hdp") == 0);
+    CHECK(hdp_name_find(hdp_method_names, "local hdp") == -1 && hdp_name_find(hdp_method_names, "local_hd") == -1 &&
+          hdp_name_find(hdp_method_names, "local_hdpx") == -1 && hdp_name_find(hdp_method_names, NULL) == -1);
+}
+
 /* ---- ask options are not the snapshot's ---- */
 typedef struct asked {
     uint32_t ranked[12];
@@ -1167,6 +1190,7 @@ int main(void)
     RUN(topics_are_readable_for_every_method);
     RUN(snapshot_config_is_the_writers);
     RUN(snapshot_survives_a_change_of_every_ask_option);
+    RUN(names_are_one_spelling_and_the_old_one_reads);
     RUN(v1_snapshots_load_where_the_layout_did_not_change);
     RUN(replay_plans_follow_the_order);
     RUN(teach_updates_and_rate_follow_the_schedule);

@@ -173,6 +173,17 @@ typedef struct hdp_ask_options {
                                   exceeds this */
 } hdp_ask_options;
 
+/* The one spelling of each value of the enums above, for every tool, binding
+ * and file (command lines, ini keys, Python, JSON): index i names value i, and
+ * a NULL ends each table. */
+extern const char *const hdp_method_names[HDP_METHOD_COUNT + 1]; /* "local_hdp", ... "bow_category" */
+extern const char *const hdp_score_names[HDP_SCORE_COUNT + 1];   /* "lda", "hdp_bound", "lda_nearest" */
+extern const char *const hdp_replay_names[HDP_REPLAY_COUNT + 1]; /* "newest", "new_last", "random" */
+extern const char *const hdp_rate_names[HDP_RATE_COUNT + 1];     /* "per_update", "per_view" */
+/* The value that names (one of the tables above) gives to name, reading '-'
+ * as '_' (the spelling of older Python code: "local-hdp"); -1 when none. */
+int hdp_name_find(const char *const *names, const char *name);
+
 /* Everything fixed at init: the truncations and sizes the arena is laid out
  * for, the priors, the learning rate and the stopping rules of teach (what a
  * snapshot must match), and the ask options the model starts with (what it

@@ -17,9 +17,6 @@ typedef struct field {
     const char *const *names; /* K_ENUM: value i is names[i], NULL-terminated */
 } field;
 
-static const char *const score_names[] = {"lda", "hdp_bound", "lda_nearest", NULL};
-static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
-static const char *const rate_names[] = {"per_update", "per_view", NULL};
 
 #define CORE(name, kind) {#name, kind, offsetof(hdp_config, name), NULL}
 #define CORE_ENUM(name, names) {#name, K_ENUM, offsetof(hdp_config, name), names}
@@ -31,12 +28,12 @@ static const field core_fields[] = {
     CORE(alpha0, K_F64),         CORE(gamma, K_F64),           CORE(eta, K_F64),
     CORE(tau0, K_F64),           CORE(kappa, K_F64),           CORE(estep_tolerance, K_F64),
     CORE(estep_max_iter, K_U32), CORE(replay_views, K_U32),    ASK(topic_threshold, topic_threshold, K_F64),
-    {"score", K_ENUM, offsetof(hdp_config, ask.score), score_names}, ASK(ask_tolerance, tolerance, K_F64),
+    {"score", K_ENUM, offsetof(hdp_config, ask.score), hdp_score_names}, ASK(ask_tolerance, tolerance, K_F64),
     ASK(ask_max_iter, max_iter, K_U32),
     ASK(ask_prune_weight, prune_weight, K_F64), CORE(seed, K_U64),
     CORE(estep_prune_weight, K_F64), ASK(ask_score_tolerance, score_tolerance, K_F64),
-    CORE_ENUM(replay_order, replay_names), CORE(teach_passes, K_U32),
-    CORE_ENUM(rate_step, rate_names), CORE(init_mass, K_F64), ASK(nearest_weight, nearest_weight, K_F64),
+    CORE_ENUM(replay_order, hdp_replay_names), CORE(teach_passes, K_U32),
+    CORE_ENUM(rate_step, hdp_rate_names), CORE(init_mass, K_F64), ASK(nearest_weight, nearest_weight, K_F64),
 };
 
 void rec_config_default(rec_config *c)
@@ -102,12 +99,11 @@ static rec_status set_core(hdp_config *core, const char *key, const char *v, rec
                 return REC_OK;
             }
             break;
-        case K_ENUM: /* enums are int-sized */
-            for (int e = 0; f->names[e]; e++)
-                if (strcmp(v, f->names[e]) == 0) {
-                    *(int *)(void *)p = e;
-                    return REC_OK;
-                }
+        case K_ENUM: /* enums are int-sized; the core's names, '-' read as '_' */
+            if (hdp_name_find(f->names, v) >= 0) {
+                *(int *)(void *)p = hdp_name_find(f->names, v);
+                return REC_OK;
+            }
             break;
         }
         return rec_fail(why, REC_ERR_CONFIG, "core.%s: bad value \"%s\"", key, v);

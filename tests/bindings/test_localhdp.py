@@ -183,11 +183,11 @@ def test_status_names_are_the_headers(root):
 # ---- configuration and inspection ------------------------------------------------------
 
 def test_config_defaults_and_arena():
-    cfg = localhdp.default_config("shared-hdp")
-    assert cfg["method"] == "shared-hdp" and cfg["tau0"] == 64.0 and cfg["max_topics"] == 100
+    cfg = localhdp.default_config("shared_hdp")
+    assert cfg["method"] == "shared_hdp" and cfg["tau0"] == 64.0 and cfg["max_topics"] == 100
     model = localhdp.Model(**{**cfg, "max_categories": 5})
     assert model.config["max_categories"] == 5 and model.config["tau0"] == 64.0
-    assert model.arena_bytes == localhdp.arena_bytes("shared-hdp", max_categories=5) > 0
+    assert model.arena_bytes == localhdp.arena_bytes("shared_hdp", max_categories=5) > 0
 
 
 def test_topics_and_stored_views_are_what_was_taught():
@@ -359,3 +359,15 @@ def test_python_reference_covers_the_api(root):
         names |= set(features.__all__) | {n for n in dir(features.Dictionary) if not n.startswith("_")}
     missing = sorted(n for n in names if not re.search(r"\b%s\b" % re.escape(n), page))
     assert not missing, "docs/python.md does not mention %s" % ", ".join(missing)
+
+
+def test_names_are_the_cores_and_the_old_spelling_still_reads():
+    assert list(localhdp.METHODS) == ["local_hdp", "local_lda", "shared_lda", "shared_hdp", "bow", "bow_category"]
+    assert list(localhdp.SCORES) == ["lda", "hdp_bound", "lda_nearest"]
+    old = localhdp.Model("local-lda", score="hdp-bound", replay_order="new-last", max_categories=3)
+    new = localhdp.Model("local_lda", score="hdp_bound", replay_order="new_last", max_categories=3)
+    assert old.config == new.config
+    assert new.config["method"] == "local_lda" and new.config["score"] == "hdp_bound"
+    assert new.config["replay_order"] == "new_last" and new.config["rate_step"] == "per_update"
+    with pytest.raises(ValueError, match="unknown method"):
+        localhdp.Model("local hdp")

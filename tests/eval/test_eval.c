@@ -641,6 +641,21 @@ static int exists_file(const char *path)
     return stat(path, &st) == 0;
 }
 
+/* The tools read a method by its output key (lda), the core's name
+ * (shared_lda) or that name's older spelling (shared-lda); the key it writes
+ * stays the output's. */
+static void methods_read_by_key_core_name_or_old_spelling(void)
+{
+    const char *const names[] = {"lda", "shared_lda", "shared-lda"};
+    for (int i = 0; i < 3; i++) {
+        hdp_method m = HDP_METHOD_COUNT;
+        CHECK_MSG(ev_method_parse(names[i], &m) == 0 && m == HDP_METHOD_SHARED_LDA, "%s", names[i]);
+    }
+    hdp_method m;
+    CHECK(ev_method_parse("local_hdp", &m) == 0 && m == HDP_METHOD_LOCAL_HDP && ev_method_parse("local hdp", &m) < 0);
+    CHECK(strcmp(ev_method_key(HDP_METHOD_SHARED_HDP), "hdp") == 0);
+}
+
 static void output_folders_are_made_or_refused_before_work(void)
 {
     char bow[512], cmd[2048], path[1024], log[8192] = "", file[512];
@@ -700,6 +715,7 @@ int main(void)
     RUN(peer_protocol_refuses_bad_replies_with_a_reason);
     RUN(gensim_peer_learns_a_separable_task_in_both_tools);
     RUN(output_folders_are_made_or_refused_before_work);
+    RUN(methods_read_by_key_core_name_or_old_spelling);
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
     if (system(cmd) != 0)

@@ -129,7 +129,7 @@ static void config_file_then_flags(void)
     snprintf(path, sizeof path, "%s/r.ini", dir);
     FILE *f = fopen(path, "w");
     fprintf(f, "[recognizer]\nmodel_dir = /x\nsnapshot_every = 7\n[core]\nvocab_size = 120\n"
-               "max_view_words = 100\nscore = hdp_bound\nkappa = 0.75\n");
+               "max_view_words = 100\nscore = hdp_bound\nkappa = 0.75\nreplay_order = new-last\n");
     fclose(f);
     char *argv[] = {"x", "--set", "core.vocab_size=150", "--config", path, "--model-dir", "/y"};
     rec_config_default(&c);
@@ -137,6 +137,7 @@ static void config_file_then_flags(void)
     CHECK(c.snapshot_every == 7 && strcmp(c.model_dir, "/y") == 0);
     CHECK(c.core.vocab_size == 150 && c.core.max_view_words == 100);
     CHECK(c.core.ask.score == HDP_SCORE_HDP_BOUND && c.core.kappa == 0.75);
+    CHECK(c.core.replay_order == HDP_REPLAY_NEW_LAST); /* the older spelling, '-' for '_' */
     char *core_only[] = {"x", "--core-config", path};
     rec_config_default(&c);
     CHECK_MSG(rec_config_args(&c, 3, core_only, 1, &why) == REC_OK, "%s", why.text);

@@ -28,6 +28,7 @@ const char ev_options_usage[] =
     "  --shape-bins N --extent-bins N --shape-tokens T --shape-max M   the global-shape\n"
     "                   channel (default 16, 8, 30, 0.45; --shape-bins 0 = off)\n"
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow,bow_category or all\n"
+    "                   (lda, hdp: the shared_lda, shared_hdp of the core; either name reads)\n"
     "                   (default all), and gensim_local_hdp (the lab's peer: only when named)\n"
     "  --seed S         (default 1)    --jobs J  threads (default 2)\n"
     "  learner settings (default: each method's, hdp_config_method_default; docs/core.md):\n"
@@ -60,9 +61,6 @@ typedef struct knob {
     const char *const *names; /* KNOB_ENUM: value i is names[i], NULL-terminated */
 } knob;
 
-static const char *const score_names[] = {"lda", "hdp_bound", "lda_nearest", NULL};
-static const char *const replay_names[] = {"newest", "new_last", "random", NULL};
-static const char *const rate_names[] = {"per_update", "per_view", NULL};
 
 #define KNOB(flag, field, type) {flag, offsetof(hdp_config, field), type, NULL}
 #define KNOB_NAMED(flag, field, names) {flag, offsetof(hdp_config, field), KNOB_ENUM, names}
@@ -71,9 +69,9 @@ static const knob knobs[] = {
     KNOB("--view-topics", max_view_topics, KNOB_U32),
     KNOB("--stored", max_stored_views, KNOB_U32),
     KNOB("--replay", replay_views, KNOB_U32),
-    KNOB_NAMED("--replay-order", replay_order, replay_names),
+    KNOB_NAMED("--replay-order", replay_order, hdp_replay_names),
     KNOB("--passes", teach_passes, KNOB_U32),
-    KNOB_NAMED("--rate", rate_step, rate_names),
+    KNOB_NAMED("--rate", rate_step, hdp_rate_names),
     KNOB("--tau0", tau0, KNOB_F64),
     KNOB("--kappa", kappa, KNOB_F64),
     KNOB("--init-mass", init_mass, KNOB_F64),
@@ -84,7 +82,7 @@ static const knob knobs[] = {
     KNOB("--estep-tol", estep_tolerance, KNOB_F64),
     KNOB("--estep-max-iter", estep_max_iter, KNOB_U32),
     KNOB("--estep-prune", estep_prune_weight, KNOB_F64),
-    KNOB_NAMED("--score", ask.score, score_names),
+    KNOB_NAMED("--score", ask.score, hdp_score_names),
     KNOB("--ask-tol", ask.tolerance, KNOB_F64),
     KNOB("--ask-max-iter", ask.max_iter, KNOB_U32),
     KNOB("--ask-score-tol", ask.score_tolerance, KNOB_F64),
@@ -100,10 +98,8 @@ static int knob_parse(const knob *k, const char *text, double *value)
 {
     char *end;
     if (k->type == KNOB_ENUM) {
-        for (uint32_t i = 0; k->names[i]; i++)
-            if (strcmp(text, k->names[i]) == 0)
-                return *value = i, 0;
-        return -1;
+        const int i = hdp_name_find(k->names, text);
+        return i < 0 ? -1 : (*value = i, 0);
     }
     *value = strtod(text, &end);
     if (end == text || *end || !isfinite(*value) || *value < 0)
@@ -222,6 +218,9 @@ int ev_parse_option(ev_options *o, int argc, char **argv, int *i, char *err, siz
 
 /* ---- methods and configuration ------------------------------------------ */
 
+/* The keys of the tools' output (the JSON of bench/out, tables): the paper's
+ * method names, a contract kept as it is; on the command line the core's
+ * names (hdp_method_names: shared_lda, shared_hdp, ...) read too. */
 static const char *const method_keys[EV_METHOD_COUNT] = {
     [HDP_METHOD_LOCAL_HDP] = "local_hdp", [HDP_METHOD_LOCAL_LDA] = "local_lda",
     [HDP_METHOD_SHARED_LDA] = "lda", [HDP_METHOD_SHARED_HDP] = "hdp", [HDP_METHOD_BOW] = "bow",
@@ -234,6 +233,9 @@ const char *ev_method_key(hdp_method m)
 
 int ev_method_parse(const char *key, hdp_method *m)
 {
+    const int core = hdp_name_find(hdp_method_names, key);
+    if (core >= 0)
+        return *m = (hdp_method)core, 0;
     for (int k = 0; k < EV_METHOD_COUNT; k++)
         if (strcmp(key, method_keys[k]) == 0) {
             *m = (hdp_method)k;

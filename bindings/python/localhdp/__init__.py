@@ -32,11 +32,21 @@ __all__ = ["Model", "Bow", "CategoryInfo", "METHODS", "SCORES", "LABEL_MAX", "HA
            "UnknownLabelError", "CapacityError", "StateError", "SnapshotError", "FeatureError",
            "FeatureInputError", "FeatureFileError"]
 
-METHODS = {"local-hdp": 0, "local-lda": 1, "shared-lda": 2, "shared-hdp": 3, "bow": 4, "bow-category": 5}
-SCORES = {"lda": 0, "hdp-bound": 1, "lda-nearest": 2}
+# The core's one spelling of each name (hdp_method_names, ...): "local_hdp",
+# "hdp_bound". The older spelling with '-' ("local-hdp") is still accepted.
+METHODS = {name: i for i, name in enumerate(_core.METHOD_NAMES)}
+SCORES = {name: i for i, name in enumerate(_core.SCORE_NAMES)}
+_ENUMS = {"method": METHODS, "score": SCORES,
+          "replay_order": {name: i for i, name in enumerate(_core.REPLAY_NAMES)},
+          "rate_step": {name: i for i, name in enumerate(_core.RATE_NAMES)}}
 LABEL_MAX = _core.LABEL_MAX  # bytes of a label with its terminating NUL
-_METHOD_NAMES = {v: k for k, v in METHODS.items()}
-_SCORE_NAMES = {v: k for k, v in SCORES.items()}
+
+
+def _value(key, name):
+    """The number of an enum field given by name (either spelling) or number; None when unknown."""
+    if isinstance(name, int):
+        return name
+    return _ENUMS[key].get(name.replace("-", "_")) if isinstance(name, str) else None
 
 Bow = collections.namedtuple("Bow", "ids counts")
 Bow.__doc__ = "A view: distinct word ids (uint32) and their counts (float64), two 1-D arrays of one length."
@@ -60,28 +70,29 @@ _STATUS = {name: s for s, name in status_names().items()}
 
 def _named(cfg):
     out = dict(cfg)
-    out["method"] = _METHOD_NAMES.get(cfg["method"], cfg["method"])
-    out["score"] = _SCORE_NAMES.get(cfg["score"], cfg["score"])
+    for key, names in _ENUMS.items():
+        out[key] = next((n for n, v in names.items() if v == cfg[key]), cfg[key])
     return out
 
 
 def _c_config(method, fields):
     """The dict _core takes: method and score as numbers, everything else as given."""
     cfg = dict(fields)
-    cfg["method"] = METHODS[method] if method in METHODS else method
-    if not isinstance(cfg["method"], int):
+    cfg["method"] = _value("method", method)
+    if cfg["method"] is None:
         raise ValueError("unknown method %r (one of %s)" % (method, ", ".join(METHODS)))
-    if "score" in cfg:
-        cfg["score"] = SCORES.get(cfg["score"], cfg["score"])
+    for key in ("score", "replay_order", "rate_step"):
+        if key in cfg and _value(key, cfg[key]) is not None:
+            cfg[key] = _value(key, cfg[key])
     return cfg
 
 
-def default_config(method="local-hdp"):
+def default_config(method="local_hdp"):
     """The library's defaults for a method (hdp_config_method_default), as a dict."""
     return _named(_core.config_default(_c_config(method, {})["method"]))
 
 
-def arena_bytes(method="local-hdp", **fields):
+def arena_bytes(method="local_hdp", **fields):
     """The exact arena a model of this configuration takes, in bytes."""
     return _core.arena_bytes(_c_config(method, fields))
 
@@ -146,11 +157,11 @@ def _label(label):
 class Model:
     """One libhdp model in an arena of its own, allocated once here.
 
-    Model(method="local-hdp", **fields): the method's defaults
+    Model(method="local_hdp", **fields): the method's defaults
     (default_config) with any hdp_config field overridden by its C name;
-    method and score by name ("local-lda", "hdp-bound", ...)."""
+    method and score by name ("local_lda", "hdp_bound", ...; the older "local-lda" still reads)."""
 
-    def __init__(self, method="local-hdp", **fields):
+    def __init__(self, method="local_hdp", **fields):
         self._m = _core.Model(_c_config(method, fields))
         self._labels = []
 
@@ -256,5 +267,5 @@ class Model:
     def __repr__(self):
         cfg = self._m.config
         return "<localhdp.Model %s: %d categories, K=%d, T=%d, V=%d, %d arena bytes>" % (
-            _METHOD_NAMES.get(cfg["method"]), len(self), cfg["max_topics"], cfg["max_view_topics"],
+            _core.METHOD_NAMES[cfg["method"]], len(self), cfg["max_topics"], cfg["max_view_topics"],
             cfg["vocab_size"], self.arena_bytes)

@@ -532,6 +532,26 @@ static struct PyModuleDef module_def = {
     NULL, NULL, NULL, NULL,
 };
 
+/* The core's table of names as a tuple (index = enum value). */
+static int add_names(PyObject *mod, const char *attr, const char *const *names)
+{
+    PyObject *t = PyTuple_New(0);
+    for (Py_ssize_t i = 0; t && names[i]; i++) {
+        PyObject *s = PyUnicode_FromString(names[i]);
+        if (!s || _PyTuple_Resize(&t, i + 1) < 0) {
+            Py_XDECREF(s);
+            Py_XDECREF(t);
+            return -1;
+        }
+        PyTuple_SET_ITEM(t, i, s);
+    }
+    if (!t)
+        return -1;
+    const int rc = PyModule_AddObjectRef(mod, attr, t);
+    Py_DECREF(t);
+    return rc;
+}
+
 PyMODINIT_FUNC PyInit__core(void)
 {
     PyObject *errors = PyImport_ImportModule("localhdp.errors");
@@ -547,7 +567,9 @@ PyMODINIT_FUNC PyInit__core(void)
     if (PyModule_AddObjectRef(mod, "Model", (PyObject *)&model_type) < 0 ||
         PyModule_AddIntConstant(mod, "STATUS_COUNT", HDP_STATUS_COUNT) < 0 ||
         PyModule_AddIntConstant(mod, "LABEL_MAX", HDP_LABEL_MAX) < 0 ||
-        PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0) {
+        PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0 ||
+        add_names(mod, "METHOD_NAMES", hdp_method_names) < 0 || add_names(mod, "SCORE_NAMES", hdp_score_names) < 0 ||
+        add_names(mod, "REPLAY_NAMES", hdp_replay_names) < 0 || add_names(mod, "RATE_NAMES", hdp_rate_names) < 0) {
         Py_DECREF(mod);
         return NULL;
     }
