@@ -12,8 +12,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "../tests/support/heapcount.h"
-#include "../tests/support/synth.h"
+#include "support/heapcount.h"
+#include "support/synth.h"
 #include "hdp/hdp.h"
 
 /* Categories look like objects seen from several sides: 1 to 3 "shapes"

@@ -3,8 +3,8 @@
 // catalogue, OBJ loader and normalisation (tools/dataset), and writes the
 // inventory the sim loads: name, label, stl path, size x y z (metres).
 //   mesh_export OBJECTS_TSV FURNITURE_DIR OUT_DIR
-#include "../tools/dataset/catalog.hpp"
-#include "../tools/dataset/mesh.hpp"
+#include "catalog.hpp"
+#include "mesh.hpp"
 
 #include <cmath>
 #include <cstdio>

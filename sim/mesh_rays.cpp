@@ -11,7 +11,7 @@ extern "C" {
 #include "sim.h"
 }
 
-#include "../tools/dataset/bvh.hpp"
+#include "bvh.hpp"
 
 #include <embree3/rtcore.h>
 

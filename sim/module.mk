@@ -10,6 +10,8 @@ FURNITURE  ?= /usr/share/sweethome3d/furniture
 
 SIM_OBJS   := $(patsubst %.c,$(BUILD)/%.o,$(patsubst %.cpp,$(BUILD)/%.o,$(SIM_SRCS)))
 SIM_BVH    := $(BUILD)/tools/dataset/bvh.o $(BUILD)/tools/dataset/mesh.o
+# the mesh, catalog and BVH headers of the dataset builder, through the include path
+$(BUILD)/sim/mesh_rays.o $(BUILD)/sim/mesh_export.o: CXXFLAGS_ALL += -Itools/dataset
 
 $(SIM_LIB): $(SIM_OBJS) $(SIM_SENSOR) $(SIM_BVH)
 	@mkdir -p $(dir $@)

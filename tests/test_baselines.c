@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../libhdp/internal.h"
+#include "internal.h"
 #include "check.h"
 #include "support/synth.h"
 

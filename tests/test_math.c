@@ -1,7 +1,7 @@
 /* Special functions against mpmath reference values (tests/gen_math_ref.py). */
 #include <math.h>
 
-#include "../libhdp/internal.h"
+#include "internal.h"
 #include "check.h"
 
 /* rounding of the build's real type: the float build checks at its precision */

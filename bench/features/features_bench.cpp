@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "../../tools/dataset/tsv.hpp"
+#include "tsv.hpp"
 #include "hdp/features.h"
 
 namespace {

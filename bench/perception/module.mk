@@ -3,7 +3,7 @@
 # depth frame to labelled objects) in its processes; writes
 # bench/out/perception.json. See docs/robot.md.
 PERCEPTION_BENCH := $(BUILD)/bench/perception/perception_bench
-$(BUILD)/bench/perception/perception_bench.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(BUILD)/bench/perception/perception_bench.o: CFLAGS_ALL += -Isim $(LCMTYPES_CFLAGS)
 $(BUILD)/bench/perception/perception_bench.o: $(LIBHDPMSG)
 $(PERCEPTION_BENCH): $(BUILD)/bench/perception/perception_bench.o $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
 	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS) $(LCM_LIBS)

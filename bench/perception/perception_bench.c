@@ -28,7 +28,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "../../sim/sim.h"
+#include "sim.h"
 #include "hdp/robot_lcm.h"
 #include "hdp/scene.h"
 #include "hdp/workcell.h"

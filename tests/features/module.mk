@@ -2,7 +2,7 @@
 FEATURES_TEST_CXXFLAGS := $(PCL_CFLAGS) $(shell pkg-config --cflags tinyobjloader libzip 2>/dev/null)
 FEATURES_TEST_LIBS := $(shell pkg-config --libs pcl_io 2>/dev/null)
 
-$(BUILD)/tests/features/%.o: CXXFLAGS_ALL += $(FEATURES_TEST_CXXFLAGS) -Wno-deprecated-declarations -DHDP_BUILD_DIR='"$(BUILD)"'
+$(BUILD)/tests/features/%.o: CXXFLAGS_ALL += -Itools/dataset $(FEATURES_TEST_CXXFLAGS) -Wno-deprecated-declarations -DHDP_BUILD_DIR='"$(BUILD)"'
 
 $(BUILD)/tests/features/test_features: $(BUILD)/tests/features/test_features.o $(DATASET_COMMON) $(LIBHDP_FEATURES) $(LIBHDP_SENSOR)
 	$(CXX) -o $@ $^ $(DATASET_LIBS) $(FEATURES_LIBS)

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "../../tools/dataset/bvh.hpp"
-#include "../../tools/dataset/catalog.hpp"
-#include "../../tools/dataset/mesh.hpp"
-#include "../../tools/dataset/views.hpp"
+#include "bvh.hpp"
+#include "catalog.hpp"
+#include "mesh.hpp"
+#include "views.hpp"
 
 inline const char *const furniture_dir = "/usr/share/sweethome3d/furniture";
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "../check.h"
-#include "../../tools/dataset/tsv.hpp"
+#include "check.h"
+#include "tsv.hpp"
 #include "hdp/features.h"
 #include "real_views.hpp"
 

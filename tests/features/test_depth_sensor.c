@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../check.h"
+#include "check.h"
 #include "hdp/depth_sensor.h"
 
 #define RADIUS_M 0.15

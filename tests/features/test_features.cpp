@@ -13,7 +13,7 @@
 #include <pcl/features/spin_image.h>
 #include <pcl/point_types.h>
 
-#include "../check.h"
+#include "check.h"
 #include "hdp/features.h"
 #include "real_views.hpp"
 

@@ -11,7 +11,7 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
-#include "../check.h"
+#include "check.h"
 #include "hdp/features.h"
 
 namespace {

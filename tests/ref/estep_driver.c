@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "../../libhdp/internal.h"
+#include "internal.h"
 
 static int read_reals(hdp_real *x, size_t n)
 {

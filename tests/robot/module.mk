@@ -1,5 +1,7 @@
 # Robot tests: CAN, kinematics, trajectories, collision, sim, controller, end to end.
 ROBOT_TEST_DIR := $(BUILD)/tests/robot
+# the sim's, the controller's and the scene's headers, through the include path
+$(ROBOT_TEST_DIR)/%.o: CFLAGS_ALL += -Isim -Iruntime/controller -Iruntime/scene
 
 $(ROBOT_TEST_DIR)/test_can: $(BUILD)/tests/robot/test_can.o $(CAN_LIB)
 	@mkdir -p $(dir $@)

@@ -1,6 +1,6 @@
 /* CAN codec round trips, malformed-frame rejection, and both transports. */
 #include "hdp/can.h"
-#include "../check.h"
+#include "check.h"
 
 #include <math.h>
 #include <net/if.h>

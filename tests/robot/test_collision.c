@@ -1,6 +1,6 @@
 /* FCL collision checks of arm configurations and planned motions. */
 #include "hdp/collision.h"
-#include "../check.h"
+#include "check.h"
 
 #include <math.h>
 #include <string.h>

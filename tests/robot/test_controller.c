@@ -1,10 +1,10 @@
 /* The controller: pick-and-place plans, the 500 Hz CAN master loop against
  * the sim's drive nodes (no heap in the loop, fault hold and restart). */
 #define _GNU_SOURCE
-#include "../../runtime/controller/ctl.h"
-#include "../../sim/sim.h"
-#include "../check.h"
-#include "../support/heapcount.h"
+#include "ctl.h"
+#include "sim.h"
+#include "check.h"
+#include "support/heapcount.h"
 
 #include <math.h>
 #include <stdio.h>

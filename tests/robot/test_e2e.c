@@ -16,7 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "../check.h"
+#include "check.h"
 #include "hdp/robot_lcm.h"
 #include "hdp/workcell.h"
 #include "hdpmsg_robot_sim_state_t.h"

@@ -1,9 +1,9 @@
 /* A second look (issue 14 item 5): the views of one tracked object from the
  * two fixed cameras are associated by position in the world frame, and the
  * fused answer is the argmax of the summed log-likelihoods over the views. */
-#include "../../runtime/scene/fusion.h"
-#include "../../sim/sim.h"
-#include "../check.h"
+#include "fusion.h"
+#include "sim.h"
+#include "check.h"
 
 #include <math.h>
 #include <string.h>

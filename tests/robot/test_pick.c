@@ -1,9 +1,9 @@
 /* Perception to bin, in one process and faster than real time: each object of
  * the inventory is placed on the table, seen by the depth camera, segmented,
  * planned for (collision-checked) and picked and placed by the sim's drives. */
-#include "../../runtime/controller/ctl.h"
-#include "../../sim/sim.h"
-#include "../check.h"
+#include "ctl.h"
+#include "sim.h"
+#include "check.h"
 
 #include <math.h>
 #include <stdio.h>

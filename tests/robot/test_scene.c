@@ -1,6 +1,6 @@
 /* Table-plane removal and Euclidean clustering on synthetic table-top clouds. */
 #include "hdp/scene.h"
-#include "../check.h"
+#include "check.h"
 
 #include <math.h>
 

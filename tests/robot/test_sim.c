@@ -1,7 +1,7 @@
 /* The MuJoCo world: the MJCF matches the DH kinematics, the drives hold and
  * track, grasping, the CAN drive nodes' watchdog, the depth camera. */
-#include "../../sim/sim.h"
-#include "../check.h"
+#include "sim.h"
+#include "check.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,6 +1,6 @@
 /* UR5e kinematics and trajectories. */
 #include "hdp/ur5e.h"
-#include "../check.h"
+#include "check.h"
 
 #include <math.h>
 #include <string.h>

@@ -10,7 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "../check.h"
+#include "check.h"
 #include "hdp/features.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"

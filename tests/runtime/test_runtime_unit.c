@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "../check.h"
+#include "check.h"
 #include "heapcount.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../libhdp/internal.h"
+#include "internal.h"
 
 double synth_unit(synth_world *w)
 {
