@@ -24,8 +24,12 @@ endif
 WARN     := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wconversion -Wno-sign-conversion
 CFLAGS   ?= -O3 -g -fno-math-errno
 CXXFLAGS ?= -O2 -g
-CFLAGS_ALL   = -std=c11 $(WARN) $(REAL_DEF) -Iinclude $(CFLAGS)
-CXXFLAGS_ALL = -std=c++17 -Wall -Wextra $(REAL_DEF) -Iinclude $(CXXFLAGS)
+# include/: what make install installs; runtime/include/robot/: the robot's
+# headers (CAN, arm, collision, scene, work cell, LCM URLs); libhdp/sensor/:
+# the depth sensor model shared by the dataset builder and the sim.
+INCLUDES     := -Iinclude -Iruntime/include -Ilibhdp/sensor
+CFLAGS_ALL   = -std=c11 $(WARN) $(REAL_DEF) $(INCLUDES) $(CFLAGS)
+CXXFLAGS_ALL = -std=c++17 -Wall -Wextra $(REAL_DEF) $(INCLUDES) $(CXXFLAGS)
 
 # Filled in by the modules.
 ALL_TARGETS :=

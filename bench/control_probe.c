@@ -7,7 +7,7 @@
 #include <signal.h>
 #include <stdio.h>
 
-#include "hdp/robot_lcm.h"
+#include "robot/robot_lcm.h"
 #include "hdpmsg_robot_object_list_t.h"
 
 #define MAX_IDS 4096

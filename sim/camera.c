@@ -1,5 +1,5 @@
 /* The depth camera: Embree (or the reference, mj_ray and the meshes' BVH) per
- * pixel for the true hit, the shared sensor model (include/hdp/depth_sensor.h)
+ * pixel for the true hit, the shared sensor model (libhdp/sensor/depth_sensor.h)
  * for noise, quantisation and drop-outs, and PNG pictures of the scene and of
  * the depth image. A primitive's hit has no surface normal, so its pixel's
  * normal comes from its neighbours' hit points. The rays are fixed: computed
@@ -12,7 +12,7 @@
 #include <string.h>
 #include <stb/stb_image_write.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 static void normalise(double v[3])
 {

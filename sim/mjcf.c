@@ -1,12 +1,12 @@
 /* The MJCF of the work cell, written from the UR5e's public parameters
- * (include/hdp/ur5e.h) and the work-cell layout (include/hdp/workcell.h). */
+ * (runtime/include/robot/ur5e.h) and the work-cell layout (runtime/include/robot/workcell.h). */
 #include "sim.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 typedef struct out {
     char *buf;

@@ -7,9 +7,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "hdp/can.h"
-#include "hdp/depth_sensor.h"
-#include "hdp/ur5e.h"
+#include "robot/can.h"
+#include "depth_sensor.h"
+#include "robot/ur5e.h"
 
 #define SIM_MAX_OBJECTS 24
 #define SIM_NAME_MAX 32

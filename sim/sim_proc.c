@@ -15,8 +15,8 @@
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/workcell.h"
 
 #define CYCLE_NS 2000000LL
 /* Simulated time advances one cycle per cycle. When the process was not run

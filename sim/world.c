@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 /* PD drive gains per joint: N m/rad and N m s/rad. */
 static const double kp[HDP_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};

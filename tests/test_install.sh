@@ -18,6 +18,14 @@ for f in include/hdp/hdp.h include/hdp/features.h lib/libhdp.a lib/libhdp_featur
 done
 [ -z "$missing" ] && echo "PASS install_puts_headers_libraries_and_pc" ||
     echo "FAIL install_puts_headers_libraries_and_pc: missing$missing"
+# include/ is exactly what is installed: no header there that make install leaves out
+ours=$(cd include && find . -type f | sort)
+installed=$(cd "$prefix/include" && find . -type f | sort)
+if [ "$ours" = "$installed" ]; then
+    echo "PASS include_holds_exactly_what_is_installed"
+else
+    echo "FAIL include_holds_exactly_what_is_installed: include/ has $(tr '\n' ' ' <<<"$ours"), installed $(tr '\n' ' ' <<<"$installed")"
+fi
 
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 if ! make -s -C tools/examples OUT="$prefix" >"$prefix/build.log" 2>&1; then

@@ -29,9 +29,9 @@
 #include <unistd.h>
 
 #include "sim.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/scene.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/scene.h"
+#include "robot/workcell.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_teach_t.h"

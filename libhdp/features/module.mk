@@ -1,6 +1,6 @@
 # The feature pipeline (issue 3): build/libhdp_features.a, C++17 over PCL 1.13
 # and Eigen behind include/hdp/features.h; and the depth-sensor model,
-# build/libhdp_sensor.a, plain C (libm) behind include/hdp/depth_sensor.h, kept
+# build/libhdp_sensor.a, plain C (libm) behind libhdp/sensor/depth_sensor.h, kept
 # out of libhdp.a so the core stays dependency-free and the sim can link the
 # sensor without PCL.
 PCL_PKGS     := pcl_common pcl_features eigen3

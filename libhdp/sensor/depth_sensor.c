@@ -1,5 +1,5 @@
-/* The depth-camera model of include/hdp/depth_sensor.h. */
-#include "hdp/depth_sensor.h"
+/* The depth-camera model of libhdp/sensor/depth_sensor.h. */
+#include "depth_sensor.h"
 
 #include <math.h>
 

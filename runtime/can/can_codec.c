@@ -1,6 +1,6 @@
 /* CAN frame codec: bounds-checked encode/decode, a CRC-8 in the last data
  * byte of every frame, and a sequence-checking receiver. */
-#include "hdp/can.h"
+#include "robot/can.h"
 
 #include <math.h>
 #include <string.h>

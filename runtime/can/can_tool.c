@@ -12,7 +12,7 @@
  *                     that is no frame at all.
  *   hdp-can seal ID#HEX  prints the frame with its CRC-8 appended, for cansend:
  *                     `cansend vcan0 $(hdp-can seal 202#40420F00000003)`. */
-#include "hdp/can.h"
+#include "robot/can.h"
 
 #include <ctype.h>
 #include <stdio.h>

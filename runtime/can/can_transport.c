@@ -1,7 +1,7 @@
 /* CAN transport: SocketCAN (PF_CAN, CAN_RAW) or a local AF_UNIX datagram pair
  * carrying the same struct can_frame bytes. */
 #define _GNU_SOURCE
-#include "hdp/can.h"
+#include "robot/can.h"
 
 #include <errno.h>
 #include <net/if.h>

@@ -1,5 +1,5 @@
 // Collision checks with FCL 0.7 (GJK/EPA from libccd beneath it).
-#include "hdp/collision.h"
+#include "robot/collision.h"
 
 #include <fcl/narrowphase/collision.h>
 #include <fcl/geometry/shape/box.h>

@@ -6,9 +6,9 @@
 #include <stdatomic.h>
 #include <stdint.h>
 
-#include "hdp/can.h"
-#include "hdp/collision.h"
-#include "hdp/ur5e.h"
+#include "robot/can.h"
+#include "robot/collision.h"
+#include "robot/ur5e.h"
 
 #define CTL_PERIOD_NS 2000000LL          /* 500 Hz */
 #define CTL_JITTER_BINS 20000            /* 1 us bins: lateness histogram up to 20 ms */

@@ -8,7 +8,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m)
 {

@@ -15,8 +15,8 @@
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_task_cmd_t.h"
 #include "hdpmsg_robot_task_status_t.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/workcell.h"
 
 #define FINGER_SETTLE_MS 300
 #define FINGER_POLL_MS 100

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 #define PI 3.14159265358979323846
 #define CHECK_STEP_RAD 0.01   /* no joint moves more than this between collision samples */

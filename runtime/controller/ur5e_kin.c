@@ -1,5 +1,5 @@
 /* UR5e forward and analytic inverse kinematics (standard DH). */
-#include "hdp/ur5e.h"
+#include "robot/ur5e.h"
 
 #include <math.h>
 #include <string.h>

@@ -1,7 +1,7 @@
 /* Rest-to-rest trapezoidal joint trajectories: every joint follows the same
  * normalised profile s(t) in [0, 1], scaled so no joint exceeds its speed or
  * acceleration limit. */
-#include "hdp/ur5e.h"
+#include "robot/ur5e.h"
 
 #include <math.h>
 #include <string.h>

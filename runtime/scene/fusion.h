@@ -6,7 +6,7 @@
 #ifndef HDP_SCENE_FUSION_H
 #define HDP_SCENE_FUSION_H
 
-#include "hdp/scene.h"
+#include "robot/scene.h"
 
 #define SCENE_FUSION_LABELS 16   /* hdpmsg_result_t.MAX_RANKED */
 #define SCENE_FUSION_LABEL_MAX 32

@@ -20,7 +20,7 @@
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_teach_t.h"
-#include "hdp/robot_lcm.h"
+#include "robot/robot_lcm.h"
 
 #define TRACK_RADIUS_M 0.03
 /* An object not seen keeps its track (and the label the user gave it) this

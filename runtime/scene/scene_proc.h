@@ -8,7 +8,7 @@
 #include <stdint.h>
 
 #include "fusion.h"
-#include "hdp/scene.h"
+#include "robot/scene.h"
 #include "hdpmsg_result_t.h"
 
 #define SCENE_MAX_TRACKS 32

@@ -1,7 +1,7 @@
 // Table-plane removal (RANSAC, PCL 1.13) and Euclidean clustering of the
 // points above it, downsampled first to a voxel grid.
-#include "hdp/scene.h"
-#include "hdp/workcell.h"
+#include "robot/scene.h"
+#include "robot/workcell.h"
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/console/print.h>

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "check.h"
-#include "hdp/depth_sensor.h"
+#include "depth_sensor.h"
 
 #define RADIUS_M 0.15
 #define PI_D 3.14159265358979323846

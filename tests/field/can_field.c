@@ -24,7 +24,7 @@
 
 #include "check.h"
 #include "ctl.h"
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 #include "sim.h"
 
 static const char *const kind_name[HDP_CAN_KINDS] = {"sync", "command", "state", "heartbeat", "emcy"};

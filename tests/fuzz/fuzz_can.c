@@ -1,4 +1,4 @@
-/* libFuzzer target: CAN frames (include/hdp/can.h) as the sim's drive nodes
+/* libFuzzer target: CAN frames (runtime/include/robot/can.h) as the sim's drive nodes
  * take them. Input: one mode byte (bit 0: "reseal", i.e. write each frame's
  * CRC-8 over its id and data first, so that mutations reach the field
  * checks behind it), then 16-byte Linux struct can_frame images, each fed to hdp_can_decode, then to the drives (hdp_can_rx_accept inside
@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "hdp/can.h"
+#include "robot/can.h"
 #include "sim.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "fuzz_file.h"
-#include "hdp/can.h"
+#include "robot/can.h"
 
 static size_t put(struct can_frame *out, size_t n, const hdp_can_msg *m)
 {

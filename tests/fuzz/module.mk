@@ -16,7 +16,7 @@ FUZZ_RUNS ?= -1
 FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_OBJ := $(FUZZ_DIR)/obj
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-FUZZ_INC := -Iinclude -Itests/fuzz -Iruntime/recognizer -Isim -Itools/dataset $(LCMTYPES_CFLAGS) \
+FUZZ_INC := $(INCLUDES) -Itests/fuzz -Iruntime/recognizer -Isim -Itools/dataset $(LCMTYPES_CFLAGS) \
             $(shell pkg-config --cflags tinyobjloader eigen3 2>/dev/null) -D_GNU_SOURCE $(REAL_DEF)
 FUZZ_CFLAGS := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link $(FUZZ_INC)
 

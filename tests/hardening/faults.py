@@ -49,7 +49,7 @@ REC_URL = "udpm://239.255.76.69:7669?ttl=0"
 CLIENT = 0x5EED
 WATCHDOG_S = 0.100                # sim/sim.h SIM_WATCHDOG_NS
 STATE_PERIOD_S = 0.100            # the sim publishes its state every 50 cycles
-SPEED_LIMIT = math.pi             # rad/s: the UR5e's rated 180 deg/s (include/hdp/ur5e.h); the
+SPEED_LIMIT = math.pi             # rad/s: the UR5e's rated 180 deg/s (runtime/include/robot/ur5e.h); the
                                   # sim's drives cap their velocity loop at 0.85 of it (sim/world.c)
 HOLD_SPEED = 0.02                 # rad/s: "not moving", mean over the hold so far
 HOLD_SPEED_WINDOW_S = 0.1         # s: shortest span a mean speed is taken over; the

@@ -1,5 +1,5 @@
 /* CAN codec round trips, malformed-frame rejection, and both transports. */
-#include "hdp/can.h"
+#include "robot/can.h"
 #include "check.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* FCL collision checks of arm configurations and planned motions. */
-#include "hdp/collision.h"
+#include "robot/collision.h"
 #include "check.h"
 
 #include <math.h>

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 static const double home[6] = HDP_WC_HOME_Q;
 

@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "check.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/workcell.h"
 #include "hdpmsg_robot_sim_state_t.h"
 
 static const char *B = "build";

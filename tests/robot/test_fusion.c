@@ -8,8 +8,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "hdp/scene.h"
-#include "hdp/workcell.h"
+#include "robot/scene.h"
+#include "robot/workcell.h"
 
 /* The scene process's association tolerances (runtime/scene/scene_proc.c). */
 #define RADIUS_M 0.04

@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "hdp/scene.h"
-#include "hdp/workcell.h"
+#include "robot/scene.h"
+#include "robot/workcell.h"
 
 static sim_object inv[SIM_MAX_OBJECTS];
 static int ninv;

@@ -1,5 +1,5 @@
 /* Table-plane removal and Euclidean clustering on synthetic table-top clouds. */
-#include "hdp/scene.h"
+#include "robot/scene.h"
 #include "check.h"
 
 #include <math.h>

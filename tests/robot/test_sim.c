@@ -8,7 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 #define PI 3.14159265358979323846
 

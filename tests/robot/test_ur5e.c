@@ -1,5 +1,5 @@
 /* UR5e kinematics and trajectories. */
-#include "hdp/ur5e.h"
+#include "robot/ur5e.h"
 #include "check.h"
 
 #include <math.h>

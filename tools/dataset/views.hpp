@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "bvh.hpp"
-#include "hdp/depth_sensor.h"
+#include "depth_sensor.h"
 
 struct view_ranges {
     double dist_lo_m = 0.8, dist_hi_m = 1.2;  // camera to the object's centre

@@ -12,8 +12,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "hdp/robot_lcm.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/workcell.h"
 #include "hdpmsg_robot_fusion_list_t.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"

@@ -14,8 +14,8 @@
  * over a local AF_UNIX datagram socket carrying the identical 16 bytes.
  * Nothing here allocates, prints or exits.
  */
-#ifndef HDP_CAN_H
-#define HDP_CAN_H
+#ifndef ROBOT_CAN_H
+#define ROBOT_CAN_H
 
 #include <stddef.h>
 #include <stdint.h>

@@ -6,10 +6,10 @@
  * Planning-time code: it allocates (FCL shapes) and must not run inside the
  * control loop.
  */
-#ifndef HDP_COLLISION_H
-#define HDP_COLLISION_H
+#ifndef ROBOT_COLLISION_H
+#define ROBOT_COLLISION_H
 
-#include "hdp/ur5e.h"
+#include "robot/ur5e.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -3,8 +3,8 @@
  * process. World frame = the arm's base frame: z up, the table top at z = 0,
  * the arm standing on it at the origin. Metres and radians.
  */
-#ifndef HDP_WORKCELL_H
-#define HDP_WORKCELL_H
+#ifndef ROBOT_WORKCELL_H
+#define ROBOT_WORKCELL_H
 
 /* Table top: a slab whose top face is z = 0. */
 #define HDP_WC_TABLE_CX     0.45

@@ -14,29 +14,16 @@
  * with T_{i-1,i} = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); the pose returned is the
  * flange (tool0) in the arm's base frame.
  */
-#ifndef HDP_UR5E_H
-#define HDP_UR5E_H
+#ifndef ROBOT_UR5E_H
+#define ROBOT_UR5E_H
 
 #include <stdint.h>
+
+#include "robot/status.h" /* hdp_rb_status */
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* One status type for the robot libraries (kinematics, trajectories, collision, scene). */
-typedef enum hdp_rb_status {
-    HDP_RB_OK = 0,
-    HDP_RB_ERR_NULL,        /* a required pointer is NULL */
-    HDP_RB_ERR_UNREACHABLE, /* no inverse-kinematics solution: the pose is out of reach */
-    HDP_RB_ERR_JOINT_LIMIT, /* a position outside the joint range */
-    HDP_RB_ERR_COLLISION,   /* the motion collides with the world */
-    HDP_RB_ERR_RANGE,       /* an argument outside its valid range (NaN, too many items) */
-    HDP_RB_ERR_FULL,        /* a fixed-capacity container is full */
-    HDP_RB_ERR_EMPTY,       /* nothing found (no plane, no cluster) */
-    HDP_RB_STATUS_COUNT
-} hdp_rb_status;
-
-const char *hdp_rb_status_str(hdp_rb_status s);
 
 #define HDP_UR5E_DOF 6
 

@@ -8,12 +8,12 @@
  * the table. World frame, metres.
  * Planning-side code: it allocates (PCL) and runs outside any control loop.
  */
-#ifndef HDP_SCENE_H
-#define HDP_SCENE_H
+#ifndef ROBOT_SCENE_H
+#define ROBOT_SCENE_H
 
 #include <stddef.h>
 
-#include "hdp/ur5e.h" /* hdp_rb_status */
+#include "robot/status.h"
 
 #ifdef __cplusplus
 extern "C" {
