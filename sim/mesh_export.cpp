@@ -1,6 +1,6 @@
 // Exports the sim's objects (sim/objects.tsv) from the sweethome3d-furniture
 // archives to binary STL at table-top scale, reusing the dataset builder's
-// catalogue, OBJ loader and normalisation (tools/dataset), and writes the
+// catalogue, OBJ loader and normalisation (libhdp/sensor, the shared geometry), and writes the
 // inventory the sim loads: name, label, stl path, size x y z (metres).
 //   mesh_export OBJECTS_TSV FURNITURE_DIR OUT_DIR
 #include "catalog.hpp"

@@ -1,7 +1,7 @@
 // Ray casts for the depth camera, two ways over the same geoms:
 // - the reference (today's BVH): mj_ray for the work cell's primitives, and
 //   for the objects' meshes the dataset renderer's triangle BVH
-//   (tools/dataset/bvh.hpp); MuJoCo 2.2's mj_ray tests every face of a mesh
+//   (libhdp/sensor/bvh.hpp); MuJoCo 2.2's mj_ray tests every face of a mesh
 //   whose bounding sphere a ray meets, far too slow for a camera;
 // - Embree 3 (the default): one scene of every geom mj_ray would see, the
 //   primitives as user geometries intersected by MuJoCo's own mju_rayGeom

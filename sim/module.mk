@@ -9,16 +9,14 @@ SIM_MESHES := $(BUILD)/sim/meshes/inventory.tsv
 FURNITURE  ?= /usr/share/sweethome3d/furniture
 
 SIM_OBJS   := $(patsubst %.c,$(BUILD)/%.o,$(patsubst %.cpp,$(BUILD)/%.o,$(SIM_SRCS)))
-SIM_BVH    := $(BUILD)/tools/dataset/bvh.o $(BUILD)/tools/dataset/mesh.o
-# the mesh, catalog and BVH headers of the dataset builder, through the include path
-$(BUILD)/sim/mesh_rays.o $(BUILD)/sim/mesh_export.o: CXXFLAGS_ALL += -Itools/dataset
+SIM_BVH    := $(addprefix $(BUILD)/libhdp/sensor/,bvh.o mesh.o) # the shared geometry (libhdp/sensor)
 
 $(SIM_LIB): $(SIM_OBJS) $(SIM_SENSOR) $(SIM_BVH)
 	@mkdir -p $(dir $@)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/sim/mesh_export: $(BUILD)/sim/mesh_export.o $(BUILD)/tools/dataset/catalog.o $(BUILD)/tools/dataset/mesh.o
+$(BUILD)/sim/mesh_export: $(BUILD)/sim/mesh_export.o $(GEOMETRY_LIB)
 	$(CXX) -o $@ $^ -lzip -ltinyobjloader
 
 $(SIM_MESHES): sim/objects.tsv $(BUILD)/sim/mesh_export

@@ -1,5 +1,5 @@
 // libFuzzer target: the OBJ reader of the dataset tools (load_obj_text,
-// tools/dataset/mesh.hpp, tinyobjloader plus its checks). Input: OBJ text.
+// libhdp/sensor/mesh.hpp, tinyobjloader plus its checks). Input: OBJ text.
 // Checks: an accepted mesh has finite vertices and in-range triangles.
 #include <cmath>
 #include <cstdlib>

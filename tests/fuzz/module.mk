@@ -44,7 +44,7 @@ FUZZ_REC   := $(REC_SRCS:%.c=$(FUZZ_OBJ)/%.o)
 FUZZ_MSG   := $(LCMTYPES_C:%.c=$(FUZZ_OBJ)/%.o)
 FUZZ_FEAT  := $(filter-out %/describe.o,$(FEATURES_SRCS:%.cpp=$(FUZZ_OBJ)/%.o))
 FUZZ_CAN   := $(FUZZ_OBJ)/runtime/can/can_codec.o $(FUZZ_OBJ)/sim/drives.o
-FUZZ_MESH  := $(FUZZ_OBJ)/tools/dataset/mesh.o
+FUZZ_MESH  := $(FUZZ_OBJ)/libhdp/sensor/mesh.o
 FUZZ_FEAT_LIB := $(FUZZ_DIR)/libhdp_features_fuzz.a
 
 $(FUZZ_FEAT_LIB): $(FUZZ_FEAT)
@@ -93,7 +93,7 @@ $(FUZZ_DIR)/gen_can: $(BUILD)/tests/fuzz/gen_can.o $(CAN_LIB)
 	$(CC) -o $@ $^ -lm
 $(FUZZ_DIR)/gen_pcd $(FUZZ_DIR)/gen_dict: $(FUZZ_DIR)/gen_%: $(BUILD)/tests/fuzz/gen_%.o $(LIBHDP_FEATURES)
 	$(CXX) -o $@ $^ $(FEATURES_LIBS)
-$(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/tools/dataset/mesh.o
+$(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/libhdp/sensor/mesh.o
 	$(CXX) -o $@ $^
 
 .PHONY: fuzz fuzz-build

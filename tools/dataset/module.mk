@@ -3,8 +3,9 @@
 DATASET_CXXFLAGS := $(PCL_CFLAGS) $(shell pkg-config --cflags tinyobjloader libzip 2>/dev/null)
 DATASET_LIBS     := $(shell pkg-config --libs libzip 2>/dev/null) -lpthread
 
-DATASET_COMMON := $(addprefix $(BUILD)/tools/dataset/,mesh.o bvh.o catalog.o views.o tsv.o)
-$(DATASET_COMMON) $(BUILD)/tools/dataset/dataset.o $(BUILD)/tools/dataset/dict.o $(BUILD)/tools/dataset/bow.o: \
+DATASET_OBJS   := $(addprefix $(BUILD)/tools/dataset/,views.o tsv.o)
+DATASET_COMMON := $(DATASET_OBJS) $(GEOMETRY_LIB) # the shared geometry: libhdp/sensor/module.mk
+$(DATASET_OBJS) $(BUILD)/tools/dataset/dataset.o $(BUILD)/tools/dataset/dict.o $(BUILD)/tools/dataset/bow.o: \
     CXXFLAGS_ALL += -O2 $(DATASET_CXXFLAGS)
 
 HDP_DATASET := $(BUILD)/hdp-dataset
