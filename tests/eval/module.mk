@@ -4,7 +4,7 @@
 EVAL_TEST := $(BUILD)/tests/eval/test_eval
 $(BUILD)/tests/eval/test_eval.o: CFLAGS_ALL += $(EVAL_CFLAGS) -DTOOLS_DIR='"$(BUILD)"'
 $(BUILD)/tests/eval/test_eval.o: | $(LCMTYPES_STAMP)
-$(EVAL_TEST): $(BUILD)/tests/eval/test_eval.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) \
+$(EVAL_TEST): $(BUILD)/tests/eval/test_eval.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) \
     | $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 

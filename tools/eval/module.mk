@@ -5,17 +5,19 @@
 EVAL_LIB_OBJS := $(addprefix $(BUILD)/tools/eval/,evaldata.o folds.o outpaths.o peer.o)
 EVAL_OFFLINE  := $(BUILD)/hdp-eval-offline
 EVAL_OPEN     := $(BUILD)/hdp-eval-open-ended
-EVAL_CFLAGS   := $(REC_CFLAGS) -Itools/eval $(TEACHER_CFLAGS)
-EVAL_LIBS     := $(LIBTEACHER) $(REC_LIBS) -lpthread -lm
+# The teacher's library (its protocol, learners and BoW file reader) and the
+# messages, without the recognizer.
+EVAL_CFLAGS   := -D_GNU_SOURCE $(LCMTYPES_CFLAGS) -Itools/eval $(TEACHER_CFLAGS)
+EVAL_LIBS     := $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(LCM_LIBS) $(FEATURES_LIBS) -lpthread -lm
 
 EVAL_OBJS := $(EVAL_LIB_OBJS) $(BUILD)/tools/eval/offline.o $(BUILD)/tools/eval/open_ended.o
 $(EVAL_OBJS): CFLAGS_ALL += $(EVAL_CFLAGS)
 $(EVAL_OBJS): | $(LCMTYPES_STAMP)
 
-$(EVAL_OFFLINE): $(BUILD)/tools/eval/offline.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(EVAL_OFFLINE): $(BUILD)/tools/eval/offline.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
-$(EVAL_OPEN): $(BUILD)/tools/eval/open_ended.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(EVAL_OPEN): $(BUILD)/tools/eval/open_ended.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
 ALL_TARGETS += $(EVAL_OFFLINE) $(EVAL_OPEN)
