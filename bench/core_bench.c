@@ -12,8 +12,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "../tests/support/heapcount.h"
-#include "../tests/support/synth.h"
+#include "support/heapcount.h"
+#include "support/synth.h"
 #include "hdp/hdp.h"
 
 /* Categories look like objects seen from several sides: 1 to 3 "shapes"
@@ -68,12 +68,21 @@ static void env_u32(const char *name, uint32_t *field)
         *field = (uint32_t)atoi(v);
 }
 
+/* An enum by the core's name (hdp_score_names, ...), or by number as before. */
+static void env_enum(const char *name, const char *const *names, int *field)
+{
+    const char *v = getenv(name);
+    const int found = v ? hdp_name_find(names, v) : -1;
+    if (v)
+        *field = found >= 0 ? found : atoi(v);
+}
+
 /* The HDP_BENCH_* variables of bench/ablate_core.sh. */
 static void override_config(hdp_config *cfg)
 {
-    env_real("HDP_BENCH_ASK_TOLERANCE", &cfg->ask_tolerance);
-    env_real("HDP_BENCH_ASK_PRUNE", &cfg->ask_prune_weight);
-    env_real("HDP_BENCH_ASK_SCORE_TOL", &cfg->ask_score_tolerance);
+    env_real("HDP_BENCH_ASK_TOLERANCE", &cfg->ask.tolerance);
+    env_real("HDP_BENCH_ASK_PRUNE", &cfg->ask.prune_weight);
+    env_real("HDP_BENCH_ASK_SCORE_TOL", &cfg->ask.score_tolerance);
     env_real("HDP_BENCH_ESTEP_PRUNE", &cfg->estep_prune_weight);
     env_real("HDP_BENCH_TAU0", &cfg->tau0);
     env_real("HDP_BENCH_KAPPA", &cfg->kappa);
@@ -81,21 +90,21 @@ static void override_config(hdp_config *cfg)
     env_real("HDP_BENCH_GAMMA", &cfg->gamma);
     env_real("HDP_BENCH_ETA", &cfg->eta);
     env_real("HDP_BENCH_INIT_MASS", &cfg->init_mass);
-    env_real("HDP_BENCH_NEAREST_WEIGHT", &cfg->nearest_weight);
-    env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->topic_threshold);
+    env_real("HDP_BENCH_NEAREST_WEIGHT", &cfg->ask.nearest_weight);
+    env_real("HDP_BENCH_TOPIC_THRESHOLD", &cfg->ask.topic_threshold);
     env_u32("HDP_BENCH_REPLAY", &cfg->replay_views);
     env_u32("HDP_BENCH_STORED", &cfg->max_stored_views);
     env_u32("HDP_BENCH_PASSES", &cfg->teach_passes);
     env_u32("HDP_BENCH_TOPICS", &cfg->max_topics);
     env_u32("HDP_BENCH_VIEW_TOPICS", &cfg->max_view_topics);
-    uint32_t e = (uint32_t)cfg->score; /* enums by number, as in hdp.h */
-    env_u32("HDP_BENCH_SCORE", &e);
-    cfg->score = (hdp_score)e;
-    e = (uint32_t)cfg->replay_order;
-    env_u32("HDP_BENCH_REPLAY_ORDER", &e);
+    int e = (int)cfg->ask.score;
+    env_enum("HDP_BENCH_SCORE", hdp_score_names, &e);
+    cfg->ask.score = (hdp_score)e;
+    e = (int)cfg->replay_order;
+    env_enum("HDP_BENCH_REPLAY_ORDER", hdp_replay_names, &e);
     cfg->replay_order = (hdp_replay)e;
-    e = (uint32_t)cfg->rate_step;
-    env_u32("HDP_BENCH_RATE", &e);
+    e = (int)cfg->rate_step;
+    env_enum("HDP_BENCH_RATE", hdp_rate_names, &e);
     cfg->rate_step = (hdp_rate)e;
 }
 

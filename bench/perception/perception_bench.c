@@ -28,10 +28,10 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "../../sim/sim.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/scene.h"
-#include "hdp/workcell.h"
+#include "sim.h"
+#include "robot/robot_lcm.h"
+#include "robot/scene.h"
+#include "robot/workcell.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_teach_t.h"

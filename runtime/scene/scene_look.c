@@ -41,7 +41,7 @@ static void name_track(scene_track *t)
 {
     if (t->look != SCENE_LOOK_NONE)
         t->look = SCENE_LOOK_DONE;
-    if (t->fusion.views > 0 && t->unknown_views == t->fusion.views) {
+    if (t->fusion.views > 0 && t->unknown_views == (uint32_t)t->fusion.views) {
         t->label[0] = '\0';
         t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
         t->score = 0;

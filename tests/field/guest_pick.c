@@ -27,8 +27,8 @@
 #include <time.h>
 
 #include "check.h"
-#include "hdp/robot_lcm.h"
-#include "hdp/workcell.h"
+#include "robot/robot_lcm.h"
+#include "robot/workcell.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"

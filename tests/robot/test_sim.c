@@ -1,14 +1,14 @@
 /* The MuJoCo world: the MJCF matches the DH kinematics, the drives hold and
  * track, grasping, the CAN drive nodes' watchdog, the depth camera. */
-#include "../../sim/sim.h"
-#include "../check.h"
+#include "sim.h"
+#include "check.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "hdp/workcell.h"
+#include "robot/workcell.h"
 
 #define PI 3.14159265358979323846
 

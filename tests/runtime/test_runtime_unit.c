@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "../check.h"
+#include "check.h"
 #include "heapcount.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"
@@ -129,14 +129,15 @@ static void config_file_then_flags(void)
     snprintf(path, sizeof path, "%s/r.ini", dir);
     FILE *f = fopen(path, "w");
     fprintf(f, "[recognizer]\nmodel_dir = /x\nsnapshot_every = 7\n[core]\nvocab_size = 120\n"
-               "max_view_words = 100\nscore = hdp_bound\nkappa = 0.75\n");
+               "max_view_words = 100\nscore = hdp_bound\nkappa = 0.75\nreplay_order = new-last\n");
     fclose(f);
     char *argv[] = {"x", "--set", "core.vocab_size=150", "--config", path, "--model-dir", "/y"};
     rec_config_default(&c);
     CHECK_MSG(rec_config_args(&c, 7, argv, 1, &why) == REC_OK, "%s", why.text);
     CHECK(c.snapshot_every == 7 && strcmp(c.model_dir, "/y") == 0);
     CHECK(c.core.vocab_size == 150 && c.core.max_view_words == 100);
-    CHECK(c.core.score == HDP_SCORE_HDP_BOUND && c.core.kappa == 0.75);
+    CHECK(c.core.ask.score == HDP_SCORE_HDP_BOUND && c.core.kappa == 0.75);
+    CHECK(c.core.replay_order == HDP_REPLAY_NEW_LAST); /* the older spelling, '-' for '_' */
     char *core_only[] = {"x", "--core-config", path};
     rec_config_default(&c);
     CHECK_MSG(rec_config_args(&c, 3, core_only, 1, &why) == REC_OK, "%s", why.text);

@@ -64,18 +64,22 @@ typedef struct field {
 } field;
 
 #define FIELD(name, type) {#name, offsetof(hdp_config, name), type}
+/* the ask options keep their flat keys (score, ask_tolerance, ...) */
+#define ASK(key, name, type) {#key, offsetof(hdp_config, ask.name), type}
 static const field fields[] = {
     FIELD(max_categories, F_U32), FIELD(max_topics, F_U32), FIELD(max_view_topics, F_U32),
     FIELD(vocab_size, F_U32), FIELD(max_view_words, F_U32), FIELD(max_stored_views, F_U32),
     FIELD(alpha0, F_F64), FIELD(gamma, F_F64), FIELD(eta, F_F64), FIELD(tau0, F_F64), FIELD(kappa, F_F64),
     FIELD(estep_tolerance, F_F64), FIELD(estep_max_iter, F_U32), FIELD(estep_prune_weight, F_F64),
-    FIELD(replay_views, F_U32), FIELD(topic_threshold, F_F64), FIELD(score, F_ENUM),
-    FIELD(ask_tolerance, F_F64), FIELD(ask_max_iter, F_U32), FIELD(ask_score_tolerance, F_F64),
-    FIELD(ask_prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
+    FIELD(replay_views, F_U32), ASK(topic_threshold, topic_threshold, F_F64), ASK(score, score, F_ENUM),
+    ASK(ask_tolerance, tolerance, F_F64), ASK(ask_max_iter, max_iter, F_U32),
+    ASK(ask_score_tolerance, score_tolerance, F_F64),
+    ASK(ask_prune_weight, prune_weight, F_F64), FIELD(seed, F_U64), FIELD(method, F_ENUM), FIELD(gibbs_sweeps, F_U32),
     FIELD(max_view_tokens, F_U32), FIELD(replay_order, F_ENUM), FIELD(teach_passes, F_U32),
-    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64), FIELD(nearest_weight, F_F64),
+    FIELD(rate_step, F_ENUM), FIELD(init_mass, F_F64), ASK(nearest_weight, nearest_weight, F_F64),
 };
 #undef FIELD
+#undef ASK
 #define N_FIELDS (sizeof fields / sizeof fields[0])
 
 static PyObject *config_to_dict(const hdp_config *cfg)
@@ -528,6 +532,26 @@ static struct PyModuleDef module_def = {
     NULL, NULL, NULL, NULL,
 };
 
+/* The core's table of names as a tuple (index = enum value). */
+static int add_names(PyObject *mod, const char *attr, const char *const *names)
+{
+    PyObject *t = PyTuple_New(0);
+    for (Py_ssize_t i = 0; t && names[i]; i++) {
+        PyObject *s = PyUnicode_FromString(names[i]);
+        if (!s || _PyTuple_Resize(&t, i + 1) < 0) {
+            Py_XDECREF(s);
+            Py_XDECREF(t);
+            return -1;
+        }
+        PyTuple_SET_ITEM(t, i, s);
+    }
+    if (!t)
+        return -1;
+    const int rc = PyModule_AddObjectRef(mod, attr, t);
+    Py_DECREF(t);
+    return rc;
+}
+
 PyMODINIT_FUNC PyInit__core(void)
 {
     PyObject *errors = PyImport_ImportModule("localhdp.errors");
@@ -543,7 +567,9 @@ PyMODINIT_FUNC PyInit__core(void)
     if (PyModule_AddObjectRef(mod, "Model", (PyObject *)&model_type) < 0 ||
         PyModule_AddIntConstant(mod, "STATUS_COUNT", HDP_STATUS_COUNT) < 0 ||
         PyModule_AddIntConstant(mod, "LABEL_MAX", HDP_LABEL_MAX) < 0 ||
-        PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0) {
+        PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0 ||
+        add_names(mod, "METHOD_NAMES", hdp_method_names) < 0 || add_names(mod, "SCORE_NAMES", hdp_score_names) < 0 ||
+        add_names(mod, "REPLAY_NAMES", hdp_replay_names) < 0 || add_names(mod, "RATE_NAMES", hdp_rate_names) < 0) {
         Py_DECREF(mod);
         return NULL;
     }
