@@ -148,38 +148,50 @@ static void watchdog_holds_and_a_restarted_controller_resumes(void)
 
 static int three_new_states(void) { return states >= states_seen + 3; }
 
-/* The host can stop the simulator itself (a VM's vCPU taken away); its
- * simulated time leaves that out, so its drives must not count the gap as
- * the controller's silence. */
-static void a_stalled_sim_does_not_fault_its_drives(void)
+/* One stall of the simulator by 1.5 watchdog times while the controller runs:
+ * 1 when the drives counted no fault for it. */
+static int stall_once(int *flowing, int *after_states, int *faults_before, int *faults_after, int *fault)
 {
-    if (state) /* the last test's */
+    if (state) /* the last run's */
         hdpmsg_robot_sim_state_t_destroy(state);
     state = NULL;
     pid_t sim = start_sim(), ctl = start_controller(3);
-    int flowing = wait_state(lcm, frames_flowing, 20), faults_before = -1, faults_after = -1, fault = -1;
-    if (flowing) {
-        faults_before = state->watchdog_faults;
+    *flowing = wait_state(lcm, frames_flowing, 20);
+    *faults_before = *faults_after = *fault = -1;
+    if (*flowing) {
+        *faults_before = state->watchdog_faults;
         kill(sim, SIGSTOP);
-        /* 1.5 watchdog times, within the 128 periods the sequence counters span
+        /* within the 128 periods the sequence counters span
          * (docs/can-protocol.md): the commands sent meanwhile stay valid */
         struct timespec stall = {0, 150000000L};
         nanosleep(&stall, NULL);
         kill(sim, SIGCONT);
         states_seen = states;
         /* a caught-up sim faults on its first cycle back: three states (0.3 s
-         * of sim time) show it; a longer look would also catch the host
-         * stalling the controller for a watchdog time */
+         * of sim time) show it */
         wait_state(lcm, three_new_states, 5.0);
-        faults_after = state->watchdog_faults;
-        fault = state->fault;
+        *faults_after = state->watchdog_faults;
+        *fault = state->fault;
     }
+    *after_states = states > states_seen;
     stop(ctl);
     stop(sim);
+    return *flowing && *after_states && *faults_after == *faults_before && *fault == 0;
+}
+
+/* The host can stop the simulator itself (a VM's vCPU taken away); its
+ * simulated time leaves that out, so its drives must not count the gap as
+ * the controller's silence. A loaded host can also stop the controller for a
+ * watchdog time, which is a true fault: so the stall is tried up to three
+ * times, and a sim whose drives count its own stall fails all three. */
+static void a_stalled_sim_does_not_fault_its_drives(void)
+{
+    int flowing = 0, after_states = 0, faults_before = -1, faults_after = -1, fault = -1, ok = 0;
+    for (int attempt = 0; attempt < 3 && !ok; attempt++)
+        ok = stall_once(&flowing, &after_states, &faults_before, &faults_after, &fault);
     CHECK_MSG(flowing, "no CAN traffic between controller and sim");
-    CHECK_MSG(states > states_seen, "no sim state after the stall");
-    CHECK_MSG(faults_after == faults_before && fault == 0, "watchdog faults %d -> %d, fault %d", faults_before,
-              faults_after, fault);
+    CHECK_MSG(after_states, "no sim state after the stall");
+    CHECK_MSG(ok, "watchdog faults %d -> %d, fault %d (3 tries)", faults_before, faults_after, fault);
 }
 
 static int in_bin(const double *p)
