@@ -52,12 +52,12 @@ void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_
     const uint32_t KE = s->live = live_topics(m, c);
     hdp_real *dig_row_sum = s->row;
     for (uint32_t k = 0; k < KE; k++)
-        dig_row_sum[k] = (hdp_real)hm_digamma(V * cfg->eta + c->lambda_sum[k]);
+        dig_row_sum[k] = (hdp_real)hdpi_digamma(V * cfg->eta + c->lambda_sum[k]);
     for (uint32_t n = 0; n < view->n; n++) {
         const uint32_t w = view->ids[n];
         hdp_real *eb = &s->elogbeta[(size_t)n * K];
         for (uint32_t k = 0; k < KE; k++)
-            eb[k] = (hdp_real)hm_digamma(c->lambda[(size_t)k * V + w] + cfg->eta) - dig_row_sum[k];
+            eb[k] = (hdp_real)hdpi_digamma(c->lambda[(size_t)k * V + w] + cfg->eta) - dig_row_sum[k];
     }
     /* category sticks: u_k = 1 + ss_k, v_k = gamma + sum_{l>k} ss_l */
     hdp_real *u = s->gamma, *v = s->last_gamma;
@@ -67,7 +67,7 @@ void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_
         v[k] = (hdp_real)(cfg->gamma + tail);
         tail += c->stick_ss[k];
     }
-    hm_expect_log_sticks(u, v, K, s->elog_top);
+    hdpi_expect_log_sticks(u, v, K, s->elog_top);
 }
 
 static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
@@ -88,7 +88,7 @@ static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
     }
     for (uint32_t t = 0; t < T; t++) {
         hdp_real *row = &s->log_varphi[t * K];
-        hm_log_normalize(row, KE);
+        hdpi_log_normalize(row, KE);
         for (uint32_t k = 0; k < KE; k++)
             s->varphi[t * K + k] = (hdp_real)exp(row[k]);
     }
@@ -109,7 +109,7 @@ static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
             s->data[n * T + t] = dot;
             lz[t] = dot + (with_prior ? s->elog_view[t] : 0);
         }
-        hm_log_normalize(lz, T);
+        hdpi_log_normalize(lz, T);
         for (uint32_t t = 0; t < T; t++)
             s->zeta[n * T + t] = (hdp_real)exp(lz[t]);
     }
@@ -132,7 +132,7 @@ static void update_view_sticks(hdp_model *m, const hdp_bow *view)
         s->b[t] = (hdp_real)(m->cfg.alpha0 + tail);
         tail += mass[t];
     }
-    hm_expect_log_sticks(s->a, s->b, T, s->elog_view);
+    hdpi_expect_log_sticks(s->a, s->b, T, s->elog_view);
 }
 
 static double entropy_term(const hdp_real *p, const hdp_real *logp, const hdp_real *prior, uint32_t n)
@@ -159,9 +159,9 @@ static double view_bound(const hdp_model *m, const hdp_bow *view, double *gensim
         bound += entropy_term(&s->varphi[t * K], &s->log_varphi[t * K], s->elog_top, KE);
     bound += (T - 1) * log(alpha);
     for (uint32_t t = 0; t + 1 < T; t++) {
-        const double a = s->a[t], b = s->b[t], dig_sum = hm_digamma(a + b);
-        bound += (1 - a) * (hm_digamma(a) - dig_sum) + (alpha - b) * (hm_digamma(b) - dig_sum);
-        bound -= hm_lgamma(a + b) - hm_lgamma(a) - hm_lgamma(b);
+        const double a = s->a[t], b = s->b[t], dig_sum = hdpi_digamma(a + b);
+        bound += (1 - a) * (hdpi_digamma(a) - dig_sum) + (alpha - b) * (hdpi_digamma(b) - dig_sum);
+        bound -= hdpi_lgamma(a + b) - hdpi_lgamma(a) - hdpi_lgamma(b);
     }
     for (uint32_t n = 0; n < view->n; n++) {
         const double words = entropy_term(&s->zeta[n * T], &s->log_zeta[n * T], s->elog_view, T);

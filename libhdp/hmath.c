@@ -3,7 +3,7 @@
 
 /* psi(x) for x > 0: shift up to x >= 10 with psi(x) = psi(x + 1) - 1/x, then
  * the asymptotic series (error below 1e-16 there). */
-double hm_digamma(double x)
+double hdpi_digamma(double x)
 {
     double shift = 0.0;
     while (x < 10.0) {
@@ -17,7 +17,7 @@ double hm_digamma(double x)
 }
 
 /* log Gamma(x) for x > 0: shift up to x >= 10, then Stirling's series. */
-double hm_lgamma(double x)
+double hdpi_lgamma(double x)
 {
     double prod = 1.0;
     while (x < 10.0) {
@@ -31,7 +31,7 @@ double hm_lgamma(double x)
     return (x - 0.5) * log(x) - x + half_log_2pi + series - log(prod);
 }
 
-double hm_logsumexp(const hdp_real *x, uint32_t n)
+double hdpi_logsumexp(const hdp_real *x, uint32_t n)
 {
     double top = -INFINITY;
     for (uint32_t i = 0; i < n; i++)
@@ -45,21 +45,21 @@ double hm_logsumexp(const hdp_real *x, uint32_t n)
     return top + log(sum);
 }
 
-hdp_real hm_log_normalize(hdp_real *x, uint32_t n)
+hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n)
 {
-    const hdp_real norm = (hdp_real)hm_logsumexp(x, n);
+    const hdp_real norm = (hdp_real)hdpi_logsumexp(x, n);
     for (uint32_t i = 0; i < n; i++)
         x[i] -= norm;
     return norm;
 }
 
-void hm_expect_log_sticks(const hdp_real *p, const hdp_real *q, uint32_t n, hdp_real *elog)
+void hdpi_expect_log_sticks(const hdp_real *p, const hdp_real *q, uint32_t n, hdp_real *elog)
 {
     double tail = 0.0; /* sum_{l<i} E[log(1 - W_l)] */
     for (uint32_t i = 0; i + 1 < n; i++) {
-        const double dig_sum = hm_digamma(p[i] + q[i]);
-        elog[i] = (hdp_real)(hm_digamma(p[i]) - dig_sum + tail);
-        tail += hm_digamma(q[i]) - dig_sum;
+        const double dig_sum = hdpi_digamma(p[i] + q[i]);
+        elog[i] = (hdp_real)(hdpi_digamma(p[i]) - dig_sum + tail);
+        tail += hdpi_digamma(q[i]) - dig_sum;
     }
     elog[n - 1] = (hdp_real)tail;
 }

@@ -1,5 +1,5 @@
 /* Private to the core: the model's layout in the arena and the math kernels.
- * Names: hdp_ public API, hdpi_ internal functions, hm_ math utilities. */
+ * Names: hdp_ public API, hdpi_ internal functions (the math utilities too: every symbol libhdp.a exports is hdp_ or hdpi_). */
 #ifndef HDP_INTERNAL_H
 #define HDP_INTERNAL_H
 
@@ -14,15 +14,15 @@
 #define HDP_SNAPSHOT_VERSION 4u
 
 /* ---- math (hmath.c) ---- */
-double hm_digamma(double x);              /* x > 0 */
-double hm_lgamma(double x);               /* x > 0 */
-double hm_logsumexp(const hdp_real *x, uint32_t n);
+double hdpi_digamma(double x);              /* x > 0 */
+double hdpi_lgamma(double x);               /* x > 0 */
+double hdpi_logsumexp(const hdp_real *x, uint32_t n);
 /* x <- x - logsumexp(x) in place (log of a normalised distribution); returns
  * the log normaliser. */
-hdp_real hm_log_normalize(hdp_real *x, uint32_t n);
+hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n);
 /* Stick expectations of Beta(p_i, q_i), i < n-1, into elog[n]:
  * E[log sigma_i] = E[log W_i] + sum_{l<i} E[log(1-W_l)], W_{n-1} = 1. */
-void hm_expect_log_sticks(const hdp_real *p, const hdp_real *q, uint32_t n, hdp_real *elog);
+void hdpi_expect_log_sticks(const hdp_real *p, const hdp_real *q, uint32_t n, hdp_real *elog);
 
 /* ---- random numbers (rng.c): splitmix64, deterministic per seed ---- */
 uint64_t hdpi_rng_next(uint64_t *state);

@@ -56,9 +56,9 @@ static void expect_theta(hdp_scratch *s, uint32_t na)
     double total = 0.0;
     for (uint32_t a = 0; a < na; a++)
         total += s->gamma[a];
-    const double dig_total = hm_digamma(total);
+    const double dig_total = hdpi_digamma(total);
     for (uint32_t a = 0; a < na; a++) {
-        s->elog_theta[a] = (hdp_real)(hm_digamma(s->gamma[a]) - dig_total);
+        s->elog_theta[a] = (hdp_real)(hdpi_digamma(s->gamma[a]) - dig_total);
         s->exp_theta[a] = (hdp_real)exp(s->elog_theta[a]);
     }
 }
@@ -105,11 +105,11 @@ static double lda_bound(const hdp_scratch *s, const hdpi_category *c, const hdp_
         bound += view->counts[n] * log(s->phinorm[n]);
     for (uint32_t a = 0; a < na; a++) {
         const double alpha = c->lda_alpha[c->active[a]], gamma = s->gamma[a];
-        bound += (alpha - gamma) * s->elog_theta[a] + hm_lgamma(gamma) - hm_lgamma(alpha);
+        bound += (alpha - gamma) * s->elog_theta[a] + hdpi_lgamma(gamma) - hdpi_lgamma(alpha);
         alpha_total += alpha;
         gamma_total += gamma;
     }
-    return bound + hm_lgamma(alpha_total) - hm_lgamma(gamma_total);
+    return bound + hdpi_lgamma(alpha_total) - hdpi_lgamma(gamma_total);
 }
 
 /* How often the score-based stop looks at the bound, in iterations. */

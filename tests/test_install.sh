@@ -26,6 +26,13 @@ if [ "$ours" = "$installed" ]; then
 else
     echo "FAIL include_holds_exactly_what_is_installed: include/ has $(tr '\n' ' ' <<<"$ours"), installed $(tr '\n' ' ' <<<"$installed")"
 fi
+# the installed core exports its own names only (hdp_ API, hdpi_ internals)
+foreign=$(nm -g --defined-only "$prefix/lib/libhdp.a" | awk 'NF == 3 && $3 !~ /^hdpi?_/ {print $3}' | sort -u)
+if [ -z "$foreign" ]; then
+    echo "PASS core_exports_only_its_prefixes"
+else
+    echo "FAIL core_exports_only_its_prefixes: $(tr '\n' ' ' <<<"$foreign")"
+fi
 
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 if ! make -s -C tools/examples OUT="$prefix" >"$prefix/build.log" 2>&1; then

@@ -40,7 +40,7 @@ static double rel_err(double got, double want)
 static void digamma_matches_reference(void)
 {
     for (unsigned i = 0; i < sizeof ref / sizeof ref[0]; i++) {
-        const double e = rel_err(hm_digamma(ref[i][0]), ref[i][1]);
+        const double e = rel_err(hdpi_digamma(ref[i][0]), ref[i][1]);
         CHECK_MSG(e < 1e-10, "digamma(%.17g): relative error %.3g", ref[i][0], e);
     }
 }
@@ -48,7 +48,7 @@ static void digamma_matches_reference(void)
 static void lgamma_matches_reference(void)
 {
     for (unsigned i = 0; i < sizeof ref / sizeof ref[0]; i++) {
-        const double e = rel_err(hm_lgamma(ref[i][0]), ref[i][2]);
+        const double e = rel_err(hdpi_lgamma(ref[i][0]), ref[i][2]);
         CHECK_MSG(e < 1e-10, "lgamma(%.17g): relative error %.3g", ref[i][0], e);
     }
 }
@@ -58,19 +58,19 @@ static void logsumexp_is_stable_and_exact(void)
     /* log(e^1000 + e^1000) = 1000 + log 2, which a naive sum overflows */
     const double tol = REAL_TOL(1e-14, 1e-6);
     const hdp_real big[2] = {1000, 1000};
-    CHECK(rel_err(hm_logsumexp(big, 2), 1000.0 + log(2.0)) < tol);
+    CHECK(rel_err(hdpi_logsumexp(big, 2), 1000.0 + log(2.0)) < tol);
     const hdp_real small[3] = {-1000, -1001, -1002};
     const double want = -1000.0 + log(1.0 + exp(-1.0) + exp(-2.0));
-    CHECK(rel_err(hm_logsumexp(small, 3), want) < tol);
+    CHECK(rel_err(hdpi_logsumexp(small, 3), want) < tol);
     const hdp_real mixed[3] = {0.5, -2.25, 3.0};
     const double want_mixed = log(exp(0.5) + exp(-2.25) + exp(3.0)); /* 3.0844... */
-    CHECK(rel_err(hm_logsumexp(mixed, 3), want_mixed) < tol);
+    CHECK(rel_err(hdpi_logsumexp(mixed, 3), want_mixed) < tol);
 }
 
 static void log_normalize_gives_a_distribution(void)
 {
     hdp_real x[4] = {-700, -701, -699.5, -720};
-    hm_log_normalize(x, 4);
+    hdpi_log_normalize(x, 4);
     double sum = 0;
     for (int i = 0; i < 4; i++)
         sum += exp(x[i]);
@@ -81,9 +81,9 @@ static void stick_expectations_match_definition(void)
 {
     const hdp_real p[2] = {2.0, 3.0}, q[2] = {1.5, 0.5};
     hdp_real e[3];
-    hm_expect_log_sticks(p, q, 3, e);
-    const double lw0 = hm_digamma(2.0) - hm_digamma(3.5), l1w0 = hm_digamma(1.5) - hm_digamma(3.5);
-    const double lw1 = hm_digamma(3.0) - hm_digamma(3.5), l1w1 = hm_digamma(0.5) - hm_digamma(3.5);
+    hdpi_expect_log_sticks(p, q, 3, e);
+    const double lw0 = hdpi_digamma(2.0) - hdpi_digamma(3.5), l1w0 = hdpi_digamma(1.5) - hdpi_digamma(3.5);
+    const double lw1 = hdpi_digamma(3.0) - hdpi_digamma(3.5), l1w1 = hdpi_digamma(0.5) - hdpi_digamma(3.5);
     const double tol = REAL_TOL(1e-15, 1e-6);
     CHECK(fabs(e[0] - lw0) < tol);
     CHECK(fabs(e[1] - (lw1 + l1w0)) < tol);
