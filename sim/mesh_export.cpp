@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 namespace {
 
 struct wanted {

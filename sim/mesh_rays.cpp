@@ -21,6 +21,8 @@ extern "C" {
 #include <new>
 #include <vector>
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 namespace {
 const mjtByte CAMERA_GROUPS[mjNGROUP] = {1, 1, 1, 0, 1, 1}; // mj_ray's groups: not the object meshes
 

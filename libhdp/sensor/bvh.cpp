@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+namespace hdp_geometry {
+
 namespace {
 constexpr uint32_t leaf_size = 4;
 
@@ -169,3 +171,5 @@ int bvh::cast_cb(void *user, const double origin[3], const double dir[3], double
 {
     return static_cast<const bvh *>(user)->cast(origin, dir, *dist_m, normal) ? 1 : 0;
 }
+
+} // namespace hdp_geometry

@@ -7,6 +7,9 @@
 
 #include "mesh.hpp"
 
+// The shared geometry of the dataset builder and the sim.
+namespace hdp_geometry {
+
 class bvh {
   public:
     explicit bvh(const mesh &m); // m must outlive the bvh
@@ -28,5 +31,7 @@ class bvh {
     void build(uint32_t n, uint32_t first, uint32_t count, std::vector<float> &centroid);
     bool hit_triangle(uint32_t t, const double o[3], const double d[3], double &best) const;
 };
+
+} // namespace hdp_geometry
 
 #endif

@@ -10,6 +10,8 @@
 #include <memory>
 #include <sstream>
 
+namespace hdp_geometry {
+
 namespace {
 
 void append_utf8(std::string &s, unsigned cp)
@@ -189,3 +191,5 @@ std::string read_class_map(const std::string &path, class_map &out)
     }
     return "";
 }
+
+} // namespace hdp_geometry

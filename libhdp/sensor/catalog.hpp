@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+// The shared geometry of the dataset builder and the sim.
+namespace hdp_geometry {
+
 struct model_entry {
     std::string archive;  // path of the .sh3f file
     std::string id;       // the catalogue's id#N
@@ -34,5 +37,7 @@ struct class_map {
 };
 
 std::string read_class_map(const std::string &path, class_map &out);
+
+} // namespace hdp_geometry
 
 #endif

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+namespace hdp_geometry {
+
 namespace {
 
 // tinyobjloader reads "nan", junk and missing coordinates as 0 without a
@@ -141,3 +143,5 @@ void mesh_normalise(mesh &m, const double size[3], double max_extent_m)
         m.v[i] = float((double(m.v[i]) - base[a]) * s[a] * u);
     }
 }
+
+} // namespace hdp_geometry

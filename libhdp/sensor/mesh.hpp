@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+// The shared geometry of the dataset builder and the sim.
+namespace hdp_geometry {
+
 struct mesh {
     std::vector<float> v;      // [nv][3] vertices
     std::vector<uint32_t> tri; // [nt][3] vertex indices
@@ -33,5 +36,7 @@ void mesh_bounds(const mesh &m, double lo[3], double hi[3]);
 // no uniform scale, the sizes stay metric), and moves the bounds' bottom
 // centre to the origin (the object stands on z = 0).
 void mesh_normalise(mesh &m, const double size[3], double max_extent_m);
+
+} // namespace hdp_geometry
 
 #endif

@@ -28,23 +28,23 @@ inline std::vector<std::string> furniture_archives()
 }
 
 // The first catalogue model whose name is exactly name, loaded and normalised as the builder does.
-inline std::string load_real_model(const std::string &name, mesh &m, std::string *source = nullptr)
+inline std::string load_real_model(const std::string &name, hdp_geometry::mesh &m, std::string *source = nullptr)
 {
     for (const std::string &a : furniture_archives()) {
-        std::vector<model_entry> models;
-        if (!read_catalog(a, models).empty())
+        std::vector<hdp_geometry::model_entry> models;
+        if (!hdp_geometry::read_catalog(a, models).empty())
             continue;
-        for (const model_entry &e : models) {
+        for (const hdp_geometry::model_entry &e : models) {
             if (e.name != name)
                 continue;
-            std::string text, err = read_archive_file(a, e.model, text);
+            std::string text, err = hdp_geometry::read_archive_file(a, e.model, text);
             if (err.empty())
-                err = load_obj_text(text, m);
+                err = hdp_geometry::load_obj_text(text, m);
             if (!err.empty())
                 return err;
-            mesh_rotate(m, e.rotation);
-            mesh_rotate(m, {{1, 0, 0, 0, 0, -1, 0, 1, 0}});
-            mesh_normalise(m, e.size_m, 0.3);
+            hdp_geometry::mesh_rotate(m, e.rotation);
+            hdp_geometry::mesh_rotate(m, {{1, 0, 0, 0, 0, -1, 0, 1, 0}});
+            hdp_geometry::mesh_normalise(m, e.size_m, 0.3);
             if (source)
                 *source = a + ":" + e.model;
             return "";
@@ -57,12 +57,12 @@ inline std::string load_real_model(const std::string &name, mesh &m, std::string
 inline std::vector<std::vector<float>> real_views(const std::string &name, unsigned n, uint64_t seed)
 {
     std::vector<std::vector<float>> out;
-    mesh m;
+    hdp_geometry::mesh m;
     if (!load_real_model(name, m).empty())
         return out;
     double lo[3], hi[3];
-    mesh_bounds(m, lo, hi);
-    bvh tree(m);
+    hdp_geometry::mesh_bounds(m, lo, hi);
+    hdp_geometry::bvh tree(m);
     hdp_depth_camera cam;
     hdp_depth_camera_default(&cam);
     cam.seed = seed;

@@ -18,6 +18,8 @@
 #include "hdp/features.h"
 #include "real_views.hpp"
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 namespace {
 
 const std::string dir = HDP_BUILD_DIR "/test-dataset";

@@ -7,6 +7,8 @@
 
 #include "mesh.hpp"
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

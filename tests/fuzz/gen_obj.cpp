@@ -7,6 +7,8 @@
 #include "fuzz_file.h"
 #include "mesh.hpp"
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 static const char *const texts[][2] = {
     {"tetra", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"},
     {"cube-quads", "# cube\no cube\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\n"

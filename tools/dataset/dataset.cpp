@@ -23,6 +23,8 @@
 #include "tsv.hpp"
 #include "views.hpp"
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 namespace fs = std::filesystem;
 
 namespace {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+using namespace hdp_geometry; // mesh, bvh, the catalogue (libhdp/sensor)
+
 namespace {
 
 uint64_t mix64(uint64_t x)

@@ -24,7 +24,7 @@ viewpoint pick_viewpoint(const view_ranges &r, uint64_t seed, uint64_t key, uint
 
 // Renders the object (standing on z = 0, centred at the origin, height
 // height_m) from vp: points in the camera frame (metres) into xyz.
-void render_view(const hdp_depth_camera &cam, const bvh &tree, double height_m, const viewpoint &vp,
+void render_view(const hdp_depth_camera &cam, const hdp_geometry::bvh &tree, double height_m, const viewpoint &vp,
                  uint64_t frame, std::vector<float> &xyz);
 
 // FNV-1a of a string: a stable key for an instance id.
