@@ -22,7 +22,6 @@ hdp_status hdp_ask_fused(hdp_model *m, const hdp_bow *views, uint32_t n_views, h
     if (ans->capacity < C)
         return HDP_ERR_BUFFER_SMALL;
     hdp_real *sum = m->s.scores;
-    uint32_t *order = m->s.order;
     for (uint32_t i = 0; i < C; i++)
         sum[i] = 0;
     for (uint32_t v = 0; v < n_views; v++) {
@@ -34,17 +33,6 @@ hdp_status hdp_ask_fused(hdp_model *m, const hdp_bow *views, uint32_t n_views, h
                 return HDP_ERR_NUMERIC;
         }
     }
-    for (uint32_t i = 0; i < C; i++) { /* stable insertion, best first */
-        uint32_t j = i;
-        for (; j > 0 && sum[order[j - 1]] < sum[i]; j--)
-            order[j] = order[j - 1];
-        order[j] = i;
-    }
-    for (uint32_t i = 0; i < C; i++) {
-        ans->ranked[i] = order[i];
-        ans->scores[i] = sum[order[i]];
-    }
-    ans->n = C;
-    ans->best = order[0];
+    hdpi_rank(m, ans);
     return HDP_OK;
 }

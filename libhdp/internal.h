@@ -184,6 +184,8 @@ uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
 /* Ask: the per-view work shared by all categories (after hdpi_check_view),
  * then the view's score against one category. */
 void hdpi_ask_prepare(hdp_model *m, const hdp_bow *view);
+/* Ranks the categories by m->s.scores into ans (best first, stable). */
+void hdpi_rank(hdp_model *m, hdp_answer *ans);
 hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
 
 /* ---- snapshot (snapshot.c) ---- */

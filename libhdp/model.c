@@ -391,13 +391,23 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
     if (ans->capacity < C)
         return HDP_ERR_BUFFER_SMALL;
     hdp_real *scores = m->s.scores;
-    uint32_t *order = m->s.order;
     hdpi_ask_prepare(m, view);
     for (uint32_t i = 0; i < C; i++) {
         scores[i] = hdpi_ask_score(m, &m->cat[i], view);
         if (!isfinite(scores[i]))
             return HDP_ERR_NUMERIC;
-        uint32_t j = i; /* stable insertion, best first */
+    }
+    hdpi_rank(m, ans);
+    return HDP_OK;
+}
+
+void hdpi_rank(hdp_model *m, hdp_answer *ans)
+{
+    const uint32_t C = m->n_categories;
+    const hdp_real *scores = m->s.scores;
+    uint32_t *order = m->s.order;
+    for (uint32_t i = 0; i < C; i++) { /* stable insertion, best first */
+        uint32_t j = i;
         for (; j > 0 && scores[order[j - 1]] < scores[i]; j--)
             order[j] = order[j - 1];
         order[j] = i;
@@ -408,7 +418,6 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *ans)
     }
     ans->n = C;
     ans->best = order[0];
-    return HDP_OK;
 }
 
 uint32_t hdp_num_categories(const hdp_model *m)
