@@ -184,6 +184,9 @@ uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
 /* Ask: the per-view work shared by all categories (after hdpi_check_view),
  * then the view's score against one category. */
 void hdpi_ask_prepare(hdp_model *m, const hdp_bow *view);
+/* HDP_SCORE_LDA_NEAREST from its parts: the LDA score per token of the
+ * prepared view minus the nearest weight times the chi-squared distance. */
+double hdpi_nearest_score(const hdp_model *m, double lda_score, double chi2);
 /* Ranks the categories by m->s.scores into ans (best first, stable). */
 void hdpi_rank(hdp_model *m, hdp_answer *ans);
 hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);

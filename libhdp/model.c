@@ -347,6 +347,11 @@ hdp_status hdp_correct(hdp_model *m, const char *true_label, const hdp_bow *view
     return learn(m, true_label, view, true);
 }
 
+double hdpi_nearest_score(const hdp_model *m, double lda_score, double chi2)
+{
+    return lda_score / m->s.view_tokens - m->cfg.ask.nearest_weight * chi2;
+}
+
 hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
@@ -354,8 +359,7 @@ hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
     if (m->cfg.ask.score == HDP_SCORE_LDA)
         return hdpi_lda_score(m, c, view, NULL);
     if (m->cfg.ask.score == HDP_SCORE_LDA_NEAREST)
-        return (hdp_real)(hdpi_lda_score(m, c, view, NULL) / m->s.view_tokens -
-                          m->cfg.ask.nearest_weight * hdpi_nearest_chi2(m, c));
+        return (hdp_real)hdpi_nearest_score(m, hdpi_lda_score(m, c, view, NULL), hdpi_nearest_chi2(m, c));
     hdpi_category_expectations(m, c, view);
     return hdpi_view_estep(m, view, NULL).bound;
 }

@@ -79,8 +79,7 @@ hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_r
         return st;
     hdpi_ask_prepare(m, &view);
     const double s = m->cfg.ask.score == HDP_SCORE_LDA_NEAREST
-                         ? hdpi_lda_score(m, c, &view, NULL) / m->s.view_tokens -
-                               m->cfg.ask.nearest_weight * nearest_but(m, c, slot)
+                         ? hdpi_nearest_score(m, hdpi_lda_score(m, c, &view, NULL), nearest_but(m, c, slot))
                          : (double)hdpi_ask_score(m, c, &view);
     if (!isfinite(s))
         return HDP_ERR_NUMERIC;
