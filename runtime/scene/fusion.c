@@ -74,17 +74,24 @@ int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats)
     return f->views == 1 && scene_fusion_best(f, &margin) >= 0 && margin < threshold_nats;
 }
 
+int scene_same_object(const hdp_scene_object *a, const hdp_scene_object *b, double radius_m, double height_tol_m,
+                      double *dist_m)
+{
+    const double d = hypot(a->center[0] - b->center[0], a->center[1] - b->center[1]);
+    if (dist_m)
+        *dist_m = d;
+    return d < radius_m && fabs(2 * (a->half[2] - b->half[2])) <= height_tol_m;
+}
+
 int scene_fusion_associate(const hdp_scene_object *box, const hdp_scene_object *objs, int n, double radius_m,
                            double height_tol_m)
 {
     int best = -1;
-    double best_m = radius_m;
-    for (int k = 0; k < n; k++) {
-        const double d = hypot(objs[k].center[0] - box->center[0], objs[k].center[1] - box->center[1]);
-        if (d < best_m && fabs(2 * (objs[k].half[2] - box->half[2])) <= height_tol_m) {
+    double best_m = radius_m, d;
+    for (int k = 0; k < n; k++)
+        if (scene_same_object(box, &objs[k], radius_m, height_tol_m, &d) && d < best_m) {
             best = k;
             best_m = d;
         }
-    }
     return best;
 }

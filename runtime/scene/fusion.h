@@ -35,6 +35,20 @@ int scene_fusion_best(const scene_fusion *f, double *margin_nats);
  * (ambiguous: another view is wanted). */
 int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats);
 
+/* The tracker's rule (scene_proc.c): a segment of the next frame continues
+ * a track when its centre is within SCENE_TRACK_RADIUS_M and its height within
+ * SCENE_TRACK_HEIGHT_TOL_M. The height check keeps an object put where
+ * another stood (swapped while hidden) from inheriting the old one's name;
+ * the arm hides objects from the side, which leaves their height in view. */
+#define SCENE_TRACK_RADIUS_M 0.03
+#define SCENE_TRACK_HEIGHT_TOL_M 0.02
+
+/* 1 when boxes a and b can be one object: centres within radius_m
+ * horizontally and heights within height_tol_m. *dist_m (may be NULL) gets
+ * the horizontal distance. The tracker (continuing a track in the next
+ * frame) and the second look (finding a track in another camera) share it. */
+int scene_same_object(const hdp_scene_object *a, const hdp_scene_object *b, double radius_m, double height_tol_m,
+                      double *dist_m);
 /* The object of objs[0..n) (segmented from another camera) that is the
  * tracked object box: the nearest box centre within radius_m horizontally
  * whose height is within height_tol_m of the track's; -1 when none. */

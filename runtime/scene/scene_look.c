@@ -35,24 +35,28 @@ static int64_t wall_us(void)
 }
 
 /* Names t by the fused answer of its views (the first view's when they share
- * no label); when every view was answered "unknown", t is unknown: no label,
- * SOURCE_UNKNOWN (the robot asks the person, and never acts on it). */
-static void name_track(scene_track *t)
+ * no label). t is unknown (no label, SOURCE_UNKNOWN: the robot asks the
+ * person, and never acts on it) when every view was answered "unknown", or
+ * when the fused answer leads the second category by less than
+ * commit_margin_nats (unsure between two known ones: asking is cheaper than a
+ * wrong name). t->best_label keeps the fused answer either way (ROBOT_FUSION). */
+static void name_track(const scene_proc *p, scene_track *t)
 {
     if (t->look != SCENE_LOOK_NONE)
         t->look = SCENE_LOOK_DONE;
-    if (t->fusion.views > 0 && t->unknown_views == (uint32_t)t->fusion.views) {
-        t->label[0] = '\0';
-        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
-        t->score = 0;
-        t->margin = t->first_margin;
-        return;
-    }
     int best = scene_fusion_best(&t->fusion, &t->margin);
-    snprintf(t->label, sizeof t->label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
+    snprintf(t->best_label, sizeof t->best_label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
     t->score = best >= 0 ? t->fusion.sum_nats[best] : 0;
     if (best < 0)
         t->margin = t->first_margin;
+    const int novel = t->fusion.views > 0 && t->unknown_views == (uint32_t)t->fusion.views;
+    if (novel || t->margin < p->cfg.commit_margin_nats) {
+        t->label[0] = '\0';
+        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
+        t->score = 0;
+        return;
+    }
+    snprintf(t->label, sizeof t->label, "%s", t->best_label);
     t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_RECOGNIZER;
 }
 
@@ -66,7 +70,7 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
     if (t->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_USER)
         return; /* taught meanwhile: the user's word stands */
     if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */
-        name_track(t);
+        name_track(p, t);
         fprintf(stderr, "scene: object %d: first view %s by %.2f nats, side view %s by %.2f, fused %s by %.2f\n",
                 t->id, t->first_label, t->first_margin, ok ? (const char *)r->label : "(none)",
                 ok && r->n_ranked > 1 ? r->scores[0] - r->scores[1] : 0.0, t->label, t->margin);
@@ -76,12 +80,14 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
         return; /* not answered: asked again with the next frame */
     int best = scene_fusion_best(&t->fusion, &t->first_margin);
     snprintf(t->first_label, sizeof t->first_label, "%s", best >= 0 ? t->fusion.label[best] : "");
-    if (p->cfg.look_margin_nats > 0 && scene_fusion_ambiguous(&t->fusion, p->cfg.look_margin_nats)) {
+    /* a view too unsure to name is worth a look too, whatever look_margin_nats says */
+    const double look_below = fmax(p->cfg.look_margin_nats, p->cfg.commit_margin_nats);
+    if (look_below > 0 && scene_fusion_ambiguous(&t->fusion, look_below)) {
         t->look = SCENE_LOOK_WANTED;
         t->look_since_us = wall_us();
         return;
     }
-    name_track(t);
+    name_track(p, t);
 }
 
 static void request_look(scene_proc *p, int64_t now_us)
@@ -117,7 +123,7 @@ void scene_look_after_frame(scene_proc *p)
         if (t->look != SCENE_LOOK_WANTED)
             continue;
         if (timed_out(p, t->look_since_us, now))
-            name_track(t); /* no side frame came: the first view names it */
+            name_track(p, t); /* no side frame came: the first view names it */
         else
             wanted = 1;
     }
@@ -184,13 +190,13 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
         if (t->pending)
             p->pending++;
         else
-            name_track(t); /* not seen from the side (hidden, say): the first view names it */
+            name_track(p, t); /* not seen from the side (hidden, say): the first view names it */
     }
     scene_wait_pending(p);
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
         if (t->look == SCENE_LOOK_ASKED) /* no answer in time */
-            name_track(t);
+            name_track(p, t);
         t->pending = 0;
         t->side_teach_pending = 0;
     }
@@ -214,7 +220,7 @@ void scene_look_publish(scene_proc *p)
         if (!t->first_label[0] || (t->look != SCENE_LOOK_NONE && t->look != SCENE_LOOK_DONE))
             continue; /* not named by the recognizer yet */
         v[n++] = (hdpmsg_robot_view_fusion_t){t->id, (int8_t)t->fusion.views, (int8_t)(t->look == SCENE_LOOK_DONE),
-                                              t->first_label, fmin(t->first_margin, NO_SECOND), t->label,
+                                              t->first_label, fmin(t->first_margin, NO_SECOND), t->best_label,
                                               fmin(t->margin, NO_SECOND)};
     }
     hdpmsg_robot_fusion_list_t list = {p->frame, n, v};

@@ -1,11 +1,13 @@
 /* hdp_scene: scene clouds -> objects -> recognizer, over LCM.
  *   hdp_scene [--lcm URL] [--cloud-lcm URL] [--timeout S] [--look-margin NATS] [--look-timeout S]
- *             [--teach-side 0|1]
+ *             [--teach-side 0|1] [--commit-margin NATS]
  * --look-margin: a first view whose best category leads the second by less
  * is ambiguous and gets a second look from the side camera (0: never);
  * --look-timeout: a look not answered by then is named from the first view;
  * --teach-side 1: a view the user teaches or corrects is taught from the side
- * camera too (0: the main camera's only). */
+ * camera too (0: the main camera's only);
+ * --commit-margin: a fused answer leading the second category by less is not
+ * given: the object is unknown and the robot asks (0: always named). */
 #include "scene_proc.h"
 
 #include <stdio.h>
@@ -35,14 +37,17 @@ int main(int argc, char **argv)
             cfg.look_margin_nats = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--look-timeout"))
             cfg.look_timeout_s = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--commit-margin"))
+            cfg.commit_margin_nats = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--teach-side"))
             cfg.teach_side_view = atoi(argv[i + 1]);
         else
             argc = 0;
     }
-    if (argc % 2 != 1 || !(cfg.look_margin_nats >= 0) || !(cfg.look_timeout_s > 0)) {
+    if (argc % 2 != 1 || !(cfg.look_margin_nats >= 0) || !(cfg.look_timeout_s > 0) ||
+        !(cfg.commit_margin_nats >= 0)) {
         fprintf(stderr, "usage: %s [--lcm URL] [--cloud-lcm URL] [--timeout S] [--look-margin NATS >= 0] "
-                        "[--look-timeout S > 0] [--teach-side 0|1]\n", argv[0]);
+                        "[--look-timeout S > 0] [--teach-side 0|1] [--commit-margin NATS >= 0]\n", argv[0]);
         return 2;
     }
     char err[256] = "";

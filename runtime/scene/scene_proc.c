@@ -22,7 +22,6 @@
 #include "hdpmsg_robot_teach_t.h"
 #include "robot/robot_lcm.h"
 
-#define TRACK_RADIUS_M 0.03
 /* An object not seen keeps its track (and the label the user gave it) this
  * many frames, 10 s at the camera's 2 Hz: the arm hides objects as it works,
  * and a track made anew would be asked again, from a partial view. */
@@ -45,6 +44,7 @@ void scene_proc_config_default(scene_proc_config *c)
     c->result_timeout_s = 3.0; /* an unanswered ask is asked again with the next frame */
     c->look_margin_nats = SCENE_LOOK_MARGIN_NATS;
     c->look_timeout_s = 4.0;   /* 8 frames of the main camera at 2 Hz */
+    c->commit_margin_nats = SCENE_COMMIT_MARGIN_NATS;
     c->teach_side_view = 1;
 }
 
@@ -141,15 +141,15 @@ static void keep_points(scene_track *t, const float *xyz, size_t n)
     }
 }
 
-/* The nearest track not yet matched in this frame, within TRACK_RADIUS_M. */
+/* The nearest track not yet matched in this frame that o can be
+ * (scene_same_object: within SCENE_TRACK_RADIUS_M, height within SCENE_TRACK_HEIGHT_TOL_M). */
 static scene_track *match(scene_proc *p, const hdp_scene_object *o)
 {
     scene_track *best = NULL;
-    double best_m = TRACK_RADIUS_M;
+    double best_m = SCENE_TRACK_RADIUS_M, d;
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
-        const double d = hypot(t->box.center[0] - o->center[0], t->box.center[1] - o->center[1]);
-        if (!t->matched && d < best_m) {
+        if (!t->matched && scene_same_object(&t->box, o, SCENE_TRACK_RADIUS_M, SCENE_TRACK_HEIGHT_TOL_M, &d) && d < best_m) {
             best = t;
             best_m = d;
         }

@@ -37,6 +37,7 @@ typedef struct scene_track {
     scene_look_state look;
     int64_t look_since_us;    /* wall clock: when the look was wanted */
     char first_label[SCENE_LABEL_MAX]; /* the first view's answer alone */
+    char best_label[SCENE_LABEL_MAX];  /* the fused answer, also when too unsure to name (label "") */
     double first_margin, margin;       /* nats: lead of the first view's answer, of the fused one */
     int8_t side_teach_op;     /* the user taught or corrected it: the side camera's view is taught too (OP_*), 0: none */
     int64_t side_teach_since_us, side_teach_pending; /* wall clock of the user's teach; request id in flight */
@@ -48,6 +49,8 @@ typedef struct scene_track {
  * the best two categories (with even priors, the best at most 73 % likely of
  * the two). See docs/robot.md "A second look". */
 #define SCENE_LOOK_MARGIN_NATS 1.0
+/* The default of commit_margin_nats (docs/robot.md "Unsure answers"). */
+#define SCENE_COMMIT_MARGIN_NATS 0.0
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
@@ -61,6 +64,8 @@ typedef struct scene_proc_config {
     double look_margin_nats;  /* a first view whose best category leads the second by less is ambiguous:
                                  the side camera is asked for another view; 0: never */
     double look_timeout_s;    /* a look not answered by then: named from the first view */
+    double commit_margin_nats; /* a fused answer leading the second category by less is not given:
+                                  the robot asks "what is this?" instead; 0: always named */
     int teach_side_view;      /* 1: a view the user teaches or corrects is taught from the side camera too,
                                  so that the model knows the objects as the second look sees them */
 } scene_proc_config;

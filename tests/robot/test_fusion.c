@@ -132,6 +132,33 @@ static void a_track_with_nothing_in_the_other_view_associates_with_nothing(void)
     CHECK(scene_fusion_associate(&track, s, ns, RADIUS_M, HEIGHT_TOL_M) == 0);
 }
 
+/* The tracker: the same object seen again 1 cm over continues its track; a
+ * taller object put in its place (a cube, then a bottle) is another object
+ * and gets a track of its own, so it is asked anew. (Objects within 2 cm of
+ * each other's height are not told apart: docs/robot.md, Limits.) */
+static void an_object_swapped_for_a_taller_one_is_not_its_track(void)
+{
+    int cube = sim_world_find(&W, "rubiks_cube"), bottle = sim_world_find(&W, "beer_bottle");
+    CHECK(cube >= 0 && bottle >= 0);
+    CHECK(W.obj[bottle].size[2] - W.obj[cube].size[2] > 2 * SCENE_TRACK_HEIGHT_TOL_M);
+    hdp_scene_object a[MAXO], b[MAXO];
+    park_all();
+    sim_world_place(&W, cube, 0.55, 0.12, 0);
+    mj_forward(W.m, W.d);
+    CHECK(see(&front, a) == 1);
+    sim_world_place(&W, cube, 0.56, 0.12, 0.5);
+    mj_forward(W.m, W.d);
+    CHECK(see(&front, b) == 1);
+    CHECK(scene_same_object(&a[0], &b[0], SCENE_TRACK_RADIUS_M, SCENE_TRACK_HEIGHT_TOL_M, NULL));
+    park_all();
+    sim_world_place(&W, bottle, 0.55, 0.12, 0);
+    mj_forward(W.m, W.d);
+    CHECK(see(&front, b) == 1);
+    double d = 1;
+    CHECK(!scene_same_object(&a[0], &b[0], SCENE_TRACK_RADIUS_M, SCENE_TRACK_HEIGHT_TOL_M, &d));
+    CHECK_MSG(d < SCENE_TRACK_RADIUS_M, "the swap stands %.3f m away: the height must be what tells them apart", d);
+}
+
 typedef char label_t[SCENE_FUSION_LABEL_MAX];
 
 /* Two views whose answers differ: the first says cup by 2 nats, the second
@@ -204,6 +231,7 @@ int main(int argc, char **argv)
     RUN(two_views_of_one_object_are_associated_to_its_track);
     RUN(touching_objects_are_associated_to_their_own_tracks);
     RUN(a_track_with_nothing_in_the_other_view_associates_with_nothing);
+    RUN(an_object_swapped_for_a_taller_one_is_not_its_track);
     sim_camera_free(&front);
     sim_camera_free(&side);
     sim_world_free(&W);

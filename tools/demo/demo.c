@@ -120,6 +120,7 @@ static const hdpmsg_robot_view_fusion_t *fusion_of(const demo *d, int32_t id)
 static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
 {
     const int32_t id = o->id; /* o goes with the list, which handling may replace */
+    const int said_unknown = o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
     char label[NAME_MAX_];
     snprintf(label, sizeof label, "%s", o->label);
     double end = now_s() + 2.0; /* the record goes out just before the list */
@@ -136,6 +137,11 @@ static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
     if (d->verbose || v->looked)
         printf("    (first view: %s by %.1f nats; %d view%s: %s by %.1f nats)\n", v->first_label, v->first_margin,
                v->views, v->views > 1 ? "s" : "", v->label, v->margin);
+    /* one line per ask for bench/control_calibrate (the fused answer even where the robot asked instead) */
+    printf("ask record: truth %s, said %s, fused %s by %.6g nats over %d view%s, first %s by %.6g nats\n",
+           it->label, said_unknown ? "(unknown)" : label,
+           v->label[0] ? v->label : "(none)", v->margin, v->views, v->views > 1 ? "s" : "", v->first_label,
+           v->first_margin);
 }
 
 static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_status_t *s, void *u)
