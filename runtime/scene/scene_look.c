@@ -52,8 +52,7 @@ static void name_track(const scene_proc *p, scene_track *t)
     const int novel = t->fusion.views > 0 && t->unknown_views == (uint32_t)t->fusion.views;
     if (novel || t->margin < p->cfg.commit_margin_nats) {
         t->label[0] = '\0';
-        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
-        t->score = 0;
+        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN; /* t->score: the best's all the same */
         return;
     }
     snprintf(t->label, sizeof t->label, "%s", t->best_label);
@@ -67,6 +66,8 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
                                     r->n_ranked) == 0;
     p->asked += r->status == HDPMSG_RESULT_T_STATUS_OK;
     t->unknown_views += ok && r->unknown;
+    if (ok)
+        t->unknown_min = fmin(t->unknown_min, r->unknown_score);
     if (t->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_USER)
         return; /* taught meanwhile: the user's word stands */
     if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */
@@ -221,7 +222,7 @@ void scene_look_publish(scene_proc *p)
             continue; /* not named by the recognizer yet */
         v[n++] = (hdpmsg_robot_view_fusion_t){t->id, (int8_t)t->fusion.views, (int8_t)(t->look == SCENE_LOOK_DONE),
                                               t->first_label, fmin(t->first_margin, NO_SECOND), t->best_label,
-                                              fmin(t->margin, NO_SECOND)};
+                                              fmin(t->margin, NO_SECOND), fmin(t->unknown_min, NO_SECOND)};
     }
     hdpmsg_robot_fusion_list_t list = {p->frame, n, v};
     hdpmsg_robot_fusion_list_t_publish(p->lcm, "ROBOT_FUSION", &list);

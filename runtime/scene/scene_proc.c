@@ -173,6 +173,7 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
             t->score = 0;
             scene_fusion_reset(&t->fusion);
             t->unknown_views = 0;
+            t->unknown_min = HUGE_VAL;
             t->look = SCENE_LOOK_NONE;
             t->first_label[0] = 0;
             t->side_teach_op = 0;

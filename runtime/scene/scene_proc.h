@@ -34,6 +34,7 @@ typedef struct scene_track {
     int64_t pending;          /* the request id of its ask in flight, 0: none */
     scene_fusion fusion;      /* the answers of its views */
     uint32_t unknown_views;   /* of them, answered "unknown" (result_t.unknown) */
+    double unknown_min;       /* the lowest result_t.unknown_score of them */
     scene_look_state look;
     int64_t look_since_us;    /* wall clock: when the look was wanted */
     char first_label[SCENE_LABEL_MAX]; /* the first view's answer alone */

@@ -138,10 +138,9 @@ static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
         printf("    (first view: %s by %.1f nats; %d view%s: %s by %.1f nats)\n", v->first_label, v->first_margin,
                v->views, v->views > 1 ? "s" : "", v->label, v->margin);
     /* one line per ask for bench/control_calibrate (the fused answer even where the robot asked instead) */
-    printf("ask record: truth %s, said %s, fused %s by %.6g nats over %d view%s, first %s by %.6g nats\n",
-           it->label, said_unknown ? "(unknown)" : label,
-           v->label[0] ? v->label : "(none)", v->margin, v->views, v->views > 1 ? "s" : "", v->first_label,
-           v->first_margin);
+    printf("ask record: truth %s, said %s, fused %s by %.6g nats over %d view%s, first %s by %.6g nats, "
+           "unknown score %.6g\n", it->label, said_unknown ? "(unknown)" : label, v->label[0] ? v->label : "(none)",
+           v->margin, v->views, v->views > 1 ? "s" : "", v->first_label, v->first_margin, v->unknown_score);
 }
 
 static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_status_t *s, void *u)
