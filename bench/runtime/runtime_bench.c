@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "hdp/features.h"
+#include "hdpmsg_channels.h"
 #include "hdpmsg_request_header_t.h"
 #include "support.h"
 
@@ -117,7 +118,7 @@ static double throughput(tc_client *c, const tp_owned_dataset *d, int window, do
     static hdpmsg_request_bow_t req;
     static uint8_t buf[65536];
     counter k = {c->client_id, 0};
-    hdpmsg_result_t_subscription_t *sub = hdpmsg_result_t_subscribe(c->lcm, "HDP_RESULT", on_any_result, &k);
+    hdpmsg_result_t_subscription_t *sub = hdpmsg_result_t_subscribe(c->lcm, HDPMSG_CH_RESULT, on_any_result, &k);
     int sent = 0;
     double t0 = now_ms(), end = t0 + seconds * 1e3;
     memset(&req, 0, sizeof req);
@@ -133,7 +134,7 @@ static double throughput(tc_client *c, const tp_owned_dataset *d, int window, do
                 req.view.counts[i] = v->counts[i];
             }
             int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
-            lcm_publish(c->lcm, "HDP_REQUEST_BOW", buf, (unsigned)n);
+            lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, buf, (unsigned)n);
             sent++;
         }
         if (lcm_handle_timeout(c->lcm, 1000) <= 0)

@@ -19,10 +19,10 @@ LCMTYPES_HARDEN := -e '1i \#include "lcm_checked.h"' \
     -e 's/^\( *\)p\[element\]\.\([a-z0-9_]*\) = ([^)]*) lcm_malloc(sizeof([^)]*) \* p\[element\]\.\([a-z0-9_]*\));$$/\1if (p[element].\3 < 0 || p[element].\3 > maxlen - pos) { p[element].\3 = 0; return -1; }\n&/' \
     -e 's/^    thislen = __\(hdpmsg_[a-z0-9_]*\)_decode_array(buf, offset + pos, maxlen - pos, p, 1);$$/&\n    if (thislen < 0) __\1_decode_array_cleanup(p, 1);/'
 
-$(LCMTYPES_STAMP): $(LCMTYPES_DEFS) runtime/lcmtypes/lcm_checked.h
+$(LCMTYPES_STAMP): $(LCMTYPES_DEFS) runtime/lcmtypes/lcm_checked.h runtime/lcmtypes/hdpmsg_channels.h
 	@rm -rf $(LCMTYPES_DIR)/python $(LCMTYPES_DIR)/c/*.[ch] && mkdir -p $(LCMTYPES_DIR)/c $(LCMTYPES_DIR)/python
 	lcm-gen -c --c-cpath $(LCMTYPES_DIR)/c --c-hpath $(LCMTYPES_DIR)/c $(LCMTYPES_DEFS)
-	cp runtime/lcmtypes/lcm_checked.h $(LCMTYPES_DIR)/c/
+	cp runtime/lcmtypes/lcm_checked.h runtime/lcmtypes/hdpmsg_channels.h $(LCMTYPES_DIR)/c/
 	sed -i $(LCMTYPES_HARDEN) $(LCMTYPES_DIR)/c/*.c
 	lcm-gen -p --ppath $(LCMTYPES_DIR)/python $(LCMTYPES_DEFS)
 	@touch $@

@@ -3,12 +3,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "channels.h"
+#include "hdpmsg_channels.h"
 
 static void publish_result(rec_lcm *l)
 {
     int n = hdpmsg_result_t_encode(l->out, 0, (int)l->out_cap, &l->result);
-    if (n < 0 || lcm_publish(l->lcm, REC_CH_RESULT, l->out, (unsigned)n) != 0)
+    if (n < 0 || lcm_publish(l->lcm, HDPMSG_CH_RESULT, l->out, (unsigned)n) != 0)
         l->publish_errors++;
 }
 
@@ -37,7 +37,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
     if (rec_server_status(l->server, rbuf->data, rbuf->data_size, &l->status) != 0)
         return; /* not a status request: nobody to answer */
     int n = hdpmsg_model_status_t_encode(l->out, 0, (int)l->out_cap, &l->status);
-    if (n < 0 || lcm_publish(l->lcm, REC_CH_STATUS, l->out, (unsigned)n) != 0)
+    if (n < 0 || lcm_publish(l->lcm, HDPMSG_CH_STATUS, l->out, (unsigned)n) != 0)
         l->publish_errors++;
 }
 
@@ -68,9 +68,9 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
         rec_lcm_close(l);
         return rec_fail(why, REC_ERR_LCM, "lcm_create(%s) failed", url && url[0] ? url : "default");
     }
-    if (!lcm_subscribe(l->lcm, REC_CH_REQUEST_BOW, on_bow, l) ||
-        !lcm_subscribe(l->lcm, REC_CH_REQUEST_CLOUD, on_cloud, l) ||
-        !lcm_subscribe(l->lcm, REC_CH_STATUS_REQUEST, on_status, l)) {
+    if (!lcm_subscribe(l->lcm, HDPMSG_CH_REQUEST_BOW, on_bow, l) ||
+        !lcm_subscribe(l->lcm, HDPMSG_CH_REQUEST_CLOUD, on_cloud, l) ||
+        !lcm_subscribe(l->lcm, HDPMSG_CH_STATUS_REQUEST, on_status, l)) {
         rec_lcm_close(l);
         return rec_fail(why, REC_ERR_LCM, "lcm_subscribe failed");
     }

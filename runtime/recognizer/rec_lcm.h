@@ -1,4 +1,4 @@
-/* The recognizer on LCM: subscribes the request channels (channels.h) and
+/* The recognizer on LCM: subscribes the request channels (hdpmsg_channels.h) and
  * publishes each result from a buffer sized at open. */
 #ifndef REC_LCM_H
 #define REC_LCM_H

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "hdpmsg_channels.h"
 #include "hdpmsg_request_cloud_t.h"
 #include "hdpmsg_result_t.h"
 #include "hdpmsg_robot_object_list_t.h"
@@ -96,7 +97,7 @@ int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const do
     }
     request.view.n = (int32_t)k;
     p->have_result = 0;
-    return hdpmsg_request_cloud_t_publish(p->lcm_rec, "HDP_REQUEST_CLOUD", &request) == 0 ? p->request_id : 0;
+    return hdpmsg_request_cloud_t_publish(p->lcm_rec, HDPMSG_CH_REQUEST_CLOUD, &request) == 0 ? p->request_id : 0;
 }
 
 /* The track's cloud, seen by the main camera. */
@@ -309,7 +310,7 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
         snprintf(err, errlen, "cannot open LCM");
         return -1;
     }
-    hdpmsg_result_t_subscribe(p->lcm_rec, "HDP_RESULT", on_result, p);
+    hdpmsg_result_t_subscribe(p->lcm_rec, HDPMSG_CH_RESULT, on_result, p);
     hdpmsg_robot_teach_t_subscribe(p->lcm, "ROBOT_TEACH", on_teach, p);
     hdpmsg_robot_scene_cloud_t_subscription_t *s =
         hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD", on_cloud, p);

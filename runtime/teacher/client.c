@@ -5,7 +5,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "channels.h"
+#include "hdpmsg_channels.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"
 
@@ -77,8 +77,8 @@ int tc_open(tc_client *c, const char *url, int64_t client_id)
     c->buf = malloc(c->buf_cap);
     c->lcm = lcm_create(url && url[0] ? url : NULL);
     if (c->lcm) {
-        c->result_sub = hdpmsg_result_t_subscribe(c->lcm, REC_CH_RESULT, on_result, c);
-        c->status_sub = hdpmsg_model_status_t_subscribe(c->lcm, REC_CH_STATUS, on_status, c);
+        c->result_sub = hdpmsg_result_t_subscribe(c->lcm, HDPMSG_CH_RESULT, on_result, c);
+        c->status_sub = hdpmsg_model_status_t_subscribe(c->lcm, HDPMSG_CH_STATUS, on_status, c);
     }
     if (!c->buf || !c->lcm || !c->result_sub || !c->status_sub) {
         tc_close(c);
@@ -148,7 +148,7 @@ int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
         m->view.counts[i] = (double)view->counts[i];
     }
     int bytes = hdpmsg_request_bow_t_encode(c->buf, 0, (int)c->buf_cap, m);
-    if (bytes < 0 || exchange(c, REC_CH_REQUEST_BOW, (size_t)bytes, m->header.request_id) != 0)
+    if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_BOW, (size_t)bytes, m->header.request_id) != 0)
         return -1;
     *out = c->result;
     return 0;
@@ -168,7 +168,7 @@ int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, 
         memcpy(m->view.viewpoint, viewpoint, sizeof m->view.viewpoint);
     memcpy(m->view.xyz, xyz, used * 3 * sizeof(float));
     int bytes = hdpmsg_request_cloud_t_encode(c->buf, 0, (int)c->buf_cap, m);
-    if (bytes < 0 || exchange(c, REC_CH_REQUEST_CLOUD, (size_t)bytes, m->header.request_id) != 0)
+    if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_CLOUD, (size_t)bytes, m->header.request_id) != 0)
         return -1;
     *out = c->result;
     return 0;
@@ -178,7 +178,7 @@ int tc_status(tc_client *c, const hdpmsg_model_status_t **out)
 {
     hdpmsg_status_request_t q = {utime_now(), c->client_id, c->next_request++};
     int bytes = hdpmsg_status_request_t_encode(c->buf, 0, (int)c->buf_cap, &q);
-    if (bytes < 0 || exchange(c, REC_CH_STATUS_REQUEST, (size_t)bytes, q.request_id) != 0)
+    if (bytes < 0 || exchange(c, HDPMSG_CH_STATUS_REQUEST, (size_t)bytes, q.request_id) != 0)
         return -1;
     *out = c->status;
     return 0;

@@ -8,7 +8,11 @@ LIBTEACHER  := $(BUILD)/libteacher.a
 TEACHER_BIN := $(BUILD)/runtime/hdp-teacher
 TEACHER_CFLAGS := -Iruntime/teacher
 
-$(TEACHER_LIB_OBJS) $(TEACHER_BIN_OBJS): CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
+# The library speaks the messages only; the program also reads the
+# recognizer's configuration (its in-process learner is set up from the same
+# flags and file as hdp-recognizer), so it alone sees the recognizer.
+$(TEACHER_LIB_OBJS): CFLAGS_ALL += -D_GNU_SOURCE $(LCMTYPES_CFLAGS) $(TEACHER_CFLAGS)
+$(TEACHER_BIN_OBJS): CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
 $(TEACHER_LIB_OBJS) $(TEACHER_BIN_OBJS): | $(LCMTYPES_STAMP)
 
 $(LIBTEACHER): $(TEACHER_LIB_OBJS)
