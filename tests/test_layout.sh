@@ -38,6 +38,16 @@ if [ $? -eq 1 ] && grep -q '^runtime/teacher/module.mk: link line.*the runtime n
 else
     echo "FAIL check_fails_on_a_runtime_link_line_naming_a_tool: $(tr '\n' ';' <<<"$out")"
 fi
+rm "$tmp/runtime/teacher/module.mk"
+mkdir -p "$tmp/runtime/recognizer"
+printf '#define REC_X 1\n' >"$tmp/runtime/recognizer/config.h"
+printf '#include "config.h"\n' >"$tmp/runtime/teacher/client.c"
+out=$(tools/layout/check "$tmp" 2>&1)
+if [ $? -eq 1 ] && grep -q '^runtime/teacher/client.c:1: #include "config.h".*reaches the recognizer only through its messages' <<<"$out"; then
+    echo "PASS check_fails_on_a_client_including_the_recognizer"
+else
+    echo "FAIL check_fails_on_a_client_including_the_recognizer: $(tr '\n' ';' <<<"$out")"
+fi
 rm -r "$tmp/runtime"
 if out=$(tools/layout/check "$tmp" 2>&1); then
     echo "PASS check_passes_the_fixture_without_the_forbidden_lines"
