@@ -23,10 +23,6 @@
 #include "hdpmsg_robot_teach_t.h"
 #include "robot/robot_lcm.h"
 
-/* An object not seen keeps its track (and the label the user gave it) this
- * many frames, 10 s at the camera's 2 Hz: the arm hides objects as it works,
- * and a track made anew would be asked again, from a partial view. */
-#define TRACK_KEEP_FRAMES 20
 #define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
 
 static hdpmsg_request_cloud_t request; /* 200 kB: not on the stack */
@@ -159,7 +155,7 @@ static scene_track *match(scene_proc *p, const hdp_scene_object *o)
 }
 
 /* New objects become tracks, seen ones are updated, ones not seen for
- * TRACK_KEEP_FRAMES dropped. */
+ * HDP_ROBOT_TRACK_KEEP_LISTS dropped. */
 static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
 {
     for (int i = 0; i < p->ntracks; i++)
@@ -188,7 +184,7 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
     }
     int w = 0;
     for (int i = 0; i < p->ntracks; i++)
-        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= TRACK_KEEP_FRAMES) {
+        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= HDP_ROBOT_TRACK_KEEP_LISTS) {
             if (w != i)
                 p->tracks[w] = p->tracks[i];
             w++;

@@ -4,7 +4,10 @@
  * is wrong, or answers its "what is this?" where it does not know (the
  * recognizer's "unknown": the robot never guesses, nor acts on it), then asks it to clear every object of one category into the bin,
  * and checks the outcome from the sim's own state.
- *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] */
+ *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]
+ * --wait-clear 1: before teaching, wait until the scene process has dropped
+ * every track of an earlier scene (bench/control_bench runs scenes back to
+ * back against one scene process; a fresh one has none). */
 #define _GNU_SOURCE
 #include <lcm/lcm.h>
 #include <math.h>
@@ -50,6 +53,8 @@ typedef struct demo {
     char task_msg[128];
     unsigned rng;
     int verbose;
+    int empty_lists;  /* main camera frames in a row whose object list was empty */
+    int32_t last_frame;
 } demo;
 
 static double now_s(void)
@@ -96,6 +101,9 @@ static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     if (d->list)
         hdpmsg_robot_object_list_t_destroy(d->list);
     d->list = hdpmsg_robot_object_list_t_copy(l);
+    if (l->frame != d->last_frame) /* a main camera frame's list (teaching and looks list again) */
+        d->empty_lists = l->n == 0 ? d->empty_lists + 1 : 0;
+    d->last_frame = l->frame;
 }
 
 static void on_fusion(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_fusion_list_t *l, void *u)
@@ -181,6 +189,13 @@ static int has_state(const demo *d, const void *a)
 static int list_after(const demo *d, const void *a)
 {
     return d->list && d->list->applied_cmd_seq >= *(const int32_t *)a;
+}
+
+/* Enough empty lists since the table was cleared that every earlier track is gone. */
+static int table_cleared(const demo *d, const void *a)
+{
+    (void)a;
+    return d->empty_lists > HDP_ROBOT_TRACK_KEEP_LISTS;
 }
 
 static int32_t sim_cmd(demo *d, int8_t op, const char *name, double x, double y, double yaw, const char *path)
@@ -378,7 +393,7 @@ static int picture(demo *d, const char *out, const char *tag)
     return wait_for(d, list_after, &seq, 30);
 }
 
-static int verbose;
+static int verbose, wait_clear;
 
 static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, const char **out,
                  double *timeout)
@@ -396,6 +411,8 @@ static int parse(int argc, char **argv, unsigned *seed, const char **label, int 
             *timeout = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--verbose"))
             verbose = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--wait-clear"))
+            wait_clear = atoi(argv[i + 1]);
         else
             return -1;
     }
@@ -410,7 +427,7 @@ int main(int argc, char **argv)
     int n_new = 6;
     double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
     if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
-        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S]\n", argv[0]);
+        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]\n", argv[0]);
         return 2;
     }
     double t0 = now_s();
@@ -429,6 +446,11 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < d.n; i++) /* a clear table: objects of an earlier run go away */
         sim_cmd(&d, HDPMSG_ROBOT_SIM_CMD_T_OP_PARK, d.it[i].name, 0, 0, 0, NULL);
+    d.empty_lists = 0;
+    if (wait_clear && wait_for(&d, table_cleared, NULL, 60) != 0) {
+        printf("demo: the scene process kept tracks of an earlier scene\n");
+        return 1;
+    }
     choose(&d, n_new);
     if (!label) /* the category to clear: seeded */
         label = d.it[(int)(urand(&d) * d.n)].label;
