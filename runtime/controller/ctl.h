@@ -12,6 +12,35 @@
 
 #define CTL_PERIOD_NS 2000000LL          /* 500 Hz */
 #define CTL_JITTER_BINS 20000            /* 1 us bins: lateness histogram up to 20 ms */
+#define CTL_STEAL_CPUS 64                /* CPUs whose steal time is followed */
+#define CTL_STEAL_SNAPS 6                /* steal readings kept, the newest last */
+
+/* Why missed cycles were late (ctl_loop_record_wake, ctl_loop_record_steal).
+ * A miss is the guest scheduler's when the thread's run delay grew by at
+ * least half its lateness since the previous wake; else the host's when the
+ * steal of a CPU the loop woke on (at the previous or this wake) advanced
+ * between a reading a steal tick before the previous wake and the first
+ * reading a tick after the miss (steal is seen in whole USER_HZ ticks); else
+ * the loop's own. Misses of a burst share one pending window. Without a
+ * source, a miss is counted as the loop's own. */
+typedef struct ctl_steal_snap {
+    int64_t t_ns;                        /* CLOCK_MONOTONIC of the reading */
+    int n;                               /* CPUs in steal_ns */
+    int64_t steal_ns[CTL_STEAL_CPUS];    /* steal so far, ns; -1 unknown */
+} ctl_steal_snap;
+
+typedef struct ctl_offcpu_track {
+    int64_t tick_ns;                     /* the steal's resolution; 0: no steal source */
+    int64_t prev_run_delay_ns;           /* at the previous wake; -1 unknown */
+    int prev_cpu;                        /* CPU of the previous wake; -1 unknown */
+    ctl_steal_snap snap[CTL_STEAL_SNAPS];
+    int nsnap;
+    uint64_t pending;                    /* misses waiting for a steal reading */
+    uint64_t pending_cpus;               /* bit k: CPU k (CPUs >= 64 are not followed) */
+    int64_t pending_until_ns;            /* resolved by the first reading at or after this */
+    ctl_steal_snap pending_base;         /* the reading the window starts from */
+    uint64_t missed_guest, missed_host, missed_own;
+} ctl_offcpu_track;
 
 /* Joint state as the drives report it, published by the loop with a sequence
  * lock (odd while being written). */
@@ -46,13 +75,26 @@ typedef struct ctl_loop {
     uint64_t cycles, missed, frames_sent, frames_received;
     atomic_uint_fast64_t faults_seen; /* also read by the task executor, while the loop runs */
     uint32_t jitter_hist[CTL_JITTER_BINS];
+    ctl_offcpu_track off;
 } ctl_loop;
 
 void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m);
 /* One cycle at time now_ns: CAN in, trajectory, CAN out. No heap, no blocking. */
 void ctl_loop_cycle(ctl_loop *l, int64_t now_ns);
-/* Records the lateness of a cycle's wake-up (ns after its due time). */
+/* Records the lateness of a cycle's wake-up (ns after its due time) with
+ * no off-CPU source: a miss counts as the loop's own. */
 void ctl_loop_record_lateness(ctl_loop *l, int64_t late_ns);
+/* The same for a wake at now_ns (CLOCK_MONOTONIC) with the thread's run
+ * delay so far (ns, -1 unknown) and the CPU it woke on (-1 unknown). */
+void ctl_loop_record_wake(ctl_loop *l, int64_t now_ns, int64_t late_ns, int64_t run_delay_ns, int cpu);
+/* Steal time is read in ticks of tick_ns (0: not readable): call before the
+ * first wake. */
+void ctl_loop_set_steal_tick(ctl_loop *l, int64_t tick_ns);
+/* A reading at t_ns of each CPU's steal so far (n CPUs, ns, -1 unknown):
+ * settles the pending misses whose window it closes. */
+void ctl_loop_record_steal(ctl_loop *l, int64_t t_ns, const int64_t *steal_ns, int n);
+/* Misses still pending (no reading after them yet) count as the loop's own. */
+void ctl_loop_offcpu_flush(ctl_loop *l);
 /* The p-quantile (0..1) of the lateness histogram, microseconds. */
 double ctl_loop_jitter_us(const ctl_loop *l, double p);
 /* A consistent copy of the measured state. */

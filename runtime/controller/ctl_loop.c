@@ -14,6 +14,8 @@ void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m)
 {
     memset(l, 0, sizeof *l);
     l->bus = bus;
+    l->off.prev_run_delay_ns = -1;
+    l->off.prev_cpu = -1;
     hdp_can_rx_init(&l->rx);
     atomic_store(&l->width_um, lround(width_m * 1e6));
 }
@@ -166,12 +168,101 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
     heartbeat(l, now_ns);
 }
 
-void ctl_loop_record_lateness(ctl_loop *l, int64_t late_ns)
+/* The lateness into the histogram; 1 when the cycle was missed. */
+static int record(ctl_loop *l, int64_t late_ns)
 {
-    if (late_ns > CTL_PERIOD_NS)
-        l->missed++;
     int64_t us = late_ns < 0 ? 0 : late_ns / 1000;
     l->jitter_hist[us < CTL_JITTER_BINS ? us : CTL_JITTER_BINS - 1]++;
+    if (late_ns <= CTL_PERIOD_NS)
+        return 0;
+    l->missed++;
+    return 1;
+}
+
+void ctl_loop_record_lateness(ctl_loop *l, int64_t late_ns)
+{
+    l->off.missed_own += (uint64_t)record(l, late_ns);
+}
+
+static uint64_t cpu_bit(int cpu)
+{
+    return cpu >= 0 && cpu < CTL_STEAL_CPUS ? 1ull << cpu : 0;
+}
+
+/* A miss at now_ns, late_ns late, waits for the steal reading a tick after
+ * it; the window starts at the newest reading a tick before the previous
+ * wake (the oldest kept when none is that old). */
+static void pend(ctl_offcpu_track *o, int64_t now_ns, int64_t late_ns, int cpu)
+{
+    if (!o->pending) {
+        int64_t from = now_ns - late_ns - CTL_PERIOD_NS - o->tick_ns; /* the previous due time: at or before its wake */
+        int k = 0;
+        while (k + 1 < o->nsnap && o->snap[k + 1].t_ns <= from)
+            k++;
+        o->pending_base = o->snap[k];
+        o->pending_cpus = 0;
+    }
+    o->pending++;
+    o->pending_cpus |= cpu_bit(o->prev_cpu) | cpu_bit(cpu);
+    o->pending_until_ns = now_ns + o->tick_ns;
+}
+
+void ctl_loop_record_wake(ctl_loop *l, int64_t now_ns, int64_t late_ns, int64_t run_delay_ns, int cpu)
+{
+    ctl_offcpu_track *o = &l->off;
+    if (record(l, late_ns)) {
+        if (o->prev_run_delay_ns >= 0 && run_delay_ns >= 0 && 2 * (run_delay_ns - o->prev_run_delay_ns) >= late_ns)
+            o->missed_guest++;
+        else if (o->tick_ns > 0 && o->nsnap > 0)
+            pend(o, now_ns, late_ns, cpu);
+        else
+            o->missed_own++;
+    }
+    o->prev_run_delay_ns = run_delay_ns;
+    o->prev_cpu = cpu;
+}
+
+void ctl_loop_set_steal_tick(ctl_loop *l, int64_t tick_ns)
+{
+    l->off.tick_ns = tick_ns > 0 ? tick_ns : 0;
+}
+
+/* 1 when a CPU of the pending window's advanced from its base to s. */
+static int stolen(const ctl_offcpu_track *o, const ctl_steal_snap *s)
+{
+    const ctl_steal_snap *b = &o->pending_base;
+    for (int k = 0; k < s->n && k < b->n; k++)
+        if ((o->pending_cpus & cpu_bit(k)) && b->steal_ns[k] >= 0 && s->steal_ns[k] > b->steal_ns[k])
+            return 1;
+    return 0;
+}
+
+void ctl_loop_record_steal(ctl_loop *l, int64_t t_ns, const int64_t *steal_ns, int n)
+{
+    ctl_offcpu_track *o = &l->off;
+    if (o->tick_ns <= 0 || n <= 0)
+        return;
+    if (o->nsnap == CTL_STEAL_SNAPS)
+        memmove(o->snap, o->snap + 1, (CTL_STEAL_SNAPS - 1) * sizeof *o->snap);
+    else
+        o->nsnap++;
+    ctl_steal_snap *s = &o->snap[o->nsnap - 1];
+    s->t_ns = t_ns;
+    s->n = n < CTL_STEAL_CPUS ? n : CTL_STEAL_CPUS;
+    memcpy(s->steal_ns, steal_ns, (size_t)s->n * sizeof *steal_ns);
+    if (o->pending && t_ns >= o->pending_until_ns) {
+        if (stolen(o, s))
+            o->missed_host += o->pending;
+        else
+            o->missed_own += o->pending;
+        o->pending = 0;
+    }
+}
+
+void ctl_loop_offcpu_flush(ctl_loop *l)
+{
+    l->off.missed_own += l->off.pending;
+    l->off.pending = 0;
 }
 
 double ctl_loop_jitter_us(const ctl_loop *l, double p)

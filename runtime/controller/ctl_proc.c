@@ -11,6 +11,7 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include "offcpu.h"
 #include "hdpmsg_robot_object_list_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_task_cmd_t.h"
@@ -51,20 +52,33 @@ void ctl_proc_config_default(ctl_proc_config *c)
     c->stats_path = NULL;
 }
 
+/* The loop: each wake reads the thread's run delay (about 1 us) before the
+ * cycle; every steal tick (10 ms), after the cycle, the CPUs' steal (about
+ * 15 us), so that a missed cycle can be told from one kept off the CPU. */
 static void *rt_main(void *arg)
 {
     ctl_proc *p = arg;
-    int64_t next = mono_ns();
+    ctl_offcpu off;
+    int64_t steal[CTL_STEAL_CPUS];
+    ctl_offcpu_open(&off);
+    p->offcpu_source = ctl_offcpu_source(&off);
+    ctl_loop_set_steal_tick(&p->loop, off.stat_fd >= 0 ? off.tick_ns : 0);
+    int64_t next = mono_ns(), steal_read = next - off.tick_ns;
     while (!p->stop) {
         next += CTL_PERIOD_NS;
         struct timespec ts = {next / 1000000000LL, next % 1000000000LL};
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
         int64_t now = mono_ns();
-        ctl_loop_record_lateness(&p->loop, now - next);
+        ctl_loop_record_wake(&p->loop, now, now - next, ctl_offcpu_run_delay_ns(&off), sched_getcpu());
         ctl_loop_cycle(&p->loop, now);
+        if (off.stat_fd >= 0 && now - steal_read >= off.tick_ns) {
+            int n = ctl_offcpu_steal_ns(&off, steal, CTL_STEAL_CPUS);
+            ctl_loop_record_steal(&p->loop, steal_read = mono_ns(), steal, n);
+        }
         if (now - next > 50 * CTL_PERIOD_NS) /* stalled (stopped process): start a new schedule */
             next = now;
     }
+    ctl_offcpu_close(&off);
     return NULL;
 }
 
@@ -548,10 +562,14 @@ static void write_stats(const ctl_proc *p)
     const ctl_loop *l = &p->loop;
     fprintf(f, "{\"cycles\": %llu, \"missed_cycles\": %llu, \"jitter_p50_us\": %.0f, "
                "\"jitter_p99_us\": %.0f, \"jitter_max_us\": %.0f, \"frames_sent\": %llu, "
-               "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu}\n",
+               "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu, "
+               "\"missed_offcpu_guest\": %llu, \"missed_offcpu_host\": %llu, \"missed_own\": %llu, "
+               "\"offcpu_source\": \"%s\"}\n",
             (unsigned long long)l->cycles, (unsigned long long)l->missed, ctl_loop_jitter_us(l, 0.5),
             ctl_loop_jitter_us(l, 0.99), ctl_loop_jitter_us(l, 1.0), (unsigned long long)l->frames_sent,
-            (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen));
+            (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen),
+            (unsigned long long)l->off.missed_guest, (unsigned long long)l->off.missed_host,
+            (unsigned long long)l->off.missed_own, p->offcpu_source ? p->offcpu_source : "none");
     fclose(f);
 }
 
@@ -579,6 +597,7 @@ void ctl_proc_close(ctl_proc *p)
     p->stop = 1;
     if (p->rt_started)
         pthread_join(p->rt, NULL);
+    ctl_loop_offcpu_flush(&p->loop);
     write_stats(p);
     if (p->lcm)
         lcm_destroy(p->lcm);

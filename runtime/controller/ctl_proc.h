@@ -33,6 +33,7 @@ typedef struct ctl_proc {
     ctl_loop loop;
     pthread_t rt;
     int rt_started, rt_fifo;
+    const char *offcpu_source; /* what the loop reads its off-CPU time from (ctl_offcpu_source) */
     volatile sig_atomic_t stop;
     lcm_t *lcm;
     ctl_seen seen[CTL_MAX_OBJECTS];

@@ -2,6 +2,7 @@
  * the sim's drive nodes (no heap in the loop, fault hold and restart). */
 #define _GNU_SOURCE
 #include "ctl.h"
+#include "offcpu.h"
 #include "sim.h"
 #include "check.h"
 #include "support/heapcount.h"
@@ -10,6 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sched.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "robot/workcell.h"
@@ -236,6 +240,216 @@ static void jitter_statistics(void)
     CHECK(l.missed == 10);
 }
 
+/* ---- missed cycles: kept off the CPU, or the loop's own ---- */
+#define MS 1000000LL
+#define TICK_NS (10 * MS) /* USER_HZ 100 */
+static ctl_loop OL;
+
+static void offcpu_start(void)
+{
+    ctl_loop_init(&OL, NULL, 0.05);
+    ctl_loop_set_steal_tick(&OL, TICK_NS);
+}
+
+/* A wake at t_ms, late_ms after its due time, with the run delay so far. */
+static void wake_at(double t_ms, double late_ms, int64_t run_delay_ns, int cpu)
+{
+    ctl_loop_record_wake(&OL, (int64_t)(t_ms * MS), (int64_t)(late_ms * MS), run_delay_ns, cpu);
+}
+
+/* A reading of /proc/stat at t_ms: CPU 0 and CPU 1 have steal s0, s1 ticks. */
+static void steal_at(double t_ms, int64_t s0, int64_t s1)
+{
+    const int64_t s[2] = {s0 * TICK_NS, s1 * TICK_NS};
+    ctl_loop_record_steal(&OL, (int64_t)(t_ms * MS), s, 2);
+}
+
+/* The loop on time from t0_ms to t1_ms on cpu, as the controller runs it: a
+ * wake every 2 ms (20 us late), a steal reading after every fifth. */
+static void on_time(int t0_ms, int t1_ms, int64_t run_delay_ns, int cpu, int64_t s0, int64_t s1)
+{
+    for (int t = t0_ms; t <= t1_ms; t += 2) {
+        wake_at(t, 0.02, run_delay_ns, cpu);
+        if (t % 10 == 0)
+            steal_at(t + 0.05, s0, s1);
+    }
+}
+
+static int offcpu_sums(void)
+{
+    const ctl_offcpu_track *o = &OL.off;
+    return OL.missed == o->missed_guest + o->missed_host + o->missed_own + o->pending;
+}
+
+static void a_miss_with_run_delay_growth_is_the_guest_schedulers(void)
+{
+    offcpu_start();
+    on_time(0, 50, 1 * MS, 0, 100, 100);
+    wake_at(57, 5, 4 * MS, 0); /* 5 ms late, 3 ms of it runnable but not running */
+    CHECK(OL.missed == 1 && OL.off.missed_guest == 1 && OL.off.pending == 0);
+    on_time(58, 100, 4 * MS, 0, 100, 100);
+    wake_at(107, 5, 6 * MS, 0); /* 2 ms of run delay: under half of 5 ms */
+    CHECK(OL.off.missed_guest == 1 && OL.off.pending == 1);
+    on_time(108, 130, 6 * MS, 0, 100, 100);
+    CHECK(OL.missed == 2 && OL.off.missed_own == 1 && OL.off.missed_host == 0);
+    CHECK(offcpu_sums());
+}
+
+static void a_miss_with_steal_on_the_loops_cpu_is_the_hosts(void)
+{
+    offcpu_start();
+    on_time(0, 50, 1 * MS, 0, 100, 7);
+    wake_at(57, 5, 1 * MS, 0);
+    steal_at(60.05, 100, 7); /* 3 ms after the miss: steal not seen yet, still pending */
+    CHECK(OL.off.pending == 1 && OL.off.missed_host == 0 && OL.off.missed_own == 0);
+    on_time(62, 68, 1 * MS, 0, 100, 7);
+    steal_at(70.05, 101, 7); /* the reading a tick after the miss: CPU 0 stole one tick */
+    CHECK(OL.off.pending == 0 && OL.off.missed_host == 1 && OL.off.missed_own == 0);
+    /* the loop slept on CPU 1 and woke late on CPU 0: CPU 1's steal counts */
+    on_time(72, 150, 1 * MS, 1, 101, 7);
+    wake_at(157, 5, 1 * MS, 0);
+    on_time(158, 170, 1 * MS, 0, 101, 8);
+    CHECK(OL.missed == 2 && OL.off.missed_host == 2 && OL.off.missed_own == 0);
+    /* steal seen in a reading 6 ms before the previous wake: within a tick of it */
+    on_time(172, 190, 1 * MS, 0, 101, 8);
+    on_time(192, 206, 1 * MS, 0, 102, 8);
+    wake_at(213, 5, 1 * MS, 0);
+    on_time(214, 230, 1 * MS, 0, 102, 8);
+    CHECK(OL.missed == 3 && OL.off.missed_host == 3 && OL.off.missed_own == 0);
+    CHECK(offcpu_sums());
+}
+
+static void steal_elsewhere_or_later_leaves_a_miss_the_loops_own(void)
+{
+    offcpu_start();
+    on_time(0, 50, 1 * MS, 0, 100, 7);
+    wake_at(57, 5, 1 * MS, 0);
+    on_time(58, 70, 1 * MS, 0, 100, 8); /* CPU 1 stole, the loop was on CPU 0 */
+    CHECK(OL.missed == 1 && OL.off.missed_own == 1 && OL.off.missed_host == 0);
+    on_time(72, 100, 1 * MS, 0, 100, 8);
+    wake_at(107, 5, 1 * MS, 0);
+    on_time(108, 120, 1 * MS, 0, 100, 8); /* the reading at 120 ms closes the window: no steal in it */
+    CHECK(OL.off.missed_own == 2 && OL.off.pending == 0);
+    on_time(122, 130, 1 * MS, 0, 101, 8); /* steal after the window does not count */
+    CHECK(OL.missed == 2 && OL.off.missed_own == 2 && OL.off.missed_host == 0);
+    CHECK(offcpu_sums());
+}
+
+static void a_miss_with_nothing_off_the_cpu_is_the_loops_own(void)
+{
+    offcpu_start();
+    on_time(0, 50, 1 * MS, 0, 100, 100);
+    wake_at(57, 5, 1 * MS, 0);
+    wake_at(57.1, 3.1, 1 * MS, 0); /* the next due time passed too: one more miss */
+    CHECK(OL.missed == 2 && OL.off.pending == 2);
+    on_time(58, 80, 1 * MS, 0, 100, 100);
+    CHECK(OL.off.missed_own == 2 && OL.off.missed_guest == 0 && OL.off.missed_host == 0);
+    /* a miss still pending at the end counts as own */
+    wake_at(87, 5, 1 * MS, 0);
+    ctl_loop_offcpu_flush(&OL);
+    CHECK(OL.off.missed_own == 3 && OL.off.pending == 0);
+    /* without a steal source or a run delay, every miss is the loop's own */
+    ctl_loop_init(&OL, NULL, 0.05);
+    wake_at(2, 0.02, -1, -1);
+    wake_at(9, 5, -1, -1);
+    ctl_loop_record_lateness(&OL, 3 * MS);
+    CHECK(OL.missed == 2 && OL.off.missed_own == 2);
+    CHECK(offcpu_sums());
+}
+
+static void a_burst_of_misses_shares_one_window(void)
+{
+    offcpu_start();
+    on_time(0, 50, 1 * MS, 0, 100, 100);
+    wake_at(70, 18, 1 * MS, 0); /* the host kept the vCPU 18 ms */
+    wake_at(70.1, 16.1, 1 * MS, 0);
+    wake_at(70.2, 14.2, 1 * MS, 0);
+    steal_at(70.3, 101, 100); /* before the window's end: pending */
+    CHECK(OL.off.pending == 3);
+    on_time(72, 80, 1 * MS, 0, 102, 100);
+    CHECK(OL.off.pending == 3); /* 80 ms: not yet a tick after the last miss */
+    on_time(82, 90, 1 * MS, 0, 102, 100);
+    CHECK(OL.missed == 3 && OL.off.missed_host == 3 && OL.off.pending == 0);
+    CHECK(offcpu_sums());
+}
+
+static void proc_texts_parse_to_run_delay_and_steal(void)
+{
+    /* the eighth value of a cpuN line is steal; the aggregate "cpu" line is not a CPU */
+    const char stat[] = "cpu  3020987 755601 230295 406437 6488 0 3248 15332 2 0\n"
+                        "cpu0 1464257 379951 107200 256460 1550 0 992 7610 1 0\n"
+                        "cpu1 1556729 375649 123094 149977 4938 0 2255 7721 1 0\n"
+                        "cpu3 1 2 3 4 5 6 7 8 9 10\n"
+                        "intr 24626848 0 0 0\n";
+    int64_t st[8];
+    CHECK(ctl_offcpu_parse_stat(stat, sizeof stat - 1, TICK_NS, st, 8) == 4);
+    CHECK(st[0] == 7610 * TICK_NS && st[1] == 7721 * TICK_NS && st[2] == -1 && st[3] == 8 * TICK_NS);
+    CHECK(ctl_offcpu_parse_stat(stat, 120, TICK_NS, st, 8) == 1); /* cpu1's line cut short: not read */
+    CHECK(ctl_offcpu_parse_stat("intr 1 2\n", 9, TICK_NS, st, 8) == -1);
+    CHECK(ctl_offcpu_parse_schedstat("0 1476670 1\n", 12) == 1476670);
+    CHECK(ctl_offcpu_parse_schedstat("0 14766", 7) == -1);
+}
+
+static ctl_offcpu OFF;
+
+/* Why the /proc files cannot be read here; NULL when they can. */
+static const char *proc_offcpu_missing(void)
+{
+    ctl_offcpu_open(&OFF);
+    const char *why = OFF.schedstat_fd < 0 ? "no /proc/thread-self/schedstat (a kernel without CONFIG_SCHED_INFO)"
+                      : OFF.stat_fd < 0    ? "no readable /proc/stat"
+                                           : NULL;
+    ctl_offcpu_close(&OFF);
+    return why;
+}
+
+/* Busy for ms milliseconds of wall clock. */
+static void spin_ms(int ms)
+{
+    struct timespec t0, t;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    do
+        clock_gettime(CLOCK_MONOTONIC, &t);
+    while ((t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000 < ms);
+}
+
+static void proc_files_give_run_delay_and_steal_without_heap(void)
+{
+    ctl_offcpu *off = &OFF;
+    ctl_offcpu_open(off);
+    CHECK(strcmp(ctl_offcpu_source(off), "schedstat+stat") == 0);
+    int64_t steal[CTL_STEAL_CPUS];
+    atomic_store(&heapcount_on, 1);
+    unsigned long before = atomic_load(&heapcount_calls);
+    int64_t d0 = ctl_offcpu_run_delay_ns(off);
+    int n = ctl_offcpu_steal_ns(off, steal, CTL_STEAL_CPUS);
+    unsigned long during = atomic_load(&heapcount_calls) - before;
+    atomic_store(&heapcount_on, 0);
+    CHECK_MSG(during == 0, "%lu allocations", during);
+    int cpu = sched_getcpu();
+    CHECK_MSG(n >= 1 && n <= sysconf(_SC_NPROCESSORS_CONF) && cpu >= 0 && cpu < n && steal[cpu] >= 0 &&
+                  steal[cpu] % off->tick_ns == 0,
+              "%d CPUs read, on CPU %d", n, cpu);
+    /* a busy process on this thread's CPU for 150 ms: the thread waits runnable about half the time */
+    cpu_set_t one, all;
+    CHECK(sched_getaffinity(0, sizeof all, &all) == 0);
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    CHECK(sched_setaffinity(0, sizeof one, &one) == 0);
+    pid_t child = fork();
+    if (child == 0) {
+        spin_ms(150);
+        _exit(0);
+    }
+    spin_ms(150);
+    int64_t d1 = ctl_offcpu_run_delay_ns(off);
+    waitpid(child, NULL, 0);
+    sched_setaffinity(0, sizeof all, &all);
+    ctl_offcpu_close(off);
+    CHECK_MSG(child > 0 && d0 >= 0 && d1 - d0 >= 30 * MS, "run delay %lld then %lld ns with a competitor on CPU %d",
+              (long long)d0, (long long)d1, cpu);
+}
+
 int main(void)
 {
     RUN(plan_grasps_the_target_and_every_motion_is_free);
@@ -244,5 +458,16 @@ int main(void)
     RUN(loop_follows_a_trajectory_over_can_without_heap);
     RUN(silence_faults_the_drives_and_a_restarted_controller_resumes);
     RUN(jitter_statistics);
+    RUN(a_miss_with_run_delay_growth_is_the_guest_schedulers);
+    RUN(a_miss_with_steal_on_the_loops_cpu_is_the_hosts);
+    RUN(steal_elsewhere_or_later_leaves_a_miss_the_loops_own);
+    RUN(a_miss_with_nothing_off_the_cpu_is_the_loops_own);
+    RUN(a_burst_of_misses_shares_one_window);
+    RUN(proc_texts_parse_to_run_delay_and_steal);
+    const char *why = proc_offcpu_missing();
+    if (!why)
+        RUN(proc_files_give_run_delay_and_steal_without_heap);
+    else
+        printf("SKIP proc_files_give_run_delay_and_steal_without_heap: %s\n", why);
     CHECK_EXIT();
 }
