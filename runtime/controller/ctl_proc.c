@@ -52,9 +52,10 @@ void ctl_proc_config_default(ctl_proc_config *c)
     c->stats_path = NULL;
 }
 
-/* The loop: each wake reads the thread's run delay (about 1 us) before the
- * cycle; every steal tick (10 ms), after the cycle, the CPUs' steal (about
- * 15 us), so that a missed cycle can be told from one kept off the CPU. */
+/* The loop: each wake reads the thread's run delay (about 1.2 us of CPU)
+ * before the cycle; every steal tick (10 ms), after the cycle, the CPUs'
+ * steal (about 9 us), so that a missed cycle can be told from one kept off
+ * the CPU. */
 static void *rt_main(void *arg)
 {
     ctl_proc *p = arg;
