@@ -21,16 +21,28 @@
  * steal of a CPU the loop woke on (at the previous or this wake) advanced
  * between a reading a steal tick before the previous wake and the first
  * reading a tick after the miss (steal is seen in whole USER_HZ ticks); else
- * the loop's own. Misses of a burst share one pending window. Without a
- * source, a miss is counted as the loop's own. */
+ * the loop's own. A miss that adds at most a period to the lateness carried
+ * over from the previous wake (the wakes catching up after a stall) has the
+ * cause of the miss before it, and the run delay is weighed against the
+ * lateness a miss adds. Misses of a burst share one pending window. Without
+ * a source, a miss is counted as the loop's own. */
 typedef struct ctl_steal_snap {
     int64_t t_ns;                        /* CLOCK_MONOTONIC of the reading */
     int n;                               /* CPUs in steal_ns */
     int64_t steal_ns[CTL_STEAL_CPUS];    /* steal so far, ns; -1 unknown */
 } ctl_steal_snap;
 
+typedef enum ctl_miss_cause {
+    CTL_MISS_NONE,                       /* no miss judged yet */
+    CTL_MISS_GUEST,
+    CTL_MISS_PENDING,                    /* waiting for a steal reading: the host's or own */
+    CTL_MISS_OWN
+} ctl_miss_cause;
+
 typedef struct ctl_offcpu_track {
     int64_t tick_ns;                     /* the steal's resolution; 0: no steal source */
+    int64_t prev_late_ns;                /* lateness of the previous wake */
+    ctl_miss_cause prev_cause;           /* of the latest miss */
     int64_t prev_run_delay_ns;           /* at the previous wake; -1 unknown */
     int prev_cpu;                        /* CPU of the previous wake; -1 unknown */
     ctl_steal_snap snap[CTL_STEAL_SNAPS];

@@ -207,17 +207,31 @@ static void pend(ctl_offcpu_track *o, int64_t now_ns, int64_t late_ns, int cpu)
     o->pending_until_ns = now_ns + o->tick_ns;
 }
 
+/* A missed wake is judged by the lateness it adds to the one carried over
+ * from the previous wake (a period less than that wake's): the wakes that
+ * catch up after a stall add almost none, and are the stall's. */
 void ctl_loop_record_wake(ctl_loop *l, int64_t now_ns, int64_t late_ns, int64_t run_delay_ns, int cpu)
 {
     ctl_offcpu_track *o = &l->off;
     if (record(l, late_ns)) {
-        if (o->prev_run_delay_ns >= 0 && run_delay_ns >= 0 && 2 * (run_delay_ns - o->prev_run_delay_ns) >= late_ns)
+        int64_t carried = o->prev_late_ns - CTL_PERIOD_NS, added = late_ns - (carried > 0 ? carried : 0);
+        ctl_miss_cause c = added <= CTL_PERIOD_NS ? o->prev_cause : CTL_MISS_NONE; /* the previous miss's, or judged anew */
+        if (c == CTL_MISS_PENDING && !o->pending)
+            c = CTL_MISS_NONE;
+        if (c == CTL_MISS_NONE)
+            c = o->prev_run_delay_ns >= 0 && run_delay_ns >= 0 && 2 * (run_delay_ns - o->prev_run_delay_ns) >= added
+                    ? CTL_MISS_GUEST
+                : o->tick_ns > 0 && o->nsnap > 0 ? CTL_MISS_PENDING
+                                                 : CTL_MISS_OWN;
+        if (c == CTL_MISS_GUEST)
             o->missed_guest++;
-        else if (o->tick_ns > 0 && o->nsnap > 0)
+        else if (c == CTL_MISS_PENDING)
             pend(o, now_ns, late_ns, cpu);
         else
             o->missed_own++;
+        o->prev_cause = c;
     }
+    o->prev_late_ns = late_ns;
     o->prev_run_delay_ns = run_delay_ns;
     o->prev_cpu = cpu;
 }

@@ -287,11 +287,21 @@ static void a_miss_with_run_delay_growth_is_the_guest_schedulers(void)
     on_time(0, 50, 1 * MS, 0, 100, 100);
     wake_at(57, 5, 4 * MS, 0); /* 5 ms late, 3 ms of it runnable but not running */
     CHECK(OL.missed == 1 && OL.off.missed_guest == 1 && OL.off.pending == 0);
+    wake_at(57.1, 3.1, 4 * MS, 0); /* the next due time passed in the stall: catching up is the stall's */
+    wake_at(57.2, 1.2, 4 * MS, 0);
+    CHECK(OL.missed == 2 && OL.off.missed_guest == 2 && OL.off.pending == 0);
     on_time(58, 100, 4 * MS, 0, 100, 100);
     wake_at(107, 5, 6 * MS, 0); /* 2 ms of run delay: under half of 5 ms */
-    CHECK(OL.off.missed_guest == 1 && OL.off.pending == 1);
+    CHECK(OL.off.missed_guest == 2 && OL.off.pending == 1);
     on_time(108, 130, 6 * MS, 0, 100, 100);
-    CHECK(OL.missed == 2 && OL.off.missed_own == 1 && OL.off.missed_host == 0);
+    CHECK(OL.missed == 3 && OL.off.missed_own == 1 && OL.off.missed_host == 0);
+    /* a wake after a guest miss that adds 5 ms of its own, off no queue: judged anew */
+    on_time(132, 150, 6 * MS, 0, 100, 100);
+    wake_at(157, 5, 9 * MS, 0);
+    wake_at(164.1, 10.1, 9 * MS, 0);
+    CHECK(OL.missed == 5 && OL.off.missed_guest == 3 && OL.off.pending == 1);
+    on_time(166, 180, 9 * MS, 0, 100, 100);
+    CHECK(OL.off.missed_own == 2 && OL.off.missed_host == 0);
     CHECK(offcpu_sums());
 }
 
