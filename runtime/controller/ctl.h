@@ -75,6 +75,7 @@ typedef struct ctl_loop {
     atomic_int pending;       /* 0, or 1 + index of a trajectory to start */
     atomic_int busy;          /* 1 while a trajectory runs */
     atomic_int aborted;       /* set when a drive fault stopped a trajectory */
+    atomic_int stopped;       /* set when the loop's thread has ended: nothing will run a trajectory */
     atomic_long width_um;     /* gripper target, micrometres */
     int active;
     double traj_t;            /* seconds into the running trajectory */
@@ -113,7 +114,8 @@ double ctl_loop_jitter_us(const ctl_loop *l, double p);
 void ctl_loop_read_state(ctl_loop *l, ctl_state *out);
 
 /* Planner side: start trajectory t (copied) and wait for it to finish.
- * Returns 0 when done, -1 when a drive fault aborted it. */
+ * Returns 0 when done, -1 when a drive fault aborted it or the loop's thread
+ * has ended (stopped: nothing would ever finish it). */
 int ctl_loop_run_traj(ctl_loop *l, const hdp_traj *t);
 void ctl_loop_set_gripper(ctl_loop *l, double width_m);
 

@@ -300,16 +300,27 @@ static void sleep_ms(int ms)
     nanosleep(&ts, NULL);
 }
 
+/* Waits while a trajectory is queued or running; 0 when the loop has ended. */
+static int wait_idle(ctl_loop *l)
+{
+    while (atomic_load(&l->pending) || atomic_load(&l->busy)) {
+        if (atomic_load(&l->stopped))
+            return 0;
+        sleep_ms(2);
+    }
+    return 1;
+}
+
 int ctl_loop_run_traj(ctl_loop *l, const hdp_traj *t)
 {
-    while (atomic_load(&l->pending) || atomic_load(&l->busy))
-        sleep_ms(2);
+    if (!wait_idle(l) || atomic_load(&l->stopped))
+        return -1;
     int k = 1 - l->active;
     l->traj[k] = *t;
     atomic_store(&l->aborted, 0);
     atomic_store(&l->pending, k + 1);
-    while (atomic_load(&l->pending) || atomic_load(&l->busy))
-        sleep_ms(2);
+    if (!wait_idle(l))
+        return -1; /* stopped (SIGTERM) mid-motion: the caller unwinds instead of waiting forever */
     return atomic_load(&l->aborted) ? -1 : 0;
 }
 

@@ -80,6 +80,7 @@ static void *rt_main(void *arg)
             next = now;
     }
     ctl_offcpu_close(&off);
+    atomic_store(&p->loop.stopped, 1);
     return NULL;
 }
 

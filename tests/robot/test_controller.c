@@ -11,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <pthread.h>
 #include <sched.h>
+#include <time.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -460,6 +462,30 @@ static void proc_files_give_run_delay_and_steal_without_heap(void)
               (long long)d0, (long long)d1, cpu);
 }
 
+static void *stop_loop_later(void *arg)
+{
+    struct timespec ts = {0, 50 * 1000000L};
+    nanosleep(&ts, NULL);
+    atomic_store(&((ctl_loop *)arg)->stopped, 1);
+    return NULL;
+}
+
+/* SIGTERM mid-motion: the loop's thread ends with a trajectory queued. The
+ * planner's wait returns -1 instead of waiting for a cycle that never comes
+ * (the controller hung on SIGTERM before), and a later motion is refused. */
+static void a_motion_waits_no_longer_than_the_loop_lives(void)
+{
+    static ctl_loop l;
+    ctl_loop_init(&l, NULL, 0.05);
+    static hdp_traj t;
+    memset(&t, 0, sizeof t);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, stop_loop_later, &l) == 0);
+    CHECK(ctl_loop_run_traj(&l, &t) == -1); /* no cycle runs: it returns only because the loop stopped */
+    pthread_join(th, NULL);
+    CHECK(ctl_loop_run_traj(&l, &t) == -1);
+}
+
 int main(void)
 {
     RUN(plan_grasps_the_target_and_every_motion_is_free);
@@ -468,6 +494,7 @@ int main(void)
     RUN(loop_follows_a_trajectory_over_can_without_heap);
     RUN(silence_faults_the_drives_and_a_restarted_controller_resumes);
     RUN(jitter_statistics);
+    RUN(a_motion_waits_no_longer_than_the_loop_lives);
     RUN(a_miss_with_run_delay_growth_is_the_guest_schedulers);
     RUN(a_miss_with_steal_on_the_loops_cpu_is_the_hosts);
     RUN(steal_elsewhere_or_later_leaves_a_miss_the_loops_own);
