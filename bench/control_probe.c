@@ -42,7 +42,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: %s OUT_FILE\n", argv[0]);
         return 2;
     }
-    lcm_t *lcm = lcm_create(HDP_ROBOT_LCM_URL);
+    lcm_t *lcm = lcm_create(ROBOT_LCM_URL);
     if (!lcm)
         return 1;
     signal(SIGTERM, on_signal);

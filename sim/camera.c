@@ -48,8 +48,8 @@ static void look_at(double R[9], double t[3], const double eye[3], const double 
 
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px)
 {
-    const double eye[3] = {HDP_WC_CAM_X, HDP_WC_CAM_Y, HDP_WC_CAM_Z};
-    const double target[3] = {HDP_WC_CAM_LOOK_X, HDP_WC_CAM_LOOK_Y, HDP_WC_CAM_LOOK_Z};
+    const double eye[3] = {ROBOT_WC_CAM_X, ROBOT_WC_CAM_Y, ROBOT_WC_CAM_Z};
+    const double target[3] = {ROBOT_WC_CAM_LOOK_X, ROBOT_WC_CAM_LOOK_Y, ROBOT_WC_CAM_LOOK_Z};
     return sim_camera_init_at(c, width_px, height_px, eye, target);
 }
 

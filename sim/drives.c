@@ -7,17 +7,17 @@
 #include <math.h>
 #include <string.h>
 
-void sim_drives_init(sim_drives *dr, const double pos[HDP_CAN_NODES])
+void sim_drives_init(sim_drives *dr, const double pos[ROBOT_CAN_NODES])
 {
     memset(dr, 0, sizeof *dr);
-    hdp_can_rx_init(&dr->rx);
+    robot_can_rx_init(&dr->rx);
     memcpy(dr->q, pos, sizeof dr->q);
 }
 
-static void on_command(sim_drives *dr, const hdp_can_msg *m, int64_t now_ns)
+static void on_command(sim_drives *dr, const robot_can_msg *m, int64_t now_ns)
 {
     int i = m->node - 1;
-    if (dr->fault[i] && !(m->flags & HDP_CAN_CTL_FAULT_RESET))
+    if (dr->fault[i] && !(m->flags & ROBOT_CAN_CTL_FAULT_RESET))
         return; /* a faulted node needs a fault reset */
     dr->pend_q[i] = m->position;
     dr->pend_v[i] = m->velocity;
@@ -28,11 +28,11 @@ static void on_command(sim_drives *dr, const hdp_can_msg *m, int64_t now_ns)
 
 static void latch(sim_drives *dr)
 {
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         if (!dr->pend_have[i])
             continue;
         dr->pend_have[i] = 0;
-        dr->enabled[i] = dr->pend_flags[i] & HDP_CAN_CTL_ENABLE;
+        dr->enabled[i] = dr->pend_flags[i] & ROBOT_CAN_CTL_ENABLE;
         dr->fault[i] = 0;
         if (dr->enabled[i]) {
             dr->q[i] = dr->pend_q[i];
@@ -45,21 +45,21 @@ static void latch(sim_drives *dr)
 
 int sim_drives_on_frame(sim_drives *dr, const struct can_frame *f, int64_t now_ns)
 {
-    hdp_can_msg m;
-    if (hdp_can_rx_accept(&dr->rx, f, &m) != HDP_CAN_OK)
+    robot_can_msg m;
+    if (robot_can_rx_accept(&dr->rx, f, &m) != ROBOT_CAN_OK)
         return 0;
-    if (m.kind == HDP_CAN_COMMAND) {
+    if (m.kind == ROBOT_CAN_COMMAND) {
         on_command(dr, &m, now_ns);
-    } else if (m.kind == HDP_CAN_SYNC) {
+    } else if (m.kind == ROBOT_CAN_SYNC) {
         latch(dr);
         return 1;
     }
     return 0;
 }
 
-void sim_drives_watchdog(sim_drives *dr, const double pos[HDP_CAN_NODES], int64_t now_ns)
+void sim_drives_watchdog(sim_drives *dr, const double pos[ROBOT_CAN_NODES], int64_t now_ns)
 {
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         if (!dr->enabled[i] || dr->fault[i] || now_ns - dr->last_cmd_ns[i] <= SIM_WATCHDOG_NS)
             continue;
         dr->fault[i] = 1;
@@ -70,30 +70,30 @@ void sim_drives_watchdog(sim_drives *dr, const double pos[HDP_CAN_NODES], int64_
         dr->pend_have[i] = 0;
         dr->watchdog_faults++;
         /* a restarted controller counts from 0 again */
-        hdp_can_rx_resync(&dr->rx, HDP_CAN_COMMAND, (uint8_t)(i + 1));
-        hdp_can_rx_resync(&dr->rx, HDP_CAN_SYNC, 0);
+        robot_can_rx_resync(&dr->rx, ROBOT_CAN_COMMAND, (uint8_t)(i + 1));
+        robot_can_rx_resync(&dr->rx, ROBOT_CAN_SYNC, 0);
     }
 }
 
-int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
-                            const double vel[HDP_CAN_NODES], int grasped, struct can_frame *out)
+int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
+                            const double vel[ROBOT_CAN_NODES], int grasped, struct can_frame *out)
 {
     int n = 0;
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
-        hdp_can_msg m;
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
+        robot_can_msg m;
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_STATE;
+        m.kind = ROBOT_CAN_STATE;
         m.node = (uint8_t)(i + 1);
         m.seq = ++dr->seq_state[i];
-        double lim = i + 1 == (int)HDP_CAN_GRIPPER_NODE ? HDP_CAN_GRIPPER_POS_MAX : HDP_CAN_JOINT_POS_MAX;
-        double lo = i + 1 == (int)HDP_CAN_GRIPPER_NODE ? 0.0 : -lim;
+        double lim = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? ROBOT_CAN_GRIPPER_POS_MAX : ROBOT_CAN_JOINT_POS_MAX;
+        double lo = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? 0.0 : -lim;
         m.position = fmax(lo, fmin(lim, pos[i]));
-        m.velocity = fmax(-HDP_CAN_VEL_MAX, fmin(HDP_CAN_VEL_MAX, vel[i]));
-        m.flags = (uint8_t)((dr->enabled[i] ? HDP_CAN_ST_ENABLED : 0) |
-                            (dr->fault[i] ? HDP_CAN_ST_FAULT | HDP_CAN_ST_HOLDING : 0) |
-                            (!dr->enabled[i] ? HDP_CAN_ST_HOLDING : 0) |
-                            (i + 1 == (int)HDP_CAN_GRIPPER_NODE && grasped ? HDP_CAN_ST_GRASPED : 0));
-        if (hdp_can_encode(&m, &out[n]) == HDP_CAN_OK)
+        m.velocity = fmax(-ROBOT_CAN_VEL_MAX, fmin(ROBOT_CAN_VEL_MAX, vel[i]));
+        m.flags = (uint8_t)((dr->enabled[i] ? ROBOT_CAN_ST_ENABLED : 0) |
+                            (dr->fault[i] ? ROBOT_CAN_ST_FAULT | ROBOT_CAN_ST_HOLDING : 0) |
+                            (!dr->enabled[i] ? ROBOT_CAN_ST_HOLDING : 0) |
+                            (i + 1 == (int)ROBOT_CAN_GRIPPER_NODE && grasped ? ROBOT_CAN_ST_GRASPED : 0));
+        if (robot_can_encode(&m, &out[n]) == ROBOT_CAN_OK)
             n++;
     }
     return n;
@@ -102,17 +102,17 @@ int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
 int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out)
 {
     int n = 0;
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         if (!dr->emcy_due[i])
             continue;
         dr->emcy_due[i] = 0;
-        hdp_can_msg m;
+        robot_can_msg m;
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_EMCY;
+        m.kind = ROBOT_CAN_EMCY;
         m.node = (uint8_t)(i + 1);
         m.seq = ++dr->seq_emcy[i];
-        m.emcy = HDP_CAN_EMCY_HEARTBEAT;
-        if (hdp_can_encode(&m, &out[n]) == HDP_CAN_OK)
+        m.emcy = ROBOT_CAN_EMCY_HEARTBEAT;
+        if (robot_can_encode(&m, &out[n]) == ROBOT_CAN_OK)
             n++;
     }
     return n;
@@ -120,7 +120,7 @@ int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out)
 
 int sim_drives_any_fault(const sim_drives *dr)
 {
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++)
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++)
         if (dr->fault[i])
             return 1;
     return 0;

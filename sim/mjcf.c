@@ -26,13 +26,13 @@ static void put(out *o, const char *fmt, ...)
         o->len += (size_t)n;
 }
 
-static const double armature[HDP_UR5E_DOF] = {0.3, 0.3, 0.2, 0.05, 0.05, 0.05}; /* kg m^2, reflected rotor */
+static const double armature[ROBOT_UR5E_DOF] = {0.3, 0.3, 0.2, 0.05, 0.05, 0.05}; /* kg m^2, reflected rotor */
 
 /* Link i: a capsule from its body origin (DH frame i-1 after the joint) to
  * (a_i, 0, d_i), with the link's mass spread along it as a rod. */
 static void link_geom(out *o, int i)
 {
-    double a = hdp_ur5e_a[i], d = hdp_ur5e_d[i], r = hdp_ur5e_link_radius[i], mass = hdp_ur5e_mass[i];
+    double a = robot_ur5e_a[i], d = robot_ur5e_d[i], r = robot_ur5e_link_radius[i], mass = robot_ur5e_mass[i];
     double len = fabs(a) + fabs(d);
     double perp = mass * len * len / 12 + mass * r * r / 4, axial = mass * r * r / 2;
     int along_x = fabs(a) > fabs(d);
@@ -44,7 +44,7 @@ static void link_geom(out *o, int i)
 
 static void gripper(out *o)
 {
-    put(o, "<body name=\"gripper\" pos=\"0 0 %.4f\">\n", hdp_ur5e_d[5]);
+    put(o, "<body name=\"gripper\" pos=\"0 0 %.4f\">\n", robot_ur5e_d[5]);
     put(o, "<inertial pos=\"0 0 0.04\" mass=\"0.9\" diaginertia=\"0.002 0.002 0.001\"/>\n");
     put(o, "<geom name=\"palm\" class=\"arm\" type=\"box\" pos=\"0 0 %.4f\" size=\"%.4f %.4f %.4f\"/>\n",
         HDP_GRIPPER_PALM_HZ, HDP_GRIPPER_PALM_HX, HDP_GRIPPER_PALM_HY, HDP_GRIPPER_PALM_HZ);
@@ -65,25 +65,25 @@ static void gripper(out *o)
 
 static void arm(out *o)
 {
-    for (int i = 0; i < HDP_UR5E_DOF; i++) {
-        double pa = i ? hdp_ur5e_a[i - 1] : 0, pd = i ? hdp_ur5e_d[i - 1] : 0;
-        double al = i ? hdp_ur5e_alpha[i - 1] : 0;
+    for (int i = 0; i < ROBOT_UR5E_DOF; i++) {
+        double pa = i ? robot_ur5e_a[i - 1] : 0, pd = i ? robot_ur5e_d[i - 1] : 0;
+        double al = i ? robot_ur5e_alpha[i - 1] : 0;
         put(o, "<body name=\"link%d\" pos=\"%.4f 0 %.4f\" quat=\"%.9f %.9f 0 0\">\n", i + 1, pa, pd,
             cos(al / 2), sin(al / 2));
         put(o, "<joint name=\"j%d\" type=\"hinge\" axis=\"0 0 1\" limited=\"true\" range=\"%.6f %.6f\" "
-               "armature=\"%g\" damping=\"1\" ref=\"0\"/>\n", i + 1, -hdp_ur5e_q_max[i],
-            hdp_ur5e_q_max[i], armature[i]);
+               "armature=\"%g\" damping=\"1\" ref=\"0\"/>\n", i + 1, -robot_ur5e_q_max[i],
+            robot_ur5e_q_max[i], armature[i]);
         link_geom(o, i);
     }
     gripper(o);
-    for (int i = 0; i < HDP_UR5E_DOF; i++)
+    for (int i = 0; i < ROBOT_UR5E_DOF; i++)
         put(o, "</body>\n");
 }
 
 static void bin(out *o)
 {
-    double h = HDP_WC_BIN_HEIGHT / 2, wl = HDP_WC_BIN_WALL / 2, in = HDP_WC_BIN_HALF;
-    double cx = HDP_WC_BIN_CX, cy = HDP_WC_BIN_CY, off = in + wl;
+    double h = ROBOT_WC_BIN_HEIGHT / 2, wl = ROBOT_WC_BIN_WALL / 2, in = ROBOT_WC_BIN_HALF;
+    double cx = ROBOT_WC_BIN_CX, cy = ROBOT_WC_BIN_CY, off = in + wl;
     put(o, "<geom name=\"bin_floor\" class=\"static\" type=\"box\" pos=\"%.4f %.4f %.4f\" size=\"%.4f %.4f %.4f\" rgba=\".2 .3 .6 1\"/>\n",
         cx, cy, wl, in + 2 * wl, in + 2 * wl, wl);
     put(o, "<geom name=\"bin_wall0\" class=\"static\" type=\"box\" pos=\"%.4f %.4f %.4f\" size=\"%.4f %.4f %.4f\" rgba=\".2 .3 .6 1\"/>\n",
@@ -134,14 +134,14 @@ size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap)
     put(&o, "</asset>\n<worldbody>\n<light pos=\"0.5 0 2\" dir=\"0 0 -1\"/>\n");
     put(&o, "<geom name=\"floor\" class=\"static\" type=\"plane\" pos=\"0 0 -0.75\" size=\"6 6 0.1\" rgba=\".5 .5 .5 1\"/>\n");
     put(&o, "<geom name=\"table\" class=\"static\" type=\"box\" pos=\"%.4f %.4f %.4f\" size=\"%.4f %.4f %.4f\" rgba=\".75 .6 .45 1\"/>\n",
-        HDP_WC_TABLE_CX, HDP_WC_TABLE_CY, -HDP_WC_TABLE_HZ, HDP_WC_TABLE_HX, HDP_WC_TABLE_HY, HDP_WC_TABLE_HZ);
+        ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX, ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ);
     bin(&o);
     arm(&o);
     objects(&o, obj, n);
     put(&o, "</worldbody>\n<contact><exclude body1=\"world\" body2=\"link1\"/></contact>\n<actuator>\n");
-    for (int i = 0; i < HDP_UR5E_DOF; i++)
+    for (int i = 0; i < ROBOT_UR5E_DOF; i++)
         put(&o, "<motor name=\"m%d\" joint=\"j%d\" ctrllimited=\"true\" ctrlrange=\"%g %g\"/>\n", i + 1, i + 1,
-            -hdp_ur5e_torque_max[i], hdp_ur5e_torque_max[i]);
+            -robot_ur5e_torque_max[i], robot_ur5e_torque_max[i]);
     for (int s = 0; s < 2; s++)
         put(&o, "<position name=\"f%d\" joint=\"finger%d\" kp=\"1000\" ctrllimited=\"true\" ctrlrange=\"0 %.4f\" "
                 "forcelimited=\"true\" forcerange=\"-40 40\"/>\n", s, s, HDP_GRIPPER_OPEN_MAX / 2);

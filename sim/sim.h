@@ -29,7 +29,7 @@ typedef struct sim_object {
 typedef struct sim_world {
     mjModel *m;
     mjData *d;
-    int qadr[HDP_UR5E_DOF], dofadr[HDP_UR5E_DOF], act[HDP_UR5E_DOF];
+    int qadr[ROBOT_UR5E_DOF], dofadr[ROBOT_UR5E_DOF], act[ROBOT_UR5E_DOF];
     int finger_qadr[2], finger_act[2], finger_geom[2];
     int gripper_body;
     sim_object obj[SIM_MAX_OBJECTS];
@@ -37,7 +37,7 @@ typedef struct sim_world {
     int grasped;              /* the gripper's report: object held (by friction) alone by both fingers, -1 none */
     int target;               /* the object the controller plans to grasp, -1 when none */
     unsigned finger_touch;    /* objects touching a finger (bit i: object i) */
-    double servo_q[HDP_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
+    double servo_q[ROBOT_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
     double finger_sp;         /* gripper opening set-point, rate-limited toward the command (metres) */
 } sim_world;
 
@@ -46,14 +46,14 @@ int sim_read_inventory(const char *path, sim_object *obj, int cap, int *n, char 
 /* The MJCF of the whole world into buf; returns bytes written (0: too small). */
 size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap);
 /* Builds and loads the world with the arm at q0; err gets MuJoCo's message. */
-int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[HDP_UR5E_DOF],
+int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[ROBOT_UR5E_DOF],
                    char *err, size_t errlen);
 void sim_world_free(sim_world *w);
 
 /* One physics step driving the joints to (q, qd) and the fingers to width. */
-void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[HDP_UR5E_DOF],
+void sim_world_step(sim_world *w, const double q[ROBOT_UR5E_DOF], const double qd[ROBOT_UR5E_DOF],
                     double width_m);
-void sim_world_joints(const sim_world *w, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF]);
+void sim_world_joints(const sim_world *w, double q[ROBOT_UR5E_DOF], double qd[ROBOT_UR5E_DOF]);
 double sim_world_gripper_width(const sim_world *w);
 int sim_world_find(const sim_world *w, const char *name);
 /* Puts object i on the table at (x, y) with yaw, or parks it off the table. */
@@ -75,24 +75,24 @@ double sim_world_torque(const sim_world *w, int j);
 #define SIM_WATCHDOG_NS 100000000LL /* 100 ms */
 
 typedef struct sim_drives {
-    hdp_can_rx rx;
-    double pend_q[HDP_CAN_NODES], pend_v[HDP_CAN_NODES];
-    uint8_t pend_flags[HDP_CAN_NODES], pend_have[HDP_CAN_NODES];
-    double q[HDP_CAN_NODES], v[HDP_CAN_NODES]; /* active targets (radians, rad/s; gripper metres) */
-    uint8_t enabled[HDP_CAN_NODES], fault[HDP_CAN_NODES], emcy_due[HDP_CAN_NODES];
-    int64_t last_cmd_ns[HDP_CAN_NODES];
-    uint8_t seq_state[HDP_CAN_NODES], seq_emcy[HDP_CAN_NODES];
+    robot_can_rx rx;
+    double pend_q[ROBOT_CAN_NODES], pend_v[ROBOT_CAN_NODES];
+    uint8_t pend_flags[ROBOT_CAN_NODES], pend_have[ROBOT_CAN_NODES];
+    double q[ROBOT_CAN_NODES], v[ROBOT_CAN_NODES]; /* active targets (radians, rad/s; gripper metres) */
+    uint8_t enabled[ROBOT_CAN_NODES], fault[ROBOT_CAN_NODES], emcy_due[ROBOT_CAN_NODES];
+    int64_t last_cmd_ns[ROBOT_CAN_NODES];
+    uint8_t seq_state[ROBOT_CAN_NODES], seq_emcy[ROBOT_CAN_NODES];
     uint32_t watchdog_faults;
 } sim_drives;
 
-void sim_drives_init(sim_drives *dr, const double pos[HDP_CAN_NODES]);
+void sim_drives_init(sim_drives *dr, const double pos[ROBOT_CAN_NODES]);
 /* Feeds one received frame; returns 1 for a SYNC (reply with state frames). */
 int sim_drives_on_frame(sim_drives *dr, const struct can_frame *f, int64_t now_ns);
 /* Holds every node whose watchdog expired at its measured position pos. */
-void sim_drives_watchdog(sim_drives *dr, const double pos[HDP_CAN_NODES], int64_t now_ns);
+void sim_drives_watchdog(sim_drives *dr, const double pos[ROBOT_CAN_NODES], int64_t now_ns);
 /* State frames of all nodes (measured pos, vel) into out; returns the count. */
-int sim_drives_state_frames(sim_drives *dr, const double pos[HDP_CAN_NODES],
-                            const double vel[HDP_CAN_NODES], int grasped, struct can_frame *out);
+int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
+                            const double vel[ROBOT_CAN_NODES], int grasped, struct can_frame *out);
 /* EMCY frames due (one per new fault); returns the count. */
 int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out);
 int sim_drives_any_fault(const sim_drives *dr);
@@ -132,7 +132,7 @@ typedef struct sim_camera {
 } sim_camera;
 #define SIM_CAMERA_MAX_THREADS 8
 
-/* The work cell's main camera (HDP_WC_CAM_*), or one at eye looking at target (world frame, metres). */
+/* The work cell's main camera (ROBOT_WC_CAM_*), or one at eye looking at target (world frame, metres). */
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);
 int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, const double eye[3],
                        const double target[3]);

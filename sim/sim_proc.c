@@ -39,8 +39,8 @@ void sim_proc_config_default(sim_proc_config *c)
 {
     c->inventory = "build/sim/meshes/inventory.tsv";
     c->can_bus = "auto:vcan0";
-    c->lcm_url = HDP_ROBOT_LCM_URL;
-    c->cloud_url = HDP_ROBOT_CLOUD_URL;
+    c->lcm_url = ROBOT_LCM_URL;
+    c->cloud_url = ROBOT_CLOUD_URL;
     c->camera_hz = 1.0;
     c->side_camera = 1;
     c->width_px = 640;
@@ -48,11 +48,11 @@ void sim_proc_config_default(sim_proc_config *c)
     c->duration_s = 0;
 }
 
-static void measured(const sim_proc *p, double pos[HDP_CAN_NODES], double vel[HDP_CAN_NODES])
+static void measured(const sim_proc *p, double pos[ROBOT_CAN_NODES], double vel[ROBOT_CAN_NODES])
 {
     sim_world_joints(&p->w, pos, vel);
-    pos[HDP_CAN_NODES - 1] = sim_world_gripper_width(&p->w);
-    vel[HDP_CAN_NODES - 1] = 0;
+    pos[ROBOT_CAN_NODES - 1] = sim_world_gripper_width(&p->w);
+    vel[ROBOT_CAN_NODES - 1] = 0;
 }
 
 static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_cmd_t *msg, void *user)
@@ -100,9 +100,9 @@ static void publish_state(sim_proc *p)
     s.gripper_width = sim_world_gripper_width(&p->w);
     s.fault = (int8_t)sim_drives_any_fault(&p->dr);
     s.watchdog_faults = (int32_t)p->dr.watchdog_faults;
-    s.can_frames_rx = p->dr.rx.accepted + hdp_can_rx_rejected_total(&p->dr.rx);
+    s.can_frames_rx = p->dr.rx.accepted + robot_can_rx_rejected_total(&p->dr.rx);
     s.can_frames_ok = p->dr.rx.accepted;
-    s.can_frames_rejected = hdp_can_rx_rejected_total(&p->dr.rx);
+    s.can_frames_rejected = robot_can_rx_rejected_total(&p->dr.rx);
     s.cloud_frame = p->cloud_frame;
     s.applied_cmd_seq = p->applied_seq;
     s.n = p->w.nobj;
@@ -127,8 +127,8 @@ static size_t crop(const sim_camera *c, float *out)
     size_t n = 0;
     for (size_t i = 0; i < c->n; i++) {
         const float *q = c->xyz + 3 * i;
-        if (q[0] < HDP_WC_ROI_XMIN - 0.02 || q[0] > HDP_WC_ROI_XMAX + 0.02 || q[1] < HDP_WC_ROI_YMIN - 0.02 ||
-            q[1] > HDP_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > HDP_WC_ROI_ZMAX)
+        if (q[0] < ROBOT_WC_ROI_XMIN - 0.02 || q[0] > ROBOT_WC_ROI_XMAX + 0.02 || q[1] < ROBOT_WC_ROI_YMIN - 0.02 ||
+            q[1] > ROBOT_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > ROBOT_WC_ROI_ZMAX)
             continue;
         memcpy(out + 3 * n++, q, 3 * sizeof *q);
     }
@@ -196,21 +196,21 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
 {
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
-    const double home[HDP_UR5E_DOF] = HDP_WC_HOME_Q;
+    const double home[ROBOT_UR5E_DOF] = ROBOT_WC_HOME_Q;
     if (sim_read_inventory(cfg->inventory, p->inv, SIM_MAX_OBJECTS, &p->ninv, err, errlen) != 0 ||
         sim_world_load(&p->w, p->inv, p->ninv, home, err, errlen) != 0)
         return -1;
-    double pos[HDP_CAN_NODES] = {0}, vel[HDP_CAN_NODES];
+    double pos[ROBOT_CAN_NODES] = {0}, vel[ROBOT_CAN_NODES];
     measured(p, pos, vel);
-    pos[HDP_CAN_NODES - 1] = GRIPPER_OPEN_START;
+    pos[ROBOT_CAN_NODES - 1] = GRIPPER_OPEN_START;
     sim_drives_init(&p->dr, pos);
     /* Power-on: every drive holds until the master resets it (CiA 402's fault
      * state), so that a controller still streaming the trajectory it sent the
      * previous sim cannot make the arm jump to it (seen at up to 3.6 rad/s). */
     memset(p->dr.fault, 1, sizeof p->dr.fault);
-    hdp_can_status cs = hdp_can_open(&p->bus, cfg->can_bus, HDP_CAN_SIDE_DRIVES);
-    if (cs != HDP_CAN_OK) {
-        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, hdp_can_status_str(cs));
+    robot_can_status cs = robot_can_open(&p->bus, cfg->can_bus, ROBOT_CAN_SIDE_DRIVES);
+    if (cs != ROBOT_CAN_OK) {
+        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, robot_can_status_str(cs));
         return -1;
     }
     p->lcm = lcm_create(cfg->lcm_url);
@@ -219,8 +219,8 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "cannot open LCM %s", cfg->lcm_url ? cfg->lcm_url : "(default)");
         return -1;
     }
-    const double eye2[3] = {HDP_WC_CAM2_X, HDP_WC_CAM2_Y, HDP_WC_CAM2_Z};
-    const double look2[3] = {HDP_WC_CAM2_LOOK_X, HDP_WC_CAM2_LOOK_Y, HDP_WC_CAM2_LOOK_Z};
+    const double eye2[3] = {ROBOT_WC_CAM2_X, ROBOT_WC_CAM2_Y, ROBOT_WC_CAM2_Z};
+    const double look2[3] = {ROBOT_WC_CAM2_LOOK_X, ROBOT_WC_CAM2_LOOK_Y, ROBOT_WC_CAM2_LOOK_Z};
     if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || sim_camera_bind(&p->cam, p->w.m) != 0 ||
         sim_camera_init_at(&p->side, cfg->width_px, cfg->height_px, eye2, look2) != 0 ||
         sim_camera_bind(&p->side, p->w.m) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
@@ -257,20 +257,20 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
 static void send_all(sim_proc *p, const struct can_frame *f, int n)
 {
     for (int i = 0; i < n; i++)
-        hdp_can_send(&p->bus, &f[i]); /* no listener yet is not an error for a drive */
+        robot_can_send(&p->bus, &f[i]); /* no listener yet is not an error for a drive */
 }
 
 static void heartbeat(sim_proc *p)
 {
-    struct can_frame f[HDP_CAN_NODES];
+    struct can_frame f[ROBOT_CAN_NODES];
     int n = 0;
-    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
-        hdp_can_msg m;
+    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++) {
+        robot_can_msg m;
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_HEARTBEAT;
+        m.kind = ROBOT_CAN_HEARTBEAT;
         m.node = node;
-        m.nmt = p->dr.enabled[node - 1] ? HDP_CAN_NMT_OPERATIONAL : HDP_CAN_NMT_PREOP;
-        if (hdp_can_encode(&m, &f[n]) == HDP_CAN_OK)
+        m.nmt = p->dr.enabled[node - 1] ? ROBOT_CAN_NMT_OPERATIONAL : ROBOT_CAN_NMT_PREOP;
+        if (robot_can_encode(&m, &f[n]) == ROBOT_CAN_OK)
             n++;
     }
     send_all(p, f, n);
@@ -279,11 +279,11 @@ static void heartbeat(sim_proc *p)
 /* One 2 ms cycle: CAN in, watchdog, physics, CAN out. */
 static void cycle(sim_proc *p)
 {
-    struct can_frame f, out[HDP_CAN_NODES];
-    double pos[HDP_CAN_NODES], vel[HDP_CAN_NODES];
+    struct can_frame f, out[ROBOT_CAN_NODES];
+    double pos[ROBOT_CAN_NODES], vel[ROBOT_CAN_NODES];
     pthread_mutex_lock(&p->mu);
     p->now_ns += CYCLE_NS;
-    while (hdp_can_recv(&p->bus, &f, 0) == HDP_CAN_OK) {
+    while (robot_can_recv(&p->bus, &f, 0) == ROBOT_CAN_OK) {
         if (sim_drives_on_frame(&p->dr, &f, p->now_ns)) {
             measured(p, pos, vel);
             send_all(p, out, sim_drives_state_frames(&p->dr, pos, vel, p->w.grasped >= 0, out));
@@ -293,7 +293,7 @@ static void cycle(sim_proc *p)
     sim_drives_watchdog(&p->dr, pos, p->now_ns);
     send_all(p, out, sim_drives_emcy_frames(&p->dr, out));
     for (int k = 0; k < (int)(CYCLE_NS / (SIM_TIMESTEP_S * 1e9) + 0.5); k++)
-        sim_world_step(&p->w, p->dr.q, p->dr.v, p->dr.q[HDP_CAN_NODES - 1]);
+        sim_world_step(&p->w, p->dr.q, p->dr.v, p->dr.q[ROBOT_CAN_NODES - 1]);
     pthread_mutex_unlock(&p->mu);
 }
 
@@ -336,6 +336,6 @@ void sim_proc_close(sim_proc *p)
         lcm_destroy(p->lcm);
     if (p->lcm_cam)
         lcm_destroy(p->lcm_cam);
-    hdp_can_close(&p->bus);
+    robot_can_close(&p->bus);
     sim_world_free(&p->w);
 }

@@ -10,8 +10,8 @@
 
 typedef struct sim_proc_config {
     const char *inventory;  /* mesh_export's inventory.tsv */
-    const char *can_bus;    /* hdp_can_open name, e.g. "auto:vcan0" */
-    const char *lcm_url;    /* HDP_ROBOT_LCM_URL by default */
+    const char *can_bus;    /* robot_can_open name, e.g. "auto:vcan0" */
+    const char *lcm_url;    /* ROBOT_LCM_URL by default */
     const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
     double camera_hz;       /* scene clouds per second; 0: no camera thread */
     int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
@@ -27,7 +27,7 @@ typedef struct sim_proc {
     int ninv;
     sim_world w;
     sim_drives dr;
-    hdp_can_bus bus;
+    robot_can_bus bus;
     lcm_t *lcm, *lcm_cam;
     pthread_mutex_t mu;
     pthread_t cam_thread;

@@ -9,8 +9,8 @@
 #include "robot/workcell.h"
 
 /* PD drive gains per joint: N m/rad and N m s/rad. */
-static const double kp[HDP_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};
-static const double kd[HDP_UR5E_DOF] = {150, 150, 100, 20, 20, 10};
+static const double kp[ROBOT_UR5E_DOF] = {3000, 3000, 2000, 500, 500, 300};
+static const double kd[ROBOT_UR5E_DOF] = {150, 150, 100, 20, 20, 10};
 #define OBJECT_MASS_KG 0.15
 /* The velocity loop's set-point limit, a fraction of the rated speed: the
  * joints overshoot it under the other joints' reaction torques (test_sim
@@ -59,7 +59,7 @@ static int bind_ids(sim_world *w)
 {
     const mjModel *m = w->m;
     char name[48];
-    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
         snprintf(name, sizeof name, "j%d", j + 1);
         int jid = id_of(m, mjOBJ_JOINT, name);
         snprintf(name, sizeof name, "m%d", j + 1);
@@ -94,7 +94,7 @@ static int bind_ids(sim_world *w)
     return w->gripper_body < 0 ? -1 : 0;
 }
 
-int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[HDP_UR5E_DOF],
+int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[ROBOT_UR5E_DOF],
                    char *err, size_t errlen)
 {
     memset(w, 0, sizeof *w);
@@ -126,7 +126,7 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[H
     free(vfs);
     free(xml);
     if (w->m && (w->d = mj_makeData(w->m)) && bind_ids(w) == 0) {
-        for (int j = 0; j < HDP_UR5E_DOF; j++)
+        for (int j = 0; j < ROBOT_UR5E_DOF; j++)
             w->d->qpos[w->qadr[j]] = w->servo_q[j] = q0[j];
         for (int i = 0; i < n; i++)
             sim_world_park(w, i);
@@ -149,9 +149,9 @@ void sim_world_free(sim_world *w)
     w->m = NULL;
 }
 
-void sim_world_joints(const sim_world *w, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF])
+void sim_world_joints(const sim_world *w, double q[ROBOT_UR5E_DOF], double qd[ROBOT_UR5E_DOF])
 {
-    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
         q[j] = w->d->qpos[w->qadr[j]];
         qd[j] = w->d->qvel[w->dofadr[j]];
     }
@@ -274,7 +274,7 @@ static void grasp_update(sim_world *w, double width_cmd)
 static double drive_torque(sim_world *w, int j, double q_cmd, double qd_cmd)
 {
     const mjData *d = w->d;
-    double vmax = hdp_ur5e_v_max[j], step = vmax * SIM_TIMESTEP_S;
+    double vmax = robot_ur5e_v_max[j], step = vmax * SIM_TIMESTEP_S;
     double dq = fmax(-step, fmin(step, q_cmd - w->servo_q[j]));
     int limited = fabs(q_cmd - w->servo_q[j]) > step;
     w->servo_q[j] += dq;
@@ -282,14 +282,14 @@ static double drive_torque(sim_world *w, int j, double q_cmd, double qd_cmd)
     double v_ref = v_ff + kp[j] / kd[j] * (w->servo_q[j] - d->qpos[w->qadr[j]]);
     v_ref = fmax(-DRIVE_V_REF_MAX * vmax, fmin(DRIVE_V_REF_MAX * vmax, v_ref));
     double tau = kd[j] * (v_ref - d->qvel[w->dofadr[j]]) + d->qfrc_bias[w->dofadr[j]];
-    return fmax(-hdp_ur5e_torque_max[j], fmin(hdp_ur5e_torque_max[j], tau));
+    return fmax(-robot_ur5e_torque_max[j], fmin(robot_ur5e_torque_max[j], tau));
 }
 
-void sim_world_step(sim_world *w, const double q[HDP_UR5E_DOF], const double qd[HDP_UR5E_DOF],
+void sim_world_step(sim_world *w, const double q[ROBOT_UR5E_DOF], const double qd[ROBOT_UR5E_DOF],
                     double width_m)
 {
     mjData *d = w->d;
-    for (int j = 0; j < HDP_UR5E_DOF; j++)
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++)
         d->ctrl[w->act[j]] = drive_torque(w, j, q[j], qd[j]);
     /* the fingers' set-point moves at the gripper's closing speed: fingers driven at the
      * servo's full force hit an object at metres per second and fling it away */

@@ -42,7 +42,7 @@
 #define TAUGHT_X 0.55
 #define TAUGHT_Y 0.0
 
-static const double home[6] = HDP_WC_HOME_Q;
+static const double home[6] = ROBOT_WC_HOME_Q;
 static sim_object inv[SIM_MAX_OBJECTS];
 static sim_world W;
 static sim_camera cam, ref;
@@ -191,7 +191,7 @@ static void compare(const sim_camera *a, const sim_camera *b, double *px_differ,
 
 /* Placed objects found once (one segment within 3 cm, nearest to it), and
  * segments near no object. */
-static void score_segments(const scene *s, const hdp_scene_object *o, int k, int *found, int *extra,
+static void score_segments(const scene *s, const robot_scene_object *o, int k, int *found, int *extra,
                            int *pair_found)
 {
     int owner[32];
@@ -249,8 +249,8 @@ static size_t crop(const sim_camera *c)
     size_t n = 0;
     for (size_t i = 0; i < c->n; i++) {
         const float *q = c->xyz + 3 * i;
-        if (q[0] < HDP_WC_ROI_XMIN - 0.02 || q[0] > HDP_WC_ROI_XMAX + 0.02 || q[1] < HDP_WC_ROI_YMIN - 0.02 ||
-            q[1] > HDP_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > HDP_WC_ROI_ZMAX)
+        if (q[0] < ROBOT_WC_ROI_XMIN - 0.02 || q[0] > ROBOT_WC_ROI_XMAX + 0.02 || q[1] < ROBOT_WC_ROI_YMIN - 0.02 ||
+            q[1] > ROBOT_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > ROBOT_WC_ROI_ZMAX)
             continue;
         memcpy(crop_xyz + 3 * n++, q, 3 * sizeof *q);
     }
@@ -414,8 +414,8 @@ int main(int argc, char **argv)
         return 1;
     }
     ref.cast = SIM_CAST_REFERENCE;
-    L.lcm = lcm_create(HDP_ROBOT_LCM_URL);
-    L.cloud = lcm_create(HDP_ROBOT_CLOUD_URL);
+    L.lcm = lcm_create(ROBOT_LCM_URL);
+    L.cloud = lcm_create(ROBOT_CLOUD_URL);
     if (!L.lcm || !L.cloud) {
         fprintf(stderr, "perception_bench: cannot open LCM\n");
         return 1;
@@ -459,15 +459,15 @@ int main(int argc, char **argv)
         time_render(&cam, 2, frame, &rs.wall2[s], &rs.cpu2[s]);
         compare(&cam, &ref, &rs.pixels_differing, &rs.returns_differing);
 
-        hdp_scene_params sp;
-        hdp_scene_params_default(&sp);
-        hdp_scene_object o[32];
+        robot_scene_params sp;
+        robot_scene_params_default(&sp);
+        robot_scene_object o[32];
         int k = 0;
         size_t n = crop(&cam);
         double c0 = clock_s(CLOCK_THREAD_CPUTIME_ID);
-        hdp_rb_status st = hdp_scene_segment(&sp, crop_xyz, n, seg, o, 32, &k, NULL);
+        robot_status st = robot_scene_segment(&sp, crop_xyz, n, seg, o, 32, &k, NULL);
         seg_ms[s] = 1e3 * (clock_s(CLOCK_THREAD_CPUTIME_ID) - c0);
-        if (st == HDP_RB_OK)
+        if (st == ROBOT_OK)
             score_segments(&sc, o, k, &found, &extra, &pair_found);
         placed_n += sc.n;
 

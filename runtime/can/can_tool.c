@@ -19,9 +19,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const kind_name[HDP_CAN_KINDS] = {"sync", "command", "state", "heartbeat", "emcy"};
+static const char *const kind_name[ROBOT_CAN_KINDS] = {"sync", "command", "state", "heartbeat", "emcy"};
 
-static void print_msg(const hdp_can_msg *m)
+static void print_msg(const robot_can_msg *m)
 {
     printf("%s %u %u %.6f %.3f %u %u %u", kind_name[m->kind], m->node, m->seq, m->position,
            m->velocity, m->flags, m->nmt, m->emcy);
@@ -34,13 +34,13 @@ static void print_frame(const struct can_frame *f)
         printf("%02X", f->data[i]);
 }
 
-static int emit(const hdp_can_msg *m)
+static int emit(const robot_can_msg *m)
 {
     struct can_frame f;
-    hdp_can_status s = hdp_can_encode(m, &f);
-    if (s != HDP_CAN_OK) {
+    robot_can_status s = robot_can_encode(m, &f);
+    if (s != ROBOT_CAN_OK) {
         fprintf(stderr, "hdp-can: encode %s node %u: %s\n", kind_name[m->kind], m->node,
-                hdp_can_status_str(s));
+                robot_can_status_str(s));
         return 1;
     }
     print_frame(&f);
@@ -57,41 +57,41 @@ static int frames(void)
     static const double grip_pos[] = {0.0, 0.08, 0.2, 0.034567, 0.000001, 0.15};
     static const double vel[] = {0.0, -0.5, 3.2, 32.0, -32.0, 0.001};
     int bad = 0;
-    hdp_can_msg m;
+    robot_can_msg m;
     for (int seq = 0; seq < 256; seq += 85) {
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_SYNC;
+        m.kind = ROBOT_CAN_SYNC;
         m.seq = (uint8_t)seq;
         bad |= emit(&m);
     }
-    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++)
+    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++)
         for (int k = 0; k < 6; k++) {
             memset(&m, 0, sizeof m);
             m.node = node;
             m.seq = (uint8_t)(node * 37 + k * 51);
-            m.position = node == HDP_CAN_GRIPPER_NODE ? grip_pos[k] : joint_pos[k];
+            m.position = node == ROBOT_CAN_GRIPPER_NODE ? grip_pos[k] : joint_pos[k];
             m.velocity = vel[k];
-            m.kind = HDP_CAN_COMMAND;
+            m.kind = ROBOT_CAN_COMMAND;
             m.flags = (uint8_t)(k & 3);
             bad |= emit(&m);
-            m.kind = HDP_CAN_STATE;
+            m.kind = ROBOT_CAN_STATE;
             m.flags = (uint8_t)(k * 3 & 15);
             bad |= emit(&m);
         }
-    const uint8_t hb_nodes[] = {1, 2, 3, 4, 5, 6, 7, HDP_CAN_MASTER_NODE};
+    const uint8_t hb_nodes[] = {1, 2, 3, 4, 5, 6, 7, ROBOT_CAN_MASTER_NODE};
     for (size_t i = 0; i < sizeof hb_nodes; i++) {
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_HEARTBEAT;
+        m.kind = ROBOT_CAN_HEARTBEAT;
         m.node = hb_nodes[i];
-        m.nmt = i % 2 ? HDP_CAN_NMT_PREOP : HDP_CAN_NMT_OPERATIONAL;
+        m.nmt = i % 2 ? ROBOT_CAN_NMT_PREOP : ROBOT_CAN_NMT_OPERATIONAL;
         bad |= emit(&m);
     }
-    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
+    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++) {
         memset(&m, 0, sizeof m);
-        m.kind = HDP_CAN_EMCY;
+        m.kind = ROBOT_CAN_EMCY;
         m.node = node;
         m.seq = (uint8_t)(255 - node);
-        m.emcy = node % 2 ? HDP_CAN_EMCY_HEARTBEAT : HDP_CAN_EMCY_NONE;
+        m.emcy = node % 2 ? ROBOT_CAN_EMCY_HEARTBEAT : ROBOT_CAN_EMCY_NONE;
         bad |= emit(&m);
     }
     return bad;
@@ -176,16 +176,16 @@ static int decode(void)
             fprintf(stderr, "hdp-can: not a CAN frame: %s", line);
             return 2;
         }
-        hdp_can_msg m;
-        hdp_can_status s = hdp_can_decode(&f, &m);
+        robot_can_msg m;
+        robot_can_status s = robot_can_decode(&f, &m);
         frames_n++;
-        if (s == HDP_CAN_OK) {
+        if (s == ROBOT_CAN_OK) {
             ok++;
             printf("ok ");
             print_msg(&m);
             putchar('\n');
         } else {
-            printf("refused %s\n", hdp_can_status_str(s));
+            printf("refused %s\n", robot_can_status_str(s));
         }
     }
     printf("frames %lu ok %lu refused %lu\n", frames_n, ok, frames_n - ok);
@@ -199,7 +199,7 @@ static int seal(const char *text)
         fprintf(stderr, "hdp-can: %s: not ID#HEX with an 11-bit id and at most 7 bytes\n", text);
         return 2;
     }
-    f.data[f.len] = hdp_can_crc8(f.can_id, f.data, f.len);
+    f.data[f.len] = robot_can_crc8(f.can_id, f.data, f.len);
     f.len++;
     print_frame(&f);
     putchar('\n');

@@ -15,25 +15,25 @@
 
 static const char *const side_name[2] = {"controller", "drives"};
 
-static hdp_can_status open_socketcan(hdp_can_bus *bus, const char *ifname)
+static robot_can_status open_socketcan(robot_can_bus *bus, const char *ifname)
 {
     unsigned idx = if_nametoindex(ifname);
     if (idx == 0)
-        return HDP_CAN_ERR_NO_SOCKETCAN;
+        return ROBOT_CAN_ERR_NO_SOCKETCAN;
     int fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0)
-        return HDP_CAN_ERR_NO_SOCKETCAN;
+        return ROBOT_CAN_ERR_NO_SOCKETCAN;
     struct sockaddr_can addr;
     memset(&addr, 0, sizeof addr);
     addr.can_family = AF_CAN;
     addr.can_ifindex = (int)idx;
     if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
         close(fd);
-        return HDP_CAN_ERR_NO_SOCKETCAN;
+        return ROBOT_CAN_ERR_NO_SOCKETCAN;
     }
     bus->fd = fd;
-    bus->link = HDP_CAN_LINK_SOCKETCAN;
-    return HDP_CAN_OK;
+    bus->link = ROBOT_CAN_LINK_SOCKETCAN;
+    return ROBOT_CAN_OK;
 }
 
 /* Abstract-namespace address "\0hdp-can.NAME.SIDE"; returns its length or 0. */
@@ -47,33 +47,33 @@ static socklen_t local_addr(struct sockaddr_un *a, const char *name, int side)
     return (socklen_t)(offsetof(struct sockaddr_un, sun_path) + 1 + (size_t)n);
 }
 
-static hdp_can_status open_local(hdp_can_bus *bus, const char *name, hdp_can_side side)
+static robot_can_status open_local(robot_can_bus *bus, const char *name, robot_can_side side)
 {
     struct sockaddr_un self, peer;
     socklen_t self_len = local_addr(&self, name, side);
     socklen_t peer_len = local_addr(&peer, name, 1 - side);
     if (!self_len || !peer_len)
-        return HDP_CAN_ERR_RANGE;
+        return ROBOT_CAN_ERR_RANGE;
     int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd < 0)
-        return HDP_CAN_ERR_IO;
+        return ROBOT_CAN_ERR_IO;
     if (bind(fd, (struct sockaddr *)&self, self_len) < 0) {
         close(fd);
-        return HDP_CAN_ERR_IO;
+        return ROBOT_CAN_ERR_IO;
     }
     bus->fd = fd;
-    bus->link = HDP_CAN_LINK_LOCAL;
+    bus->link = ROBOT_CAN_LINK_LOCAL;
     memcpy(bus->peer, &peer, peer_len);
     bus->peer_len = peer_len;
-    return HDP_CAN_OK;
+    return ROBOT_CAN_OK;
 }
 
-hdp_can_status hdp_can_open(hdp_can_bus *bus, const char *name, hdp_can_side side)
+robot_can_status robot_can_open(robot_can_bus *bus, const char *name, robot_can_side side)
 {
     if (!bus || !name)
-        return HDP_CAN_ERR_NULL;
-    if (side != HDP_CAN_SIDE_CONTROLLER && side != HDP_CAN_SIDE_DRIVES)
-        return HDP_CAN_ERR_RANGE;
+        return ROBOT_CAN_ERR_NULL;
+    if (side != ROBOT_CAN_SIDE_CONTROLLER && side != ROBOT_CAN_SIDE_DRIVES)
+        return ROBOT_CAN_ERR_RANGE;
     memset(bus, 0, sizeof *bus);
     bus->fd = -1;
     if (strncmp(name, "socketcan:", 10) == 0)
@@ -81,14 +81,14 @@ hdp_can_status hdp_can_open(hdp_can_bus *bus, const char *name, hdp_can_side sid
     if (strncmp(name, "local:", 6) == 0)
         return open_local(bus, name + 6, side);
     if (strncmp(name, "auto:", 5) == 0) {
-        if (open_socketcan(bus, name + 5) == HDP_CAN_OK)
-            return HDP_CAN_OK;
+        if (open_socketcan(bus, name + 5) == ROBOT_CAN_OK)
+            return ROBOT_CAN_OK;
         return open_local(bus, name + 5, side);
     }
-    return HDP_CAN_ERR_RANGE;
+    return ROBOT_CAN_ERR_RANGE;
 }
 
-void hdp_can_close(hdp_can_bus *bus)
+void robot_can_close(robot_can_bus *bus)
 {
     if (bus && bus->fd >= 0) {
         close(bus->fd);
@@ -96,43 +96,43 @@ void hdp_can_close(hdp_can_bus *bus)
     }
 }
 
-hdp_can_status hdp_can_send(hdp_can_bus *bus, const struct can_frame *frame)
+robot_can_status robot_can_send(robot_can_bus *bus, const struct can_frame *frame)
 {
     if (!bus || !frame)
-        return HDP_CAN_ERR_NULL;
+        return ROBOT_CAN_ERR_NULL;
     ssize_t n;
-    if (bus->link == HDP_CAN_LINK_LOCAL)
+    if (bus->link == ROBOT_CAN_LINK_LOCAL)
         n = sendto(bus->fd, frame, sizeof *frame, MSG_DONTWAIT,
                    (const struct sockaddr *)bus->peer, bus->peer_len);
     else
         n = send(bus->fd, frame, sizeof *frame, MSG_DONTWAIT);
     if (n == (ssize_t)sizeof *frame) {
         bus->sent++;
-        return HDP_CAN_OK;
+        return ROBOT_CAN_OK;
     }
     if (n < 0 && (errno == ECONNREFUSED || errno == ENOENT))
-        return HDP_CAN_ERR_NO_PEER;
-    return HDP_CAN_ERR_IO;
+        return ROBOT_CAN_ERR_NO_PEER;
+    return ROBOT_CAN_ERR_IO;
 }
 
-hdp_can_status hdp_can_recv(hdp_can_bus *bus, struct can_frame *frame, int64_t timeout_ns)
+robot_can_status robot_can_recv(robot_can_bus *bus, struct can_frame *frame, int64_t timeout_ns)
 {
     if (!bus || !frame)
-        return HDP_CAN_ERR_NULL;
+        return ROBOT_CAN_ERR_NULL;
     if (timeout_ns < 0)
         timeout_ns = 0;
     struct pollfd p = {.fd = bus->fd, .events = POLLIN};
     struct timespec ts = {.tv_sec = timeout_ns / 1000000000, .tv_nsec = timeout_ns % 1000000000};
     int r = ppoll(&p, 1, &ts, NULL);
     if (r == 0)
-        return HDP_CAN_ERR_TIMEOUT;
+        return ROBOT_CAN_ERR_TIMEOUT;
     if (r < 0)
-        return errno == EINTR ? HDP_CAN_ERR_TIMEOUT : HDP_CAN_ERR_IO;
+        return errno == EINTR ? ROBOT_CAN_ERR_TIMEOUT : ROBOT_CAN_ERR_IO;
     ssize_t n = recv(bus->fd, frame, sizeof *frame, MSG_DONTWAIT);
     if (n < 0)
-        return errno == EAGAIN ? HDP_CAN_ERR_TIMEOUT : HDP_CAN_ERR_IO;
+        return errno == EAGAIN ? ROBOT_CAN_ERR_TIMEOUT : ROBOT_CAN_ERR_IO;
     if (n != (ssize_t)sizeof *frame)
-        return HDP_CAN_ERR_LENGTH;
+        return ROBOT_CAN_ERR_LENGTH;
     bus->received++;
-    return HDP_CAN_OK;
+    return ROBOT_CAN_OK;
 }

@@ -55,16 +55,16 @@ struct hdp_cl_world {
 
 extern "C" {
 
-hdp_rb_status hdp_cl_create(hdp_cl_world **out)
+robot_status hdp_cl_create(hdp_cl_world **out)
 {
     if (!out)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     hdp_cl_world *w = new (std::nothrow) hdp_cl_world();
     if (!w)
-        return HDP_RB_ERR_FULL;
+        return ROBOT_ERR_FULL;
     w->obstacles.reserve(HDP_CL_MAX_OBSTACLES);
     *out = w;
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }
 
 void hdp_cl_destroy(hdp_cl_world *w) { delete w; }
@@ -75,34 +75,34 @@ void hdp_cl_set_margin(hdp_cl_world *w, double margin_m)
         w->margin = margin_m;
 }
 
-static hdp_rb_status add(hdp_cl_world *w, int id, const hdp_pose *pose,
+static robot_status add(hdp_cl_world *w, int id, const hdp_pose *pose,
                          std::shared_ptr<fcl::CollisionGeometryd> g)
 {
     if (w->obstacles.size() >= HDP_CL_MAX_OBSTACLES)
-        return HDP_RB_ERR_FULL;
+        return ROBOT_ERR_FULL;
     auto obj = std::make_unique<fcl::CollisionObjectd>(g, to_fcl(*pose));
     obj->computeAABB();
     w->obstacles.push_back(Obstacle{id, std::move(obj)});
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }
 
-hdp_rb_status hdp_cl_add_box(hdp_cl_world *w, int id, const hdp_pose *pose, const double half[3])
+robot_status hdp_cl_add_box(hdp_cl_world *w, int id, const hdp_pose *pose, const double half[3])
 {
     if (!w || !pose || !half)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     for (int i = 0; i < 3; i++)
         if (!(half[i] > 0) || !std::isfinite(half[i]))
-            return HDP_RB_ERR_RANGE;
+            return ROBOT_ERR_RANGE;
     return add(w, id, pose, std::make_shared<fcl::Boxd>(2 * half[0], 2 * half[1], 2 * half[2]));
 }
 
-hdp_rb_status hdp_cl_add_cylinder(hdp_cl_world *w, int id, const hdp_pose *pose, double radius,
+robot_status hdp_cl_add_cylinder(hdp_cl_world *w, int id, const hdp_pose *pose, double radius,
                                   double half_height)
 {
     if (!w || !pose)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     if (!(radius > 0 && half_height > 0) || !std::isfinite(radius) || !std::isfinite(half_height))
-        return HDP_RB_ERR_RANGE;
+        return ROBOT_ERR_RANGE;
     return add(w, id, pose, std::make_shared<fcl::Cylinderd>(radius, 2 * half_height));
 }
 
@@ -139,20 +139,20 @@ struct Part {
 
 // The arm's parts at q (links 2..6, palm, fingers, carried load); link 1 is the
 // base column standing on the table and is not checked.
-int arm_parts(const hdp_cl_world *w, const double q[HDP_UR5E_DOF], double width, Part parts[12])
+int arm_parts(const hdp_cl_world *w, const double q[ROBOT_UR5E_DOF], double width, Part parts[12])
 {
-    hdp_pose f[HDP_UR5E_DOF + 1];
-    hdp_ur5e_fk_frames(q, f);
+    hdp_pose f[ROBOT_UR5E_DOF + 1];
+    robot_ur5e_fk_frames(q, f);
     int n = 0;
     double m = w->margin;
-    for (int i = 1; i < HDP_UR5E_DOF; i++) {
+    for (int i = 1; i < ROBOT_UR5E_DOF; i++) {
         double len = std::sqrt((f[i + 1].p[0] - f[i].p[0]) * (f[i + 1].p[0] - f[i].p[0]) +
                                (f[i + 1].p[1] - f[i].p[1]) * (f[i + 1].p[1] - f[i].p[1]) +
                                (f[i + 1].p[2] - f[i].p[2]) * (f[i + 1].p[2] - f[i].p[2]));
-        parts[n].geom = std::make_shared<fcl::Capsuled>(hdp_ur5e_link_radius[i] + m, len);
+        parts[n].geom = std::make_shared<fcl::Capsuled>(robot_ur5e_link_radius[i] + m, len);
         parts[n++].pose = segment_pose(f[i].p, f[i + 1].p);
     }
-    fcl::Transform3d flange = to_fcl(f[HDP_UR5E_DOF]);
+    fcl::Transform3d flange = to_fcl(f[ROBOT_UR5E_DOF]);
     fcl::Transform3d local = fcl::Transform3d::Identity();
     local.translation() = fcl::Vector3d(0, 0, HDP_GRIPPER_PALM_HZ);
     parts[n].geom = std::make_shared<fcl::Boxd>(2 * (HDP_GRIPPER_PALM_HX + m), 2 * (HDP_GRIPPER_PALM_HY + m),
@@ -178,11 +178,11 @@ int arm_parts(const hdp_cl_world *w, const double q[HDP_UR5E_DOF], double width,
 
 extern "C" {
 
-hdp_rb_status hdp_cl_check_q(const hdp_cl_world *w, const double q[HDP_UR5E_DOF], double width_m,
+robot_status hdp_cl_check_q(const hdp_cl_world *w, const double q[ROBOT_UR5E_DOF], double width_m,
                              int ignore_id, int *hit_id)
 {
     if (!w || !q)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     Part parts[12];
     int n = arm_parts(w, q, width_m, parts);
     for (int i = 0; i < n; i++) {
@@ -198,33 +198,33 @@ hdp_rb_status hdp_cl_check_q(const hdp_cl_world *w, const double q[HDP_UR5E_DOF]
             if (fcl::collide(&a, o.obj.get(), req, res) > 0) {
                 if (hit_id)
                     *hit_id = o.id;
-                return HDP_RB_ERR_COLLISION;
+                return ROBOT_ERR_COLLISION;
             }
         }
     }
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }
 
-hdp_rb_status hdp_cl_check_traj(const hdp_cl_world *w, const hdp_traj *t, double width_m,
+robot_status hdp_cl_check_traj(const hdp_cl_world *w, const robot_traj *t, double width_m,
                                 int ignore_id, double step_rad, int *hit_id, double *hit_t_s)
 {
     if (!w || !t)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     if (!(step_rad > 0))
-        return HDP_RB_ERR_RANGE;
+        return ROBOT_ERR_RANGE;
     double t0 = 0;
     for (int s = 0; s < t->count; s++) {
-        const hdp_traj_segment &seg = t->seg[s];
+        const robot_traj_segment &seg = t->seg[s];
         double max_dq = 0;
-        for (int j = 0; j < HDP_UR5E_DOF; j++)
+        for (int j = 0; j < ROBOT_UR5E_DOF; j++)
             max_dq = std::fmax(max_dq, std::fabs(seg.dq[j]));
         int steps = (int)std::ceil(max_dq / step_rad);
         for (int k = 0; k <= steps; k++) {
-            double frac = steps ? (double)k / steps : 1.0, q[HDP_UR5E_DOF];
-            for (int j = 0; j < HDP_UR5E_DOF; j++)
+            double frac = steps ? (double)k / steps : 1.0, q[ROBOT_UR5E_DOF];
+            for (int j = 0; j < ROBOT_UR5E_DOF; j++)
                 q[j] = seg.q0[j] + frac * seg.dq[j];
-            hdp_rb_status st = hdp_cl_check_q(w, q, width_m, ignore_id, hit_id);
-            if (st != HDP_RB_OK) {
+            robot_status st = hdp_cl_check_q(w, q, width_m, ignore_id, hit_id);
+            if (st != ROBOT_OK) {
                 if (hit_t_s) // time of the sample along the segment's path
                     *hit_t_s = t0 + frac * seg.duration;
                 return st;
@@ -232,7 +232,7 @@ hdp_rb_status hdp_cl_check_traj(const hdp_cl_world *w, const hdp_traj *t, double
         }
         t0 += seg.duration;
     }
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }
 
 }

@@ -58,20 +58,20 @@ typedef struct ctl_offcpu_track {
  * lock (odd while being written). */
 typedef struct ctl_state {
     atomic_uint seq;
-    double q[HDP_UR5E_DOF];   /* radians */
-    double qd[HDP_UR5E_DOF];  /* rad/s */
+    double q[ROBOT_UR5E_DOF];   /* radians */
+    double qd[ROBOT_UR5E_DOF];  /* rad/s */
     double width;             /* gripper opening, metres */
-    uint8_t status[HDP_CAN_NODES];
+    uint8_t status[ROBOT_CAN_NODES];
     int valid;                /* a state frame of every node has arrived */
 } ctl_state;
 
 typedef struct ctl_loop {
-    hdp_can_bus *bus;
-    hdp_can_rx rx;
+    robot_can_bus *bus;
+    robot_can_rx rx;
     ctl_state state;
-    uint8_t seen[HDP_CAN_NODES];
+    uint8_t seen[ROBOT_CAN_NODES];
     /* motion: the planner fills traj[1 - active] and then sets pending */
-    hdp_traj traj[2];
+    robot_traj traj[2];
     atomic_int pending;       /* 0, or 1 + index of a trajectory to start */
     atomic_int busy;          /* 1 while a trajectory runs */
     atomic_int aborted;       /* set when a drive fault stopped a trajectory */
@@ -81,8 +81,8 @@ typedef struct ctl_loop {
     double traj_t;            /* seconds into the running trajectory */
     int64_t last_ns;          /* time of the previous cycle */
     int holding_init;         /* q_cmd holds the measured position */
-    double q_cmd[HDP_UR5E_DOF], qd_cmd[HDP_UR5E_DOF];
-    uint8_t seq_cmd[HDP_CAN_NODES], seq_sync;
+    double q_cmd[ROBOT_UR5E_DOF], qd_cmd[ROBOT_UR5E_DOF];
+    uint8_t seq_cmd[ROBOT_CAN_NODES], seq_sync;
     int64_t last_heartbeat_ns;
     /* statistics */
     uint64_t cycles, missed, frames_sent, frames_received;
@@ -91,7 +91,7 @@ typedef struct ctl_loop {
     ctl_offcpu_track off;
 } ctl_loop;
 
-void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m);
+void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, double width_m);
 /* One cycle at time now_ns: CAN in, trajectory, CAN out. No heap, no blocking. */
 void ctl_loop_cycle(ctl_loop *l, int64_t now_ns);
 /* Records the lateness of a cycle's wake-up (ns after its due time) with
@@ -116,7 +116,7 @@ void ctl_loop_read_state(ctl_loop *l, ctl_state *out);
 /* Planner side: start trajectory t (copied) and wait for it to finish.
  * Returns 0 when done, -1 when a drive fault aborted it or the loop's thread
  * has ended (stopped: nothing would ever finish it). */
-int ctl_loop_run_traj(ctl_loop *l, const hdp_traj *t);
+int ctl_loop_run_traj(ctl_loop *l, const robot_traj *t);
 void ctl_loop_set_gripper(ctl_loop *l, double width_m);
 
 /* ---- pick and place ---- */
@@ -131,7 +131,7 @@ typedef struct ctl_object {
 
 typedef struct ctl_step {
     double width;       /* gripper opening set before the motion, metres */
-    hdp_traj traj;      /* a joint motion */
+    robot_traj traj;      /* a joint motion */
 } ctl_step;
 
 typedef struct ctl_plan {
@@ -141,28 +141,28 @@ typedef struct ctl_plan {
 } ctl_plan;
 
 /* The work cell (table, bin) and the objects (other than the target) into w. */
-hdp_rb_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);
+robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);
 /* Plans home -> grasp target -> into the bin (slot k) -> home, every motion
  * within the arm's limits and collision-checked. */
-hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
+robot_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF],
                                   const ctl_object *target, int slot, double speed, ctl_plan *plan);
 /* The place of bin slot k: x, y, and the height the object's bottom is let go at. */
 void ctl_bin_slot(int slot, double to[3]);
 /* The same to the place to (x, y, bottom height; the bin's or a spot on the
  * table), trying the grasp directions from the first-th on (a re-plan after a
- * grasp that pinched another object); HDP_RB_ERR_RANGE when none is left. */
-hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target,
+ * grasp that pinched another object); ROBOT_ERR_RANGE when none is left. */
+robot_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *target,
                                        const double to[3], double speed, int first, ctl_plan *plan);
 /* After a fault while holding target: straight up, over the bin (slot k),
  * open, home. */
-hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *target, int slot,
+robot_status ctl_plan_drop(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *target, int slot,
                             double speed, ctl_plan *plan);
 /* After a grasp let go: straight up with the fingers open at width (the
  * obstacle ignore, the object they were around, not checked), then home. */
-hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+robot_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], int ignore, double width,
                                double speed, ctl_plan *plan);
 /* A collision-checked motion from q_now to the home pose. */
-hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
+robot_status ctl_plan_home(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], double speed,
                             ctl_plan *plan);
 
 /* ---- the gripper's report after closing, and while carrying ---- */

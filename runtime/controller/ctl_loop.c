@@ -10,13 +10,13 @@
 
 #include "robot/workcell.h"
 
-void ctl_loop_init(ctl_loop *l, hdp_can_bus *bus, double width_m)
+void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, double width_m)
 {
     memset(l, 0, sizeof *l);
     l->bus = bus;
     l->off.prev_run_delay_ns = -1;
     l->off.prev_cpu = -1;
-    hdp_can_rx_init(&l->rx);
+    robot_can_rx_init(&l->rx);
     atomic_store(&l->width_um, lround(width_m * 1e6));
 }
 
@@ -34,11 +34,11 @@ void ctl_loop_read_state(ctl_loop *l, ctl_state *out)
     } while (a != b || (a & 1u));
 }
 
-static void on_state(ctl_loop *l, const hdp_can_msg *m)
+static void on_state(ctl_loop *l, const robot_can_msg *m)
 {
     int i = m->node - 1;
     publish_begin(&l->state);
-    if (m->node == HDP_CAN_GRIPPER_NODE) {
+    if (m->node == ROBOT_CAN_GRIPPER_NODE) {
         l->state.width = m->position;
     } else {
         l->state.q[i] = m->position;
@@ -47,7 +47,7 @@ static void on_state(ctl_loop *l, const hdp_can_msg *m)
     l->state.status[i] = m->flags;
     l->seen[i] = 1;
     int all = 1;
-    for (int k = 0; k < (int)HDP_CAN_NODES; k++)
+    for (int k = 0; k < (int)ROBOT_CAN_NODES; k++)
         all &= l->seen[k];
     l->state.valid = all;
     publish_end(&l->state);
@@ -55,8 +55,8 @@ static void on_state(ctl_loop *l, const hdp_can_msg *m)
 
 static int any_fault(const ctl_loop *l)
 {
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++)
-        if (l->state.status[i] & HDP_CAN_ST_FAULT)
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++)
+        if (l->state.status[i] & ROBOT_CAN_ST_FAULT)
             return 1;
     return 0;
 }
@@ -64,18 +64,18 @@ static int any_fault(const ctl_loop *l)
 static void receive(ctl_loop *l)
 {
     struct can_frame f;
-    hdp_can_msg m;
-    while (hdp_can_recv(l->bus, &f, 0) == HDP_CAN_OK) {
+    robot_can_msg m;
+    while (robot_can_recv(l->bus, &f, 0) == ROBOT_CAN_OK) {
         l->frames_received++;
-        if (hdp_can_rx_accept(&l->rx, &f, &m) == HDP_CAN_OK && m.kind == HDP_CAN_STATE)
+        if (robot_can_rx_accept(&l->rx, &f, &m) == ROBOT_CAN_OK && m.kind == ROBOT_CAN_STATE)
             on_state(l, &m);
     }
 }
 
-static void send_msg(ctl_loop *l, const hdp_can_msg *m)
+static void send_msg(ctl_loop *l, const robot_can_msg *m)
 {
     struct can_frame f;
-    if (hdp_can_encode(m, &f) == HDP_CAN_OK && hdp_can_send(l->bus, &f) == HDP_CAN_OK)
+    if (robot_can_encode(m, &f) == ROBOT_CAN_OK && robot_can_send(l->bus, &f) == ROBOT_CAN_OK)
         l->frames_sent++;
 }
 
@@ -93,9 +93,9 @@ static void follow(ctl_loop *l, int64_t now_ns)
         atomic_store(&l->busy, 1);
     }
     if (atomic_load(&l->busy)) {
-        const hdp_traj *t = &l->traj[l->active];
+        const robot_traj *t = &l->traj[l->active];
         l->traj_t += fmin(fmax(dt, 0), 2 * CTL_PERIOD_NS * 1e-9);
-        hdp_traj_eval(t, l->traj_t, l->q_cmd, l->qd_cmd);
+        robot_traj_eval(t, l->traj_t, l->q_cmd, l->qd_cmd);
         if (l->traj_t >= t->duration)
             atomic_store(&l->busy, 0);
     } else {
@@ -105,14 +105,14 @@ static void follow(ctl_loop *l, int64_t now_ns)
 
 static void command(ctl_loop *l, uint8_t flags)
 {
-    hdp_can_msg m;
+    robot_can_msg m;
     memset(&m, 0, sizeof m);
-    m.kind = HDP_CAN_COMMAND;
+    m.kind = ROBOT_CAN_COMMAND;
     m.flags = flags;
-    for (int i = 0; i < (int)HDP_CAN_NODES; i++) {
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         m.node = (uint8_t)(i + 1);
         m.seq = ++l->seq_cmd[i];
-        if (m.node == HDP_CAN_GRIPPER_NODE) {
+        if (m.node == ROBOT_CAN_GRIPPER_NODE) {
             m.position = (double)atomic_load(&l->width_um) * 1e-6;
             m.velocity = 0;
         } else {
@@ -128,11 +128,11 @@ static void heartbeat(ctl_loop *l, int64_t now_ns)
     if (now_ns - l->last_heartbeat_ns < 100000000LL)
         return;
     l->last_heartbeat_ns = now_ns;
-    hdp_can_msg m;
+    robot_can_msg m;
     memset(&m, 0, sizeof m);
-    m.kind = HDP_CAN_HEARTBEAT;
-    m.node = HDP_CAN_MASTER_NODE;
-    m.nmt = HDP_CAN_NMT_OPERATIONAL;
+    m.kind = ROBOT_CAN_HEARTBEAT;
+    m.node = ROBOT_CAN_MASTER_NODE;
+    m.nmt = ROBOT_CAN_NMT_OPERATIONAL;
     send_msg(l, &m);
 }
 
@@ -141,7 +141,7 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
     l->cycles++;
     receive(l);
     if (l->state.valid) {
-        uint8_t flags = HDP_CAN_CTL_ENABLE;
+        uint8_t flags = ROBOT_CAN_CTL_ENABLE;
         if (!l->holding_init || any_fault(l)) {
             /* start, or a drive holds after a watchdog fault: take over from
              * where the arm is, without a jump, and reset the fault */
@@ -153,16 +153,16 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
             memcpy(l->q_cmd, l->state.q, sizeof l->q_cmd);
             memset(l->qd_cmd, 0, sizeof l->qd_cmd);
             l->holding_init = 1;
-            flags |= HDP_CAN_CTL_FAULT_RESET;
+            flags |= ROBOT_CAN_CTL_FAULT_RESET;
         } else {
             follow(l, now_ns);
         }
         command(l, flags);
     }
     l->last_ns = now_ns;
-    hdp_can_msg sync;
+    robot_can_msg sync;
     memset(&sync, 0, sizeof sync);
-    sync.kind = HDP_CAN_SYNC;
+    sync.kind = ROBOT_CAN_SYNC;
     sync.seq = ++l->seq_sync;
     send_msg(l, &sync);
     heartbeat(l, now_ns);
@@ -311,7 +311,7 @@ static int wait_idle(ctl_loop *l)
     return 1;
 }
 
-int ctl_loop_run_traj(ctl_loop *l, const hdp_traj *t)
+int ctl_loop_run_traj(ctl_loop *l, const robot_traj *t)
 {
     if (!wait_idle(l) || atomic_load(&l->stopped))
         return -1;

@@ -46,7 +46,7 @@ static int64_t mono_ns(void)
 void ctl_proc_config_default(ctl_proc_config *c)
 {
     c->can_bus = "auto:vcan0";
-    c->lcm_url = HDP_ROBOT_LCM_URL;
+    c->lcm_url = ROBOT_LCM_URL;
     c->speed = 0.6;
     c->duration_s = 0;
     c->stats_path = NULL;
@@ -119,9 +119,9 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
 {
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
-    hdp_can_status cs = hdp_can_open(&p->bus, cfg->can_bus, HDP_CAN_SIDE_CONTROLLER);
-    if (cs != HDP_CAN_OK) {
-        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, hdp_can_status_str(cs));
+    robot_can_status cs = robot_can_open(&p->bus, cfg->can_bus, ROBOT_CAN_SIDE_CONTROLLER);
+    if (cs != ROBOT_CAN_OK) {
+        snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, robot_can_status_str(cs));
         return -1;
     }
     if (!(p->lcm = lcm_create(cfg->lcm_url))) {
@@ -203,7 +203,7 @@ static int grasped(ctl_proc *p)
 {
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
-    return (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0;
+    return (st.status[ROBOT_CAN_GRIPPER_NODE - 1] & ROBOT_CAN_ST_GRASPED) != 0;
 }
 
 /* The gripper's report judged against the commanded opening. */
@@ -211,7 +211,7 @@ static ctl_grasp_outcome grasp_now(ctl_proc *p, double width_cmd)
 {
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
-    return ctl_grasp_judge(width_cmd, st.width, (st.status[HDP_CAN_GRIPPER_NODE - 1] & HDP_CAN_ST_GRASPED) != 0);
+    return ctl_grasp_judge(width_cmd, st.width, (st.status[ROBOT_CAN_GRIPPER_NODE - 1] & ROBOT_CAN_ST_GRASPED) != 0);
 }
 
 /* Waits until the measured opening stood still (FINGER_STILL_M over
@@ -241,16 +241,16 @@ static void fingers_settle(ctl_proc *p)
  * before it arrives miss the object or drop it beside the bin. Returns -1
  * when a drive fault was seen since the loop had faults0 (the loop then
  * holds where the arm stood: it stopped, but short of the target), else 0. */
-static int arm_arrives(ctl_proc *p, const hdp_traj *t, uint_fast64_t faults0)
+static int arm_arrives(ctl_proc *p, const robot_traj *t, uint_fast64_t faults0)
 {
-    double q_end[HDP_UR5E_DOF], qd_end[HDP_UR5E_DOF];
-    hdp_traj_eval(t, t->duration, q_end, qd_end);
+    double q_end[ROBOT_UR5E_DOF], qd_end[ROBOT_UR5E_DOF];
+    robot_traj_eval(t, t->duration, q_end, qd_end);
     int still = 0;
     for (int waited = 0; waited < ARRIVE_WAIT_MS && still < 3 && !p->stop; waited += ARRIVE_POLL_MS) {
         ctl_state st;
         ctl_loop_read_state(&p->loop, &st);
         double off = 0, speed = 0;
-        for (int j = 0; j < HDP_UR5E_DOF; j++) {
+        for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
             off = fmax(off, fabs(st.q[j] - q_end[j]));
             speed = fmax(speed, fabs(st.qd[j]));
         }
@@ -330,8 +330,8 @@ static int go_home(ctl_proc *p)
         objs[i] = p->seen[i].o;
     hdp_cl_world *w = NULL;
     ctl_plan plan;
-    int ok = hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, objs, p->nseen) == HDP_RB_OK &&
-             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == HDP_RB_OK && execute(p, &plan) == PICK_MOVED;
+    int ok = hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, objs, p->nseen) == ROBOT_OK &&
+             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == ROBOT_OK && execute(p, &plan) == PICK_MOVED;
     hdp_cl_destroy(w);
     return ok ? 0 : -1;
 }
@@ -387,23 +387,23 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
     int r = PICK_MISSED;
-    hdp_rb_status s = hdp_cl_create(&w);
-    if (s == HDP_RB_OK)
+    robot_status s = hdp_cl_create(&w);
+    if (s == ROBOT_OK)
         s = ctl_world_build(w, others, n);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = ctl_plan_pick_place_from(w, st.q, &target, to ? to : bin, p->cfg.speed, first, &plan);
-    if (s == HDP_RB_OK) {
+    if (s == ROBOT_OK) {
         declare_target(p, tgt);
         r = execute(p, &plan);
     }
     for (int tries = 0; !to && r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
-        if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == HDP_RB_OK)
+        if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == ROBOT_OK)
             r = execute(p, &plan);
     }
     declare_target(p, NULL);
-    const char *what = s != HDP_RB_OK       ? hdp_rb_status_str(s)
+    const char *what = s != ROBOT_OK       ? robot_status_str(s)
                        : r == PICK_MOVED    ? "moved"
                        : r == PICK_FAULT    ? "drive fault"
                        : r == PICK_SLIPPED  ? ctl_grasp_outcome_str(CTL_GRASP_SLIPPED)
@@ -412,10 +412,10 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1], what);
     *rejected += plan.rejected;
     int home = r != PICK_MOVED && r != PICK_FAULT;
-    if (home && s == HDP_RB_OK) { /* up from where the fingers let go, then home */
+    if (home && s == ROBOT_OK) { /* up from where the fingers let go, then home */
         double open = plan.step[0].width;
         ctl_loop_read_state(&p->loop, &st);
-        home = !(ctl_plan_retreat(w, st.q, target.id, open, p->cfg.speed, &plan) == HDP_RB_OK &&
+        home = !(ctl_plan_retreat(w, st.q, target.id, open, p->cfg.speed, &plan) == ROBOT_OK &&
                  execute(p, &plan) == PICK_MOVED);
     }
     hdp_cl_destroy(w);
@@ -603,5 +603,5 @@ void ctl_proc_close(ctl_proc *p)
     write_stats(p);
     if (p->lcm)
         lcm_destroy(p->lcm);
-    hdp_can_close(&p->bus);
+    robot_can_close(&p->bus);
 }

@@ -12,8 +12,8 @@
 #define CTL_LABEL_MAX 32
 
 typedef struct ctl_proc_config {
-    const char *can_bus;   /* hdp_can_open name */
-    const char *lcm_url;   /* HDP_ROBOT_LCM_URL by default */
+    const char *can_bus;   /* robot_can_open name */
+    const char *lcm_url;   /* ROBOT_LCM_URL by default */
     double speed;          /* fraction of the arm's speed and acceleration limits, (0, 1] */
     double duration_s;     /* 0: until SIGTERM */
     const char *stats_path; /* loop statistics as JSON at exit (may be NULL) */
@@ -29,7 +29,7 @@ typedef struct ctl_seen {
 
 typedef struct ctl_proc {
     ctl_proc_config cfg;
-    hdp_can_bus bus;
+    robot_can_bus bus;
     ctl_loop loop;
     pthread_t rt;
     int rt_started, rt_fifo;

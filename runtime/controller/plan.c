@@ -34,7 +34,7 @@ static void pose_at(double x, double y, double z, double yaw, hdp_pose *p)
     p->p[2] = z + HDP_GRIPPER_TCP_Z;
 }
 
-static hdp_rb_status box(hdp_cl_world *w, int id, double x, double y, double z, double hx, double hy,
+static robot_status box(hdp_cl_world *w, int id, double x, double y, double z, double hx, double hy,
                          double hz, double yaw)
 {
     hdp_pose p;
@@ -50,39 +50,39 @@ static hdp_rb_status box(hdp_cl_world *w, int id, double x, double y, double z, 
     return hdp_cl_add_box(w, id, &p, half);
 }
 
-hdp_rb_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n)
+robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n)
 {
-    hdp_rb_status s = box(w, TABLE_ID, HDP_WC_TABLE_CX, HDP_WC_TABLE_CY, -HDP_WC_TABLE_HZ, HDP_WC_TABLE_HX,
-                          HDP_WC_TABLE_HY, HDP_WC_TABLE_HZ, 0);
-    double in = HDP_WC_BIN_HALF, t = HDP_WC_BIN_WALL / 2, h = HDP_WC_BIN_HEIGHT / 2, off = in + t;
-    double cx = HDP_WC_BIN_CX, cy = HDP_WC_BIN_CY;
-    if (s == HDP_RB_OK)
+    robot_status s = box(w, TABLE_ID, ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX,
+                          ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ, 0);
+    double in = ROBOT_WC_BIN_HALF, t = ROBOT_WC_BIN_WALL / 2, h = ROBOT_WC_BIN_HEIGHT / 2, off = in + t;
+    double cx = ROBOT_WC_BIN_CX, cy = ROBOT_WC_BIN_CY;
+    if (s == ROBOT_OK)
         s = box(w, BIN_ID, cx + off, cy, h, t, in + 2 * t, h, 0);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = box(w, BIN_ID, cx - off, cy, h, t, in + 2 * t, h, 0);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = box(w, BIN_ID, cx, cy + off, h, in, t, h, 0);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = box(w, BIN_ID, cx, cy - off, h, in, t, h, 0);
-    for (int i = 0; s == HDP_RB_OK && i < n; i++)
+    for (int i = 0; s == ROBOT_OK && i < n; i++)
         s = box(w, objs[i].id, objs[i].center[0], objs[i].center[1], objs[i].center[2], objs[i].half[0],
                 objs[i].half[1], objs[i].half[2], objs[i].yaw);
     return s;
 }
 
-static double joint_dist(const double a[HDP_UR5E_DOF], const double b[HDP_UR5E_DOF])
+static double joint_dist(const double a[ROBOT_UR5E_DOF], const double b[ROBOT_UR5E_DOF])
 {
     double d = 0;
-    for (int j = 0; j < HDP_UR5E_DOF; j++)
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++)
         d = fmax(d, fabs(a[j] - b[j]));
     return d;
 }
 
 /* The elbow well above the shoulder: the branch whose arm stays off the table. */
-static int elbow_up(const double q[HDP_UR5E_DOF])
+static int elbow_up(const double q[ROBOT_UR5E_DOF])
 {
-    hdp_pose f[HDP_UR5E_DOF + 1];
-    hdp_ur5e_fk_frames(q, f);
+    hdp_pose f[ROBOT_UR5E_DOF + 1];
+    robot_ur5e_fk_frames(q, f);
     return f[2].p[2] > f[1].p[2] + ELBOW_ABOVE_M;
 }
 
@@ -96,10 +96,10 @@ typedef struct motion_ctx {
 
 /* A checked joint motion from q to the flange pose p (trying both finger
  * directions and every IK branch, nearest first); q_out gets the end. */
-static hdp_rb_status move_to_pose(const motion_ctx *c, const double q[HDP_UR5E_DOF], const hdp_pose *p0,
-                                  hdp_traj *t, double q_out[HDP_UR5E_DOF])
+static robot_status move_to_pose(const motion_ctx *c, const double q[ROBOT_UR5E_DOF], const hdp_pose *p0,
+                                  robot_traj *t, double q_out[ROBOT_UR5E_DOF])
 {
-    double cand[16][HDP_UR5E_DOF], cost[16];
+    double cand[16][ROBOT_UR5E_DOF], cost[16];
     int n = 0;
     for (int flip = 0; flip < 2; flip++) {
         hdp_pose p = *p0;
@@ -108,36 +108,36 @@ static hdp_rb_status move_to_pose(const motion_ctx *c, const double q[HDP_UR5E_D
                 p.r[3 * i] = -p.r[3 * i];
                 p.r[3 * i + 1] = -p.r[3 * i + 1];
             }
-        double sols[8][HDP_UR5E_DOF];
-        int k = hdp_ur5e_ik_all(&p, sols);
+        double sols[8][ROBOT_UR5E_DOF];
+        int k = robot_ur5e_ik_all(&p, sols);
         for (int i = 0; i < k; i++) {
-            for (int j = 0; j < HDP_UR5E_DOF; j++)
-                cand[n][j] = hdp_ur5e_nearest_turn(sols[i][j], q[j], hdp_ur5e_q_max[j]);
-            if (!hdp_ur5e_in_range(cand[n]) || !elbow_up(cand[n]))
+            for (int j = 0; j < ROBOT_UR5E_DOF; j++)
+                cand[n][j] = robot_ur5e_nearest_turn(sols[i][j], q[j], robot_ur5e_q_max[j]);
+            if (!robot_ur5e_in_range(cand[n]) || !elbow_up(cand[n]))
                 continue;
             cost[n] = joint_dist(cand[n], q);
             n++;
         }
     }
     if (n == 0)
-        return HDP_RB_ERR_UNREACHABLE;
+        return ROBOT_ERR_UNREACHABLE;
     for (int tries = 0; tries < n; tries++) {
         int best = -1;
         for (int i = 0; i < n; i++)
             if (cost[i] >= 0 && (best < 0 || cost[i] < cost[best]))
                 best = i;
         cost[best] = -1;
-        hdp_traj_init(t);
+        robot_traj_init(t);
         int hit = -1;
-        if (hdp_traj_append(t, q, cand[best], c->speed) != HDP_RB_OK)
+        if (robot_traj_append(t, q, cand[best], c->speed) != ROBOT_OK)
             continue;
-        if (hdp_cl_check_traj(c->w, t, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL) == HDP_RB_OK) {
+        if (hdp_cl_check_traj(c->w, t, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL) == ROBOT_OK) {
             memcpy(q_out, cand[best], sizeof cand[best]);
-            return HDP_RB_OK;
+            return ROBOT_OK;
         }
         (*c->rejected)++;
     }
-    return HDP_RB_ERR_COLLISION;
+    return ROBOT_ERR_COLLISION;
 }
 
 static ctl_step *next_step(ctl_plan *plan, double width)
@@ -145,106 +145,106 @@ static ctl_step *next_step(ctl_plan *plan, double width)
     if (plan->n >= CTL_PLAN_MAX_STEPS)
         return NULL;
     ctl_step *s = &plan->step[plan->n++];
-    hdp_traj_init(&s->traj);
+    robot_traj_init(&s->traj);
     s->width = width;
     return s;
 }
 
 /* Appends a motion to pose p (x, y, tcp z, yaw) as a step. */
-static hdp_rb_status step_to(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF], double x,
+static robot_status step_to(ctl_plan *plan, const motion_ctx *c, double q[ROBOT_UR5E_DOF], double x,
                              double y, double z, double yaw, double width)
 {
     hdp_pose p;
     pose_at(x, y, z, yaw, &p);
     ctl_step *s = next_step(plan, width);
     if (!s)
-        return HDP_RB_ERR_FULL;
+        return ROBOT_ERR_FULL;
     return move_to_pose(c, q, &p, &s->traj, q);
 }
 
 /* Appends a straight vertical TCP move to height z (the approach, the lift,
  * the drop): IK waypoints at most LINE_STEP_M apart on the same branch, so the
  * fingers never swing sideways into the object they go around. */
-static hdp_rb_status step_line(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF], double z,
+static robot_status step_line(ctl_plan *plan, const motion_ctx *c, double q[ROBOT_UR5E_DOF], double z,
                                double width)
 {
     hdp_pose from;
-    hdp_ur5e_fk(q, &from);
+    robot_ur5e_fk(q, &from);
     double z0 = from.p[2], dz = z + HDP_GRIPPER_TCP_Z - z0;
     int n = (int)ceil(fabs(dz) / LINE_STEP_M);
     ctl_step *s = next_step(plan, width);
     if (!s)
-        return HDP_RB_ERR_FULL;
+        return ROBOT_ERR_FULL;
     if (n > HDP_TRAJ_MAX_SEGMENTS)
-        return HDP_RB_ERR_RANGE;
+        return ROBOT_ERR_RANGE;
     for (int k = 1; k <= n; k++) {
         hdp_pose p = from;
-        double next[HDP_UR5E_DOF];
+        double next[ROBOT_UR5E_DOF];
         p.p[2] = z0 + dz * k / n;
-        if (hdp_ur5e_ik(&p, q, next) != HDP_RB_OK || joint_dist(next, q) > 0.5 || !elbow_up(next))
-            return HDP_RB_ERR_UNREACHABLE; /* out of reach, or a branch change on the way */
-        hdp_rb_status st = hdp_traj_append(&s->traj, q, next, c->speed);
-        if (st != HDP_RB_OK)
+        if (robot_ur5e_ik(&p, q, next) != ROBOT_OK || joint_dist(next, q) > 0.5 || !elbow_up(next))
+            return ROBOT_ERR_UNREACHABLE; /* out of reach, or a branch change on the way */
+        robot_status st = robot_traj_append(&s->traj, q, next, c->speed);
+        if (st != ROBOT_OK)
             return st;
         memcpy(q, next, sizeof next);
     }
     int hit;
-    hdp_rb_status st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
-    if (st == HDP_RB_ERR_COLLISION)
+    robot_status st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
+    if (st == ROBOT_ERR_COLLISION)
         (*c->rejected)++;
     return st;
 }
 
-static hdp_rb_status step_home(ctl_plan *plan, const motion_ctx *c, double q[HDP_UR5E_DOF])
+static robot_status step_home(ctl_plan *plan, const motion_ctx *c, double q[ROBOT_UR5E_DOF])
 {
-    const double home[HDP_UR5E_DOF] = HDP_WC_HOME_Q;
+    const double home[ROBOT_UR5E_DOF] = ROBOT_WC_HOME_Q;
     ctl_step *s = next_step(plan, OPEN_WIDTH);
     if (!s)
-        return HDP_RB_ERR_FULL;
-    hdp_rb_status st = hdp_traj_append(&s->traj, q, home, c->speed);
+        return ROBOT_ERR_FULL;
+    robot_status st = robot_traj_append(&s->traj, q, home, c->speed);
     int hit;
-    if (st == HDP_RB_OK)
+    if (st == ROBOT_OK)
         st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
-    if (st == HDP_RB_ERR_COLLISION)
+    if (st == ROBOT_ERR_COLLISION)
         (*c->rejected)++;
     memcpy(q, home, sizeof home);
     return st;
 }
 
-hdp_rb_status ctl_plan_home(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], double speed,
+robot_status ctl_plan_home(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], double speed,
                             ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
-    double q[HDP_UR5E_DOF];
+    double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, &plan->rejected};
     return step_home(plan, &c, q);
 }
 
-hdp_rb_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], int ignore, double width,
+robot_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], int ignore, double width,
                                double speed, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
-    double q[HDP_UR5E_DOF];
+    double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     hdp_pose f;
-    hdp_ur5e_fk(q, &f);
+    robot_ur5e_fk(q, &f);
     motion_ctx c = {w, width, ignore, speed, &plan->rejected};
-    hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, f.p[2] - HDP_GRIPPER_TCP_Z), width);
+    robot_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, f.p[2] - HDP_GRIPPER_TCP_Z), width);
     c.width = OPEN_WIDTH;
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_home(plan, &c, q);
     return s;
 }
 
 /* The pick and place with the fingers closing along yaw. */
-static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
+static robot_status plan_with_yaw(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *o,
                                    const double to[3], double speed, double yaw, ctl_plan *plan)
 {
     int rejected = plan->rejected;
     memset(plan, 0, sizeof *plan);
     plan->rejected = rejected;
-    double q[HDP_UR5E_DOF];
+    double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     double table = o->center[2] - o->half[2], top = o->center[2] + o->half[2];
     /* TCP as low as the fingertips allow, but the palm above the object's top */
@@ -253,9 +253,9 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     double x = o->center[0], y = o->center[1], open = fmin(OPEN_WIDTH, 2 * o->half[1] + APPROACH_GAP);
     double lift = z - table; /* grasp height above the object's bottom */
     motion_ctx c = {w, open, HDP_CL_NONE, speed, &plan->rejected};
-    hdp_rb_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, open);
+    robot_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, open);
     c.ignore = o->id; /* the fingers go around the target */
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_line(plan, &c, q, z, open);
     /* close, then carry the object: checked as a box held by the gripper */
     hdp_pose held;
@@ -266,53 +266,53 @@ static hdp_rb_status plan_with_yaw(hdp_cl_world *w, const double q_now[HDP_UR5E_
     hdp_cl_set_carried(w, &held, half);
     c.width = 2 * o->half[1];
     double drop_z = to[2] + lift;
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_to(plan, &c, q, to[0], to[1], fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_line(plan, &c, q, drop_z, 0.0);
     hdp_cl_set_carried(w, NULL, NULL);
     c.width = OPEN_WIDTH;
-    if (s == HDP_RB_OK) /* open there, then up and home */
+    if (s == ROBOT_OK) /* open there, then up and home */
         s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), OPEN_WIDTH);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_home(plan, &c, q);
     return s;
 }
 
-hdp_rb_status ctl_plan_drop(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o, int slot,
+robot_status ctl_plan_drop(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *o, int slot,
                             double speed, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
-    double q[HDP_UR5E_DOF];
+    double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     hdp_pose f;
-    hdp_ur5e_fk(q, &f);
+    robot_ur5e_fk(q, &f);
     double yaw = atan2(f.r[3], f.r[0]), lift = 2 * o->half[2] * 0.6; /* the grasp height is not known: assume */
     double to[3];
     ctl_bin_slot(slot, to);
     double bx = to[0], by = to[1], drop_z = to[2] + lift, width = 2 * o->half[1];
     motion_ctx c = {w, width, o->id, speed, &plan->rejected};
-    hdp_rb_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
-    if (s == HDP_RB_OK)
+    robot_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
+    if (s == ROBOT_OK)
         s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
     c.width = OPEN_WIDTH;
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = step_home(plan, &c, q);
-    if (s == HDP_RB_OK && plan->n == 3)
+    if (s == ROBOT_OK && plan->n == 3)
         plan->step[2].width = OPEN_WIDTH; /* opens over the bin, then goes home */
     return s;
 }
 
 void ctl_bin_slot(int slot, double to[3])
 {
-    to[0] = HDP_WC_BIN_CX + 0.07 * ((slot % 3) - 1);
-    to[1] = HDP_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
-    to[2] = HDP_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
+    to[0] = ROBOT_WC_BIN_CX + 0.07 * ((slot % 3) - 1);
+    to[1] = ROBOT_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
+    to[2] = ROBOT_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
 }
 
-hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF],
+robot_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
 {
     double to[3];
@@ -320,21 +320,21 @@ hdp_rb_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[HDP_UR5E_D
     return ctl_plan_pick_place_from(w, q_now, o, to, speed, 0, plan);
 }
 
-hdp_rb_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[HDP_UR5E_DOF], const ctl_object *o,
+robot_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *o,
                                        const double to[3], double speed, int first, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (2 * o->half[1] > OPEN_WIDTH - 0.015)
-        return HDP_RB_ERR_RANGE; /* wider than the open gripper */
+        return ROBOT_ERR_RANGE; /* wider than the open gripper */
     /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees; an
      * elongated one also across its major axis when that fits the gripper */
     int round = o->half[0] - o->half[1] < ROUND_M;
     double yaws[4] = {o->yaw + PI / 2, round ? o->yaw + PI / 4 : o->yaw, o->yaw - PI / 4, o->yaw};
     int n = round ? 4 : 2 * o->half[0] <= OPEN_WIDTH - 0.015 ? 2 : 1;
-    hdp_rb_status s = first < n ? HDP_RB_ERR_UNREACHABLE : HDP_RB_ERR_RANGE;
+    robot_status s = first < n ? ROBOT_ERR_UNREACHABLE : ROBOT_ERR_RANGE;
     for (int i = first; i < n; i++) {
         s = plan_with_yaw(w, q_now, o, to, speed, yaws[i], plan);
-        if (s == HDP_RB_OK)
+        if (s == ROBOT_OK)
             break;
     }
     return s;

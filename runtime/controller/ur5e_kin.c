@@ -6,24 +6,24 @@
 
 #define PI 3.14159265358979323846
 
-const double hdp_ur5e_d[HDP_UR5E_DOF] = {0.1625, 0, 0, 0.1333, 0.0997, 0.0996};
-const double hdp_ur5e_a[HDP_UR5E_DOF] = {0, -0.425, -0.3922, 0, 0, 0};
-const double hdp_ur5e_alpha[HDP_UR5E_DOF] = {PI / 2, 0, 0, PI / 2, -PI / 2, 0};
-const double hdp_ur5e_mass[HDP_UR5E_DOF] = {3.761, 8.058, 2.846, 1.37, 1.3, 0.365};
-const double hdp_ur5e_q_max[HDP_UR5E_DOF] = {2 * PI, 2 * PI, PI, 2 * PI, 2 * PI, 2 * PI};
-const double hdp_ur5e_v_max[HDP_UR5E_DOF] = {PI, PI, PI, PI, PI, PI};
-const double hdp_ur5e_a_max[HDP_UR5E_DOF] = {8.0, 8.0, 8.0, 8.0, 8.0, 8.0};
-const double hdp_ur5e_link_radius[HDP_UR5E_DOF] = {0.075, 0.06, 0.05, 0.045, 0.045, 0.04};
-const double hdp_ur5e_torque_max[HDP_UR5E_DOF] = {150, 150, 150, 28, 28, 28};
+const double robot_ur5e_d[ROBOT_UR5E_DOF] = {0.1625, 0, 0, 0.1333, 0.0997, 0.0996};
+const double robot_ur5e_a[ROBOT_UR5E_DOF] = {0, -0.425, -0.3922, 0, 0, 0};
+const double robot_ur5e_alpha[ROBOT_UR5E_DOF] = {PI / 2, 0, 0, PI / 2, -PI / 2, 0};
+const double robot_ur5e_mass[ROBOT_UR5E_DOF] = {3.761, 8.058, 2.846, 1.37, 1.3, 0.365};
+const double robot_ur5e_q_max[ROBOT_UR5E_DOF] = {2 * PI, 2 * PI, PI, 2 * PI, 2 * PI, 2 * PI};
+const double robot_ur5e_v_max[ROBOT_UR5E_DOF] = {PI, PI, PI, PI, PI, PI};
+const double robot_ur5e_a_max[ROBOT_UR5E_DOF] = {8.0, 8.0, 8.0, 8.0, 8.0, 8.0};
+const double robot_ur5e_link_radius[ROBOT_UR5E_DOF] = {0.075, 0.06, 0.05, 0.045, 0.045, 0.04};
+const double robot_ur5e_torque_max[ROBOT_UR5E_DOF] = {150, 150, 150, 28, 28, 28};
 
-static const char *const rb_str[HDP_RB_STATUS_COUNT] = {
+static const char *const rb_str[ROBOT_STATUS_COUNT] = {
     "ok", "null pointer", "pose out of reach", "joint limit", "collision",
     "argument out of range", "container full", "nothing found",
 };
 
-const char *hdp_rb_status_str(hdp_rb_status s)
+const char *robot_status_str(robot_status s)
 {
-    return (unsigned)s < HDP_RB_STATUS_COUNT ? rb_str[s] : "unknown status";
+    return (unsigned)s < ROBOT_STATUS_COUNT ? rb_str[s] : "unknown status";
 }
 
 void hdp_pose_identity(hdp_pose *t)
@@ -66,29 +66,29 @@ void hdp_pose_apply(const hdp_pose *t, const double v[3], double out[3])
 /* T_{i-1,i}(q) = Rz(q) Tz(d) Tx(a) Rx(alpha) */
 static void dh(int i, double q, hdp_pose *t)
 {
-    double cq = cos(q), sq = sin(q), ca = cos(hdp_ur5e_alpha[i]), sa = sin(hdp_ur5e_alpha[i]);
+    double cq = cos(q), sq = sin(q), ca = cos(robot_ur5e_alpha[i]), sa = sin(robot_ur5e_alpha[i]);
     double r[9] = {cq, -sq * ca, sq * sa, sq, cq * ca, -cq * sa, 0, sa, ca};
     memcpy(t->r, r, sizeof r);
-    t->p[0] = hdp_ur5e_a[i] * cq;
-    t->p[1] = hdp_ur5e_a[i] * sq;
-    t->p[2] = hdp_ur5e_d[i];
+    t->p[0] = robot_ur5e_a[i] * cq;
+    t->p[1] = robot_ur5e_a[i] * sq;
+    t->p[2] = robot_ur5e_d[i];
 }
 
-void hdp_ur5e_fk_frames(const double q[HDP_UR5E_DOF], hdp_pose frames[HDP_UR5E_DOF + 1])
+void robot_ur5e_fk_frames(const double q[ROBOT_UR5E_DOF], hdp_pose frames[ROBOT_UR5E_DOF + 1])
 {
     hdp_pose_identity(&frames[0]);
-    for (int i = 0; i < HDP_UR5E_DOF; i++) {
+    for (int i = 0; i < ROBOT_UR5E_DOF; i++) {
         hdp_pose t;
         dh(i, q[i], &t);
         hdp_pose_mul(&frames[i], &t, &frames[i + 1]);
     }
 }
 
-void hdp_ur5e_fk(const double q[HDP_UR5E_DOF], hdp_pose *flange)
+void robot_ur5e_fk(const double q[ROBOT_UR5E_DOF], hdp_pose *flange)
 {
-    hdp_pose f[HDP_UR5E_DOF + 1];
-    hdp_ur5e_fk_frames(q, f);
-    *flange = f[HDP_UR5E_DOF];
+    hdp_pose f[ROBOT_UR5E_DOF + 1];
+    robot_ur5e_fk_frames(q, f);
+    *flange = f[ROBOT_UR5E_DOF];
 }
 
 static double wrap(double a)
@@ -110,7 +110,7 @@ static double pose_error(const hdp_pose *a, const hdp_pose *b)
 }
 
 /* Joints 2..4 for given q1, q5, q6 (Hawkins' planar sub-problem). Returns the count. */
-static int solve_planar(const hdp_pose *t06, const double q156[3], double out[2][HDP_UR5E_DOF])
+static int solve_planar(const hdp_pose *t06, const double q156[3], double out[2][ROBOT_UR5E_DOF])
 {
     hdp_pose t01, t45, t56, t46, t10, t64, tmp, t14;
     dh(0, q156[0], &t01);
@@ -121,7 +121,7 @@ static int solve_planar(const hdp_pose *t06, const double q156[3], double out[2]
     hdp_pose_inverse(&t46, &t64);
     hdp_pose_mul(&t10, t06, &tmp);
     hdp_pose_mul(&tmp, &t64, &t14);
-    double a2 = hdp_ur5e_a[1], a3 = hdp_ur5e_a[2];
+    double a2 = robot_ur5e_a[1], a3 = robot_ur5e_a[2];
     double px = t14.p[0], py = t14.p[1];
     double r2 = px * px + py * py;
     double c3 = (r2 - a2 * a2 - a3 * a3) / (2 * a2 * a3);
@@ -139,8 +139,8 @@ static int solve_planar(const hdp_pose *t06, const double q156[3], double out[2]
         hdp_pose_inverse(&t13, &t31);
         hdp_pose_mul(&t31, &t14, &t34);
         double q4 = atan2(t34.r[3], t34.r[0]);
-        double s[HDP_UR5E_DOF] = {q156[0], q2, q3, q4, q156[1], q156[2]};
-        for (int j = 0; j < HDP_UR5E_DOF; j++)
+        double s[ROBOT_UR5E_DOF] = {q156[0], q2, q3, q4, q156[1], q156[2]};
+        for (int j = 0; j < ROBOT_UR5E_DOF; j++)
             out[n][j] = wrap(s[j]);
         n++;
         if (fabs(c3) >= 1.0)
@@ -152,7 +152,7 @@ static int solve_planar(const hdp_pose *t06, const double q156[3], double out[2]
 /* Candidate (q1, q5, q6) triples: up to 4. */
 static int solve_wrist(const hdp_pose *t, double q156[4][3])
 {
-    double d4 = hdp_ur5e_d[3], d6 = hdp_ur5e_d[5];
+    double d4 = robot_ur5e_d[3], d6 = robot_ur5e_d[5];
     double p5x = t->p[0] - d6 * t->r[2], p5y = t->p[1] - d6 * t->r[5];
     double rho = hypot(p5x, p5y);
     if (rho < fabs(d4) || rho < 1e-12)
@@ -182,18 +182,18 @@ static int solve_wrist(const hdp_pose *t, double q156[4][3])
     return n;
 }
 
-int hdp_ur5e_ik_all(const hdp_pose *flange, double sols[8][HDP_UR5E_DOF])
+int robot_ur5e_ik_all(const hdp_pose *flange, double sols[8][ROBOT_UR5E_DOF])
 {
     if (!flange || !sols)
         return 0;
     double q156[4][3];
     int nw = solve_wrist(flange, q156), n = 0;
     for (int w = 0; w < nw; w++) {
-        double cand[2][HDP_UR5E_DOF];
+        double cand[2][ROBOT_UR5E_DOF];
         int nc = solve_planar(flange, q156[w], cand);
         for (int c = 0; c < nc; c++) {
             hdp_pose check;
-            hdp_ur5e_fk(cand[c], &check);
+            robot_ur5e_fk(cand[c], &check);
             if (pose_error(&check, flange) < 1e-7)
                 memcpy(sols[n++], cand[c], sizeof cand[c]);
         }
@@ -201,15 +201,15 @@ int hdp_ur5e_ik_all(const hdp_pose *flange, double sols[8][HDP_UR5E_DOF])
     return n;
 }
 
-int hdp_ur5e_in_range(const double q[HDP_UR5E_DOF])
+int robot_ur5e_in_range(const double q[ROBOT_UR5E_DOF])
 {
-    for (int j = 0; j < HDP_UR5E_DOF; j++)
-        if (!isfinite(q[j]) || fabs(q[j]) > hdp_ur5e_q_max[j])
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++)
+        if (!isfinite(q[j]) || fabs(q[j]) > robot_ur5e_q_max[j])
             return 0;
     return 1;
 }
 
-double hdp_ur5e_nearest_turn(double a, double ref, double q_max)
+double robot_ur5e_nearest_turn(double a, double ref, double q_max)
 {
     double best = a;
     for (int k = -2; k <= 2; k++) {
@@ -220,24 +220,24 @@ double hdp_ur5e_nearest_turn(double a, double ref, double q_max)
     return best;
 }
 
-hdp_rb_status hdp_ur5e_ik(const hdp_pose *flange, const double q_ref[HDP_UR5E_DOF],
-                          double q_out[HDP_UR5E_DOF])
+robot_status robot_ur5e_ik(const hdp_pose *flange, const double q_ref[ROBOT_UR5E_DOF],
+                          double q_out[ROBOT_UR5E_DOF])
 {
     if (!flange || !q_ref || !q_out)
-        return HDP_RB_ERR_NULL;
-    double sols[8][HDP_UR5E_DOF];
-    int n = hdp_ur5e_ik_all(flange, sols);
+        return ROBOT_ERR_NULL;
+    double sols[8][ROBOT_UR5E_DOF];
+    int n = robot_ur5e_ik_all(flange, sols);
     double best_cost = INFINITY;
     for (int i = 0; i < n; i++) {
-        double c[HDP_UR5E_DOF], cost = 0;
-        for (int j = 0; j < HDP_UR5E_DOF; j++) {
-            c[j] = hdp_ur5e_nearest_turn(sols[i][j], q_ref[j], hdp_ur5e_q_max[j]);
+        double c[ROBOT_UR5E_DOF], cost = 0;
+        for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
+            c[j] = robot_ur5e_nearest_turn(sols[i][j], q_ref[j], robot_ur5e_q_max[j]);
             cost += (c[j] - q_ref[j]) * (c[j] - q_ref[j]);
         }
-        if (hdp_ur5e_in_range(c) && cost < best_cost) {
+        if (robot_ur5e_in_range(c) && cost < best_cost) {
             best_cost = cost;
             memcpy(q_out, c, sizeof c);
         }
     }
-    return isfinite(best_cost) ? HDP_RB_OK : HDP_RB_ERR_UNREACHABLE;
+    return isfinite(best_cost) ? ROBOT_OK : ROBOT_ERR_UNREACHABLE;
 }

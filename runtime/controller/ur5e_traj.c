@@ -6,13 +6,13 @@
 #include <math.h>
 #include <string.h>
 
-void hdp_traj_init(hdp_traj *t)
+void robot_traj_init(robot_traj *t)
 {
     memset(t, 0, sizeof *t);
 }
 
 /* Trapezoid for unit distance with peak speed v and acceleration a. */
-static void unit_profile(double v, double a, hdp_traj_segment *s)
+static void unit_profile(double v, double a, robot_traj_segment *s)
 {
     double t_acc = v / a;
     if (v * t_acc >= 1.0) { /* triangle: never reaches v */
@@ -25,26 +25,26 @@ static void unit_profile(double v, double a, hdp_traj_segment *s)
     s->duration = 2 * t_acc + (1.0 - v * t_acc) / v;
 }
 
-hdp_rb_status hdp_traj_append(hdp_traj *t, const double q_from[HDP_UR5E_DOF],
-                              const double q_to[HDP_UR5E_DOF], double speed_scale)
+robot_status robot_traj_append(robot_traj *t, const double q_from[ROBOT_UR5E_DOF],
+                              const double q_to[ROBOT_UR5E_DOF], double speed_scale)
 {
     if (!t || !q_from || !q_to)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     if (!(speed_scale > 0 && speed_scale <= 1))
-        return HDP_RB_ERR_RANGE;
-    if (!hdp_ur5e_in_range(q_from) || !hdp_ur5e_in_range(q_to))
-        return HDP_RB_ERR_JOINT_LIMIT;
+        return ROBOT_ERR_RANGE;
+    if (!robot_ur5e_in_range(q_from) || !robot_ur5e_in_range(q_to))
+        return ROBOT_ERR_JOINT_LIMIT;
     if (t->count >= HDP_TRAJ_MAX_SEGMENTS)
-        return HDP_RB_ERR_FULL;
-    hdp_traj_segment *s = &t->seg[t->count];
+        return ROBOT_ERR_FULL;
+    robot_traj_segment *s = &t->seg[t->count];
     double v = INFINITY, a = INFINITY;
-    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
         s->q0[j] = q_from[j];
         s->dq[j] = q_to[j] - q_from[j];
         double d = fabs(s->dq[j]);
         if (d > 1e-12) {
-            v = fmin(v, speed_scale * hdp_ur5e_v_max[j] / d);
-            a = fmin(a, speed_scale * hdp_ur5e_a_max[j] / d);
+            v = fmin(v, speed_scale * robot_ur5e_v_max[j] / d);
+            a = fmin(a, speed_scale * robot_ur5e_a_max[j] / d);
         }
     }
     if (isinf(v)) { /* no motion */
@@ -55,10 +55,10 @@ hdp_rb_status hdp_traj_append(hdp_traj *t, const double q_from[HDP_UR5E_DOF],
     }
     t->duration += s->duration;
     t->count++;
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }
 
-static void unit_eval(const hdp_traj_segment *s, double tau, double *p, double *v)
+static void unit_eval(const robot_traj_segment *s, double tau, double *p, double *v)
 {
     double T = s->duration, ta = s->t_acc;
     if (T <= 0) {
@@ -80,7 +80,7 @@ static void unit_eval(const hdp_traj_segment *s, double tau, double *p, double *
     }
 }
 
-void hdp_traj_eval(const hdp_traj *t, double t_s, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF])
+void robot_traj_eval(const robot_traj *t, double t_s, double q[ROBOT_UR5E_DOF], double qd[ROBOT_UR5E_DOF])
 {
     if (t->count == 0)
         return;
@@ -89,10 +89,10 @@ void hdp_traj_eval(const hdp_traj *t, double t_s, double q[HDP_UR5E_DOF], double
         t_s -= t->seg[i].duration;
         i++;
     }
-    const hdp_traj_segment *s = &t->seg[i];
+    const robot_traj_segment *s = &t->seg[i];
     double p, v;
     unit_eval(s, t_s < 0 ? 0 : t_s, &p, &v);
-    for (int j = 0; j < HDP_UR5E_DOF; j++) {
+    for (int j = 0; j < ROBOT_UR5E_DOF; j++) {
         q[j] = s->q0[j] + p * s->dq[j];
         qd[j] = v * s->dq[j];
     }

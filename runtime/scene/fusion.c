@@ -74,7 +74,7 @@ int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats)
     return f->views == 1 && scene_fusion_best(f, &margin) >= 0 && margin < threshold_nats;
 }
 
-int scene_same_object(const hdp_scene_object *a, const hdp_scene_object *b, double radius_m, double height_tol_m,
+int scene_same_object(const robot_scene_object *a, const robot_scene_object *b, double radius_m, double height_tol_m,
                       double *dist_m)
 {
     const double d = hypot(a->center[0] - b->center[0], a->center[1] - b->center[1]);
@@ -83,7 +83,7 @@ int scene_same_object(const hdp_scene_object *a, const hdp_scene_object *b, doub
     return d < radius_m && fabs(2 * (a->half[2] - b->half[2])) <= height_tol_m;
 }
 
-int scene_fusion_associate(const hdp_scene_object *box, const hdp_scene_object *objs, int n, double radius_m,
+int scene_fusion_associate(const robot_scene_object *box, const robot_scene_object *objs, int n, double radius_m,
                            double height_tol_m)
 {
     int best = -1;

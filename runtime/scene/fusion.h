@@ -47,12 +47,12 @@ int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats);
  * horizontally and heights within height_tol_m. *dist_m (may be NULL) gets
  * the horizontal distance. The tracker (continuing a track in the next
  * frame) and the second look (finding a track in another camera) share it. */
-int scene_same_object(const hdp_scene_object *a, const hdp_scene_object *b, double radius_m, double height_tol_m,
+int scene_same_object(const robot_scene_object *a, const robot_scene_object *b, double radius_m, double height_tol_m,
                       double *dist_m);
 /* The object of objs[0..n) (segmented from another camera) that is the
  * tracked object box: the nearest box centre within radius_m horizontally
  * whose height is within height_tol_m of the track's; -1 when none. */
-int scene_fusion_associate(const hdp_scene_object *box, const hdp_scene_object *objs, int n, double radius_m,
+int scene_fusion_associate(const robot_scene_object *box, const robot_scene_object *objs, int n, double radius_m,
                            double height_tol_m);
 
 #endif

@@ -135,7 +135,7 @@ void scene_look_after_frame(scene_proc *p)
 /* Teaches track t's object as the side camera's frame c sees it (objs[n]
  * segmented from it), when the user taught or corrected it before c's capture. */
 static void side_teach(scene_proc *p, scene_track *t, const hdpmsg_robot_scene_cloud_t *c,
-                       const hdp_scene_object *objs, int n)
+                       const robot_scene_object *objs, int n)
 {
     if (!t->side_teach_op || t->side_teach_since_us > c->capture_us || !t->matched)
         return;
@@ -170,11 +170,11 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
     static float flat[MAX_SCENE_POINTS * 3];
     for (int i = 0; i < c->n; i++)
         memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
-    hdp_scene_params params = p->params;
+    robot_scene_params params = p->params;
     memcpy(params.viewpoint, c->camera_pos, sizeof params.viewpoint);
-    hdp_scene_object objs[SCENE_MAX_TRACKS];
+    robot_scene_object objs[SCENE_MAX_TRACKS];
     int n = 0;
-    if (hdp_scene_segment(&params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != HDP_RB_OK)
+    if (robot_scene_segment(&params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != ROBOT_OK)
         n = 0;
     p->pending = 0;
     for (int i = 0; i < p->ntracks; i++)

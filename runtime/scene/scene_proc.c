@@ -36,8 +36,8 @@ static int64_t wall_us(void)
 
 void scene_proc_config_default(scene_proc_config *c)
 {
-    c->lcm_url = HDP_ROBOT_LCM_URL;
-    c->cloud_url = HDP_ROBOT_CLOUD_URL;
+    c->lcm_url = ROBOT_LCM_URL;
+    c->cloud_url = ROBOT_CLOUD_URL;
     c->result_timeout_s = 3.0; /* an unanswered ask is asked again with the next frame */
     c->look_margin_nats = SCENE_LOOK_MARGIN_NATS;
     c->look_timeout_s = 4.0;   /* 8 frames of the main camera at 2 Hz */
@@ -140,7 +140,7 @@ static void keep_points(scene_track *t, const float *xyz, size_t n)
 
 /* The nearest track not yet matched in this frame that o can be
  * (scene_same_object: within SCENE_TRACK_RADIUS_M, height within SCENE_TRACK_HEIGHT_TOL_M). */
-static scene_track *match(scene_proc *p, const hdp_scene_object *o)
+static scene_track *match(scene_proc *p, const robot_scene_object *o)
 {
     scene_track *best = NULL;
     double best_m = SCENE_TRACK_RADIUS_M, d;
@@ -155,8 +155,8 @@ static scene_track *match(scene_proc *p, const hdp_scene_object *o)
 }
 
 /* New objects become tracks, seen ones are updated, ones not seen for
- * HDP_ROBOT_TRACK_KEEP_LISTS dropped. */
-static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
+ * ROBOT_TRACK_KEEP_LISTS dropped. */
+static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
 {
     for (int i = 0; i < p->ntracks; i++)
         p->tracks[i].matched = 0;
@@ -184,7 +184,7 @@ static void update_tracks(scene_proc *p, const hdp_scene_object *objs, int n)
     }
     int w = 0;
     for (int i = 0; i < p->ntracks; i++)
-        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= HDP_ROBOT_TRACK_KEEP_LISTS) {
+        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= ROBOT_TRACK_KEEP_LISTS) {
             if (w != i)
                 p->tracks[w] = p->tracks[i];
             w++;
@@ -255,10 +255,10 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     static float flat[MAX_SCENE_POINTS * 3];
     for (int i = 0; i < c->n; i++)
         memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
-    hdp_scene_object objs[SCENE_MAX_TRACKS];
+    robot_scene_object objs[SCENE_MAX_TRACKS];
     int n = 0;
     memcpy(p->params.viewpoint, c->camera_pos, sizeof p->params.viewpoint);
-    if (hdp_scene_segment(&p->params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != HDP_RB_OK)
+    if (robot_scene_segment(&p->params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != ROBOT_OK)
         n = 0;
     p->frame = c->frame;
     p->applied_seq = c->applied_cmd_seq;
@@ -297,7 +297,7 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
 {
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
-    hdp_scene_params_default(&p->params);
+    robot_scene_params_default(&p->params);
     p->client_id = ((int64_t)getpid() << 20) ^ (wall_us() & 0xFFFFF);
     p->lcm = lcm_create(cfg->lcm_url);
     p->lcm_rec = lcm_create(cfg->lcm_url);

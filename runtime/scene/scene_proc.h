@@ -25,7 +25,7 @@ typedef enum scene_look_state {
 
 typedef struct scene_track {
     int32_t id;
-    hdp_scene_object box;
+    robot_scene_object box;
     char label[SCENE_LABEL_MAX];
     int8_t source;            /* hdpmsg_robot_object_t SOURCE_* */
     double score;
@@ -62,7 +62,7 @@ typedef struct scene_track {
 #define SCENE_LOOK_HEIGHT_TOL_M 0.02
 
 typedef struct scene_proc_config {
-    const char *lcm_url;      /* HDP_ROBOT_LCM_URL by default */
+    const char *lcm_url;      /* ROBOT_LCM_URL by default */
     const char *cloud_url;    /* the camera's multicast group */
     double result_timeout_s;  /* wait for each recognizer answer */
     double look_margin_nats;  /* a first view whose best category leads the second by less is ambiguous:
@@ -80,7 +80,7 @@ typedef struct scene_proc {
     scene_proc_config cfg;
     lcm_t *lcm, *lcm_rec, *lcm_cloud; /* objects and teach; recognizer requests and results; clouds */
     int32_t looks, side_taught; /* look requests sent; side views taught */
-    hdp_scene_params params;
+    robot_scene_params params;
     scene_track tracks[SCENE_MAX_TRACKS];
     int ntracks;
     int32_t next_id, frame, applied_seq, asked, taught;

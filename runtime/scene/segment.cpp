@@ -13,10 +13,10 @@
 #include <cstring>
 #include <vector>
 
-extern "C" void hdp_scene_params_default(hdp_scene_params *p)
+extern "C" void robot_scene_params_default(robot_scene_params *p)
 {
-    const double lo[3] = {HDP_WC_ROI_XMIN, HDP_WC_ROI_YMIN, -0.05};
-    const double hi[3] = {HDP_WC_ROI_XMAX, HDP_WC_ROI_YMAX, HDP_WC_ROI_ZMAX};
+    const double lo[3] = {ROBOT_WC_ROI_XMIN, ROBOT_WC_ROI_YMIN, -0.05};
+    const double hi[3] = {ROBOT_WC_ROI_XMAX, ROBOT_WC_ROI_YMAX, ROBOT_WC_ROI_ZMAX};
     std::memcpy(p->roi_min, lo, sizeof lo);
     std::memcpy(p->roi_max, hi, sizeof hi);
     p->plane_tol_m = 0.008;
@@ -26,9 +26,9 @@ extern "C" void hdp_scene_params_default(hdp_scene_params *p)
     p->step_m = 0.005;
     p->min_cluster = 80;
     p->max_cluster = 100000;
-    p->viewpoint[0] = HDP_WC_CAM_X;
-    p->viewpoint[1] = HDP_WC_CAM_Y;
-    p->viewpoint[2] = HDP_WC_CAM_Z;
+    p->viewpoint[0] = ROBOT_WC_CAM_X;
+    p->viewpoint[1] = ROBOT_WC_CAM_Y;
+    p->viewpoint[2] = ROBOT_WC_CAM_Z;
 }
 
 namespace {
@@ -40,7 +40,7 @@ const int RUN_GAP = 2;             // empty voxels a vertical run bridges
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-bool inside(const hdp_scene_params &p, const float *q)
+bool inside(const robot_scene_params &p, const float *q)
 {
     for (int a = 0; a < 3; a++)
         if (q[a] < p.roi_min[a] || q[a] > p.roi_max[a])
@@ -49,7 +49,7 @@ bool inside(const hdp_scene_params &p, const float *q)
 }
 
 // The table plane z = c (normal along z within 10 degrees), fitted to cloud.
-bool fit_plane(const hdp_scene_params &p, Cloud::Ptr cloud, pcl::ModelCoefficients &coef)
+bool fit_plane(const robot_scene_params &p, Cloud::Ptr cloud, pcl::ModelCoefficients &coef)
 {
     pcl::SACSegmentation<pcl::PointXYZ> seg;
     pcl::PointIndices inliers;
@@ -113,7 +113,7 @@ void extent(const std::vector<Eigen::Vector2d> &pts, const double c[3], double a
 // undefined for square and round objects). The camera sees only the near
 // side, so the centre is put behind the visible front face by half the
 // object's depth, taking that depth as at least its width across the view.
-void box(const hdp_scene_params &p, const Cloud &pts, double table_z, hdp_scene_object &o)
+void box(const robot_scene_params &p, const Cloud &pts, double table_z, robot_scene_object &o)
 {
     double c[3] = {0, 0, 0}, top = table_z;
     for (const auto &q : pts) {
@@ -191,7 +191,7 @@ struct voxels {
     std::vector<int> of_point;  // per point: its voxel
 };
 
-void voxelise(const hdp_scene_params &p, const Cloud &pts, const std::vector<float> &height, voxels &v)
+void voxelise(const robot_scene_params &p, const Cloud &pts, const std::vector<float> &height, voxels &v)
 {
     const double c = p.cell_m;
     v.nx = int(std::ceil((p.roi_max[0] - p.roi_min[0]) / c)) + 1;
@@ -244,7 +244,7 @@ int find(std::vector<int> &parent, int a)
 // Euclidean clustering of the voxels: two voxels whose centres are within
 // cluster_tol_m are one object, unless the tops of their runs differ by more
 // than step_m (two touching objects of different heights).
-std::vector<std::vector<int>> cluster(const hdp_scene_params &p, const voxels &v, size_t n_points)
+std::vector<std::vector<int>> cluster(const robot_scene_params &p, const voxels &v, size_t n_points)
 {
     const int r = int(std::lround(p.cluster_tol_m / p.cell_m)), step = int(std::lround(p.step_m / p.cell_m));
     std::vector<int> parent(v.key.size());
@@ -280,15 +280,15 @@ std::vector<std::vector<int>> cluster(const hdp_scene_params &p, const voxels &v
 
 } // namespace
 
-extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const float *xyz, size_t n,
-                                           float *out_xyz, hdp_scene_object *objs, int cap,
+extern "C" robot_status robot_scene_segment(const robot_scene_params *p, const float *xyz, size_t n,
+                                           float *out_xyz, robot_scene_object *objs, int cap,
                                            int *n_objs, double *table_z)
 {
     if (!p || !xyz || !out_xyz || !objs || !n_objs)
-        return HDP_RB_ERR_NULL;
+        return ROBOT_ERR_NULL;
     *n_objs = 0;
     if (!(p->cell_m >= 0.001 && p->cluster_tol_m > 0 && p->step_m >= 0 && p->cluster_tol_m <= 10 * p->cell_m))
-        return HDP_RB_ERR_RANGE; // voxels under 1 mm, or a tolerance over 10 voxels: the grid or the search explodes
+        return ROBOT_ERR_RANGE; // voxels under 1 mm, or a tolerance over 10 voxels: the grid or the search explodes
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); // the library never prints
     Cloud::Ptr roi(new Cloud), sample(new Cloud);
     roi->reserve(n);
@@ -300,7 +300,7 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
         sample->push_back((*roi)[i]);
     pcl::ModelCoefficients coef;
     if (sample->size() < 100 || !fit_plane(*p, sample, coef))
-        return HDP_RB_ERR_EMPTY;
+        return ROBOT_ERR_EMPTY;
     const float a = coef.values[0], b = coef.values[1], c = coef.values[2], d = coef.values[3];
     const double plane_z = -d / c; // at the origin; the table is level within 10 degrees
     Cloud::Ptr above(new Cloud);
@@ -315,7 +315,7 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
     if (table_z)
         *table_z = plane_z;
     if (above->empty())
-        return HDP_RB_OK;
+        return ROBOT_OK;
     voxels vox;
     voxelise(*p, *above, height, vox);
     std::vector<std::vector<int>> parts = cluster(*p, vox, above->size()), clusters;
@@ -333,7 +333,7 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
         Cloud pts;
         for (int i : cl)
             pts.push_back((*above)[size_t(i)]);
-        hdp_scene_object &o = objs[(*n_objs)++];
+        robot_scene_object &o = objs[(*n_objs)++];
         box(*p, pts, plane_z, o);
         o.first = written;
         o.n = pts.size();
@@ -344,5 +344,5 @@ extern "C" hdp_rb_status hdp_scene_segment(const hdp_scene_params *p, const floa
             written++;
         }
     }
-    return HDP_RB_OK;
+    return ROBOT_OK;
 }

@@ -27,11 +27,11 @@
 #include "robot/workcell.h"
 #include "sim.h"
 
-static const char *const kind_name[HDP_CAN_KINDS] = {"sync", "command", "state", "heartbeat", "emcy"};
+static const char *const kind_name[ROBOT_CAN_KINDS] = {"sync", "command", "state", "heartbeat", "emcy"};
 static char bus_name[64];
 
 typedef struct rig {
-    hdp_can_bus ctl_bus, drv_bus;
+    robot_can_bus ctl_bus, drv_bus;
     sim_drives dr;
     ctl_loop loop;
     int64_t now;
@@ -53,19 +53,19 @@ static void drives_side(rig *r)
 {
     struct can_frame f, out[8];
     int synced = 0;
-    while (!synced && hdp_can_recv(&r->drv_bus, &f, 1000000000LL) == HDP_CAN_OK)
+    while (!synced && robot_can_recv(&r->drv_bus, &f, 1000000000LL) == ROBOT_CAN_OK)
         if (sim_drives_on_frame(&r->dr, &f, r->now)) {
             double v[7] = {0};
             int n = sim_drives_state_frames(&r->dr, r->dr.q, v, 0, out);
             for (int i = 0; i < n; i++)
-                r->drv_sent += hdp_can_send(&r->drv_bus, &out[i]) == HDP_CAN_OK;
+                r->drv_sent += robot_can_send(&r->drv_bus, &out[i]) == ROBOT_CAN_OK;
             synced = 1;
         }
     r->lost_sync += !synced;
     sim_drives_watchdog(&r->dr, r->dr.q, r->now);
     int n = sim_drives_emcy_frames(&r->dr, out);
     for (int i = 0; i < n; i++)
-        r->drv_sent += hdp_can_send(&r->drv_bus, &out[i]) == HDP_CAN_OK;
+        r->drv_sent += robot_can_send(&r->drv_bus, &out[i]) == ROBOT_CAN_OK;
     wait_readable(r->ctl_bus.fd, 1000); /* the controller reads what has come */
 }
 
@@ -80,10 +80,10 @@ static void run_cycles(rig *r, int n)
 
 static void pick_over_socketcan(void)
 {
-    CHECK(hdp_can_open(&R.ctl_bus, bus_name, HDP_CAN_SIDE_CONTROLLER) == HDP_CAN_OK);
-    CHECK(hdp_can_open(&R.drv_bus, bus_name, HDP_CAN_SIDE_DRIVES) == HDP_CAN_OK);
-    CHECK(R.ctl_bus.link == HDP_CAN_LINK_SOCKETCAN && R.drv_bus.link == HDP_CAN_LINK_SOCKETCAN);
-    const double home[6] = HDP_WC_HOME_Q;
+    CHECK(robot_can_open(&R.ctl_bus, bus_name, ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_OK);
+    CHECK(robot_can_open(&R.drv_bus, bus_name, ROBOT_CAN_SIDE_DRIVES) == ROBOT_CAN_OK);
+    CHECK(R.ctl_bus.link == ROBOT_CAN_LINK_SOCKETCAN && R.drv_bus.link == ROBOT_CAN_LINK_SOCKETCAN);
+    const double home[6] = ROBOT_WC_HOME_Q;
     double pos[7] = {home[0], home[1], home[2], home[3], home[4], home[5], 0.08};
     sim_drives_init(&R.dr, pos);
     ctl_loop_init(&R.loop, &R.ctl_bus, 0.08);
@@ -96,10 +96,10 @@ static void pick_over_socketcan(void)
     ctl_object box = {1, {0.5, 0.0, 0.03}, {0.03, 0.02, 0.03}, 0.3};
     hdp_cl_world *w = NULL;
     ctl_plan plan;
-    CHECK(hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, &box, 1) == HDP_RB_OK);
-    hdp_rb_status ps = ctl_plan_pick_place(w, st.q, &box, 0, 1.0, &plan);
+    CHECK(hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, &box, 1) == ROBOT_OK);
+    robot_status ps = ctl_plan_pick_place(w, st.q, &box, 0, 1.0, &plan);
     hdp_cl_destroy(w);
-    CHECK_MSG(ps == HDP_RB_OK && plan.n >= 3, "plan: %s, %d steps", hdp_rb_status_str(ps), plan.n);
+    CHECK_MSG(ps == ROBOT_OK && plan.n >= 3, "plan: %s, %d steps", robot_status_str(ps), plan.n);
     /* the pick: every step until the gripper has closed and the arm moved on */
     int steps = 0, closed = 0;
     while (steps < plan.n && !(closed && plan.step[steps - 1].width < 0.079)) {
@@ -111,7 +111,7 @@ static void pick_over_socketcan(void)
         run_cycles(&R, (int)(s->traj.duration / 0.002) + 5);
         CHECK_MSG(!atomic_load(&R.loop.busy), "step %d still running", steps);
         double q_end[6], qd_end[6];
-        hdp_traj_eval(&s->traj, s->traj.duration, q_end, qd_end);
+        robot_traj_eval(&s->traj, s->traj.duration, q_end, qd_end);
         for (int j = 0; j < 6; j++)
             CHECK_MSG(fabs(R.dr.q[j] - q_end[j]) < 1e-5, "step %d joint %d at %.6f, not %.6f", steps, j,
                       R.dr.q[j], q_end[j]);
@@ -120,23 +120,23 @@ static void pick_over_socketcan(void)
     }
     CHECK_MSG(closed, "the plan never closed the gripper");
     CHECK_MSG(R.lost_sync == 0, "%d cycles without the SYNC arriving", R.lost_sync);
-    CHECK_MSG(hdp_can_rx_rejected_total(&R.loop.rx) == 0 && hdp_can_rx_rejected_total(&R.dr.rx) == 0,
-              "rejected: controller %u, drives %u", hdp_can_rx_rejected_total(&R.loop.rx),
-              hdp_can_rx_rejected_total(&R.dr.rx));
+    CHECK_MSG(robot_can_rx_rejected_total(&R.loop.rx) == 0 && robot_can_rx_rejected_total(&R.dr.rx) == 0,
+              "rejected: controller %u, drives %u", robot_can_rx_rejected_total(&R.loop.rx),
+              robot_can_rx_rejected_total(&R.dr.rx));
     CHECK_MSG(R.dr.watchdog_faults == 0 && atomic_load(&R.loop.faults_seen) == 0, "watchdog faults %u, seen by the controller %llu",
               R.dr.watchdog_faults, (unsigned long long)atomic_load(&R.loop.faults_seen));
     printf("pick-steps %d cycles %llu\n", steps, (unsigned long long)R.loop.cycles);
     printf("pick-frames controller %llu drives %llu\n", (unsigned long long)R.loop.frames_sent,
            (unsigned long long)R.drv_sent);
-    hdp_can_close(&R.ctl_bus);
-    hdp_can_close(&R.drv_bus);
+    robot_can_close(&R.ctl_bus);
+    robot_can_close(&R.drv_bus);
 }
 
-static uint32_t rejected_by(const hdp_can_rx *rx, hdp_can_status *why)
+static uint32_t rejected_by(const robot_can_rx *rx, robot_can_status *why)
 {
-    for (int s = 0; s < HDP_CAN_STATUS_COUNT; s++)
+    for (int s = 0; s < ROBOT_CAN_STATUS_COUNT; s++)
         if (rx->rejected[s]) {
-            *why = (hdp_can_status)s;
+            *why = (robot_can_status)s;
             return rx->rejected[s];
         }
     return 0;
@@ -145,42 +145,42 @@ static uint32_t rejected_by(const hdp_can_rx *rx, hdp_can_status *why)
 /* Judges n frames (or until s seconds pass) with the drives' receiver. */
 static int drives(int n, double seconds)
 {
-    hdp_can_bus bus;
-    hdp_can_status os = hdp_can_open(&bus, bus_name, HDP_CAN_SIDE_DRIVES);
-    if (os != HDP_CAN_OK) {
-        printf("FAIL drives_open: %s: %s\n", bus_name, hdp_can_status_str(os));
+    robot_can_bus bus;
+    robot_can_status os = robot_can_open(&bus, bus_name, ROBOT_CAN_SIDE_DRIVES);
+    if (os != ROBOT_CAN_OK) {
+        printf("FAIL drives_open: %s: %s\n", bus_name, robot_can_status_str(os));
         return 1;
     }
-    const double home[6] = HDP_WC_HOME_Q;
+    const double home[6] = ROBOT_WC_HOME_Q;
     double pos[7] = {home[0], home[1], home[2], home[3], home[4], home[5], 0.08};
     sim_drives dr;
     sim_drives_init(&dr, pos);
     printf("drives-ready\n");
     fflush(stdout);
     struct can_frame f;
-    for (int k = 0; k < n && hdp_can_recv(&bus, &f, (int64_t)(seconds * 1e9)) == HDP_CAN_OK; k++) {
-        hdp_can_rx before = dr.rx;
-        uint8_t had[HDP_CAN_NODES];
+    for (int k = 0; k < n && robot_can_recv(&bus, &f, (int64_t)(seconds * 1e9)) == ROBOT_CAN_OK; k++) {
+        robot_can_rx before = dr.rx;
+        uint8_t had[ROBOT_CAN_NODES];
         memcpy(had, dr.pend_have, sizeof had);
         int sync = sim_drives_on_frame(&dr, &f, 0);
-        hdp_can_msg m;
+        robot_can_msg m;
         if (dr.rx.accepted > before.accepted) {
-            hdp_can_decode(&f, &m);
+            robot_can_decode(&f, &m);
             printf("accepted %s %u\n", kind_name[m.kind], m.node);
         } else {
-            hdp_can_rx delta = dr.rx;
-            for (int s = 0; s < HDP_CAN_STATUS_COUNT; s++)
+            robot_can_rx delta = dr.rx;
+            for (int s = 0; s < ROBOT_CAN_STATUS_COUNT; s++)
                 delta.rejected[s] -= before.rejected[s];
-            hdp_can_status why = HDP_CAN_OK;
+            robot_can_status why = ROBOT_CAN_OK;
             rejected_by(&delta, &why);
-            printf("refused %s\n", hdp_can_status_str(why));
+            printf("refused %s\n", robot_can_status_str(why));
         }
-        for (int i = 0; sync && i < (int)HDP_CAN_NODES; i++)
+        for (int i = 0; sync && i < (int)ROBOT_CAN_NODES; i++)
             if (had[i])
                 printf("latched %d %.6f\n", i + 1, dr.q[i]);
         fflush(stdout);
     }
-    hdp_can_close(&bus);
+    robot_can_close(&bus);
     return 0;
 }
 

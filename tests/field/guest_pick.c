@@ -4,7 +4,7 @@
  *
  *   guest_pick NAME X Y TIMEOUT_S
  *
- * Over the robot's LCM (HDP_ROBOT_LCM_URL) it places the sim's object NAME at
+ * Over the robot's LCM (ROBOT_LCM_URL) it places the sim's object NAME at
  * (X, Y) on the table (robot_sim_cmd_t OP_PLACE), then stands in for the
  * camera, the scene process and the recognizer, which are not in the guest:
  * every 0.5 s an object list (ROBOT_OBJECTS) made from the sim's own state,
@@ -108,8 +108,8 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_rob
 
 static int on_table(const hdpmsg_robot_sim_object_t *o)
 {
-    return !o->grasped && o->pos[0] > HDP_WC_ROI_XMIN && o->pos[0] < HDP_WC_ROI_XMAX && o->pos[1] > HDP_WC_ROI_YMIN &&
-           o->pos[1] < HDP_WC_ROI_YMAX && fabs(o->pos[2]) < 0.02;
+    return !o->grasped && o->pos[0] > ROBOT_WC_ROI_XMIN && o->pos[0] < ROBOT_WC_ROI_XMAX && o->pos[1] > ROBOT_WC_ROI_YMIN &&
+           o->pos[1] < ROBOT_WC_ROI_YMAX && fabs(o->pos[2]) < 0.02;
 }
 
 /* What the scene process would publish from a perfect look: the objects on
@@ -185,8 +185,8 @@ static int task_over(void) { return G.task_state >= HDPMSG_ROBOT_TASK_STATUS_T_S
 
 static int in_bin(const double p[3])
 {
-    return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
-           p[2] > -0.01 && p[2] < HDP_WC_BIN_HEIGHT;
+    return fabs(p[0] - ROBOT_WC_BIN_CX) < ROBOT_WC_BIN_HALF && fabs(p[1] - ROBOT_WC_BIN_CY) < ROBOT_WC_BIN_HALF &&
+           p[2] > -0.01 && p[2] < ROBOT_WC_BIN_HEIGHT;
 }
 
 static void pick_by_the_real_processes(void)
@@ -237,8 +237,8 @@ int main(int argc, char **argv)
     G.x = atof(argv[2]);
     G.y = atof(argv[3]);
     G.timeout_s = atof(argv[4]);
-    if (!(G.lcm = lcm_create(HDP_ROBOT_LCM_URL))) {
-        printf("FAIL pick_by_the_real_processes: cannot open LCM %s\n", HDP_ROBOT_LCM_URL);
+    if (!(G.lcm = lcm_create(ROBOT_LCM_URL))) {
+        printf("FAIL pick_by_the_real_processes: cannot open LCM %s\n", ROBOT_LCM_URL);
         return 1;
     }
     hdpmsg_robot_sim_state_t_subscribe(G.lcm, "ROBOT_SIM_STATE", on_state, NULL);

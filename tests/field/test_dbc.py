@@ -8,7 +8,7 @@
    computed here from docs/can-protocol.md), and `hdp-can decode` must accept
    every frame and give back the values; frames with a wrong CRC, length or
    an out-of-range value made by cantools must be refused with the reason.
-Usage: test_dbc.py HDP_CAN_BIN DBC_FILE"""
+Usage: test_dbc.py ROBOT_CAN_BIN DBC_FILE"""
 import subprocess
 import sys
 

@@ -1,5 +1,5 @@
 /* Seeds for fuzz_can: one cycle of controller traffic (a command to each
- * node, then a SYNC) encoded with hdp_can_encode, a few cycles in a row,
+ * node, then a SYNC) encoded with robot_can_encode, a few cycles in a row,
  * and single frames of every kind; each once as is and once in reseal
  * mode (the mode byte that starts every input). */
 #include <stdio.h>
@@ -8,9 +8,9 @@
 #include "fuzz_file.h"
 #include "robot/can.h"
 
-static size_t put(struct can_frame *out, size_t n, const hdp_can_msg *m)
+static size_t put(struct can_frame *out, size_t n, const robot_can_msg *m)
 {
-    if (hdp_can_encode(m, &out[n]) != HDP_CAN_OK) {
+    if (robot_can_encode(m, &out[n]) != ROBOT_CAN_OK) {
         fprintf(stderr, "gen_can: encode failed\n");
         exit(1);
     }
@@ -19,11 +19,11 @@ static size_t put(struct can_frame *out, size_t n, const hdp_can_msg *m)
 
 static size_t cycle(struct can_frame *out, size_t n, uint8_t seq)
 {
-    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
-        hdp_can_msg m = {HDP_CAN_COMMAND, node, seq, node == 7 ? 0.05 : 0.1 * node, 0.2, HDP_CAN_CTL_ENABLE, 0, 0};
+    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++) {
+        robot_can_msg m = {ROBOT_CAN_COMMAND, node, seq, node == 7 ? 0.05 : 0.1 * node, 0.2, ROBOT_CAN_CTL_ENABLE, 0, 0};
         n = put(out, n, &m);
     }
-    hdp_can_msg sync = {HDP_CAN_SYNC, 0, seq, 0, 0, 0, 0, 0};
+    robot_can_msg sync = {ROBOT_CAN_SYNC, 0, seq, 0, 0, 0, 0, 0};
     return put(out, n, &sync);
 }
 
@@ -55,11 +55,11 @@ int main(int argc, char **argv)
     seed_frames(argv[1], "cycles", f, n);
     n = cycle(f, 0, 1);
     seed_frames(argv[1], "one-cycle", f, n);
-    hdp_can_msg others[] = {
-        {HDP_CAN_STATE, 3, 9, -1.0, 0.5, HDP_CAN_ST_ENABLED, 0, 0},
-        {HDP_CAN_HEARTBEAT, HDP_CAN_MASTER_NODE, 0, 0, 0, 0, HDP_CAN_NMT_OPERATIONAL, 0},
-        {HDP_CAN_EMCY, 2, 1, 0, 0, 0, 0, HDP_CAN_EMCY_HEARTBEAT},
-        {HDP_CAN_COMMAND, 1, 1, 0.3, 0, HDP_CAN_CTL_ENABLE | HDP_CAN_CTL_FAULT_RESET, 0, 0},
+    robot_can_msg others[] = {
+        {ROBOT_CAN_STATE, 3, 9, -1.0, 0.5, ROBOT_CAN_ST_ENABLED, 0, 0},
+        {ROBOT_CAN_HEARTBEAT, ROBOT_CAN_MASTER_NODE, 0, 0, 0, 0, ROBOT_CAN_NMT_OPERATIONAL, 0},
+        {ROBOT_CAN_EMCY, 2, 1, 0, 0, 0, 0, ROBOT_CAN_EMCY_HEARTBEAT},
+        {ROBOT_CAN_COMMAND, 1, 1, 0.3, 0, ROBOT_CAN_CTL_ENABLE | ROBOT_CAN_CTL_FAULT_RESET, 0, 0},
     };
     for (size_t i = 0; i < sizeof others / sizeof others[0]; i++) {
         char name[32];

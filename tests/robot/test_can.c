@@ -9,9 +9,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-static hdp_can_msg msg(hdp_can_kind k, uint8_t node, uint8_t seq, double pos, double vel)
+static robot_can_msg msg(robot_can_kind k, uint8_t node, uint8_t seq, double pos, double vel)
 {
-    hdp_can_msg m;
+    robot_can_msg m;
     memset(&m, 0, sizeof m);
     m.kind = k;
     m.node = node;
@@ -21,71 +21,71 @@ static hdp_can_msg msg(hdp_can_kind k, uint8_t node, uint8_t seq, double pos, do
     return m;
 }
 
-static void round_trip_pdo(hdp_can_kind kind, uint32_t base)
+static void round_trip_pdo(robot_can_kind kind, uint32_t base)
 {
-    for (uint8_t node = 1; node <= HDP_CAN_NODES; node++) {
-        double pos = node == HDP_CAN_GRIPPER_NODE ? 0.0425 : -3.0 + 0.9 * node;
-        hdp_can_msg m = msg(kind, node, (uint8_t)(200 + node), pos, -1.234);
-        m.flags = (uint8_t)(HDP_CAN_ST_FAULT | node);
+    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++) {
+        double pos = node == ROBOT_CAN_GRIPPER_NODE ? 0.0425 : -3.0 + 0.9 * node;
+        robot_can_msg m = msg(kind, node, (uint8_t)(200 + node), pos, -1.234);
+        m.flags = (uint8_t)(ROBOT_CAN_ST_FAULT | node);
         struct can_frame f;
-        hdp_can_msg d;
-        CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
+        robot_can_msg d;
+        CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
         CHECK(f.can_id == base + node && f.len == 8);
-        CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK);
+        CHECK(robot_can_decode(&f, &d) == ROBOT_CAN_OK);
         CHECK(d.kind == kind && d.node == node && d.seq == m.seq && d.flags == m.flags);
-        CHECK_MSG(fabs(d.position - pos) <= 0.5 / HDP_CAN_POS_SCALE, "pos %g vs %g", d.position, pos);
-        CHECK(fabs(d.velocity - m.velocity) <= 0.5 / HDP_CAN_VEL_SCALE);
+        CHECK_MSG(fabs(d.position - pos) <= 0.5 / ROBOT_CAN_POS_SCALE, "pos %g vs %g", d.position, pos);
+        CHECK(fabs(d.velocity - m.velocity) <= 0.5 / ROBOT_CAN_VEL_SCALE);
     }
 }
 
-static void command_round_trip_every_node(void) { round_trip_pdo(HDP_CAN_COMMAND, HDP_CAN_ID_COMMAND); }
-static void state_round_trip_every_node(void) { round_trip_pdo(HDP_CAN_STATE, HDP_CAN_ID_STATE); }
+static void command_round_trip_every_node(void) { round_trip_pdo(ROBOT_CAN_COMMAND, ROBOT_CAN_ID_COMMAND); }
+static void state_round_trip_every_node(void) { round_trip_pdo(ROBOT_CAN_STATE, ROBOT_CAN_ID_STATE); }
 
 static void sync_heartbeat_emcy_round_trip(void)
 {
     struct can_frame f;
-    hdp_can_msg d, m = msg(HDP_CAN_SYNC, 0, 77, 0, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == HDP_CAN_ID_SYNC && f.len == 2);
-    CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK && d.kind == HDP_CAN_SYNC && d.seq == 77);
+    robot_can_msg d, m = msg(ROBOT_CAN_SYNC, 0, 77, 0, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK && f.can_id == ROBOT_CAN_ID_SYNC && f.len == 2);
+    CHECK(robot_can_decode(&f, &d) == ROBOT_CAN_OK && d.kind == ROBOT_CAN_SYNC && d.seq == 77);
 
-    m = msg(HDP_CAN_HEARTBEAT, HDP_CAN_MASTER_NODE, 0, 0, 0);
-    m.nmt = HDP_CAN_NMT_OPERATIONAL;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == 0x700u + HDP_CAN_MASTER_NODE);
-    CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK && d.kind == HDP_CAN_HEARTBEAT);
-    CHECK(d.node == HDP_CAN_MASTER_NODE && d.nmt == HDP_CAN_NMT_OPERATIONAL);
+    m = msg(ROBOT_CAN_HEARTBEAT, ROBOT_CAN_MASTER_NODE, 0, 0, 0);
+    m.nmt = ROBOT_CAN_NMT_OPERATIONAL;
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK && f.can_id == 0x700u + ROBOT_CAN_MASTER_NODE);
+    CHECK(robot_can_decode(&f, &d) == ROBOT_CAN_OK && d.kind == ROBOT_CAN_HEARTBEAT);
+    CHECK(d.node == ROBOT_CAN_MASTER_NODE && d.nmt == ROBOT_CAN_NMT_OPERATIONAL);
 
-    m = msg(HDP_CAN_EMCY, 3, 9, 0, 0);
-    m.emcy = HDP_CAN_EMCY_HEARTBEAT;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK && f.can_id == 0x083u && f.len == 4);
-    CHECK(hdp_can_decode(&f, &d) == HDP_CAN_OK && d.kind == HDP_CAN_EMCY);
-    CHECK(d.node == 3 && d.emcy == HDP_CAN_EMCY_HEARTBEAT && d.seq == 9);
+    m = msg(ROBOT_CAN_EMCY, 3, 9, 0, 0);
+    m.emcy = ROBOT_CAN_EMCY_HEARTBEAT;
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK && f.can_id == 0x083u && f.len == 4);
+    CHECK(robot_can_decode(&f, &d) == ROBOT_CAN_OK && d.kind == ROBOT_CAN_EMCY);
+    CHECK(d.node == 3 && d.emcy == ROBOT_CAN_EMCY_HEARTBEAT && d.seq == 9);
 }
 
 static void little_endian_micro_radians_on_the_wire(void)
 {
     struct can_frame f;
-    hdp_can_msg m = msg(HDP_CAN_COMMAND, 2, 5, -1.5, 0.25);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
+    robot_can_msg m = msg(ROBOT_CAN_COMMAND, 2, 5, -1.5, 0.25);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
     const uint32_t raw = (uint32_t)f.data[0] | (uint32_t)f.data[1] << 8 | (uint32_t)f.data[2] << 16;
     int32_t micro = (int32_t)(raw ^ 0x800000u) - 0x800000;
     int16_t milli = (int16_t)(f.data[3] | f.data[4] << 8);
     CHECK_MSG(micro == -1500000 && milli == 250, "micro %d milli %d", micro, milli);
-    CHECK(f.data[5] == m.flags && f.data[6] == 5 && f.data[7] == hdp_can_crc8(f.can_id, f.data, 7));
+    CHECK(f.data[5] == m.flags && f.data[6] == 5 && f.data[7] == robot_can_crc8(f.can_id, f.data, 7));
     /* CRC-8/SAE-J1850's check value: "123456789" -> 0x4B (id bytes '1' '2') */
     const uint8_t tail[7] = {'3', '4', '5', '6', '7', '8', '9'};
-    CHECK(hdp_can_crc8('1' | '2' << 8, tail, 7) == 0x4B);
+    CHECK(robot_can_crc8('1' | '2' << 8, tail, 7) == 0x4B);
 }
 
 /* Every frame of the protocol, each kind once. */
 static int every_kind(struct can_frame *f)
 {
-    hdp_can_msg ms[] = {msg(HDP_CAN_COMMAND, 2, 5, 1.5, 0.25), msg(HDP_CAN_STATE, 7, 9, 0.05, -0.1),
-                        msg(HDP_CAN_SYNC, 0, 3, 0, 0), msg(HDP_CAN_HEARTBEAT, 4, 0, 0, 0),
-                        msg(HDP_CAN_EMCY, 6, 1, 0, 0)};
-    ms[3].nmt = HDP_CAN_NMT_OPERATIONAL;
-    ms[4].emcy = HDP_CAN_EMCY_HEARTBEAT;
+    robot_can_msg ms[] = {msg(ROBOT_CAN_COMMAND, 2, 5, 1.5, 0.25), msg(ROBOT_CAN_STATE, 7, 9, 0.05, -0.1),
+                        msg(ROBOT_CAN_SYNC, 0, 3, 0, 0), msg(ROBOT_CAN_HEARTBEAT, 4, 0, 0, 0),
+                        msg(ROBOT_CAN_EMCY, 6, 1, 0, 0)};
+    ms[3].nmt = ROBOT_CAN_NMT_OPERATIONAL;
+    ms[4].emcy = ROBOT_CAN_EMCY_HEARTBEAT;
     for (int i = 0; i < 5; i++)
-        if (hdp_can_encode(&ms[i], &f[i]) != HDP_CAN_OK)
+        if (robot_can_encode(&ms[i], &f[i]) != ROBOT_CAN_OK)
             return 0;
     return 5;
 }
@@ -111,11 +111,11 @@ static void one_and_two_bit_errors_are_rejected(void)
         for (int a = 0; a < bits; a++)
             for (int b = a; b < bits; b++) {
                 struct can_frame f = frames[k];
-                hdp_can_msg d;
+                robot_can_msg d;
                 flip(&f, a);
                 if (b != a)
                     flip(&f, b);
-                CHECK_MSG(hdp_can_decode(&f, &d) != HDP_CAN_OK, "frame %d with bits %d and %d flipped decoded", k,
+                CHECK_MSG(robot_can_decode(&f, &d) != ROBOT_CAN_OK, "frame %d with bits %d and %d flipped decoded", k,
                           a, b);
             }
     }
@@ -124,104 +124,104 @@ static void one_and_two_bit_errors_are_rejected(void)
 static void encode_rejects_out_of_range(void)
 {
     struct can_frame f;
-    hdp_can_msg m = msg(HDP_CAN_COMMAND, 1, 0, 7.5, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_ERR_RANGE);
-    m = msg(HDP_CAN_COMMAND, 1, 0, NAN, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_ERR_RANGE);
-    m = msg(HDP_CAN_COMMAND, 1, 0, 0, 40.0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_ERR_RANGE);
-    m = msg(HDP_CAN_COMMAND, HDP_CAN_GRIPPER_NODE, 0, -0.01, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_ERR_RANGE);
-    m = msg(HDP_CAN_COMMAND, 9, 0, 0, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_ERR_NODE);
+    robot_can_msg m = msg(ROBOT_CAN_COMMAND, 1, 0, 7.5, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_ERR_RANGE);
+    m = msg(ROBOT_CAN_COMMAND, 1, 0, NAN, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_ERR_RANGE);
+    m = msg(ROBOT_CAN_COMMAND, 1, 0, 0, 40.0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_ERR_RANGE);
+    m = msg(ROBOT_CAN_COMMAND, ROBOT_CAN_GRIPPER_NODE, 0, -0.01, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_ERR_RANGE);
+    m = msg(ROBOT_CAN_COMMAND, 9, 0, 0, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_ERR_NODE);
 }
 
 static void malformed_frames_rejected_and_counted(void)
 {
-    hdp_can_rx rx;
-    hdp_can_rx_init(&rx);
+    robot_can_rx rx;
+    robot_can_rx_init(&rx);
     struct can_frame f;
-    hdp_can_msg m = msg(HDP_CAN_COMMAND, 4, 10, 0.5, 0), d;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_OK);
+    robot_can_msg m = msg(ROBOT_CAN_COMMAND, 4, 10, 0.5, 0), d;
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_OK);
 
     struct can_frame bad = f;
     bad.len = 6;
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_LENGTH);
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_LENGTH);
     bad = f;
     bad.can_id = 0x300 + 4; /* RPDO2: not in this protocol */
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_ID);
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_ID);
     bad = f;
-    bad.can_id = HDP_CAN_ID_COMMAND + 12; /* no such node */
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_ID);
+    bad.can_id = ROBOT_CAN_ID_COMMAND + 12; /* no such node */
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_ID);
     bad = f;
     bad.can_id |= CAN_EFF_FLAG;
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_ID);
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_ID);
     bad = f;
     bad.data[2] = 0x7F; /* ~8.3 rad, resealed: the range check's */
-    bad.data[7] = hdp_can_crc8(bad.can_id, bad.data, 7);
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_RANGE);
+    bad.data[7] = robot_can_crc8(bad.can_id, bad.data, 7);
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_RANGE);
     bad.data[7] ^= 0x10;
-    CHECK(hdp_can_rx_accept(&rx, &bad, &d) == HDP_CAN_ERR_CRC);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_ERR_STALE); /* same seq again */
+    CHECK(robot_can_rx_accept(&rx, &bad, &d) == ROBOT_CAN_ERR_CRC);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_ERR_STALE); /* same seq again */
     m.seq = 5;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_ERR_STALE); /* older */
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_ERR_STALE); /* older */
     m.seq = 11;
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_OK);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_OK);
     CHECK(rx.accepted == 2);
-    CHECK(rx.rejected[HDP_CAN_ERR_LENGTH] == 1 && rx.rejected[HDP_CAN_ERR_ID] == 3);
-    CHECK(rx.rejected[HDP_CAN_ERR_RANGE] == 1 && rx.rejected[HDP_CAN_ERR_STALE] == 2);
-    CHECK(rx.rejected[HDP_CAN_ERR_CRC] == 1 && hdp_can_rx_rejected_total(&rx) == 8);
+    CHECK(rx.rejected[ROBOT_CAN_ERR_LENGTH] == 1 && rx.rejected[ROBOT_CAN_ERR_ID] == 3);
+    CHECK(rx.rejected[ROBOT_CAN_ERR_RANGE] == 1 && rx.rejected[ROBOT_CAN_ERR_STALE] == 2);
+    CHECK(rx.rejected[ROBOT_CAN_ERR_CRC] == 1 && robot_can_rx_rejected_total(&rx) == 8);
 }
 
 static void sequence_wraps_and_resyncs(void)
 {
-    hdp_can_rx rx;
-    hdp_can_rx_init(&rx);
+    robot_can_rx rx;
+    robot_can_rx_init(&rx);
     struct can_frame f;
-    hdp_can_msg d;
+    robot_can_msg d;
     for (int i = 0; i < 600; i++) {
-        hdp_can_msg m = msg(HDP_CAN_STATE, 6, (uint8_t)i, 0, 0);
-        CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-        CHECK_MSG(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_OK, "seq %d", i);
+        robot_can_msg m = msg(ROBOT_CAN_STATE, 6, (uint8_t)i, 0, 0);
+        CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
+        CHECK_MSG(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_OK, "seq %d", i);
     }
-    hdp_can_msg restart = msg(HDP_CAN_STATE, 6, 0, 0, 0); /* 600 mod 256 = 88: 0 is stale */
-    CHECK(hdp_can_encode(&restart, &f) == HDP_CAN_OK);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_ERR_STALE);
-    hdp_can_rx_resync(&rx, HDP_CAN_STATE, 6);
-    CHECK(hdp_can_rx_accept(&rx, &f, &d) == HDP_CAN_OK);
+    robot_can_msg restart = msg(ROBOT_CAN_STATE, 6, 0, 0, 0); /* 600 mod 256 = 88: 0 is stale */
+    CHECK(robot_can_encode(&restart, &f) == ROBOT_CAN_OK);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_ERR_STALE);
+    robot_can_rx_resync(&rx, ROBOT_CAN_STATE, 6);
+    CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_OK);
 }
 
-static void bus_round_trip(hdp_can_bus *a, hdp_can_bus *b)
+static void bus_round_trip(robot_can_bus *a, robot_can_bus *b)
 {
     struct can_frame out, in;
-    hdp_can_msg m = msg(HDP_CAN_COMMAND, 2, 3, 0.75, -0.5);
-    CHECK(hdp_can_encode(&m, &out) == HDP_CAN_OK);
-    CHECK(hdp_can_send(a, &out) == HDP_CAN_OK);
+    robot_can_msg m = msg(ROBOT_CAN_COMMAND, 2, 3, 0.75, -0.5);
+    CHECK(robot_can_encode(&m, &out) == ROBOT_CAN_OK);
+    CHECK(robot_can_send(a, &out) == ROBOT_CAN_OK);
     memset(&in, 0xAA, sizeof in);
-    CHECK(hdp_can_recv(b, &in, 1000000000) == HDP_CAN_OK);
+    CHECK(robot_can_recv(b, &in, 1000000000) == ROBOT_CAN_OK);
     CHECK(memcmp(&in, &out, sizeof in) == 0);
-    CHECK(hdp_can_recv(b, &in, 1000000) == HDP_CAN_ERR_TIMEOUT);
+    CHECK(robot_can_recv(b, &in, 1000000) == ROBOT_CAN_ERR_TIMEOUT);
 }
 
 static void local_transport_carries_can_frame_bytes(void)
 {
-    hdp_can_bus ctl, drv;
+    robot_can_bus ctl, drv;
     char name[64];
     snprintf(name, sizeof name, "local:test-%d", (int)getpid());
-    CHECK(hdp_can_open(&ctl, name, HDP_CAN_SIDE_CONTROLLER) == HDP_CAN_OK);
-    CHECK(hdp_can_open(&drv, name, HDP_CAN_SIDE_DRIVES) == HDP_CAN_OK);
-    CHECK(ctl.link == HDP_CAN_LINK_LOCAL);
+    CHECK(robot_can_open(&ctl, name, ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_OK);
+    CHECK(robot_can_open(&drv, name, ROBOT_CAN_SIDE_DRIVES) == ROBOT_CAN_OK);
+    CHECK(ctl.link == ROBOT_CAN_LINK_LOCAL);
     bus_round_trip(&ctl, &drv);
     bus_round_trip(&drv, &ctl);
-    hdp_can_close(&drv);
+    robot_can_close(&drv);
     struct can_frame f;
-    hdp_can_msg m = msg(HDP_CAN_SYNC, 0, 1, 0, 0);
-    CHECK(hdp_can_encode(&m, &f) == HDP_CAN_OK);
-    CHECK(hdp_can_send(&ctl, &f) == HDP_CAN_ERR_NO_PEER);
-    hdp_can_close(&ctl);
+    robot_can_msg m = msg(ROBOT_CAN_SYNC, 0, 1, 0, 0);
+    CHECK(robot_can_encode(&m, &f) == ROBOT_CAN_OK);
+    CHECK(robot_can_send(&ctl, &f) == ROBOT_CAN_ERR_NO_PEER);
+    robot_can_close(&ctl);
 }
 
 static int socketcan_available(const char **why)
@@ -241,23 +241,23 @@ static int socketcan_available(const char **why)
 
 static void socketcan_transport_on_vcan0(void)
 {
-    hdp_can_bus ctl, drv;
-    CHECK(hdp_can_open(&ctl, "socketcan:vcan0", HDP_CAN_SIDE_CONTROLLER) == HDP_CAN_OK);
-    CHECK(hdp_can_open(&drv, "socketcan:vcan0", HDP_CAN_SIDE_DRIVES) == HDP_CAN_OK);
-    CHECK(ctl.link == HDP_CAN_LINK_SOCKETCAN);
+    robot_can_bus ctl, drv;
+    CHECK(robot_can_open(&ctl, "socketcan:vcan0", ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_OK);
+    CHECK(robot_can_open(&drv, "socketcan:vcan0", ROBOT_CAN_SIDE_DRIVES) == ROBOT_CAN_OK);
+    CHECK(ctl.link == ROBOT_CAN_LINK_SOCKETCAN);
     bus_round_trip(&ctl, &drv);
     bus_round_trip(&drv, &ctl);
-    hdp_can_close(&ctl);
-    hdp_can_close(&drv);
+    robot_can_close(&ctl);
+    robot_can_close(&drv);
 }
 
 static void auto_falls_back_without_interface(void)
 {
-    hdp_can_bus a;
-    CHECK(hdp_can_open(&a, "socketcan:nonexistent9", HDP_CAN_SIDE_CONTROLLER) == HDP_CAN_ERR_NO_SOCKETCAN);
-    CHECK(hdp_can_open(&a, "auto:nonexistent9", HDP_CAN_SIDE_CONTROLLER) == HDP_CAN_OK);
-    CHECK(a.link == HDP_CAN_LINK_LOCAL);
-    hdp_can_close(&a);
+    robot_can_bus a;
+    CHECK(robot_can_open(&a, "socketcan:nonexistent9", ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_ERR_NO_SOCKETCAN);
+    CHECK(robot_can_open(&a, "auto:nonexistent9", ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_OK);
+    CHECK(a.link == ROBOT_CAN_LINK_LOCAL);
+    robot_can_close(&a);
 }
 
 int main(void)

@@ -20,7 +20,7 @@
 
 #include "robot/workcell.h"
 
-static const double home[6] = HDP_WC_HOME_Q;
+static const double home[6] = ROBOT_WC_HOME_Q;
 
 static ctl_object obj(int id, double x, double y, double sx, double sy, double h, double yaw)
 {
@@ -34,17 +34,17 @@ static void plan_grasps_the_target_and_every_motion_is_free(void)
                           obj(3, 0.4, 0.2, 0.05, 0.04, 0.1, 1.0)};
     for (int t = 0; t < 3; t++) {
         hdp_cl_world *w = NULL;
-        CHECK(hdp_cl_create(&w) == HDP_RB_OK);
-        CHECK(ctl_world_build(w, objs, 3) == HDP_RB_OK);
+        CHECK(hdp_cl_create(&w) == ROBOT_OK);
+        CHECK(ctl_world_build(w, objs, 3) == ROBOT_OK);
         ctl_plan plan;
-        hdp_rb_status s = ctl_plan_pick_place(w, home, &objs[t], t, 0.5, &plan);
-        CHECK_MSG(s == HDP_RB_OK, "object %d: %s", t, hdp_rb_status_str(s));
+        robot_status s = ctl_plan_pick_place(w, home, &objs[t], t, 0.5, &plan);
+        CHECK_MSG(s == ROBOT_OK, "object %d: %s", t, robot_status_str(s));
         CHECK(plan.n == 7);
         /* step 1 ends at the grasp: TCP at the object's centre line, fingers across its minor axis */
         double q[6], qd[6];
-        hdp_traj_eval(&plan.step[1].traj, 1e9, q, qd);
+        robot_traj_eval(&plan.step[1].traj, 1e9, q, qd);
         hdp_pose f;
-        hdp_ur5e_fk(q, &f);
+        robot_ur5e_fk(q, &f);
         double tcp[3], local[3] = {0, 0, HDP_GRIPPER_TCP_Z};
         hdp_pose_apply(&f, local, tcp);
         CHECK_MSG(hypot(tcp[0] - objs[t].center[0], tcp[1] - objs[t].center[1]) < 1e-6, "tcp %g %g", tcp[0], tcp[1]);
@@ -56,15 +56,15 @@ static void plan_grasps_the_target_and_every_motion_is_free(void)
         double prev[6];
         memcpy(prev, home, sizeof prev);
         for (int k = 0; k < plan.n; k++) {
-            const hdp_traj *tr = &plan.step[k].traj;
+            const robot_traj *tr = &plan.step[k].traj;
             CHECK(tr->count >= 1);
             for (int j = 0; j < 6; j++)
                 CHECK(fabs(tr->seg[0].q0[j] - prev[j]) < 1e-12);
             int hit = -1;
             if (k == 0)
-                CHECK(hdp_cl_check_traj(w, tr, 0.1, HDP_CL_NONE, 0.01, &hit, NULL) == HDP_RB_OK);
-            hdp_traj_eval(tr, 1e9, prev, qd);
-            CHECK(hdp_ur5e_in_range(prev));
+                CHECK(hdp_cl_check_traj(w, tr, 0.1, HDP_CL_NONE, 0.01, &hit, NULL) == ROBOT_OK);
+            robot_traj_eval(tr, 1e9, prev, qd);
+            CHECK(robot_ur5e_in_range(prev));
         }
         for (int j = 0; j < 6; j++)
             CHECK(fabs(prev[j] - home[j]) < 1e-12);
@@ -75,29 +75,29 @@ static void plan_grasps_the_target_and_every_motion_is_free(void)
 static void unreachable_and_too_wide_objects_are_refused(void)
 {
     hdp_cl_world *w = NULL;
-    CHECK(hdp_cl_create(&w) == HDP_RB_OK);
+    CHECK(hdp_cl_create(&w) == ROBOT_OK);
     ctl_object far = obj(1, 1.15, 0.0, 0.05, 0.05, 0.1, 0), wide = obj(2, 0.5, 0.0, 0.2, 0.15, 0.05, 0);
-    CHECK(ctl_world_build(w, NULL, 0) == HDP_RB_OK);
+    CHECK(ctl_world_build(w, NULL, 0) == ROBOT_OK);
     ctl_plan plan;
-    CHECK(ctl_plan_pick_place(w, home, &far, 0, 0.5, &plan) == HDP_RB_ERR_UNREACHABLE);
-    CHECK(ctl_plan_pick_place(w, home, &wide, 0, 0.5, &plan) == HDP_RB_ERR_RANGE);
+    CHECK(ctl_plan_pick_place(w, home, &far, 0, 0.5, &plan) == ROBOT_ERR_UNREACHABLE);
+    CHECK(ctl_plan_pick_place(w, home, &wide, 0, 0.5, &plan) == ROBOT_ERR_RANGE);
     hdp_cl_destroy(w);
 }
 
 static void object_walled_in_is_refused_by_the_collision_check(void)
 {
     hdp_cl_world *w = NULL;
-    CHECK(hdp_cl_create(&w) == HDP_RB_OK);
+    CHECK(hdp_cl_create(&w) == ROBOT_OK);
     ctl_object target = obj(1, 0.5, 0.0, 0.05, 0.05, 0.08, 0);
-    CHECK(ctl_world_build(w, &target, 1) == HDP_RB_OK);
+    CHECK(ctl_world_build(w, &target, 1) == ROBOT_OK);
     hdp_pose lid; /* a plate right above the object: no way down */
     hdp_pose_identity(&lid);
     lid.p[0] = 0.5;
     lid.p[2] = 0.2;
     double half[3] = {0.2, 0.2, 0.01};
-    CHECK(hdp_cl_add_box(w, 50, &lid, half) == HDP_RB_OK);
+    CHECK(hdp_cl_add_box(w, 50, &lid, half) == ROBOT_OK);
     ctl_plan plan;
-    CHECK(ctl_plan_pick_place(w, home, &target, 0, 0.5, &plan) == HDP_RB_ERR_COLLISION);
+    CHECK(ctl_plan_pick_place(w, home, &target, 0, 0.5, &plan) == ROBOT_ERR_COLLISION);
     CHECK(plan.rejected > 0);
     hdp_cl_destroy(w);
 }
@@ -105,7 +105,7 @@ static void object_walled_in_is_refused_by_the_collision_check(void)
 /* The controller's loop and the sim's drive nodes on one local CAN bus; an
  * ideal plant: the measured position is the drive's target. */
 typedef struct rig {
-    hdp_can_bus ctl_bus, drv_bus;
+    robot_can_bus ctl_bus, drv_bus;
     sim_drives dr;
     ctl_loop loop;
     int64_t now;
@@ -116,17 +116,17 @@ static rig R;
 static void drives_side(rig *r)
 {
     struct can_frame f, out[8];
-    while (hdp_can_recv(&r->drv_bus, &f, 0) == HDP_CAN_OK)
+    while (robot_can_recv(&r->drv_bus, &f, 0) == ROBOT_CAN_OK)
         if (sim_drives_on_frame(&r->dr, &f, r->now)) {
             double v[7] = {0};
             int n = sim_drives_state_frames(&r->dr, r->dr.q, v, 0, out);
             for (int i = 0; i < n; i++)
-                hdp_can_send(&r->drv_bus, &out[i]);
+                robot_can_send(&r->drv_bus, &out[i]);
         }
     sim_drives_watchdog(&r->dr, r->dr.q, r->now);
     int n = sim_drives_emcy_frames(&r->dr, out);
     for (int i = 0; i < n; i++)
-        hdp_can_send(&r->drv_bus, &out[i]);
+        robot_can_send(&r->drv_bus, &out[i]);
 }
 
 static void run_cycles(rig *r, int n)
@@ -142,8 +142,8 @@ static int rig_open(rig *r)
 {
     char name[64];
     snprintf(name, sizeof name, "local:ctltest-%d", (int)getpid());
-    if (hdp_can_open(&r->ctl_bus, name, HDP_CAN_SIDE_CONTROLLER) != HDP_CAN_OK ||
-        hdp_can_open(&r->drv_bus, name, HDP_CAN_SIDE_DRIVES) != HDP_CAN_OK)
+    if (robot_can_open(&r->ctl_bus, name, ROBOT_CAN_SIDE_CONTROLLER) != ROBOT_CAN_OK ||
+        robot_can_open(&r->drv_bus, name, ROBOT_CAN_SIDE_DRIVES) != ROBOT_CAN_OK)
         return -1;
     double pos[7] = {0.1, -1.5, 0.2, -1.5, 0.1, 0.0, 0.08};
     sim_drives_init(&r->dr, pos);
@@ -160,8 +160,8 @@ static void loop_follows_a_trajectory_over_can_without_heap(void)
     ctl_loop_read_state(&R.loop, &st);
     CHECK(st.valid && fabs(st.q[1] + 1.5) < 1e-6 && fabs(st.width - 0.08) < 1e-6);
     double target[6] = {0.5, -1.2, 0.6, -1.4, -0.3, 0.4};
-    hdp_traj_init(&R.loop.traj[1]);
-    CHECK(hdp_traj_append(&R.loop.traj[1], st.q, target, 1.0) == HDP_RB_OK);
+    robot_traj_init(&R.loop.traj[1]);
+    CHECK(robot_traj_append(&R.loop.traj[1], st.q, target, 1.0) == ROBOT_OK);
     int cycles = (int)(R.loop.traj[1].duration / 0.002) + 5;
     atomic_store(&R.loop.pending, 2);
     ctl_loop_set_gripper(&R.loop, 0.03);
@@ -180,9 +180,9 @@ static void loop_follows_a_trajectory_over_can_without_heap(void)
     for (int j = 0; j < 6; j++)
         CHECK_MSG(fabs(R.dr.q[j] - target[j]) < 1e-5, "joint %d at %g", j, R.dr.q[j]);
     CHECK(fabs(R.dr.q[6] - 0.03) < 1e-6);
-    CHECK_MSG(max_step <= hdp_ur5e_v_max[0] * 0.002 + 1e-6, "step %g rad in one cycle", max_step);
+    CHECK_MSG(max_step <= robot_ur5e_v_max[0] * 0.002 + 1e-6, "step %g rad in one cycle", max_step);
     CHECK(R.loop.frames_sent >= (uint64_t)cycles * 8);
-    CHECK(hdp_can_rx_rejected_total(&R.loop.rx) == 0 && hdp_can_rx_rejected_total(&R.dr.rx) == 0);
+    CHECK(robot_can_rx_rejected_total(&R.loop.rx) == 0 && robot_can_rx_rejected_total(&R.dr.rx) == 0);
 }
 
 static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
@@ -191,8 +191,8 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     memcpy(start, R.dr.q, sizeof start);
     /* a trajectory is running when the controller goes silent */
     double target[6] = {0, -1.5, 0.2, -1.5, 0.1, 0.0};
-    hdp_traj_init(&R.loop.traj[0]);
-    CHECK(hdp_traj_append(&R.loop.traj[0], start, target, 1.0) == HDP_RB_OK);
+    robot_traj_init(&R.loop.traj[0]);
+    CHECK(robot_traj_append(&R.loop.traj[0], start, target, 1.0) == ROBOT_OK);
     atomic_store(&R.loop.pending, 1);
     run_cycles(&R, 50);
     double held[7];
@@ -211,7 +211,7 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     /* the controller restarts: a fresh loop, counters from zero */
     ctl_loop_init(&R.loop, &R.ctl_bus, held[6]);
     struct can_frame f;
-    while (hdp_can_recv(&R.ctl_bus, &f, 0) == HDP_CAN_OK)
+    while (robot_can_recv(&R.ctl_bus, &f, 0) == ROBOT_CAN_OK)
         ; /* frames sent to the dead controller */
     run_cycles(&R, 10);
     CHECK(!sim_drives_any_fault(&R.dr));
@@ -220,8 +220,8 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     /* and it moves again */
     ctl_state st;
     ctl_loop_read_state(&R.loop, &st);
-    hdp_traj_init(&R.loop.traj[1]);
-    CHECK(hdp_traj_append(&R.loop.traj[1], st.q, target, 1.0) == HDP_RB_OK);
+    robot_traj_init(&R.loop.traj[1]);
+    CHECK(robot_traj_append(&R.loop.traj[1], st.q, target, 1.0) == ROBOT_OK);
     atomic_store(&R.loop.pending, 2);
     run_cycles(&R, (int)(R.loop.traj[1].duration / 0.002) + 5);
     for (int j = 0; j < 6; j++)
@@ -477,7 +477,7 @@ static void a_motion_waits_no_longer_than_the_loop_lives(void)
 {
     static ctl_loop l;
     ctl_loop_init(&l, NULL, 0.05);
-    static hdp_traj t;
+    static robot_traj t;
     memset(&t, 0, sizeof t);
     pthread_t th;
     CHECK(pthread_create(&th, NULL, stop_loop_later, &l) == 0);

@@ -196,8 +196,8 @@ static void a_stalled_sim_does_not_fault_its_drives(void)
 
 static int in_bin(const double *p)
 {
-    return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
-           p[2] < HDP_WC_BIN_HEIGHT;
+    return fabs(p[0] - ROBOT_WC_BIN_CX) < ROBOT_WC_BIN_HALF && fabs(p[1] - ROBOT_WC_BIN_CY) < ROBOT_WC_BIN_HALF &&
+           p[2] < ROBOT_WC_BIN_HEIGHT;
 }
 
 static int new_state(void) { return states > states_seen; }
@@ -211,7 +211,7 @@ static void short_demo_clears_one_category_into_the_bin(void)
     pclose(f);
     dict[strcspn(dict, "\n")] = 0;
     CHECK(mkdtemp(model));
-    char url[] = HDP_ROBOT_LCM_URL;
+    char url[] = ROBOT_LCM_URL;
     snprintf(bin[0], sizeof bin[0], "%s/runtime/hdp-recognizer", B);
     snprintf(bin[1], sizeof bin[1], "%s/runtime/hdp_scene", B);
     snprintf(bin[2], sizeof bin[2], "%s/tools/demo/hdp_demo", B);
@@ -280,7 +280,7 @@ int main(void)
         printf("SKIP short_demo_clears_one_category_into_the_bin: %s\n", why);
         return 0;
     }
-    lcm = lcm_create(HDP_ROBOT_LCM_URL);
+    lcm = lcm_create(ROBOT_LCM_URL);
     if (!lcm) {
         printf("FAIL e2e_setup: cannot open LCM in the namespace\n");
         return 1;

@@ -21,20 +21,20 @@ static int ninv;
 static sim_world W;
 static sim_camera front, side;
 static float seg[640 * 480 * 3];
-static const double home[6] = HDP_WC_HOME_Q;
+static const double home[6] = ROBOT_WC_HOME_Q;
 static uint64_t frame;
 
-static int see(sim_camera *c, hdp_scene_object *o)
+static int see(sim_camera *c, robot_scene_object *o)
 {
     sim_camera_render(c, W.m, W.d, ++frame);
-    hdp_scene_params sp;
-    hdp_scene_params_default(&sp);
+    robot_scene_params sp;
+    robot_scene_params_default(&sp);
     memcpy(sp.viewpoint, c->t, sizeof sp.viewpoint);
     int n = 0;
-    return hdp_scene_segment(&sp, c->xyz, c->n, seg, o, MAXO, &n, NULL) == HDP_RB_OK ? n : -1;
+    return robot_scene_segment(&sp, c->xyz, c->n, seg, o, MAXO, &n, NULL) == ROBOT_OK ? n : -1;
 }
 
-static int nearest(const hdp_scene_object *o, int n, double x, double y, double *dist)
+static int nearest(const robot_scene_object *o, int n, double x, double y, double *dist)
 {
     int best = -1;
     for (int k = 0; k < n; k++)
@@ -61,7 +61,7 @@ static int check_pair(int a, double x, double y, int b, double bx, double by, ch
     sim_world_place(&W, a, x, y, 0.4 * a);
     sim_world_place(&W, b, bx, by, 0.9 * b);
     mj_forward(W.m, W.d);
-    hdp_scene_object f[MAXO], s[MAXO];
+    robot_scene_object f[MAXO], s[MAXO];
     int nf = see(&front, f), ns = see(&side, s);
     double df = 0, ds = 0, db = 0;
     int track = nearest(f, nf, x, y, &df);
@@ -119,10 +119,10 @@ static void a_track_with_nothing_in_the_other_view_associates_with_nothing(void)
     int i = sim_world_find(&W, "plastic_cup");
     sim_world_place(&W, i, 0.55, 0.12, 0);
     mj_forward(W.m, W.d);
-    hdp_scene_object s[MAXO];
+    robot_scene_object s[MAXO];
     int ns = see(&side, s);
     CHECK_MSG(ns == 1, "%d side segments", ns);
-    hdp_scene_object track = s[0];
+    robot_scene_object track = s[0];
     track.center[1] -= 0.10; /* where nothing stands */
     CHECK(scene_fusion_associate(&track, s, ns, RADIUS_M, HEIGHT_TOL_M) == -1);
     track = s[0];
@@ -141,7 +141,7 @@ static void an_object_swapped_for_a_taller_one_is_not_its_track(void)
     int cube = sim_world_find(&W, "rubiks_cube"), bottle = sim_world_find(&W, "beer_bottle");
     CHECK(cube >= 0 && bottle >= 0);
     CHECK(W.obj[bottle].size[2] - W.obj[cube].size[2] > 2 * SCENE_TRACK_HEIGHT_TOL_M);
-    hdp_scene_object a[MAXO], b[MAXO];
+    robot_scene_object a[MAXO], b[MAXO];
     park_all();
     sim_world_place(&W, cube, 0.55, 0.12, 0);
     mj_forward(W.m, W.d);
@@ -216,8 +216,8 @@ static void a_label_missing_from_a_view_and_bad_views_are_refused(void)
 int main(int argc, char **argv)
 {
     const char *inventory = argc > 1 ? argv[1] : "build/sim/meshes/inventory.tsv";
-    const double eye2[3] = {HDP_WC_CAM2_X, HDP_WC_CAM2_Y, HDP_WC_CAM2_Z};
-    const double look[3] = {HDP_WC_CAM2_LOOK_X, HDP_WC_CAM2_LOOK_Y, HDP_WC_CAM2_LOOK_Z};
+    const double eye2[3] = {ROBOT_WC_CAM2_X, ROBOT_WC_CAM2_Y, ROBOT_WC_CAM2_Z};
+    const double look[3] = {ROBOT_WC_CAM2_LOOK_X, ROBOT_WC_CAM2_LOOK_Y, ROBOT_WC_CAM2_LOOK_Z};
     char err[512] = "";
     if (sim_read_inventory(inventory, inv, SIM_MAX_OBJECTS, &ninv, err, sizeof err) != 0 ||
         sim_world_load(&W, inv, ninv, home, err, sizeof err) != 0 || sim_camera_init(&front, 640, 480) != 0 ||

@@ -17,7 +17,7 @@ static int ninv;
 static sim_world W;
 static sim_camera cam;
 static float seg[640 * 480 * 3];
-static const double home[6] = HDP_WC_HOME_Q;
+static const double home[6] = ROBOT_WC_HOME_Q;
 static uint64_t frame;
 #define PI 3.14159265358979323846
 #define FINGER_MU 1.5 /* sim/mjcf.c */
@@ -68,7 +68,7 @@ static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double slip_mu)
         if (holding && slip_mu > 0)
             set_friction(obj, slip_mu, slip_mu);
         for (int i = 0; i < steps; i++) {
-            hdp_traj_eval(&s->traj, i * SIM_TIMESTEP_S, q, qd);
+            robot_traj_eval(&s->traj, i * SIM_TIMESTEP_S, q, qd);
             sim_world_step(&W, q, qd, s->width);
         }
         set_friction(obj, FINGER_MU, OBJECT_MU);
@@ -81,8 +81,8 @@ static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double slip_mu)
 
 static int in_bin(const double *p)
 {
-    return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
-           p[2] < HDP_WC_BIN_HEIGHT;
+    return fabs(p[0] - ROBOT_WC_BIN_CX) < ROBOT_WC_BIN_HALF && fabs(p[1] - ROBOT_WC_BIN_CY) < ROBOT_WC_BIN_HALF &&
+           p[2] < ROBOT_WC_BIN_HEIGHT;
 }
 
 static void reset_arm(void)
@@ -97,11 +97,11 @@ static void reset_arm(void)
 static int perceive(double x, double y, ctl_object *target)
 {
     sim_camera_render(&cam, W.m, W.d, ++frame);
-    hdp_scene_params sp;
-    hdp_scene_params_default(&sp);
-    hdp_scene_object o[8];
+    robot_scene_params sp;
+    robot_scene_params_default(&sp);
+    robot_scene_object o[8];
     int n = 0, best = -1;
-    if (hdp_scene_segment(&sp, cam.xyz, cam.n, seg, o, 8, &n, NULL) != HDP_RB_OK)
+    if (robot_scene_segment(&sp, cam.xyz, cam.n, seg, o, 8, &n, NULL) != ROBOT_OK)
         return -1;
     for (int k = 0; k < n; k++)
         if (best < 0 || hypot(o[k].center[0] - x, o[k].center[1] - y) <
@@ -114,13 +114,13 @@ static int perceive(double x, double y, ctl_object *target)
     return n;
 }
 
-static hdp_rb_status plan_for(const ctl_object *target, int slot, ctl_plan *plan)
+static robot_status plan_for(const ctl_object *target, int slot, ctl_plan *plan)
 {
     hdp_cl_world *w = NULL;
-    hdp_rb_status s = hdp_cl_create(&w);
-    if (s == HDP_RB_OK)
+    robot_status s = hdp_cl_create(&w);
+    if (s == ROBOT_OK)
         s = ctl_world_build(w, target, 1);
-    if (s == HDP_RB_OK)
+    if (s == ROBOT_OK)
         s = ctl_plan_pick_place(w, home, target, slot, 0.8, plan);
     hdp_cl_destroy(w);
     return s;
@@ -150,8 +150,8 @@ static void every_object_is_seen_picked_and_put_in_the_bin(void)
         CHECK_MSG(fabs(2 * target.half[2] - W.obj[i].size[2]) < 0.02, "%s: height %.3f vs %.3f", W.obj[i].name,
                   2 * target.half[2], W.obj[i].size[2]);
         ctl_plan plan;
-        hdp_rb_status s = plan_for(&target, i, &plan);
-        CHECK_MSG(s == HDP_RB_OK, "%s: %s", W.obj[i].name, hdp_rb_status_str(s));
+        robot_status s = plan_for(&target, i, &plan);
+        CHECK_MSG(s == ROBOT_OK, "%s: %s", W.obj[i].name, robot_status_str(s));
         sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
         ctl_grasp_outcome g = run_plan(&plan, i, 0);
         CHECK_MSG(g == CTL_GRASP_HELD, "%s: %s", W.obj[i].name, ctl_grasp_outcome_str(g));
@@ -183,8 +183,8 @@ static void a_pinch_touching_another_object_is_aborted(void)
     /* as one box: major axis along y, the closing axis x */
     ctl_object merged = {7, {x, (lo + hi) / 2, top}, {(hi - lo) / 2, h, top}, PI / 2};
     ctl_plan plan;
-    hdp_rb_status s = plan_for(&merged, 0, &plan);
-    CHECK_MSG(s == HDP_RB_OK, "%s", hdp_rb_status_str(s));
+    robot_status s = plan_for(&merged, 0, &plan);
+    CHECK_MSG(s == ROBOT_OK, "%s", robot_status_str(s));
     sim_world_set_target(&W, sim_world_object_at(&W, x, y)); /* the controller's target: the toy */
     CHECK(W.target == t);
     ctl_grasp_outcome g = run_plan(&plan, t, 0);
@@ -212,7 +212,7 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     settle(0.08, 300);
     ctl_object target;
     ctl_plan plan;
-    CHECK(perceive(0.55, -0.05, &target) == 1 && plan_for(&target, 4, &plan) == HDP_RB_OK);
+    CHECK(perceive(0.55, -0.05, &target) == 1 && plan_for(&target, 4, &plan) == ROBOT_OK);
     sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
     ctl_grasp_outcome g = run_plan(&plan, i, 0.01);
     CHECK_MSG(g == CTL_GRASP_SLIPPED, "outcome %s", ctl_grasp_outcome_str(g));
@@ -223,9 +223,9 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     settle(0.1, 500);
     double x = p[0], y = p[1];
     int n = perceive(x, y, &target);
-    hdp_rb_status s = n >= 1 ? plan_for(&target, 4, &plan) : HDP_RB_ERR_RANGE;
-    CHECK_MSG(s == HDP_RB_OK, "fell to %.3f %.3f %.3f (quat w %.2f), %d seen, box %.3f %.3f %.3f: %s", p[0], p[1], p[2],
-              W.d->xquat[4 * W.obj[i].body], n, target.half[0], target.half[1], target.half[2], hdp_rb_status_str(s));
+    robot_status s = n >= 1 ? plan_for(&target, 4, &plan) : ROBOT_ERR_RANGE;
+    CHECK_MSG(s == ROBOT_OK, "fell to %.3f %.3f %.3f (quat w %.2f), %d seen, box %.3f %.3f %.3f: %s", p[0], p[1], p[2],
+              W.d->xquat[4 * W.obj[i].body], n, target.half[0], target.half[1], target.half[2], robot_status_str(s));
     sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
     CHECK(W.target == i);
     g = run_plan(&plan, i, 0);
@@ -249,10 +249,10 @@ static void a_moved_object_is_put_back_on_the_table(void)
     CHECK(perceive(0.62, 0.12, &target) == 1);
     hdp_cl_world *w = NULL;
     const double to[3] = {0.48, -0.1, 0.005};
-    CHECK(hdp_cl_create(&w) == HDP_RB_OK && ctl_world_build(w, &target, 1) == HDP_RB_OK);
-    hdp_rb_status s = ctl_plan_pick_place_from(w, home, &target, to, 0.8, 0, &plan);
+    CHECK(hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, &target, 1) == ROBOT_OK);
+    robot_status s = ctl_plan_pick_place_from(w, home, &target, to, 0.8, 0, &plan);
     hdp_cl_destroy(w);
-    CHECK_MSG(s == HDP_RB_OK, "%s", hdp_rb_status_str(s));
+    CHECK_MSG(s == ROBOT_OK, "%s", robot_status_str(s));
     sim_world_set_target(&W, sim_world_object_at(&W, target.center[0], target.center[1]));
     ctl_grasp_outcome g = run_plan(&plan, i, 0);
     CHECK_MSG(g == CTL_GRASP_HELD, "%s", ctl_grasp_outcome_str(g));

@@ -59,7 +59,7 @@ static void box(double cx, double cy, double yaw, double sx, double sy, double h
             }
 }
 
-static const hdp_scene_object *near(const hdp_scene_object *o, int k, double x, double y)
+static const robot_scene_object *near(const robot_scene_object *o, int k, double x, double y)
 {
     for (int i = 0; i < k; i++)
         if (hypot(o[i].center[0] - x, o[i].center[1] - y) < 0.02)
@@ -74,18 +74,18 @@ static void two_objects_on_a_table_are_found(void)
     cylinder(0.45, -0.1, 0.025, 0.12);
     box(0.62, 0.15, 0.3, 0.07, 0.04, 0.05);
     size_t table_pts = 0;
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
+    robot_scene_params p;
+    robot_scene_params_default(&p);
     for (double x = 0.3; x <= 0.8; x += 0.004)
         for (double y = -0.32; y <= 0.32; y += 0.004)
             table_pts++;
-    hdp_scene_object o[8];
+    robot_scene_object o[8];
     int k = 0;
     double tz = 1;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 8, &k, &tz) == HDP_RB_OK);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 8, &k, &tz) == ROBOT_OK);
     CHECK_MSG(k == 2, "%d objects", k);
     CHECK_MSG(fabs(tz) < 0.003, "table at %g", tz);
-    const hdp_scene_object *cyl = near(o, k, 0.45, -0.1), *bx = near(o, k, 0.62, 0.15);
+    const robot_scene_object *cyl = near(o, k, 0.45, -0.1), *bx = near(o, k, 0.62, 0.15);
     CHECK(cyl && bx);
     CHECK_MSG(fabs(cyl->half[2] * 2 - 0.12) < 0.01, "cylinder height %g", cyl->half[2] * 2);
     CHECK_MSG(fabs(cyl->half[1] - 0.025) < 0.006, "cylinder half width %g", cyl->half[1]);
@@ -110,13 +110,13 @@ static void touching_objects_of_different_heights_are_separated(void)
     table(0.0);
     cylinder(0.5, 0.0, 0.03, 0.15);
     box(0.5, 0.06, 0.0, 0.06, 0.06, 0.06); /* its face at y = 0.03 touches the cylinder */
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
-    hdp_scene_object o[8];
+    robot_scene_params p;
+    robot_scene_params_default(&p);
+    robot_scene_object o[8];
     int k = 0;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == HDP_RB_OK);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == ROBOT_OK);
     CHECK_MSG(k == 2, "%d objects", k);
-    const hdp_scene_object *cyl = near(o, k, 0.5, 0.0), *bx = near(o, k, 0.5, 0.06);
+    const robot_scene_object *cyl = near(o, k, 0.5, 0.0), *bx = near(o, k, 0.5, 0.06);
     CHECK(cyl && bx);
     CHECK_MSG(fabs(cyl->half[2] * 2 - 0.15) < 0.01, "cylinder height %g", cyl->half[2] * 2);
     CHECK_MSG(fabs(bx->half[2] * 2 - 0.06) < 0.01, "box height %g", bx->half[2] * 2);
@@ -132,11 +132,11 @@ static void points_outside_the_region_are_ignored(void)
     table(0.0);
     cylinder(0.45, 0.0, 0.03, 0.1);
     cylinder(0.95, 0.0, 0.03, 0.1); /* beyond x max */
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
-    hdp_scene_object o[8];
+    robot_scene_params p;
+    robot_scene_params_default(&p);
+    robot_scene_object o[8];
     int k = 0;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == HDP_RB_OK);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == ROBOT_OK);
     CHECK_MSG(k == 1 && fabs(o[0].center[0] - 0.45) < 0.02, "%d objects", k);
 }
 
@@ -144,11 +144,11 @@ static void no_table_is_reported(void)
 {
     n = 0;
     cylinder(0.45, 0.0, 0.03, 0.1);
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
-    hdp_scene_object o[8];
+    robot_scene_params p;
+    robot_scene_params_default(&p);
+    robot_scene_object o[8];
     int k = 5;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == HDP_RB_ERR_EMPTY);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 8, &k, NULL) == ROBOT_ERR_EMPTY);
     CHECK(k == 0);
 }
 
@@ -156,15 +156,15 @@ static void bad_voxel_sizes_are_refused(void)
 {
     n = 0;
     table(0.0);
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
-    hdp_scene_object o[2];
+    robot_scene_params p;
+    robot_scene_params_default(&p);
+    robot_scene_object o[2];
     int k = 3;
     p.cell_m = 0;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == HDP_RB_ERR_RANGE && k == 0);
-    hdp_scene_params_default(&p);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == ROBOT_ERR_RANGE && k == 0);
+    robot_scene_params_default(&p);
     p.cluster_tol_m = 11 * p.cell_m;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == HDP_RB_ERR_RANGE);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 2, &k, NULL) == ROBOT_ERR_RANGE);
 }
 
 static void capacity_keeps_the_largest(void)
@@ -174,11 +174,11 @@ static void capacity_keeps_the_largest(void)
     cylinder(0.40, -0.2, 0.02, 0.06);
     cylinder(0.55, 0.0, 0.035, 0.15);
     cylinder(0.70, 0.2, 0.02, 0.05);
-    hdp_scene_params p;
-    hdp_scene_params_default(&p);
-    hdp_scene_object o[1];
+    robot_scene_params p;
+    robot_scene_params_default(&p);
+    robot_scene_object o[1];
     int k = 0;
-    CHECK(hdp_scene_segment(&p, cloud, n, out, o, 1, &k, NULL) == HDP_RB_OK);
+    CHECK(robot_scene_segment(&p, cloud, n, out, o, 1, &k, NULL) == ROBOT_OK);
     CHECK(k == 1 && fabs(o[0].center[0] - 0.55) < 0.02);
 }
 

@@ -15,7 +15,7 @@
 static sim_object inv[SIM_MAX_OBJECTS];
 static int ninv;
 static sim_world W;
-static const double home[6] = HDP_WC_HOME_Q;
+static const double home[6] = ROBOT_WC_HOME_Q;
 
 static void run_steps(sim_world *w, const double q[6], double width, int steps)
 {
@@ -38,7 +38,7 @@ static void mjcf_matches_dh_kinematics(void)
         }
         mj_kinematics(W.m, W.d);
         hdp_pose f;
-        hdp_ur5e_fk(q, &f);
+        robot_ur5e_fk(q, &f);
         double tcp_dh[3], local[3] = {0, 0, HDP_GRIPPER_TCP_Z};
         hdp_pose_apply(&f, local, tcp_dh);
         for (int i = 0; i < 3; i++)
@@ -63,7 +63,7 @@ static void drives_hold_against_gravity_within_torque_limits(void)
             t[j] = home[j] + a * (q[j] - home[j]);
         sim_world_step(&W, t, qd, 0.08);
         for (int j = 0; j < 6; j++)
-            CHECK(fabs(sim_world_torque(&W, j)) <= hdp_ur5e_torque_max[j] + 1e-9);
+            CHECK(fabs(sim_world_torque(&W, j)) <= robot_ur5e_torque_max[j] + 1e-9);
     }
     double now[6], v[6];
     sim_world_joints(&W, now, v);
@@ -92,8 +92,8 @@ static void an_over_fast_command_is_held_to_the_rated_speed(void)
             sim_world_step(&W, q, qd, 0.08);
             sim_world_joints(&W, q0, v);
             for (int j = 0; j < 6; j++)
-                if (fabs(v[j]) / hdp_ur5e_v_max[j] > worst) {
-                    worst = fabs(v[j]) / hdp_ur5e_v_max[j];
+                if (fabs(v[j]) / robot_ur5e_v_max[j] > worst) {
+                    worst = fabs(v[j]) / robot_ur5e_v_max[j];
                     wj = j;
                 }
         }
@@ -117,10 +117,10 @@ static int down_at(double x, double y, double z, double yaw, const double ref[6]
     p.p[2] = z + HDP_GRIPPER_TCP_Z;
     /* the elbow-up solution (elbow above the shoulder) nearest ref */
     double sols[8][6], best = INFINITY;
-    int n = hdp_ur5e_ik_all(&p, sols);
+    int n = robot_ur5e_ik_all(&p, sols);
     for (int i = 0; i < n; i++) {
         hdp_pose f[7];
-        hdp_ur5e_fk_frames(sols[i], f);
+        robot_ur5e_fk_frames(sols[i], f);
         double d = 0;
         for (int j = 0; j < 6; j++)
             d += (sols[i][j] - ref[j]) * (sols[i][j] - ref[j]);
@@ -136,13 +136,13 @@ static void move_to(const double q_to[6], double width)
 {
     double q0[6], v[6], q[6], qd[6];
     sim_world_joints(&W, q0, v);
-    hdp_traj t;
-    hdp_traj_init(&t);
-    if (hdp_traj_append(&t, q0, q_to, 0.5) != HDP_RB_OK)
+    robot_traj t;
+    robot_traj_init(&t);
+    if (robot_traj_append(&t, q0, q_to, 0.5) != ROBOT_OK)
         return;
     int steps = (int)(t.duration / SIM_TIMESTEP_S) + 300;
     for (int k = 0; k < steps; k++) {
-        hdp_traj_eval(&t, k * SIM_TIMESTEP_S, q, qd);
+        robot_traj_eval(&t, k * SIM_TIMESTEP_S, q, qd);
         sim_world_step(&W, q, qd, width);
     }
 }
@@ -153,7 +153,7 @@ static void grasp_lift_and_release(void)
     int i = sim_world_find(&W, "rubiks_cube");
     CHECK(i >= 0);
     sim_world_place(&W, i, 0.5, 0.1, 0.3);
-    run_steps(&W, (double[6])HDP_WC_HOME_Q, 0.1, 200);
+    run_steps(&W, (double[6])ROBOT_WC_HOME_Q, 0.1, 200);
     const double *p = W.d->xpos + 3 * W.obj[i].body;
     CHECK_MSG(fabs(p[2]) < 0.005 && fabs(p[0] - 0.5) < 0.005, "settled at %g %g %g", p[0], p[1], p[2]);
     double ref[6] = {0, -PI / 2, PI / 2, -PI / 2, -PI / 2, 0}, above[6], at[6];
@@ -178,26 +178,26 @@ static void grasp_lift_and_release(void)
 
 static struct can_frame cmd(uint8_t node, uint8_t seq, double pos, uint8_t flags)
 {
-    hdp_can_msg m;
+    robot_can_msg m;
     memset(&m, 0, sizeof m);
-    m.kind = HDP_CAN_COMMAND;
+    m.kind = ROBOT_CAN_COMMAND;
     m.node = node;
     m.seq = seq;
     m.position = pos;
     m.flags = flags;
     struct can_frame f;
-    hdp_can_encode(&m, &f);
+    robot_can_encode(&m, &f);
     return f;
 }
 
 static struct can_frame sync_frame(uint8_t seq)
 {
-    hdp_can_msg m;
+    robot_can_msg m;
     memset(&m, 0, sizeof m);
-    m.kind = HDP_CAN_SYNC;
+    m.kind = ROBOT_CAN_SYNC;
     m.seq = seq;
     struct can_frame f;
-    hdp_can_encode(&m, &f);
+    robot_can_encode(&m, &f);
     return f;
 }
 
@@ -211,7 +211,7 @@ static void drives_latch_on_sync_and_hold_on_watchdog(void)
     for (int k = 0; k < 10; k++, t += 2000000) { /* controller alive at 500 Hz */
         seq++;
         for (uint8_t n = 1; n <= 7; n++) {
-            struct can_frame f = cmd(n, seq, n == 7 ? 0.02 : 0.5, HDP_CAN_CTL_ENABLE);
+            struct can_frame f = cmd(n, seq, n == 7 ? 0.02 : 0.5, ROBOT_CAN_CTL_ENABLE);
             CHECK(sim_drives_on_frame(&dr, &f, t) == 0);
             CHECK(k > 0 || dr.q[n - 1] == pos[n - 1]); /* not before the first SYNC */
         }
@@ -231,26 +231,26 @@ static void drives_latch_on_sync_and_hold_on_watchdog(void)
         CHECK(dr.q[n] == measured[n] && dr.v[n] == 0);
     struct can_frame out[8];
     CHECK(sim_drives_emcy_frames(&dr, out) == 7);
-    hdp_can_msg m;
-    CHECK(hdp_can_decode(&out[2], &m) == HDP_CAN_OK && m.kind == HDP_CAN_EMCY && m.emcy == HDP_CAN_EMCY_HEARTBEAT);
+    robot_can_msg m;
+    CHECK(robot_can_decode(&out[2], &m) == ROBOT_CAN_OK && m.kind == ROBOT_CAN_EMCY && m.emcy == ROBOT_CAN_EMCY_HEARTBEAT);
     CHECK(sim_drives_emcy_frames(&dr, out) == 0); /* once per fault */
     CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
-    CHECK(hdp_can_decode(&out[0], &m) == HDP_CAN_OK && (m.flags & HDP_CAN_ST_FAULT));
+    CHECK(robot_can_decode(&out[0], &m) == ROBOT_CAN_OK && (m.flags & ROBOT_CAN_ST_FAULT));
     /* A restarted controller: counters from 1 again; without fault reset nothing moves. */
     t += SIM_WATCHDOG_NS * 3;
-    struct can_frame f = cmd(1, 1, 0.7, HDP_CAN_CTL_ENABLE), s = sync_frame(1);
+    struct can_frame f = cmd(1, 1, 0.7, ROBOT_CAN_CTL_ENABLE), s = sync_frame(1);
     sim_drives_on_frame(&dr, &f, t);
     sim_drives_on_frame(&dr, &s, t);
     CHECK(dr.q[0] == measured[0] && dr.fault[0]);
     for (uint8_t n = 1; n <= 7; n++) {
-        f = cmd(n, 2, n == 7 ? 0.03 : measured[n - 1], HDP_CAN_CTL_ENABLE | HDP_CAN_CTL_FAULT_RESET);
+        f = cmd(n, 2, n == 7 ? 0.03 : measured[n - 1], ROBOT_CAN_CTL_ENABLE | ROBOT_CAN_CTL_FAULT_RESET);
         sim_drives_on_frame(&dr, &f, t);
     }
     s = sync_frame(2);
     CHECK(sim_drives_on_frame(&dr, &s, t) == 1);
     CHECK(!sim_drives_any_fault(&dr) && dr.enabled[0] && dr.q[0] == measured[0]);
     CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
-    CHECK(hdp_can_decode(&out[0], &m) == HDP_CAN_OK && !(m.flags & HDP_CAN_ST_FAULT));
+    CHECK(robot_can_decode(&out[0], &m) == ROBOT_CAN_OK && !(m.flags & ROBOT_CAN_ST_FAULT));
 }
 
 static void camera_sees_the_object_on_the_table(void)

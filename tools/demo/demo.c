@@ -195,7 +195,7 @@ static int list_after(const demo *d, const void *a)
 static int table_cleared(const demo *d, const void *a)
 {
     (void)a;
-    return d->empty_lists > HDP_ROBOT_TRACK_KEEP_LISTS;
+    return d->empty_lists > ROBOT_TRACK_KEEP_LISTS;
 }
 
 static int32_t sim_cmd(demo *d, int8_t op, const char *name, double x, double y, double yaw, const char *path)
@@ -381,8 +381,8 @@ static int task_over(const demo *d, const void *a)
 
 static int in_bin(const double p[3])
 {
-    return fabs(p[0] - HDP_WC_BIN_CX) < HDP_WC_BIN_HALF && fabs(p[1] - HDP_WC_BIN_CY) < HDP_WC_BIN_HALF &&
-           p[2] > -0.01 && p[2] < HDP_WC_BIN_HEIGHT;
+    return fabs(p[0] - ROBOT_WC_BIN_CX) < ROBOT_WC_BIN_HALF && fabs(p[1] - ROBOT_WC_BIN_CY) < ROBOT_WC_BIN_HALF &&
+           p[2] > -0.01 && p[2] < ROBOT_WC_BIN_HEIGHT;
 }
 
 static int picture(demo *d, const char *out, const char *tag)
@@ -433,7 +433,7 @@ int main(int argc, char **argv)
     double t0 = now_s();
     d.verbose = verbose;
     d.rng = seed * 2654435761u + 1;
-    d.lcm = lcm_create(HDP_ROBOT_LCM_URL);
+    d.lcm = lcm_create(ROBOT_LCM_URL);
     if (!d.lcm)
         return 1;
     hdpmsg_robot_sim_state_t_subscribe(d.lcm, "ROBOT_SIM_STATE", on_state, &d);

@@ -20,14 +20,14 @@ typedef struct hdp_cl_world hdp_cl_world;
 #define HDP_CL_MAX_OBSTACLES 64
 #define HDP_CL_NONE (-1)
 
-hdp_rb_status hdp_cl_create(hdp_cl_world **out);
+robot_status hdp_cl_create(hdp_cl_world **out);
 void hdp_cl_destroy(hdp_cl_world *w);
 
 /* Safety margin added to every arm part (metres, default 0.005). */
 void hdp_cl_set_margin(hdp_cl_world *w, double margin_m);
 /* Obstacles; id >= 0 names it in reports (ids need not be unique). */
-hdp_rb_status hdp_cl_add_box(hdp_cl_world *w, int id, const hdp_pose *pose, const double half[3]);
-hdp_rb_status hdp_cl_add_cylinder(hdp_cl_world *w, int id, const hdp_pose *pose, double radius,
+robot_status hdp_cl_add_box(hdp_cl_world *w, int id, const hdp_pose *pose, const double half[3]);
+robot_status hdp_cl_add_cylinder(hdp_cl_world *w, int id, const hdp_pose *pose, double radius,
                                   double half_height); /* axis along the pose's z */
 /* Removes every obstacle with this id. */
 void hdp_cl_remove(hdp_cl_world *w, int id);
@@ -35,12 +35,12 @@ void hdp_cl_remove(hdp_cl_world *w, int id);
 void hdp_cl_set_carried(hdp_cl_world *w, const hdp_pose *in_flange, const double half[3]);
 
 /* Arm at q with the gripper open by width_m; obstacles with id == ignore_id are
- * skipped (the object being grasped). HDP_RB_ERR_COLLISION with *hit_id set. */
-hdp_rb_status hdp_cl_check_q(const hdp_cl_world *w, const double q[HDP_UR5E_DOF], double width_m,
+ * skipped (the object being grasped). ROBOT_ERR_COLLISION with *hit_id set. */
+robot_status hdp_cl_check_q(const hdp_cl_world *w, const double q[ROBOT_UR5E_DOF], double width_m,
                              int ignore_id, int *hit_id);
 /* Every point of the trajectory, sampled so that no joint moves more than
  * step_rad between samples; *hit_t_s is the first colliding time. */
-hdp_rb_status hdp_cl_check_traj(const hdp_cl_world *w, const hdp_traj *t, double width_m,
+robot_status hdp_cl_check_traj(const hdp_cl_world *w, const robot_traj *t, double width_m,
                                 int ignore_id, double step_rad, int *hit_id, double *hit_t_s);
 
 #ifdef __cplusplus

@@ -6,14 +6,14 @@
 #ifndef ROBOT_ROBOT_LCM_H
 #define ROBOT_ROBOT_LCM_H
 
-#define HDP_ROBOT_LCM_URL   "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"
-#define HDP_ROBOT_CLOUD_URL "udpm://239.255.76.68:7668?ttl=0&recv_buf_size=4194304"
+#define ROBOT_LCM_URL   "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"
+#define ROBOT_CLOUD_URL "udpm://239.255.76.68:7668?ttl=0&recv_buf_size=4194304"
 
 /* Object lists (ROBOT_OBJECTS, one per main camera frame) that the scene
  * process keeps an unseen object's track through: 10 s at the camera's 2 Hz.
  * The arm hides objects as it works, and a track made anew would be asked
  * again, from a partial view. After this many lists of an empty table, no
  * earlier object's track (or name) is left. */
-#define HDP_ROBOT_TRACK_KEEP_LISTS 20
+#define ROBOT_TRACK_KEEP_LISTS 20
 
 #endif

@@ -9,20 +9,20 @@ extern "C" {
 #endif
 
 /* One status type for the robot libraries (kinematics, trajectories, collision, scene). */
-typedef enum hdp_rb_status {
-    HDP_RB_OK = 0,
-    HDP_RB_ERR_NULL,        /* a required pointer is NULL */
-    HDP_RB_ERR_UNREACHABLE, /* no inverse-kinematics solution: the pose is out of reach */
-    HDP_RB_ERR_JOINT_LIMIT, /* a position outside the joint range */
-    HDP_RB_ERR_COLLISION,   /* the motion collides with the world */
-    HDP_RB_ERR_RANGE,       /* an argument outside its valid range (NaN, too many items) */
-    HDP_RB_ERR_FULL,        /* a fixed-capacity container is full */
-    HDP_RB_ERR_EMPTY,       /* nothing found (no plane, no cluster) */
-    HDP_RB_STATUS_COUNT
-} hdp_rb_status;
+typedef enum robot_status {
+    ROBOT_OK = 0,
+    ROBOT_ERR_NULL,        /* a required pointer is NULL */
+    ROBOT_ERR_UNREACHABLE, /* no inverse-kinematics solution: the pose is out of reach */
+    ROBOT_ERR_JOINT_LIMIT, /* a position outside the joint range */
+    ROBOT_ERR_COLLISION,   /* the motion collides with the world */
+    ROBOT_ERR_RANGE,       /* an argument outside its valid range (NaN, too many items) */
+    ROBOT_ERR_FULL,        /* a fixed-capacity container is full */
+    ROBOT_ERR_EMPTY,       /* nothing found (no plane, no cluster) */
+    ROBOT_STATUS_COUNT
+} robot_status;
 
 /* A short English reason for a status (in the arm library, runtime/controller). */
-const char *hdp_rb_status_str(hdp_rb_status s);
+const char *robot_status_str(robot_status s);
 
 #ifdef __cplusplus
 }

@@ -19,26 +19,26 @@
 
 #include <stdint.h>
 
-#include "robot/status.h" /* hdp_rb_status */
+#include "robot/status.h" /* robot_status */
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define HDP_UR5E_DOF 6
+#define ROBOT_UR5E_DOF 6
 
-extern const double hdp_ur5e_d[HDP_UR5E_DOF];        /* metres */
-extern const double hdp_ur5e_a[HDP_UR5E_DOF];        /* metres */
-extern const double hdp_ur5e_alpha[HDP_UR5E_DOF];    /* radians */
-extern const double hdp_ur5e_mass[HDP_UR5E_DOF];     /* kg, links 1..6 */
-extern const double hdp_ur5e_q_max[HDP_UR5E_DOF];    /* radians, |q| range (elbow pi, others 2 pi) */
-extern const double hdp_ur5e_v_max[HDP_UR5E_DOF];    /* rad/s (180 deg/s) */
-extern const double hdp_ur5e_a_max[HDP_UR5E_DOF];    /* rad/s^2 (this project's planning limit) */
-extern const double hdp_ur5e_torque_max[HDP_UR5E_DOF]; /* N m */
+extern const double robot_ur5e_d[ROBOT_UR5E_DOF];        /* metres */
+extern const double robot_ur5e_a[ROBOT_UR5E_DOF];        /* metres */
+extern const double robot_ur5e_alpha[ROBOT_UR5E_DOF];    /* radians */
+extern const double robot_ur5e_mass[ROBOT_UR5E_DOF];     /* kg, links 1..6 */
+extern const double robot_ur5e_q_max[ROBOT_UR5E_DOF];    /* radians, |q| range (elbow pi, others 2 pi) */
+extern const double robot_ur5e_v_max[ROBOT_UR5E_DOF];    /* rad/s (180 deg/s) */
+extern const double robot_ur5e_a_max[ROBOT_UR5E_DOF];    /* rad/s^2 (this project's planning limit) */
+extern const double robot_ur5e_torque_max[ROBOT_UR5E_DOF]; /* N m */
 
 /* Link i (1..6) is, for collision and in the MJCF, a capsule from the origin of
  * DH frame i-1 to the origin of frame i, of this radius (metres). */
-extern const double hdp_ur5e_link_radius[HDP_UR5E_DOF];
+extern const double robot_ur5e_link_radius[ROBOT_UR5E_DOF];
 
 /* Parallel gripper on the flange (flange frame: z out of the flange, fingers
  * close along x). All metres. */
@@ -63,46 +63,46 @@ void hdp_pose_inverse(const hdp_pose *a, hdp_pose *out);
 void hdp_pose_apply(const hdp_pose *t, const double v[3], double out[3]); /* t * v */
 
 /* Flange pose for joint positions q. */
-void hdp_ur5e_fk(const double q[HDP_UR5E_DOF], hdp_pose *flange);
+void robot_ur5e_fk(const double q[ROBOT_UR5E_DOF], hdp_pose *flange);
 /* frames[0] = base, frames[i] = DH frame i (frames[6] = flange). */
-void hdp_ur5e_fk_frames(const double q[HDP_UR5E_DOF], hdp_pose frames[HDP_UR5E_DOF + 1]);
+void robot_ur5e_fk_frames(const double q[ROBOT_UR5E_DOF], hdp_pose frames[ROBOT_UR5E_DOF + 1]);
 
 /* Every analytic solution (up to 8) whose forward kinematics reproduce the pose
  * within 1e-7 m / 1e-7 rad; angles in (-pi, pi]. Returns the count (0 = unreachable). */
-int hdp_ur5e_ik_all(const hdp_pose *flange, double sols[8][HDP_UR5E_DOF]);
+int robot_ur5e_ik_all(const hdp_pose *flange, double sols[8][ROBOT_UR5E_DOF]);
 
 /* The angle a + 2 pi k nearest ref within |q| <= q_max (a itself if none is); radians. */
-double hdp_ur5e_nearest_turn(double a, double ref, double q_max);
+double robot_ur5e_nearest_turn(double a, double ref, double q_max);
 /* The solution nearest q_ref (each angle shifted by 2 pi when that is nearer and
- * within range). HDP_RB_ERR_UNREACHABLE when none exists. */
-hdp_rb_status hdp_ur5e_ik(const hdp_pose *flange, const double q_ref[HDP_UR5E_DOF],
-                          double q_out[HDP_UR5E_DOF]);
-int hdp_ur5e_in_range(const double q[HDP_UR5E_DOF]);
+ * within range). ROBOT_ERR_UNREACHABLE when none exists. */
+robot_status robot_ur5e_ik(const hdp_pose *flange, const double q_ref[ROBOT_UR5E_DOF],
+                          double q_out[ROBOT_UR5E_DOF]);
+int robot_ur5e_in_range(const double q[ROBOT_UR5E_DOF]);
 
 /* ---- joint trajectories: rest-to-rest trapezoidal segments, all joints in step ---- */
 #define HDP_TRAJ_MAX_SEGMENTS 16
 
-typedef struct hdp_traj_segment {
-    double q0[HDP_UR5E_DOF]; /* radians, start */
-    double dq[HDP_UR5E_DOF]; /* radians, end - start */
+typedef struct robot_traj_segment {
+    double q0[ROBOT_UR5E_DOF]; /* radians, start */
+    double dq[ROBOT_UR5E_DOF]; /* radians, end - start */
     double t_acc;            /* seconds of acceleration (= deceleration) */
     double duration;         /* seconds */
     double s_vel;            /* peak of ds/dt, 1/s, s in [0,1] */
     double s_acc;            /* d2s/dt2 while accelerating, 1/s^2 */
-} hdp_traj_segment;
+} robot_traj_segment;
 
-typedef struct hdp_traj {
-    hdp_traj_segment seg[HDP_TRAJ_MAX_SEGMENTS];
+typedef struct robot_traj {
+    robot_traj_segment seg[HDP_TRAJ_MAX_SEGMENTS];
     int count;
     double duration; /* seconds, all segments */
-} hdp_traj;
+} robot_traj;
 
 /* speed_scale in (0, 1] scales the velocity and acceleration limits. */
-void hdp_traj_init(hdp_traj *t);
-hdp_rb_status hdp_traj_append(hdp_traj *t, const double q_from[HDP_UR5E_DOF],
-                              const double q_to[HDP_UR5E_DOF], double speed_scale);
+void robot_traj_init(robot_traj *t);
+robot_status robot_traj_append(robot_traj *t, const double q_from[ROBOT_UR5E_DOF],
+                              const double q_to[ROBOT_UR5E_DOF], double speed_scale);
 /* Position and velocity at time t_s (clamped to [0, duration]). */
-void hdp_traj_eval(const hdp_traj *t, double t_s, double q[HDP_UR5E_DOF], double qd[HDP_UR5E_DOF]);
+void robot_traj_eval(const robot_traj *t, double t_s, double q[ROBOT_UR5E_DOF], double qd[ROBOT_UR5E_DOF]);
 
 #ifdef __cplusplus
 }
