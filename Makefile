@@ -40,12 +40,14 @@ BENCHES     := # the bench-* targets make bench runs
 .PHONY: all test test-only deps bench demo install clean
 all:
 
-# Each benchmark runs even when one before it misses a budget; the misses are
-# listed at the end and make bench fails.
+# Each benchmark runs even when one before it misses a budget; then one table
+# of every budget (bench/budgets.py over bench/out/*.json), and make bench
+# fails when a benchmark failed or a budget is missed.
 bench: deps
 	@missed=""; for b in $(BENCHES); do \
 	    echo "== $$b"; $(MAKE) --no-print-directory $$b || missed="$$missed $$b"; done; \
-	if [ -n "$$missed" ]; then echo "bench: budget missed in:$$missed"; exit 1; fi; \
+	echo "== every budget"; bench/budgets.py bench/out || missed="$$missed (budgets)"; \
+	if [ -n "$$missed" ]; then echo "bench: failed or missed a budget:$$missed"; exit 1; fi; \
 	echo "bench: every budget met ($(BENCHES))"
 
 # Every module.mk in the tree, libraries before their users: a module may use

@@ -142,6 +142,9 @@ static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int3
     hdpmsg_robot_scene_cloud_t m;
     m.utime = utime;
     m.capture_us = capture_us;
+    struct timespec wall;
+    clock_gettime(CLOCK_REALTIME, &wall);
+    m.published_us = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
     m.frame = frame;
     m.width_px = (int32_t)c->cam.width_px;
     m.height_px = (int32_t)c->cam.height_px;

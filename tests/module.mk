@@ -17,7 +17,7 @@ $(BUILD)/tests/test_noheap: $(BUILD)/tests/support/heapcount.o
 
 TEST_PROGS += $(CORE_TESTS) tests/test_gensim_reference.sh tests/test_install.sh tests/test_float_build.sh \
               tests/test_python_bindings.sh tests/test_apidoc.sh tests/test_abi.sh \
-              tests/test_layout.sh
+              tests/test_layout.sh tests/test_budgets.sh
 
 $(BUILD)/tests/ref/estep_driver: $(BUILD)/tests/ref/estep_driver.o $(LIBHDP)
 	$(CC) -o $@ $^ -lm

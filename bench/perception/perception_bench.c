@@ -272,7 +272,7 @@ static int32_t publish_cloud(const sim_camera *c, int64_t *t_us)
         rows[i] = crop_xyz + 3 * i;
     m.xyz = rows;
     *t_us = wall_us();
-    m.utime = m.capture_us = *t_us;
+    m.utime = m.capture_us = m.published_us = *t_us;
     hdpmsg_robot_scene_cloud_t_publish(L.cloud, "ROBOT_SCENE_CLOUD", &m);
     return m.frame;
 }

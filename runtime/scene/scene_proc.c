@@ -232,8 +232,8 @@ void scene_publish_objects(scene_proc *p)
         o->score = t->score;
         o->points = (int32_t)t->n;
     }
-    hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, wall_us(), p->frame, p->applied_seq,
-                                       p->asked, p->taught, n, objs};
+    hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, wall_us(), p->cloud_published_us, p->frame,
+                                       p->applied_seq, p->asked, p->taught, n, objs};
     hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
 }
 
@@ -264,6 +264,7 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     p->applied_seq = c->applied_cmd_seq;
     p->utime = c->utime;
     p->capture_us = c->capture_us;
+    p->cloud_published_us = c->published_us;
     memcpy(p->cam_R, c->camera_rot, sizeof p->cam_R);
     memcpy(p->cam_t, c->camera_pos, sizeof p->cam_t);
     update_tracks(p, objs, n);

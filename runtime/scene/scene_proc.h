@@ -84,7 +84,7 @@ typedef struct scene_proc {
     scene_track tracks[SCENE_MAX_TRACKS];
     int ntracks;
     int32_t next_id, frame, applied_seq, asked, taught;
-    int64_t utime, capture_us, client_id, request_id;
+    int64_t utime, capture_us, cloud_published_us, client_id, request_id;
     double cam_R[9], cam_t[3];
     int have_result;          /* the answer to request_id has arrived */
     int pending;              /* asks in flight */

@@ -141,8 +141,8 @@ static void publish_objects(void)
         o->points = 1000;
     }
     int64_t t = wall_us();
-    hdpmsg_robot_object_list_t l = {G.state ? G.state->utime : 0, t, t, ++frame, G.state ? G.state->applied_cmd_seq : 0,
-                                    0, 0, n, objs};
+    hdpmsg_robot_object_list_t l = {G.state ? G.state->utime : 0, t, t, t, ++frame,
+                                    G.state ? G.state->applied_cmd_seq : 0, 0, 0, n, objs};
     hdpmsg_robot_object_list_t_publish(G.lcm, "ROBOT_OBJECTS", &l);
 }
 

@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""Every budget of the benchmarks in one table, from bench/out/*.json: its
+figure, its limit, and whether it is met. `make bench` prints it last and
+fails when a budget is missed or its benchmark wrote no figure.
+
+    bench/budgets.py [OUT_DIR]      (default bench/out)
+"""
+import json
+import os
+import sys
+
+# file, key, comparison, limit, unit, what it is
+BUDGETS = [
+    ("core.json", "ask_p99_us", "<=", 1000, "us", "ask over every category, V 90, one core"),
+    ("core.json", "teach_p99_us", "<=", 10000, "us", "teach one view"),
+    ("core.json", "heap_calls_inference", "==", 0, "calls", "heap calls while teaching and asking"),
+    ("features.json", "bow_p99_ms", "<=", 20, "ms", "cloud -> bag of words, CPU"),
+    ("features.json", "dataset_build_s", "<=", 600, "s", "the default dataset, built"),
+    ("runtime.json", "ask_rtt_p99_ms", "<=", 5, "ms", "ask over LCM, round trip"),
+    ("reliability.json", "acked_teaches_lost", "==", 0, "teaches", "acknowledged, lost across kills"),
+    ("reliability.json", "acked_teaches_doubled", "==", 0, "teaches", "acknowledged, applied twice"),
+    ("reliability.json", "unsafe_motion_events", "==", 0, "events", "motion during faults"),
+    ("reliability.json", "fuzz_crashes", "==", 0, "crashes", "fuzzed message decoders"),
+    ("perception.json", "perception_p99_ms", "<=", 100, "ms", "cloud published -> labelled objects, wall"),
+    ("perception.json", "render_p99_ms", "<=", 50, "ms", "sim camera 640 x 480, wall"),
+    ("perception.json", "segment_found_rate", "==", 1, "", "placed objects found, one segment each"),
+    ("control.json", "demo_success_rate", "==", 1, "", "scenes whose task succeeded"),
+    ("control.json", "objects_wrongly_moved", "==", 0, "objects", "moved without being the target"),
+    ("control.json", "asks_wrong_rate", "<=", 0.05, "", "new objects named wrong"),
+    ("control.json", "loop_jitter_p99_us", "<=", 100, "us", "500 Hz loop wake-up lateness"),
+    ("control.json", "missed_cycles_own", "==", 0, "cycles", "missed with the loop on its CPU"),
+    ("control.json", "perception_p99_ms", "<=", 100, "ms", "in the loop: cloud published -> answer, wall"),
+    ("control.json", "render_p99_ms", "<=", 50, "ms", "in the loop: sim camera, wall"),
+]
+
+
+def verdict(value, op, limit):
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return "no figure"
+    met = value <= limit if op == "<=" else value == limit
+    return "met" if met else "MISSED"
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else "bench/out"
+    cache, missed = {}, 0
+    print("| benchmark file | key | figure | budget | verdict | what |")
+    print("|---|---|---|---|---|---|")
+    for name, key, op, limit, unit, what in BUDGETS:
+        if name not in cache:
+            path = os.path.join(out, name)
+            cache[name] = json.load(open(path)) if os.path.exists(path) else None
+        value = cache[name].get(key) if cache[name] is not None else None
+        v = verdict(value, op, limit)
+        missed += v != "met"
+        shown = "%g" % value if v != "no figure" else ("not run" if cache[name] is None else "absent")
+        print("| %s | %s | %s | %s %g %s | %s | %s |" % (name, key, shown, op, limit, unit, v, what))
+    print("budgets: %s" % ("every one met" if not missed else "%d of %d missed or without a figure"
+                            % (missed, len(BUDGETS))))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
