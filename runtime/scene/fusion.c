@@ -68,6 +68,15 @@ int scene_fusion_best(const scene_fusion *f, double *margin_nats)
     return best;
 }
 
+scene_say scene_fusion_say(const scene_fusion *f, int unknown_views, double commit_margin_nats, int *best,
+                           double *margin_nats)
+{
+    *best = scene_fusion_best(f, margin_nats);
+    if (f->views > 0 && unknown_views == f->views)
+        return SCENE_SAY_NOVEL;
+    return *best >= 0 && *margin_nats >= commit_margin_nats ? SCENE_SAY_NAME : SCENE_SAY_UNSURE;
+}
+
 int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats)
 {
     double margin;

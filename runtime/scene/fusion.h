@@ -31,6 +31,15 @@ int scene_fusion_add(scene_fusion *f, const char (*labels)[SCENE_FUSION_LABEL_MA
  * *margin_nats (may be NULL) gets its lead over the second, HUGE_VAL when
  * there is no second. -1 when no label was ranked by every view. */
 int scene_fusion_best(const scene_fusion *f, double *margin_nats);
+/* What the robot says of a track whose views' answers are f, unknown_views
+ * of them "unknown" (result_t.unknown): SCENE_SAY_NAME (the fused answer,
+ * *best its index), SCENE_SAY_NOVEL (every view said unknown) or
+ * SCENE_SAY_UNSURE (the fused answer leads the second category by less than
+ * commit_margin_nats, or no category was ranked by every view). *best (-1
+ * when none) and *margin_nats (HUGE_VAL with no second) are set in every case. */
+typedef enum scene_say { SCENE_SAY_NAME, SCENE_SAY_NOVEL, SCENE_SAY_UNSURE } scene_say;
+scene_say scene_fusion_say(const scene_fusion *f, int unknown_views, double commit_margin_nats, int *best,
+                           double *margin_nats);
 /* 1 when the answer so far is one view whose margin is below threshold_nats
  * (ambiguous: another view is wanted). */
 int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats);

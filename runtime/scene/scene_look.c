@@ -44,15 +44,18 @@ static void name_track(const scene_proc *p, scene_track *t)
 {
     if (t->look != SCENE_LOOK_NONE)
         t->look = SCENE_LOOK_DONE;
-    int best = scene_fusion_best(&t->fusion, &t->margin);
-    snprintf(t->best_label, sizeof t->best_label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
-    t->score = best >= 0 ? t->fusion.sum_nats[best] : 0;
-    if (best < 0)
+    int best;
+    scene_say say = scene_fusion_say(&t->fusion, (int)t->unknown_views, p->cfg.commit_margin_nats, &best, &t->margin);
+    if (best < 0) { /* the views share no label: the first view's answer, by its own margin */
         t->margin = t->first_margin;
-    const int novel = t->fusion.views > 0 && t->unknown_views == (uint32_t)t->fusion.views;
-    if (novel || t->margin < p->cfg.commit_margin_nats) {
+        if (say == SCENE_SAY_UNSURE && t->margin >= p->cfg.commit_margin_nats)
+            say = SCENE_SAY_NAME;
+    }
+    snprintf(t->best_label, sizeof t->best_label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
+    t->score = best >= 0 ? t->fusion.sum_nats[best] : 0; /* kept when unknown (robot_object_t.score) */
+    if (say != SCENE_SAY_NAME) {
         t->label[0] = '\0';
-        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN; /* t->score: the best's all the same */
+        t->source = HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN;
         return;
     }
     snprintf(t->label, sizeof t->label, "%s", t->best_label);

@@ -146,7 +146,8 @@ static scene_track *match(scene_proc *p, const robot_scene_object *o)
     double best_m = SCENE_TRACK_RADIUS_M, d;
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
-        if (!t->matched && scene_same_object(&t->box, o, SCENE_TRACK_RADIUS_M, SCENE_TRACK_HEIGHT_TOL_M, &d) && d < best_m) {
+        if (!t->matched && scene_same_object(&t->box, o, SCENE_TRACK_RADIUS_M, SCENE_TRACK_HEIGHT_TOL_M, &d) &&
+            d < best_m) {
             best = t;
             best_m = d;
         }

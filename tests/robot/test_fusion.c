@@ -191,6 +191,28 @@ static void the_fused_answer_is_the_argmax_of_the_summed_scores(void)
 }
 
 /* A label one view did not rank is not answered; bad views change nothing. */
+/* What the robot says: the fused answer (bottle by 1 nat over two views) is
+ * named at a commit margin of 1 nat and under, unsure above it; with every
+ * view answered "unknown" the track is novel whatever the margin; with one of
+ * two it is not. */
+static void the_robot_names_only_an_answer_leading_by_the_commit_margin(void)
+{
+    scene_fusion f;
+    scene_fusion_reset(&f);
+    const label_t a[3] = {"cup", "bottle", "cube"}, b[3] = {"bottle", "cube", "cup"};
+    const double sa[3] = {-410.0, -412.0, -430.0}, sb[3] = {-388.0, -391.0, -391.0};
+    CHECK(scene_fusion_add(&f, a, sa, 3) == 0 && scene_fusion_add(&f, b, sb, 3) == 0);
+    int best = -2;
+    double m = 0;
+    CHECK(scene_fusion_say(&f, 0, 0.0, &best, &m) == SCENE_SAY_NAME && best >= 0 && !strcmp(f.label[best], "bottle"));
+    CHECK(scene_fusion_say(&f, 0, 1.0, &best, &m) == SCENE_SAY_NAME && fabs(m - 1.0) < 1e-9);
+    CHECK(scene_fusion_say(&f, 0, 1.01, &best, &m) == SCENE_SAY_UNSURE && !strcmp(f.label[best], "bottle"));
+    CHECK(scene_fusion_say(&f, 2, 0.0, &best, &m) == SCENE_SAY_NOVEL);
+    CHECK(scene_fusion_say(&f, 1, 0.0, &best, &m) == SCENE_SAY_NAME);
+    scene_fusion_reset(&f);
+    CHECK(scene_fusion_say(&f, 0, 0.0, &best, &m) == SCENE_SAY_UNSURE && best == -1); /* nothing heard yet */
+}
+
 static void a_label_missing_from_a_view_and_bad_views_are_refused(void)
 {
     scene_fusion f;
@@ -228,6 +250,7 @@ int main(int argc, char **argv)
     }
     RUN(the_fused_answer_is_the_argmax_of_the_summed_scores);
     RUN(a_label_missing_from_a_view_and_bad_views_are_refused);
+    RUN(the_robot_names_only_an_answer_leading_by_the_commit_margin);
     RUN(two_views_of_one_object_are_associated_to_its_track);
     RUN(touching_objects_are_associated_to_their_own_tracks);
     RUN(a_track_with_nothing_in_the_other_view_associates_with_nothing);

@@ -1,9 +1,9 @@
 /* hdp_demo: the scripted user of the robot demo. Over LCM it places objects in
  * the sim (the person's hands), teaches each of them to the robot from three
  * views, places new objects, hears the robot name them and corrects it where it
- * is wrong, or answers its "what is this?" where it does not know (the
- * recognizer's "unknown": the robot never guesses, nor acts on it), then asks it to clear every object of one category into the bin,
- * and checks the outcome from the sim's own state.
+ * is wrong, or answers its "what is this?" where it is unsure (it never acts
+ * on an object it asked about), then asks it to clear every object of one
+ * category into the bin, and checks the outcome from the sim's own state.
  *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]
  * --wait-clear 1: before teaching, wait until the scene process has dropped
  * every track of an earlier scene (bench/control_bench runs scenes back to
@@ -427,7 +427,8 @@ int main(int argc, char **argv)
     int n_new = 6;
     double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
     if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
-        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]\n", argv[0]);
+        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] "
+                        "[--wait-clear 0|1]\n", argv[0]);
         return 2;
     }
     double t0 = now_s();
