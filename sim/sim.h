@@ -39,6 +39,11 @@ typedef struct sim_world {
     unsigned finger_touch;    /* objects touching a finger (bit i: object i) */
     double servo_q[ROBOT_UR5E_DOF]; /* drive set-points, rate-limited toward the commands (radians) */
     double finger_sp;         /* gripper opening set-point, rate-limited toward the command (metres) */
+    mjtNum *good_qpos, *good_qvel; /* the state after the last step MuJoCo kept (nq, nv) */
+    mjtNum good_time;
+    int recoveries;           /* steps MuJoCo reset for a bad qpos, qvel or qacc, undone */
+    int bad_object;           /* the object at the last bad DOF, -1 none (or an arm or finger DOF) */
+    int bad_streak;           /* recoveries in a row, without a kept step between */
 } sim_world;
 
 /* Reads the inventory (mesh_export's inventory.tsv). */
@@ -50,7 +55,12 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[R
                    char *err, size_t errlen);
 void sim_world_free(sim_world *w);
 
-/* One physics step driving the joints to (q, qd) and the fingers to width. */
+/* One physics step driving the joints to (q, qd) and the fingers to width.
+ * When the solver blows up (NaN or huge qacc, qvel or qpos), MuJoCo 2.2
+ * resets the whole world to the model's start, which would teleport every
+ * object to where the MJCF declares it. The step is undone instead: the state
+ * after the last kept step comes back with the objects at rest, the object at
+ * the bad DOF lifted 5 mm per repeat, and w->recoveries counts it. */
 void sim_world_step(sim_world *w, const double q[ROBOT_UR5E_DOF], const double qd[ROBOT_UR5E_DOF],
                     double width_m);
 void sim_world_joints(const sim_world *w, double q[ROBOT_UR5E_DOF], double qd[ROBOT_UR5E_DOF]);

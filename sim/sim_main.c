@@ -17,6 +17,12 @@ static void on_signal(int sig)
     proc.stop = 1;
 }
 
+/* MuJoCo's warnings go to stderr, not to a MUJOCO_LOG.TXT in the working folder. */
+static void on_mujoco_warning(const char *msg)
+{
+    fprintf(stderr, "hdp_sim: MuJoCo: %s\n", msg);
+}
+
 static int parse(int argc, char **argv, sim_proc_config *c)
 {
     for (int i = 1; i + 1 < argc; i += 2) {
@@ -52,6 +58,7 @@ int main(int argc, char **argv)
                         "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1]\n", argv[0]);
         return 2;
     }
+    mju_user_warning = on_mujoco_warning;
     char err[512] = "";
     if (sim_proc_open(&proc, &cfg, err, sizeof err) != 0) {
         fprintf(stderr, "hdp_sim: %s\n", err);

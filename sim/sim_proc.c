@@ -105,6 +105,7 @@ static void publish_state(sim_proc *p)
     s.can_frames_rejected = robot_can_rx_rejected_total(&p->dr.rx);
     s.cloud_frame = p->cloud_frame;
     s.applied_cmd_seq = p->applied_seq;
+    s.physics_recoveries = p->w.recoveries;
     s.n = p->w.nobj;
     for (int i = 0; i < p->w.nobj; i++) {
         const sim_object *o = &p->w.obj[i];
@@ -295,8 +296,12 @@ static void cycle(sim_proc *p)
     measured(p, pos, vel);
     sim_drives_watchdog(&p->dr, pos, p->now_ns);
     send_all(p, out, sim_drives_emcy_frames(&p->dr, out));
+    int recoveries = p->w.recoveries;
     for (int k = 0; k < (int)(CYCLE_NS / (SIM_TIMESTEP_S * 1e9) + 0.5); k++)
         sim_world_step(&p->w, p->dr.q, p->dr.v, p->dr.q[ROBOT_CAN_NODES - 1]);
+    if (p->w.recoveries != recoveries)
+        fprintf(stderr, "sim: a physics step blew up (object %s) and was undone (%d so far)\n",
+                p->w.bad_object >= 0 ? p->w.obj[p->w.bad_object].name : "none", p->w.recoveries);
     pthread_mutex_unlock(&p->mu);
 }
 

@@ -94,12 +94,27 @@ static int bind_ids(sim_world *w)
     return w->gripper_body < 0 ? -1 : 0;
 }
 
+static int keep_alloc(sim_world *w)
+{
+    w->good_qpos = malloc(sizeof(mjtNum) * (size_t)w->m->nq);
+    w->good_qvel = malloc(sizeof(mjtNum) * (size_t)w->m->nv);
+    return w->good_qpos && w->good_qvel ? 0 : -1;
+}
+
+static void keep_state(sim_world *w)
+{
+    memcpy(w->good_qpos, w->d->qpos, sizeof(mjtNum) * (size_t)w->m->nq);
+    memcpy(w->good_qvel, w->d->qvel, sizeof(mjtNum) * (size_t)w->m->nv);
+    w->good_time = w->d->time;
+}
+
 int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[ROBOT_UR5E_DOF],
                    char *err, size_t errlen)
 {
     memset(w, 0, sizeof *w);
     w->grasped = -1;
     w->target = -1;
+    w->bad_object = -1;
     if (n > SIM_MAX_OBJECTS) {
         snprintf(err, errlen, "too many objects");
         return -1;
@@ -125,13 +140,14 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[R
     mj_deleteVFS(vfs);
     free(vfs);
     free(xml);
-    if (w->m && (w->d = mj_makeData(w->m)) && bind_ids(w) == 0) {
+    if (w->m && (w->d = mj_makeData(w->m)) && bind_ids(w) == 0 && keep_alloc(w) == 0) {
         for (int j = 0; j < ROBOT_UR5E_DOF; j++)
             w->d->qpos[w->qadr[j]] = w->servo_q[j] = q0[j];
         for (int i = 0; i < n; i++)
             sim_world_park(w, i);
         mj_forward(w->m, w->d);
         w->finger_sp = sim_world_gripper_width(w);
+        keep_state(w);
         rc = 0;
     } else if (w->m) {
         snprintf(err, errlen, "model lacks an expected joint, actuator or body");
@@ -141,6 +157,9 @@ int sim_world_load(sim_world *w, const sim_object *obj, int n, const double q0[R
 
 void sim_world_free(sim_world *w)
 {
+    free(w->good_qpos);
+    free(w->good_qvel);
+    w->good_qpos = w->good_qvel = NULL;
     if (w->d)
         mj_deleteData(w->d);
     if (w->m)
@@ -186,12 +205,14 @@ void sim_world_place(sim_world *w, int i, double x, double y, double yaw)
     double pos[3] = {x, y, 0.002}, quat[4] = {cos(yaw / 2), 0, 0, sin(yaw / 2)};
     set_free_pose(w, i, pos, quat);
     mj_forward(w->m, w->d);
+    keep_state(w);
 }
 
 void sim_world_park(sim_world *w, int i)
 {
     double pos[3] = {3.0 + 0.3 * i, 3.0, -0.745}, quat[4] = {1, 0, 0, 0};
     set_free_pose(w, i, pos, quat);
+    keep_state(w);
 }
 
 int sim_world_object_at(const sim_world *w, double x, double y)
@@ -268,6 +289,36 @@ static void grasp_update(sim_world *w, double width_cmd)
                 w->grasped = i;
 }
 
+/* The DOF of a qpos address (a free joint's 7 coordinates map to its 6 DOFs). */
+static int qpos_dof(const sim_world *w, int qadr)
+{
+    for (int i = 0; i < w->nobj; i++)
+        if (qadr >= w->obj[i].qadr && qadr < w->obj[i].qadr + 7)
+            return w->obj[i].dofadr + (qadr - w->obj[i].qadr < 3 ? qadr - w->obj[i].qadr : 3);
+    return qadr < w->m->nv ? qadr : 0; /* the arm's and fingers' hinge and slide joints come first */
+}
+
+/* MuJoCo reset the world after a bad step: put back the last kept state. */
+static void undo_reset(sim_world *w, int dof)
+{
+    mjData *d = w->d;
+    memcpy(d->qpos, w->good_qpos, sizeof(mjtNum) * (size_t)w->m->nq);
+    memcpy(d->qvel, w->good_qvel, sizeof(mjtNum) * (size_t)w->m->nv);
+    memset(d->qacc_warmstart, 0, sizeof(mjtNum) * (size_t)w->m->nv);
+    d->time = w->good_time;
+    w->bad_object = -1;
+    for (int i = 0; i < w->nobj; i++) {
+        memset(d->qvel + w->obj[i].dofadr, 0, 6 * sizeof(mjtNum));
+        if (dof >= w->obj[i].dofadr && dof < w->obj[i].dofadr + 6)
+            w->bad_object = i;
+    }
+    w->bad_streak++;
+    if (w->bad_object >= 0) /* out of the contact that blew up */
+        d->qpos[w->obj[w->bad_object].qadr + 2] += 0.005 * w->bad_streak;
+    w->recoveries++;
+    mj_forward(w->m, d);
+}
+
 /* A drive: position loop into a velocity loop whose set-point never exceeds
  * the joint's rated speed (a cascaded servo drive), gravity compensated. The
  * position set-point itself moves at most at the rated speed. */
@@ -297,6 +348,22 @@ void sim_world_step(sim_world *w, const double q[ROBOT_UR5E_DOF], const double q
     w->finger_sp += fmax(-step, fmin(step, want - w->finger_sp));
     for (int s = 0; s < 2; s++)
         d->ctrl[w->finger_act[s]] = w->finger_sp / 2;
+    static const int bad[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC};
+    for (int k = 0; k < 3; k++)
+        d->warning[bad[k]].number = 0; /* a reset clears them, then counts its own */
     mj_step(w->m, d);
+    int dof = -1, reset = 0;
+    for (int k = 0; k < 3; k++)
+        if (d->warning[bad[k]].number) {
+            int info = d->warning[bad[k]].lastinfo;
+            dof = bad[k] == mjWARN_BADQPOS ? qpos_dof(w, info) : info;
+            reset = 1;
+        }
+    if (reset)
+        undo_reset(w, dof);
+    else {
+        w->bad_streak = 0;
+        keep_state(w);
+    }
     grasp_update(w, width_m);
 }

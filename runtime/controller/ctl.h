@@ -146,8 +146,26 @@ robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);
  * within the arm's limits and collision-checked. */
 robot_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF],
                                   const ctl_object *target, int slot, double speed, ctl_plan *plan);
-/* The place of bin slot k: x, y, and the height the object's bottom is let go at. */
+/* The place of bin slot k: x, y, and the height the object's bottom is let go
+ * at from above the walls (what a fault's drop uses). */
 void ctl_bin_slot(int slot, double to[3]);
+
+/* What the robot put in the bin, as piles per slot: the object is lowered into
+ * the bin to just above its slot's pile and let go there, not dropped from
+ * above the walls (a drop from there tipped a 7 cm toy off a cube and over
+ * the wall: bench-control scene 4). The robot cannot see into the bin, so the
+ * piles are what it put there since the person last said the bin was empty. */
+#define CTL_BIN_SLOTS 9
+#define CTL_BIN_RELEASE_GAP_M 0.02 /* the object's bottom above its slot's pile when let go */
+typedef struct ctl_bin {
+    double pile_m[CTL_BIN_SLOTS]; /* height of what was put in each slot, metres above the bin floor */
+} ctl_bin;
+void ctl_bin_empty(ctl_bin *b);
+/* The slot with the lowest pile, and its place: x, y, and the bottom height to let go
+ * at (the pile plus the gap, at most the drop from above the walls). */
+int ctl_bin_choose(const ctl_bin *b, double to[3]);
+/* An object of that height (metres) let go into the slot. */
+void ctl_bin_put(ctl_bin *b, int slot, double height_m);
 /* The same to the place to (x, y, bottom height; the bin's or a spot on the
  * table), trying the grasp directions from the first-th on (a re-plan after a
  * grasp that pinched another object); ROBOT_ERR_RANGE when none is left. */

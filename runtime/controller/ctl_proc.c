@@ -368,12 +368,13 @@ static int next_target(const ctl_proc *p, const char *label, const double skip[]
 }
 
 /* One pick and place of tgt, a copy of seen[t] (the list is replaced while
- * the arm moves), into bin slot k or, when to is given, onto the table there
- * (x, y, bottom height), with the grasp directions from the first-th on: a PICK_*. */
-static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const double *to, int first, int *rejected)
+ * the arm moves), to (x, y, bottom height): into bin slot k, or with slot -1
+ * onto the table there, with the grasp directions from the first-th on: a
+ * PICK_*. A release low in the bin that the collision check refuses is
+ * planned again from above the walls. */
+static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const double to[3], int first,
+                      int *rejected)
 {
-    double bin[3];
-    ctl_bin_slot(slot, bin);
     ctl_object others[CTL_MAX_OBJECTS];
     int n = 0;
     for (int i = 0; i < p->nseen; i++)
@@ -391,12 +392,17 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     if (s == ROBOT_OK)
         s = ctl_world_build(w, others, n);
     if (s == ROBOT_OK)
-        s = ctl_plan_pick_place_from(w, st.q, &target, to ? to : bin, p->cfg.speed, first, &plan);
+        s = ctl_plan_pick_place_from(w, st.q, &target, to, p->cfg.speed, first, &plan);
+    if (s == ROBOT_ERR_COLLISION && slot >= 0) {
+        double high[3];
+        ctl_bin_slot(slot, high);
+        s = ctl_plan_pick_place_from(w, st.q, &target, high, p->cfg.speed, first, &plan);
+    }
     if (s == ROBOT_OK) {
         declare_target(p, tgt);
         r = execute(p, &plan);
     }
-    for (int tries = 0; !to && r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
+    for (int tries = 0; slot >= 0 && r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == ROBOT_OK)
@@ -471,7 +477,7 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
         if (k >= 0) {
             const ctl_seen there = p->seen[k];
             const double to[3] = {b->o.center[0], b->o.center[1], 0.005};
-            fate = pick_place(p, &there, k, 0, to, 0, rejected) == PICK_MOVED ? "put back" : "could not be put back";
+            fate = pick_place(p, &there, k, -1, to, 0, rejected) == PICK_MOVED ? "put back" : "could not be put back";
             if (fresh_objects(p) != 0)
                 return -1;
         }
@@ -515,7 +521,9 @@ static void clear_label(ctl_proc *p, const char *label)
         memcpy(before, p->seen, (size_t)nbefore * sizeof *before);
         int first = hypot(target.o.center[0] - replan_at[0], target.o.center[1] - replan_at[1]) < SCENE_MOVED_M;
         replan_at[0] = replan_at[1] = 1e3;
-        int r = pick_place(p, &target, t, moved, NULL, first, &rejected);
+        double bin[3];
+        int slot = ctl_bin_choose(&p->bin, bin);
+        int r = pick_place(p, &target, t, slot, bin, first, &rejected);
         if (r == PICK_FAULT) { /* a drive fault stopped the motion: recover at home, look again */
             if (++faults > 3 || go_home(p) != 0) {
                 status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
@@ -533,6 +541,7 @@ static void clear_label(ctl_proc *p, const char *label)
             snprintf(msg, sizeof msg, "slip, picking again: %s", p->why);
         } else if (r == PICK_MOVED) {
             moved++;
+            ctl_bin_put(&p->bin, slot, 2 * target.o.half[2]);
             char why[sizeof p->why];
             memcpy(why, p->why, sizeof why);
             int n = check_scene(p, before, nbefore, &target, report, sizeof report, &rejected);
@@ -585,7 +594,10 @@ int ctl_proc_run(ctl_proc *p)
         p->task_due = 0;
         if (!strcmp(p->task_verb, "clear"))
             clear_label(p, p->task_label);
-        else if (!strcmp(p->task_verb, "home"))
+        else if (!strcmp(p->task_verb, "bin_emptied")) {
+            ctl_bin_empty(&p->bin);
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, 0, 0, 0, "bin emptied");
+        } else if (!strcmp(p->task_verb, "home"))
             status(p, go_home(p) == 0 ? HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE : HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED,
                    0, 0, 0, "home");
         else

@@ -44,6 +44,7 @@ typedef struct ctl_proc {
     char task_verb[16], task_label[CTL_LABEL_MAX];
     int task_due;
     char why[160];         /* what happened to the last object skipped */
+    ctl_bin bin;           /* what the robot put in the bin (task "bin_emptied" empties it) */
 } ctl_proc;
 
 int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t errlen);

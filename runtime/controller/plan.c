@@ -312,6 +312,28 @@ void ctl_bin_slot(int slot, double to[3])
     to[2] = ROBOT_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
 }
 
+void ctl_bin_empty(ctl_bin *b)
+{
+    memset(b, 0, sizeof *b);
+}
+
+int ctl_bin_choose(const ctl_bin *b, double to[3])
+{
+    int best = 0;
+    for (int k = 1; k < CTL_BIN_SLOTS; k++)
+        if (b->pile_m[k] < b->pile_m[best])
+            best = k;
+    ctl_bin_slot(best, to);
+    to[2] = fmin(to[2], b->pile_m[best] + CTL_BIN_RELEASE_GAP_M);
+    return best;
+}
+
+void ctl_bin_put(ctl_bin *b, int slot, double height_m)
+{
+    if (slot >= 0 && slot < CTL_BIN_SLOTS && isfinite(height_m) && height_m > 0)
+        b->pile_m[slot] += height_m;
+}
+
 robot_status ctl_plan_pick_place(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF],
                                   const ctl_object *o, int slot, double speed, ctl_plan *plan)
 {

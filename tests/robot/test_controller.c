@@ -28,6 +28,52 @@ static ctl_object obj(int id, double x, double y, double sx, double sy, double h
     return o;
 }
 
+/* The TCP height (metres above the table) where the plan lets go of the object. */
+static double release_tcp_z(const ctl_plan *plan)
+{
+    for (int k = 1; k < plan->n; k++)
+        if (plan->step[k - 1].width == 0.0 && plan->step[k].width > 0.0) {
+            double q[6], qd[6], tcp[3], local[3] = {0, 0, HDP_GRIPPER_TCP_Z};
+            robot_traj_eval(&plan->step[k - 1].traj, 1e9, q, qd);
+            hdp_pose f;
+            robot_ur5e_fk(q, &f);
+            hdp_pose_apply(&f, local, tcp);
+            return tcp[2];
+        }
+    return -1;
+}
+
+static void objects_are_lowered_into_the_bin_above_what_is_there(void)
+{
+    ctl_object cube = obj(1, 0.5, 0.1, 0.06, 0.06, 0.06, 0.2);
+    ctl_bin bin;
+    ctl_bin_empty(&bin);
+    double to[3], zs[2];
+    for (int round = 0; round < 2; round++) { /* an empty bin, then one with a 10 cm pile in every slot */
+        int slot = ctl_bin_choose(&bin, to);
+        CHECK(slot >= 0 && slot < CTL_BIN_SLOTS);
+        CHECK(fabs(to[0] - ROBOT_WC_BIN_CX) < ROBOT_WC_BIN_HALF - 0.05 && fabs(to[1] - ROBOT_WC_BIN_CY) < ROBOT_WC_BIN_HALF - 0.05);
+        hdp_cl_world *w = NULL;
+        ctl_plan plan;
+        CHECK(hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, &cube, 0) == ROBOT_OK);
+        CHECK(ctl_plan_pick_place_from(w, home, &cube, to, 0.5, 0, &plan) == ROBOT_OK);
+        hdp_cl_destroy(w);
+        zs[round] = release_tcp_z(&plan);
+        for (int k = 0; k < CTL_BIN_SLOTS; k++)
+            ctl_bin_put(&bin, k, 0.10);
+    }
+    /* the cube is held at about its middle: let go with its bottom 2 cm above the floor or the pile */
+    CHECK_MSG(zs[0] > 0.02 && zs[0] < 0.02 + 0.06 + 0.01, "empty bin: let go at %g m", zs[0]);
+    CHECK_MSG(fabs(zs[1] - zs[0] - 0.10) < 1e-6, "over the piles: let go at %g m", zs[1]);
+    for (int k = 0; k < 3; k++)
+        ctl_bin_put(&bin, k, 0.10);
+    ctl_bin_put(&bin, 3, NAN); /* no height: nothing put */
+    CHECK(ctl_bin_choose(&bin, to) == 3); /* the lowest pile */
+    CHECK(to[2] == ROBOT_WC_BIN_HEIGHT + 0.03); /* piles of 0.2 m: no lower than the drop over the walls */
+    ctl_bin_empty(&bin);
+    CHECK(ctl_bin_choose(&bin, to) == 0 && to[2] == CTL_BIN_RELEASE_GAP_M);
+}
+
 static void plan_grasps_the_target_and_every_motion_is_free(void)
 {
     ctl_object objs[3] = {obj(1, 0.5, 0.1, 0.06, 0.06, 0.06, 0.2), obj(2, 0.6, -0.1, 0.045, 0.045, 0.14, 0),
@@ -489,6 +535,7 @@ static void a_motion_waits_no_longer_than_the_loop_lives(void)
 int main(void)
 {
     RUN(plan_grasps_the_target_and_every_motion_is_free);
+    RUN(objects_are_lowered_into_the_bin_above_what_is_there);
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
     RUN(loop_follows_a_trajectory_over_can_without_heap);

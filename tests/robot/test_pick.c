@@ -235,6 +235,49 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     sim_world_park(&W, i);
 }
 
+/* Scene 4 of the 20-scene bench: three cubes cleared one after another, as
+ * the controller does (lowered into the bin beside the ones already there);
+ * each must stay in the bin. */
+static void objects_put_in_the_bin_one_after_another_stay_in_it(void)
+{
+    static const char *const names[3] = {"rubiks_cube", "rubiks_cube_small", "wood_toy"};
+    static const double at[3][2] = {{0.41, -0.23}, {0.42, 0.25}, {0.55, 0.0}};
+    for (int order = 0; order < 3; order++) {
+        reset_scene();
+        int idx[3];
+        for (int k = 0; k < 3; k++) {
+            idx[k] = sim_world_find(&W, names[(k + order) % 3]);
+            CHECK(idx[k] >= 0);
+            sim_world_place(&W, idx[k], at[k][0], at[k][1], 0.4 * k);
+        }
+        settle(0.08, 300);
+        ctl_bin bin;
+        ctl_bin_empty(&bin);
+        for (int k = 0; k < 3; k++) {
+            ctl_object target;
+            ctl_plan plan;
+            CHECK(perceive(at[k][0], at[k][1], &target) >= 1);
+            double to[3];
+            int slot = ctl_bin_choose(&bin, to);
+            hdp_cl_world *w = NULL;
+            CHECK(hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, &target, 1) == ROBOT_OK);
+            CHECK(ctl_plan_pick_place_from(w, home, &target, to, 0.8, 0, &plan) == ROBOT_OK);
+            hdp_cl_destroy(w);
+            ctl_bin_put(&bin, slot, 2 * target.half[2]);
+            sim_world_set_target(&W, idx[k]);
+            CHECK(run_plan(&plan, idx[k], 0) == CTL_GRASP_HELD);
+            settle(0.1, 1000);
+            reset_arm();
+        }
+        for (int k = 0; k < 3; k++) {
+            const double *p = W.d->xpos + 3 * W.obj[idx[k]].body;
+            CHECK_MSG(in_bin(p), "order %d: %s (slot %d) ended at %.3f %.3f %.3f", order, W.obj[idx[k]].name, k,
+                      p[0], p[1], p[2]);
+        }
+    }
+    sim_world_set_target(&W, -1);
+}
+
 /* An object pushed off its place is put back there (the controller's
  * check after a place): picked where it is seen, set down on the table. */
 static void a_moved_object_is_put_back_on_the_table(void)
@@ -277,6 +320,7 @@ int main(int argc, char **argv)
     RUN(a_pinch_touching_another_object_is_aborted);
     RUN(a_slip_is_detected_and_the_pick_retried);
     RUN(a_moved_object_is_put_back_on_the_table);
+    RUN(objects_put_in_the_bin_one_after_another_stay_in_it);
     RUN(every_object_is_seen_picked_and_put_in_the_bin);
     sim_camera_free(&cam);
     sim_world_free(&W);

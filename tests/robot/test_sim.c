@@ -16,6 +16,13 @@ static sim_object inv[SIM_MAX_OBJECTS];
 static int ninv;
 static sim_world W;
 static const double home[6] = ROBOT_WC_HOME_Q;
+static int mujoco_warnings;
+
+static void count_warning(const char *msg)
+{
+    (void)msg;
+    mujoco_warnings++;
+}
 
 static void run_steps(sim_world *w, const double q[6], double width, int steps)
 {
@@ -174,6 +181,40 @@ static void grasp_lift_and_release(void)
     CHECK(W.grasped < 0);
     CHECK_MSG(p[2] < 0.01, "dropped to %g", p[2]);
     sim_world_park(&W, i);
+}
+
+/* MuJoCo 2.2 answers a bad state by resetting the whole world to the
+ * model's start (every object teleported); the sim undoes that step. */
+static void a_blown_up_step_is_undone_not_reset(void)
+{
+    int a = sim_world_find(&W, "rubiks_cube"), b = sim_world_find(&W, "wood_toy");
+    CHECK(a >= 0 && b >= 0);
+    sim_world_place(&W, a, 0.5, 0.1, 0.3);
+    sim_world_place(&W, b, 0.4, -0.1, 0.0);
+    run_steps(&W, (double[6])ROBOT_WC_HOME_Q, 0.1, 300);
+    double pa[3], pb[3], q[6], qd[6], t = W.d->time;
+    memcpy(pa, W.d->xpos + 3 * W.obj[a].body, sizeof pa);
+    memcpy(pb, W.d->xpos + 3 * W.obj[b].body, sizeof pb);
+    sim_world_joints(&W, q, qd);
+    int before = W.recoveries, warned = mujoco_warnings;
+    W.d->qvel[W.obj[b].dofadr + 1] = NAN; /* what a blown-up contact leaves */
+    run_steps(&W, (double[6])ROBOT_WC_HOME_Q, 0.1, 1);
+    CHECK_MSG(W.recoveries == before + 1 && W.bad_object == b, "recoveries %d, object %d", W.recoveries,
+              W.bad_object);
+    CHECK(mujoco_warnings == warned + 1); /* MuJoCo did reset, and said so */
+    CHECK_MSG(fabs(W.d->time - t) < 1e-9, "time %g, was %g", W.d->time, t);
+    double q2[6];
+    sim_world_joints(&W, q2, qd);
+    for (int j = 0; j < 6; j++)
+        CHECK_MSG(fabs(q2[j] - q[j]) < 1e-6, "joint %d at %g, was %g", j, q2[j], q[j]);
+    run_steps(&W, (double[6])ROBOT_WC_HOME_Q, 0.1, 300); /* the lifted object settles again */
+    const double *na = W.d->xpos + 3 * W.obj[a].body, *nb = W.d->xpos + 3 * W.obj[b].body;
+    for (int k = 0; k < 3; k++)
+        CHECK_MSG(fabs(na[k] - pa[k]) < 0.002 && fabs(nb[k] - pb[k]) < 0.002, "axis %d: %g %g, were %g %g", k,
+                  na[k], nb[k], pa[k], pb[k]);
+    CHECK(W.recoveries == before + 1);
+    sim_world_park(&W, a);
+    sim_world_park(&W, b);
 }
 
 static struct can_frame cmd(uint8_t node, uint8_t seq, double pos, uint8_t flags)
@@ -345,6 +386,7 @@ static void embree_and_reference_casts_agree(void)
 int main(int argc, char **argv)
 {
     const char *inventory = argc > 1 ? argv[1] : "build/sim/meshes/inventory.tsv";
+    mju_user_warning = count_warning;
     char err[512] = "";
     if (sim_read_inventory(inventory, inv, SIM_MAX_OBJECTS, &ninv, err, sizeof err) != 0 ||
         sim_world_load(&W, inv, ninv, home, err, sizeof err) != 0) {
@@ -356,6 +398,7 @@ int main(int argc, char **argv)
     RUN(drives_hold_against_gravity_within_torque_limits);
     RUN(grasp_lift_and_release);
     RUN(an_over_fast_command_is_held_to_the_rated_speed);
+    RUN(a_blown_up_step_is_undone_not_reset);
     RUN(drives_latch_on_sync_and_hold_on_watchdog);
     RUN(camera_sees_the_object_on_the_table);
     RUN(embree_and_reference_casts_agree);

@@ -44,6 +44,7 @@ typedef struct demo {
     item it[MAX_OBJ];
     int n;
     int have_state;
+    int physics_recoveries; /* the sim's count of physics steps undone (robot_sim_state_t) */
     double state_q[6];
     int32_t cmd_seq;
     hdpmsg_robot_object_list_t *list; /* latest, owned copy */
@@ -88,6 +89,7 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
             if (!strcmp(d->it[i].name, s->objects[k].name))
                 memcpy(d->it[i].pos, s->objects[k].pos, sizeof d->it[i].pos);
     memcpy(d->state_q, s->q, sizeof d->state_q);
+    d->physics_recoveries = s->physics_recoveries;
     if (!d->have_state) /* go on numbering after an earlier run's commands */
         d->cmd_seq = s->applied_cmd_seq;
     d->have_state = 1;
@@ -447,11 +449,20 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < d.n; i++) /* a clear table: objects of an earlier run go away */
         sim_cmd(&d, HDPMSG_ROBOT_SIM_CMD_T_OP_PARK, d.it[i].name, 0, 0, 0, NULL);
+    d.task_id = -(int)seed - 1; /* the bin went empty too: the robot may lower objects to its floor */
+    d.task_state = -1;
+    hdpmsg_robot_task_cmd_t emptied = {d.task_id, "bin_emptied", "", "bin"};
+    hdpmsg_robot_task_cmd_t_publish(d.lcm, "ROBOT_TASK", &emptied);
+    if (wait_for(&d, task_over, NULL, 30) != 0 || d.task_state != HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE) {
+        printf("demo: the controller did not take the bin's emptying (is it running?)\n");
+        return 1;
+    }
     d.empty_lists = 0;
     if (wait_clear && wait_for(&d, table_cleared, NULL, 60) != 0) {
         printf("demo: the scene process kept tracks of an earlier scene\n");
         return 1;
     }
+    int recoveries0 = d.physics_recoveries;
     choose(&d, n_new);
     if (!label) /* the category to clear: seeded */
         label = d.it[(int)(urand(&d) * d.n)].label;
@@ -497,6 +508,7 @@ int main(int argc, char **argv)
     int ok = done && d.task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE && missed == 0 && wrong == 0;
     printf("second look: asked %d, right from the first view alone %d, second looks %d, answers changed by them %d, "
            "no record %d\n", asked, d.first_right, d.looks, d.looks_changed, d.no_record);
+    printf("sim: physics steps undone %d (a blown-up step, not reset)\n", d.physics_recoveries - recoveries0);
     printf("taught %d views, asked %d, right %d, unknown %d, wrong %d, corrected %d, objects moved %d, "
            "objects wrongly moved %d, left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, unknown,
            asked - right - unknown, corrected, moved, wrong, missed,
