@@ -15,8 +15,8 @@ void hdp_config_default(hdp_config *cfg)
         .alpha0 = 1.0,
         .gamma = 1.0,
         .eta = 0.01,
-        .tau0 = 1.0,
-        .kappa = 0.6,
+        .tau0 = 64.0,
+        .kappa = 1.0,
         .estep_tolerance = 1e-4,
         .estep_max_iter = 100,
         .estep_prune_weight = 1e-5,
@@ -73,10 +73,6 @@ void hdp_config_method_default(hdp_config *cfg, hdp_method method)
         return;
     hdp_config_default(cfg);
     cfg->method = method;
-    if (method == HDP_METHOD_SHARED_HDP) {
-        cfg->tau0 = 64.0;
-        cfg->kappa = 1.0;
-    }
     if (method == HDP_METHOD_BOW_CATEGORY)
         cfg->eta = 1.0; /* Laplace smoothing of the word counts */
 }

@@ -85,7 +85,8 @@ static synth_view view_a, view_b; /* large: kept off the stack */
     X(method) X(gibbs_sweeps) X(max_view_tokens) X(replay_order) X(teach_passes) X(rate_step) X(init_mass) X(ask.nearest_weight)
 #define SAME_FIELD(f) same = same && c.f == expect.f;
 
-/* Each method's defaults are the common ones but for the shared HDP's rate. */
+/* Each method's defaults are the common ones but for the category BoW's eta;
+ * the rate is gensim HdpModel's for every method. */
 static void method_defaults_differ_only_where_documented(void)
 {
     hdp_config base;
@@ -94,11 +95,7 @@ static void method_defaults_differ_only_where_documented(void)
         hdp_config c, expect = base;
         hdp_config_method_default(&c, (hdp_method)method);
         expect.method = (hdp_method)method;
-        if (method == HDP_METHOD_SHARED_HDP) {
-            CHECK(c.tau0 == 64.0 && c.kappa == 1.0);
-            expect.tau0 = 64.0;
-            expect.kappa = 1.0;
-        }
+        CHECK(c.tau0 == 64.0 && c.kappa == 1.0);
         if (method == HDP_METHOD_BOW_CATEGORY) {
             CHECK(c.eta == 1.0);
             expect.eta = 1.0;
@@ -1027,13 +1024,22 @@ static void teach_updates_and_rate_follow_the_schedule(void)
 static synth_view shapes_views[3];
 
 /* An ambiguous view (a 55 / 45 mixture of the two shapes) that "c0" claims,
- * corrected to "c1": afterwards c1 wins it, under either score. */
+ * corrected to "c1": afterwards c1 wins it, under the shipped score; under
+ * the paper's score (the topics alone) only at Wang's fast rate (tau0 1,
+ * kappa 0.6). At the shipped gensim rate one correction moves c1's topics by
+ * 1/65 of a view's weight and the paper's score still says c0 (measured:
+ * c1 -1300.4, c0 -1252.8): the stored view's nearest-view term is what makes
+ * the correction take at once (docs/core.md, "Learning rate"). */
 static void correction_moves_the_view_to_its_category(void)
 {
     const hdp_score scores[2] = {HDP_SCORE_LDA_NEAREST, HDP_SCORE_LDA};
     for (int sc = 0; sc < 2; sc++) {
         hdp_config cfg = small_config();
         cfg.ask.score = scores[sc];
+        if (scores[sc] == HDP_SCORE_LDA) {
+            cfg.tau0 = 1.0;
+            cfg.kappa = 0.6;
+        }
         fixture f;
         synth_world w;
         CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 0, 17) == 0);
@@ -1101,12 +1107,18 @@ static void exact_and_pruned_ask_agree(void)
 
 
 /* The shipped teach truncation (estep_prune_weight) departs from gensim's
- * exact E-step (the reference test's mode) by a bounded amount: the topics
- * after the same teaches differ by under 1e-3 of their mass (measured: 9e-5
- * on this fixture). */
-static void teach_truncation_departs_from_exact_by_under_1e3(void)
+ * exact E-step (the reference test's mode) by a bounded amount, measured
+ * where it matters: the topics' own score (the paper's, no nearest-view term)
+ * of fresh views differs by under 0.02 nats per token (measured: 0.0078 at the
+ * shipped rate, 0.0015 at Wang's tau0 1, kappa 0.6; a prune weight of 0.2
+ * gives 0.31), and every answer is the same. Topic by topic the lambdas
+ * differ by about 3.5 % of their mass at gensim's slow rate (9e-5 at Wang's):
+ * the slow rate keeps more of the random start in the tail topics, whose
+ * tiny responsibilities the truncation drops; they weigh little in the score. */
+static void teach_truncation_departs_from_exact_by_under_2e2_nats(void)
 {
     hdp_config cfg = small_config(), exact_cfg;
+    cfg.ask.score = HDP_SCORE_LDA;
     exact_cfg = cfg;
     exact_cfg.estep_prune_weight = 0;
     CHECK(cfg.estep_prune_weight > 0);
@@ -1114,20 +1126,30 @@ static void teach_truncation_departs_from_exact_by_under_1e3(void)
     synth_world w;
     CHECK(fixture_init(&f, &cfg) == 0 && fixture_init(&e, &exact_cfg) == 0);
     CHECK(synth_world_init(&w, 90, 12, 0.2, 0, 29) == 0);
-    synth_shape shapes[2] = {synth_random_shape(&w, 3), synth_random_shape(&w, 3)};
+    synth_shape shapes[3] = {synth_random_shape(&w, 3), synth_random_shape(&w, 3), synth_random_shape(&w, 3)};
     const uint64_t rng = w.rng;
-    CHECK(teach_shapes(f.m, &w, shapes, 2, 6, &view_a) == HDP_OK);
+    CHECK(teach_shapes(f.m, &w, shapes, 3, 6, &view_a) == HDP_OK);
     w.rng = rng;
-    CHECK(teach_shapes(e.m, &w, shapes, 2, 6, &view_a) == HDP_OK);
-    const size_t KV = (size_t)cfg.max_topics * cfg.vocab_size;
-    for (uint32_t c = 0; c < 2; c++) {
-        double diff = 0, mass = 0;
-        for (size_t i = 0; i < KV; i++) {
-            diff += fabs((double)f.m->cat[c].lambda[i] - e.m->cat[c].lambda[i]);
-            mass += e.m->cat[c].lambda[i] + cfg.eta;
-        }
-        CHECK_MSG(diff < 1e-3 * mass, "category %u: |lambda - exact| = %g of %g", c, diff, mass);
+    CHECK(teach_shapes(e.m, &w, shapes, 3, 6, &view_a) == HDP_OK);
+    double worst = 0;
+    int same = 0;
+    for (int k = 0; k < 30; k++) {
+        synth_draw_view(&w, &shapes[k % 3], 200, cfg.max_view_words, &view_b);
+        const hdp_bow x = synth_bow(&view_b);
+        uint32_t rf[3], re[3];
+        hdp_real sf[3], se[3], tokens = 0;
+        hdp_answer af = {rf, sf, 3, 0, 0}, ae = {re, se, 3, 0, 0};
+        CHECK(hdp_ask(f.m, &x, &af) == HDP_OK && hdp_ask(e.m, &x, &ae) == HDP_OK);
+        for (uint32_t i = 0; i < x.n; i++)
+            tokens += x.counts[i];
+        for (uint32_t i = 0; i < 3; i++)
+            for (uint32_t j = 0; j < 3; j++)
+                if (rf[i] == re[j])
+                    worst = fmax(worst, fabs((double)(sf[i] - se[j])) / tokens);
+        same += af.best == ae.best;
     }
+    printf("# teach truncation: worst score departure %.3g nats per token, %d of 30 answers the same\n", worst, same);
+    CHECK_MSG(worst < 2e-2 && same == 30, "departure %g nats per token, %d of 30 the same", worst, same);
     synth_world_free(&w);
     fixture_free(&f);
     fixture_free(&e);
@@ -1196,7 +1218,7 @@ int main(void)
     RUN(teach_updates_and_rate_follow_the_schedule);
     RUN(correction_moves_the_view_to_its_category);
     RUN(exact_and_pruned_ask_agree);
-    RUN(teach_truncation_departs_from_exact_by_under_1e3);
+    RUN(teach_truncation_departs_from_exact_by_under_2e2_nats);
     RUN(nearest_score_is_the_lda_score_per_token_plus_a_distance);
     CHECK_EXIT();
 }

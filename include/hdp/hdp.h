@@ -219,16 +219,16 @@ typedef struct hdp_config {
     hdp_ask_options ask;       /* not part of a snapshot's identity */
 } hdp_config;
 
-/* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10) and
- * Wang's, but for the score: HDP_SCORE_LDA_NEAREST with ask.nearest_weight 3,
- * chosen by the study of docs/core.md (cfg.ask.score = HDP_SCORE_LDA is the paper's). */
+/* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10),
+ * gensim HdpModel's learning rate (tau0 64, kappa 1), and two choices of the
+ * study of docs/core.md: the score HDP_SCORE_LDA_NEAREST with
+ * ask.nearest_weight 3 (cfg.ask.score = HDP_SCORE_LDA is the paper's), and
+ * that rate rather than Wang's (tau0 1, kappa 0.6; set those to load a model
+ * stored before the change). */
 void hdp_config_default(hdp_config *cfg);
 
 /* The defaults for one method: hdp_config_default() with cfg->method set,
- * except the shared HDP, which takes gensim HdpModel's learning rate
- * (tau0 64, kappa 1): one model of every category sees many views, and at
- * Local-HDP's faster rate each new view overwrites the shared topics; and
- * the category BoW, whose eta is 1 (Laplace smoothing of word counts). */
+ * except the category BoW, whose eta is 1 (Laplace smoothing of word counts). */
 void hdp_config_method_default(hdp_config *cfg, hdp_method method);
 
 /* HDP_OK, or the status naming the first invalid field (cfg->ask included). */
