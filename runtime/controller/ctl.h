@@ -138,7 +138,16 @@ typedef struct ctl_plan {
     ctl_step step[CTL_PLAN_MAX_STEPS];
     int n;
     int rejected;       /* candidate motions refused by the collision check */
+    int blocked_by;     /* the last refused motion's obstacle: an object id, or CTL_OBSTACLE_* */
+    int blocked_step;   /* and the step it was for */
 } ctl_plan;
+
+#define CTL_OBSTACLE_TABLE 1000
+#define CTL_OBSTACLE_BIN 1001
+/* What the last refused motion of a pick and place was, and what was in its
+ * way (objs: the objects of the world, by id), e.g. "lift: against the object
+ * at 0.55 -0.12", into buf. */
+void ctl_plan_blocked_str(const ctl_plan *plan, const ctl_object *objs, int n, char *buf, size_t len);
 
 /* The work cell (table, bin) and the objects (other than the target) into w. */
 robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n);

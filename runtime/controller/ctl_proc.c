@@ -385,6 +385,7 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     hdp_cl_world *w = NULL;
     ctl_plan plan;
     plan.rejected = 0;
+    plan.blocked_by = plan.blocked_step = -1;
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
     int r = PICK_MISSED;
@@ -415,7 +416,11 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
                        : r == PICK_SLIPPED  ? ctl_grasp_outcome_str(CTL_GRASP_SLIPPED)
                        : r == PICK_MISSED   ? ctl_grasp_outcome_str(CTL_GRASP_MISSED)
                                             : ctl_grasp_outcome_str(CTL_GRASP_NOT_ONLY_TARGET);
-    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s", tgt->label, target.center[0], target.center[1], what);
+    char blocked[96] = "";
+    if (s == ROBOT_ERR_COLLISION)
+        ctl_plan_blocked_str(&plan, others, n, blocked, sizeof blocked);
+    snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s%s%s%s", tgt->label, target.center[0], target.center[1], what,
+             blocked[0] ? " (" : "", blocked, blocked[0] ? ")" : "");
     *rejected += plan.rejected;
     int home = r != PICK_MOVED && r != PICK_FAULT;
     if (home && s == ROBOT_OK) { /* up from where the fingers let go, then home */

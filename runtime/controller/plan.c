@@ -4,6 +4,7 @@
 #include "ctl.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "robot/workcell.h"
@@ -19,8 +20,8 @@
 #define ROUND_M 0.008         /* major - minor half size below which an object is round */
 #define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
 #define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
-#define TABLE_ID 1000
-#define BIN_ID 1001
+#define TABLE_ID CTL_OBSTACLE_TABLE
+#define BIN_ID CTL_OBSTACLE_BIN
 
 static void pose_at(double x, double y, double z, double yaw, hdp_pose *p)
 {
@@ -91,8 +92,15 @@ typedef struct motion_ctx {
     double width;   /* gripper opening during the motion */
     int ignore;     /* obstacle id not checked (the object being grasped) */
     double speed;
-    int *rejected;
+    ctl_plan *plan; /* counts the refused motions, and keeps the last one's obstacle */
 } motion_ctx;
+
+static void refused(const motion_ctx *c, int hit)
+{
+    c->plan->rejected++;
+    c->plan->blocked_by = hit;
+    c->plan->blocked_step = c->plan->n - 1;
+}
 
 /* A checked joint motion from q to the flange pose p (trying both finger
  * directions and every IK branch, nearest first); q_out gets the end. */
@@ -135,7 +143,7 @@ static robot_status move_to_pose(const motion_ctx *c, const double q[ROBOT_UR5E_
             memcpy(q_out, cand[best], sizeof cand[best]);
             return ROBOT_OK;
         }
-        (*c->rejected)++;
+        refused(c, hit);
     }
     return ROBOT_ERR_COLLISION;
 }
@@ -191,7 +199,7 @@ static robot_status step_line(ctl_plan *plan, const motion_ctx *c, double q[ROBO
     int hit;
     robot_status st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
     if (st == ROBOT_ERR_COLLISION)
-        (*c->rejected)++;
+        refused(c, hit);
     return st;
 }
 
@@ -206,7 +214,7 @@ static robot_status step_home(ctl_plan *plan, const motion_ctx *c, double q[ROBO
     if (st == ROBOT_OK)
         st = hdp_cl_check_traj(c->w, &s->traj, c->width, c->ignore, CHECK_STEP_RAD, &hit, NULL);
     if (st == ROBOT_ERR_COLLISION)
-        (*c->rejected)++;
+        refused(c, hit);
     memcpy(q, home, sizeof home);
     return st;
 }
@@ -217,7 +225,7 @@ robot_status ctl_plan_home(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], 
     memset(plan, 0, sizeof *plan);
     double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
-    motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, &plan->rejected};
+    motion_ctx c = {w, OPEN_WIDTH, HDP_CL_NONE, speed, plan};
     return step_home(plan, &c, q);
 }
 
@@ -229,7 +237,7 @@ robot_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF
     memcpy(q, q_now, sizeof q);
     hdp_pose f;
     robot_ur5e_fk(q, &f);
-    motion_ctx c = {w, width, ignore, speed, &plan->rejected};
+    motion_ctx c = {w, width, ignore, speed, plan};
     robot_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, f.p[2] - HDP_GRIPPER_TCP_Z), width);
     c.width = OPEN_WIDTH;
     if (s == ROBOT_OK)
@@ -241,9 +249,11 @@ robot_status ctl_plan_retreat(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF
 static robot_status plan_with_yaw(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], const ctl_object *o,
                                    const double to[3], double speed, double yaw, ctl_plan *plan)
 {
-    int rejected = plan->rejected;
+    int rejected = plan->rejected, by = plan->blocked_by, step = plan->blocked_step;
     memset(plan, 0, sizeof *plan);
-    plan->rejected = rejected;
+    plan->rejected = rejected; /* summed over the grasp directions tried, with the last one refused */
+    plan->blocked_by = by;
+    plan->blocked_step = step;
     double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
     double table = o->center[2] - o->half[2], top = o->center[2] + o->half[2];
@@ -252,7 +262,7 @@ static robot_status plan_with_yaw(hdp_cl_world *w, const double q_now[ROBOT_UR5E
     z = fmin(z, o->center[2] + o->half[2] * 0.5 + 0.02);
     double x = o->center[0], y = o->center[1], open = fmin(OPEN_WIDTH, 2 * o->half[1] + APPROACH_GAP);
     double lift = z - table; /* grasp height above the object's bottom */
-    motion_ctx c = {w, open, HDP_CL_NONE, speed, &plan->rejected};
+    motion_ctx c = {w, open, HDP_CL_NONE, speed, plan};
     robot_status s = step_to(plan, &c, q, x, y, fmax(TRANSIT_Z, z + APPROACH_DZ), yaw, open);
     c.ignore = o->id; /* the fingers go around the target */
     if (s == ROBOT_OK)
@@ -293,7 +303,7 @@ robot_status ctl_plan_drop(hdp_cl_world *w, const double q_now[ROBOT_UR5E_DOF], 
     double to[3];
     ctl_bin_slot(slot, to);
     double bx = to[0], by = to[1], drop_z = to[2] + lift, width = 2 * o->half[1];
-    motion_ctx c = {w, width, o->id, speed, &plan->rejected};
+    motion_ctx c = {w, width, o->id, speed, plan};
     robot_status s = step_line(plan, &c, q, fmax(TRANSIT_Z, drop_z + 0.05), 0.0);
     if (s == ROBOT_OK)
         s = step_to(plan, &c, q, bx, by, fmax(TRANSIT_Z, drop_z + 0.05), yaw, 0.0);
@@ -310,6 +320,24 @@ void ctl_bin_slot(int slot, double to[3])
     to[0] = ROBOT_WC_BIN_CX + 0.07 * ((slot % 3) - 1);
     to[1] = ROBOT_WC_BIN_CY + 0.07 * (((slot / 3) % 3) - 1);
     to[2] = ROBOT_WC_BIN_HEIGHT + 0.03; /* dropped from above the walls */
+}
+
+void ctl_plan_blocked_str(const ctl_plan *plan, const ctl_object *objs, int n, char *buf, size_t len)
+{
+    static const char *const steps[] = {"approach", "down to the grasp", "lift", "carry", "down to the release",
+                                        "up", "home"};
+    int k = plan->blocked_step;
+    const char *step = k >= 0 && k < (int)(sizeof steps / sizeof steps[0]) ? steps[k] : "motion";
+    if (plan->blocked_by == TABLE_ID || plan->blocked_by == BIN_ID) {
+        snprintf(buf, len, "%s: against the %s", step, plan->blocked_by == TABLE_ID ? "table" : "bin");
+        return;
+    }
+    for (int i = 0; i < n; i++)
+        if (objs[i].id == plan->blocked_by) {
+            snprintf(buf, len, "%s: against the object at %.2f %.2f", step, objs[i].center[0], objs[i].center[1]);
+            return;
+        }
+    snprintf(buf, len, "%s: against obstacle %d", step, plan->blocked_by);
 }
 
 void ctl_bin_empty(ctl_bin *b)
@@ -346,6 +374,7 @@ robot_status ctl_plan_pick_place_from(hdp_cl_world *w, const double q_now[ROBOT_
                                        const double to[3], double speed, int first, ctl_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
+    plan->blocked_by = plan->blocked_step = -1;
     if (2 * o->half[1] > OPEN_WIDTH - 0.015)
         return ROBOT_ERR_RANGE; /* wider than the open gripper */
     /* across the minor axis; a round object (both axes alike) also at 45 and 90 degrees; an

@@ -145,6 +145,10 @@ static void object_walled_in_is_refused_by_the_collision_check(void)
     ctl_plan plan;
     CHECK(ctl_plan_pick_place(w, home, &target, 0, 0.5, &plan) == ROBOT_ERR_COLLISION);
     CHECK(plan.rejected > 0);
+    char why[96]; /* the controller's log says what was in the way */
+    const ctl_object lid_obj = {50, {0.5, 0.0, 0.2}, {0.2, 0.2, 0.01}, 0};
+    ctl_plan_blocked_str(&plan, &lid_obj, 1, why, sizeof why);
+    CHECK_MSG(plan.blocked_by == 50 && strstr(why, "against the object at 0.50 0.00"), "%s", why);
     hdp_cl_destroy(w);
 }
 
