@@ -295,7 +295,10 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
         uint_fast64_t faults0 = atomic_load(&p->loop.faults_seen);
         if (ctl_loop_run_traj(&p->loop, &s->traj) != 0 || arm_arrives(p, &s->traj, faults0) != 0)
             return PICK_FAULT;
-        if (holding && grasp_now(p, s->width) != CTL_GRASP_HELD) { /* the object left the fingers */
+        /* the object left the fingers; not judged on the way down to the release, where
+         * it is set on the bin's floor or pile (it is let go there anyway) */
+        int releases_next = k + 1 < plan->n && plan->step[k + 1].width > s->width;
+        if (holding && !releases_next && grasp_now(p, s->width) != CTL_GRASP_HELD) {
             ctl_loop_set_gripper(&p->loop, plan->step[0].width);
             return PICK_SLIPPED;
         }

@@ -73,7 +73,9 @@ static ctl_grasp_outcome run_plan(const ctl_plan *plan, int obj, double slip_mu)
         }
         set_friction(obj, FINGER_MU, OBJECT_MU);
         slip_mu = holding ? 0 : slip_mu;
-        if (holding && ctl_grasp_judge(s->width, sim_world_gripper_width(&W), W.grasped >= 0) != CTL_GRASP_HELD)
+        int releases_next = k + 1 < plan->n && plan->step[k + 1].width > s->width;
+        if (holding && !releases_next &&
+            ctl_grasp_judge(s->width, sim_world_gripper_width(&W), W.grasped >= 0) != CTL_GRASP_HELD)
             return CTL_GRASP_SLIPPED;
     }
     return CTL_GRASP_HELD;
