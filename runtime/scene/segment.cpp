@@ -35,6 +35,7 @@ namespace {
 
 const size_t PLANE_SAMPLE = 20000; // points the plane is fitted to
 const double STACKED_M = 0.03;     // clusters closer than this horizontally are one object
+const double INSIDE_MARGIN_M = 0.01; // a centre this far inside another cluster's rectangle is inside it
 const double PLANE_SHARE = 1.0 / 3; // the table holds at least this share of the points (an object's top is a plane too)
 const int RUN_GAP = 2;             // empty voxels a vertical run bridges
 
@@ -157,26 +158,53 @@ void box(const robot_scene_params &p, const Cloud &pts, double table_z, robot_sc
 }
 
 // Clusters one above the other belong to one object (a glass's bowl and its
-// foot, a bottle's neck and body, cut apart by their steps in height): merged
-// when their horizontal centres are closer than STACKED_M.
+// foot, a bottle's neck and body, cut apart by their steps in height), and so
+// does a cluster inside another's footprint (a cup's inside, below its rim):
+// merged when their horizontal centres are closer than STACKED_M, or when one's
+// centre lies inside the other's bounding rectangle shrunk by INSIDE_MARGIN_M.
+struct footprint {
+    double sx = 0, sy = 0, n = 0; // sums of x and y, points
+    double lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
+    void add(double x, double y)
+    {
+        sx += x;
+        sy += y;
+        n++;
+        lo[0] = std::min(lo[0], x), lo[1] = std::min(lo[1], y);
+        hi[0] = std::max(hi[0], x), hi[1] = std::max(hi[1], y);
+    }
+    void add(const footprint &o)
+    {
+        sx += o.sx, sy += o.sy, n += o.n;
+        for (int k = 0; k < 2; k++)
+            lo[k] = std::min(lo[k], o.lo[k]), hi[k] = std::max(hi[k], o.hi[k]);
+    }
+    bool holds(double x, double y) const
+    {
+        return x > lo[0] + INSIDE_MARGIN_M && x < hi[0] - INSIDE_MARGIN_M && y > lo[1] + INSIDE_MARGIN_M &&
+               y < hi[1] - INSIDE_MARGIN_M;
+    }
+};
+
+bool one_object(const footprint &a, const footprint &b)
+{
+    const double ax = a.sx / a.n, ay = a.sy / a.n, bx = b.sx / b.n, by = b.sy / b.n;
+    return std::hypot(ax - bx, ay - by) < STACKED_M || a.holds(bx, by) || b.holds(ax, ay);
+}
+
 void merge_stacked(const Cloud &pts, std::vector<std::vector<int>> &cl)
 {
-    std::vector<double> sx(cl.size(), 0), sy(cl.size(), 0); // sums of x and y
+    std::vector<footprint> f(cl.size());
     for (size_t k = 0; k < cl.size(); k++)
-        for (int i : cl[k]) {
-            sx[k] += pts[size_t(i)].x;
-            sy[k] += pts[size_t(i)].y;
-        }
+        for (int i : cl[k])
+            f[k].add(pts[size_t(i)].x, pts[size_t(i)].y);
     for (size_t a = 0; a < cl.size(); a++)
         for (size_t b = cl.size(); b-- > a + 1;) {
-            double na = double(cl[a].size()), nb = double(cl[b].size());
-            if (std::hypot(sx[a] / na - sx[b] / nb, sy[a] / na - sy[b] / nb) < STACKED_M) {
+            if (one_object(f[a], f[b])) {
                 cl[a].insert(cl[a].end(), cl[b].begin(), cl[b].end());
-                sx[a] += sx[b];
-                sy[a] += sy[b];
+                f[a].add(f[b]);
                 cl.erase(cl.begin() + long(b));
-                sx.erase(sx.begin() + long(b));
-                sy.erase(sy.begin() + long(b));
+                f.erase(f.begin() + long(b));
             }
         }
 }

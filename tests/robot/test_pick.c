@@ -237,6 +237,27 @@ static void a_slip_is_detected_and_the_pick_retried(void)
     sim_world_park(&W, i);
 }
 
+/* The camera sees into a wide cup far from it: its inside, below the rim, is
+ * cut from the walls by the step in height. Before it was merged, that inside
+ * was a second object at the cup's own place, and every lift of the cup was
+ * refused as a collision with it (bench-control, selection scenes 112-120). */
+static void a_cup_seen_into_is_one_object(void)
+{
+    int i = sim_world_find(&W, "plastic_cup");
+    CHECK(i >= 0);
+    const double at[3][3] = {{0.68, 0.0, 0.0}, {0.67, 0.13, 1.1}, {0.55, 0.0, 2.2}};
+    for (int k = 0; k < 3; k++) {
+        reset_scene();
+        sim_world_place(&W, i, at[k][0], at[k][1], at[k][2]);
+        settle(0.08, 300);
+        ctl_object o;
+        int n = perceive(at[k][0], at[k][1], &o);
+        CHECK_MSG(n == 1, "at %.2f %.2f: %d objects", at[k][0], at[k][1], n);
+        CHECK_MSG(fabs(2 * o.half[1] - W.obj[i].size[1]) < 0.01, "width %.3f", 2 * o.half[1]);
+    }
+    sim_world_park(&W, i);
+}
+
 /* Scene 4 of the 20-scene bench: three cubes cleared one after another, as
  * the controller does (lowered into the bin beside the ones already there);
  * each must stay in the bin. */
@@ -323,6 +344,7 @@ int main(int argc, char **argv)
     RUN(a_slip_is_detected_and_the_pick_retried);
     RUN(a_moved_object_is_put_back_on_the_table);
     RUN(objects_put_in_the_bin_one_after_another_stay_in_it);
+    RUN(a_cup_seen_into_is_one_object);
     RUN(every_object_is_seen_picked_and_put_in_the_bin);
     sim_camera_free(&cam);
     sim_world_free(&W);
