@@ -50,11 +50,12 @@ typedef struct scene_track {
  * the best two categories (with even priors, the best at most 73 % likely of
  * the two). See docs/robot.md "A second look". */
 #define SCENE_LOOK_MARGIN_NATS 1.0
-/* The default of commit_margin_nats: 0.2 nats, chosen on the selection
- * scenes (bench/control_bench seeds 101-110, bench/control_calibrate): their
- * wrong names led by 0.08 to 0.16 nats, their right ones by 0.21 or more
- * (docs/robot.md "When the robot asks"). */
-#define SCENE_COMMIT_MARGIN_NATS 0.2
+/* The default of commit_margin_nats: 0.06 nats, chosen on the selection
+ * scenes (bench/control_bench seeds 101-120 with both answers off,
+ * bench/control_calibrate --goal 0.025: the most right names with at most
+ * half the goal's 5 % wrong, a margin for the selection's small sample) with
+ * the learner's defaults of 2026-12-18 (docs/robot.md "When the robot asks"). */
+#define SCENE_COMMIT_MARGIN_NATS 0.06
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
