@@ -142,6 +142,21 @@ typedef struct ctl_plan {
     int blocked_step;   /* and the step it was for */
 } ctl_plan;
 
+/* An object of the scene's list, as the controller keeps it. */
+#define CTL_LABEL_MAX 32
+typedef struct ctl_seen {
+    ctl_object o;
+    char label[CTL_LABEL_MAX];
+    int source;            /* robot_object_t.SOURCE_* */
+} ctl_seen;
+
+/* The name a task acts on for s: the name of the object seen within radius_m
+ * of it when the task began (start, n), else s's own. The arm hides and
+ * touches objects as it works; a track the scene process makes anew from such
+ * a partial view is named anew, and once named a cup "cube" mid-task, which the
+ * task then cleared (bench-control scene 11, 2026-12-18). */
+const char *ctl_task_label(const ctl_seen *start, int n, const ctl_seen *s, double radius_m);
+
 #define CTL_OBSTACLE_TABLE 1000
 #define CTL_OBSTACLE_BIN 1001
 /* What the last refused motion of a pick and place was, and what was in its

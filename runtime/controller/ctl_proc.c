@@ -355,13 +355,16 @@ static int named(const ctl_seen *s)
            s->label[0] != '\0';
 }
 
-/* The nearest named object carrying label, not skipped; -1 when none. */
-static int next_target(const ctl_proc *p, const char *label, const double skip[][2], int nskip)
+/* The nearest named object carrying label (as named when the task began:
+ * start, nstart), not skipped; -1 when none. */
+static int next_target(const ctl_proc *p, const char *label, const ctl_seen *start, int nstart,
+                       const double skip[][2], int nskip)
 {
     int best = -1;
     for (int i = 0; i < p->nseen; i++) {
         const ctl_seen *s = &p->seen[i];
-        if (!named(s) || strcmp(s->label, label) != 0 || is_skipped(skip, nskip, s->o.center))
+        if (!named(s) || strcmp(ctl_task_label(start, nstart, s, SCENE_MOVED_M), label) != 0 ||
+            is_skipped(skip, nskip, s->o.center))
             continue;
         if (best < 0 || hypot(s->o.center[0], s->o.center[1]) <
                             hypot(p->seen[best].o.center[0], p->seen[best].o.center[1]))
@@ -502,7 +505,8 @@ static void clear_label(ctl_proc *p, const char *label)
     double skip[CTL_MAX_OBJECTS][2];
     int nskip = 0, moved = 0, rejected = 0, faults = 0, slips = 0, replans = 0, wrong = 0;
     double replan_at[2] = {1e3, 1e3}; /* the target of an aborted grasp */
-    static ctl_seen before[CTL_MAX_OBJECTS];
+    static ctl_seen before[CTL_MAX_OBJECTS], start[CTL_MAX_OBJECTS];
+    int nstart = 0;
     char msg[400], report[240];
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
     int looked = 0; /* the list is from a look after the last motion */
@@ -512,10 +516,17 @@ static void clear_label(ctl_proc *p, const char *label)
             return;
         }
         looked = 0;
-        int t = next_target(p, label, skip, nskip);
+        if (round == 0) { /* the names the task acts on: the table's as the task began */
+            if (unnamed_seen(p))
+                wait_named(p);
+            for (int i = 0; i < p->nseen; i++)
+                if (named(&p->seen[i]))
+                    start[nstart++] = p->seen[i];
+        }
+        int t = next_target(p, label, start, nstart, skip, nskip);
         if (t < 0 && unnamed_seen(p)) {
             wait_named(p);
-            t = next_target(p, label, skip, nskip);
+            t = next_target(p, label, start, nstart, skip, nskip);
         }
         if (t < 0) {
             snprintf(msg, sizeof msg, "done; grasps re-planned %d, slips %d, other objects moved %d%s%s", replans,

@@ -9,7 +9,6 @@
 #include "ctl.h"
 
 #define CTL_MAX_OBJECTS 32
-#define CTL_LABEL_MAX 32
 
 typedef struct ctl_proc_config {
     const char *can_bus;   /* robot_can_open name */
@@ -21,11 +20,6 @@ typedef struct ctl_proc_config {
 
 void ctl_proc_config_default(ctl_proc_config *c);
 
-typedef struct ctl_seen {
-    ctl_object o;
-    char label[CTL_LABEL_MAX];
-    int source;            /* robot_object_t.SOURCE_* */
-} ctl_seen;
 
 typedef struct ctl_proc {
     ctl_proc_config cfg;

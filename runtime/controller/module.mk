@@ -16,7 +16,8 @@ $(ARM_LIB): $(ARM_OBJS)
 
 ALL_TARGETS += $(ARM_LIB)
 
-CTL_SRCS := runtime/controller/ctl_loop.c runtime/controller/plan.c runtime/controller/offcpu.c
+CTL_SRCS := runtime/controller/ctl_loop.c runtime/controller/plan.c runtime/controller/offcpu.c \
+            runtime/controller/names.c
 CTL_LIB  := $(BUILD)/runtime/libhdp_ctl.a
 
 $(CTL_LIB): $(CTL_SRCS:%.c=$(BUILD)/%.o)

@@ -74,6 +74,20 @@ static void objects_are_lowered_into_the_bin_above_what_is_there(void)
     CHECK(ctl_bin_choose(&bin, to) == 0 && to[2] == CTL_BIN_RELEASE_GAP_M);
 }
 
+/* A task acts on the names of the table as it began: an object re-tracked
+ * mid-task at the same place keeps its first name. */
+static void a_task_keeps_the_names_it_began_with(void)
+{
+    ctl_seen start[2] = {{obj(1, 0.42, 0.11, 0.08, 0.08, 0.1, 0), "cup", 2}, {obj(2, 0.56, 0.11, 0.06, 0.06, 0.06, 0), "cube", 1}};
+    ctl_seen again = {obj(9, 0.425, 0.105, 0.07, 0.07, 0.08, 0), "cube", 1}; /* the cup, named anew */
+    ctl_seen elsewhere = {obj(10, 0.68, -0.24, 0.05, 0.05, 0.05, 0), "cube", 1};
+    CHECK(strcmp(ctl_task_label(start, 2, &again, 0.03), "cup") == 0);
+    CHECK(strcmp(ctl_task_label(start, 2, &elsewhere, 0.03), "cube") == 0);
+    CHECK(strcmp(ctl_task_label(start, 0, &again, 0.03), "cube") == 0);
+    start[0].label[0] = 0; /* an object unnamed at the start names nothing */
+    CHECK(strcmp(ctl_task_label(start, 2, &again, 0.03), "cube") == 0);
+}
+
 static void plan_grasps_the_target_and_every_motion_is_free(void)
 {
     ctl_object objs[3] = {obj(1, 0.5, 0.1, 0.06, 0.06, 0.06, 0.2), obj(2, 0.6, -0.1, 0.045, 0.045, 0.14, 0),
@@ -540,6 +554,7 @@ int main(void)
 {
     RUN(plan_grasps_the_target_and_every_motion_is_free);
     RUN(objects_are_lowered_into_the_bin_above_what_is_there);
+    RUN(a_task_keeps_the_names_it_began_with);
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
     RUN(loop_follows_a_trajectory_over_can_without_heap);
