@@ -289,29 +289,28 @@ static void grasp_update(sim_world *w, double width_cmd)
                 w->grasped = i;
 }
 
-/* The DOF of a qpos address (a free joint's 7 coordinates map to its 6 DOFs). */
-static int qpos_dof(const sim_world *w, int qadr)
+/* The object owning qpos address a (qpos 1) or DOF a (qpos 0), -1 for an arm or finger joint. */
+static int object_of(const sim_world *w, int a, int qpos)
 {
-    for (int i = 0; i < w->nobj; i++)
-        if (qadr >= w->obj[i].qadr && qadr < w->obj[i].qadr + 7)
-            return w->obj[i].dofadr + (qadr - w->obj[i].qadr < 3 ? qadr - w->obj[i].qadr : 3);
-    return qadr < w->m->nv ? qadr : 0; /* the arm's and fingers' hinge and slide joints come first */
+    for (int i = 0; i < w->nobj; i++) {
+        int first = qpos ? w->obj[i].qadr : w->obj[i].dofadr;
+        if (a >= first && a < first + (qpos ? 7 : 6))
+            return i;
+    }
+    return -1;
 }
 
 /* MuJoCo reset the world after a bad step: put back the last kept state. */
-static void undo_reset(sim_world *w, int dof)
+static void undo_reset(sim_world *w, int bad_object)
 {
     mjData *d = w->d;
     memcpy(d->qpos, w->good_qpos, sizeof(mjtNum) * (size_t)w->m->nq);
     memcpy(d->qvel, w->good_qvel, sizeof(mjtNum) * (size_t)w->m->nv);
     memset(d->qacc_warmstart, 0, sizeof(mjtNum) * (size_t)w->m->nv);
     d->time = w->good_time;
-    w->bad_object = -1;
-    for (int i = 0; i < w->nobj; i++) {
+    w->bad_object = bad_object;
+    for (int i = 0; i < w->nobj; i++)
         memset(d->qvel + w->obj[i].dofadr, 0, 6 * sizeof(mjtNum));
-        if (dof >= w->obj[i].dofadr && dof < w->obj[i].dofadr + 6)
-            w->bad_object = i;
-    }
     w->bad_streak++;
     if (w->bad_object >= 0) /* out of the contact that blew up */
         d->qpos[w->obj[w->bad_object].qadr + 2] += 0.005 * w->bad_streak;
@@ -352,15 +351,14 @@ void sim_world_step(sim_world *w, const double q[ROBOT_UR5E_DOF], const double q
     for (int k = 0; k < 3; k++)
         d->warning[bad[k]].number = 0; /* a reset clears them, then counts its own */
     mj_step(w->m, d);
-    int dof = -1, reset = 0;
+    int object = -1, reset = 0;
     for (int k = 0; k < 3; k++)
         if (d->warning[bad[k]].number) {
-            int info = d->warning[bad[k]].lastinfo;
-            dof = bad[k] == mjWARN_BADQPOS ? qpos_dof(w, info) : info;
+            object = object_of(w, d->warning[bad[k]].lastinfo, bad[k] == mjWARN_BADQPOS);
             reset = 1;
         }
     if (reset)
-        undo_reset(w, dof);
+        undo_reset(w, object);
     else {
         w->bad_streak = 0;
         keep_state(w);

@@ -391,7 +391,6 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     hdp_cl_world *w = NULL;
     ctl_plan plan;
     plan.rejected = 0;
-    plan.blocked_by = plan.blocked_step = -1;
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
     int r = PICK_MISSED;
@@ -409,7 +408,8 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
         declare_target(p, tgt);
         r = execute(p, &plan);
     }
-    for (int tries = 0; slot >= 0 && r == PICK_FAULT && grasped(p) && tries < 3; tries++) { /* a fault while holding it: finish the place */
+    /* a fault while holding it: finish the place */
+    for (int tries = 0; slot >= 0 && r == PICK_FAULT && grasped(p) && tries < 3; tries++) {
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == ROBOT_OK)

@@ -20,8 +20,6 @@
 #define ROUND_M 0.008         /* major - minor half size below which an object is round */
 #define TIP_BELOW_TCP (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z)
 #define PALM_BELOW_TCP (HDP_GRIPPER_TCP_Z - 2 * HDP_GRIPPER_PALM_HZ)
-#define TABLE_ID CTL_OBSTACLE_TABLE
-#define BIN_ID CTL_OBSTACLE_BIN
 
 static void pose_at(double x, double y, double z, double yaw, hdp_pose *p)
 {
@@ -53,18 +51,18 @@ static robot_status box(hdp_cl_world *w, int id, double x, double y, double z, d
 
 robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n)
 {
-    robot_status s = box(w, TABLE_ID, ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX,
-                          ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ, 0);
+    robot_status s = box(w, CTL_OBSTACLE_TABLE, ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ,
+                          ROBOT_WC_TABLE_HX, ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ, 0);
     double in = ROBOT_WC_BIN_HALF, t = ROBOT_WC_BIN_WALL / 2, h = ROBOT_WC_BIN_HEIGHT / 2, off = in + t;
     double cx = ROBOT_WC_BIN_CX, cy = ROBOT_WC_BIN_CY;
     if (s == ROBOT_OK)
-        s = box(w, BIN_ID, cx + off, cy, h, t, in + 2 * t, h, 0);
+        s = box(w, CTL_OBSTACLE_BIN, cx + off, cy, h, t, in + 2 * t, h, 0);
     if (s == ROBOT_OK)
-        s = box(w, BIN_ID, cx - off, cy, h, t, in + 2 * t, h, 0);
+        s = box(w, CTL_OBSTACLE_BIN, cx - off, cy, h, t, in + 2 * t, h, 0);
     if (s == ROBOT_OK)
-        s = box(w, BIN_ID, cx, cy + off, h, in, t, h, 0);
+        s = box(w, CTL_OBSTACLE_BIN, cx, cy + off, h, in, t, h, 0);
     if (s == ROBOT_OK)
-        s = box(w, BIN_ID, cx, cy - off, h, in, t, h, 0);
+        s = box(w, CTL_OBSTACLE_BIN, cx, cy - off, h, in, t, h, 0);
     for (int i = 0; s == ROBOT_OK && i < n; i++)
         s = box(w, objs[i].id, objs[i].center[0], objs[i].center[1], objs[i].center[2], objs[i].half[0],
                 objs[i].half[1], objs[i].half[2], objs[i].yaw);
@@ -328,8 +326,8 @@ void ctl_plan_blocked_str(const ctl_plan *plan, const ctl_object *objs, int n, c
                                         "up", "home"};
     int k = plan->blocked_step;
     const char *step = k >= 0 && k < (int)(sizeof steps / sizeof steps[0]) ? steps[k] : "motion";
-    if (plan->blocked_by == TABLE_ID || plan->blocked_by == BIN_ID) {
-        snprintf(buf, len, "%s: against the %s", step, plan->blocked_by == TABLE_ID ? "table" : "bin");
+    if (plan->blocked_by == CTL_OBSTACLE_TABLE || plan->blocked_by == CTL_OBSTACLE_BIN) {
+        snprintf(buf, len, "%s: against the %s", step, plan->blocked_by == CTL_OBSTACLE_TABLE ? "table" : "bin");
         return;
     }
     for (int i = 0; i < n; i++)

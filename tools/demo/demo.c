@@ -387,6 +387,17 @@ static int in_bin(const double p[3])
            p[2] > -0.01 && p[2] < ROBOT_WC_BIN_HEIGHT;
 }
 
+/* Sends the controller task id (verb, label, into the bin); 0 when it ended
+ * within timeout_s (done or failed: d->task_state says which). */
+static int run_task(demo *d, int id, const char *verb, const char *label, double timeout_s)
+{
+    d->task_id = id;
+    d->task_state = -1;
+    hdpmsg_robot_task_cmd_t task = {id, (char *)verb, (char *)label, "bin"};
+    hdpmsg_robot_task_cmd_t_publish(d->lcm, "ROBOT_TASK", &task);
+    return wait_for(d, task_over, NULL, timeout_s);
+}
+
 static int picture(demo *d, const char *out, const char *tag)
 {
     char path[512];
@@ -449,11 +460,9 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < d.n; i++) /* a clear table: objects of an earlier run go away */
         sim_cmd(&d, HDPMSG_ROBOT_SIM_CMD_T_OP_PARK, d.it[i].name, 0, 0, 0, NULL);
-    d.task_id = -(int)seed - 1; /* the bin went empty too: the robot may lower objects to its floor */
-    d.task_state = -1;
-    hdpmsg_robot_task_cmd_t emptied = {d.task_id, "bin_emptied", "", "bin"};
-    hdpmsg_robot_task_cmd_t_publish(d.lcm, "ROBOT_TASK", &emptied);
-    if (wait_for(&d, task_over, NULL, 30) != 0 || d.task_state != HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE) {
+    /* the bin went empty too: the robot may lower objects to its floor */
+    if (run_task(&d, -(int)seed - 1, "bin_emptied", "", 30) != 0 ||
+        d.task_state != HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE) {
         printf("demo: the controller did not take the bin's emptying (is it running?)\n");
         return 1;
     }
@@ -483,11 +492,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < d.n; i++)
         memcpy(on_table[i], d.it[i].pos, sizeof on_table[i]);
     printf("user: clear every %s into the bin (%.1f s)\n", label, now_s() - t0);
-    d.task_id = (int)seed + 1;
-    d.task_state = -1;
-    hdpmsg_robot_task_cmd_t task = {d.task_id, "clear", (char *)label, "bin"};
-    hdpmsg_robot_task_cmd_t_publish(d.lcm, "ROBOT_TASK", &task);
-    int done = wait_for(&d, task_over, NULL, timeout) == 0;
+    int done = run_task(&d, (int)seed + 1, "clear", label, timeout) == 0;
     double settle = now_s() + 1.0;
     while (now_s() < settle)
         lcm_handle_timeout(d.lcm, 50);
