@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <stb/stb_image_write.h>
@@ -72,7 +73,9 @@ int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, con
     c->hit_normal = malloc(3 * n * sizeof *c->hit_normal);
     c->xyz = malloc(3 * n * sizeof *c->xyz);
     c->depth = malloc(n * sizeof *c->depth);
-    if (!c->cam_dir || !c->dir || !c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth) {
+    c->chunk_n = malloc((height_px / SIM_CAMERA_CHUNK_ROWS + 1) * sizeof *c->chunk_n);
+    if (!c->cam_dir || !c->dir || !c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth ||
+        !c->chunk_n) {
         sim_camera_free(c);
         return -1;
     }
@@ -103,6 +106,7 @@ void sim_camera_free(sim_camera *c)
     free(c->hit_geom);
     free(c->xyz);
     free(c->depth);
+    free(c->chunk_n);
     memset(c, 0, sizeof *c);
 }
 
@@ -167,32 +171,33 @@ static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
     }
 }
 
-/* One share of a render: rows [v0, v1) of camera c, cast or measured. */
-typedef struct band {
+/* One render's rows, handed out SIM_CAMERA_CHUNK_ROWS at a time to whichever
+ * of its threads is free: the rows that see the arm and the objects cost
+ * several times the rows of bare table, so fixed halves would leave one
+ * thread waiting for the other. */
+typedef struct job {
     sim_camera *c;
-    const mjData *d;
     uint64_t frame;
-    uint32_t v0, v1;
-    size_t n; /* returns, written from pixel v0 * w on */
-} band;
+    atomic_uint next_row;
+    void (*rows)(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1);
+} job;
 
-static void *cast_band(void *arg)
+static void cast_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    band *b = arg;
-    size_t w = b->c->cam.width_px, first = b->v0 * w, n = (b->v1 - b->v0) * w;
-    sim_mesh_rays_cast_all(b->c->rays, b->c->t, b->c->dir + 3 * first, n, b->c->hit_dist + first,
-                           b->c->hit_geom + first, b->c->hit_normal + 3 * first);
-    return NULL;
+    size_t w = c->cam.width_px, first = v0 * w, n = (v1 - v0) * w;
+    (void)frame;
+    sim_mesh_rays_cast_all(c->rays, c->t, c->dir + 3 * first, n, c->hit_dist + first, c->hit_geom + first,
+                           c->hit_normal + 3 * first);
 }
 
-static void *measure_band(void *arg)
+/* The sensor model over rows [v0, v1): their returns from pixel v0 * w on,
+ * counted in the chunk's chunk_n. */
+static void measure_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    band *b = arg;
-    sim_camera *c = b->c;
     uint32_t w = c->cam.width_px, h = c->cam.height_px;
-    float *xyz = c->xyz + 3 * (size_t)b->v0 * w;
-    b->n = 0;
-    for (uint32_t v = b->v0; v < b->v1; v++)
+    float *xyz = c->xyz + 3 * (size_t)v0 * w;
+    size_t n = 0;
+    for (uint32_t v = v0; v < v1; v++)
         for (uint32_t u = 0; u < w; u++) {
             size_t px = (size_t)v * w + u;
             c->depth[px] = 0;
@@ -200,51 +205,60 @@ static void *measure_band(void *arg)
                 continue;
             const double *cd = c->cam_dir + 3 * px, *dir = c->dir + 3 * px;
             double z, cos_inc = incidence(c, (int)u, (int)v, dir);
-            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, b->frame * w * h + px, &z))
+            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, frame * w * h + px, &z))
                 continue;
             c->depth[px] = (float)z;
             for (int i = 0; i < 3; i++) /* along the ray to depth z */
-                xyz[3 * b->n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
-            b->n++;
+                xyz[3 * n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
+            n++;
         }
-    return NULL;
+    c->chunk_n[v0 / SIM_CAMERA_CHUNK_ROWS] = n;
 }
 
-/* fn over the camera's rows in c->threads bands, the first on this thread. */
-static void run_bands(sim_camera *c, band *b, int k, void *(*fn)(void *))
+static void *work(void *arg)
 {
+    job *j = arg;
+    uint32_t h = j->c->cam.height_px;
+    for (;;) {
+        uint32_t v0 = atomic_fetch_add(&j->next_row, SIM_CAMERA_CHUNK_ROWS);
+        if (v0 >= h)
+            return NULL;
+        j->rows(j->c, j->frame, v0, v0 + SIM_CAMERA_CHUNK_ROWS < h ? v0 + SIM_CAMERA_CHUNK_ROWS : h);
+    }
+}
+
+/* rows over every row of the camera, on this thread and k - 1 more (fewer
+ * if a thread cannot start: this one takes whatever is left). */
+static void run_rows(sim_camera *c, uint64_t frame, int k, void (*rows)(sim_camera *, uint64_t, uint32_t, uint32_t))
+{
+    job j = {.c = c, .frame = frame, .rows = rows};
+    atomic_init(&j.next_row, 0);
     pthread_t th[SIM_CAMERA_MAX_THREADS];
     int started[SIM_CAMERA_MAX_THREADS] = {0};
     for (int i = 1; i < k; i++)
-        started[i] = pthread_create(&th[i], NULL, fn, &b[i]) == 0;
-    fn(&b[0]);
-    for (int i = 1; i < k; i++) {
+        started[i] = pthread_create(&th[i], NULL, work, &j) == 0;
+    work(&j);
+    for (int i = 1; i < k; i++)
         if (started[i])
             pthread_join(th[i], NULL);
-        else
-            fn(&b[i]); /* no thread: done here */
-    }
-    (void)c;
 }
 
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame)
 {
     uint32_t w = c->cam.width_px, h = c->cam.height_px;
     int k = c->threads < 1 ? 1 : c->threads > SIM_CAMERA_MAX_THREADS ? SIM_CAMERA_MAX_THREADS : c->threads;
-    band b[SIM_CAMERA_MAX_THREADS];
-    for (int i = 0; i < k; i++)
-        b[i] = (band){c, d, frame, (uint32_t)((uint64_t)h * i / k), (uint32_t)((uint64_t)h * (i + 1) / k), 0};
     if (c->cast == SIM_CAST_EMBREE && c->rays) {
         sim_mesh_rays_update(c->rays, d);
-        run_bands(c, b, k, cast_band);
+        run_rows(c, frame, k, cast_rows);
     } else {
         cast_reference(c, m, d);
     }
-    run_bands(c, b, k, measure_band); /* after every cast: a pixel's normal needs its neighbours */
-    c->n = b[0].n;
-    for (int i = 1; i < k; i++) { /* the bands' returns, in pixel order */
-        memmove(c->xyz + 3 * c->n, c->xyz + 3 * (size_t)b[i].v0 * w, 3 * b[i].n * sizeof *c->xyz);
-        c->n += b[i].n;
+    run_rows(c, frame, k, measure_rows); /* after every cast: a pixel's normal needs its neighbours */
+    c->n = 0;
+    for (uint32_t v0 = 0; v0 < h; v0 += SIM_CAMERA_CHUNK_ROWS) { /* the chunks' returns, in pixel order */
+        size_t n = c->chunk_n[v0 / SIM_CAMERA_CHUNK_ROWS];
+        memmove(c->xyz + 3 * c->n, c->xyz + 3 * (size_t)v0 * w, 3 * n * sizeof *c->xyz);
+        c->n += n;
     }
 }
 

@@ -138,9 +138,11 @@ typedef struct sim_camera {
     size_t n;                 /* returns in xyz */
     sim_mesh_rays *rays;
     sim_cast cast;            /* SIM_CAST_EMBREE unless set after init */
-    int threads;              /* rows are cast and measured in this many bands at once (2 after init) */
+    int threads;              /* rows are cast and measured by this many threads at once (2 after init) */
+    size_t *chunk_n;          /* returns of each SIM_CAMERA_CHUNK_ROWS rows in the last render */
 } sim_camera;
 #define SIM_CAMERA_MAX_THREADS 8
+#define SIM_CAMERA_CHUNK_ROWS 8 /* rows a thread takes at a time */
 
 /* The work cell's main camera (ROBOT_WC_CAM_*), or one at eye looking at target (world frame, metres). */
 int sim_camera_init(sim_camera *c, uint32_t width_px, uint32_t height_px);

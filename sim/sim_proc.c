@@ -157,6 +157,15 @@ static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int3
     hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, ch, &m);
 }
 
+/* What the cameras read of the world: the geoms' poses. mj_copyData would
+ * copy the whole mjData, about 376 MB here (the constraint stack for njmax
+ * 3000), for 18 ms of every frame with the physics thread locked out. */
+static void copy_geom_poses(const mjModel *m, mjData *to, const mjData *from)
+{
+    memcpy(to->geom_xpos, from->geom_xpos, 3 * (size_t)m->ngeom * sizeof *to->geom_xpos);
+    memcpy(to->geom_xmat, from->geom_xmat, 9 * (size_t)m->ngeom * sizeof *to->geom_xmat);
+}
+
 static void *camera_main(void *arg)
 {
     sim_proc *p = arg;
@@ -167,7 +176,7 @@ static void *camera_main(void *arg)
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
         char prefix[256] = "";
         pthread_mutex_lock(&p->mu);
-        mj_copyData(p->dcam, p->w.m, p->w.d);
+        copy_geom_poses(p->w.m, p->dcam, p->w.d);
         int32_t seq = p->applied_seq, frame = ++p->cloud_frame;
         int64_t utime = (p->now_ns - p->t0_ns) / 1000;
         struct timespec wall;

@@ -36,7 +36,7 @@ typedef struct sim_proc {
     sim_camera side;        /* the second fixed camera, cast only when a look is asked for */
     int look_due;           /* a look request came since the last side frame */
     int32_t side_frame;
-    mjData *dcam;
+    mjData *dcam;           /* the cameras' copy of the geoms' poses (copy_geom_poses) */
     float *crop;            /* [n][3] returns inside the work-cell box */
     float **rows;           /* row pointers into crop for the LCM message */
     volatile sig_atomic_t stop;

@@ -35,7 +35,8 @@ namespace {
 
 const size_t PLANE_SAMPLE = 20000; // points the plane is fitted to
 const double STACKED_M = 0.03;     // clusters closer than this horizontally are one object
-const double INSIDE_MARGIN_M = 0.01; // a centre this far inside another cluster's rectangle is inside it
+const double INSIDE_MARGIN_M = 0.01; // a centre this far inside another cluster's footprint is inside it
+const double FOOTPRINT_SHARE = 0.96; // a footprint spans the middle 96 % of a cluster's points, each way
 const double PLANE_SHARE = 1.0 / 3; // the table holds at least this share of the points (an object's top is a plane too)
 const int RUN_GAP = 2;             // empty voxels a vertical run bridges
 
@@ -159,54 +160,105 @@ void box(const robot_scene_params &p, const Cloud &pts, double table_z, robot_sc
 
 // Clusters one above the other belong to one object (a glass's bowl and its
 // foot, a bottle's neck and body, cut apart by their steps in height), and so
-// does a cluster inside another's footprint (a cup's inside, below its rim):
-// merged when their horizontal centres are closer than STACKED_M, or when one's
-// centre lies inside the other's bounding rectangle shrunk by INSIDE_MARGIN_M.
-struct footprint {
+// does a lower cluster inside another's footprint (a cup's inside, below its
+// rim). Two passes:
+// - each piece, largest first, joins the larger cluster whose centre is
+//   nearest its own, if one is within STACKED_M (a piece of a bottle's side
+//   between the bottle and a cube touching it goes to the bottle);
+// - then, each object whole, a lower cluster whose centre lies inside
+//   another's footprint shrunk by INSIDE_MARGIN_M joins it. The footprint is
+//   the rectangle of the middle FOOTPRINT_SHARE of its points along x and y:
+//   a few mixed pixels between a bottle and a cube touching it would stretch
+//   the bottle's whole rectangle over the cube's centre.
+struct centre {
     double sx = 0, sy = 0, n = 0; // sums of x and y, points
-    double lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
-    void add(double x, double y)
+    void add(const centre &o) { sx += o.sx, sy += o.sy, n += o.n; }
+    double dist(const centre &o) const { return std::hypot(sx / n - o.sx / o.n, sy / n - o.sy / o.n); }
+};
+
+struct footprint {
+    double x, y, top;         // centre, highest z
+    double lo[2], hi[2];      // the rectangle of the middle FOOTPRINT_SHARE of the points
+    bool holds(double px, double py) const
     {
-        sx += x;
-        sy += y;
-        n++;
-        lo[0] = std::min(lo[0], x), lo[1] = std::min(lo[1], y);
-        hi[0] = std::max(hi[0], x), hi[1] = std::max(hi[1], y);
-    }
-    void add(const footprint &o)
-    {
-        sx += o.sx, sy += o.sy, n += o.n;
-        for (int k = 0; k < 2; k++)
-            lo[k] = std::min(lo[k], o.lo[k]), hi[k] = std::max(hi[k], o.hi[k]);
-    }
-    bool holds(double x, double y) const
-    {
-        return x > lo[0] + INSIDE_MARGIN_M && x < hi[0] - INSIDE_MARGIN_M && y > lo[1] + INSIDE_MARGIN_M &&
-               y < hi[1] - INSIDE_MARGIN_M;
+        return px > lo[0] + INSIDE_MARGIN_M && px < hi[0] - INSIDE_MARGIN_M && py > lo[1] + INSIDE_MARGIN_M &&
+               py < hi[1] - INSIDE_MARGIN_M;
     }
 };
 
-bool one_object(const footprint &a, const footprint &b)
+void merge_into(std::vector<std::vector<int>> &cl, size_t a, size_t b)
 {
-    const double ax = a.sx / a.n, ay = a.sy / a.n, bx = b.sx / b.n, by = b.sy / b.n;
-    return std::hypot(ax - bx, ay - by) < STACKED_M || a.holds(bx, by) || b.holds(ax, ay);
+    cl[a].insert(cl[a].end(), cl[b].begin(), cl[b].end());
+    cl.erase(cl.begin() + long(b));
+}
+
+void merge_stacked_pieces(const Cloud &pts, std::vector<std::vector<int>> &cl)
+{
+    std::vector<centre> c(cl.size());
+    for (size_t k = 0; k < cl.size(); k++)
+        for (int i : cl[k])
+            c[k].add({pts[size_t(i)].x, pts[size_t(i)].y, 1});
+    for (size_t b = 1; b < cl.size();) {
+        size_t best = b;
+        double nearest = STACKED_M;
+        for (size_t a = 0; a < b; a++)
+            if (c[a].dist(c[b]) < nearest)
+                nearest = c[a].dist(c[b]), best = a;
+        if (best == b) {
+            b++;
+            continue;
+        }
+        c[best].add(c[b]);
+        c.erase(c.begin() + long(b));
+        merge_into(cl, best, b);
+    }
+}
+
+footprint footprint_of(const Cloud &pts, const std::vector<int> &idx)
+{
+    footprint f{0, 0, -1e30, {0, 0}, {0, 0}};
+    std::vector<double> v[2];
+    for (int i : idx) {
+        const auto &q = pts[size_t(i)];
+        f.x += q.x / double(idx.size());
+        f.y += q.y / double(idx.size());
+        f.top = std::max(f.top, double(q.z));
+        v[0].push_back(q.x);
+        v[1].push_back(q.y);
+    }
+    const size_t lo = size_t(double(idx.size() - 1) * (1 - FOOTPRINT_SHARE) / 2), hi = idx.size() - 1 - lo;
+    for (int a = 0; a < 2; a++) {
+        std::nth_element(v[a].begin(), v[a].begin() + long(lo), v[a].end());
+        f.lo[a] = v[a][lo];
+        std::nth_element(v[a].begin(), v[a].begin() + long(hi), v[a].end());
+        f.hi[a] = v[a][hi];
+    }
+    return f;
+}
+
+// b is lower than a and its centre inside a's footprint.
+bool lower_inside(const footprint &a, const footprint &b) { return b.top < a.top && a.holds(b.x, b.y); }
+
+void merge_inside(const Cloud &pts, std::vector<std::vector<int>> &cl)
+{
+    std::vector<footprint> f;
+    for (const auto &k : cl)
+        f.push_back(footprint_of(pts, k));
+    for (size_t a = 0; a < cl.size(); a++)
+        for (size_t b = cl.size(); b-- > a + 1;) {
+            if (!lower_inside(f[a], f[b]) && !lower_inside(f[b], f[a]))
+                continue;
+            size_t outer = lower_inside(f[a], f[b]) ? a : b;
+            f[a] = f[outer]; // the outer one's footprint stands for both
+            f.erase(f.begin() + long(b));
+            merge_into(cl, a, b);
+        }
 }
 
 void merge_stacked(const Cloud &pts, std::vector<std::vector<int>> &cl)
 {
-    std::vector<footprint> f(cl.size());
-    for (size_t k = 0; k < cl.size(); k++)
-        for (int i : cl[k])
-            f[k].add(pts[size_t(i)].x, pts[size_t(i)].y);
-    for (size_t a = 0; a < cl.size(); a++)
-        for (size_t b = cl.size(); b-- > a + 1;) {
-            if (one_object(f[a], f[b])) {
-                cl[a].insert(cl[a].end(), cl[b].begin(), cl[b].end());
-                f[a].add(f[b]);
-                cl.erase(cl.begin() + long(b));
-                f.erase(f.begin() + long(b));
-            }
-        }
+    merge_stacked_pieces(pts, cl);
+    merge_inside(pts, cl);
 }
 
 // The points above the table, downsampled first: a dense grid of voxels of

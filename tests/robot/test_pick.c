@@ -95,13 +95,15 @@ static void reset_arm(void)
     mj_forward(W.m, W.d);
 }
 
+static robot_scene_object last[8]; /* the objects of the last perceive() */
+
 /* Renders, segments and returns the seen object nearest (x, y) as a target. */
 static int perceive(double x, double y, ctl_object *target)
 {
     sim_camera_render(&cam, W.m, W.d, ++frame);
     robot_scene_params sp;
     robot_scene_params_default(&sp);
-    robot_scene_object o[8];
+    robot_scene_object *o = last;
     int n = 0, best = -1;
     if (robot_scene_segment(&sp, cam.xyz, cam.n, seg, o, 8, &n, NULL) != ROBOT_OK)
         return -1;
@@ -258,6 +260,41 @@ static void a_cup_seen_into_is_one_object(void)
     sim_world_park(&W, i);
 }
 
+/* Segments of the last perceive() within 2 cm of (x, y). */
+static int segments_at(const robot_scene_object *o, int n, double x, double y)
+{
+    int k = 0;
+    for (int j = 0; j < n; j++)
+        k += hypot(o[j].center[0] - x, o[j].center[1] - y) < 0.02;
+    return k;
+}
+
+/* bench-perception's scene 20: a cube 1 mm from a beer bottle, on the side
+ * the camera sees, the bottle at any yaw. Pieces of the bottle's side joined
+ * the cube first, or a few mixed pixels between the two stretched the
+ * bottle's rectangle over the cube's centre: one object of two, in 3 of
+ * these 48 poses. */
+static void a_bottle_touching_a_cube_stays_apart(void)
+{
+    int b = sim_world_find(&W, "beer_bottle"), c = sim_world_find(&W, "rubiks_cube_small");
+    CHECK(b >= 0 && c >= 0);
+    const double at[2][2] = {{0.551, -0.130}, {0.42, -0.24}};
+    for (int k = 0; k < 2; k++)
+        for (int r = 0; r < 24; r++) {
+            reset_scene();
+            double cy = at[k][1] + 0.5 * (W.obj[b].size[1] + W.obj[c].size[1]) + 0.001, yaw = 0.2618 * r + 0.1 * k; /* 15 degrees */
+            sim_world_place(&W, b, at[k][0], at[k][1], yaw);
+            sim_world_place(&W, c, at[k][0], cy, 0);
+            settle(0.08, 300);
+            ctl_object o;
+            int n = perceive(at[k][0], at[k][1], &o);
+            CHECK_MSG(n == 2 && segments_at(last, n, at[k][0], at[k][1]) == 1,
+                      "bottle at %.3f %.3f, yaw %.2f: %d objects", at[k][0], at[k][1], yaw, n);
+        }
+    sim_world_park(&W, b);
+    sim_world_park(&W, c);
+}
+
 /* Scene 4 of the 20-scene bench: three cubes cleared one after another, as
  * the controller does (lowered into the bin beside the ones already there);
  * each must stay in the bin. */
@@ -345,6 +382,7 @@ int main(int argc, char **argv)
     RUN(a_moved_object_is_put_back_on_the_table);
     RUN(objects_put_in_the_bin_one_after_another_stay_in_it);
     RUN(a_cup_seen_into_is_one_object);
+    RUN(a_bottle_touching_a_cube_stays_apart);
     RUN(every_object_is_seen_picked_and_put_in_the_bin);
     sim_camera_free(&cam);
     sim_world_free(&W);
