@@ -134,7 +134,8 @@ size_t sim_mjcf(const sim_object *obj, int n, char *buf, size_t cap)
     put(&o, "</asset>\n<worldbody>\n<light pos=\"0.5 0 2\" dir=\"0 0 -1\"/>\n");
     put(&o, "<geom name=\"floor\" class=\"static\" type=\"plane\" pos=\"0 0 -0.75\" size=\"6 6 0.1\" rgba=\".5 .5 .5 1\"/>\n");
     put(&o, "<geom name=\"table\" class=\"static\" type=\"box\" pos=\"%.4f %.4f %.4f\" size=\"%.4f %.4f %.4f\" rgba=\".75 .6 .45 1\"/>\n",
-        ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX, ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ);
+        ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, ROBOT_WC_TABLE_TOP_Z - ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX,
+        ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ);
     bin(&o);
     arm(&o);
     objects(&o, obj, n);

@@ -51,8 +51,9 @@ static robot_status box(hdp_cl_world *w, int id, double x, double y, double z, d
 
 robot_status ctl_world_build(hdp_cl_world *w, const ctl_object *objs, int n)
 {
-    robot_status s = box(w, CTL_OBSTACLE_TABLE, ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY, -ROBOT_WC_TABLE_HZ,
-                          ROBOT_WC_TABLE_HX, ROBOT_WC_TABLE_HY, ROBOT_WC_TABLE_HZ, 0);
+    robot_status s = box(w, CTL_OBSTACLE_TABLE, ROBOT_WC_TABLE_CX, ROBOT_WC_TABLE_CY,
+                          ROBOT_WC_TABLE_TOP_Z - ROBOT_WC_TABLE_HZ, ROBOT_WC_TABLE_HX, ROBOT_WC_TABLE_HY,
+                          ROBOT_WC_TABLE_HZ, 0);
     double in = ROBOT_WC_BIN_HALF, t = ROBOT_WC_BIN_WALL / 2, h = ROBOT_WC_BIN_HEIGHT / 2, off = in + t;
     double cx = ROBOT_WC_BIN_CX, cy = ROBOT_WC_BIN_CY;
     if (s == ROBOT_OK)
@@ -254,7 +255,9 @@ static robot_status plan_with_yaw(hdp_cl_world *w, const double q_now[ROBOT_UR5E
     plan->blocked_step = step;
     double q[ROBOT_UR5E_DOF];
     memcpy(q, q_now, sizeof q);
-    double table = o->center[2] - o->half[2], top = o->center[2] + o->half[2];
+    /* the object's bottom, but not under the table's top: a box of noisy
+     * points can reach a millimetre below it */
+    double table = fmax(o->center[2] - o->half[2], ROBOT_WC_TABLE_TOP_Z), top = o->center[2] + o->half[2];
     /* TCP as low as the fingertips allow, but the palm above the object's top */
     double z = fmax(table + TIP_BELOW_TCP + 0.006, top - PALM_BELOW_TCP + 0.012);
     z = fmin(z, o->center[2] + o->half[2] * 0.5 + 0.02);

@@ -155,6 +155,16 @@ static scene_track *match(scene_proc *p, const robot_scene_object *o)
     return best;
 }
 
+/* A track made or dropped, on stderr with the wall clock and the frame, so
+ * that a log says when an object was seen anew (and asked about again). */
+static void track_event(const scene_proc *p, const scene_track *t, const robot_scene_object *o, const char *what)
+{
+    int64_t us = wall_us();
+    fprintf(stderr, "scene: %lld.%03lld s frame %d: %s track %d \"%s\" at %.3f %.3f, %.3f x %.3f x %.3f m\n",
+            (long long)(us / 1000000), (long long)(us / 1000 % 1000), p->frame, what, t->id, t->label, o->center[0],
+            o->center[1], 2 * o->half[0], 2 * o->half[1], 2 * o->half[2]);
+}
+
 /* New objects become tracks, seen ones are updated, ones not seen for
  * ROBOT_TRACK_KEEP_LISTS dropped. */
 static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
@@ -175,6 +185,7 @@ static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
             t->look = SCENE_LOOK_NONE;
             t->first_label[0] = 0;
             t->side_teach_op = 0;
+            track_event(p, t, &objs[k], "new");
         }
         if (!t)
             continue;
@@ -184,12 +195,15 @@ static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
         keep_points(t, p->seg_xyz + 3 * objs[k].first, objs[k].n);
     }
     int w = 0;
-    for (int i = 0; i < p->ntracks; i++)
-        if (p->tracks[i].matched || ++p->tracks[i].hidden_frames <= ROBOT_TRACK_KEEP_LISTS) {
-            if (w != i)
-                p->tracks[w] = p->tracks[i];
-            w++;
+    for (int i = 0; i < p->ntracks; i++) {
+        if (!p->tracks[i].matched && ++p->tracks[i].hidden_frames > ROBOT_TRACK_KEEP_LISTS) {
+            track_event(p, &p->tracks[i], &p->tracks[i].box, "dropped");
+            continue;
         }
+        if (w != i)
+            p->tracks[w] = p->tracks[i];
+        w++;
+    }
     p->ntracks = w;
 }
 

@@ -132,6 +132,30 @@ static void plan_grasps_the_target_and_every_motion_is_free(void)
     }
 }
 
+/* bench-control scene 12 (2026-12-18): the wooden toy's box came out 1 mm
+ * under the table top (the box of noisy points). The grasp went 6 mm above
+ * the box's bottom with the fingers, inside the 5 mm collision margin of the
+ * table, and the pick was refused twice ("down to the grasp: against the
+ * table"). The grasp height now stands on the table when the box reaches
+ * under it. */
+static void a_box_reaching_under_the_table_is_grasped_above_it(void)
+{
+    ctl_object toy = {1, {0.555, 0.0, 0.035}, {0.017, 0.015, 0.036}, 2.09};
+    hdp_cl_world *w = NULL;
+    CHECK(hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, &toy, 1) == ROBOT_OK);
+    ctl_plan plan;
+    robot_status s = ctl_plan_pick_place(w, home, &toy, 0, 0.5, &plan);
+    CHECK_MSG(s == ROBOT_OK, "%s", robot_status_str(s));
+    double q[6], qd[6], tcp[3], local[3] = {0, 0, HDP_GRIPPER_TCP_Z};
+    robot_traj_eval(&plan.step[1].traj, 1e9, q, qd);
+    hdp_pose f;
+    robot_ur5e_fk(q, &f);
+    hdp_pose_apply(&f, local, tcp);
+    double tips = tcp[2] - (2 * HDP_GRIPPER_PALM_HZ + 2 * HDP_GRIPPER_FINGER_HZ - HDP_GRIPPER_TCP_Z);
+    CHECK_MSG(tips > 0.005 && tips < 0.015, "fingertips %.4f m above the table", tips);
+    hdp_cl_destroy(w);
+}
+
 static void unreachable_and_too_wide_objects_are_refused(void)
 {
     hdp_cl_world *w = NULL;
@@ -555,6 +579,7 @@ int main(void)
     RUN(plan_grasps_the_target_and_every_motion_is_free);
     RUN(objects_are_lowered_into_the_bin_above_what_is_there);
     RUN(a_task_keeps_the_names_it_began_with);
+    RUN(a_box_reaching_under_the_table_is_grasped_above_it);
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
     RUN(loop_follows_a_trajectory_over_can_without_heap);

@@ -282,7 +282,8 @@ static void a_bottle_touching_a_cube_stays_apart(void)
     for (int k = 0; k < 2; k++)
         for (int r = 0; r < 24; r++) {
             reset_scene();
-            double cy = at[k][1] + 0.5 * (W.obj[b].size[1] + W.obj[c].size[1]) + 0.001, yaw = 0.2618 * r + 0.1 * k; /* 15 degrees */
+            double cy = at[k][1] + 0.5 * (W.obj[b].size[1] + W.obj[c].size[1]) + 0.001;
+            double yaw = 0.2618 * r + 0.1 * k; /* 15-degree steps */
             sim_world_place(&W, b, at[k][0], at[k][1], yaw);
             sim_world_place(&W, c, at[k][0], cy, 0);
             settle(0.08, 300);

@@ -12,6 +12,7 @@
 #define ROBOT_WC_TABLE_HX     0.75
 #define ROBOT_WC_TABLE_HY     0.80
 #define ROBOT_WC_TABLE_HZ     0.02
+#define ROBOT_WC_TABLE_TOP_Z  0.0    /* the table's top surface is the world's z = 0 */
 
 /* Bin on the table: square, open at the top. */
 #define ROBOT_WC_BIN_CX       0.30
