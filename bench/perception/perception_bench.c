@@ -2,7 +2,7 @@
  * sim's objects, placed as the demo places them (a 3 x 5 grid, 1 cm jitter,
  * any yaw), one cube in each scene standing against a taller object.
  *  1. The sim camera, 640 x 480: each scene cast by Embree (the sim's default,
- *     2 bands and 1), and by the reference it replaced (mj_ray + the meshes'
+ *     2 threads and 1), and by the reference it replaced (mj_ray + the meshes'
  *     BVH); wall and CPU time, and how many pixels agree.
  *  2. Segmentation in this process: time, and each placed object found once.
  *  3. The product's part, in its real processes: a published depth frame to

@@ -341,7 +341,7 @@ static void camera_sees_the_object_on_the_table(void)
     sim_camera_free(&cam);
 }
 
-/* Embree (the camera's default, 2 bands) and the reference it replaced
+/* Embree (the camera's default, 2 threads) and the reference it replaced
  * (mj_ray + the meshes' BVH) see the same: objects, the arm in view, the bin. */
 static void embree_and_reference_casts_agree(void)
 {
