@@ -20,7 +20,6 @@ typedef struct ctl_proc_config {
 
 void ctl_proc_config_default(ctl_proc_config *c);
 
-
 typedef struct ctl_proc {
     ctl_proc_config cfg;
     robot_can_bus bus;

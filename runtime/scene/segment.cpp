@@ -201,9 +201,11 @@ void merge_stacked_pieces(const Cloud &pts, std::vector<std::vector<int>> &cl)
     for (size_t b = 1; b < cl.size();) {
         size_t best = b;
         double nearest = STACKED_M;
-        for (size_t a = 0; a < b; a++)
-            if (c[a].dist(c[b]) < nearest)
-                nearest = c[a].dist(c[b]), best = a;
+        for (size_t a = 0; a < b; a++) {
+            const double d = c[a].dist(c[b]);
+            if (d < nearest)
+                nearest = d, best = a;
+        }
         if (best == b) {
             b++;
             continue;
