@@ -190,28 +190,45 @@ static void cast_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
                            c->hit_normal + 3 * first);
 }
 
+enum { MEASURE_BLOCK = 64 }; /* pixels measured per call of the sensor model */
+
+/* The sensor model over pixels [px0, px0 + n) of one row (n <= MEASURE_BLOCK):
+ * their depths into c->depth, their returns appended to xyz; returns how many. */
+static size_t measure_block(sim_camera *c, uint64_t frame, size_t px0, size_t n, float *xyz)
+{
+    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    double z_true[MEASURE_BLOCK], cos_inc[MEASURE_BLOCK], z[MEASURE_BLOCK];
+    for (size_t i = 0; i < n; i++) {
+        size_t px = px0 + i;
+        int hit = c->hit_dist[px] > 0;
+        z_true[i] = hit ? c->hit_dist[px] * c->cam_dir[3 * px + 2] : NAN;
+        cos_inc[i] = hit ? incidence(c, (int)(px % w), (int)(px / w), c->dir + 3 * px) : 1;
+    }
+    hdp_depth_measure_n(&c->cam, z_true, cos_inc, frame * w * h + px0, n, z);
+    size_t returns = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t px = px0 + i;
+        c->depth[px] = (float)z[i];
+        if (z[i] <= 0)
+            continue;
+        const double *dir = c->dir + 3 * px;
+        for (int k = 0; k < 3; k++) /* along the ray to depth z */
+            xyz[3 * returns + k] = (float)(c->t[k] + dir[k] * z[i] / c->cam_dir[3 * px + 2]);
+        returns++;
+    }
+    return returns;
+}
+
 /* The sensor model over rows [v0, v1): their returns from pixel v0 * w on,
  * counted in the chunk's chunk_n. */
 static void measure_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    size_t w = c->cam.width_px, end = (size_t)v1 * w, n = 0;
     float *xyz = c->xyz + 3 * (size_t)v0 * w;
-    size_t n = 0;
-    for (uint32_t v = v0; v < v1; v++)
-        for (uint32_t u = 0; u < w; u++) {
-            size_t px = (size_t)v * w + u;
-            c->depth[px] = 0;
-            if (c->hit_dist[px] <= 0)
-                continue;
-            const double *cd = c->cam_dir + 3 * px, *dir = c->dir + 3 * px;
-            double z, cos_inc = incidence(c, (int)u, (int)v, dir);
-            if (!hdp_depth_measure(&c->cam, c->hit_dist[px] * cd[2], cos_inc, frame * w * h + px, &z))
-                continue;
-            c->depth[px] = (float)z;
-            for (int i = 0; i < 3; i++) /* along the ray to depth z */
-                xyz[3 * n + i] = (float)(c->t[i] + dir[i] * z / cd[2]);
-            n++;
-        }
+    for (size_t px = (size_t)v0 * w; px < end; px += MEASURE_BLOCK) {
+        size_t k = end - px < MEASURE_BLOCK ? end - px : MEASURE_BLOCK;
+        n += measure_block(c, frame, px, k, xyz + 3 * n);
+    }
     c->chunk_n[v0 / SIM_CAMERA_CHUNK_ROWS] = n;
 }
 

@@ -96,9 +96,14 @@ static double gaussian(uint64_t seed, uint64_t key)
     return sqrt(-2.0 * log(u1)) * cos(2.0 * PI_D * u2);
 }
 
-static double drop_probability(const hdp_depth_camera *cam, double cos_incidence)
+/* Drop-out probability at incidence cosine c (either side); cos_start is
+ * cos(graze_start_rad), so that the many rays below the grazing band need no
+ * acos. */
+static double drop_probability(const hdp_depth_camera *cam, double cos_start, double c)
 {
-    double c = fabs(cos_incidence);
+    c = fabs(c);
+    if (c >= cos_start)
+        return 0.0;
     double theta = acos(c > 1.0 ? 1.0 : c);
     if (theta <= cam->graze_start_rad)
         return 0.0;
@@ -107,12 +112,15 @@ static double drop_probability(const hdp_depth_camera *cam, double cos_incidence
     return (theta - cam->graze_start_rad) / (cam->graze_max_rad - cam->graze_start_rad);
 }
 
-int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incidence,
-                      uint64_t key, double *z_out)
+/* The model of hdp_depth_measure, with cos(graze_start_rad) given. A drop-out
+ * of probability 0 or 1 needs no draw: the uniform draw is in (0, 1). */
+static int measure(const hdp_depth_camera *cam, double cos_start, double z_m, double cos_incidence,
+                   uint64_t key, double *z_out)
 {
     if (!isfinite(z_m) || z_m < cam->min_range_m || z_m > cam->max_range_m)
         return 0;
-    if (uniform(cam->seed, key, 0) < drop_probability(cam, cos_incidence))
+    double p = drop_probability(cam, cos_start, cos_incidence);
+    if (p >= 1.0 || (p > 0.0 && uniform(cam->seed, key, 0) < p))
         return 0;
     double sigma = cam->noise_a_m + cam->noise_b_per_m * z_m * z_m;
     double z = z_m + sigma * gaussian(cam->seed, key);
@@ -128,6 +136,25 @@ int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incide
     return 1;
 }
 
+int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incidence,
+                      uint64_t key, double *z_out)
+{
+    return measure(cam, cos(cam->graze_start_rad), z_m, cos_incidence, key, z_out);
+}
+
+size_t hdp_depth_measure_n(const hdp_depth_camera *cam, const double *z_m, const double *cos_incidence,
+                           uint64_t key0, size_t n, double *z_out)
+{
+    double cos_start = cos(cam->graze_start_rad);
+    size_t returns = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!measure(cam, cos_start, z_m[i], cos_incidence[i], key0 + i, &z_out[i]))
+            z_out[i] = 0.0;
+        returns += z_out[i] > 0.0;
+    }
+    return returns;
+}
+
 static void rotate(const double R[9], const double a[3], double out[3])
 {
     for (int i = 0; i < 3; i++)
@@ -135,7 +162,7 @@ static void rotate(const double R[9], const double a[3], double out[3])
 }
 
 /* One pixel: 1 and the camera-frame point when the sensor returns it. */
-static int render_pixel(const hdp_depth_camera *cam, const double R[9], const double t[3],
+static int render_pixel(const hdp_depth_camera *cam, double cos_start, const double R[9], const double t[3],
                         hdp_depth_cast_fn cast, void *user, uint64_t key, uint32_t u, uint32_t v,
                         float p[3])
 {
@@ -145,7 +172,7 @@ static int render_pixel(const hdp_depth_camera *cam, const double R[9], const do
     if (!cast(user, t, dw, &dist, normal) || !(dist > 0.0))
         return 0;
     double cos_inc = dw[0] * normal[0] + dw[1] * normal[1] + dw[2] * normal[2];
-    if (!hdp_depth_measure(cam, dist * dc[2], cos_inc, key, &z))
+    if (!measure(cam, cos_start, dist * dc[2], cos_inc, key, &z))
         return 0;
     for (int i = 0; i < 3; i++)
         p[i] = (float)(dc[i] * z / dc[2]);
@@ -165,11 +192,12 @@ hdp_depth_status hdp_depth_render(const hdp_depth_camera *cam, const double R[9]
     if (cap < pixels)
         return HDP_DEPTH_ERR_BUFFER_SMALL;
     size_t n = 0;
+    double cos_start = cos(cam->graze_start_rad);
     for (uint32_t v = 0; v < cam->height_px; v++) {
         for (uint32_t u = 0; u < cam->width_px; u++) {
             uint32_t pix = v * cam->width_px + u;
             uint64_t key = (frame << 32) ^ pix;
-            if (!render_pixel(cam, R, t, cast, user, key, u, v, xyz + 3 * n))
+            if (!render_pixel(cam, cos_start, R, t, cast, user, key, u, v, xyz + 3 * n))
                 continue;
             if (pixel)
                 pixel[n] = pix;

@@ -86,6 +86,14 @@ typedef int (*hdp_depth_cast_fn)(void *user, const double origin[3], const doubl
 int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incidence,
                       uint64_t key, double *z_out);
 
+/* The same model over n rays: true depths z_m[n] (not finite: no hit) and
+ * incidence cosines cos_incidence[n], the ray i keyed key0 + i; z_out[i] is
+ * the measured depth, or 0 for no return. Returns the number of returns.
+ * Exactly hdp_depth_measure ray by ray, at less cost: the grazing band's
+ * bound is computed once per call. */
+size_t hdp_depth_measure_n(const hdp_depth_camera *cam, const double *z_m, const double *cos_incidence,
+                           uint64_t key0, size_t n, double *z_out);
+
 /* Renders one frame: casts every pixel's ray from the camera at pose
  * (R [9] row-major camera-to-world rotation, t [3] camera position, metres)
  * and writes the returns as points [*n_out][3] in the camera frame (metres).

@@ -246,6 +246,33 @@ static void rays_pass_through_pixel_centres(void)
     CHECK(d[0] > 0 && d[1] > 0 && d[2] > 0);
 }
 
+/* The batch is the single-ray model ray by ray: depths across the range and
+ * beyond it, incidences on both sides of the grazing band, rays with no hit. */
+static void batch_measures_as_single_rays(void)
+{
+    hdp_depth_camera cam;
+    hdp_depth_camera_default(&cam);
+    enum { N = 4000 };
+    static double z[N], c[N], out[N];
+    for (int i = 0; i < N; i++) {
+        z[i] = i % 97 == 0 ? NAN : 0.3 + 4.0 * (double)(i % 211) / 211.0;
+        c[i] = (i % 2 ? -1.0 : 1.0) * cos((PI_D / 2.0) * (double)(i % 389) / 388.0);
+    }
+    size_t returns = hdp_depth_measure_n(&cam, z, c, 1000, N, out), single = 0, graze_drops = 0;
+    for (int i = 0; i < N; i++) {
+        double one = 0;
+        int ok = hdp_depth_measure(&cam, z[i], c[i], 1000 + (uint64_t)i, &one);
+        CHECK(ok ? out[i] == one : out[i] == 0.0);
+        single += (size_t)ok;
+        double theta = acos(fabs(c[i]));
+        graze_drops += !ok && isfinite(z[i]) && z[i] >= cam.min_range_m && z[i] <= cam.max_range_m &&
+                       theta > cam.graze_start_rad && theta < cam.graze_max_rad;
+    }
+    CHECK(returns == single);
+    CHECK(returns > N / 2 && returns < N);
+    CHECK(graze_drops > 0); /* the band's random drop-outs were drawn */
+}
+
 int main(void)
 {
     RUN(sphere_view_on_surface_within_noise);
@@ -257,5 +284,6 @@ int main(void)
     RUN(deterministic_for_seed_and_frame);
     RUN(invalid_cameras_are_rejected);
     RUN(rays_pass_through_pixel_centres);
+    RUN(batch_measures_as_single_rays);
     CHECK_EXIT();
 }
