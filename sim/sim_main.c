@@ -1,11 +1,8 @@
 /* hdp_sim: the MuJoCo work cell driven over CAN, publishing over LCM.
  *   hdp_sim [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] [--camera-hz F]
- *           [--size WxH] [--duration S] [--side-camera 0|1] [--camera-nice N]
+ *           [--size WxH] [--duration S] [--side-camera 0|1]
  * --camera-hz 0: no camera (no clouds published), for a machine too slow to
- * ray-cast, as the emulated test guest (tests/field/test_guest.sh).
- * --camera-nice N: the camera threads' nice value (default 10): a real camera
- * renders on its own hardware, so the cast yields the CPU to the robot's
- * processes (the physics thread keeps 0). */
+ * ray-cast, as the emulated test guest (tests/field/test_guest.sh). */
 #include "sim_proc.h"
 
 #include <stdio.h>
@@ -46,12 +43,10 @@ static int parse(int argc, char **argv, sim_proc_config *c)
             c->duration_s = atof(v);
         else if (!strcmp(k, "--side-camera"))
             c->side_camera = atoi(v);
-        else if (!strcmp(k, "--camera-nice"))
-            c->camera_nice = atoi(v);
         else
             return -1;
     }
-    return argc % 2 == 1 && c->camera_hz >= 0 && c->camera_nice >= 0 && c->camera_nice <= 19 ? 0 : -1;
+    return argc % 2 == 1 && c->camera_hz >= 0 ? 0 : -1;
 }
 
 int main(int argc, char **argv)
@@ -60,7 +55,7 @@ int main(int argc, char **argv)
     sim_proc_config_default(&cfg);
     if (parse(argc, argv, &cfg) != 0) {
         fprintf(stderr, "usage: %s [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] "
-                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1] [--camera-nice 0..19]\n", argv[0]);
+                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1]\n", argv[0]);
         return 2;
     }
     mju_user_warning = on_mujoco_warning;

@@ -5,14 +5,11 @@
 #define _GNU_SOURCE
 #include "sim_proc.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <time.h>
-#include <unistd.h>
 
 #include "hdpmsg_robot_look_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
@@ -46,7 +43,6 @@ void sim_proc_config_default(sim_proc_config *c)
     c->cloud_url = ROBOT_CLOUD_URL;
     c->camera_hz = 1.0;
     c->side_camera = 1;
-    c->camera_nice = 10;
     c->width_px = 640;
     c->height_px = 480;
     c->duration_s = 0;
@@ -173,9 +169,6 @@ static void copy_geom_poses(const mjModel *m, mjData *to, const mjData *from)
 static void *camera_main(void *arg)
 {
     sim_proc *p = arg;
-    /* this thread's nice value, inherited by the render threads it starts */
-    if (setpriority(PRIO_PROCESS, (id_t)gettid(), p->cfg.camera_nice) != 0)
-        fprintf(stderr, "sim: camera nice %d: %s\n", p->cfg.camera_nice, strerror(errno));
     int64_t period = (int64_t)(1e9 / p->cfg.camera_hz), next = now_ns();
     while (!p->stop) {
         next += period;

@@ -15,8 +15,6 @@ typedef struct sim_proc_config {
     const char *cloud_url;  /* the camera's own multicast group, for the heavy cloud stream */
     double camera_hz;       /* scene clouds per second; 0: no camera thread */
     int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
-    int camera_nice;        /* the camera threads' nice value (0..19): the camera stands in for
-                             * hardware, which takes no CPU from the robot's own processes */
     uint32_t width_px, height_px;
     double duration_s;      /* 0: until SIGTERM / SIGINT */
 } sim_proc_config;
