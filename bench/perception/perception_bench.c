@@ -397,11 +397,13 @@ static int teach(int i, int32_t *seq)
 int main(int argc, char **argv)
 {
     if (argc < 5) {
-        fprintf(stderr, "usage: %s SCENE_BIN INVENTORY RECOGNIZER_PID OUT [SCENES]\n", argv[0]);
+        fprintf(stderr, "usage: %s SCENE_BIN INVENTORY RECOGNIZER_PID OUT [SCENES [SEED]]\n", argv[0]);
         return 2;
     }
     pid_t rec_pid = (pid_t)atoi(argv[3]);
     int nscenes = argc > 5 ? atoi(argv[5]) : 20, ninv = 0;
+    if (argc > 6)
+        rng = (unsigned)strtoul(argv[6], NULL, 10); /* the scenes' seed */
     if (nscenes < 1 || nscenes > MAX_SCENES) {
         fprintf(stderr, "perception_bench: SCENES must be 1..%d\n", MAX_SCENES);
         return 2;

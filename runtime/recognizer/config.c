@@ -44,6 +44,7 @@ void rec_config_default(rec_config *c)
     c->dedup_entries = 4096;
     c->unknown_on = 1;
     c->unknown_threshold = REC_UNKNOWN_DEFAULT;
+    c->cloud_scale = 1.0;
     hdp_config_default(&c->core);
     c->core.vocab_size = 0;     /* the dictionary's (rec_config_resolve) */
     c->core.max_view_words = 0; /* vocab_size */
@@ -151,6 +152,18 @@ static rec_status set_unknown(rec_config *c, const char *v, rec_why *why)
     return REC_OK;
 }
 
+/* A finite factor in REC_CLOUD_SCALE_MIN..MAX. */
+static rec_status set_cloud_scale(rec_config *c, const char *v, rec_why *why)
+{
+    char *end;
+    double x = strtod(v, &end);
+    if (end == v || *end || !(x >= REC_CLOUD_SCALE_MIN && x <= REC_CLOUD_SCALE_MAX))
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.cloud_scale: want a number in %g..%g, got \"%s\"",
+                        REC_CLOUD_SCALE_MIN, REC_CLOUD_SCALE_MAX, v);
+    c->cloud_scale = x;
+    return REC_OK;
+}
+
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
                           rec_why *why)
 {
@@ -168,6 +181,8 @@ rec_status rec_config_set(rec_config *c, const char *section, const char *key, c
         return set_count(&c->snapshot_every, key, value, why);
     if (strcmp(key, "dedup_entries") == 0)
         return set_count(&c->dedup_entries, key, value, why);
+    if (strcmp(key, "cloud_scale") == 0)
+        return set_cloud_scale(c, value, why);
     if (strcmp(key, "unknown_threshold") == 0)
         return set_unknown(c, value, why);
     return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: unknown key", key);

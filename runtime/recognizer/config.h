@@ -23,12 +23,18 @@ typedef struct rec_config {
     uint32_t dedup_entries;  /* (client, request) pairs remembered for retries, >= 1 */
     int unknown_on;          /* 1: an ask whose unknown score exceeds unknown_threshold is "unknown" */
     double unknown_threshold; /* hdp_unknown_score units (standard deviations), REC_UNKNOWN_MIN..MAX */
+    double cloud_scale;      /* a cloud's points are scaled by this about the viewpoint before its
+                              * words: a sensor's objects at another size than the dictionary's
+                              * training views (REC_CLOUD_SCALE_MIN..MAX; 1 = as sent) */
     hdp_config core;
 } rec_config;
 
 /* The range of recognizer.unknown_threshold, standard deviations. */
 #define REC_UNKNOWN_MIN (-10.0)
 #define REC_UNKNOWN_MAX 100.0
+/* The range of recognizer.cloud_scale. */
+#define REC_CLOUD_SCALE_MIN 0.01
+#define REC_CLOUD_SCALE_MAX 100.0
 /* The shipped threshold (docs/core.md, "Open set": chosen on the selection seeds). */
 #define REC_UNKNOWN_DEFAULT 0.496
 

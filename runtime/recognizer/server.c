@@ -321,8 +321,17 @@ void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, int64_
     finish(s, out, recv_ns);
 }
 
-/* The cloud's bag of words into s->change; 0 or -1 with r filled. */
-static int cloud_words(rec_server *s, const hdpmsg_point_cloud_t *v, hdpmsg_result_t *r)
+/* The points of v scaled by k about its viewpoint, in place. */
+static void scale_cloud(hdpmsg_point_cloud_t *v, double k)
+{
+    for (int32_t i = 0; i < v->n; i++)
+        for (int a = 0; a < 3; a++)
+            v->xyz[i][a] = (float)(v->viewpoint[a] + k * (v->xyz[i][a] - v->viewpoint[a]));
+}
+
+/* The cloud's bag of words into s->change (v scaled by recognizer.cloud_scale
+ * first, in place); 0 or -1 with r filled. */
+static int cloud_words(rec_server *s, hdpmsg_point_cloud_t *v, hdpmsg_result_t *r)
 {
     if (!s->dict) {
         result_set(r, HDPMSG_RESULT_T_STATUS_UNAVAILABLE,
@@ -334,6 +343,8 @@ static int cloud_words(rec_server *s, const hdpmsg_point_cloud_t *v, hdpmsg_resu
                    v->n, HDPMSG_POINT_CLOUD_T_MAX_POINTS);
         return -1;
     }
+    if (s->cfg.cloud_scale != 1.0)
+        scale_cloud(v, s->cfg.cloud_scale);
     uint32_t n = 0;
     hdp_feat_status fs = hdp_feat_cloud_bow(s->dict, &v->xyz[0][0], (size_t)v->n, v->viewpoint,
                                             s->change.ids, s->change.counts, REC_MAX_WORDS, &n,

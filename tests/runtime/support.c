@@ -126,6 +126,7 @@ int write_config(const char *path, const rec_config *c)
         fprintf(f, "unknown_threshold = %.17g\n", c->unknown_threshold);
     else
         fprintf(f, "unknown_threshold = off\n");
+    fprintf(f, "cloud_scale = %.17g\n", c->cloud_scale);
     fprintf(f, "[core]\nmax_categories = %u\nmax_topics = %u\nmax_view_topics = %u\n",
             k->max_categories, k->max_topics, k->max_view_topics);
     fprintf(f, "vocab_size = %u\nmax_view_words = %u\nmax_stored_views = %u\nseed = %llu\n",

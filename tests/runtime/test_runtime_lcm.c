@@ -220,6 +220,58 @@ static int same_answers(const hdpmsg_result_t *a, const hdpmsg_result_t *b)
            memcmp(a->scores, b->scores, sizeof a->scores[0] * (size_t)a->n_ranked) == 0;
 }
 
+/* Asks cloud (its points scaled by k about its viewpoint) into *r. */
+static int ask_scaled(tc_client *c, const hdp_cloud *cloud, float k, hdpmsg_result_t *r)
+{
+    float *xyz = malloc(3 * cloud->n * sizeof *xyz);
+    if (!xyz)
+        return -1;
+    for (size_t i = 0; i < 3 * cloud->n; i++)
+        xyz[i] = cloud->viewpoint[i % 3] + k * (cloud->xyz[i] - cloud->viewpoint[i % 3]);
+    int rc = tc_call_cloud(c, ASK, "", xyz, cloud->n, cloud->viewpoint, 0, r);
+    free(xyz);
+    return rc == 0 && r->status == 0 ? 0 : -1;
+}
+
+/* recognizer.cloud_scale: a cloud sent at half its size to a recognizer that
+ * scales clouds by 2 is heard as the cloud itself (the same answer and
+ * scores, bit for bit, as the same model at scale 1), and the factor is
+ * applied (the whole cloud at scale 2 scores otherwise). */
+static void cloud_scale_restores_a_cloud_to_the_dictionary_scale(void)
+{
+    static real_views rv;
+    proc p;
+    tc_client c;
+    hdpmsg_result_t r, half_at_2, whole_at_2, whole_at_1;
+    hdp_cloud cloud = {0};
+    char pcd[256];
+    int passed = 0;
+    CHECK(build_real_views(&rv) == 0);
+    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0) == 0);
+    p.cfg.cloud_scale = 2;
+    CHECK(write_config(p.cfg_path, &p.cfg) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    for (uint32_t k = 0; k < 5; k++)
+        for (uint32_t v = 0; v < 3; v++)
+            CHECK(tc_call_bow(&c, TEACH, rv.bow.categories[k].label, &rv.bow.categories[k].views[v], 0, &r) == 0 &&
+                  r.status == 0);
+    CHECK(view_pcd(&rv, rv.bow.categories[1].label, 4, pcd, sizeof pcd) == 0);
+    CHECK(hdp_pcd_read(pcd, &cloud) == HDP_FEAT_OK);
+    CHECK(ask_scaled(&c, &cloud, 0.5f, &half_at_2) == 0 && ask_scaled(&c, &cloud, 1.0f, &whole_at_2) == 0);
+    CHECK_MSG(rec_stop(p.pid, SIGTERM) == 0, "recognizer did not exit 0 on SIGTERM");
+    p.cfg.cloud_scale = 1;
+    CHECK(write_config(p.cfg_path, &p.cfg) == 0);
+    CHECK(proc_start(&p, &c) == 0); /* the same model: cloud_scale is not the core's */
+    CHECK(ask_scaled(&c, &cloud, 1.0f, &whole_at_1) == 0);
+    CHECK_MSG(same_answers(&half_at_2, &whole_at_1), "half at 2: %s %g, whole at 1: %s %g", (char *)half_at_2.label,
+              half_at_2.scores[0], (char *)whole_at_1.label, whole_at_1.scores[0]);
+    CHECK(!same_answers(&whole_at_2, &whole_at_1));
+    passed = 1;
+    hdp_cloud_free(&cloud);
+    tc_close(&c);
+    proc_done(&p, passed);
+}
+
 static void restart_after_sigterm_keeps_model_and_answers(void)
 {
     static real_views rv;
@@ -745,6 +797,7 @@ int main(int argc, char **argv)
     RUN(restart_survives_corrupt_snapshot_and_torn_journal);
     rec_kill_started();
     RUN(missing_dictionary_stops_the_start_with_its_name);
+    RUN(cloud_scale_restores_a_cloud_to_the_dictionary_scale);
     rec_kill_started();
     RUN(teacher_tool_commands);
     rec_kill_started();

@@ -182,6 +182,23 @@ static void config_refuses_a_bad_unknown_threshold(void)
     CHECK(rec_config_set(&c, "recognizer", "unknown_threshold", "off", &why) == REC_OK && !c.unknown_on);
 }
 
+static void config_refuses_a_bad_cloud_scale(void)
+{
+    rec_config c;
+    rec_why why;
+    rec_config_default(&c);
+    CHECK(c.cloud_scale == 1.0);
+    static const char *const bad[] = {"nan", "inf", "0", "-3", "0.001", "101", "", "three", "3x"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        why.text[0] = '\0';
+        CHECK_MSG(rec_config_set(&c, "recognizer", "cloud_scale", bad[i], &why) == REC_ERR_CONFIG,
+                  "\"%s\" accepted", bad[i]);
+        CHECK_MSG(strstr(why.text, "cloud_scale") != NULL, "\"%s\": %s", bad[i], why.text);
+        CHECK(c.cloud_scale == 1.0); /* unchanged */
+    }
+    CHECK(rec_config_set(&c, "recognizer", "cloud_scale", "3", &why) == REC_OK && c.cloud_scale == 3.0);
+}
+
 /* ---- protocol ------------------------------------------------------------- */
 
 typedef struct fake {
@@ -764,6 +781,7 @@ int main(void)
     RUN(config_file_then_flags);
     RUN(config_errors_name_the_key);
     RUN(config_refuses_a_bad_unknown_threshold);
+    RUN(config_refuses_a_bad_cloud_scale);
     RUN(protocol_perfect_learner_learns_every_category);
     RUN(protocol_hopeless_learner_reaches_the_breakpoint);
     RUN(protocol_unknown_answer_is_a_corrected_miss);
