@@ -192,20 +192,21 @@ static void cast_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 
 enum { MEASURE_BLOCK = 64 }; /* pixels measured per call of the sensor model */
 
-/* The sensor model over pixels [px0, px0 + n) of one row (n <= MEASURE_BLOCK):
- * their depths into c->depth, their returns appended to xyz; returns how many. */
-static size_t measure_block(sim_camera *c, uint64_t frame, size_t px0, size_t n, float *xyz)
+/* The sensor model over pixels (u0 .. u0 + n - 1, v) of one row (n <=
+ * MEASURE_BLOCK): their depths into c->depth, their returns appended to xyz;
+ * returns how many. */
+static size_t measure_block(sim_camera *c, uint64_t frame, uint32_t u0, uint32_t v, size_t n, float *xyz)
 {
     uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    size_t px0 = (size_t)v * w + u0, returns = 0;
     double z_true[MEASURE_BLOCK], cos_inc[MEASURE_BLOCK], z[MEASURE_BLOCK];
     for (size_t i = 0; i < n; i++) {
         size_t px = px0 + i;
         int hit = c->hit_dist[px] > 0;
         z_true[i] = hit ? c->hit_dist[px] * c->cam_dir[3 * px + 2] : NAN;
-        cos_inc[i] = hit ? incidence(c, (int)(px % w), (int)(px / w), c->dir + 3 * px) : 1;
+        cos_inc[i] = hit ? incidence(c, (int)(u0 + i), (int)v, c->dir + 3 * px) : 1;
     }
     hdp_depth_measure_n(&c->cam, z_true, cos_inc, frame * w * h + px0, n, z);
-    size_t returns = 0;
     for (size_t i = 0; i < n; i++) {
         size_t px = px0 + i;
         c->depth[px] = (float)z[i];
@@ -223,12 +224,12 @@ static size_t measure_block(sim_camera *c, uint64_t frame, size_t px0, size_t n,
  * counted in the chunk's chunk_n. */
 static void measure_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    size_t w = c->cam.width_px, end = (size_t)v1 * w, n = 0;
+    uint32_t w = c->cam.width_px;
     float *xyz = c->xyz + 3 * (size_t)v0 * w;
-    for (size_t px = (size_t)v0 * w; px < end; px += MEASURE_BLOCK) {
-        size_t k = end - px < MEASURE_BLOCK ? end - px : MEASURE_BLOCK;
-        n += measure_block(c, frame, px, k, xyz + 3 * n);
-    }
+    size_t n = 0;
+    for (uint32_t v = v0; v < v1; v++)
+        for (uint32_t u = 0; u < w; u += MEASURE_BLOCK)
+            n += measure_block(c, frame, u, v, w - u < MEASURE_BLOCK ? w - u : MEASURE_BLOCK, xyz + 3 * n);
     c->chunk_n[v0 / SIM_CAMERA_CHUNK_ROWS] = n;
 }
 

@@ -148,9 +148,10 @@ size_t hdp_depth_measure_n(const hdp_depth_camera *cam, const double *z_m, const
     double cos_start = cos(cam->graze_start_rad);
     size_t returns = 0;
     for (size_t i = 0; i < n; i++) {
-        if (!measure(cam, cos_start, z_m[i], cos_incidence[i], key0 + i, &z_out[i]))
+        int ok = measure(cam, cos_start, z_m[i], cos_incidence[i], key0 + i, &z_out[i]);
+        if (!ok)
             z_out[i] = 0.0;
-        returns += z_out[i] > 0.0;
+        returns += (size_t)ok;
     }
     return returns;
 }
