@@ -107,7 +107,114 @@ void sim_camera_free(sim_camera *c)
     free(c->xyz);
     free(c->depth);
     free(c->chunk_n);
+    free(c->roi_enter);
+    free(c->roi_exit);
+    free(c->cast_u0);
+    free(c->cast_u1);
     memset(c, 0, sizeof *c);
+}
+
+/* Where the ray from t along unit dir enters and leaves the box [lo, hi]
+ * (metres along it, from 0); 0 when it misses the box. */
+static int ray_box(const double t[3], const double dir[3], const double lo[3], const double hi[3], double *enter,
+                   double *exit)
+{
+    double a = 0, b = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        if (fabs(dir[i]) < 1e-12) {
+            if (t[i] < lo[i] || t[i] > hi[i])
+                return 0;
+            continue;
+        }
+        double s0 = (lo[i] - t[i]) / dir[i], s1 = (hi[i] - t[i]) / dir[i];
+        a = fmax(a, fmin(s0, s1));
+        b = fmin(b, fmax(s0, s1));
+    }
+    *enter = a;
+    *exit = b;
+    return a <= b;
+}
+
+/* Each row's pixels to cast: those whose rays meet the region in it or in
+ * the rows beside it, one pixel wider (a pixel's normal needs its neighbours). */
+static void roi_cast_spans(sim_camera *c)
+{
+    uint32_t w = c->cam.width_px, h = c->cam.height_px;
+    for (uint32_t v = 0; v < h; v++) {
+        uint32_t u0 = w, u1 = 0;
+        for (uint32_t r = v > 0 ? v - 1 : 0; r <= v + 1 && r < h; r++)
+            for (uint32_t u = 0; u < w; u++)
+                if (c->roi_exit[(size_t)r * w + u] >= 0) {
+                    u0 = u < u0 ? u : u0;
+                    u1 = u + 1 > u1 ? u + 1 : u1;
+                }
+        c->cast_u0[v] = u0 < u1 ? (u0 > 0 ? u0 - 1 : 0) : 0;
+        c->cast_u1[v] = u0 < u1 ? (u1 < w ? u1 + 1 : w) : 0;
+    }
+}
+
+int sim_camera_set_roi(sim_camera *c, const double lo[3], const double hi[3])
+{
+    for (int i = 0; i < 3; i++)
+        if (!isfinite(lo[i]) || !isfinite(hi[i]) || !(lo[i] < hi[i]))
+            return -1;
+    size_t n = (size_t)c->cam.width_px * c->cam.height_px;
+    if (!c->roi_enter) {
+        c->roi_enter = malloc(n * sizeof *c->roi_enter);
+        c->roi_exit = malloc(n * sizeof *c->roi_exit);
+        c->cast_u0 = malloc(c->cam.height_px * sizeof *c->cast_u0);
+        c->cast_u1 = malloc(c->cam.height_px * sizeof *c->cast_u1);
+        if (!c->roi_enter || !c->roi_exit || !c->cast_u0 || !c->cast_u1)
+            return -1;
+    }
+    memcpy(c->roi_lo, lo, sizeof c->roi_lo);
+    memcpy(c->roi_hi, hi, sizeof c->roi_hi);
+    for (size_t px = 0; px < n; px++) {
+        double a, b;
+        int meets = ray_box(c->t, c->dir + 3 * px, lo, hi, &a, &b);
+        c->roi_enter[px] = meets ? (float)a : 0.0f;
+        c->roi_exit[px] = meets ? (float)b : -1.0f;
+    }
+    roi_cast_spans(c);
+    c->roi_set = 1;
+    return 0;
+}
+
+int sim_camera_set_workcell_roi(sim_camera *c)
+{
+    const double lo[3] = {ROBOT_WC_ROI_XMIN - 0.02, ROBOT_WC_ROI_YMIN - 0.02, -0.05};
+    const double hi[3] = {ROBOT_WC_ROI_XMAX + 0.02, ROBOT_WC_ROI_YMAX + 0.02, ROBOT_WC_ROI_ZMAX};
+    return sim_camera_set_roi(c, lo, hi);
+}
+
+/* The pixels [*u0, *u1) of row v that this render casts. */
+static void cast_span(const sim_camera *c, uint32_t v, uint32_t *u0, uint32_t *u1)
+{
+    int all = !c->roi_set || c->render_all;
+    *u0 = all ? 0 : c->cast_u0[v];
+    *u1 = all ? c->cam.width_px : c->cast_u1[v];
+}
+
+/* Whether pixel px's return could fall in the region of interest: its true
+ * hit, moved along the ray by the sensor's largest error (and 0.1 mm for
+ * the returns' float rounding), reaches the ray's stretch inside the box. */
+static int may_return_in_roi(const sim_camera *c, size_t px)
+{
+    if (!c->roi_set || c->render_all)
+        return 1;
+    double exit = c->roi_exit[px], s = c->hit_dist[px], cz = c->cam_dir[3 * px + 2];
+    if (exit < 0)
+        return 0;
+    double slack = hdp_depth_error_bound_m(&c->cam, s * cz) / cz + 1e-4;
+    return s - slack <= exit && s + slack >= c->roi_enter[px];
+}
+
+static int in_roi(const sim_camera *c, const float p[3])
+{
+    for (int k = 0; k < 3; k++)
+        if (p[k] < c->roi_lo[k] || p[k] > c->roi_hi[k])
+            return 0;
+    return 1;
 }
 
 static const double *pixel_dir(const sim_camera *c, int u, int v)
@@ -153,21 +260,42 @@ static double incidence(const sim_camera *c, int u, int v, const double dir[3])
     return 1;
 }
 
+/* No hit at the n pixels from px. */
+static void clear_pixels(sim_camera *c, size_t px, size_t n)
+{
+    for (size_t i = px; i < px + n; i++) {
+        c->hit_dist[i] = -1;
+        c->hit_geom[i] = -1;
+        c->hit_normal[3 * i] = c->hit_normal[3 * i + 1] = c->hit_normal[3 * i + 2] = 0;
+    }
+}
+
 /* The reference: mj_ray for the work cell, the BVH for the object meshes. */
-static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
+static void cast_reference_pixel(sim_camera *c, const mjModel *m, const mjData *d, size_t px)
 {
     const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1}; /* not the object meshes */
-    size_t n = (size_t)c->cam.width_px * c->cam.height_px;
-    for (size_t px = 0; px < n; px++) {
-        double normal[3] = {0, 0, 0};
-        int geom = -1;
-        mjtNum dist = mj_ray(m, d, c->t, c->dir + 3 * px, groups, 1, -1, &geom);
-        if (c->rays)
-            sim_mesh_rays_cast(c->rays, m, d, c->t, c->dir + 3 * px, &dist, &geom, normal);
-        c->hit_dist[px] = (float)dist;
-        c->hit_geom[px] = geom;
-        for (int i = 0; i < 3; i++)
-            c->hit_normal[3 * px + i] = (float)normal[i];
+    double normal[3] = {0, 0, 0};
+    int geom = -1;
+    mjtNum dist = mj_ray(m, d, c->t, c->dir + 3 * px, groups, 1, -1, &geom);
+    if (c->rays)
+        sim_mesh_rays_cast(c->rays, m, d, c->t, c->dir + 3 * px, &dist, &geom, normal);
+    c->hit_dist[px] = (float)dist;
+    c->hit_geom[px] = geom;
+    for (int i = 0; i < 3; i++)
+        c->hit_normal[3 * px + i] = (float)normal[i];
+}
+
+static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
+{
+    uint32_t w = c->cam.width_px;
+    for (uint32_t v = 0; v < c->cam.height_px; v++) {
+        uint32_t u0, u1;
+        size_t row = (size_t)v * w;
+        cast_span(c, v, &u0, &u1);
+        clear_pixels(c, row, u0);
+        clear_pixels(c, row + u1, w - u1);
+        for (size_t px = row + u0; px < row + u1; px++)
+            cast_reference_pixel(c, m, d, px);
     }
 }
 
@@ -184,16 +312,24 @@ typedef struct job {
 
 static void cast_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    size_t w = c->cam.width_px, first = v0 * w, n = (v1 - v0) * w;
+    size_t w = c->cam.width_px;
     (void)frame;
-    sim_mesh_rays_cast_all(c->rays, c->t, c->dir + 3 * first, n, c->hit_dist + first, c->hit_geom + first,
-                           c->hit_normal + 3 * first);
+    for (uint32_t v = v0; v < v1; v++) {
+        uint32_t u0, u1;
+        cast_span(c, v, &u0, &u1);
+        size_t row = (size_t)v * w, first = row + u0;
+        clear_pixels(c, row, u0);
+        clear_pixels(c, row + u1, w - u1);
+        sim_mesh_rays_cast_all(c->rays, c->t, c->dir + 3 * first, u1 - u0, c->hit_dist + first,
+                               c->hit_geom + first, c->hit_normal + 3 * first);
+    }
 }
 
 enum { MEASURE_BLOCK = 64 }; /* pixels measured per call of the sensor model */
 
 /* The sensor model over pixels (u0 .. u0 + n - 1, v) of one row (n <=
- * MEASURE_BLOCK): their depths into c->depth, their returns appended to xyz;
+ * MEASURE_BLOCK): their depths into c->depth, their returns (those in the
+ * region of interest, when it is set) appended to xyz;
  * returns how many. */
 static size_t measure_block(sim_camera *c, uint64_t frame, uint32_t u0, uint32_t v, size_t n, float *xyz)
 {
@@ -202,7 +338,7 @@ static size_t measure_block(sim_camera *c, uint64_t frame, uint32_t u0, uint32_t
     double z_true[MEASURE_BLOCK], cos_inc[MEASURE_BLOCK], z[MEASURE_BLOCK];
     for (size_t i = 0; i < n; i++) {
         size_t px = px0 + i;
-        int hit = c->hit_dist[px] > 0;
+        int hit = c->hit_dist[px] > 0 && may_return_in_roi(c, px);
         z_true[i] = hit ? c->hit_dist[px] * c->cam_dir[3 * px + 2] : NAN;
         cos_inc[i] = hit ? incidence(c, (int)(u0 + i), (int)v, c->dir + 3 * px) : 1;
     }
@@ -213,9 +349,10 @@ static size_t measure_block(sim_camera *c, uint64_t frame, uint32_t u0, uint32_t
         if (z[i] <= 0)
             continue;
         const double *dir = c->dir + 3 * px;
+        float *p = xyz + 3 * returns;
         for (int k = 0; k < 3; k++) /* along the ray to depth z */
-            xyz[3 * returns + k] = (float)(c->t[k] + dir[k] * z[i] / c->cam_dir[3 * px + 2]);
-        returns++;
+            p[k] = (float)(c->t[k] + dir[k] * z[i] / c->cam_dir[3 * px + 2]);
+        returns += !c->roi_set || in_roi(c, p);
     }
     return returns;
 }

@@ -133,13 +133,18 @@ typedef struct sim_camera {
     float *hit_dist;          /* [h][w] metres along each ray, <= 0: no hit */
     float *hit_normal;        /* [h][w][3] world-frame normal of mesh hits; 0 0 0: from the neighbours */
     int *hit_geom;            /* [h][w] */
-    float *xyz;               /* [h][w][3] world-frame returns */
+    float *xyz;               /* [h][w][3] world-frame returns (those in the region of interest, once set) */
     float *depth;             /* [h][w] measured depth (m), 0: no return */
     size_t n;                 /* returns in xyz */
     sim_mesh_rays *rays;
     sim_cast cast;            /* SIM_CAST_EMBREE unless set after init */
     int threads;              /* rows are cast and measured by this many threads at once (2 after init) */
     size_t *chunk_n;          /* returns of each SIM_CAMERA_CHUNK_ROWS rows in the last render */
+    int roi_set;              /* 1 after sim_camera_set_roi */
+    double roi_lo[3], roi_hi[3]; /* the region of interest (world frame, m) */
+    float *roi_enter, *roi_exit; /* [h][w] metres along each ray into and out of it; exit < 0: it misses */
+    uint32_t *cast_u0, *cast_u1; /* [h] the pixels [u0, u1) of each row a region's render casts */
+    int render_all;           /* 1: the next renders cast and measure every pixel (for pictures) */
 } sim_camera;
 #define SIM_CAMERA_MAX_THREADS 8
 #define SIM_CAMERA_CHUNK_ROWS 8 /* rows a thread takes at a time */
@@ -151,8 +156,19 @@ int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, con
 /* Builds the mesh ray caster of model m (once per model). */
 int sim_camera_bind(sim_camera *c, const mjModel *m);
 void sim_camera_free(sim_camera *c);
-/* Casts every pixel in the data d (kinematics done) and applies the sensor
- * model; the same returns with either cast up to float rounding. */
+/* The region of interest: the box [lo, hi] (world frame, metres). From then
+ * on a render returns only the points inside it (xyz, n), and casts and
+ * measures only the pixels whose return could fall in it: a return lies on
+ * its pixel's ray, within hdp_depth_error_bound_m of the true hit. The
+ * returns are those of a full render kept to the box, bit for bit. 0, or -1
+ * when out of memory or the box is empty or not finite. */
+int sim_camera_set_roi(sim_camera *c, const double lo[3], const double hi[3]);
+/* The work cell's: ROBOT_WC_ROI_*, 2 cm wider, from 5 cm under the table top. */
+int sim_camera_set_workcell_roi(sim_camera *c);
+/* Casts the pixels in the data d (kinematics done) and applies the sensor
+ * model; the same returns with either cast up to float rounding. Every
+ * pixel without a region of interest or with render_all set; else those of
+ * sim_camera_set_roi, and the other pixels have no hit and no depth. */
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame);
 /* A Lambert-shaded picture and a depth picture of the last render (PNG). */
 int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,

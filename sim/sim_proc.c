@@ -121,21 +121,6 @@ static void publish_state(sim_proc *p)
     hdpmsg_robot_sim_state_t_publish(p->lcm, "ROBOT_SIM_STATE", &s);
 }
 
-/* Keeps the returns inside the work cell's region of interest, 2 cm wider:
- * the table around the objects stays in (for plane removal), the room does not. */
-static size_t crop(const sim_camera *c, float *out)
-{
-    size_t n = 0;
-    for (size_t i = 0; i < c->n; i++) {
-        const float *q = c->xyz + 3 * i;
-        if (q[0] < ROBOT_WC_ROI_XMIN - 0.02 || q[0] > ROBOT_WC_ROI_XMAX + 0.02 || q[1] < ROBOT_WC_ROI_YMIN - 0.02 ||
-            q[1] > ROBOT_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > ROBOT_WC_ROI_ZMAX)
-            continue;
-        memcpy(out + 3 * n++, q, 3 * sizeof *q);
-    }
-    return n;
-}
-
 /* Camera c's returns in the work cell as a scene cloud on channel ch. */
 static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int32_t frame, int64_t utime,
                           int64_t capture_us, int32_t seq)
@@ -152,7 +137,9 @@ static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int3
     memcpy(m.camera_pos, c->t, sizeof m.camera_pos);
     memcpy(m.camera_rot, c->R, sizeof m.camera_rot);
     m.applied_cmd_seq = seq;
-    m.n = (int32_t)crop(c, p->crop);
+    m.n = (int32_t)c->n; /* the returns in the work cell's box (sim_camera_set_workcell_roi) */
+    for (size_t i = 0; i < c->n; i++)
+        p->rows[i] = c->xyz + 3 * i;
     m.xyz = p->rows;
     hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, ch, &m);
 }
@@ -164,6 +151,16 @@ static void copy_geom_poses(const mjModel *m, mjData *to, const mjData *from)
 {
     memcpy(to->geom_xpos, from->geom_xpos, 3 * (size_t)m->ngeom * sizeof *to->geom_xpos);
     memcpy(to->geom_xmat, from->geom_xmat, 9 * (size_t)m->ngeom * sizeof *to->geom_xmat);
+}
+
+/* The main camera's last render as PREFIX_scene.png and PREFIX_depth.png. */
+static void write_pictures(const sim_proc *p, const char *prefix)
+{
+    char a[300], b[300];
+    snprintf(a, sizeof a, "%s_scene.png", prefix);
+    snprintf(b, sizeof b, "%s_depth.png", prefix);
+    if (sim_camera_write_png(&p->cam, p->w.m, a, b) != 0)
+        fprintf(stderr, "sim: cannot write %s\n", a);
 }
 
 static void *camera_main(void *arg)
@@ -188,19 +185,15 @@ static void *camera_main(void *arg)
         p->look_due = 0;
         pthread_mutex_unlock(&p->mu);
         const int64_t capture_us = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
+        p->cam.render_all = prefix[0] != 0; /* a picture shows the whole view */
         sim_camera_render(&p->cam, p->w.m, p->dcam, (uint64_t)frame);
-        if (prefix[0]) {
-            char a[300], b[300];
-            snprintf(a, sizeof a, "%s_scene.png", prefix);
-            snprintf(b, sizeof b, "%s_depth.png", prefix);
-            if (sim_camera_write_png(&p->cam, p->w.m, a, b) != 0)
-                fprintf(stderr, "sim: cannot write %s\n", a);
-        }
         publish_cloud(p, &p->cam, "ROBOT_SCENE_CLOUD", frame, utime, capture_us, seq);
         if (look) { /* the same instant from the second camera */
             sim_camera_render(&p->side, p->w.m, p->dcam, (uint64_t)frame);
             publish_cloud(p, &p->side, "ROBOT_SCENE_CLOUD_SIDE", ++p->side_frame, utime, capture_us, seq);
         }
+        if (prefix[0]) /* after publishing: a picture for people is no part of the capture */
+            write_pictures(p, prefix);
     }
     return NULL;
 }
@@ -236,23 +229,16 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     const double look2[3] = {ROBOT_WC_CAM2_LOOK_X, ROBOT_WC_CAM2_LOOK_Y, ROBOT_WC_CAM2_LOOK_Z};
     if (sim_camera_init(&p->cam, cfg->width_px, cfg->height_px) != 0 || sim_camera_bind(&p->cam, p->w.m) != 0 ||
         sim_camera_init_at(&p->side, cfg->width_px, cfg->height_px, eye2, look2) != 0 ||
-        sim_camera_bind(&p->side, p->w.m) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
+        sim_camera_bind(&p->side, p->w.m) != 0 || sim_camera_set_workcell_roi(&p->cam) != 0 ||
+        sim_camera_set_workcell_roi(&p->side) != 0 || !(p->dcam = mj_makeData(p->w.m))) {
         snprintf(err, errlen, "camera: bad size or out of memory");
         return -1;
     }
-    size_t npx = (size_t)cfg->width_px * cfg->height_px;
-    p->rows = malloc(npx * sizeof *p->rows);
+    p->rows = malloc((size_t)cfg->width_px * cfg->height_px * sizeof *p->rows);
     if (!p->rows) {
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    p->crop = malloc(3 * npx * sizeof *p->crop);
-    if (!p->crop) {
-        snprintf(err, errlen, "out of memory");
-        return -1;
-    }
-    for (size_t i = 0; i < npx; i++)
-        p->rows[i] = p->crop + 3 * i;
     hdpmsg_robot_sim_cmd_t_subscribe(p->lcm, "ROBOT_SIM_CMD", on_cmd, p);
     hdpmsg_robot_look_t_subscribe(p->lcm, "ROBOT_LOOK", on_look, p);
     pthread_mutex_init(&p->mu, NULL);
@@ -346,7 +332,6 @@ void sim_proc_close(sim_proc *p)
     if (p->dcam)
         mj_deleteData(p->dcam);
     free(p->rows);
-    free(p->crop);
     sim_camera_free(&p->cam);
     sim_camera_free(&p->side);
     if (p->lcm)

@@ -37,8 +37,7 @@ typedef struct sim_proc {
     int look_due;           /* a look request came since the last side frame */
     int32_t side_frame;
     mjData *dcam;           /* the cameras' copy of the geoms' poses (copy_geom_poses) */
-    float *crop;            /* [n][3] returns inside the work-cell box */
-    float **rows;           /* row pointers into crop for the LCM message */
+    float **rows;           /* row pointers into a camera's returns for the LCM message */
     volatile sig_atomic_t stop;
     int32_t applied_seq, cloud_frame;
     char png_prefix[256];

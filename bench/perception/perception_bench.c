@@ -1,9 +1,11 @@
 /* The perception benchmark (issue 14, item 3): seeded table-top scenes of the
  * sim's objects, placed as the demo places them (a 3 x 5 grid, 1 cm jitter,
  * any yaw), one cube in each scene standing against a taller object.
- *  1. The sim camera, 640 x 480: each scene cast by Embree (the sim's default,
- *     2 threads and 1), and by the reference it replaced (mj_ray + the meshes'
- *     BVH); wall and CPU time, and how many pixels agree.
+ *  1. The sim camera, 640 x 480, in the work cell's box as the sim renders
+ *     it: each scene cast by Embree (the sim's default, 2 threads and 1), and
+ *     by the reference it replaced (mj_ray + the meshes' BVH); wall and CPU
+ *     time, and how many pixels agree. Then every pixel (as for a picture):
+ *     its time, and whether the box's returns are the same, bit for bit.
  *  2. Segmentation in this process: time, and each placed object found once.
  *  3. The product's part, in its real processes: a published depth frame to
  *     labelled objects. hdp_scene (started here, a new one per frame, so that
@@ -46,7 +48,7 @@ static const double home[6] = ROBOT_WC_HOME_Q;
 static sim_object inv[SIM_MAX_OBJECTS];
 static sim_world W;
 static sim_camera cam, ref;
-static float seg[640 * 480 * 3], crop_xyz[640 * 480 * 3];
+static float seg[640 * 480 * 3], full_xyz[640 * 480 * 3];
 static unsigned rng = 12345;
 
 static double urand(void)
@@ -161,10 +163,12 @@ static void make_scene(scene *s, const int *skip, int nskip)
 
 /* ---- 1. the camera ---- */
 
+/* The renders in the work cell's box (as the sim sends them), and of every pixel (as for a picture). */
 typedef struct render_stats {
     double wall2[MAX_SCENES], cpu2[MAX_SCENES], wall1[MAX_SCENES], cpu1[MAX_SCENES];
-    double wall_ref[MAX_SCENES], cpu_ref[MAX_SCENES];
+    double wall_ref[MAX_SCENES], cpu_ref[MAX_SCENES], wall_full[MAX_SCENES], cpu_full[MAX_SCENES];
     double pixels_differing, returns_differing; /* summed over the scenes */
+    double roi_returns_differing;               /* the box's returns against every pixel's, kept to the box */
 } render_stats;
 
 static void time_render(sim_camera *c, int threads, int frame, double *wall, double *cpu)
@@ -185,6 +189,16 @@ static void compare(const sim_camera *a, const sim_camera *b, double *px_differ,
         *px_differ += (a->hit_geom[i] >= 0) != (b->hit_geom[i] >= 0) || fabsf(a->hit_dist[i] - b->hit_dist[i]) >= 1e-4f;
         *ret_differ += a->depth[i] != b->depth[i];
     }
+}
+
+/* The returns of c that are not those of full[n], bit for bit, in order. */
+static double returns_differing(const sim_camera *c, const float *full, size_t n)
+{
+    size_t common = c->n < n ? c->n : n;
+    double differ = (double)(c->n > n ? c->n - n : n - c->n);
+    for (size_t i = 0; i < common; i++)
+        differ += memcmp(c->xyz + 3 * i, full + 3 * i, 3 * sizeof *full) != 0;
+    return differ;
 }
 
 /* ---- 2. segmentation ---- */
@@ -231,7 +245,7 @@ typedef struct bench_lcm {
 } bench_lcm;
 
 static bench_lcm L;
-static float *rows[640 * 480]; /* row pointers into crop_xyz for the message */
+static float *rows[640 * 480]; /* row pointers into a camera's returns for the message */
 
 static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *l, void *u)
 {
@@ -241,20 +255,6 @@ static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     if (L.list)
         hdpmsg_robot_object_list_t_destroy(L.list);
     L.list = hdpmsg_robot_object_list_t_copy(l);
-}
-
-/* The camera's returns inside the work cell, 2 cm around the region of interest (as the sim sends them). */
-static size_t crop(const sim_camera *c)
-{
-    size_t n = 0;
-    for (size_t i = 0; i < c->n; i++) {
-        const float *q = c->xyz + 3 * i;
-        if (q[0] < ROBOT_WC_ROI_XMIN - 0.02 || q[0] > ROBOT_WC_ROI_XMAX + 0.02 || q[1] < ROBOT_WC_ROI_YMIN - 0.02 ||
-            q[1] > ROBOT_WC_ROI_YMAX + 0.02 || q[2] < -0.05 || q[2] > ROBOT_WC_ROI_ZMAX)
-            continue;
-        memcpy(crop_xyz + 3 * n++, q, 3 * sizeof *q);
-    }
-    return n;
 }
 
 /* Publishes the last render as the next frame; returns its number and the wall time just before. */
@@ -267,9 +267,9 @@ static int32_t publish_cloud(const sim_camera *c, int64_t *t_us)
     m.height_px = (int32_t)c->cam.height_px;
     memcpy(m.camera_pos, c->t, sizeof m.camera_pos);
     memcpy(m.camera_rot, c->R, sizeof m.camera_rot);
-    m.n = (int32_t)crop(c);
+    m.n = (int32_t)c->n; /* the returns in the work cell's box, as the sim sends them */
     for (int32_t i = 0; i < m.n; i++)
-        rows[i] = crop_xyz + 3 * i;
+        rows[i] = c->xyz + 3 * i;
     m.xyz = rows;
     *t_us = wall_us();
     m.utime = m.capture_us = m.published_us = *t_us;
@@ -411,7 +411,8 @@ int main(int argc, char **argv)
     char err[512] = "";
     if (sim_read_inventory(argv[2], inv, SIM_MAX_OBJECTS, &ninv, err, sizeof err) != 0 ||
         sim_world_load(&W, inv, ninv, home, err, sizeof err) != 0 || sim_camera_init(&cam, 640, 480) != 0 ||
-        sim_camera_bind(&cam, W.m) != 0 || sim_camera_init(&ref, 640, 480) != 0 || sim_camera_bind(&ref, W.m) != 0) {
+        sim_camera_bind(&cam, W.m) != 0 || sim_camera_init(&ref, 640, 480) != 0 || sim_camera_bind(&ref, W.m) != 0 ||
+        sim_camera_set_workcell_roi(&cam) != 0 || sim_camera_set_workcell_roi(&ref) != 0) {
         fprintf(stderr, "perception_bench: %s\n", err[0] ? err : "camera");
         return 1;
     }
@@ -457,17 +458,22 @@ int main(int argc, char **argv)
         show(&sc);
         int frame = 100 + s;
         time_render(&ref, 1, frame, &rs.wall_ref[s], &rs.cpu_ref[s]);
+        cam.render_all = 1; /* every pixel, as for a picture */
+        time_render(&cam, 2, frame, &rs.wall_full[s], &rs.cpu_full[s]);
+        size_t n_full = cam.n;
+        memcpy(full_xyz, cam.xyz, 3 * n_full * sizeof *full_xyz);
+        cam.render_all = 0;
         time_render(&cam, 1, frame, &rs.wall1[s], &rs.cpu1[s]);
         time_render(&cam, 2, frame, &rs.wall2[s], &rs.cpu2[s]);
         compare(&cam, &ref, &rs.pixels_differing, &rs.returns_differing);
+        rs.roi_returns_differing += returns_differing(&cam, full_xyz, n_full);
 
         robot_scene_params sp;
         robot_scene_params_default(&sp);
         robot_scene_object o[32];
         int k = 0;
-        size_t n = crop(&cam);
         double c0 = clock_s(CLOCK_THREAD_CPUTIME_ID);
-        robot_status st = robot_scene_segment(&sp, crop_xyz, n, seg, o, 32, &k, NULL);
+        robot_status st = robot_scene_segment(&sp, cam.xyz, cam.n, seg, o, 32, &k, NULL);
         seg_ms[s] = 1e3 * (clock_s(CLOCK_THREAD_CPUTIME_ID) - c0);
         if (st == ROBOT_OK)
             score_segments(&sc, o, k, &found, &extra, &pair_found);
@@ -519,6 +525,10 @@ int main(int argc, char **argv)
     fprintf(out, " \"render_cpu_median_ms\": %.1f,\n", quantile(rs.cpu2, nscenes, 0.5));
     fprintf(out, " \"render_1thread_median_ms\": %.1f,\n", quantile(rs.wall1, nscenes, 0.5));
     fprintf(out, " \"render_1thread_cpu_median_ms\": %.1f,\n", quantile(rs.cpu1, nscenes, 0.5));
+    fprintf(out, " \"render_full_p99_ms\": %.1f,\n", quantile(rs.wall_full, nscenes, 0.99));
+    fprintf(out, " \"render_full_median_ms\": %.1f,\n", quantile(rs.wall_full, nscenes, 0.5));
+    fprintf(out, " \"render_full_cpu_median_ms\": %.1f,\n", quantile(rs.cpu_full, nscenes, 0.5));
+    fprintf(out, " \"render_roi_returns_differing\": %.0f,\n", rs.roi_returns_differing);
     fprintf(out, " \"render_reference_p99_ms\": %.1f,\n", quantile(rs.wall_ref, nscenes, 0.99));
     fprintf(out, " \"render_reference_median_ms\": %.1f,\n", quantile(rs.wall_ref, nscenes, 0.5));
     fprintf(out, " \"render_reference_cpu_median_ms\": %.1f,\n", quantile(rs.cpu_ref, nscenes, 0.5));

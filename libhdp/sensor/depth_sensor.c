@@ -136,6 +136,15 @@ static int measure(const hdp_depth_camera *cam, double cos_start, double z_m, do
     return 1;
 }
 
+double hdp_depth_error_bound_m(const hdp_depth_camera *cam, double z_m)
+{
+    double noise = HDP_DEPTH_NOISE_BOUND_SIGMA * (cam->noise_a_m + cam->noise_b_per_m * z_m * z_m);
+    double z = z_m + noise, half = 0.5 * cam->quant_per_m * z; /* half a step of 1/z, times z */
+    if (half >= 1.0)
+        return INFINITY;
+    return noise + z * half / (1.0 - half); /* |1/(1/z + e) - z| for |e| <= q / 2 */
+}
+
 int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incidence,
                       uint64_t key, double *z_out)
 {

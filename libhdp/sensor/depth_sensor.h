@@ -86,6 +86,14 @@ typedef int (*hdp_depth_cast_fn)(void *user, const double origin[3], const doubl
 int hdp_depth_measure(const hdp_depth_camera *cam, double z_m, double cos_incidence,
                       uint64_t key, double *z_out);
 
+/* The largest |measured - true| depth (m) the model can return for a true
+ * depth z_m (>= 0): the noise's draw is at most HDP_DEPTH_NOISE_BOUND_SIGMA
+ * standard deviations (its uniform is never below 2^-54), and the
+ * quantisation moves a depth by at most half a step of inverse depth.
+ * INFINITY when half a step of inverse depth reaches the noisy depth. */
+#define HDP_DEPTH_NOISE_BOUND_SIGMA 8.66
+double hdp_depth_error_bound_m(const hdp_depth_camera *cam, double z_m);
+
 /* The same model over n rays: true depths z_m[n] (not finite: no hit) and
  * incidence cosines cos_incidence[n], the ray i keyed key0 + i; z_out[i] is
  * the measured depth, or 0 for no return. Returns the number of returns.

@@ -273,6 +273,26 @@ static void batch_measures_as_single_rays(void)
     CHECK(graze_drops > 0); /* the band's random drop-outs were drawn */
 }
 
+/* Every measured depth lies within hdp_depth_error_bound_m of the true one,
+ * and the bound is tight enough to use (a few cm at 1 m). */
+static void measured_depths_lie_within_the_error_bound(void)
+{
+    hdp_depth_camera cam;
+    hdp_depth_camera_default(&cam);
+    double worst = 0; /* the largest error, as a share of the bound */
+    for (int k = 0; k < 200000; k++) {
+        double z = cam.min_range_m + (cam.max_range_m - cam.min_range_m) * (double)(k % 101) / 100.0, out;
+        if (!hdp_depth_measure(&cam, z, 1.0, (uint64_t)k, &out))
+            continue;
+        double share = fabs(out - z) / hdp_depth_error_bound_m(&cam, z);
+        worst = share > worst ? share : worst;
+    }
+    CHECK_MSG(worst > 0.3 && worst <= 1.0, "worst error %g of the bound", worst);
+    CHECK(hdp_depth_error_bound_m(&cam, 1.0) < 0.05);
+    cam.quant_per_m = 1.0; /* half a step of 1/z reaches the depth */
+    CHECK(isinf(hdp_depth_error_bound_m(&cam, 2.5)));
+}
+
 int main(void)
 {
     RUN(sphere_view_on_surface_within_noise);
@@ -285,5 +305,6 @@ int main(void)
     RUN(invalid_cameras_are_rejected);
     RUN(rays_pass_through_pixel_centres);
     RUN(batch_measures_as_single_rays);
+    RUN(measured_depths_lie_within_the_error_bound);
     CHECK_EXIT();
 }

@@ -341,6 +341,77 @@ static void camera_sees_the_object_on_the_table(void)
     sim_camera_free(&cam);
 }
 
+/* The returns of a full render inside the work cell's box, in order. */
+static size_t kept_to_box(const sim_camera *c, float *out)
+{
+    const double lo[3] = {ROBOT_WC_ROI_XMIN - 0.02, ROBOT_WC_ROI_YMIN - 0.02, -0.05};
+    const double hi[3] = {ROBOT_WC_ROI_XMAX + 0.02, ROBOT_WC_ROI_YMAX + 0.02, ROBOT_WC_ROI_ZMAX};
+    size_t n = 0;
+    for (size_t k = 0; k < c->n; k++) {
+        const float *p = c->xyz + 3 * k;
+        int in = 1;
+        for (int i = 0; i < 3; i++)
+            in &= p[i] >= lo[i] && p[i] <= hi[i];
+        if (in)
+            memcpy(out + 3 * n++, p, 3 * sizeof *p);
+    }
+    return n;
+}
+
+/* Pixels with a measured depth. */
+static size_t pixels_measured(const sim_camera *c)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < (size_t)c->cam.width_px * c->cam.height_px; k++)
+        n += c->depth[k] > 0;
+    return n;
+}
+
+/* A render in the work cell's box returns what a full render does inside the
+ * box, bit for bit, from both of the work cell's cameras, and measures fewer
+ * pixels; a picture's render (render_all) measures every pixel and returns
+ * the same; a bad box is refused and the region kept. */
+static void a_box_render_returns_the_full_render_kept_to_the_box(void)
+{
+    static float want[640 * 480 * 3];
+    const double eyes[2][3] = {{ROBOT_WC_CAM_X, ROBOT_WC_CAM_Y, ROBOT_WC_CAM_Z},
+                               {ROBOT_WC_CAM2_X, ROBOT_WC_CAM2_Y, ROBOT_WC_CAM2_Z}};
+    const double looks[2][3] = {{ROBOT_WC_CAM_LOOK_X, ROBOT_WC_CAM_LOOK_Y, ROBOT_WC_CAM_LOOK_Z},
+                                {ROBOT_WC_CAM2_LOOK_X, ROBOT_WC_CAM2_LOOK_Y, ROBOT_WC_CAM2_LOOK_Z}};
+    const char *names[3] = {"yogurt_bottle", "rubiks_cube", "plastic_cup"};
+    for (int k = 0; k < 3; k++) { /* one near the box's far edge */
+        int i = sim_world_find(&W, names[k]);
+        if (i >= 0)
+            sim_world_place(&W, i, k == 2 ? ROBOT_WC_ROI_XMIN + 0.03 : 0.5, -0.15 + 0.15 * k, 0.3 * k);
+    }
+    for (int c = 0; c < 2; c++) {
+        sim_camera cam;
+        CHECK(sim_camera_init_at(&cam, 640, 480, eyes[c], looks[c]) == 0 && sim_camera_bind(&cam, W.m) == 0);
+        sim_camera_render(&cam, W.m, W.d, 7);
+        size_t n_want = kept_to_box(&cam, want), full_measured = pixels_measured(&cam);
+        CHECK(sim_camera_set_workcell_roi(&cam) == 0);
+        sim_camera_render(&cam, W.m, W.d, 7);
+        CHECK_MSG(n_want > 10000 && cam.n == n_want && !memcmp(cam.xyz, want, 3 * n_want * sizeof *want),
+                  "camera %d: %zu returns in the box, %zu from the full render", c, cam.n, n_want);
+        CHECK_MSG(pixels_measured(&cam) < full_measured * 9 / 10, "camera %d: %zu of %zu pixels measured", c,
+                  pixels_measured(&cam), full_measured);
+        cam.render_all = 1;
+        sim_camera_render(&cam, W.m, W.d, 7);
+        CHECK(pixels_measured(&cam) == full_measured && cam.n == n_want && !memcmp(cam.xyz, want, 3 * n_want * sizeof *want));
+        const double lo[3] = {0, 0, 0}, bad[3] = {1, NAN, 1}, flat[3] = {1, 0, 1};
+        CHECK(sim_camera_set_roi(&cam, lo, bad) == -1 && sim_camera_set_roi(&cam, lo, flat) == -1);
+        cam.render_all = 0;
+        sim_camera_render(&cam, W.m, W.d, 7);
+        CHECK(cam.n == n_want && !memcmp(cam.xyz, want, 3 * n_want * sizeof *want));
+        sim_camera_free(&cam);
+    }
+    for (int k = 0; k < 3; k++) {
+        int i = sim_world_find(&W, names[k]);
+        if (i >= 0)
+            sim_world_park(&W, i);
+    }
+}
+
 /* Embree (the camera's default, 2 threads) and the reference it replaced
  * (mj_ray + the meshes' BVH) see the same: objects, the arm in view, the bin. */
 static void embree_and_reference_casts_agree(void)
@@ -402,6 +473,7 @@ int main(int argc, char **argv)
     RUN(drives_latch_on_sync_and_hold_on_watchdog);
     RUN(camera_sees_the_object_on_the_table);
     RUN(embree_and_reference_casts_agree);
+    RUN(a_box_render_returns_the_full_render_kept_to_the_box);
     sim_world_free(&W);
     CHECK_EXIT();
 }
