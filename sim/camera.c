@@ -59,6 +59,7 @@ int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, con
 {
     memset(c, 0, sizeof *c);
     c->threads = 2;
+    c->reuse_hits = 1;
     hdp_depth_camera_default(&c->cam);
     c->cam.width_px = width_px;
     c->cam.height_px = height_px;
@@ -74,8 +75,9 @@ int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, con
     c->xyz = malloc(3 * n * sizeof *c->xyz);
     c->depth = malloc(n * sizeof *c->depth);
     c->chunk_n = malloc((height_px / SIM_CAMERA_CHUNK_ROWS + 1) * sizeof *c->chunk_n);
+    c->chunk_cast = malloc((height_px / SIM_CAMERA_CHUNK_ROWS + 1) * sizeof *c->chunk_cast);
     if (!c->cam_dir || !c->dir || !c->hit_dist || !c->hit_geom || !c->hit_normal || !c->xyz || !c->depth ||
-        !c->chunk_n) {
+        !c->chunk_n || !c->chunk_cast) {
         sim_camera_free(c);
         return -1;
     }
@@ -92,8 +94,24 @@ int sim_camera_init_at(sim_camera *c, uint32_t width_px, uint32_t height_px, con
 int sim_camera_bind(sim_camera *c, const mjModel *m)
 {
     sim_mesh_rays_free(c->rays);
+    free(c->moving);
+    free(c->rect);
+    free(c->rect_before);
+    free(c->span_u0);
+    free(c->span_u1);
     c->rays = sim_mesh_rays_create(m);
-    return c->rays ? 0 : -1;
+    size_t ng = (size_t)m->ngeom + 1, h = c->cam.height_px;
+    c->moving = malloc(ng * sizeof *c->moving);
+    c->rect = malloc(ng * sizeof *c->rect);
+    c->rect_before = malloc(ng * sizeof *c->rect_before);
+    c->span_u0 = malloc(h * sizeof *c->span_u0);
+    c->span_u1 = malloc(h * sizeof *c->span_u1);
+    c->nmoving = 0;
+    c->have_before = 0;
+    for (int g = 0; g < m->ngeom; g++) /* as sim_mesh_rays_create: welded to the world is static */
+        if (m->body_weldid[m->geom_bodyid[g]] != 0)
+            c->moving[c->nmoving++] = g;
+    return c->rays && c->moving && c->rect && c->rect_before && c->span_u0 && c->span_u1 ? 0 : -1;
 }
 
 void sim_camera_free(sim_camera *c)
@@ -107,10 +125,16 @@ void sim_camera_free(sim_camera *c)
     free(c->xyz);
     free(c->depth);
     free(c->chunk_n);
+    free(c->chunk_cast);
     free(c->roi_enter);
     free(c->roi_exit);
     free(c->cast_u0);
     free(c->cast_u1);
+    free(c->moving);
+    free(c->rect);
+    free(c->rect_before);
+    free(c->span_u0);
+    free(c->span_u1);
     memset(c, 0, sizeof *c);
 }
 
@@ -288,6 +312,7 @@ static void cast_reference_pixel(sim_camera *c, const mjModel *m, const mjData *
 static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
 {
     uint32_t w = c->cam.width_px;
+    c->cast_n = 0;
     for (uint32_t v = 0; v < c->cam.height_px; v++) {
         uint32_t u0, u1;
         size_t row = (size_t)v * w;
@@ -296,6 +321,7 @@ static void cast_reference(sim_camera *c, const mjModel *m, const mjData *d)
         clear_pixels(c, row + u1, w - u1);
         for (size_t px = row + u0; px < row + u1; px++)
             cast_reference_pixel(c, m, d, px);
+        c->cast_n += u1 - u0;
     }
 }
 
@@ -310,19 +336,113 @@ typedef struct job {
     void (*rows)(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1);
 } job;
 
+/* The pixels that the sphere of radius r (m) about world point p can cover,
+ * one pixel wider; none when it lies behind the camera, every pixel when it
+ * reaches from behind it to in front. The
+ * sphere lies in the box of camera-frame x, y in pc +- r and z in pc.z +- r,
+ * and x / z and y / z are extreme at that box's corners. */
+static sim_camera_rect sphere_rect(const sim_camera *c, const double p[3], double r)
+{
+    int32_t w = (int32_t)c->cam.width_px, h = (int32_t)c->cam.height_px;
+    sim_camera_rect all = {0, w, 0, h};
+    double pc[3], q[3] = {p[0] - c->t[0], p[1] - c->t[1], p[2] - c->t[2]};
+    for (int j = 0; j < 3; j++)
+        pc[j] = c->R[j] * q[0] + c->R[3 + j] * q[1] + c->R[6 + j] * q[2];
+    sim_camera_rect none = {0, 0, 0, 0};
+    if (r > 0 && pc[2] + r <= 0) /* wholly behind the camera */
+        return none;
+    if (!(r > 0) || pc[2] - r < 1e-3)
+        return all;
+    double f = 0.5 * w / tan(0.5 * c->cam.hfov_rad), lo[2], hi[2];
+    for (int a = 0; a < 2; a++) {
+        lo[a] = fmin((pc[a] - r) / (pc[2] - r), (pc[a] - r) / (pc[2] + r));
+        hi[a] = fmax((pc[a] + r) / (pc[2] - r), (pc[a] + r) / (pc[2] + r));
+    }
+    /* pixel u's ray passes through x / z = (u + 0.5 - w / 2) / f */
+    double u0 = floor(f * lo[0] + 0.5 * w - 0.5) - 1, u1 = ceil(f * hi[0] + 0.5 * w - 0.5) + 2;
+    double v0 = floor(f * lo[1] + 0.5 * h - 0.5) - 1, v1 = ceil(f * hi[1] + 0.5 * h - 0.5) + 2;
+    sim_camera_rect out = {(int32_t)fmax(0, fmin(w, u0)), (int32_t)fmax(0, fmin(w, u1)),
+                           (int32_t)fmax(0, fmin(h, v0)), (int32_t)fmax(0, fmin(h, v1))};
+    return out;
+}
+
+/* Each moving geom's pixels in d, its bounding sphere 1 mm wider. */
+static void moving_rects(sim_camera *c, const mjModel *m, const mjData *d)
+{
+    for (int i = 0; i < c->nmoving; i++) {
+        int g = c->moving[i];
+        c->rect[i] = sphere_rect(c, d->geom_xpos + 3 * g, m->geom_rbound[g] > 0 ? m->geom_rbound[g] + 1e-3 : 0);
+    }
+}
+
+/* Marks in cast[] the pixels of row v that cannot keep the hit of the render
+ * before: all of them unless reuse is on and there was one; else those it
+ * did not cast, and those a moving geom could cover then or now. */
+static void mark_casts(const sim_camera *c, uint32_t v, unsigned char *cast)
+{
+    uint32_t w = c->cam.width_px;
+    if (!c->reuse_hits || !c->have_before) {
+        memset(cast, 1, w);
+        return;
+    }
+    memset(cast, 0, w);
+    memset(cast, 1, c->span_u0[v]);
+    memset(cast + c->span_u1[v], 1, w - c->span_u1[v]);
+    for (int k = 0; k < 2 * c->nmoving; k++) {
+        const sim_camera_rect *r = k < c->nmoving ? &c->rect[k] : &c->rect_before[k - c->nmoving];
+        if ((int32_t)v >= r->v0 && (int32_t)v < r->v1 && r->u0 < r->u1)
+            memset(cast + r->u0, 1, (size_t)(r->u1 - r->u0));
+    }
+}
+
+/* Casts pixels [u0, u1) of row v, but for the runs that keep their hits;
+ * returns how many it cast. */
+static size_t cast_row(sim_camera *c, uint32_t v, uint32_t u0, uint32_t u1)
+{
+    unsigned char cast[8192]; /* hdp_depth_camera_check: at most 8192 columns */
+    size_t row = (size_t)v * c->cam.width_px, n = 0;
+    mark_casts(c, v, cast);
+    for (uint32_t u = u0; u < u1;) {
+        uint32_t end = u + 1;
+        while (end < u1 && cast[end] == cast[u])
+            end++;
+        if (cast[u]) {
+            sim_mesh_rays_cast_all(c->rays, c->t, c->dir + 3 * (row + u), end - u, c->hit_dist + row + u,
+                                   c->hit_geom + row + u, c->hit_normal + 3 * (row + u));
+            n += end - u;
+        }
+        u = end;
+    }
+    return n;
+}
+
 static void cast_rows(sim_camera *c, uint64_t frame, uint32_t v0, uint32_t v1)
 {
-    size_t w = c->cam.width_px;
+    size_t w = c->cam.width_px, n = 0;
     (void)frame;
     for (uint32_t v = v0; v < v1; v++) {
         uint32_t u0, u1;
         cast_span(c, v, &u0, &u1);
-        size_t row = (size_t)v * w, first = row + u0;
+        size_t row = (size_t)v * w;
+        n += cast_row(c, v, u0, u1);
         clear_pixels(c, row, u0);
         clear_pixels(c, row + u1, w - u1);
-        sim_mesh_rays_cast_all(c->rays, c->t, c->dir + 3 * first, u1 - u0, c->hit_dist + first,
-                               c->hit_geom + first, c->hit_normal + 3 * first);
     }
+    c->chunk_cast[v0 / SIM_CAMERA_CHUNK_ROWS] = n;
+}
+
+/* After an Embree render: the rays it cast, and what the next one may keep. */
+static void remember_cast(sim_camera *c)
+{
+    c->cast_n = 0;
+    for (uint32_t v0 = 0; v0 < c->cam.height_px; v0 += SIM_CAMERA_CHUNK_ROWS)
+        c->cast_n += c->chunk_cast[v0 / SIM_CAMERA_CHUNK_ROWS];
+    for (uint32_t v = 0; v < c->cam.height_px; v++)
+        cast_span(c, v, &c->span_u0[v], &c->span_u1[v]);
+    sim_camera_rect *t = c->rect_before;
+    c->rect_before = c->rect;
+    c->rect = t;
+    c->have_before = 1;
 }
 
 enum { MEASURE_BLOCK = 64 }; /* pixels measured per call of the sensor model */
@@ -404,9 +524,12 @@ void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_
     int k = c->threads < 1 ? 1 : c->threads > SIM_CAMERA_MAX_THREADS ? SIM_CAMERA_MAX_THREADS : c->threads;
     if (c->cast == SIM_CAST_EMBREE && c->rays) {
         sim_mesh_rays_update(c->rays, d);
+        moving_rects(c, m, d);
         run_rows(c, frame, k, cast_rows);
+        remember_cast(c);
     } else {
         cast_reference(c, m, d);
+        c->have_before = 0;
     }
     run_rows(c, frame, k, measure_rows); /* after every cast: a pixel's normal needs its neighbours */
     c->n = 0;

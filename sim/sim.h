@@ -126,6 +126,9 @@ void sim_mesh_rays_cast_all(const sim_mesh_rays *r, const double origin[3], cons
 
 /* ---- depth camera ---- */
 typedef enum sim_cast { SIM_CAST_EMBREE = 0, SIM_CAST_REFERENCE = 1 } sim_cast;
+typedef struct sim_camera_rect {
+    int32_t u0, u1, v0, v1; /* pixels [u0, u1) x [v0, v1) */
+} sim_camera_rect;
 typedef struct sim_camera {
     hdp_depth_camera cam;
     double R[9], t[3];        /* camera to world (camera x right, y down, z forward) */
@@ -145,6 +148,14 @@ typedef struct sim_camera {
     float *roi_enter, *roi_exit; /* [h][w] metres along each ray into and out of it; exit < 0: it misses */
     uint32_t *cast_u0, *cast_u1; /* [h] the pixels [u0, u1) of each row a region's render casts */
     int render_all;           /* 1: the next renders cast and measure every pixel (for pictures) */
+    int reuse_hits;           /* 1 (after init): an Embree render keeps the last hits of pixels no moving geom reaches */
+    int *moving;              /* the geoms of bodies not welded to the world (sim_camera_bind) */
+    int nmoving;
+    sim_camera_rect *rect, *rect_before; /* [nmoving] the pixels each can cover, this render and the one before */
+    uint32_t *span_u0, *span_u1; /* [h] the pixels of each row the last render cast */
+    int have_before;          /* 1: rect_before and the spans are the last Embree render's */
+    size_t *chunk_cast;       /* rays cast for each SIM_CAMERA_CHUNK_ROWS rows in the last render */
+    size_t cast_n;            /* rays the last render cast */
 } sim_camera;
 #define SIM_CAMERA_MAX_THREADS 8
 #define SIM_CAMERA_CHUNK_ROWS 8 /* rows a thread takes at a time */
@@ -168,7 +179,10 @@ int sim_camera_set_workcell_roi(sim_camera *c);
 /* Casts the pixels in the data d (kinematics done) and applies the sensor
  * model; the same returns with either cast up to float rounding. Every
  * pixel without a region of interest or with render_all set; else those of
- * sim_camera_set_roi, and the other pixels have no hit and no depth. */
+ * sim_camera_set_roi, and the other pixels have no hit and no depth. With
+ * Embree and reuse_hits, a pixel that the bounding sphere of no moving geom
+ * covers, in this render or the one before, keeps the hit the render before
+ * cast: the static geoms never move, so it is the same hit, bit for bit. */
 void sim_camera_render(sim_camera *c, const mjModel *m, const mjData *d, uint64_t frame);
 /* A Lambert-shaded picture and a depth picture of the last render (PNG). */
 int sim_camera_write_png(const sim_camera *c, const mjModel *m, const char *scene_path,

@@ -417,6 +417,7 @@ int main(int argc, char **argv)
         return 1;
     }
     ref.cast = SIM_CAST_REFERENCE;
+    cam.reuse_hits = 0; /* each timed render casts its box anew, as after a frame where everything moved */
     L.lcm = lcm_create(ROBOT_LCM_URL);
     L.cloud = lcm_create(ROBOT_CLOUD_URL);
     if (!L.lcm || !L.cloud) {

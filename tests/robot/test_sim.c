@@ -412,6 +412,49 @@ static void a_box_render_returns_the_full_render_kept_to_the_box(void)
     }
 }
 
+/* The hits a render keeps from the one before (reuse_hits) are those a
+ * fresh cast finds, bit for bit, while the arm sweeps through the view and
+ * an object is moved; a frame with nothing moved casts only the pixels the
+ * moving geoms could cover. */
+static void kept_hits_are_the_hits_of_a_fresh_cast(void)
+{
+    sim_camera keep, fresh;
+    CHECK(sim_camera_init(&keep, 640, 480) == 0 && sim_camera_bind(&keep, W.m) == 0 &&
+          sim_camera_set_workcell_roi(&keep) == 0);
+    CHECK(sim_camera_init(&fresh, 640, 480) == 0 && sim_camera_bind(&fresh, W.m) == 0 &&
+          sim_camera_set_workcell_roi(&fresh) == 0);
+    fresh.reuse_hits = 0;
+    int cup = sim_world_find(&W, "plastic_cup");
+    CHECK(cup >= 0);
+    sim_world_place(&W, cup, 0.5, 0.1, 0.0);
+    const double reach[6] = {0.0, -1.2, 1.6, -1.9, -1.57, 0.0}; /* the tool over the table */
+    size_t px = 640 * 480, kept_cast = 0, fresh_cast = 0;
+    for (int f = 0; f <= 8; f++) {
+        for (int j = 0; j < 6; j++)
+            W.d->qpos[W.qadr[j]] = home[j] + (reach[j] - home[j]) * (f < 8 ? f : 7) / 7.0;
+        mj_forward(W.m, W.d);
+        if (f == 5)
+            sim_world_place(&W, cup, 0.62, -0.12, 1.0);
+        sim_camera_render(&keep, W.m, W.d, (uint64_t)f + 1);
+        sim_camera_render(&fresh, W.m, W.d, (uint64_t)f + 1);
+        CHECK_MSG(!memcmp(keep.hit_dist, fresh.hit_dist, px * sizeof *keep.hit_dist) &&
+                      !memcmp(keep.hit_geom, fresh.hit_geom, px * sizeof *keep.hit_geom) &&
+                      !memcmp(keep.hit_normal, fresh.hit_normal, 3 * px * sizeof *keep.hit_normal),
+                  "frame %d: the kept hits differ", f);
+        CHECK(keep.n == fresh.n && !memcmp(keep.xyz, fresh.xyz, 3 * keep.n * sizeof *keep.xyz));
+        kept_cast = keep.cast_n;
+        fresh_cast = fresh.cast_n;
+    }
+    /* frame 8 moved nothing: only the moving geoms' pixels were cast */
+    CHECK_MSG(fresh_cast == px && kept_cast < px / 2, "%zu of %zu rays cast in a still frame", kept_cast, px);
+    for (int j = 0; j < 6; j++)
+        W.d->qpos[W.qadr[j]] = home[j];
+    mj_forward(W.m, W.d);
+    sim_world_park(&W, cup);
+    sim_camera_free(&keep);
+    sim_camera_free(&fresh);
+}
+
 /* Embree (the camera's default, 2 threads) and the reference it replaced
  * (mj_ray + the meshes' BVH) see the same: objects, the arm in view, the bin. */
 static void embree_and_reference_casts_agree(void)
@@ -474,6 +517,7 @@ int main(int argc, char **argv)
     RUN(camera_sees_the_object_on_the_table);
     RUN(embree_and_reference_casts_agree);
     RUN(a_box_render_returns_the_full_render_kept_to_the_box);
+    RUN(kept_hits_are_the_hits_of_a_fresh_cast);
     sim_world_free(&W);
     CHECK_EXIT();
 }
