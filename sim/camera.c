@@ -97,21 +97,17 @@ int sim_camera_bind(sim_camera *c, const mjModel *m)
     free(c->moving);
     free(c->rect);
     free(c->rect_before);
-    free(c->span_u0);
-    free(c->span_u1);
     c->rays = sim_mesh_rays_create(m);
-    size_t ng = (size_t)m->ngeom + 1, h = c->cam.height_px;
+    size_t ng = (size_t)m->ngeom + 1;
     c->moving = malloc(ng * sizeof *c->moving);
     c->rect = malloc(ng * sizeof *c->rect);
     c->rect_before = malloc(ng * sizeof *c->rect_before);
-    c->span_u0 = malloc(h * sizeof *c->span_u0);
-    c->span_u1 = malloc(h * sizeof *c->span_u1);
     c->nmoving = 0;
     c->have_before = 0;
     for (int g = 0; g < m->ngeom; g++) /* as sim_mesh_rays_create: welded to the world is static */
         if (m->body_weldid[m->geom_bodyid[g]] != 0)
             c->moving[c->nmoving++] = g;
-    return c->rays && c->moving && c->rect && c->rect_before && c->span_u0 && c->span_u1 ? 0 : -1;
+    return c->rays && c->moving && c->rect && c->rect_before ? 0 : -1;
 }
 
 void sim_camera_free(sim_camera *c)
@@ -133,8 +129,6 @@ void sim_camera_free(sim_camera *c)
     free(c->moving);
     free(c->rect);
     free(c->rect_before);
-    free(c->span_u0);
-    free(c->span_u1);
     memset(c, 0, sizeof *c);
 }
 
@@ -201,6 +195,7 @@ int sim_camera_set_roi(sim_camera *c, const double lo[3], const double hi[3])
     }
     roi_cast_spans(c);
     c->roi_set = 1;
+    c->have_before = 0; /* the next render casts what the new box needs */
     return 0;
 }
 
@@ -386,8 +381,10 @@ static void mark_casts(const sim_camera *c, uint32_t v, unsigned char *cast)
         return;
     }
     memset(cast, 0, w);
-    memset(cast, 1, c->span_u0[v]);
-    memset(cast + c->span_u1[v], 1, w - c->span_u1[v]);
+    if (!c->before_cast_all) { /* it cast the box's spans only */
+        memset(cast, 1, c->cast_u0[v]);
+        memset(cast + c->cast_u1[v], 1, w - c->cast_u1[v]);
+    }
     for (int k = 0; k < 2 * c->nmoving; k++) {
         const sim_camera_rect *r = k < c->nmoving ? &c->rect[k] : &c->rect_before[k - c->nmoving];
         if ((int32_t)v >= r->v0 && (int32_t)v < r->v1 && r->u0 < r->u1)
@@ -437,8 +434,7 @@ static void remember_cast(sim_camera *c)
     c->cast_n = 0;
     for (uint32_t v0 = 0; v0 < c->cam.height_px; v0 += SIM_CAMERA_CHUNK_ROWS)
         c->cast_n += c->chunk_cast[v0 / SIM_CAMERA_CHUNK_ROWS];
-    for (uint32_t v = 0; v < c->cam.height_px; v++)
-        cast_span(c, v, &c->span_u0[v], &c->span_u1[v]);
+    c->before_cast_all = !c->roi_set || c->render_all;
     sim_camera_rect *t = c->rect_before;
     c->rect_before = c->rect;
     c->rect = t;

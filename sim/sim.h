@@ -152,8 +152,8 @@ typedef struct sim_camera {
     int *moving;              /* the geoms of bodies not welded to the world (sim_camera_bind) */
     int nmoving;
     sim_camera_rect *rect, *rect_before; /* [nmoving] the pixels each can cover, this render and the one before */
-    uint32_t *span_u0, *span_u1; /* [h] the pixels of each row the last render cast */
-    int have_before;          /* 1: rect_before and the spans are the last Embree render's */
+    int have_before;          /* 1: rect_before is the last Embree render's, with the same box */
+    int before_cast_all;      /* 1: that render cast every pixel, 0: the box's spans */
     size_t *chunk_cast;       /* rays cast for each SIM_CAMERA_CHUNK_ROWS rows in the last render */
     size_t cast_n;            /* rays the last render cast */
 } sim_camera;

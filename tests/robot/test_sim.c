@@ -341,17 +341,15 @@ static void camera_sees_the_object_on_the_table(void)
     sim_camera_free(&cam);
 }
 
-/* The returns of a full render inside the work cell's box, in order. */
+/* The returns of c's last render inside its box (set since), in order. */
 static size_t kept_to_box(const sim_camera *c, float *out)
 {
-    const double lo[3] = {ROBOT_WC_ROI_XMIN - 0.02, ROBOT_WC_ROI_YMIN - 0.02, -0.05};
-    const double hi[3] = {ROBOT_WC_ROI_XMAX + 0.02, ROBOT_WC_ROI_YMAX + 0.02, ROBOT_WC_ROI_ZMAX};
     size_t n = 0;
     for (size_t k = 0; k < c->n; k++) {
         const float *p = c->xyz + 3 * k;
         int in = 1;
         for (int i = 0; i < 3; i++)
-            in &= p[i] >= lo[i] && p[i] <= hi[i];
+            in &= p[i] >= c->roi_lo[i] && p[i] <= c->roi_hi[i];
         if (in)
             memcpy(out + 3 * n++, p, 3 * sizeof *p);
     }
@@ -388,8 +386,9 @@ static void a_box_render_returns_the_full_render_kept_to_the_box(void)
         sim_camera cam;
         CHECK(sim_camera_init_at(&cam, 640, 480, eyes[c], looks[c]) == 0 && sim_camera_bind(&cam, W.m) == 0);
         sim_camera_render(&cam, W.m, W.d, 7);
-        size_t n_want = kept_to_box(&cam, want), full_measured = pixels_measured(&cam);
+        size_t full_measured = pixels_measured(&cam);
         CHECK(sim_camera_set_workcell_roi(&cam) == 0);
+        size_t n_want = kept_to_box(&cam, want);
         sim_camera_render(&cam, W.m, W.d, 7);
         CHECK_MSG(n_want > 10000 && cam.n == n_want && !memcmp(cam.xyz, want, 3 * n_want * sizeof *want),
                   "camera %d: %zu returns in the box, %zu from the full render", c, cam.n, n_want);
