@@ -157,6 +157,53 @@ typedef struct ctl_seen {
  * task then cleared (bench-control scene 11, 2026-12-18). */
 const char *ctl_task_label(const ctl_seen *start, int n, const ctl_seen *s, double radius_m);
 
+/* How one pick and place ended. */
+typedef enum ctl_pick_outcome {
+    CTL_PICK_FAULT = -1,      /* a drive fault stopped the motion */
+    CTL_PICK_MISSED,          /* the fingers closed on nothing */
+    CTL_PICK_MOVED,           /* held through the plan and let go at the place */
+    CTL_PICK_NOT_ONLY_TARGET, /* the pinch held another object too: opened before any lift */
+    CTL_PICK_SLIPPED,         /* the object left the fingers on the way */
+    CTL_PICK_REFUSED          /* no plan: out of reach, too wide, or a collision on every grasp */
+} ctl_pick_outcome;
+
+/* What the task does next about that object. */
+typedef enum ctl_task_next {
+    CTL_NEXT_CHECK_SCENE, /* it was placed: look whether anything else moved */
+    CTL_NEXT_RECOVER,     /* home after the fault, look again */
+    CTL_NEXT_OTHER_GRASP, /* look again, then the other grasp direction at that place */
+    CTL_NEXT_PICK_AGAIN,  /* look again and pick it again */
+    CTL_NEXT_LOOK_AGAIN,  /* a plan refused: once per place, planned again from a fresh look */
+    CTL_NEXT_SKIP,        /* left for the rest of the task */
+    CTL_NEXT_FAIL         /* too many faults: the task fails */
+} ctl_task_next;
+
+/* A task's tries, by place on the table. A refused plan is planned once more
+ * from a fresh look before its object is skipped: the object list is of one
+ * frame, and a one-frame sliver of a track beside the target refused the
+ * grasp of a cup that was then left behind (bench-control scene 14, bc16,
+ * 2026-12-18). */
+#define CTL_TASK_MAX_PLACES 32
+#define CTL_TASK_SAME_PLACE_M 0.03 /* a place this near one remembered is that one */
+#define CTL_TASK_MAX_SLIPS 4       /* picks started again after a slip, per task */
+#define CTL_TASK_MAX_FAULTS 3      /* faults recovered from, per task */
+typedef struct ctl_task_tries {
+    double skip[CTL_TASK_MAX_PLACES][2];    /* places left alone, x y metres */
+    double refused[CTL_TASK_MAX_PLACES][2]; /* places whose plan was refused once */
+    int nskip, nrefused;
+    double other_grasp_at[2]; /* the place the next pick starts at the other grasp, else far away */
+    int other_grasp;          /* the pick under way is that one */
+    int faults, slips, replans, refusals;
+} ctl_task_tries;
+void ctl_task_tries_init(ctl_task_tries *t);
+/* Whether the object at xy (metres) is left alone. */
+int ctl_task_skipped(const ctl_task_tries *t, const double xy[2]);
+/* The grasp direction a pick at xy starts from: 1 (the other) right after a
+ * pinch there held another object, else 0. Call once per pick, before it. */
+int ctl_task_first_grasp(ctl_task_tries *t, const double xy[2]);
+/* What to do after the pick at xy ended in r; counts the tries. */
+ctl_task_next ctl_task_after(ctl_task_tries *t, const double xy[2], ctl_pick_outcome r);
+
 #define CTL_OBSTACLE_TABLE 1000
 #define CTL_OBSTACLE_BIN 1001
 /* What the last refused motion of a pick and place was, and what was in its

@@ -25,7 +25,6 @@
 #define FINGER_STILL_M 0.0005
 #define FRESH_WAIT_MS 90000 /* a fresh look took over 30 s with the 2-core VM at load 16 */
 #define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
-#define CTL_MAX_SLIPS 4    /* per task: picks started again after a slip */
 #define PUT_BACK_SEARCH_M 0.15 /* an unknown object this near one that moved, of its label, is it */
 /* An object seen but not named yet (the scene process may be taking a second
  * look at it, up to its look_timeout_s of 4 s) may be of the task's label:
@@ -264,13 +263,10 @@ static int arm_arrives(ctl_proc *p, const robot_traj *t, uint_fast64_t faults0)
     return atomic_load(&p->loop.faults_seen) != faults0 ? -1 : 0;
 }
 
-/* Runs a plan: PICK_MOVED when the object was held through it, PICK_MISSED or
- * PICK_NOT_ONLY_TARGET when the closed fingers did not hold the target alone
- * (the fingers open again before anything is lifted), PICK_SLIPPED when the
- * object left the fingers on the way, PICK_FAULT on a drive fault. */
-enum { PICK_FAULT = -1, PICK_MISSED = 0, PICK_MOVED = 1, PICK_NOT_ONLY_TARGET = 2, PICK_SLIPPED = 3 };
+/* Runs a plan: a ctl_pick_outcome (the fingers open again before anything is
+ * lifted when they did not hold the target alone). */
 
-static int execute(ctl_proc *p, const ctl_plan *plan)
+static ctl_pick_outcome execute(ctl_proc *p, const ctl_plan *plan)
 {
     double width = -1;
     int holding = 0;
@@ -284,7 +280,7 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
                 if (g != CTL_GRASP_HELD) {
                     ctl_loop_set_gripper(&p->loop, plan->step[0].width);
                     fingers_settle(p);
-                    return g == CTL_GRASP_NOT_ONLY_TARGET ? PICK_NOT_ONLY_TARGET : PICK_MISSED;
+                    return g == CTL_GRASP_NOT_ONLY_TARGET ? CTL_PICK_NOT_ONLY_TARGET : CTL_PICK_MISSED;
                 }
                 holding = 1;
             } else if (s->width > width) {
@@ -294,16 +290,16 @@ static int execute(ctl_proc *p, const ctl_plan *plan)
         }
         uint_fast64_t faults0 = atomic_load(&p->loop.faults_seen);
         if (ctl_loop_run_traj(&p->loop, &s->traj) != 0 || arm_arrives(p, &s->traj, faults0) != 0)
-            return PICK_FAULT;
+            return CTL_PICK_FAULT;
         /* the object left the fingers; not judged on the way down to the release, where
          * it is set on the bin's floor or pile (it is let go there anyway) */
         int releases_next = k + 1 < plan->n && plan->step[k + 1].width > s->width;
         if (holding && !releases_next && grasp_now(p, s->width) != CTL_GRASP_HELD) {
             ctl_loop_set_gripper(&p->loop, plan->step[0].width);
-            return PICK_SLIPPED;
+            return CTL_PICK_SLIPPED;
         }
     }
-    return PICK_MOVED;
+    return CTL_PICK_MOVED;
 }
 
 static void say(const ctl_proc *p, const char *msg)
@@ -334,17 +330,9 @@ static int go_home(ctl_proc *p)
     hdp_cl_world *w = NULL;
     ctl_plan plan;
     int ok = hdp_cl_create(&w) == ROBOT_OK && ctl_world_build(w, objs, p->nseen) == ROBOT_OK &&
-             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == ROBOT_OK && execute(p, &plan) == PICK_MOVED;
+             ctl_plan_home(w, st.q, p->cfg.speed, &plan) == ROBOT_OK && execute(p, &plan) == CTL_PICK_MOVED;
     hdp_cl_destroy(w);
     return ok ? 0 : -1;
-}
-
-static int is_skipped(const double skip[][2], int n, const double c[3])
-{
-    for (int i = 0; i < n; i++)
-        if (hypot(skip[i][0] - c[0], skip[i][1] - c[1]) < 0.03)
-            return 1;
-    return 0;
 }
 
 /* 1 when the object has a name to act on: not yet recognised and the
@@ -358,13 +346,13 @@ static int named(const ctl_seen *s)
 /* The nearest named object carrying label (as named when the task began:
  * start, nstart), not skipped; -1 when none. */
 static int next_target(const ctl_proc *p, const char *label, const ctl_seen *start, int nstart,
-                       const double skip[][2], int nskip)
+                       const ctl_task_tries *tries)
 {
     int best = -1;
     for (int i = 0; i < p->nseen; i++) {
         const ctl_seen *s = &p->seen[i];
         if (!named(s) || strcmp(ctl_task_label(start, nstart, s, SCENE_MOVED_M), label) != 0 ||
-            is_skipped(skip, nskip, s->o.center))
+            ctl_task_skipped(tries, s->o.center))
             continue;
         if (best < 0 || hypot(s->o.center[0], s->o.center[1]) <
                             hypot(p->seen[best].o.center[0], p->seen[best].o.center[1]))
@@ -376,9 +364,9 @@ static int next_target(const ctl_proc *p, const char *label, const ctl_seen *sta
 /* One pick and place of tgt, a copy of seen[t] (the list is replaced while
  * the arm moves), to (x, y, bottom height): into bin slot k, or with slot -1
  * onto the table there, with the grasp directions from the first-th on: a
- * PICK_*. A release low in the bin that the collision check refuses is
+ * ctl_pick_outcome. A release low in the bin that the collision check refuses is
  * planned again from above the walls. */
-static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const double to[3], int first,
+static ctl_pick_outcome pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const double to[3], int first,
                       int *rejected)
 {
     ctl_object others[CTL_MAX_OBJECTS];
@@ -393,7 +381,7 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     plan.rejected = 0;
     ctl_state st;
     ctl_loop_read_state(&p->loop, &st);
-    int r = PICK_MISSED;
+    ctl_pick_outcome r = CTL_PICK_REFUSED;
     robot_status s = hdp_cl_create(&w);
     if (s == ROBOT_OK)
         s = ctl_world_build(w, others, n);
@@ -409,7 +397,7 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
         r = execute(p, &plan);
     }
     /* a fault while holding it: finish the place */
-    for (int tries = 0; slot >= 0 && r == PICK_FAULT && grasped(p) && tries < 3; tries++) {
+    for (int tries = 0; slot >= 0 && r == CTL_PICK_FAULT && grasped(p) && tries < 3; tries++) {
         ctl_loop_read_state(&p->loop, &st);
         hdp_cl_remove(w, target.id);
         if (ctl_plan_drop(w, st.q, &target, slot, p->cfg.speed, &plan) == ROBOT_OK)
@@ -417,10 +405,10 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     }
     declare_target(p, NULL);
     const char *what = s != ROBOT_OK       ? robot_status_str(s)
-                       : r == PICK_MOVED    ? "moved"
-                       : r == PICK_FAULT    ? "drive fault"
-                       : r == PICK_SLIPPED  ? ctl_grasp_outcome_str(CTL_GRASP_SLIPPED)
-                       : r == PICK_MISSED   ? ctl_grasp_outcome_str(CTL_GRASP_MISSED)
+                       : r == CTL_PICK_MOVED    ? "moved"
+                       : r == CTL_PICK_FAULT    ? "drive fault"
+                       : r == CTL_PICK_SLIPPED  ? ctl_grasp_outcome_str(CTL_GRASP_SLIPPED)
+                       : r == CTL_PICK_MISSED   ? ctl_grasp_outcome_str(CTL_GRASP_MISSED)
                                             : ctl_grasp_outcome_str(CTL_GRASP_NOT_ONLY_TARGET);
     char blocked[96] = "";
     if (s == ROBOT_ERR_COLLISION)
@@ -428,12 +416,12 @@ static int pick_place(ctl_proc *p, const ctl_seen *tgt, int t, int slot, const d
     snprintf(p->why, sizeof p->why, "%s at %.2f %.2f: %s%s%s%s", tgt->label, target.center[0], target.center[1], what,
              blocked[0] ? " (" : "", blocked, blocked[0] ? ")" : "");
     *rejected += plan.rejected;
-    int home = r != PICK_MOVED && r != PICK_FAULT;
-    if (home && s == ROBOT_OK) { /* up from where the fingers let go, then home */
+    int home = r != CTL_PICK_MOVED && r != CTL_PICK_FAULT;
+    if (home && r != CTL_PICK_REFUSED) { /* up from where the fingers let go, then home */
         double open = plan.step[0].width;
         ctl_loop_read_state(&p->loop, &st);
         home = !(ctl_plan_retreat(w, st.q, target.id, open, p->cfg.speed, &plan) == ROBOT_OK &&
-                 execute(p, &plan) == PICK_MOVED);
+                 execute(p, &plan) == CTL_PICK_MOVED);
     }
     hdp_cl_destroy(w);
     if (home)
@@ -488,7 +476,8 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
         if (k >= 0) {
             const ctl_seen there = p->seen[k];
             const double to[3] = {b->o.center[0], b->o.center[1], 0.005};
-            fate = pick_place(p, &there, k, -1, to, 0, rejected) == PICK_MOVED ? "put back" : "could not be put back";
+            int back = pick_place(p, &there, k, -1, to, 0, rejected) == CTL_PICK_MOVED;
+            fate = back ? "put back" : "could not be put back";
             if (fresh_objects(p) != 0)
                 return -1;
         }
@@ -500,88 +489,109 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
     return moved;
 }
 
+/* After a place: the bin's pile, then the scene checked; the message for the
+ * person into msg. Returns the objects moved without being the target, -1
+ * when no fresh list came. */
+static int after_place(ctl_proc *p, const ctl_seen *before, int nbefore, const ctl_seen *target, int slot,
+                       char *msg, size_t len, int *rejected)
+{
+    char report[240], why[sizeof p->why];
+    ctl_bin_put(&p->bin, slot, 2 * target->o.half[2]);
+    memcpy(why, p->why, sizeof why);
+    int n = check_scene(p, before, nbefore, target, report, sizeof report, rejected);
+    memcpy(p->why, why, sizeof why);
+    if (n > 0)
+        snprintf(msg, len, "%s; moved without being the target: %s", p->why, report);
+    else
+        snprintf(msg, len, "%s", p->why);
+    return n;
+}
+
+/* The names the task acts on: the table's as it began. */
+static int task_start(ctl_proc *p, ctl_seen *start)
+{
+    int n = 0;
+    if (unnamed_seen(p))
+        wait_named(p);
+    for (int i = 0; i < p->nseen; i++)
+        if (named(&p->seen[i]))
+            start[n++] = p->seen[i];
+    return n;
+}
+
 static void clear_label(ctl_proc *p, const char *label)
 {
-    double skip[CTL_MAX_OBJECTS][2];
-    int nskip = 0, moved = 0, rejected = 0, faults = 0, slips = 0, replans = 0, wrong = 0;
-    double replan_at[2] = {1e3, 1e3}; /* the target of an aborted grasp */
+    ctl_task_tries tries;
+    ctl_task_tries_init(&tries);
+    int moved = 0, rejected = 0, wrong = 0;
     static ctl_seen before[CTL_MAX_OBJECTS], start[CTL_MAX_OBJECTS];
     int nstart = 0;
-    char msg[400], report[240];
+    char msg[400];
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, 0, 0, 0, "clearing");
     int looked = 0; /* the list is from a look after the last motion */
     for (int round = 0; round < 2 * CTL_MAX_OBJECTS && !p->stop; round++) {
         if (!looked && fresh_objects(p) != 0) {
-            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "no object list");
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "no object list");
             return;
         }
         looked = 0;
-        if (round == 0) { /* the names the task acts on: the table's as the task began */
-            if (unnamed_seen(p))
-                wait_named(p);
-            for (int i = 0; i < p->nseen; i++)
-                if (named(&p->seen[i]))
-                    start[nstart++] = p->seen[i];
-        }
-        int t = next_target(p, label, start, nstart, skip, nskip);
+        if (round == 0)
+            nstart = task_start(p, start);
+        int t = next_target(p, label, start, nstart, &tries);
         if (t < 0 && unnamed_seen(p)) {
             wait_named(p);
-            t = next_target(p, label, start, nstart, skip, nskip);
+            t = next_target(p, label, start, nstart, &tries);
         }
         if (t < 0) {
-            snprintf(msg, sizeof msg, "done; grasps re-planned %d, slips %d, other objects moved %d%s%s", replans,
-                     slips, wrong, nskip ? "; last skipped: " : "", nskip ? p->why : "");
+            snprintf(msg, sizeof msg,
+                     "done; grasps re-planned %d, plans refused once %d, slips %d, other objects moved %d%s%s",
+                     tries.replans, tries.refusals, tries.slips, wrong, tries.nskip ? "; last skipped: " : "",
+                     tries.nskip ? p->why : "");
             say(p, msg);
-            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, nskip, rejected, msg);
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE, moved, tries.nskip, rejected, msg);
             return;
         }
         const ctl_seen target = p->seen[t];
         int nbefore = p->nseen;
         memcpy(before, p->seen, (size_t)nbefore * sizeof *before);
-        int first = hypot(target.o.center[0] - replan_at[0], target.o.center[1] - replan_at[1]) < SCENE_MOVED_M;
-        replan_at[0] = replan_at[1] = 1e3;
+        int first = ctl_task_first_grasp(&tries, target.o.center);
         double bin[3];
         int slot = ctl_bin_choose(&p->bin, bin);
-        int r = pick_place(p, &target, t, slot, bin, first, &rejected);
-        if (r == PICK_FAULT) { /* a drive fault stopped the motion: recover at home, look again */
-            if (++faults > 3 || go_home(p) != 0) {
-                status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "drive faults");
+        ctl_pick_outcome r = pick_place(p, &target, t, slot, bin, first, &rejected);
+        switch (ctl_task_after(&tries, target.o.center, r)) {
+        case CTL_NEXT_FAIL:
+            status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "drive faults");
+            return;
+        case CTL_NEXT_RECOVER: /* a drive fault stopped the motion: recover at home, look again */
+            if (go_home(p) != 0) {
+                status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "drive faults");
                 return;
             }
             continue;
-        }
-        if (r == PICK_NOT_ONLY_TARGET && !first) { /* re-plan with the other grasp direction, from a fresh look */
-            replans++;
-            replan_at[0] = target.o.center[0];
-            replan_at[1] = target.o.center[1];
+        case CTL_NEXT_OTHER_GRASP:
             snprintf(msg, sizeof msg, "grasp aborted, re-planning: %s", p->why);
-        } else if (r == PICK_SLIPPED && slips < CTL_MAX_SLIPS) {
-            slips++;
+            break;
+        case CTL_NEXT_PICK_AGAIN:
             snprintf(msg, sizeof msg, "slip, picking again: %s", p->why);
-        } else if (r == PICK_MOVED) {
+            break;
+        case CTL_NEXT_LOOK_AGAIN:
+            snprintf(msg, sizeof msg, "plan refused, looking again: %s", p->why);
+            break;
+        case CTL_NEXT_CHECK_SCENE: {
             moved++;
-            ctl_bin_put(&p->bin, slot, 2 * target.o.half[2]);
-            char why[sizeof p->why];
-            memcpy(why, p->why, sizeof why);
-            int n = check_scene(p, before, nbefore, &target, report, sizeof report, &rejected);
-            memcpy(p->why, why, sizeof why);
+            int n = after_place(p, before, nbefore, &target, slot, msg, sizeof msg, &rejected);
             looked = n >= 0;
             wrong += n > 0 ? n : 0;
-            if (n > 0)
-                snprintf(msg, sizeof msg, "%s; moved without being the target: %s", p->why, report);
-            else
-                snprintf(msg, sizeof msg, "%s", p->why);
-        } else {
-            if (nskip < CTL_MAX_OBJECTS) {
-                skip[nskip][0] = target.o.center[0];
-                skip[nskip++][1] = target.o.center[1];
-            }
+            break;
+        }
+        case CTL_NEXT_SKIP:
             snprintf(msg, sizeof msg, "skipped: %s", p->why);
+            break;
         }
         say(p, msg);
-        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, nskip, rejected, msg);
+        status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_RUNNING, moved, tries.nskip, rejected, msg);
     }
-    status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, nskip, rejected, "too many rounds");
+    status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "too many rounds");
 }
 
 static void write_stats(const ctl_proc *p)

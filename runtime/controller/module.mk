@@ -17,7 +17,7 @@ $(ARM_LIB): $(ARM_OBJS)
 ALL_TARGETS += $(ARM_LIB)
 
 CTL_SRCS := runtime/controller/ctl_loop.c runtime/controller/plan.c runtime/controller/offcpu.c \
-            runtime/controller/names.c
+            runtime/controller/task.c
 CTL_LIB  := $(BUILD)/runtime/libhdp_ctl.a
 
 $(CTL_LIB): $(CTL_SRCS:%.c=$(BUILD)/%.o)

@@ -88,6 +88,38 @@ static void a_task_keeps_the_names_it_began_with(void)
     CHECK(strcmp(ctl_task_label(start, 2, &again, 0.03), "cube") == 0);
 }
 
+/* A refused plan is planned once more from a fresh look, then its object is
+ * left alone; an aborted pinch gets the other grasp once; slips and faults
+ * are tried again up to their counts. */
+static void a_refused_plan_is_tried_once_more_then_skipped(void)
+{
+    ctl_task_tries t;
+    ctl_task_tries_init(&t);
+    const double a[2] = {0.52, -0.13}, a2[2] = {0.53, -0.13}, b[2] = {0.40, 0.10}, c[2] = {0.60, 0.20};
+    CHECK(ctl_task_first_grasp(&t, a) == 0);
+    CHECK(ctl_task_after(&t, a, CTL_PICK_REFUSED) == CTL_NEXT_LOOK_AGAIN);
+    CHECK(!ctl_task_skipped(&t, a) && t.refusals == 1);
+    CHECK(ctl_task_after(&t, a2, CTL_PICK_REFUSED) == CTL_NEXT_SKIP); /* the same place, seen 1 cm off */
+    CHECK(ctl_task_skipped(&t, a) && ctl_task_skipped(&t, a2) && !ctl_task_skipped(&t, b));
+    CHECK(ctl_task_after(&t, b, CTL_PICK_REFUSED) == CTL_NEXT_LOOK_AGAIN);
+    CHECK(ctl_task_after(&t, b, CTL_PICK_MOVED) == CTL_NEXT_CHECK_SCENE && !ctl_task_skipped(&t, b));
+
+    CHECK(ctl_task_after(&t, c, CTL_PICK_NOT_ONLY_TARGET) == CTL_NEXT_OTHER_GRASP && t.replans == 1);
+    CHECK(ctl_task_first_grasp(&t, b) == 0); /* elsewhere first: the other grasp is forgotten */
+    CHECK(ctl_task_after(&t, c, CTL_PICK_NOT_ONLY_TARGET) == CTL_NEXT_OTHER_GRASP);
+    CHECK(ctl_task_first_grasp(&t, c) == 1);
+    CHECK(ctl_task_after(&t, c, CTL_PICK_NOT_ONLY_TARGET) == CTL_NEXT_SKIP && ctl_task_skipped(&t, c));
+
+    for (int k = 0; k < CTL_TASK_MAX_SLIPS; k++)
+        CHECK(ctl_task_after(&t, b, CTL_PICK_SLIPPED) == CTL_NEXT_PICK_AGAIN);
+    CHECK(ctl_task_after(&t, b, CTL_PICK_SLIPPED) == CTL_NEXT_SKIP);
+    for (int k = 0; k < CTL_TASK_MAX_FAULTS; k++)
+        CHECK(ctl_task_after(&t, a, CTL_PICK_FAULT) == CTL_NEXT_RECOVER);
+    CHECK(ctl_task_after(&t, a, CTL_PICK_FAULT) == CTL_NEXT_FAIL);
+    ctl_task_tries_init(&t);
+    CHECK(ctl_task_after(&t, a, CTL_PICK_MISSED) == CTL_NEXT_SKIP && t.nskip == 1);
+}
+
 static void plan_grasps_the_target_and_every_motion_is_free(void)
 {
     ctl_object objs[3] = {obj(1, 0.5, 0.1, 0.06, 0.06, 0.06, 0.2), obj(2, 0.6, -0.1, 0.045, 0.045, 0.14, 0),
@@ -579,6 +611,7 @@ int main(void)
     RUN(plan_grasps_the_target_and_every_motion_is_free);
     RUN(objects_are_lowered_into_the_bin_above_what_is_there);
     RUN(a_task_keeps_the_names_it_began_with);
+    RUN(a_refused_plan_is_tried_once_more_then_skipped);
     RUN(a_box_reaching_under_the_table_is_grasped_above_it);
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
