@@ -27,11 +27,26 @@
 
 static hdpmsg_request_cloud_t request; /* 200 kB: not on the stack */
 
-static int64_t wall_us(void)
+static int64_t clock_us(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
+    clock_gettime(id, &ts);
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t wall_us(void) { return clock_us(CLOCK_REALTIME); }
+
+/* A frame that asked: where its time went, on stderr (wall ms from the
+ * cloud's publishing; the segmentation's thread CPU beside its wall), so
+ * that a slow answer in a log shows whether it waited for the cloud, the
+ * segmentation or the recognizer. */
+static void frame_event(const scene_proc *p, int asks, int64_t seg_us, int64_t seg_cpu_us, int64_t answers_us,
+                        int64_t start_us)
+{
+    fprintf(stderr, "scene: frame %d: %d asked; from the cloud's publishing: received %.1f ms, segmented in %.1f ms "
+                    "(CPU %.1f), answered after %.1f ms more (the recognizer's time on them %.1f ms)\n",
+            p->frame, asks, (double)(start_us - p->cloud_published_us) / 1000.0, (double)seg_us / 1000.0,
+            (double)seg_cpu_us / 1000.0, (double)answers_us / 1000.0, (double)p->asks_served_us / 1000.0);
 }
 
 void scene_proc_config_default(scene_proc_config *c)
@@ -58,6 +73,7 @@ static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_res
             continue;
         t->pending = 0;
         p->pending--;
+        p->asks_served_us += r->elapsed_us;
         scene_look_on_answer(p, t, r);
     }
     for (int i = 0; i < p->ntracks; i++) /* a side view taught (scene_look.c) */
@@ -208,9 +224,12 @@ static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
 }
 
 /* Every new object's cloud to the recognizer at once, then the answers (it
- * works through them in turn; no round trip waits for the one before). */
-static void recognise_new(scene_proc *p)
+ * works through them in turn; no round trip waits for the one before).
+ * Returns how many were asked. */
+static int recognise_new(scene_proc *p)
 {
+    int asks = 0;
+    p->asks_served_us = 0;
     p->pending = 0;
     for (int i = 0; i < p->ntracks && !p->stop; i++) {
         scene_track *t = &p->tracks[i];
@@ -220,11 +239,13 @@ static void recognise_new(scene_proc *p)
         if ((t->pending = send_request(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) != 0)
             p->pending++;
     }
+    asks = p->pending;
     wait_results(p, none_pending); /* an unanswered ask is asked again with the next frame */
     for (int i = 0; i < p->ntracks; i++)
         p->tracks[i].pending = 0;
     p->pending = 0;
     scene_look_after_frame(p);
+    return asks;
 }
 
 void scene_publish_objects(scene_proc *p)
@@ -272,6 +293,7 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
         memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
     robot_scene_object objs[SCENE_MAX_TRACKS];
     int n = 0;
+    int64_t start_us = wall_us(), cpu0_us = clock_us(CLOCK_THREAD_CPUTIME_ID);
     memcpy(p->params.viewpoint, c->camera_pos, sizeof p->params.viewpoint);
     if (robot_scene_segment(&p->params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != ROBOT_OK)
         n = 0;
@@ -282,8 +304,11 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     p->cloud_published_us = c->published_us;
     memcpy(p->cam_R, c->camera_rot, sizeof p->cam_R);
     memcpy(p->cam_t, c->camera_pos, sizeof p->cam_t);
+    int64_t seg_us = wall_us() - start_us, seg_cpu_us = clock_us(CLOCK_THREAD_CPUTIME_ID) - cpu0_us;
     update_tracks(p, objs, n);
-    recognise_new(p);
+    int asks = recognise_new(p);
+    if (asks > 0)
+        frame_event(p, asks, seg_us, seg_cpu_us, wall_us() - start_us - seg_us, start_us);
     scene_publish_objects(p);
 }
 

@@ -89,6 +89,7 @@ typedef struct scene_proc {
     double cam_R[9], cam_t[3];
     int have_result;          /* the answer to request_id has arrived */
     int pending;              /* asks in flight */
+    int64_t asks_served_us;   /* the recognizer's time on this frame's asks (result_t.elapsed_us), summed */
     int8_t result_status;
     char result_label[SCENE_LABEL_MAX];
     double result_score;
