@@ -184,7 +184,8 @@ typedef enum ctl_task_next {
  * grasp of a cup that was then left behind (bench-control scene 14, bc16,
  * 2026-12-18). */
 #define CTL_TASK_MAX_PLACES 32
-#define CTL_TASK_SAME_PLACE_M 0.03 /* a place this near one remembered is that one */
+#define CTL_TASK_SAME_PLACE_M 0.03 /* a place this near one remembered is that one; an object seen
+                                      farther from where it stood has moved */
 #define CTL_TASK_MAX_SLIPS 4       /* picks started again after a slip, per task */
 #define CTL_TASK_MAX_FAULTS 3      /* faults recovered from, per task */
 typedef struct ctl_task_tries {

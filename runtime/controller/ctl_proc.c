@@ -24,7 +24,6 @@
 #define FINGER_WAIT_MS 6000
 #define FINGER_STILL_M 0.0005
 #define FRESH_WAIT_MS 90000 /* a fresh look took over 30 s with the 2-core VM at load 16 */
-#define SCENE_MOVED_M 0.03 /* an object seen this far from where it stood has moved */
 #define PUT_BACK_SEARCH_M 0.15 /* an unknown object this near one that moved, of its label, is it */
 /* An object seen but not named yet (the scene process may be taking a second
  * look at it, up to its look_timeout_s of 4 s) may be of the task's label:
@@ -351,7 +350,7 @@ static int next_target(const ctl_proc *p, const char *label, const ctl_seen *sta
     int best = -1;
     for (int i = 0; i < p->nseen; i++) {
         const ctl_seen *s = &p->seen[i];
-        if (!named(s) || strcmp(ctl_task_label(start, nstart, s, SCENE_MOVED_M), label) != 0 ||
+        if (!named(s) || strcmp(ctl_task_label(start, nstart, s, CTL_TASK_SAME_PLACE_M), label) != 0 ||
             ctl_task_skipped(tries, s->o.center))
             continue;
         if (best < 0 || hypot(s->o.center[0], s->o.center[1]) <
@@ -440,7 +439,7 @@ static int moved_to(const ctl_proc *p, const ctl_seen *before, int nbefore, cons
         int known = 0;
         for (int i = 0; i < nbefore && !known; i++)
             known = hypot(s->o.center[0] - before[i].o.center[0], s->o.center[1] - before[i].o.center[1]) <
-                    SCENE_MOVED_M;
+                    CTL_TASK_SAME_PLACE_M;
         double d = hypot(s->o.center[0] - b->o.center[0], s->o.center[1] - b->o.center[1]);
         if (!known && d < bd && strcmp(s->label, b->label) == 0) {
             bd = d;
@@ -468,7 +467,7 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
         int found = 0;
         for (int k = 0; k < p->nseen && !found; k++)
             found = hypot(p->seen[k].o.center[0] - b->o.center[0], p->seen[k].o.center[1] - b->o.center[1]) <
-                    SCENE_MOVED_M;
+                    CTL_TASK_SAME_PLACE_M;
         if (found)
             continue;
         int k = moved_to(p, before, nbefore, b);

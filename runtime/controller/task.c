@@ -48,7 +48,7 @@ int ctl_task_skipped(const ctl_task_tries *t, const double xy[2])
 
 int ctl_task_first_grasp(ctl_task_tries *t, const double xy[2])
 {
-    t->other_grasp = hypot(xy[0] - t->other_grasp_at[0], xy[1] - t->other_grasp_at[1]) < CTL_TASK_SAME_PLACE_M;
+    t->other_grasp = near_any(&t->other_grasp_at, 1, xy);
     t->other_grasp_at[0] = t->other_grasp_at[1] = 1e3;
     return t->other_grasp;
 }

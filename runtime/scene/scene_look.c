@@ -27,13 +27,6 @@
 #define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
 #define NO_SECOND 1e300         /* robot_view_fusion_t: a margin with no second category */
 
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
 /* Names t by the fused answer of its views (the first view's when they share
  * no label). t is unknown (no label, SOURCE_UNKNOWN: the robot asks the
  * person, and never acts on it) when every view was answered "unknown", or
@@ -88,7 +81,7 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
     const double look_below = fmax(p->cfg.look_margin_nats, p->cfg.commit_margin_nats);
     if (look_below > 0 && scene_fusion_ambiguous(&t->fusion, look_below)) {
         t->look = SCENE_LOOK_WANTED;
-        t->look_since_us = wall_us();
+        t->look_since_us = scene_wall_us();
         return;
     }
     name_track(p, t);
@@ -106,7 +99,7 @@ void scene_look_teach(scene_proc *p, scene_track *t, int8_t op)
     if (!p->cfg.teach_side_view)
         return;
     t->side_teach_op = op;
-    t->side_teach_since_us = wall_us();
+    t->side_teach_since_us = scene_wall_us();
     request_look(p, t->side_teach_since_us);
 }
 
@@ -118,7 +111,7 @@ static int timed_out(const scene_proc *p, int64_t since_us, int64_t now_us)
 void scene_look_after_frame(scene_proc *p)
 {
     int wanted = 0;
-    const int64_t now = wall_us();
+    const int64_t now = scene_wall_us();
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
         if (t->side_teach_op && timed_out(p, t->side_teach_since_us, now))

@@ -34,7 +34,7 @@ static int64_t clock_us(clockid_t id)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static int64_t wall_us(void) { return clock_us(CLOCK_REALTIME); }
+int64_t scene_wall_us(void) { return clock_us(CLOCK_REALTIME); }
 
 /* A frame that asked: where its time went, on stderr (wall ms from the
  * cloud's publishing; the segmentation's thread CPU beside its wall), so
@@ -94,7 +94,7 @@ int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const do
                         int8_t op, const char *label)
 {
     memset(&request, 0, sizeof request);
-    request.header.utime = wall_us();
+    request.header.utime = scene_wall_us();
     request.header.client_id = p->client_id;
     request.header.request_id = ++p->request_id;
     request.header.op = op;
@@ -175,7 +175,7 @@ static scene_track *match(scene_proc *p, const robot_scene_object *o)
  * that a log says when an object was seen anew (and asked about again). */
 static void track_event(const scene_proc *p, const scene_track *t, const robot_scene_object *o, const char *what)
 {
-    int64_t us = wall_us();
+    int64_t us = scene_wall_us();
     fprintf(stderr, "scene: %lld.%03lld s frame %d: %s track %d \"%s\" at %.3f %.3f, %.3f x %.3f x %.3f m\n",
             (long long)(us / 1000000), (long long)(us / 1000 % 1000), p->frame, what, t->id, t->label, o->center[0],
             o->center[1], 2 * o->half[0], 2 * o->half[1], 2 * o->half[2]);
@@ -228,7 +228,6 @@ static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
  * Returns how many were asked. */
 static int recognise_new(scene_proc *p)
 {
-    int asks = 0;
     p->asks_served_us = 0;
     p->pending = 0;
     for (int i = 0; i < p->ntracks && !p->stop; i++) {
@@ -239,7 +238,7 @@ static int recognise_new(scene_proc *p)
         if ((t->pending = send_request(p, t, HDPMSG_REQUEST_HEADER_T_OP_ASK, NULL)) != 0)
             p->pending++;
     }
-    asks = p->pending;
+    int asks = p->pending;
     wait_results(p, none_pending); /* an unanswered ask is asked again with the next frame */
     for (int i = 0; i < p->ntracks; i++)
         p->tracks[i].pending = 0;
@@ -268,7 +267,7 @@ void scene_publish_objects(scene_proc *p)
         o->score = t->score;
         o->points = (int32_t)t->n;
     }
-    hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, wall_us(), p->cloud_published_us, p->frame,
+    hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, scene_wall_us(), p->cloud_published_us, p->frame,
                                        p->applied_seq, p->asked, p->taught, n, objs};
     hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
 }
@@ -293,7 +292,7 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
         memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
     robot_scene_object objs[SCENE_MAX_TRACKS];
     int n = 0;
-    int64_t start_us = wall_us(), cpu0_us = clock_us(CLOCK_THREAD_CPUTIME_ID);
+    int64_t start_us = scene_wall_us(), cpu0_us = clock_us(CLOCK_THREAD_CPUTIME_ID);
     memcpy(p->params.viewpoint, c->camera_pos, sizeof p->params.viewpoint);
     if (robot_scene_segment(&p->params, flat, (size_t)c->n, p->seg_xyz, objs, SCENE_MAX_TRACKS, &n, NULL) != ROBOT_OK)
         n = 0;
@@ -304,11 +303,11 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     p->cloud_published_us = c->published_us;
     memcpy(p->cam_R, c->camera_rot, sizeof p->cam_R);
     memcpy(p->cam_t, c->camera_pos, sizeof p->cam_t);
-    int64_t seg_us = wall_us() - start_us, seg_cpu_us = clock_us(CLOCK_THREAD_CPUTIME_ID) - cpu0_us;
+    int64_t seg_us = scene_wall_us() - start_us, seg_cpu_us = clock_us(CLOCK_THREAD_CPUTIME_ID) - cpu0_us;
     update_tracks(p, objs, n);
     int asks = recognise_new(p);
     if (asks > 0)
-        frame_event(p, asks, seg_us, seg_cpu_us, wall_us() - start_us - seg_us, start_us);
+        frame_event(p, asks, seg_us, seg_cpu_us, scene_wall_us() - start_us - seg_us, start_us);
     scene_publish_objects(p);
 }
 
@@ -339,7 +338,7 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
     robot_scene_params_default(&p->params);
-    p->client_id = ((int64_t)getpid() << 20) ^ (wall_us() & 0xFFFFF);
+    p->client_id = ((int64_t)getpid() << 20) ^ (scene_wall_us() & 0xFFFFF);
     p->lcm = lcm_create(cfg->lcm_url);
     p->lcm_rec = lcm_create(cfg->lcm_url);
     p->lcm_cloud = lcm_create(cfg->cloud_url);

@@ -105,6 +105,8 @@ int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const do
                         int8_t op, const char *label);
 /* Handles the recognizer's answers until no ask is pending or the timeout. */
 void scene_wait_pending(scene_proc *p);
+/* Wall-clock microseconds since the Unix epoch. */
+int64_t scene_wall_us(void);
 /* The views' record, then the object list. */
 void scene_publish_objects(scene_proc *p);
 
