@@ -93,9 +93,10 @@ typedef struct hdp_feat_params {
     double shape_max_m;       /* range of the D2 and extent bins, metres, > 0 */
 } hdp_feat_params;
 
-/* The paper's best: IW 8, VS 0.03 m, SL 0.1 m, support angle 0 (cos = 0),
- * normal radius 0.03 m; and the shape channel on: 16 D2 bins, 8 extent bins,
- * 30 tokens, 0.45 m (40 shape words). */
+/* IW 8, VS 0.025 m, SL 0.1 m, support angle 0 (cos = 0), normal radius
+ * 0.03 m, and the shape channel on: 16 D2 bins, 8 extent bins, 30 tokens,
+ * 0.45 m (40 shape words). The paper's best but for VS, whose 0.03 m the
+ * product made denser (docs/core.md, "The key-point voxel"). */
 void hdp_feat_params_default(hdp_feat_params *p);
 
 /* HDP_FEAT_OK or HDP_FEAT_ERR_PARAM / HDP_FEAT_ERR_NULL. */

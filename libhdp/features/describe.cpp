@@ -62,40 +62,34 @@ Eigen::Vector3f normal_at(const cloud_t &cloud, const hdp_feat::neighbour_grid &
 
 struct spin_geometry {
     int width;          // IW
-    double bin;         // bin edge, metres
+    float bin;          // bin edge, metres
+    float inv_bin;      // 1 / bin
+    float extent;       // bin * width: the support cylinder's radius and half-height
     double cos_support; // support angle cosine (0 = all)
 };
 
 // One neighbour's contribution to the image m [IW+1][2IW+1], as PCL's
-// computeSiForPoint (the same bins and weights), with the cylinder test done
-// on squared lengths first: about half of the support sphere lies outside it.
-void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir_f, const Eigen::Vector3f &axis,
-                   std::vector<double> &m)
+// computeSiForPoint (the same bins and bilinear weights) but in single
+// precision, with the cylinder test done on squared lengths first (about
+// half of the support sphere lies outside it). The bilinear weights are
+// continuous across bin edges, so a rounding that moves a point over an edge
+// changes the image only by a rounding (tests/features: within 1e-5 of PCL's).
+void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir, const Eigen::Vector3f &axis, float *m)
 {
-    const double n2 = double(dir_f.squaredNorm());
-    if (n2 < 100 * std::numeric_limits<double>::epsilon() * std::numeric_limits<double>::epsilon())
+    const float n2 = dir.squaredNorm();
+    if (n2 < 1e-20f)
         return; // the key-point itself
-    const double extent = g.bin * g.width;
-    double beta = double(dir_f.dot(axis));
-    if (std::fabs(beta) >= extent)
+    const float beta = dir.dot(axis);
+    if (std::fabs(beta) >= g.extent)
         return; // outside the cylinder
-    const double a2 = n2 - beta * beta;
-    if (a2 >= extent * extent)
+    const float a2 = n2 - beta * beta;
+    if (a2 >= g.extent * g.extent)
         return;
-    double alpha = std::sqrt(std::max(a2, 0.0));
-    int bb = int(std::floor(beta / g.bin)) + g.width;
-    int ab = int(std::floor(alpha / g.bin));
-    if (ab == g.width) {
-        ab--;
-        alpha = g.bin * (ab + 1) - std::numeric_limits<double>::epsilon();
-    }
-    if (bb == 2 * g.width) {
-        bb--;
-        beta = g.bin * (bb - g.width + 1) - std::numeric_limits<double>::epsilon();
-    }
-    const double a = alpha / g.bin - ab, b = beta / g.bin - (bb - g.width);
+    const float as = std::sqrt(std::max(a2, 0.f)) * g.inv_bin, bs = beta * g.inv_bin + float(g.width);
+    const int ab = std::min(int(as), g.width - 1), bb = std::min(int(bs), 2 * g.width - 1);
+    const float a = std::min(as - float(ab), 1.f), b = std::min(bs - float(bb), 1.f);
     const int cols = 2 * g.width + 1;
-    double *row = &m[size_t(ab * cols + bb)];
+    float *row = &m[ab * cols + bb];
     row[0] += (1 - a) * (1 - b);
     row[1] += (1 - a) * b;
     row[cols] += a * (1 - b);
@@ -114,21 +108,21 @@ bool within_support(const spin_geometry &g, const Eigen::Vector3f &axis, const f
 // The spin image at key-point `centre` into out; neighbours from the grid of
 // radius SL (the support cylinder lies within SL of the key-point).
 void spin_image(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, const float *centre,
-                const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<double> &m,
+                const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<float> &m,
                 float *out)
 {
-    std::fill(m.begin(), m.end(), 0.0);
+    std::fill(m.begin(), m.end(), 0.f);
     const Eigen::Vector3f o = Eigen::Map<const Eigen::Vector3f>(centre);
     grid.visit(centre, [&](uint32_t j, const float *q) {
         if (all_normals.empty() || within_support(g, axis, &all_normals[3 * size_t(j)]))
-            add_neighbour(g, Eigen::Vector3f(Eigen::Map<const Eigen::Vector3f>(q) - o), axis, m);
+            add_neighbour(g, Eigen::Vector3f(Eigen::Map<const Eigen::Vector3f>(q) - o), axis, m.data());
     });
     double sum = 0.0;
-    for (double x : m)
-        sum += x;
+    for (float x : m)
+        sum += double(x);
     const double scale = sum > 0.0 ? 1.0 / sum : 1.0; // PCL's: normalise unless nothing but the point
     for (size_t k = 0; k < m.size(); k++)
-        out[k] = float(m[k] * scale);
+        out[k] = float(double(m[k]) * scale);
 }
 
 hdp_feat_status check_cloud(const float *xyz, size_t n)
@@ -167,9 +161,10 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
     v.dim = hdp_feat_descriptor_len(&p);
     v.normals.resize(3 * K);
     v.descriptors.resize(size_t(v.dim) * K);
-    const spin_geometry g{int(p.image_width), p.support_length_m / p.image_width / std::sqrt(2.0),
+    const double bin = p.support_length_m / p.image_width / std::sqrt(2.0);
+    const spin_geometry g{int(p.image_width), float(bin), float(1.0 / bin), float(bin * p.image_width),
                           p.support_angle_cos};
-    std::vector<double> m(v.dim);
+    std::vector<float> m(v.dim);
     for (size_t k = 0; k < K; k++) {
         size_t i = v.keypoints[k];
         Eigen::Vector3f axis = all_normals.empty() ? normal_at(*cloud, near, i, p.normal_radius_m, vp, nn)

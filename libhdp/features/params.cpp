@@ -55,7 +55,7 @@ extern "C" void hdp_feat_params_default(hdp_feat_params *p)
     if (!p)
         return;
     p->image_width = 8;
-    p->voxel_size_m = 0.03;
+    p->voxel_size_m = 0.025;
     p->support_length_m = 0.1;
     p->support_angle_cos = 0.0;
     p->normal_radius_m = 0.03;

@@ -143,7 +143,7 @@ def variant_section(out):
 def sweep_section(out):
     cmd, secs = command(out, "sweep")
     return ["## Parameter sweep (the paper's table tbl1)", "", "```sh", cmd, "```", "",
-            "took %s s; one factor at a time around IW 8, VS 0.03 m, SL 0.1 m, V 90:" % fmt(secs, "%d"), "",
+            "took %s s; one factor at a time around the defaults (IW 8, VS 0.025 m, SL 0.1 m, V 90):" % fmt(secs, "%d"), "",
             tables(read(os.path.join(out, "sweep.out"), "(not run)"))]
 
 

@@ -29,7 +29,7 @@ Cloud.__doc__ = "A PCD file's points [n, 3] float32 (metres), colours [n, 3] uin
 
 
 def default_params():
-    """The paper's best parameters: IW 8, VS 0.03 m, SL 0.1 m, all angles, normals over 0.03 m;
+    """IW 8, VS 0.025 m (the paper's 0.03 m, denser: docs/core.md), SL 0.1 m, all angles, normals over 0.03 m;
     the shape channel on (16 D2 bins, 8 extent bins, 30 tokens, 0.45 m)."""
     return _features.params_default()
 
