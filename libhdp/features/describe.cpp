@@ -2,13 +2,13 @@
 // Normals: PCL's plane fit (pcl::computePointNormal) over a radius
 // neighbourhood; neighbours come from neighbour_grid (grid.hpp).
 // Spin images: the rectangular, non-angular spin image of
-// pcl::SpinImageEstimation (same bins, bilinear weights and normalisation),
-// written here so that any image width works (PCL 1.13 precompiles only
-// width 8) and the key-point normals are the rotation axes without PCL's
-// search-surface normal trap; tests/features checks it equals PCL's.
+// pcl::SpinImageEstimation (same bins, bilinear weights and normalisation,
+// but accumulated in single precision), written here so that any image
+// width works (PCL 1.13 precompiles only width 8) and the key-point normals
+// are the rotation axes without PCL's search-surface normal trap;
+// tests/features checks it equals PCL's.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <memory>
 
 #include <pcl/features/normal_3d.h>
@@ -62,8 +62,7 @@ Eigen::Vector3f normal_at(const cloud_t &cloud, const hdp_feat::neighbour_grid &
 
 struct spin_geometry {
     int width;          // IW
-    float bin;          // bin edge, metres
-    float inv_bin;      // 1 / bin
+    float inv_bin;      // 1 / the bin edge (SL / sqrt 2 / IW), 1/metres
     float extent;       // bin * width: the support cylinder's radius and half-height
     double cos_support; // support angle cosine (0 = all)
 };
@@ -162,7 +161,7 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
     v.normals.resize(3 * K);
     v.descriptors.resize(size_t(v.dim) * K);
     const double bin = p.support_length_m / p.image_width / std::sqrt(2.0);
-    const spin_geometry g{int(p.image_width), float(bin), float(1.0 / bin), float(bin * p.image_width),
+    const spin_geometry g{int(p.image_width), float(1.0 / bin), float(bin * p.image_width),
                           p.support_angle_cos};
     std::vector<float> m(v.dim);
     for (size_t k = 0; k < K; k++) {
