@@ -421,7 +421,7 @@ void dictionary_file_roundtrip_and_corruption(void)
 {
     hdp_feat_params p;
     hdp_feat_params_default(&p);
-    p.voxel_size_m = 0.025;
+    p.voxel_size_m = 0.03; // not the default: the file must carry it
     std::vector<float> d = all_descriptors(p);
     hdp_dict *a = nullptr, *b = nullptr;
     CHECK(hdp_dict_build(d.data(), d.size() / 153, 153, &p, 30, 9, 10, &a) == HDP_FEAT_OK);
@@ -433,7 +433,7 @@ void dictionary_file_roundtrip_and_corruption(void)
     CHECK(std::memcmp(hdp_dict_centres(a), hdp_dict_centres(b), 30 * 153 * sizeof(float)) == 0);
     hdp_feat_params q;
     hdp_dict_params(b, &q);
-    CHECK(q.voxel_size_m == 0.025 && q.image_width == 8 && q.support_length_m == 0.1);
+    CHECK(q.voxel_size_m == 0.03 && q.image_width == 8 && q.support_length_m == 0.1);
     CHECK(q.shape_bins == 16 && q.extent_bins == 8 && q.shape_tokens == 30 && q.shape_max_m == 0.45);
     CHECK(hdp_dict_vocab(b) == 30 + 40);
     hdp_dict_free(a);
@@ -589,6 +589,18 @@ void shape_words_deterministic_rigid_invariant_scale_variant(void)
     }
     p.shape_bins = 0; // channel off
     CHECK(hdp_feat_shape_words(&p) == 0 && shape_of(box, p).empty());
+}
+
+// The defaults are the paper's IW and SL and the study's VS (docs/core.md,
+// "The key-point voxel"), with the shape channel on.
+void defaults_are_the_studied_ones(void)
+{
+    hdp_feat_params p;
+    hdp_feat_params_default(&p);
+    CHECK(p.image_width == 8 && p.voxel_size_m == 0.025 && p.support_length_m == 0.1);
+    CHECK(p.support_angle_cos == 0.0 && p.normal_radius_m == 0.03);
+    CHECK(p.shape_bins == 16 && p.extent_bins == 8 && p.shape_tokens == 30 && p.shape_max_m == 0.45);
+    CHECK(hdp_feat_params_check(&p) == HDP_FEAT_OK);
 }
 
 void shape_params_checked(void)
@@ -754,6 +766,7 @@ int main(void)
     RUN(describe_rejects_bad_clouds);
     RUN(support_angle_keeps_only_aligned_neighbours);
     RUN(shape_words_deterministic_rigid_invariant_scale_variant);
+    RUN(defaults_are_the_studied_ones);
     RUN(shape_params_checked);
     RUN(version1_dictionary_loads_with_shape_off);
     CHECK_EXIT();
