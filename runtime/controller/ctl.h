@@ -157,6 +157,9 @@ typedef struct ctl_seen {
  * task then cleared (bench-control scene 11, 2026-12-18). */
 const char *ctl_task_label(const ctl_seen *start, int n, const ctl_seen *s, double radius_m);
 
+/* Whether table positions a and b (x, y metres) are within CTL_TASK_SAME_PLACE_M. */
+int ctl_same_place(const double a[2], const double b[2]);
+
 /* How one pick and place ended. */
 typedef enum ctl_pick_outcome {
     CTL_PICK_FAULT = -1,      /* a drive fault stopped the motion */

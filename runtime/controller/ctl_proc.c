@@ -438,8 +438,7 @@ static int moved_to(const ctl_proc *p, const ctl_seen *before, int nbefore, cons
         const ctl_seen *s = &p->seen[k];
         int known = 0;
         for (int i = 0; i < nbefore && !known; i++)
-            known = hypot(s->o.center[0] - before[i].o.center[0], s->o.center[1] - before[i].o.center[1]) <
-                    CTL_TASK_SAME_PLACE_M;
+            known = ctl_same_place(s->o.center, before[i].o.center);
         double d = hypot(s->o.center[0] - b->o.center[0], s->o.center[1] - b->o.center[1]);
         if (!known && d < bd && strcmp(s->label, b->label) == 0) {
             bd = d;
@@ -466,8 +465,7 @@ static int check_scene(ctl_proc *p, const ctl_seen *before, int nbefore, const c
             continue;
         int found = 0;
         for (int k = 0; k < p->nseen && !found; k++)
-            found = hypot(p->seen[k].o.center[0] - b->o.center[0], p->seen[k].o.center[1] - b->o.center[1]) <
-                    CTL_TASK_SAME_PLACE_M;
+            found = ctl_same_place(p->seen[k].o.center, b->o.center);
         if (found)
             continue;
         int k = moved_to(p, before, nbefore, b);

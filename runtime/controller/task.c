@@ -18,10 +18,15 @@ const char *ctl_task_label(const ctl_seen *start, int n, const ctl_seen *s, doub
     return best ? best->label : s->label;
 }
 
+int ctl_same_place(const double a[2], const double b[2])
+{
+    return hypot(a[0] - b[0], a[1] - b[1]) < CTL_TASK_SAME_PLACE_M;
+}
+
 static int near_any(const double (*at)[2], int n, const double xy[2])
 {
     for (int i = 0; i < n; i++)
-        if (hypot(at[i][0] - xy[0], at[i][1] - xy[1]) < CTL_TASK_SAME_PLACE_M)
+        if (ctl_same_place(at[i], xy))
             return 1;
     return 0;
 }
@@ -48,7 +53,7 @@ int ctl_task_skipped(const ctl_task_tries *t, const double xy[2])
 
 int ctl_task_first_grasp(ctl_task_tries *t, const double xy[2])
 {
-    t->other_grasp = near_any(&t->other_grasp_at, 1, xy);
+    t->other_grasp = ctl_same_place(t->other_grasp_at, xy);
     t->other_grasp_at[0] = t->other_grasp_at[1] = 1e3;
     return t->other_grasp;
 }
