@@ -24,7 +24,7 @@ const char ev_options_usage[] =
     "  --work DIR       features cache (default build/eval/work)\n"
     "  --tools DIR      where hdp-dict and hdp-bow are (default: next to this program)\n"
     "  --out DIR        output folder (default build/eval)\n"
-    "  --iw N --vs M --sl M --words V   features (default 8, 0.025, 0.1, 90)\n"
+    "  --iw N --vs M --sl M --words V   features (default: the library's, docs/features.md; V 90)\n"
     "  --shape-bins N --extent-bins N --shape-tokens T --shape-max M   the global-shape\n"
     "                   channel (default 16, 8, 30, 0.45; --shape-bins 0 = off)\n"
     "  --methods LIST   comma-separated: local_hdp,local_lda,lda,hdp,bow,bow_category or all\n"
