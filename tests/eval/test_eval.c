@@ -27,7 +27,11 @@ static void path_in_tmp(char *out, size_t bytes, const char *name)
 /* A BoW TSV of `classes` x `instances` x `views`, class c's views drawn from
  * its own 6 of 60 words (separable); instance "" for the views of instance
  * `unknown_instance` (-1: none). */
-static void write_bow(const char *path, uint32_t classes, uint32_t instances, uint32_t views, int unknown_instance)
+/* Views of classes x instances x views; class c's 6 words are c * 6 .. c * 6
+ * + 5, or with overlap word w is one of c * 6 + 3w .. c * 6 + 3w + 2, so that
+ * most are the next classes' too (a task no learner gets all right). */
+static void write_bow_words(const char *path, uint32_t classes, uint32_t instances, uint32_t views,
+                            int unknown_instance, int overlap)
 {
     FILE *f = fopen(path, "w");
     uint64_t s = 7;
@@ -41,11 +45,17 @@ static void write_bow(const char *path, uint32_t classes, uint32_t instances, ui
                 fprintf(f, "\t30\t");
                 for (uint32_t w = 0; w < 6; w++) {
                     s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-                    fprintf(f, "%s%u:%u", w ? " " : "", c * 6 + w, 1 + (unsigned)((s >> 33) % 9));
+                    const uint32_t word = overlap ? c * 6 + 3 * w + (uint32_t)(s >> 40) % 3 : c * 6 + w;
+                    fprintf(f, "%s%u:%u", w ? " " : "", word, 1 + (unsigned)((s >> 33) % 9));
                 }
                 fprintf(f, "\n");
             }
     fclose(f);
+}
+
+static void write_bow(const char *path, uint32_t classes, uint32_t instances, uint32_t views, int unknown_instance)
+{
+    write_bow_words(path, classes, instances, views, unknown_instance, 0);
 }
 
 static int load_bow(const char *name, uint32_t classes, uint32_t instances, uint32_t views, int unknown,
@@ -641,6 +651,39 @@ static int exists_file(const char *path)
     return stat(path, &st) == 0;
 }
 
+/* With the peer on the first permutation only, every method's accuracy on
+ * that permutation alone (on_peer_folds) is what a run of one permutation
+ * gives: the like-with-like figure beside the peer's. A stand-in peer
+ * (always "class0") keeps the test fast; the figure is the others'. */
+static void offline_reports_every_method_on_the_peers_folds(void)
+{
+    char bow[512], server[512], json[512], cmd[2048], all[8192] = "", one[8192] = "";
+    path_in_tmp(bow, sizeof bow, "mixed.tsv");
+    write_bow_words(bow, 4, 3, 4, -1, 1);
+    write_server(server, sizeof server, "class0.sh",
+                 "while IFS='\t' read -r op a b; do case $op in reset|teach|correct) echo ok;; "
+                 "ask) printf 'best\\tclass0\\n';; stored) printf 'stored\\t1\\n';; esac; done");
+    path_in_tmp(json, sizeof json, "three-perms.json");
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods bow,gensim_local_hdp --folds 3 --permutations 3 "
+             "--peer-permutations 1 --peer-python /bin/sh --peer-server %s --json %s", TOOLS_DIR, bow, server, json);
+    CHECK_MSG(run(cmd) == 0, "%s (see %s/tool.log)", cmd, tmp);
+    CHECK(read_text(json, all, sizeof all) == 0);
+    path_in_tmp(json, sizeof json, "one-perm.json");
+    snprintf(cmd, sizeof cmd, "%s/hdp-eval-offline --input %s --methods bow --folds 3 --permutations 1 --json %s",
+             TOOLS_DIR, bow, json);
+    CHECK_MSG(run(cmd) == 0, "%s (see %s/tool.log)", cmd, tmp);
+    CHECK(read_text(json, one, sizeof one) == 0);
+    const char *bow_all = strstr(all, "\"bow\"");
+    for (int s = 0; s < 2; s++) {
+        const char *key = s ? "accuracy_instance_folds" : "accuracy_view_folds";
+        double on_peer = bow_all ? json_number(bow_all, "on_peer_folds", key) : -1;
+        CHECK_MSG(on_peer > 0.2 && on_peer < 1 && on_peer == json_number(one, "bow", key) &&
+                      on_peer != json_number(all, "bow", key),
+                  "%s: on the peer's folds %.6f, one permutation %.6f, three %.6f", key, on_peer,
+                  json_number(one, "bow", key), json_number(all, "bow", key));
+    }
+}
+
 /* The tools read a method by its output key (lda), the core's name
  * (shared_lda) or that name's older spelling (shared-lda); the key it writes
  * stays the output's. */
@@ -714,6 +757,7 @@ int main(void)
     RUN(open_ended_tool_learns_every_category_and_writes_traces);
     RUN(peer_protocol_refuses_bad_replies_with_a_reason);
     RUN(gensim_peer_learns_a_separable_task_in_both_tools);
+    RUN(offline_reports_every_method_on_the_peers_folds);
     RUN(output_folders_are_made_or_refused_before_work);
     RUN(methods_read_by_key_core_name_or_old_spelling);
     char cmd[300];

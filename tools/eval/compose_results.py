@@ -74,7 +74,8 @@ def offline_section(out, off):
     lines += ["", "The lab's peer (`gensim_local_hdp`: tools/eval/gensim_learner.py, one gensim HdpModel per "
               "category rebuilt from its views and updated 10 passes, the highest evaluate_test_corpus score) "
               "runs on the first of the same permutations and folds, in the same run; its seconds are for the "
-              "runs it made (column runs), the others' for all of theirs."]
+              "runs it made (column runs), the others' for all of theirs. The tool's second table gives every "
+              "method on the peer's folds alone, which is the like-with-like comparison the goals below use."]
     return lines
 
 
@@ -147,6 +148,23 @@ def sweep_section(out):
             tables(read(os.path.join(out, "sweep.out"), "(not run)"))]
 
 
+def peer_offline_goals(off):
+    """Local-HDP against the lab's peer offline, on the folds the peer ran
+    (on_peer_folds: like with like), else on each one's own folds."""
+    peer, ours = off.get("gensim_local_hdp"), off.get("local_hdp")
+    lines = []
+    for split in ("view", "instance"):
+        key = "accuracy_%s_folds" % split
+        if not (peer and ours):
+            continue
+        a, b = (ours.get("on_peer_folds") or ours).get(key), peer.get(key)
+        where = "on the peer's folds" if ours.get("on_peer_folds") else "each on its own folds"
+        if a is not None and b is not None:
+            lines.append("- offline, folds by %s, %s: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (
+                split, where, 100 * a, 100 * b, "met" if a >= b else "missed by %.2f points" % (100 * (b - a))))
+    return lines
+
+
 def goals_section(off, oe, out, n_classes):
     lines = ["## The issue's goals, as measured", ""]
     for split in ("view", "instance"):
@@ -165,13 +183,7 @@ def goals_section(off, oe, out, n_classes):
         lines.append("- highest GCA: %s (%.2f%%) -> %s" % (
             NAMES.get(best, best), 100 * gca[best],
             "met" if best == "local_hdp" else "missed by %.2f points" % (100 * (gca[best] - gca.get("local_hdp", 0)))))
-    peer_off, ours_off = off.get("gensim_local_hdp"), off.get("local_hdp")
-    for split in ("view", "instance"):
-        key = "accuracy_%s_folds" % split
-        if peer_off and ours_off and peer_off.get(key) is not None and ours_off.get(key) is not None:
-            a, b = ours_off[key], peer_off[key]
-            lines.append("- offline, folds by %s: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (
-                split, 100 * a, 100 * b, "met" if a >= b else "missed by %.2f points" % (100 * (b - a))))
+    lines += peer_offline_goals(off)
     if "gensim_local_hdp" in oe and "local_hdp" in oe:
         a, b = oe["local_hdp"]["GCA"], oe["gensim_local_hdp"]["GCA"]
         lines.append("- open-ended GCA: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (

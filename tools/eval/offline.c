@@ -15,10 +15,16 @@
 typedef struct cv_result {
     double mean, std;   /* accuracy over the permutations, fractions */
     double seconds;     /* wall-clock, all permutations and folds */
+    double on_peer;     /* accuracy on the peer's folds only (cv_cells), a fraction */
     uint32_t perms, folds_run; /* permutations run, folds of each tested */
     int ok;             /* 0: failed, why says why */
     char why[512];
 } cv_result;
+
+/* The folds the peer tests: folds 0..folds-1 of permutations 0..perms-1. */
+typedef struct cv_cells {
+    uint32_t perms, folds;
+} cv_cells;
 
 typedef struct cv_job {
     const ev_data *d;
@@ -26,6 +32,7 @@ typedef struct cv_job {
     const ev_peer_options *peer; /* NULL: the core's cfg->method */
     uint32_t n_folds, n_perms;
     uint32_t folds_run;       /* folds 0..folds_run-1 of each permutation are tested */
+    cv_cells peer_cells;      /* where on_peer is measured */
     uint32_t *fold, *order;   /* [perm][view] */
     uint32_t *right, *tested; /* [perm * folds_run + fold] */
     int *failed;              /* [perm * folds_run + fold] */
@@ -105,7 +112,7 @@ static void mean_std(const double *acc, uint32_t n, double *mean, double *std)
 static void summarise(const cv_job *j, cv_result *r)
 {
     uint32_t n = j->n_perms > 1 ? j->n_perms : j->folds_run, per = j->n_perms > 1 ? j->folds_run : 1;
-    uint32_t all_right = 0, all_tested = 0;
+    uint32_t all_right = 0, all_tested = 0, peer_right = 0, peer_tested = 0;
     double *acc = calloc(n, sizeof *acc);
     r->ok = acc != NULL;
     snprintf(r->why, sizeof r->why, "%s", acc ? "" : "out of memory");
@@ -123,6 +130,10 @@ static void summarise(const cv_job *j, cv_result *r)
         all_right += right;
         all_tested += tested;
     }
+    for (uint32_t k = 0; k < j->n_perms * j->folds_run; k++)
+        if (k / j->folds_run < j->peer_cells.perms && k % j->folds_run < j->peer_cells.folds)
+            peer_right += j->right[k], peer_tested += j->tested[k];
+    r->on_peer = peer_tested ? (double)peer_right / peer_tested : 0;
     if (acc)
         mean_std(acc, n, &r->mean, &r->std);
     r->mean = all_tested ? (double)all_right / all_tested : 0;
@@ -133,11 +144,11 @@ static void summarise(const cv_job *j, cv_result *r)
 
 /* Cross-validates one learner (cfg's method, or the peer) on one split. */
 static int cross_validate(const ev_data *d, const hdp_config *cfg, const ev_peer_options *peer, ev_split split,
-                          uint32_t n_folds, uint32_t folds_run, uint32_t n_perms, uint64_t seed, uint32_t jobs,
-                          cv_result *r)
+                          uint32_t n_folds, uint32_t folds_run, uint32_t n_perms, cv_cells peer_cells, uint64_t seed,
+                          uint32_t jobs, cv_result *r)
 {
     size_t cells = (size_t)n_perms * folds_run, views = (size_t)n_perms * d->n_views;
-    cv_job j = {d, cfg, peer, n_folds, n_perms, folds_run, malloc(views * 4 + 4), malloc(views * 4 + 4),
+    cv_job j = {d, cfg, peer, n_folds, n_perms, folds_run, peer_cells, malloc(views * 4 + 4), malloc(views * 4 + 4),
                 calloc(cells, 4), calloc(cells, 4), calloc(cells, sizeof(int)), 0, "", 0,
                 peer ? EV_PEER_KEY : ev_method_key(cfg->method)};
     int rc = j.fold && j.order && j.right && j.tested && j.failed ? 0 : -1;
@@ -180,7 +191,8 @@ static void usage(void)
             "  --peer-permutations P  the peer on the first P permutations only (default: all)\n"
             "  --peer-folds F   the peer tests the first F folds of each permutation (default: all)\n"
             "  --json PATH      write {method: {accuracy_view_folds, accuracy_instance_folds, seconds,\n"
-            "                   permutations, folds_tested}}\n"
+            "                   permutations, folds_tested}}, and with the peer on_peer_folds: the\n"
+            "                   two accuracies on the peer's folds only\n"
             "  --sweep-iw LIST --sweep-vs LIST --sweep-sl LIST --sweep-words LIST\n"
             "                   instead of the method table: one row per value, the other\n"
             "                   parameters at --iw/--vs/--sl/--words (needs views, not a BoW file)\n",
@@ -240,15 +252,15 @@ static void print_result(FILE *f, const cv_result *r)
 }
 
 /* One split's accuracy as JSON: a fraction, or null when not run or failed. */
-static void json_accuracy(FILE *f, const method_row *r, int s)
+static void json_accuracy(FILE *f, const method_row *r, int s, int on_peer)
 {
     if (r->ran & (1 << s) && r->split[s].ok)
-        fprintf(f, "%.6f", r->split[s].mean);
+        fprintf(f, "%.6f", on_peer ? r->split[s].on_peer : r->split[s].mean);
     else
         fprintf(f, "null");
 }
 
-static void write_json(const char *path, const method_row *rows)
+static void write_json(const char *path, const method_row *rows, int with_peer_folds)
 {
     FILE *f = fopen(path, "w");
     if (!f) {
@@ -263,21 +275,44 @@ static void write_json(const char *path, const method_row *rows)
             continue;
         const cv_result *timed = &r->split[r->ran & 1 ? 0 : 1];
         fprintf(f, "%s\n  \"%s\": {\"accuracy_view_folds\": ", first ? "" : ",", ev_method_key((hdp_method)m));
-        json_accuracy(f, r, 0);
+        json_accuracy(f, r, 0, 0);
         fprintf(f, ", \"accuracy_instance_folds\": ");
-        json_accuracy(f, r, 1);
-        fprintf(f, ", \"seconds\": %.3f, \"permutations\": %u, \"folds_tested\": %u}", timed->seconds, timed->perms,
+        json_accuracy(f, r, 1, 0);
+        fprintf(f, ", \"seconds\": %.3f, \"permutations\": %u, \"folds_tested\": %u", timed->seconds, timed->perms,
                 timed->folds_run);
+        if (with_peer_folds) {
+            fprintf(f, ", \"on_peer_folds\": {\"accuracy_view_folds\": ");
+            json_accuracy(f, r, 0, 1);
+            fprintf(f, ", \"accuracy_instance_folds\": ");
+            json_accuracy(f, r, 1, 1);
+            fprintf(f, "}");
+        }
+        fprintf(f, "}");
         first = 0;
     }
     fprintf(f, "\n}\n");
     fclose(f);
 }
 
+/* The permutations and folds the peer runs on. */
+static cv_cells peer_cells_of(const offline_opts *o)
+{
+    return (cv_cells){o->peer.runs ? o->peer.runs : o->perms, o->peer_folds ? o->peer_folds : o->folds};
+}
+
+/* Whether the peer ran on fewer folds than the others, so that every method
+ * is also summed over the peer's folds alone. */
+static int peer_on_subset(const offline_opts *o)
+{
+    const cv_cells c = peer_cells_of(o);
+    return o->ev.methods & (1u << EV_METHOD_PEER) && (c.perms < o->perms || c.folds < o->folds);
+}
+
 /* Runs the selected methods on the selected splits into rows; the peer on
  * the first of the same permutations and folds. */
 static void run_methods(const offline_opts *o, const ev_data *d, method_row rows[EV_METHOD_COUNT])
 {
+    const cv_cells peer_cells = peer_cells_of(o);
     for (int m = 0; m < EV_METHOD_COUNT; m++) {
         if (!(o->ev.methods & (1u << m)))
             continue;
@@ -289,8 +324,25 @@ static void run_methods(const offline_opts *o, const ev_data *d, method_row rows
         for (int s = 0; s < 2; s++)
             if (o->splits & (1 << s) &&
                 cross_validate(d, &cfg, is_peer ? &o->peer : NULL, (ev_split)s, o->folds, folds_run, perms,
-                               o->ev.seed, o->ev.jobs, &rows[m].split[s]) == 0)
+                               peer_cells, o->ev.seed, o->ev.jobs, &rows[m].split[s]) == 0)
                 rows[m].ran |= 1 << s;
+    }
+}
+
+/* Every method's accuracy on the folds the peer ran, like with like. */
+static void print_peer_folds(const offline_opts *o, const method_row *rows)
+{
+    const cv_cells c = peer_cells_of(o);
+    printf("\n(every method on the peer's folds only: the first %u permutation(s), folds 1-%u of each)\n\n"
+           "| method | accuracy %%, folds by view | accuracy %%, folds by instance |\n|---|---|---|\n",
+           c.perms, c.folds);
+    for (int m = 0; m < EV_METHOD_COUNT; m++) {
+        if (!rows[m].ran)
+            continue;
+        printf("| %s |", ev_method_key((hdp_method)m));
+        for (int s = 0; s < 2; s++)
+            printf(rows[m].ran & (1 << s) && rows[m].split[s].ok ? " %.2f |" : " - |", 100 * rows[m].split[s].on_peer);
+        printf("\n");
     }
 }
 
@@ -317,8 +369,10 @@ static int method_table(const offline_opts *o, const ev_data *d)
     if (o->ev.methods & (1u << EV_METHOD_PEER))
         printf("(%s: the first %u permutation(s), testing the first %u of the %u folds of each)\n", EV_PEER_KEY,
                o->peer.runs ? o->peer.runs : o->perms, o->peer_folds ? o->peer_folds : o->folds, o->folds);
+    if (peer_on_subset(o))
+        print_peer_folds(o, rows);
     if (o->json)
-        write_json(o->json, rows);
+        write_json(o->json, rows, o->ev.methods & (1u << EV_METHOD_PEER) ? 1 : 0);
     return 0;
 }
 
