@@ -12,6 +12,7 @@ import sys
 # file, key, comparison, limit, unit, what it is
 BUDGETS = [
     ("core.json", "ask_p99_us", "<=", 1000, "us", "ask over every category, V 90, one core"),
+    ("core.json", "ask_full_p99_us", "<=", 1000, "us", "the same, every category's stored views full"),
     ("core.json", "teach_p99_us", "<=", 10000, "us", "teach one view"),
     ("core.json", "heap_calls_inference", "==", 0, "calls", "heap calls while teaching and asking"),
     ("features.json", "bow_p99_ms", "<=", 20, "ms", "cloud -> bag of words, CPU"),

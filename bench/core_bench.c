@@ -53,6 +53,60 @@ static void write_view(FILE *f, const char *split, uint32_t cat, const synth_vie
 }
 
 static synth_view views[CATEGORIES][TAUGHT + HELD_OUT];
+static synth_view extra; /* a further view, while the rings are filled */
+static synth_shape shapes[CATEGORIES][MAX_SHAPES];
+static uint32_t n_shapes[CATEGORIES];
+static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES : ASK_PASSES];
+
+/* Times ask() on every held-out view (the least of ASK_PASSES runs each) into
+ * ask_us; *right counts the answers naming the view's category. Nonzero when
+ * an ask fails. */
+static int time_asks(hdp_model *m, double *ask_us, size_t *na, size_t *right)
+{
+    uint32_t ranked[CATEGORIES];
+    hdp_real scores[CATEGORIES];
+    *na = *right = 0;
+    for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
+        for (uint32_t c = 0; c < CATEGORIES; c++) {
+            const hdp_bow bow = synth_bow(&views[c][i]);
+            hdp_answer ans = {ranked, scores, CATEGORIES, 0, 0};
+            for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
+                heapcount_on = 1;
+                const double t0 = now_us();
+                const hdp_status st = hdp_ask(m, &bow, &ans);
+                runs[0][pass] = now_us() - t0;
+                heapcount_on = 0;
+                if (st != HDP_OK)
+                    return 5;
+            }
+            ask_us[(*na)++] = percentile(runs[0], ASK_PASSES, 0);
+            hdp_category_info info;
+            hdp_category(m, ans.best, &info);
+            char want[8];
+            snprintf(want, sizeof want, "c%u", c);
+            *right += strcmp(info.label, want) == 0;
+        }
+    return 0;
+}
+
+/* Teaches every category further views of its shapes until its ring of
+ * stored views is full: the ask's nearest-view term is then at its cost. */
+static int fill_rings(hdp_model *m, synth_world *w, uint32_t stored, uint32_t max_view_words)
+{
+    for (uint32_t r = TAUGHT; r < stored; r++)
+        for (uint32_t c = 0; c < CATEGORIES; c++) {
+            char label[8];
+            snprintf(label, sizeof label, "c%u", c);
+            synth_draw_view(w, &shapes[c][r % n_shapes[c]], 150 + synth_uniform(w, 251), max_view_words, &extra);
+            const hdp_bow bow = synth_bow(&extra);
+            heapcount_on = 1;
+            const hdp_status st = hdp_teach(m, label, &bow);
+            heapcount_on = 0;
+            if (st != HDP_OK)
+                return 5;
+        }
+    return 0;
+}
 
 static void env_real(const char *name, double *field)
 {
@@ -140,12 +194,11 @@ int main(int argc, char **argv)
     if (!vf)
         return 4;
     for (uint32_t c = 0; c < CATEGORIES; c++) {
-        synth_shape shapes[MAX_SHAPES];
-        const uint32_t n_shapes = 1 + c % MAX_SHAPES;
-        for (uint32_t s = 0; s < n_shapes; s++)
-            shapes[s] = synth_random_shape(&w, 1 + synth_uniform(&w, 2));
+        n_shapes[c] = 1 + c % MAX_SHAPES;
+        for (uint32_t s = 0; s < n_shapes[c]; s++)
+            shapes[c][s] = synth_random_shape(&w, 1 + synth_uniform(&w, 2));
         for (uint32_t i = 0; i < TAUGHT + HELD_OUT; i++) {
-            const synth_shape *shape = &shapes[i % n_shapes];
+            const synth_shape *shape = &shapes[c][i % n_shapes[c]];
             synth_draw_view(&w, shape, 150 + synth_uniform(&w, 251), cfg.max_view_words, &views[c][i]);
             write_view(vf, i < TAUGHT ? "teach" : "test", c, &views[c][i]);
         }
@@ -155,9 +208,8 @@ int main(int argc, char **argv)
     /* The machine is shared and noisy, and noise only adds: every teach is
      * timed in TEACH_PASSES identical runs from a fresh model, every ask
      * ASK_PASSES times, and the least of each one's timings is its latency. */
-    static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT];
-    static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES : ASK_PASSES];
-    size_t nt = 0, na = 0, right = 0;
+    static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT], ask_full_us[CATEGORIES * HELD_OUT];
+    size_t nt = 0, na = 0, right = 0, right_full = 0;
     heapcount_calls = 0;
     for (uint32_t pass = 0; pass < TEACH_PASSES; pass++) {
         if (hdp_init(&cfg, arena, bytes, &m) != HDP_OK)
@@ -181,28 +233,8 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < nt; i++)
         teach_us[i] = percentile(runs[i], TEACH_PASSES, 0);
-    uint32_t ranked[CATEGORIES];
-    hdp_real scores[CATEGORIES];
-    for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
-        for (uint32_t c = 0; c < CATEGORIES; c++) {
-            const hdp_bow bow = synth_bow(&views[c][i]);
-            hdp_answer ans = {ranked, scores, CATEGORIES, 0, 0};
-            for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
-                heapcount_on = 1;
-                const double t0 = now_us();
-                const hdp_status st = hdp_ask(m, &bow, &ans);
-                runs[0][pass] = now_us() - t0;
-                heapcount_on = 0;
-                if (st != HDP_OK)
-                    return 5;
-            }
-            ask_us[na++] = percentile(runs[0], ASK_PASSES, 0);
-            hdp_category_info info;
-            hdp_category(m, ans.best, &info);
-            char want[8];
-            snprintf(want, sizeof want, "c%u", c);
-            right += strcmp(info.label, want) == 0;
-        }
+    if (time_asks(m, ask_us, &na, &right) != 0)
+        return 5;
     uint32_t topics_min = 1000, topics_max = 0;
     double topics_mean = 0;
     for (uint32_t c = 0; c < CATEGORIES; c++) {
@@ -214,6 +246,10 @@ int main(int argc, char **argv)
     }
     const double teach_p50 = percentile(teach_us, nt, 50), teach_p99 = percentile(teach_us, nt, 99);
     const double ask_p50 = percentile(ask_us, na, 50), ask_p99 = percentile(ask_us, na, 99);
+    if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 ||
+        time_asks(m, ask_full_us, &na, &right_full) != 0)
+        return 5;
+    const double ask_full_p50 = percentile(ask_full_us, na, 50), ask_full_p99 = percentile(ask_full_us, na, 99);
     FILE *jf = fopen(argv[3], "w");
     if (!jf)
         return 4;
@@ -221,9 +257,11 @@ int main(int argc, char **argv)
             "{\"vocab\": %u, \"categories\": %d, \"views_taught\": %d, \"views_asked\": %zu,\n"
             " \"teach_p50_us\": %.1f, \"teach_p99_us\": %.1f, \"ask_p50_us\": %.1f, \"ask_p99_us\": %.1f,\n"
             " \"arena_bytes\": %zu, \"heap_calls_inference\": %lu, \"accuracy\": %.4f,\n"
-            " \"topics_used_min\": %u, \"topics_used_mean\": %.2f, \"topics_used_max\": %u}\n",
+            " \"topics_used_min\": %u, \"topics_used_mean\": %.2f, \"topics_used_max\": %u,\n"
+            " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f}\n",
             vocab, CATEGORIES, CATEGORIES * TAUGHT, na, teach_p50, teach_p99, ask_p50, ask_p99, bytes,
-            heapcount_calls, (double)right / (double)na, topics_min, topics_mean, topics_max);
+            heapcount_calls, (double)right / (double)na, topics_min, topics_mean, topics_max, cfg.max_stored_views,
+            ask_full_p50, ask_full_p99);
     fclose(jf);
     synth_world_free(&w);
     free(arena);

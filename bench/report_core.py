@@ -9,6 +9,7 @@ import sys
 
 BUDGETS = [  # key, limit, unit (V=90)
     ("ask_p99_us", 1000.0, "us"),
+    ("ask_full_p99_us", 1000.0, "us"),
     ("teach_p99_us", 10000.0, "us"),
     ("heap_calls_inference", 0, "calls"),
 ]
@@ -23,6 +24,8 @@ def main():
     v90, v2000, peer = load(parts, "ours_90.json"), load(parts, "ours_2000.json"), load(parts, "peer_90.json")
     out = {
         "ask_p50_us": v90["ask_p50_us"], "ask_p99_us": v90["ask_p99_us"],
+        "ask_full_p50_us": v90["ask_full_p50_us"], "ask_full_p99_us": v90["ask_full_p99_us"],
+        "stored_views": v90["stored_views"],
         "teach_p50_us": v90["teach_p50_us"], "teach_p99_us": v90["teach_p99_us"],
         "ask_p50_us_v2000": v2000["ask_p50_us"], "ask_p99_us_v2000": v2000["ask_p99_us"],
         "teach_p50_us_v2000": v2000["teach_p50_us"], "teach_p99_us_v2000": v2000["teach_p99_us"],
@@ -44,6 +47,8 @@ def main():
                       ("arena (bytes)", "arena_bytes"), ("accuracy, held-out views", "accuracy")]:
         print("%-34s %14.4g %14.4g" % (name, out[key], out[key + "_v2000"]))
     print("%-34s %14d" % ("heap calls during inference", out["heap_calls_inference"]))
+    print("every ring full (%d stored views a category): ask p50 %.0f us, p99 %.0f us (V=90)"
+          % (out["stored_views"], out["ask_full_p50_us"], out["ask_full_p99_us"]))
     print("gensim Local-HDP peer, same V=90 views, same run:")
     print("  ask p50 %.0f us (%.1fx ours), teach p50 %.0f us (%.1fx ours), accuracy %.4f (ours %.4f)"
           % (out["peer_ask_p50_us"], out["peer_ask_ratio"], out["peer_teach_p50_us"], out["peer_teach_ratio"],
