@@ -11,7 +11,7 @@ void hdp_config_default(hdp_config *cfg)
         .max_view_topics = 10,
         .vocab_size = 90,
         .max_view_words = 90,
-        .max_stored_views = 20,
+        .max_stored_views = 50,
         .alpha0 = 1.0,
         .gamma = 1.0,
         .eta = 0.01,

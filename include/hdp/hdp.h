@@ -220,11 +220,12 @@ typedef struct hdp_config {
 } hdp_config;
 
 /* The defaults: the paper's settings (alpha0 = gamma = 1, K = 100, T = 10),
- * gensim HdpModel's learning rate (tau0 64, kappa 1), and two choices of the
- * study of docs/core.md: the score HDP_SCORE_LDA_NEAREST with
- * ask.nearest_weight 3 (cfg.ask.score = HDP_SCORE_LDA is the paper's), and
- * that rate rather than Wang's (tau0 1, kappa 0.6; set those to load a model
- * stored before the change). */
+ * gensim HdpModel's learning rate (tau0 64, kappa 1), and three choices of
+ * the study of docs/core.md: the score HDP_SCORE_LDA_NEAREST with
+ * ask.nearest_weight 3 (cfg.ask.score = HDP_SCORE_LDA is the paper's), that
+ * rate rather than Wang's (tau0 1, kappa 0.6), and 50 stored views per
+ * category rather than 20 (set the old values to load a model stored before
+ * a change). */
 void hdp_config_default(hdp_config *cfg);
 
 /* The defaults for one method: hdp_config_default() with cfg->method set,
