@@ -7,6 +7,7 @@
 
 #include "internal.h"
 #include "check.h"
+#include "hdp/openset.h"
 #include "support/synth.h"
 
 /* ---- helpers ---- */
@@ -343,6 +344,39 @@ static void one_view_per_category_is_recognised(void)
     CHECK_MSG(ans.best == 0, "the mug view was called \"%s\"", f.m->cat[ans.best].label);
     CHECK(hdp_ask(f.m, &pan, &ans) == HDP_OK);
     CHECK_MSG(ans.best == 1, "the pan view was called \"%s\"", f.m->cat[ans.best].label);
+    fixture_free(&f);
+}
+
+/* The default ring holds the 50 newest views (the study of docs/core.md,
+ * "Stored views per category"), and the ask's nearest-view term searches all
+ * of them: the first of 50 views taught is still found at distance 0, and
+ * the 51st teach evicts it. */
+static void default_ring_keeps_the_50_newest_views_for_the_nearest_term(void)
+{
+    hdp_config cfg;
+    hdp_config_default(&cfg);
+    cfg.max_categories = 2;
+    CHECK_MSG(cfg.max_stored_views == 50, "default max_stored_views %u", cfg.max_stored_views);
+    fixture f;
+    CHECK(fixture_init(&f, &cfg) == 0);
+    synth_world w;
+    CHECK(synth_world_init(&w, cfg.vocab_size, 10, 0.2, 0, 5) == 0);
+    const synth_shape shape = synth_random_shape(&w, 2);
+    synth_draw_view(&w, &shape, 200, cfg.max_view_words, &view_b);
+    const hdp_bow first = synth_bow(&view_b);
+    CHECK(hdp_teach(f.m, "ring", &first) == HDP_OK);
+    hdp_real chi2 = -1;
+    for (uint32_t i = 1; i <= cfg.max_stored_views; i++) {
+        CHECK(hdp_nearest_distance(f.m, &first, 0, &chi2) == HDP_OK);
+        CHECK_MSG(fabs((double)chi2) < 1e-9, "after %u teaches the first view is at %g", i, (double)chi2);
+        synth_draw_view(&w, &shape, 200, cfg.max_view_words, &view_a);
+        const hdp_bow bow = synth_bow(&view_a);
+        CHECK(hdp_teach(f.m, "ring", &bow) == HDP_OK);
+    }
+    CHECK(hdp_nearest_distance(f.m, &first, 0, &chi2) == HDP_OK);
+    CHECK_MSG(chi2 > 1e-3, "after %u teaches the first view is still stored (%g)", cfg.max_stored_views + 1,
+              (double)chi2);
+    synth_world_free(&w);
     fixture_free(&f);
 }
 
@@ -1203,6 +1237,7 @@ int main(void)
     RUN(three_shapes_use_more_topics_than_one);
     RUN(one_view_per_category_is_recognised);
     RUN(stored_views_are_a_bounded_ring);
+    RUN(default_ring_keeps_the_50_newest_views_for_the_nearest_term);
     RUN(bad_input_changes_nothing);
     RUN(same_seed_same_calls_same_bytes);
     RUN(restored_model_continues_exactly);
