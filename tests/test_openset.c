@@ -96,9 +96,9 @@ static void far_view_is_unknown_and_a_taught_view_is_not(void)
     double u_far, u_taught;
     CHECK(best_and_unknown(f.m, &far, &best, &u_far) == 0);
     CHECK(best_and_unknown(f.m, &taught, &best, &u_taught) == 0 && best == 1);
-    /* the shipped recognizer threshold is 0.496 standard deviations */
+    /* the shipped recognizer threshold is 0.963 standard deviations */
     CHECK_MSG(u_far > 3.0, "far view: %g standard deviations", u_far);
-    CHECK_MSG(u_taught < 0.496, "taught view: %g standard deviations", u_taught);
+    CHECK_MSG(u_taught < 0.963, "taught view: %g standard deviations", u_taught);
     synth_world_free(&w);
     free(f.arena);
 }

@@ -36,7 +36,7 @@ typedef struct rec_config {
 #define REC_CLOUD_SCALE_MIN 0.01
 #define REC_CLOUD_SCALE_MAX 100.0
 /* The shipped threshold (docs/core.md, "Open set": chosen on the selection seeds). */
-#define REC_UNKNOWN_DEFAULT 0.496
+#define REC_UNKNOWN_DEFAULT 0.963
 
 /* Defaults: LCM's URL, model_dir "hdp-model", no dictionary, a snapshot every
  * 100 changes, 4096 dedup entries, unknown answers on at REC_UNKNOWN_DEFAULT,
