@@ -366,9 +366,10 @@ static void default_ring_keeps_the_50_newest_views_for_the_nearest_term(void)
     const hdp_bow first = synth_bow(&view_b);
     CHECK(hdp_teach(f.m, "ring", &first) == HDP_OK);
     hdp_real chi2 = -1;
+    const double same = sizeof(hdp_real) == sizeof(float) ? 1e-5 : 1e-9; /* the build's rounding */
     for (uint32_t i = 1; i <= cfg.max_stored_views; i++) {
         CHECK(hdp_nearest_distance(f.m, &first, 0, &chi2) == HDP_OK);
-        CHECK_MSG(fabs((double)chi2) < 1e-9, "after %u teaches the first view is at %g", i, (double)chi2);
+        CHECK_MSG(fabs((double)chi2) < same, "after %u teaches the first view is at %g", i, (double)chi2);
         synth_draw_view(&w, &shape, 200, cfg.max_view_words, &view_a);
         const hdp_bow bow = synth_bow(&view_a);
         CHECK(hdp_teach(f.m, "ring", &bow) == HDP_OK);
