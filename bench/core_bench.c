@@ -258,10 +258,10 @@ int main(int argc, char **argv)
             " \"teach_p50_us\": %.1f, \"teach_p99_us\": %.1f, \"ask_p50_us\": %.1f, \"ask_p99_us\": %.1f,\n"
             " \"arena_bytes\": %zu, \"heap_calls_inference\": %lu, \"accuracy\": %.4f,\n"
             " \"topics_used_min\": %u, \"topics_used_mean\": %.2f, \"topics_used_max\": %u,\n"
-            " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f}\n",
+            " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f, \"accuracy_full\": %.4f}\n",
             vocab, CATEGORIES, CATEGORIES * TAUGHT, na, teach_p50, teach_p99, ask_p50, ask_p99, bytes,
             heapcount_calls, (double)right / (double)na, topics_min, topics_mean, topics_max, cfg.max_stored_views,
-            ask_full_p50, ask_full_p99);
+            ask_full_p50, ask_full_p99, (double)right_full / (double)na);
     fclose(jf);
     synth_world_free(&w);
     free(arena);

@@ -25,7 +25,7 @@ def main():
     out = {
         "ask_p50_us": v90["ask_p50_us"], "ask_p99_us": v90["ask_p99_us"],
         "ask_full_p50_us": v90["ask_full_p50_us"], "ask_full_p99_us": v90["ask_full_p99_us"],
-        "stored_views": v90["stored_views"],
+        "stored_views": v90["stored_views"], "accuracy_full": v90["accuracy_full"],
         "teach_p50_us": v90["teach_p50_us"], "teach_p99_us": v90["teach_p99_us"],
         "ask_p50_us_v2000": v2000["ask_p50_us"], "ask_p99_us_v2000": v2000["ask_p99_us"],
         "teach_p50_us_v2000": v2000["teach_p50_us"], "teach_p99_us_v2000": v2000["teach_p99_us"],
@@ -47,8 +47,8 @@ def main():
                       ("arena (bytes)", "arena_bytes"), ("accuracy, held-out views", "accuracy")]:
         print("%-34s %14.4g %14.4g" % (name, out[key], out[key + "_v2000"]))
     print("%-34s %14d" % ("heap calls during inference", out["heap_calls_inference"]))
-    print("every ring full (%d stored views a category): ask p50 %.0f us, p99 %.0f us (V=90)"
-          % (out["stored_views"], out["ask_full_p50_us"], out["ask_full_p99_us"]))
+    print("every ring full (%d stored views a category): ask p50 %.0f us, p99 %.0f us, accuracy %.4f (V=90)"
+          % (out["stored_views"], out["ask_full_p50_us"], out["ask_full_p99_us"], out["accuracy_full"]))
     print("gensim Local-HDP peer, same V=90 views, same run:")
     print("  ask p50 %.0f us (%.1fx ours), teach p50 %.0f us (%.1fx ours), accuracy %.4f (ours %.4f)"
           % (out["peer_ask_p50_us"], out["peer_ask_ratio"], out["peer_teach_p50_us"], out["peer_teach_ratio"],
