@@ -25,11 +25,10 @@ static void path_in_tmp(char *out, size_t bytes, const char *name)
 }
 
 /* A BoW TSV of `classes` x `instances` x `views`, class c's views drawn from
- * its own 6 of 60 words (separable); instance "" for the views of instance
- * `unknown_instance` (-1: none). */
-/* Views of classes x instances x views; class c's 6 words are c * 6 .. c * 6
- * + 5, or with overlap word w is one of c * 6 + 3w .. c * 6 + 3w + 2, so that
- * most are the next classes' too (a task no learner gets all right). */
+ * its own 6 of 60 words, c * 6 .. c * 6 + 5 (separable), or with overlap
+ * word w one of c * 6 + 3w .. c * 6 + 3w + 2, most of them the next classes'
+ * too (a task no learner gets all right); instance "" for the views of
+ * instance `unknown_instance` (-1: none). */
 static void write_bow_words(const char *path, uint32_t classes, uint32_t instances, uint32_t views,
                             int unknown_instance, int overlap)
 {

@@ -152,13 +152,13 @@ def peer_offline_goals(off):
     """Local-HDP against the lab's peer offline, on the folds the peer ran
     (on_peer_folds: like with like), else on each one's own folds."""
     peer, ours = off.get("gensim_local_hdp"), off.get("local_hdp")
+    if not (peer and ours):
+        return []
     lines = []
+    where = "on the peer's folds" if ours.get("on_peer_folds") else "each on its own folds"
     for split in ("view", "instance"):
         key = "accuracy_%s_folds" % split
-        if not (peer and ours):
-            continue
         a, b = (ours.get("on_peer_folds") or ours).get(key), peer.get(key)
-        where = "on the peer's folds" if ours.get("on_peer_folds") else "each on its own folds"
         if a is not None and b is not None:
             lines.append("- offline, folds by %s, %s: Local-HDP %.2f%% against the lab's peer %.2f%% -> %s" % (
                 split, where, 100 * a, 100 * b, "met" if a >= b else "missed by %.2f points" % (100 * (b - a))))
