@@ -1,0 +1,65 @@
+/* LCM glue of the authenticated envelope (robot/auth_lcm.h). */
+#include "robot/auth_lcm.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static void on_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    robot_auth_sub *s = user;
+    robot_auth_msg m = {.channel = channel};
+    if (robot_auth_open_msg(s->auth, channel, s->need, rbuf->data, rbuf->data_size, &m.bytes,
+                            &m.from) != ROBOT_AUTH_OK)
+        return;
+    m.data = rbuf->data;
+    s->fn(&m, s->user);
+}
+
+robot_auth_sub *robot_auth_subscribe(robot_auth *a, lcm_t *lcm, const char *channel,
+                                     uint32_t need, robot_auth_handler fn, void *user)
+{
+    robot_auth_sub *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    *s = (robot_auth_sub){a, need ? need : robot_auth_channel_rights(channel), fn, user, NULL};
+    if (!(s->sub = lcm_subscribe(lcm, channel, on_raw, s))) {
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+void robot_auth_unsubscribe(lcm_t *lcm, robot_auth_sub *s)
+{
+    if (s) {
+        lcm_unsubscribe(lcm, s->sub);
+        free(s);
+    }
+}
+
+int robot_auth_publish(robot_auth *a, lcm_t *lcm, const char *channel, const void *msg, size_t n)
+{
+    uint8_t *b = malloc(n + ROBOT_AUTH_TRAILER_BYTES);
+    if (!b)
+        return -1;
+    memcpy(b, msg, n);
+    size_t sealed = robot_auth_seal(a, channel, b, n, n + ROBOT_AUTH_TRAILER_BYTES);
+    int rc = sealed && lcm_publish(lcm, channel, b, (unsigned)sealed) == 0 ? 0 : -1;
+    free(b);
+    return rc;
+}
+
+robot_auth_status robot_auth_start(robot_auth *a, const char *key_arg, const char *keyring_arg,
+                                   robot_auth_why *why)
+{
+    const char *key;
+    char ring[512];
+    robot_auth_paths(key_arg, keyring_arg, &key, ring, sizeof ring);
+    if (!key) {
+        snprintf(why->text, sizeof why->text,
+                 "no key file: pass --key FILE or set HDP_KEY (`hdp-keys init DIR` makes a "
+                 "cell's keys; docs/security.md)");
+        return ROBOT_AUTH_E_ARG;
+    }
+    return robot_auth_open(a, key, ring, why);
+}
