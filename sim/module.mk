@@ -30,8 +30,8 @@ SIM_PROC_OBJS := $(BUILD)/sim/sim_proc.o $(BUILD)/sim/sim_main.o
 $(SIM_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(SIM_PROC_OBJS): $(LIBHDPMSG)
 
-$(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(LCM_LIBS)
+$(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(ARM_LIB) $(LIBHDPMSG) $(AUTH_LIB) | $(SIM_MESHES)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(AUTH_LIBS) $(LCM_LIBS)
 
 ALL_TARGETS += $(SIM_BIN)
 
@@ -39,4 +39,4 @@ ALL_TARGETS += $(SIM_BIN)
 # named here because sim/ is read before tests/, bench/ and tools/.
 ROBOT_PROCS := $(SIM_BIN) $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp_scene \
                $(BUILD)/runtime/hdp-recognizer $(BUILD)/tools/demo/hdp_demo $(BUILD)/hdp-dataset \
-               $(BUILD)/hdp-dict $(SIM_MESHES)
+               $(BUILD)/hdp-dict $(BUILD)/runtime/hdp-keys $(SIM_MESHES)

@@ -43,6 +43,10 @@ static int parse(int argc, char **argv, sim_proc_config *c)
             c->duration_s = atof(v);
         else if (!strcmp(k, "--side-camera"))
             c->side_camera = atoi(v);
+        else if (!strcmp(k, "--key"))
+            c->key = v;
+        else if (!strcmp(k, "--keyring"))
+            c->keyring = v;
         else
             return -1;
     }
@@ -55,7 +59,8 @@ int main(int argc, char **argv)
     sim_proc_config_default(&cfg);
     if (parse(argc, argv, &cfg) != 0) {
         fprintf(stderr, "usage: %s [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] "
-                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1]\n", argv[0]);
+                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1] "
+                        "[--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
     }
     mju_user_warning = on_mujoco_warning;

@@ -55,10 +55,9 @@ static void measured(const sim_proc *p, double pos[ROBOT_CAN_NODES], double vel[
     vel[ROBOT_CAN_NODES - 1] = 0;
 }
 
-static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_cmd_t *msg, void *user)
+static void on_cmd(const robot_auth_msg *m, const hdpmsg_robot_sim_cmd_t *msg, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     sim_proc *p = user;
     pthread_mutex_lock(&p->mu);
     int i = sim_world_find(&p->w, msg->name);
@@ -77,10 +76,9 @@ static void on_cmd(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_
     pthread_mutex_unlock(&p->mu);
 }
 
-static void on_look(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_look_t *msg, void *user)
+static void on_look(const robot_auth_msg *m, const hdpmsg_robot_look_t *msg, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     sim_proc *p = user;
     if (msg->camera != HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE || !p->cfg.side_camera)
         return;
@@ -118,7 +116,9 @@ static void publish_state(sim_proc *p)
     }
     s.objects = objs;
     pthread_mutex_unlock(&p->mu);
-    hdpmsg_robot_sim_state_t_publish(p->lcm, "ROBOT_SIM_STATE", &s);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_SIM_STATE", hdpmsg_robot_sim_state_t, &s);
+    (void)rc; /* published again on the next step */
 }
 
 /* Camera c's returns in the work cell as a scene cloud on channel ch. */
@@ -141,7 +141,9 @@ static void publish_cloud(sim_proc *p, const sim_camera *c, const char *ch, int3
     for (size_t i = 0; i < c->n; i++)
         p->rows[i] = c->xyz + 3 * i;
     m.xyz = p->rows;
-    hdpmsg_robot_scene_cloud_t_publish(p->lcm_cam, ch, &m);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm_cam, ch, hdpmsg_robot_scene_cloud_t, &m);
+    (void)rc; /* the next frame follows */
 }
 
 /* What the cameras read of the world: the geoms' poses. mj_copyData would
@@ -198,6 +200,15 @@ static void *camera_main(void *arg)
     return NULL;
 }
 
+ROBOT_AUTH_DECODED(on_cmd_msg, hdpmsg_robot_sim_cmd_t, on_cmd)
+ROBOT_AUTH_DECODED(on_look_msg, hdpmsg_robot_look_t, on_look)
+
+static void auth_log(void *user, const char *line)
+{
+    (void)user;
+    fprintf(stderr, "sim: %s\n", line);
+}
+
 int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen)
 {
     memset(p, 0, sizeof *p);
@@ -219,6 +230,12 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, robot_can_status_str(cs));
         return -1;
     }
+    robot_auth_why why;
+    if (robot_auth_start(&p->auth, cfg->key, cfg->keyring, &why) != ROBOT_AUTH_E_OK) {
+        snprintf(err, errlen, "%s", why.text);
+        return -1;
+    }
+    p->auth.log = auth_log;
     p->lcm = lcm_create(cfg->lcm_url);
     p->lcm_cam = lcm_create(cfg->cloud_url);
     if (!p->lcm || !p->lcm_cam) {
@@ -239,8 +256,11 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    hdpmsg_robot_sim_cmd_t_subscribe(p->lcm, "ROBOT_SIM_CMD", on_cmd, p);
-    hdpmsg_robot_look_t_subscribe(p->lcm, "ROBOT_LOOK", on_look, p);
+    if (!(p->subs[0] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_SIM_CMD", 0, on_cmd_msg, p)) ||
+        !(p->subs[1] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_LOOK", 0, on_look_msg, p))) {
+        snprintf(err, errlen, "cannot subscribe on LCM");
+        return -1;
+    }
     pthread_mutex_init(&p->mu, NULL);
     p->t0_ns = p->now_ns = now_ns();
     if (cfg->camera_hz <= 0)
@@ -334,6 +354,9 @@ void sim_proc_close(sim_proc *p)
     free(p->rows);
     sim_camera_free(&p->cam);
     sim_camera_free(&p->side);
+    for (int i = 0; i < 2; i++)
+        if (p->lcm && p->subs[i])
+            robot_auth_unsubscribe(p->lcm, p->subs[i]);
     if (p->lcm)
         lcm_destroy(p->lcm);
     if (p->lcm_cam)

@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include "robot/auth_lcm.h"
 #include "sim.h"
 
 typedef struct sim_proc_config {
@@ -17,6 +18,8 @@ typedef struct sim_proc_config {
     int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
     uint32_t width_px, height_px;
     double duration_s;      /* 0: until SIGTERM / SIGINT */
+    const char *key;        /* the sim's key file; NULL = $HDP_KEY (robot/auth.h) */
+    const char *keyring;    /* NULL = $HDP_KEYRING, else the keyring beside the key */
 } sim_proc_config;
 
 void sim_proc_config_default(sim_proc_config *c);
@@ -29,6 +32,8 @@ typedef struct sim_proc {
     sim_drives dr;
     robot_can_bus bus;
     lcm_t *lcm, *lcm_cam;
+    robot_auth auth;        /* sim and look commands heard only when sealed by who may send them */
+    robot_auth_sub *subs[2];
     pthread_mutex_t mu;
     pthread_t cam_thread;
     int cam_started;

@@ -205,7 +205,7 @@ int main(int argc, char **argv)
     snprintf(cfg_path, sizeof cfg_path, "%s/recognizer.ini", dir);
     snprintf(log_path, sizeof log_path, "%s/recognizer.log", dir);
     if (write_config(cfg_path, &cfg) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
-        tc_open(&c, "", 0) != 0)
+        tc_open(&c, "", 0, test_key("teacher"), NULL) != 0)
         return 1;
     pid_t pid = rec_start(cfg_path, log_path);
     int ok = pid > 0 && rec_wait_ready(&c, 5000) == 0;

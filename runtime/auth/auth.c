@@ -485,14 +485,21 @@ static uint64_t realtime_us(void)
     return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
 }
 
+/* The next counter: the realtime clock, or one more than the last when the
+ * clock has not moved on (or went back). Atomic: threads may seal at once. */
+static uint64_t next_counter(robot_auth *a)
+{
+    uint64_t now = realtime_us(), prev = __atomic_load_n(&a->last_counter, __ATOMIC_RELAXED), c;
+    do
+        c = now > prev ? now : prev + 1;
+    while (!__atomic_compare_exchange_n(&a->last_counter, &prev, c, 1, __ATOMIC_RELAXED,
+                                        __ATOMIC_RELAXED));
+    return c;
+}
+
 size_t robot_auth_seal(robot_auth *a, const char *channel, uint8_t *buf, size_t n, size_t cap)
 {
-    uint64_t now = realtime_us();
-    uint64_t c = now > a->last_counter ? now : a->last_counter + 1;
-    size_t out = robot_auth_seal_counter(&a->self, c, channel, buf, n, cap);
-    if (out)
-        a->last_counter = c;
-    return out;
+    return robot_auth_seal_counter(&a->self, next_counter(a), channel, buf, n, cap);
 }
 
 int robot_auth_fresh_take(robot_auth_fresh *f, uint64_t counter)

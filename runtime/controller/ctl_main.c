@@ -1,5 +1,6 @@
 /* hdp_controller: task commands over LCM, UR5e motions over CAN at 500 Hz.
- *   hdp_controller [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE] */
+ *   hdp_controller [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE]
+ *                  [--key FILE] [--keyring FILE] */
 #include "ctl_proc.h"
 
 #include <stdio.h>
@@ -28,6 +29,10 @@ static int parse(int argc, char **argv, ctl_proc_config *c)
             c->duration_s = atof(v);
         else if (!strcmp(k, "--stats"))
             c->stats_path = v;
+        else if (!strcmp(k, "--key"))
+            c->key = v;
+        else if (!strcmp(k, "--keyring"))
+            c->keyring = v;
         else
             return -1;
     }
@@ -39,7 +44,8 @@ int main(int argc, char **argv)
     ctl_proc_config cfg;
     ctl_proc_config_default(&cfg);
     if (parse(argc, argv, &cfg) != 0) {
-        fprintf(stderr, "usage: %s [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE]\n", argv[0]);
+        fprintf(stderr, "usage: %s [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE] "
+                        "[--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
     }
     char err[256] = "";

@@ -48,6 +48,8 @@ void ctl_proc_config_default(ctl_proc_config *c)
     c->speed = 0.6;
     c->duration_s = 0;
     c->stats_path = NULL;
+    c->key = NULL;
+    c->keyring = NULL;
 }
 
 /* The loop: each wake reads the thread's run delay (about 1.2 us of CPU)
@@ -82,10 +84,9 @@ static void *rt_main(void *arg)
     return NULL;
 }
 
-static void on_objects(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *m, void *user)
+static void on_objects(const robot_auth_msg *msg, const hdpmsg_robot_object_list_t *m, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)msg;
     ctl_proc *p = user;
     p->nseen = 0;
     for (int i = 0; i < m->n && p->nseen < CTL_MAX_OBJECTS; i++) {
@@ -102,15 +103,42 @@ static void on_objects(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_ro
     p->seen_capture_us = m->capture_us;
 }
 
-static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_cmd_t *m, void *user)
+static void on_task(const robot_auth_msg *msg, const hdpmsg_robot_task_cmd_t *m, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)msg;
     ctl_proc *p = user;
     p->task_id = m->id;
     snprintf(p->task_verb, sizeof p->task_verb, "%s", m->verb);
     snprintf(p->task_label, sizeof p->task_label, "%s", m->label);
     p->task_due = 1;
+}
+
+ROBOT_AUTH_DECODED(on_objects_msg, hdpmsg_robot_object_list_t, on_objects)
+ROBOT_AUTH_DECODED(on_task_msg, hdpmsg_robot_task_cmd_t, on_task)
+
+static void auth_log(void *user, const char *line)
+{
+    (void)user;
+    fprintf(stderr, "controller: %s\n", line);
+}
+
+/* The controller's LCM: object lists and tasks through the verifier. */
+static int open_lcm(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t errlen)
+{
+    robot_auth_why why;
+    if (robot_auth_start(&p->auth, cfg->key, cfg->keyring, &why) != ROBOT_AUTH_E_OK) {
+        snprintf(err, errlen, "%s", why.text);
+        return -1;
+    }
+    p->auth.log = auth_log;
+    if (!(p->lcm = lcm_create(cfg->lcm_url)) ||
+        !(p->subs[0] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_OBJECTS", 0, on_objects_msg, p)) ||
+        !(p->subs[1] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_TASK", 0, on_task_msg, p))) {
+        snprintf(err, errlen, "cannot open LCM");
+        return -1;
+    }
+    lcm_subscription_set_queue_capacity(p->subs[0]->sub, 2); /* only recent lists matter */
+    return 0;
 }
 
 int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t errlen)
@@ -122,14 +150,8 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, robot_can_status_str(cs));
         return -1;
     }
-    if (!(p->lcm = lcm_create(cfg->lcm_url))) {
-        snprintf(err, errlen, "cannot open LCM");
+    if (open_lcm(p, cfg, err, errlen) != 0)
         return -1;
-    }
-    hdpmsg_robot_object_list_t_subscription_t *sub =
-        hdpmsg_robot_object_list_t_subscribe(p->lcm, "ROBOT_OBJECTS", on_objects, p);
-    hdpmsg_robot_object_list_t_subscription_set_queue_capacity(sub, 2); /* only recent lists matter */
-    hdpmsg_robot_task_cmd_t_subscribe(p->lcm, "ROBOT_TASK", on_task, p);
     ctl_loop_init(&p->loop, &p->bus, 0.08);
     mlockall(MCL_CURRENT | MCL_FUTURE); /* best effort: no page faults in the loop */
     pthread_attr_t attr;
@@ -152,7 +174,9 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
 static void status(ctl_proc *p, int8_t state, int moved, int skipped, int rejected, const char *msg)
 {
     hdpmsg_robot_task_status_t s = {p->task_id, state, moved, skipped, rejected, (char *)msg};
-    hdpmsg_robot_task_status_t_publish(p->lcm, "ROBOT_TASK_STATUS", &s);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_TASK_STATUS", hdpmsg_robot_task_status_t, &s);
+    (void)rc; /* a status is information: the task goes on either way */
 }
 
 /* Handles LCM for up to ms milliseconds (or until stop). */
@@ -315,7 +339,9 @@ static void declare_target(ctl_proc *p, const ctl_seen *t)
 {
     hdpmsg_robot_sim_cmd_t c = {0, HDPMSG_ROBOT_SIM_CMD_T_OP_TARGET, t ? (char *)t->label : "",
                                 {t ? t->o.center[0] : 1e3, t ? t->o.center[1] : 1e3}, 0, ""};
-    hdpmsg_robot_sim_cmd_t_publish(p->lcm, "ROBOT_SIM_CMD", &c);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_SIM_CMD", hdpmsg_robot_sim_cmd_t, &c);
+    (void)rc; /* the sim then grasps what the fingers touch, as without a declared target */
 }
 
 /* Home, around the objects last seen. */
@@ -591,6 +617,14 @@ static void clear_label(ctl_proc *p, const char *label)
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "too many rounds");
 }
 
+static uint64_t auth_refused(const robot_auth *a)
+{
+    uint64_t n = 0;
+    for (int v = 1; v < ROBOT_AUTH_VERDICTS; v++)
+        n += a->refused[v];
+    return n;
+}
+
 static void write_stats(const ctl_proc *p)
 {
     FILE *f = p->cfg.stats_path ? fopen(p->cfg.stats_path, "w") : NULL;
@@ -601,12 +635,13 @@ static void write_stats(const ctl_proc *p)
                "\"jitter_p99_us\": %.0f, \"jitter_max_us\": %.0f, \"frames_sent\": %llu, "
                "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu, "
                "\"missed_offcpu_guest\": %llu, \"missed_offcpu_host\": %llu, \"missed_own\": %llu, "
-               "\"offcpu_source\": \"%s\"}\n",
+               "\"offcpu_source\": \"%s\", \"lcm_auth_accepted\": %llu, \"lcm_auth_refused\": %llu}\n",
             (unsigned long long)l->cycles, (unsigned long long)l->missed, ctl_loop_jitter_us(l, 0.5),
             ctl_loop_jitter_us(l, 0.99), ctl_loop_jitter_us(l, 1.0), (unsigned long long)l->frames_sent,
             (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen),
             (unsigned long long)l->off.missed_guest, (unsigned long long)l->off.missed_host,
-            (unsigned long long)l->off.missed_own, p->offcpu_source ? p->offcpu_source : "none");
+            (unsigned long long)l->off.missed_own, p->offcpu_source ? p->offcpu_source : "none",
+            (unsigned long long)p->auth.accepted, (unsigned long long)auth_refused(&p->auth));
     fclose(f);
 }
 
@@ -639,6 +674,9 @@ void ctl_proc_close(ctl_proc *p)
         pthread_join(p->rt, NULL);
     ctl_loop_offcpu_flush(&p->loop);
     write_stats(p);
+    for (int i = 0; i < 2; i++)
+        if (p->lcm && p->subs[i])
+            robot_auth_unsubscribe(p->lcm, p->subs[i]);
     if (p->lcm)
         lcm_destroy(p->lcm);
     robot_can_close(&p->bus);

@@ -7,6 +7,7 @@
 #include <signal.h>
 
 #include "ctl.h"
+#include "robot/auth_lcm.h"
 
 #define CTL_MAX_OBJECTS 32
 
@@ -16,6 +17,8 @@ typedef struct ctl_proc_config {
     double speed;          /* fraction of the arm's speed and acceleration limits, (0, 1] */
     double duration_s;     /* 0: until SIGTERM */
     const char *stats_path; /* loop statistics as JSON at exit (may be NULL) */
+    const char *key;       /* the controller's key file; NULL = $HDP_KEY (robot/auth.h) */
+    const char *keyring;   /* NULL = $HDP_KEYRING, else the keyring beside the key */
 } ctl_proc_config;
 
 void ctl_proc_config_default(ctl_proc_config *c);
@@ -29,6 +32,8 @@ typedef struct ctl_proc {
     const char *offcpu_source; /* what the loop reads its off-CPU time from (ctl_offcpu_source) */
     volatile sig_atomic_t stop;
     lcm_t *lcm;
+    robot_auth auth;       /* tasks and object lists are heard only when sealed by who may send them */
+    robot_auth_sub *subs[2];
     ctl_seen seen[CTL_MAX_OBJECTS];
     int nseen;
     int32_t seen_frame;

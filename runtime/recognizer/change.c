@@ -13,6 +13,7 @@ void rec_dedup_clear(rec_dedup *d)
 {
     d->count = 0;
     d->next = 0;
+    d->n_senders = 0;
 }
 
 const rec_dedup_entry *rec_dedup_at(const rec_dedup *d, uint32_t i)
@@ -43,6 +44,20 @@ void rec_dedup_add(rec_dedup *d, int64_t client_id, int64_t request_id, uint64_t
         d->count++;
 }
 
+void rec_dedup_note_sender(rec_dedup *d, uint32_t principal, uint64_t counter)
+{
+    if (!principal)
+        return;
+    for (uint32_t i = 0; i < d->n_senders; i++)
+        if (d->senders[i].principal == principal) {
+            if (counter > d->senders[i].counter)
+                d->senders[i].counter = counter;
+            return;
+        }
+    if (d->n_senders < REC_MAX_SENDERS)
+        d->senders[d->n_senders++] = (rec_sender_fresh){principal, counter};
+}
+
 uint64_t rec_hash64(const void *bytes, size_t n)
 {
     const uint8_t *p = bytes;
@@ -62,7 +77,9 @@ hdp_status rec_change_apply(hdp_model *m, rec_dedup *d, const rec_change *c)
         st = hdp_correct(m, c->label, &view);
     else
         return HDP_ERR_NULL; /* not a change: callers never pass one */
-    if (st == HDP_OK)
+    if (st == HDP_OK) {
         rec_dedup_add(d, c->client_id, c->request_id, c->seq);
+        rec_dedup_note_sender(d, c->principal, c->counter);
+    }
     return st;
 }

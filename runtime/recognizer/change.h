@@ -23,6 +23,8 @@ typedef struct rec_change {
     int64_t request_id;
     uint8_t op;           /* REC_OP_TEACH or REC_OP_CORRECT */
     char label[HDP_LABEL_MAX];
+    uint32_t principal;   /* who sent it (robot/auth.h); 0: unsigned or journaled before auth */
+    uint64_t counter;     /* its authenticated counter: a replay of it is refused after a restart */
     uint32_t n;           /* distinct words, 1..REC_MAX_WORDS */
     uint32_t ids[REC_MAX_WORDS];
     hdp_real counts[REC_MAX_WORDS];
@@ -37,11 +39,20 @@ typedef struct rec_dedup_entry {
     uint64_t seq; /* the change that applied it */
 } rec_dedup_entry;
 
+/* The highest counter of an applied change, per principal. */
+typedef struct rec_sender_fresh {
+    uint32_t principal;
+    uint64_t counter;
+} rec_sender_fresh;
+#define REC_MAX_SENDERS 64u /* = ROBOT_AUTH_MAX_PRINCIPALS */
+
 typedef struct rec_dedup {
     rec_dedup_entry *entries; /* [capacity] */
     uint32_t capacity;
     uint32_t count;           /* entries used, <= capacity */
     uint32_t next;            /* slot written next (the oldest when full) */
+    rec_sender_fresh senders[REC_MAX_SENDERS]; /* persisted with the snapshots and the journal */
+    uint32_t n_senders;
 } rec_dedup;
 
 void rec_dedup_init(rec_dedup *d, rec_dedup_entry *storage, uint32_t capacity);
@@ -49,6 +60,9 @@ void rec_dedup_clear(rec_dedup *d);
 /* The entry of (client, request), or NULL. */
 const rec_dedup_entry *rec_dedup_find(const rec_dedup *d, int64_t client_id, int64_t request_id);
 void rec_dedup_add(rec_dedup *d, int64_t client_id, int64_t request_id, uint64_t seq);
+/* Raises principal's highest applied counter to counter (principal 0 and a
+ * full table are ignored: the live filter still refuses replays). */
+void rec_dedup_note_sender(rec_dedup *d, uint32_t principal, uint64_t counter);
 /* The i-th entry, oldest first, i < count. */
 const rec_dedup_entry *rec_dedup_at(const rec_dedup *d, uint32_t i);
 

@@ -153,6 +153,14 @@ static rec_status set_unknown(rec_config *c, const char *v, rec_why *why)
 }
 
 /* A finite factor in REC_CLOUD_SCALE_MIN..MAX. */
+static rec_status set_flag(int *out, const char *key, const char *v, rec_why *why)
+{
+    if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0)
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: want 0 or 1, got \"%s\"", key, v);
+    *out = v[0] == '1';
+    return REC_OK;
+}
+
 static rec_status set_cloud_scale(rec_config *c, const char *v, rec_why *why)
 {
     char *end;
@@ -183,6 +191,12 @@ rec_status rec_config_set(rec_config *c, const char *section, const char *key, c
         return set_count(&c->dedup_entries, key, value, why);
     if (strcmp(key, "cloud_scale") == 0)
         return set_cloud_scale(c, value, why);
+    if (strcmp(key, "key") == 0)
+        return set_string(c->key, sizeof c->key, key, value, why);
+    if (strcmp(key, "keyring") == 0)
+        return set_string(c->keyring, sizeof c->keyring, key, value, why);
+    if (strcmp(key, "open_asks") == 0)
+        return set_flag(&c->open_asks, key, value, why);
     if (strcmp(key, "unknown_threshold") == 0)
         return set_unknown(c, value, why);
     return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: unknown key", key);
@@ -250,6 +264,10 @@ static rec_status one_flag(rec_config *c, const char *flag, const char *v, int f
         return rec_config_set(c, "recognizer", "model_dir", v, why);
     if (strcmp(flag, "--dictionary") == 0)
         return rec_config_set(c, "recognizer", "dictionary", v, why);
+    if (strcmp(flag, "--key") == 0)
+        return rec_config_set(c, "recognizer", "key", v, why);
+    if (strcmp(flag, "--keyring") == 0)
+        return rec_config_set(c, "recognizer", "keyring", v, why);
     if (strcmp(flag, "--set") == 0)
         return set_dotted(c, v, why);
     return rec_fail(why, REC_ERR_CONFIG, "unknown flag %s", flag);

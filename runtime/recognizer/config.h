@@ -1,11 +1,12 @@
 /* The recognizer's configuration: an INI file (inih) and command-line flags.
  *
  *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries,
- *                 unknown_threshold
+ *                 unknown_threshold, cloud_scale, key, keyring, open_asks
  *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
  *
  * Flags: --config FILE (all sections), --core-config FILE ([core] only),
- * --lcm-url URL, --model-dir DIR, --dictionary FILE, --set SECTION.KEY=VALUE.
+ * --lcm-url URL, --model-dir DIR, --dictionary FILE, --key FILE, --keyring FILE,
+ * --set SECTION.KEY=VALUE.
  * Files are read first, in the order given, then the other flags in order. */
 #ifndef REC_CONFIG_H
 #define REC_CONFIG_H
@@ -26,6 +27,9 @@ typedef struct rec_config {
     double cloud_scale;      /* a cloud's points are scaled by this about the viewpoint before its
                               * words: a sensor's objects at another size than the dictionary's
                               * training views (REC_CLOUD_SCALE_MIN..MAX; 1 = as sent) */
+    char key[512];           /* its key file; "" = $HDP_KEY (robot/auth.h) */
+    char keyring[512];       /* the cell's keyring; "" = $HDP_KEYRING, else beside the key */
+    int open_asks;           /* 1: unsigned asks and status requests are answered (0) */
     hdp_config core;
 } rec_config;
 

@@ -10,8 +10,10 @@
 
 #include "bytes.h"
 
-#define JOURNAL_MAGIC 0x314a4448u /* "HDJ1" */
-#define BODY_FIXED 61u            /* body bytes before the word arrays */
+#define JOURNAL_MAGIC_V1 0x314a4448u /* "HDJ1": before authentication */
+#define JOURNAL_MAGIC 0x324a4448u    /* "HDJ2": v1's body, then u32 principal | u64 counter */
+#define BODY_FIXED 61u               /* body bytes before the word arrays */
+#define BODY_SENDER 12u              /* v2's principal and counter after them */
 
 static uint32_t crc_of(const uint8_t *p, size_t n)
 {
@@ -20,7 +22,7 @@ static uint32_t crc_of(const uint8_t *p, size_t n)
 
 size_t rec_journal_encode(const rec_change *c, uint8_t *buf)
 {
-    uint32_t body = BODY_FIXED + 12u * c->n;
+    uint32_t body = BODY_FIXED + 12u * c->n + BODY_SENDER;
     uint8_t *p = buf + 8;
     rec_put_u32(buf, JOURNAL_MAGIC);
     rec_put_u32(buf + 4, body);
@@ -36,12 +38,16 @@ size_t rec_journal_encode(const rec_change *c, uint8_t *buf)
         rec_put_u32(p, c->ids[i]);
     for (uint32_t i = 0; i < c->n; i++, p += 8)
         rec_put_f64(p, (double)c->counts[i]);
+    rec_put_u32(p, c->principal);
+    rec_put_u64(p + 4, c->counter);
+    p += BODY_SENDER;
     rec_put_u32(p, crc_of(buf, 8u + body));
     return 8u + body + 4u;
 }
 
 /* Decodes a body whose checksum was verified; "" or the reason it is inconsistent. */
-static const char *decode_body(const uint8_t *p, uint32_t body, rec_change *c)
+static const char *decode_body(const uint8_t *p, uint32_t body, uint32_t sender_bytes,
+                               rec_change *c)
 {
     c->seq = rec_get_u64(p);
     c->client_id = (int64_t)rec_get_u64(p + 8);
@@ -53,13 +59,15 @@ static const char *decode_body(const uint8_t *p, uint32_t body, rec_change *c)
         return "record op is not teach or correct";
     if (c->label[HDP_LABEL_MAX - 1] != '\0')
         return "record label is not NUL-terminated";
-    if (c->n < 1 || c->n > REC_MAX_WORDS || body != BODY_FIXED + 12u * c->n)
+    if (c->n < 1 || c->n > REC_MAX_WORDS || body != BODY_FIXED + 12u * c->n + sender_bytes)
         return "record word count disagrees with its size";
     p += BODY_FIXED;
     for (uint32_t i = 0; i < c->n; i++, p += 4)
         c->ids[i] = rec_get_u32(p);
     for (uint32_t i = 0; i < c->n; i++, p += 8)
         c->counts[i] = (hdp_real)rec_get_f64(p);
+    c->principal = sender_bytes ? rec_get_u32(p) : 0;
+    c->counter = sender_bytes ? rec_get_u64(p + 4) : 0;
     return "";
 }
 
@@ -110,9 +118,9 @@ static const char *read_record(int fd, uint64_t pos, uint64_t file_bytes, uint8_
     if (pread(fd, buf, 8, (off_t)pos) != 8)
         return "read error";
     uint32_t body = rec_get_u32(buf + 4);
-    if (rec_get_u32(buf) != JOURNAL_MAGIC)
+    if (rec_get_u32(buf) != JOURNAL_MAGIC && rec_get_u32(buf) != JOURNAL_MAGIC_V1)
         return "bad record magic";
-    if (body < BODY_FIXED + 12u || body > BODY_FIXED + 12u * REC_MAX_WORDS)
+    if (body < BODY_FIXED + 12u || body > BODY_FIXED + 12u * REC_MAX_WORDS + BODY_SENDER)
         return "record size out of range";
     *record_bytes = 8u + body + 4u;
     if (file_bytes - pos < *record_bytes)
@@ -145,7 +153,7 @@ rec_status rec_journal_scan(int dirfd, const char *name, uint64_t first_seq, rec
         uint32_t n = 0;
         const char *bad = read_record(fd, pos, info->file_bytes, buf, &n);
         if (!*bad)
-            bad = decode_body(buf + 8, n - 12u, c);
+            bad = decode_body(buf + 8, n - 12u, rec_get_u32(buf) == JOURNAL_MAGIC ? BODY_SENDER : 0, c);
         if (!*bad && c->seq != want)
             bad = "record out of sequence";
         if (*bad) {

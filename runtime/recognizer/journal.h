@@ -3,7 +3,9 @@
  * A segment file holds records one after another, each
  *   u32 magic "HDJ1" | u32 body bytes | body | u32 CRC-32 of all before it
  * with body = u64 seq | i64 client id | i64 request id | u8 op |
- *   label[32] | u32 n | u32 ids[n] | f64 counts[n], all little-endian.
+ *   label[32] | u32 n | u32 ids[n] | f64 counts[n] | u32 principal |
+ *   u64 counter, all little-endian (magic "HDJ2"; "HDJ1" records, written
+ *   before authentication, end after counts and are still read).
  * Records are appended with one write and made durable with fdatasync before
  * the change is acknowledged. Reading stops at the first record that is
  * short, has a bad magic, size or checksum, or breaks the sequence: that is a
@@ -17,7 +19,7 @@
 #include "change.h"
 #include "status.h"
 
-#define REC_JOURNAL_RECORD_MAX (8u + 61u + 12u * REC_MAX_WORDS + 4u) /* bytes */
+#define REC_JOURNAL_RECORD_MAX (8u + 61u + 12u * REC_MAX_WORDS + 12u + 4u) /* bytes */
 
 /* Encodes c into buf (REC_JOURNAL_RECORD_MAX bytes is always enough);
  * returns the record's size. */

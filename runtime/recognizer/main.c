@@ -1,7 +1,8 @@
 /* hdp-recognizer: serves teach / ask / correct / status over LCM.
  * Usage: hdp-recognizer [--config FILE] [--core-config FILE] [--lcm-url URL]
- *        [--model-dir DIR] [--dictionary FILE] [--set SECTION.KEY=VALUE]...
- * SIGTERM or SIGINT: write a snapshot and exit 0. */
+ *        [--model-dir DIR] [--dictionary FILE] [--key FILE] [--keyring FILE]
+ *        [--set SECTION.KEY=VALUE]...
+ * SIGTERM or SIGINT: write a snapshot and exit 0. SIGHUP: reload the keyring. */
 #include <signal.h>
 #include <string.h>
 #include <time.h>
@@ -9,12 +10,14 @@
 #include "log.h"
 #include "rec_lcm.h"
 
-static volatile sig_atomic_t stop_requested;
+static volatile sig_atomic_t stop_requested, reload_requested;
 
 static void on_signal(int sig)
 {
-    (void)sig;
-    stop_requested = 1;
+    if (sig == SIGHUP)
+        reload_requested = 1;
+    else
+        stop_requested = 1;
 }
 
 static void catch_stop_signals(void)
@@ -24,6 +27,17 @@ static void catch_stop_signals(void)
     sa.sa_handler = on_signal; /* no SA_RESTART: the LCM wait returns at once */
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+static void reload_keys(rec_lcm *lcm)
+{
+    rec_why why;
+    reload_requested = 0;
+    if (rec_lcm_reload_keys(lcm, &why) == REC_OK)
+        rt_log("keyring reloaded: %u principals", lcm->auth.ring.n);
+    else
+        rt_log("keyring not reloaded, the old one stays in force: %s", why.text);
 }
 
 /* At most one line a second about refused requests, whatever their rate. */
@@ -44,14 +58,15 @@ int main(int argc, char **argv)
 {
     static rec_server server; /* large: scratch buffers for the biggest messages */
     rec_config cfg;
-    rec_lcm lcm;
+    static rec_lcm lcm; /* large: the keyring and each sender's freshness */
     rec_why why;
     rt_log_init("recognizer");
     rec_config_default(&cfg);
     if (rec_config_args(&cfg, argc, argv, 1, &why) != REC_OK) {
         rt_log("%s", why.text);
         rt_log("usage: hdp-recognizer [--config FILE] [--core-config FILE] [--lcm-url URL] "
-               "[--model-dir DIR] [--dictionary FILE] [--set SECTION.KEY=VALUE]...");
+               "[--model-dir DIR] [--dictionary FILE] [--key FILE] [--keyring FILE] "
+               "[--set SECTION.KEY=VALUE]...");
         return 2;
     }
     catch_stop_signals();
@@ -70,6 +85,8 @@ int main(int argc, char **argv)
     while (!stop_requested) {
         rec_lcm_serve(&lcm, 200);
         report_refusals(&server);
+        if (reload_requested)
+            reload_keys(&lcm);
     }
     int rc = rec_server_snapshot(&server, &why) == REC_OK ? 0 : 1;
     if (rc)

@@ -5,7 +5,7 @@ REC_OBJS  := $(REC_SRCS:%.c=$(BUILD)/%.o)
 LIBREC    := $(BUILD)/librecognizer.a
 REC_BIN   := $(BUILD)/runtime/hdp-recognizer
 # What a program linking librecognizer.a needs after it.
-REC_LIBS  := $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(LCM_LIBS) -linih -lz \
+REC_LIBS  := $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIBS) $(LCM_LIBS) -linih -lz \
              $(FEATURES_LIBS) -lm
 REC_CFLAGS := -D_GNU_SOURCE -Iruntime/recognizer $(LCMTYPES_CFLAGS)
 
@@ -16,7 +16,7 @@ $(LIBREC): $(REC_OBJS)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-$(REC_BIN): $(BUILD)/runtime/recognizer/main.o $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(REC_BIN): $(BUILD)/runtime/recognizer/main.o $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) -o $@ $< $(REC_LIBS)
 

@@ -5,43 +5,68 @@
 
 #include "hdpmsg_channels.h"
 
+static void publish(rec_lcm *l, const char *channel, int n)
+{
+    size_t sealed = n < 0 ? 0
+                          : robot_auth_seal(&l->auth, channel, l->out, (size_t)n, l->out_cap);
+    if (!sealed || lcm_publish(l->lcm, channel, l->out, (unsigned)sealed) != 0)
+        l->publish_errors++;
+}
+
 static void publish_result(rec_lcm *l)
 {
-    int n = hdpmsg_result_t_encode(l->out, 0, (int)l->out_cap, &l->result);
-    if (n < 0 || lcm_publish(l->lcm, HDPMSG_CH_RESULT, l->out, (unsigned)n) != 0)
-        l->publish_errors++;
+    publish(l, HDPMSG_CH_RESULT,
+            hdpmsg_result_t_encode(l->out, 0, (int)(l->out_cap - ROBOT_AUTH_TRAILER_BYTES),
+                                   &l->result));
 }
 
-static void on_bow(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+static rec_sender sender_of(const robot_auth_msg *m)
 {
-    rec_lcm *l = user;
-    int64_t t0 = rec_now_ns();
-    (void)channel;
-    rec_server_handle_bow(l->server, rbuf->data, rbuf->data_size, t0, &l->result);
+    return (rec_sender){m->from.id, m->from.counter, (m->from.rights & ROBOT_RIGHT_TEACH) != 0,
+                        m->from.name};
+}
+
+/* A request refused by the access list is answered (its sender is known)
+ * and counted as the envelope's refusals are. */
+static void after_request(rec_lcm *l, const robot_auth_msg *m, int64_t forbidden_before)
+{
+    if (l->server->forbidden != forbidden_before)
+        robot_auth_refuse(&l->auth, &m->from, ROBOT_AUTH_FORBIDDEN, m->channel);
     publish_result(l);
 }
 
-static void on_cloud(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+static void on_bow(const robot_auth_msg *m, void *user)
 {
     rec_lcm *l = user;
-    int64_t t0 = rec_now_ns();
-    (void)channel;
-    rec_server_handle_cloud(l->server, rbuf->data, rbuf->data_size, t0, &l->result);
-    publish_result(l);
+    int64_t t0 = rec_now_ns(), forbidden = l->server->forbidden;
+    rec_sender from = sender_of(m);
+    rec_server_handle_bow(l->server, m->data, m->bytes, &from, t0, &l->result);
+    after_request(l, m, forbidden);
 }
 
-static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+static void on_cloud(const robot_auth_msg *m, void *user)
 {
     rec_lcm *l = user;
-    (void)channel;
-    if (rec_server_status(l->server, rbuf->data, rbuf->data_size, &l->status) != 0)
+    int64_t t0 = rec_now_ns(), forbidden = l->server->forbidden;
+    rec_sender from = sender_of(m);
+    rec_server_handle_cloud(l->server, m->data, m->bytes, &from, t0, &l->result);
+    after_request(l, m, forbidden);
+}
+
+static void on_status(const robot_auth_msg *m, void *user)
+{
+    rec_lcm *l = user;
+    if (rec_server_status(l->server, m->data, m->bytes, &l->status) != 0)
         return; /* not a status request: nobody to answer */
-    int n = hdpmsg_model_status_t_encode(l->out, 0, (int)l->out_cap, &l->status);
-    if (n < 0 || lcm_publish(l->lcm, HDPMSG_CH_STATUS, l->out, (unsigned)n) != 0)
-        l->publish_errors++;
+    l->status.auth_accepted = (int64_t)l->auth.accepted;
+    for (int v = 0; v < 8 && v < ROBOT_AUTH_VERDICTS; v++)
+        l->status.auth_refused[v] = (int64_t)l->auth.refused[v];
+    publish(l, HDPMSG_CH_STATUS,
+            hdpmsg_model_status_t_encode(l->out, 0, (int)(l->out_cap - ROBOT_AUTH_TRAILER_BYTES),
+                                         &l->status));
 }
 
-/* The largest of a result and a status with every category. */
+/* The largest of a result and a status with every category, and a trailer. */
 static size_t out_bytes(rec_server *s)
 {
     hdpmsg_model_status_t st;
@@ -52,13 +77,55 @@ static size_t out_bytes(rec_server *s)
     st.categories = s->cat_status;
     size_t a = (size_t)hdpmsg_model_status_t_encoded_size(&st);
     size_t b = (size_t)hdpmsg_result_t_encoded_size(&r);
-    return a > b ? a : b;
+    return (a > b ? a : b) + ROBOT_AUTH_TRAILER_BYTES;
+}
+
+static void auth_log(void *user, const char *line)
+{
+    rec_server *s = user;
+    rec_say(s->log, s->log_user, "%s", line);
+}
+
+/* The envelope's view: keys from the configuration, each sender's
+ * freshness from what the model directory recorded. */
+static rec_status open_auth(rec_lcm *l, rec_why *why)
+{
+    robot_auth_why aw;
+    const rec_config *c = &l->server->cfg;
+    if (robot_auth_start(&l->auth, c->key, c->keyring, &aw) != ROBOT_AUTH_E_OK)
+        return rec_fail(why, REC_ERR_CONFIG, "authentication: %s", aw.text);
+    l->auth.log = auth_log;
+    l->auth.log_user = l->server;
+    l->auth.open_rights = c->open_asks ? ROBOT_RIGHT_ASK : 0;
+    const rec_dedup *d = &l->server->dedup;
+    for (uint32_t i = 0; i < d->n_senders; i++)
+        robot_auth_restore_last(&l->auth, d->senders[i].principal, d->senders[i].counter);
+    return REC_OK;
+}
+
+rec_status rec_lcm_reload_keys(rec_lcm *l, rec_why *why)
+{
+    const char *key;
+    char ring_path[512];
+    robot_auth_why aw;
+    robot_auth_keyring *ring = calloc(1, sizeof *ring);
+    if (!ring)
+        return rec_fail(why, REC_ERR_NO_MEMORY, "keyring");
+    robot_auth_paths(l->server->cfg.key, l->server->cfg.keyring, &key, ring_path, sizeof ring_path);
+    robot_auth_status s = robot_auth_keyring_load(ring_path, ring, &aw);
+    if (s == ROBOT_AUTH_E_OK)
+        robot_auth_set_keyring(&l->auth, ring);
+    free(ring);
+    return s == ROBOT_AUTH_E_OK ? REC_OK : rec_fail(why, REC_ERR_CONFIG, "keyring: %s", aw.text);
 }
 
 rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why *why)
 {
     memset(l, 0, sizeof *l);
     l->server = server;
+    rec_status rs = open_auth(l, why);
+    if (rs != REC_OK)
+        return rs;
     l->out_cap = out_bytes(server);
     l->out = malloc(l->out_cap);
     if (!l->out)
@@ -68,9 +135,9 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
         rec_lcm_close(l);
         return rec_fail(why, REC_ERR_LCM, "lcm_create(%s) failed", url && url[0] ? url : "default");
     }
-    if (!lcm_subscribe(l->lcm, HDPMSG_CH_REQUEST_BOW, on_bow, l) ||
-        !lcm_subscribe(l->lcm, HDPMSG_CH_REQUEST_CLOUD, on_cloud, l) ||
-        !lcm_subscribe(l->lcm, HDPMSG_CH_STATUS_REQUEST, on_status, l)) {
+    if (!(l->subs[0] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_REQUEST_BOW, 0, on_bow, l)) ||
+        !(l->subs[1] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_REQUEST_CLOUD, 0, on_cloud, l)) ||
+        !(l->subs[2] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_STATUS_REQUEST, 0, on_status, l))) {
         rec_lcm_close(l);
         return rec_fail(why, REC_ERR_LCM, "lcm_subscribe failed");
     }
@@ -84,6 +151,9 @@ int rec_lcm_serve(rec_lcm *l, int timeout_ms)
 
 void rec_lcm_close(rec_lcm *l)
 {
+    for (int i = 0; i < 3; i++)
+        if (l->lcm && l->subs[i])
+            robot_auth_unsubscribe(l->lcm, l->subs[i]);
     if (l->lcm)
         lcm_destroy(l->lcm);
     free(l->out);

@@ -1,24 +1,33 @@
-/* The recognizer on LCM: subscribes the request channels (hdpmsg_channels.h) and
- * publishes each result from a buffer sized at open. */
+/* The recognizer on LCM: subscribes the request channels (hdpmsg_channels.h)
+ * through the authenticated envelope (robot/auth_lcm.h) and publishes each
+ * result, sealed, from a buffer sized at open. */
 #ifndef REC_LCM_H
 #define REC_LCM_H
 
 #include <lcm/lcm.h>
 
+#include "robot/auth_lcm.h"
 #include "server.h"
 
 typedef struct rec_lcm {
     lcm_t *lcm;
     rec_server *server;
+    robot_auth auth;
+    robot_auth_sub *subs[3];
     hdpmsg_result_t result;
     hdpmsg_model_status_t status;
-    uint8_t *out; /* encoded result or status */
+    uint8_t *out; /* encoded result or status, then its trailer */
     size_t out_cap;
     int publish_errors;
 } rec_lcm;
 
-/* url "" = LCM's default. */
+/* url "" = LCM's default. The key and keyring come from the server's
+ * configuration (robot_auth_paths); the freshness of every sender is
+ * restored from what the server's model directory recorded. */
 rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why *why);
+/* Reloads the keyring (a rotation or a revocation: SIGHUP); on failure the
+ * old one stays in force. */
+rec_status rec_lcm_reload_keys(rec_lcm *l, rec_why *why);
 /* Serves the messages that arrive within timeout_ms; < 0 on an LCM error
  * (or an interrupting signal), else the number handled (0 or 1). */
 int rec_lcm_serve(rec_lcm *l, int timeout_ms);

@@ -175,6 +175,21 @@ static int check_header(const hdpmsg_request_header_t *h, rec_change *c, hdpmsg_
     return 0;
 }
 
+/* The access list's word on the request; 0 or -1 with r filled. */
+static int check_sender(rec_server *s, const rec_sender *from, rec_change *c, hdpmsg_result_t *r)
+{
+    if (c->op != REC_OP_ASK && !from->may_teach) {
+        s->forbidden++;
+        result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED,
+                   "forbidden: %.40s may not teach or correct (the cell's access list)",
+                   from->name ? from->name : "this sender");
+        return -1;
+    }
+    c->principal = from->principal;
+    c->counter = from->counter;
+    return 0;
+}
+
 static int check_bow(const hdpmsg_bow_t *v, rec_change *c, hdpmsg_result_t *r)
 {
     if (v->n < 1 || v->n > HDPMSG_BOW_T_MAX_WORDS) {
@@ -305,8 +320,8 @@ static void finish(rec_server *s, hdpmsg_result_t *r, int64_t recv_ns)
     r->elapsed_us = (rec_now_ns() - recv_ns) / 1000;
 }
 
-void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
-                           hdpmsg_result_t *out)
+void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, const rec_sender *from,
+                           int64_t recv_ns, hdpmsg_result_t *out)
 {
     hdpmsg_request_bow_t *m = &s->bow_msg;
     result_begin(out, 0, 0, 0);
@@ -315,6 +330,7 @@ void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, int64_
         if (hdpmsg_request_bow_t_decode(data, 0, (int)bytes, m) < 0)
             result_set(out, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
         else if (check_header(&m->header, &s->change, out) == 0 &&
+                 check_sender(s, from, &s->change, out) == 0 &&
                  check_bow(&m->view, &s->change, out) == 0)
             serve(s, out);
     }
@@ -360,8 +376,8 @@ static int cloud_words(rec_server *s, hdpmsg_point_cloud_t *v, hdpmsg_result_t *
     return 0;
 }
 
-void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
-                             hdpmsg_result_t *out)
+void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes,
+                             const rec_sender *from, int64_t recv_ns, hdpmsg_result_t *out)
 {
     hdpmsg_request_cloud_t *m = &s->cloud_msg;
     result_begin(out, 0, 0, 0);
@@ -370,6 +386,7 @@ void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes, int6
         if (hdpmsg_request_cloud_t_decode(data, 0, (int)bytes, m) < 0)
             result_set(out, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
         else if (check_header(&m->header, &s->change, out) == 0 &&
+                 check_sender(s, from, &s->change, out) == 0 &&
                  cloud_words(s, &m->view, out) == 0)
             serve(s, out);
     }

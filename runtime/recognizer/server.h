@@ -23,6 +23,14 @@
 
 struct hdp_dict;
 
+/* Who sent a request, as the transport verified it (robot/auth.h). */
+typedef struct rec_sender {
+    uint32_t principal; /* 0: unsigned (open asks) or an in-process caller */
+    uint64_t counter;   /* its authenticated counter, journaled with a change */
+    int may_teach;      /* the access list lets it teach and correct */
+    const char *name;   /* for refusals */
+} rec_sender;
+
 typedef struct rec_server {
     rec_config cfg;
     void *arena;
@@ -36,6 +44,7 @@ typedef struct rec_server {
     uint32_t since_snapshot; /* changes since the last snapshot */
     int64_t requests;        /* answered since start */
     int64_t rejected;        /* of which not OK */
+    int64_t forbidden;       /* of which teaches or corrects from a sender that may not */
     char last_refusal[200];  /* "client C request R: reason" of the last not OK */
     size_t bow_bytes;        /* encoded size of the fixed-size request types */
     size_t cloud_bytes;
@@ -59,13 +68,15 @@ rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log,
                            rec_why *why);
 void rec_server_close(rec_server *s);
 
-/* One message from HDP_REQUEST_BOW / HDP_REQUEST_CLOUD; *out is the result
- * to publish (always exactly one). recv_ns is the receipt time on
- * CLOCK_MONOTONIC (rec_now_ns), from which elapsed_us is measured. */
-void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
-                           hdpmsg_result_t *out);
-void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes, int64_t recv_ns,
-                             hdpmsg_result_t *out);
+/* One message from HDP_REQUEST_BOW / HDP_REQUEST_CLOUD, sent by from; *out
+ * is the result to publish (always exactly one). A teach or correct from a
+ * sender that may not teach is refused and changes nothing. recv_ns is the
+ * receipt time on CLOCK_MONOTONIC (rec_now_ns), from which elapsed_us is
+ * measured. */
+void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, const rec_sender *from,
+                           int64_t recv_ns, hdpmsg_result_t *out);
+void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes,
+                             const rec_sender *from, int64_t recv_ns, hdpmsg_result_t *out);
 
 /* One message from HDP_STATUS_REQUEST; 0 and *out filled (its categories
  * point into the server), or -1 when the message is not a status request. */

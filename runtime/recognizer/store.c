@@ -16,9 +16,10 @@
 #include "bytes.h"
 
 #define SNAP_MAGIC 0x31534448u /* "HDS1" */
-#define SNAP_VERSION 1u
+#define SNAP_VERSION 2u        /* 2: the senders' counters after the dedup table; 1 still read */
 #define SNAP_HEAD 20u          /* magic, version, seq, dedup count */
 #define DEDUP_ENTRY 24u
+#define SENDER_ENTRY 12u       /* u32 principal | u64 counter */
 #define MAX_FILES 64           /* snapshots or segments considered at start-up */
 #define NAME_BYTES 48
 
@@ -107,13 +108,14 @@ static rec_status read_file(int dirfd, const char *name, uint8_t **buf, size_t *
 
 /* Checks a snapshot's framing; "" or why it is bad. */
 static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_dedup,
-                                  uint64_t *model_bytes)
+                                  uint32_t *n_senders, uint64_t *model_bytes)
 {
     if (bytes < SNAP_HEAD + 12u)
         return "shorter than its header";
     if (rec_get_u32(b) != SNAP_MAGIC)
         return "not a recognizer snapshot (bad magic)";
-    if (rec_get_u32(b + 4) != SNAP_VERSION)
+    uint32_t version = rec_get_u32(b + 4);
+    if (version != SNAP_VERSION && version != 1u)
         return "unknown snapshot version";
     if ((uint32_t)crc32(0L, b, (uInt)(bytes - 4)) != rec_get_u32(b + bytes - 4))
         return "checksum mismatch";
@@ -121,6 +123,13 @@ static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_de
     size_t at = SNAP_HEAD + (size_t)*n_dedup * DEDUP_ENTRY;
     if (at + 12u > bytes)
         return "dedup table runs past the end";
+    *n_senders = 0;
+    if (version == SNAP_VERSION) {
+        *n_senders = rec_get_u32(b + at);
+        if (*n_senders > REC_MAX_SENDERS || at + 4u + *n_senders * SENDER_ENTRY + 12u > bytes)
+            return "senders table runs past the end";
+        at += 4u + *n_senders * SENDER_ENTRY;
+    }
     *model_bytes = rec_get_u64(b + at);
     if (*model_bytes != bytes - at - 12u)
         return "model size disagrees with the file size";
@@ -134,10 +143,11 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
     rec_status rs = read_file(dirfd, name, &b, &bytes, why);
     if (rs != REC_OK)
         return rs;
-    uint32_t n_dedup = 0;
+    uint32_t n_dedup = 0, n_senders = 0;
     uint64_t model_bytes = 0;
-    const char *bad = check_snapshot(b, bytes, &n_dedup, &model_bytes);
-    size_t at = SNAP_HEAD + (size_t)n_dedup * DEDUP_ENTRY;
+    const char *bad = check_snapshot(b, bytes, &n_dedup, &n_senders, &model_bytes);
+    size_t senders_at = SNAP_HEAD + (size_t)n_dedup * DEDUP_ENTRY + 4u;
+    size_t at = bytes - 12u - (size_t)model_bytes;
     hdp_status hs = *bad ? HDP_OK : hdp_decode(st->model, b + at + 8, (size_t)model_bytes);
     if (!*bad && hs != HDP_OK)
         bad = hdp_status_str(hs);
@@ -153,6 +163,10 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         rec_dedup_add(st->dedup, (int64_t)rec_get_u64(e), (int64_t)rec_get_u64(e + 8),
                       rec_get_u64(e + 16));
     }
+    for (uint32_t i = 0; i < n_senders; i++) {
+        const uint8_t *e = b + senders_at + (size_t)i * SENDER_ENTRY;
+        rec_dedup_note_sender(st->dedup, rec_get_u32(e), rec_get_u64(e + 4));
+    }
     free(b);
     return REC_OK;
 }
@@ -160,7 +174,8 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
 static rec_status encode_snapshot(rec_store *s, const rec_state *st, size_t *bytes, rec_why *why)
 {
     size_t model = hdp_encoded_bytes(st->model);
-    size_t at = SNAP_HEAD + (size_t)st->dedup->count * DEDUP_ENTRY;
+    size_t senders_at = SNAP_HEAD + (size_t)st->dedup->count * DEDUP_ENTRY;
+    size_t at = senders_at + 4u + (size_t)st->dedup->n_senders * SENDER_ENTRY;
     *bytes = at + 8u + model + 4u;
     if (*bytes > s->snap_cap) {
         uint8_t *nb = realloc(s->snap_buf, *bytes);
@@ -180,6 +195,12 @@ static rec_status encode_snapshot(rec_store *s, const rec_state *st, size_t *byt
         rec_put_u64(p, (uint64_t)e->client_id);
         rec_put_u64(p + 8, (uint64_t)e->request_id);
         rec_put_u64(p + 16, e->seq);
+    }
+    rec_put_u32(b + senders_at, st->dedup->n_senders);
+    for (uint32_t i = 0; i < st->dedup->n_senders; i++) {
+        uint8_t *p = b + senders_at + 4u + (size_t)i * SENDER_ENTRY;
+        rec_put_u32(p, st->dedup->senders[i].principal);
+        rec_put_u64(p + 4, st->dedup->senders[i].counter);
     }
     rec_put_u64(b + at, (uint64_t)model);
     size_t written = 0;

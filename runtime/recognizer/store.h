@@ -4,7 +4,9 @@
  *                       to .tmp, fsync'ed, renamed, directory fsync'ed:
  *                       u32 magic "HDS1" | u32 version | u64 seq |
  *                       u32 n | n x (i64 client, i64 request, u64 seq) |
+ *                       u32 m | m x (u32 principal, u64 counter) |
  *                       u64 model bytes | hdp_encode() bytes | u32 CRC-32
+ *                       (version 2; version 1, without the senders, is still read)
  *   journal-<seq>.hdpj  the changes after snapshot <seq> (see journal.h)
  *
  * Two snapshots are kept, with the journal segments from the older one on, so

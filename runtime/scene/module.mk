@@ -18,7 +18,7 @@ SCENE_PROC_OBJS := $(BUILD)/runtime/scene/scene_proc.o $(BUILD)/runtime/scene/sc
 $(SCENE_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(SCENE_PROC_OBJS): $(BUILD)/libhdpmsg.a
 
-$(SCENE_BIN): $(SCENE_PROC_OBJS) $(SCENE_LIB) $(BUILD)/libhdpmsg.a
-	$(CXX) -o $@ $^ $(SCENE_LIBS) $(LCM_LIBS)
+$(SCENE_BIN): $(SCENE_PROC_OBJS) $(SCENE_LIB) $(BUILD)/libhdpmsg.a $(AUTH_LIB)
+	$(CXX) -o $@ $^ $(SCENE_LIBS) $(AUTH_LIBS) $(LCM_LIBS)
 
 ALL_TARGETS += $(SCENE_BIN)

@@ -90,7 +90,9 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
 static void request_look(scene_proc *p, int64_t now_us)
 {
     hdpmsg_robot_look_t look = {now_us, HDPMSG_ROBOT_LOOK_T_CAMERA_SIDE};
-    if (hdpmsg_robot_look_t_publish(p->lcm, "ROBOT_LOOK", &look) == 0)
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_LOOK", hdpmsg_robot_look_t, &look);
+    if (rc == 0)
         p->looks++;
 }
 
@@ -145,10 +147,9 @@ static void side_teach(scene_proc *p, scene_track *t, const hdpmsg_robot_scene_c
 
 /* The side camera's frame: each track wanting a look since before its
  * capture finds its object in it and asks the recognizer about that view. */
-static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_scene_cloud_t *c, void *user)
+static void on_side_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_cloud_t *c, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     scene_proc *p = user;
     int due = 0;
     for (int i = 0; i < p->ntracks; i++)
@@ -201,11 +202,15 @@ static void on_side_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg
     scene_publish_objects(p);
 }
 
-void scene_look_subscribe(scene_proc *p)
+ROBOT_AUTH_DECODED(on_side_cloud_msg, hdpmsg_robot_scene_cloud_t, on_side_cloud)
+
+robot_auth_sub *scene_look_subscribe(scene_proc *p)
 {
-    hdpmsg_robot_scene_cloud_t_subscription_t *s =
-        hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD_SIDE", on_side_cloud, p);
-    hdpmsg_robot_scene_cloud_t_subscription_set_queue_capacity(s, 1);
+    robot_auth_sub *s = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD_SIDE", 0,
+                                             on_side_cloud_msg, p);
+    if (s)
+        lcm_subscription_set_queue_capacity(s->sub, 1);
+    return s;
 }
 
 void scene_look_publish(scene_proc *p)
@@ -221,5 +226,7 @@ void scene_look_publish(scene_proc *p)
                                               fmin(t->margin, NO_SECOND), fmin(t->unknown_min, NO_SECOND)};
     }
     hdpmsg_robot_fusion_list_t list = {p->frame, n, v};
-    hdpmsg_robot_fusion_list_t_publish(p->lcm, "ROBOT_FUSION", &list);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_FUSION", hdpmsg_robot_fusion_list_t, &list);
+    (void)rc; /* the next frame publishes it again */
 }

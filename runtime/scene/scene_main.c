@@ -1,6 +1,6 @@
 /* hdp_scene: scene clouds -> objects -> recognizer, over LCM.
  *   hdp_scene [--lcm URL] [--cloud-lcm URL] [--timeout S] [--look-margin NATS] [--look-timeout S]
- *             [--teach-side 0|1] [--commit-margin NATS]
+ *             [--teach-side 0|1] [--commit-margin NATS] [--key FILE] [--keyring FILE]
  * --look-margin: a first view whose best category leads the second by less
  * is ambiguous and gets a second look from the side camera (0: never);
  * --look-timeout: a look not answered by then is named from the first view;
@@ -41,13 +41,18 @@ int main(int argc, char **argv)
             cfg.commit_margin_nats = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--teach-side"))
             cfg.teach_side_view = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--key"))
+            cfg.key = argv[i + 1];
+        else if (!strcmp(argv[i], "--keyring"))
+            cfg.keyring = argv[i + 1];
         else
             argc = 0;
     }
     if (argc % 2 != 1 || !(cfg.look_margin_nats >= 0) || !(cfg.look_timeout_s > 0) ||
         !(cfg.commit_margin_nats >= 0)) {
         fprintf(stderr, "usage: %s [--lcm URL] [--cloud-lcm URL] [--timeout S] [--look-margin NATS >= 0] "
-                        "[--look-timeout S > 0] [--teach-side 0|1] [--commit-margin NATS >= 0]\n", argv[0]);
+                        "[--look-timeout S > 0] [--teach-side 0|1] [--commit-margin NATS >= 0] "
+                        "[--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
     }
     char err[256] = "";

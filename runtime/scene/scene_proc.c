@@ -60,10 +60,9 @@ void scene_proc_config_default(scene_proc_config *c)
     c->teach_side_view = 1;
 }
 
-static void on_result(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_result_t *r, void *user)
+static void on_result(const robot_auth_msg *m, const hdpmsg_result_t *r, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     scene_proc *p = user;
     if (r->client_id != p->client_id)
         return;
@@ -109,7 +108,9 @@ int64_t scene_send_view(scene_proc *p, const float (*xyz)[3], size_t n, const do
     }
     request.view.n = (int32_t)k;
     p->have_result = 0;
-    return hdpmsg_request_cloud_t_publish(p->lcm_rec, HDPMSG_CH_REQUEST_CLOUD, &request) == 0 ? p->request_id : 0;
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm_rec, HDPMSG_CH_REQUEST_CLOUD, hdpmsg_request_cloud_t, &request);
+    return rc == 0 ? p->request_id : 0;
 }
 
 /* The track's cloud, seen by the main camera. */
@@ -269,13 +270,14 @@ void scene_publish_objects(scene_proc *p)
     }
     hdpmsg_robot_object_list_t list = {p->utime, p->capture_us, scene_wall_us(), p->cloud_published_us, p->frame,
                                        p->applied_seq, p->asked, p->taught, n, objs};
-    hdpmsg_robot_object_list_t_publish(p->lcm, "ROBOT_OBJECTS", &list);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &p->auth, p->lcm, "ROBOT_OBJECTS", hdpmsg_robot_object_list_t, &list);
+    (void)rc; /* the next frame publishes it again */
 }
 
-static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_scene_cloud_t *c, void *user)
+static void on_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_cloud_t *c, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     scene_proc *p = user;
     if (c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
         return; /* inconsistent size: ignored */
@@ -311,10 +313,9 @@ static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     scene_publish_objects(p);
 }
 
-static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_teach_t *m, void *user)
+static void on_teach(const robot_auth_msg *msg, const hdpmsg_robot_teach_t *m, void *user)
 {
-    (void)rb;
-    (void)ch;
+    (void)msg;
     scene_proc *p = user;
     for (int i = 0; i < p->ntracks; i++) {
         scene_track *t = &p->tracks[i];
@@ -333,10 +334,26 @@ static void on_teach(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     }
 }
 
+ROBOT_AUTH_DECODED(on_result_msg, hdpmsg_result_t, on_result)
+ROBOT_AUTH_DECODED(on_teach_msg, hdpmsg_robot_teach_t, on_teach)
+ROBOT_AUTH_DECODED(on_cloud_msg, hdpmsg_robot_scene_cloud_t, on_cloud)
+
+static void auth_log(void *user, const char *line)
+{
+    (void)user;
+    fprintf(stderr, "scene: %s\n", line);
+}
+
 int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size_t errlen)
 {
+    robot_auth_why why;
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
+    if (robot_auth_start(&p->auth, cfg->key, cfg->keyring, &why) != ROBOT_AUTH_E_OK) {
+        snprintf(err, errlen, "%s", why.text);
+        return -1;
+    }
+    p->auth.log = auth_log;
     robot_scene_params_default(&p->params);
     p->client_id = ((int64_t)getpid() << 20) ^ (scene_wall_us() & 0xFFFFF);
     p->lcm = lcm_create(cfg->lcm_url);
@@ -346,12 +363,16 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
         snprintf(err, errlen, "cannot open LCM");
         return -1;
     }
-    hdpmsg_result_t_subscribe(p->lcm_rec, HDPMSG_CH_RESULT, on_result, p);
-    hdpmsg_robot_teach_t_subscribe(p->lcm, "ROBOT_TEACH", on_teach, p);
-    hdpmsg_robot_scene_cloud_t_subscription_t *s =
-        hdpmsg_robot_scene_cloud_t_subscribe(p->lcm_cloud, "ROBOT_SCENE_CLOUD", on_cloud, p);
-    hdpmsg_robot_scene_cloud_t_subscription_set_queue_capacity(s, 1); /* only the newest frame */
-    scene_look_subscribe(p);
+    p->subs[0] = robot_auth_subscribe(&p->auth, p->lcm_rec, HDPMSG_CH_RESULT, 0, on_result_msg, p);
+    p->subs[1] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_TEACH", 0, on_teach_msg, p);
+    p->subs[2] = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD", 0, on_cloud_msg, p);
+    p->subs[3] = scene_look_subscribe(p);
+    for (int i = 0; i < 4; i++)
+        if (!p->subs[i]) {
+            snprintf(err, errlen, "cannot subscribe on LCM");
+            return -1;
+        }
+    lcm_subscription_set_queue_capacity(p->subs[2]->sub, 1); /* only the newest frame */
     return 0;
 }
 
@@ -376,6 +397,10 @@ int scene_proc_run(scene_proc *p)
 
 void scene_proc_close(scene_proc *p)
 {
+    lcm_t *of[4] = {p->lcm_rec, p->lcm, p->lcm_cloud, p->lcm_cloud};
+    for (int i = 0; i < 4; i++)
+        if (of[i] && p->subs[i])
+            robot_auth_unsubscribe(of[i], p->subs[i]);
     if (p->lcm)
         lcm_destroy(p->lcm);
     if (p->lcm_rec)

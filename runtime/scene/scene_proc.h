@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "fusion.h"
+#include "robot/auth_lcm.h"
 #include "robot/scene.h"
 #include "hdpmsg_result_t.h"
 
@@ -73,6 +74,8 @@ typedef struct scene_proc_config {
                                   the robot asks "what is this?" instead; 0: always named */
     int teach_side_view;      /* 1: a view the user teaches or corrects is taught from the side camera too,
                                  so that the model knows the objects as the second look sees them */
+    const char *key;          /* the scene's key file; NULL = $HDP_KEY (robot/auth.h) */
+    const char *keyring;      /* NULL = $HDP_KEYRING, else the keyring beside the key */
 } scene_proc_config;
 
 void scene_proc_config_default(scene_proc_config *c);
@@ -80,6 +83,8 @@ void scene_proc_config_default(scene_proc_config *c);
 typedef struct scene_proc {
     scene_proc_config cfg;
     lcm_t *lcm, *lcm_rec, *lcm_cloud; /* objects and teach; recognizer requests and results; clouds */
+    robot_auth auth;          /* every message in and out is sealed; those that fail are refused */
+    robot_auth_sub *subs[4];  /* results, teach, main and side clouds */
     int32_t looks, side_taught; /* look requests sent; side views taught */
     robot_scene_params params;
     scene_track tracks[SCENE_MAX_TRACKS];
@@ -119,8 +124,8 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
 void scene_look_after_frame(scene_proc *p);
 /* The user taught or corrected track t (op): its side view is to be taught too. */
 void scene_look_teach(scene_proc *p, scene_track *t, int8_t op);
-/* Subscribes to the side camera's clouds. */
-void scene_look_subscribe(scene_proc *p);
+/* Subscribes to the side camera's clouds; NULL when LCM refuses. */
+robot_auth_sub *scene_look_subscribe(scene_proc *p);
 /* Publishes the views' record of every named track (ROBOT_FUSION). */
 void scene_look_publish(scene_proc *p);
 

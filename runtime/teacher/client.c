@@ -23,12 +23,10 @@ static int64_t mono_ms(void)
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
-static void on_result(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_result_t *r,
-                      void *user)
+static void on_result(const robot_auth_msg *m, const hdpmsg_result_t *r, void *user)
 {
     tc_client *c = user;
-    (void)rbuf;
-    (void)ch;
+    (void)m;
     int mine = r->client_id == c->client_id && r->request_id == c->want_request;
     int unreadable = r->client_id == 0 && r->request_id == 0 && c->want_request < 0;
     if (!c->got && (mine || unreadable)) {
@@ -37,12 +35,10 @@ static void on_result(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_r
     }
 }
 
-static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_model_status_t *s,
-                      void *user)
+static void on_status(const robot_auth_msg *m, const hdpmsg_model_status_t *s, void *user)
 {
     tc_client *c = user;
-    (void)rbuf;
-    (void)ch;
+    (void)m;
     if (c->got || s->client_id != c->client_id || s->request_id != c->want_request)
         return;
     if (c->status)
@@ -50,6 +46,9 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_m
     c->status = hdpmsg_model_status_t_copy(s);
     c->got = 1;
 }
+
+ROBOT_AUTH_DECODED(on_result_msg, hdpmsg_result_t, on_result)
+ROBOT_AUTH_DECODED(on_status_msg, hdpmsg_model_status_t, on_status)
 
 static uint64_t random_id(void)
 {
@@ -62,9 +61,15 @@ static uint64_t random_id(void)
     return x >> 1;
 }
 
-int tc_open(tc_client *c, const char *url, int64_t client_id)
+int tc_open(tc_client *c, const char *url, int64_t client_id, const char *key,
+            const char *keyring)
 {
+    robot_auth_why why;
     memset(c, 0, sizeof *c);
+    if (robot_auth_start(&c->auth, key, keyring, &why) != ROBOT_AUTH_E_OK) {
+        snprintf(c->why, sizeof c->why, "%s", why.text);
+        return -1;
+    }
     c->client_id = client_id ? client_id : (int64_t)random_id() | 1;
     c->next_request = 1;
     c->timeout_ms = 2000;
@@ -73,15 +78,16 @@ int tc_open(tc_client *c, const char *url, int64_t client_id)
     memset(&c->cloud, 0, sizeof c->cloud);
     size_t a = (size_t)hdpmsg_request_bow_t_encoded_size(&c->bow);
     size_t b = (size_t)hdpmsg_request_cloud_t_encoded_size(&c->cloud);
-    c->buf_cap = a > b ? a : b;
+    c->buf_cap = (a > b ? a : b) + ROBOT_AUTH_TRAILER_BYTES;
     c->buf = malloc(c->buf_cap);
     c->lcm = lcm_create(url && url[0] ? url : NULL);
     if (c->lcm) {
-        c->result_sub = hdpmsg_result_t_subscribe(c->lcm, HDPMSG_CH_RESULT, on_result, c);
-        c->status_sub = hdpmsg_model_status_t_subscribe(c->lcm, HDPMSG_CH_STATUS, on_status, c);
+        c->result_sub = robot_auth_subscribe(&c->auth, c->lcm, HDPMSG_CH_RESULT, 0, on_result_msg, c);
+        c->status_sub = robot_auth_subscribe(&c->auth, c->lcm, HDPMSG_CH_STATUS, 0, on_status_msg, c);
     }
     if (!c->buf || !c->lcm || !c->result_sub || !c->status_sub) {
         tc_close(c);
+        snprintf(c->why, sizeof c->why, "cannot open LCM (%s)", url && url[0] ? url : "default URL");
         return -1;
     }
     return 0;
@@ -89,10 +95,8 @@ int tc_open(tc_client *c, const char *url, int64_t client_id)
 
 void tc_close(tc_client *c)
 {
-    if (c->result_sub)
-        hdpmsg_result_t_unsubscribe(c->lcm, c->result_sub);
-    if (c->status_sub)
-        hdpmsg_model_status_t_unsubscribe(c->lcm, c->status_sub);
+    robot_auth_unsubscribe(c->lcm, c->result_sub);
+    robot_auth_unsubscribe(c->lcm, c->status_sub);
     if (c->lcm)
         lcm_destroy(c->lcm);
     if (c->status)
@@ -117,7 +121,9 @@ static int exchange(tc_client *c, const char *channel, size_t n, int64_t want_re
     c->want_request = want_request;
     for (int t = 0; t < c->tries; t++) {
         c->got = 0;
-        if (lcm_publish(c->lcm, channel, c->buf, (unsigned)n) == 0 && wait_reply(c) == 0)
+        size_t sealed = robot_auth_seal(&c->auth, channel, c->buf, n, c->buf_cap);
+        if (sealed && lcm_publish(c->lcm, channel, c->buf, (unsigned)sealed) == 0 &&
+            wait_reply(c) == 0)
             return 0;
     }
     return -1;
@@ -147,7 +153,7 @@ int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
         m->view.ids[i] = (int32_t)view->ids[i];
         m->view.counts[i] = (double)view->counts[i];
     }
-    int bytes = hdpmsg_request_bow_t_encode(c->buf, 0, (int)c->buf_cap, m);
+    int bytes = hdpmsg_request_bow_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), m);
     if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_BOW, (size_t)bytes, m->header.request_id) != 0)
         return -1;
     *out = c->result;
@@ -167,7 +173,7 @@ int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, 
     if (viewpoint)
         memcpy(m->view.viewpoint, viewpoint, sizeof m->view.viewpoint);
     memcpy(m->view.xyz, xyz, used * 3 * sizeof(float));
-    int bytes = hdpmsg_request_cloud_t_encode(c->buf, 0, (int)c->buf_cap, m);
+    int bytes = hdpmsg_request_cloud_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), m);
     if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_CLOUD, (size_t)bytes, m->header.request_id) != 0)
         return -1;
     *out = c->result;
@@ -177,7 +183,7 @@ int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, 
 int tc_status(tc_client *c, const hdpmsg_model_status_t **out)
 {
     hdpmsg_status_request_t q = {utime_now(), c->client_id, c->next_request++};
-    int bytes = hdpmsg_status_request_t_encode(c->buf, 0, (int)c->buf_cap, &q);
+    int bytes = hdpmsg_status_request_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), &q);
     if (bytes < 0 || exchange(c, HDPMSG_CH_STATUS_REQUEST, (size_t)bytes, q.request_id) != 0)
         return -1;
     *out = c->status;
@@ -187,12 +193,12 @@ int tc_status(tc_client *c, const hdpmsg_model_status_t **out)
 int tc_call_raw(tc_client *c, const char *channel, const void *bytes, size_t n, int64_t request_id,
                 hdpmsg_result_t *out)
 {
-    if (n > c->buf_cap) {
-        uint8_t *nb = realloc(c->buf, n);
+    if (n + ROBOT_AUTH_TRAILER_BYTES > c->buf_cap) {
+        uint8_t *nb = realloc(c->buf, n + ROBOT_AUTH_TRAILER_BYTES);
         if (!nb)
             return -1;
         c->buf = nb;
-        c->buf_cap = n;
+        c->buf_cap = n + ROBOT_AUTH_TRAILER_BYTES;
     }
     memcpy(c->buf, bytes, n);
     int tries = c->tries;

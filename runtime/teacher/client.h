@@ -1,6 +1,8 @@
 /* A client of the recognizer over LCM: sends requests and waits for the
  * matching result (same client id and request id). Retries resend the same
- * request id, which the recognizer treats as the same request. */
+ * request id, which the recognizer treats as the same request; each send is
+ * sealed afresh with the client's key (robot/auth.h), and only results and
+ * statuses sealed by a principal with the right "result" are heard. */
 #ifndef TC_CLIENT_H
 #define TC_CLIENT_H
 
@@ -10,6 +12,7 @@
 #include <lcm/lcm.h>
 
 #include "hdp/hdp.h"
+#include "robot/auth_lcm.h"
 #include "hdpmsg_model_status_t.h"
 #include "hdpmsg_request_bow_t.h"
 #include "hdpmsg_request_cloud_t.h"
@@ -17,8 +20,9 @@
 
 typedef struct tc_client {
     lcm_t *lcm;
-    hdpmsg_result_t_subscription_t *result_sub;
-    hdpmsg_model_status_t_subscription_t *status_sub;
+    robot_auth auth;
+    robot_auth_sub *result_sub;
+    robot_auth_sub *status_sub;
     int64_t client_id;
     int64_t next_request;   /* request id of the next new request */
     int timeout_ms;         /* wait for one reply */
@@ -29,12 +33,16 @@ typedef struct tc_client {
     hdpmsg_model_status_t *status; /* last status received, owned */
     hdpmsg_request_bow_t bow;
     hdpmsg_request_cloud_t cloud;
-    uint8_t *buf;           /* encoded request */
+    uint8_t *buf;           /* encoded request, then room for its trailer */
     size_t buf_cap;
+    char why[200];          /* why tc_open failed */
 } tc_client;
 
-/* url "" or NULL = LCM's default; client_id 0 = random. 0 or -1. */
-int tc_open(tc_client *c, const char *url, int64_t client_id);
+/* url "" or NULL = LCM's default; client_id 0 = random; key and keyring as
+ * robot_auth_paths takes them (NULL: $HDP_KEY, the keyring beside it). 0, or
+ * -1 with c->why saying why. */
+int tc_open(tc_client *c, const char *url, int64_t client_id, const char *key,
+            const char *keyring);
 void tc_close(tc_client *c);
 
 /* Sends op (hdpmsg_request_header_t.OP_*) with a bag of words; 0 and *out on
@@ -48,7 +56,7 @@ int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, 
 /* Asks for the model status; 0 and *out (valid until the next call or
  * tc_close), or -1 on no reply. */
 int tc_status(tc_client *c, const hdpmsg_model_status_t **out);
-/* Publishes raw bytes (tests of malformed messages) and waits for any result
+/* Publishes raw bytes, sealed (tests of malformed messages), and waits for any result
  * of this client id or of an unreadable message; 0 and *out, or -1. */
 int tc_call_raw(tc_client *c, const char *channel, const void *bytes, size_t n, int64_t request_id,
                 hdpmsg_result_t *out);

@@ -16,8 +16,8 @@ enum { EXIT_REFUSED = 1, EXIT_USAGE = 2, EXIT_NO_REPLY = 3 };
 
 static int open_client(const tt_options *o, tc_client *c)
 {
-    if (tc_open(c, o->lcm_url, 0) != 0) {
-        rt_log("cannot open LCM (%s)", o->lcm_url[0] ? o->lcm_url : "default URL");
+    if (tc_open(c, o->lcm_url, 0, o->key, o->keyring) != 0) {
+        rt_log("%s", c->why);
         return -1;
     }
     c->timeout_ms = o->timeout_ms;

@@ -7,6 +7,8 @@
 typedef struct tt_options {
     const char *lcm_url; /* "" = LCM's default */
     int timeout_ms;      /* per reply */
+    const char *key;     /* the user's key file; NULL = $HDP_KEY (robot/auth.h) */
+    const char *keyring; /* NULL = $HDP_KEYRING, else the keyring beside the key */
 } tt_options;
 
 int tt_change(const tt_options *o, int op, const char *label, const char *view_path);

@@ -1,6 +1,6 @@
 /* hdp-teacher: the command-line and simulated user of the recognizer.
  *
- *   hdp-teacher [--lcm-url URL] [--timeout-ms MS] COMMAND
+ *   hdp-teacher [--lcm-url URL] [--timeout-ms MS] [--key FILE] [--keyring FILE] COMMAND
  *     teach LABEL VIEW        VIEW: a .pcd cloud or a bag-of-words file
  *     correct LABEL VIEW
  *     ask VIEW
@@ -10,7 +10,9 @@
  * simulate runs the open-ended simulated teacher (runtime/teacher/protocol.h)
  * over LCM against a running recognizer, or with --inproc against a model in
  * this process configured by the recognizer's flags (--config, --core-config,
- * --set core.KEY=VALUE). Exit status: 0 ok, 1 refused, 2 usage, 3 no reply. */
+ * --set core.KEY=VALUE). Requests are sealed with the key file (--key, else
+ * $HDP_KEY; the keyring beside it names the recognizer: docs/security.md).
+ * Exit status: 0 ok, 1 refused, 2 usage, 3 no reply. */
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,7 +23,7 @@
 
 static int usage(void)
 {
-    rt_log("usage: hdp-teacher [--lcm-url URL] [--timeout-ms MS] "
+    rt_log("usage: hdp-teacher [--lcm-url URL] [--timeout-ms MS] [--key FILE] [--keyring FILE] "
            "teach LABEL VIEW | correct LABEL VIEW | ask VIEW | status | "
            "simulate BOW.tsv [--seed N] [--trace] [--inproc FLAGS...]");
     return 2;
@@ -29,7 +31,7 @@ static int usage(void)
 
 int main(int argc, char **argv)
 {
-    tt_options o = {"", 2000};
+    tt_options o = {"", 2000, NULL, NULL};
     int i = 1;
     rt_log_init("teacher");
     for (; i + 1 < argc && strncmp(argv[i], "--", 2) == 0; i += 2) {
@@ -37,6 +39,10 @@ int main(int argc, char **argv)
             o.lcm_url = argv[i + 1];
         else if (strcmp(argv[i], "--timeout-ms") == 0)
             o.timeout_ms = atoi(argv[i + 1]);
+        else if (strcmp(argv[i], "--key") == 0)
+            o.key = argv[i + 1];
+        else if (strcmp(argv[i], "--keyring") == 0)
+            o.keyring = argv[i + 1];
         else
             return usage();
     }

@@ -28,8 +28,8 @@ int main(int argc, char **argv)
         return 2;
     }
     tc_client c;
-    if (tc_open(&c, argv[1], strtoll(argv[2], NULL, 0)) != 0) {
-        fprintf(stderr, "power_teacher: cannot open LCM %s\n", argv[1]);
+    if (tc_open(&c, argv[1], strtoll(argv[2], NULL, 0), NULL, NULL) != 0) {
+        fprintf(stderr, "power_teacher: %s\n", c.why);
         return 3;
     }
     c.timeout_ms = 2000;

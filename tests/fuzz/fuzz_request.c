@@ -14,6 +14,7 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
+static const rec_sender LOCAL = {0, 0, 1, "fuzz"}; /* may teach: every path is reached */
 static rec_server server;
 static int opened;
 
@@ -54,11 +55,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     hdpmsg_model_status_t st;
     switch (data[0] % 3) {
     case 0:
-        rec_server_handle_bow(&server, data + 1, size - 1, rec_now_ns(), &r);
+        rec_server_handle_bow(&server, data + 1, size - 1, &LOCAL, rec_now_ns(), &r);
         check_result(&r, seq_before);
         break;
     case 1:
-        rec_server_handle_cloud(&server, data + 1, size - 1, rec_now_ns(), &r);
+        rec_server_handle_cloud(&server, data + 1, size - 1, &LOCAL, rec_now_ns(), &r);
         check_result(&r, seq_before);
         break;
     default:

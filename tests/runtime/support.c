@@ -98,9 +98,35 @@ void tmp_remove(const char *dir)
     nftw(dir, rm_one, 16, FTW_DEPTH | FTW_PHYS);
 }
 
+static char cell_dir[64];
+
+static void remove_cell(void)
+{
+    tmp_remove(cell_dir);
+}
+
+const char *test_key(const char *name)
+{
+    static char path[128];
+    if (!cell_dir[0]) {
+        char cmd[256];
+        if (tmp_dir(cell_dir, sizeof cell_dir) != 0)
+            return NULL;
+        snprintf(cmd, sizeof cmd, "%s init %s && %s add %s asker ask", KEYS_BIN, cell_dir, KEYS_BIN,
+                 cell_dir);
+        if (system(cmd) != 0)
+            return NULL;
+        atexit(remove_cell);
+    }
+    snprintf(path, sizeof path, "%s/%s.key", cell_dir, name);
+    return path;
+}
+
 void test_config(rec_config *c, const char *model_dir, uint32_t snapshot_every)
 {
     rec_config_default(c);
+    const char *key = test_key("recognizer");
+    snprintf(c->key, sizeof c->key, "%s", key ? key : "");
     snprintf(c->model_dir, sizeof c->model_dir, "%s", model_dir);
     c->snapshot_every = snapshot_every;
     c->dedup_entries = 512;
@@ -127,6 +153,7 @@ int write_config(const char *path, const rec_config *c)
     else
         fprintf(f, "unknown_threshold = off\n");
     fprintf(f, "cloud_scale = %.17g\n", c->cloud_scale);
+    fprintf(f, "key = %s\nopen_asks = %d\n", c->key, c->open_asks);
     fprintf(f, "[core]\nmax_categories = %u\nmax_topics = %u\nmax_view_topics = %u\n",
             k->max_categories, k->max_topics, k->max_view_topics);
     fprintf(f, "vocab_size = %u\nmax_view_words = %u\nmax_stored_views = %u\nseed = %llu\n",

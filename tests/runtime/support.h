@@ -24,6 +24,11 @@ int syn_make(tp_owned_dataset *out, uint64_t seed, uint32_t categories, uint32_t
 int tmp_dir(char *out, size_t bytes);
 void tmp_remove(const char *dir);
 
+/* The tests' cell of principals (hdp-keys init, and "asker", who may only
+ * ask), made on first use in a temporary directory removed at exit: the
+ * path of name's key file in it (the keyring is beside it). */
+const char *test_key(const char *name);
+
 /* The test configuration: small and quick, written as an INI file at path
  * so the recognizer and the in-process reference read the same settings. */
 void test_config(rec_config *c, const char *model_dir, uint32_t snapshot_every);

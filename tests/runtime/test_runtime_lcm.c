@@ -91,7 +91,7 @@ static void recognizer_answers_unknown_over_lcm(void)
     hdpmsg_result_t r;
     int passed = 0;
     CHECK(syn_make(&d, 5, 2, 4, 90, 60) == 0);
-    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     p.cfg.unknown_threshold = 1.5; /* from the file, not the default */
     CHECK(write_config(p.cfg_path, &p.cfg) == 0);
     CHECK(proc_start(&p, &c) == 0);
@@ -247,7 +247,7 @@ static void cloud_scale_restores_a_cloud_to_the_dictionary_scale(void)
     char pcd[256];
     int passed = 0;
     CHECK(build_real_views(&rv) == 0);
-    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     p.cfg.cloud_scale = 2;
     CHECK(write_config(p.cfg_path, &p.cfg) == 0);
     CHECK(proc_start(&p, &c) == 0);
@@ -282,7 +282,7 @@ static void restart_after_sigterm_keeps_model_and_answers(void)
     char pcd[256];
     int passed = 0;
     CHECK(build_real_views(&rv) == 0);
-    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 100, rv.dict) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(proc_start(&p, &c) == 0);
     for (uint32_t k = 0; k < 5; k++) { /* teach: 2 clouds and 1 bag of words per class */
         const tp_category *cat = &rv.bow.categories[k];
@@ -464,7 +464,7 @@ static void crash_safety_sigkill_during_200_teaches(void)
         printf(" %u (+%ld us)", s.kill_at[k], s.delay_us[k]);
     printf("\n");
     CHECK(syn_make(&d, seed, 10, 20, 90, 60) == 0);
-    CHECK(proc_setup(&p, 16, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 16, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(proc_start(&p, &c) == 0);
     c.timeout_ms = 150;
     c.tries = 1;
@@ -508,7 +508,7 @@ static void bad_messages_over_lcm_get_reasons_and_change_nothing(void)
     const hdpmsg_model_status_t *st;
     int passed = 0;
     CHECK(syn_make(&d, 3, 3, 5, 90, 60) == 0);
-    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(proc_start(&p, &c) == 0);
     for (uint32_t k = 0; k < 3; k++)
         CHECK(tc_call_bow(&c, TEACH, d.categories[k].label, &d.categories[k].views[0], 0, &r) == 0);
@@ -583,7 +583,7 @@ static void simulated_teacher_over_lcm_equals_in_process(void)
     const hdpmsg_model_status_t *st;
     int passed = 0;
     CHECK(syn_make(&d, 21, 12, 25, 90, 12) == 0); /* few draws: answers go wrong */
-    CHECK(proc_setup(&p, 25, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 25, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(ref_init(&ref, &p.cfg.core) == 0 && tp_inproc_init(&ip, ref.m) == 0);
     ip.unknown_on = p.cfg.unknown_on; /* the recognizer's open-set answers too */
     ip.unknown_threshold = p.cfg.unknown_threshold;
@@ -644,7 +644,7 @@ static void restart_survives_corrupt_snapshot_and_torn_journal(void)
     const hdpmsg_model_status_t *st;
     char path[256];
     CHECK(syn_make(&d, 8, 4, 5, 90, 60) == 0);
-    CHECK(proc_setup(&p, 8, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 8, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(proc_start(&p, &c) == 0);
     for (uint32_t i = 0; i < 20; i++) /* snapshots at 8 and 16, changes 17..20 in the journal */
         CHECK(tc_call_bow(&c, TEACH, d.categories[i % 4].label, &d.categories[i % 4].views[i / 4],
@@ -704,7 +704,8 @@ static void missing_dictionary_stops_the_start_with_its_name(void)
 static int teacher(const char *args, char *out, size_t bytes)
 {
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s --timeout-ms 1000 %s 2>/dev/null", TEACHER_BIN, args);
+    snprintf(cmd, sizeof cmd, "%s --timeout-ms 1000 --key %s %s 2>/dev/null", TEACHER_BIN, test_key("teacher"),
+             args);
     FILE *f = popen(cmd, "r");
     size_t n = f ? fread(out, 1, bytes - 1, f) : 0;
     out[n] = '\0';
@@ -749,7 +750,7 @@ static void teacher_tool_commands(void)
     tc_client c;
     char view[160], args[512], tsv[160];
     CHECK(syn_make(&d, 13, 6, 20, 90, 15) == 0);
-    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
     CHECK(proc_start(&p, &c) == 0);
     snprintf(view, sizeof view, "%s/view.bow", p.dir);
     CHECK(write_view(view, &d.categories[0].views[0]) == 0);

@@ -19,6 +19,8 @@
 #include "server.h"
 #include "support.h"
 
+/* An in-process caller that may teach, as the LCM layer passes one (robot/auth.h). */
+static const rec_sender TEACHER = {0, 0, 1, "test"};
 static tp_owned_dataset data; /* 6 categories x 12 views, V 90 */
 
 /* ---- journal -------------------------------------------------------------- */
@@ -374,7 +376,7 @@ static size_t reencode(void)
 static hdpmsg_result_t send_bytes(size_t n)
 {
     hdpmsg_result_t r;
-    rec_server_handle_bow(&srv, msg_buf, n, rec_now_ns(), &r);
+    rec_server_handle_bow(&srv, msg_buf, n, &TEACHER, rec_now_ns(), &r);
     return r;
 }
 
@@ -686,13 +688,13 @@ static void server_serves_bags_of_words_without_allocating(void)
     hdpmsg_result_t r[5];
     heapcount_calls = 0;
     heapcount_on = 1;
-    rec_server_handle_bow(&srv, teach_msg, teach_n, rec_now_ns(), &r[0]);       /* new category */
-    rec_server_handle_bow(&srv, teach_msg, teach_n, rec_now_ns(), &r[1]);       /* its retry */
-    rec_server_handle_bow(&srv, teach_msg, teach_n - 5, rec_now_ns(), &r[2]);   /* truncated */
+    rec_server_handle_bow(&srv, teach_msg, teach_n, &TEACHER, rec_now_ns(), &r[0]);       /* new category */
+    rec_server_handle_bow(&srv, teach_msg, teach_n, &TEACHER, rec_now_ns(), &r[1]);       /* its retry */
+    rec_server_handle_bow(&srv, teach_msg, teach_n - 5, &TEACHER, rec_now_ns(), &r[2]);   /* truncated */
     size_t ask_n = encode_request(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", &c->views[4], 501);
-    rec_server_handle_bow(&srv, msg_buf, ask_n, rec_now_ns(), &r[3]);
+    rec_server_handle_bow(&srv, msg_buf, ask_n, &TEACHER, rec_now_ns(), &r[3]);
     size_t fix_n = encode_request(HDPMSG_REQUEST_HEADER_T_OP_CORRECT, c->label, &c->views[5], 502);
-    rec_server_handle_bow(&srv, msg_buf, fix_n, rec_now_ns(), &r[4]);
+    rec_server_handle_bow(&srv, msg_buf, fix_n, &TEACHER, rec_now_ns(), &r[4]);
     heapcount_on = 0;
     CHECK_MSG(heapcount_calls == 0, "%lu allocations while serving", heapcount_calls);
     CHECK(r[0].status == 0 && r[1].duplicate == 1 && r[2].status == HDPMSG_RESULT_T_STATUS_REJECTED);

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "robot/auth_lcm.h"
 #include "robot/robot_lcm.h"
 #include "robot/workcell.h"
 #include "hdpmsg_robot_fusion_list_t.h"
@@ -41,6 +42,7 @@ typedef struct item {
 
 typedef struct demo {
     lcm_t *lcm;
+    robot_auth auth;  /* the scripted user's key: its teaches, tasks and sim commands are sealed */
     item it[MAX_OBJ];
     int n;
     int have_state;
@@ -71,10 +73,9 @@ static double urand(demo *d)
     return (d->rng >> 8) / 16777216.0;
 }
 
-static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_state_t *s, void *u)
+static void on_state(const robot_auth_msg *m, const hdpmsg_robot_sim_state_t *s, void *u)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     demo *d = u;
     if (!d->have_state) {
         for (int i = 0; i < s->n && i < MAX_OBJ; i++) {
@@ -95,10 +96,9 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robo
     d->have_state = 1;
 }
 
-static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *l, void *u)
+static void on_list(const robot_auth_msg *m, const hdpmsg_robot_object_list_t *l, void *u)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     demo *d = u;
     if (d->list)
         hdpmsg_robot_object_list_t_destroy(d->list);
@@ -108,15 +108,18 @@ static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     d->last_frame = l->frame;
 }
 
-static void on_fusion(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_fusion_list_t *l, void *u)
+static void on_fusion(const robot_auth_msg *m, const hdpmsg_robot_fusion_list_t *l, void *u)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     demo *d = u;
     if (d->fusion)
         hdpmsg_robot_fusion_list_t_destroy(d->fusion);
     d->fusion = hdpmsg_robot_fusion_list_t_copy(l);
 }
+
+ROBOT_AUTH_DECODED(on_state_msg, hdpmsg_robot_sim_state_t, on_state)
+ROBOT_AUTH_DECODED(on_list_msg, hdpmsg_robot_object_list_t, on_list)
+ROBOT_AUTH_DECODED(on_fusion_msg, hdpmsg_robot_fusion_list_t, on_fusion)
 
 static const hdpmsg_robot_view_fusion_t *fusion_of(const demo *d, int32_t id)
 {
@@ -153,10 +156,9 @@ static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
            v->margin, v->views, v->views > 1 ? "s" : "", v->first_label, v->first_margin, v->unknown_score);
 }
 
-static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_task_status_t *s, void *u)
+static void on_task(const robot_auth_msg *m, const hdpmsg_robot_task_status_t *s, void *u)
 {
-    (void)rb;
-    (void)ch;
+    (void)m;
     demo *d = u;
     if (s->id != d->task_id)
         return;
@@ -168,6 +170,8 @@ static void on_task(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot
     d->task_rejected = s->rejected_plans;
     snprintf(d->task_msg, sizeof d->task_msg, "%s", s->message);
 }
+
+ROBOT_AUTH_DECODED(on_task_msg, hdpmsg_robot_task_status_t, on_task)
 
 typedef int (*pred_fn)(const demo *d, const void *arg);
 
@@ -203,7 +207,9 @@ static int table_cleared(const demo *d, const void *a)
 static int32_t sim_cmd(demo *d, int8_t op, const char *name, double x, double y, double yaw, const char *path)
 {
     hdpmsg_robot_sim_cmd_t c = {++d->cmd_seq, op, (char *)name, {x, y}, yaw, (char *)(path ? path : "")};
-    hdpmsg_robot_sim_cmd_t_publish(d->lcm, "ROBOT_SIM_CMD", &c);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &d->auth, d->lcm, "ROBOT_SIM_CMD", hdpmsg_robot_sim_cmd_t, &c);
+    (void)rc; /* as a lost datagram: the wait for its effect times out */
     return c.seq;
 }
 
@@ -240,7 +246,9 @@ static int tell(demo *d, const item *it, const char *label, int correct)
         }
         int32_t want = d->list->taught + 1;
         hdpmsg_robot_teach_t t = {d->cmd_seq, o->id, d->list->frame, (char *)label, (int8_t)correct};
-        hdpmsg_robot_teach_t_publish(d->lcm, "ROBOT_TEACH", &t);
+        int rc;
+        ROBOT_AUTH_PUBLISH(rc, &d->auth, d->lcm, "ROBOT_TEACH", hdpmsg_robot_teach_t, &t);
+        (void)rc; /* an unsent teach is not acknowledged: the next attempt sends it again */
         if (wait_for(d, taught_at_least, &want, 15) == 0)
             return 0;
     }
@@ -394,7 +402,10 @@ static int run_task(demo *d, int id, const char *verb, const char *label, double
     d->task_id = id;
     d->task_state = -1;
     hdpmsg_robot_task_cmd_t task = {id, (char *)verb, (char *)label, "bin"};
-    hdpmsg_robot_task_cmd_t_publish(d->lcm, "ROBOT_TASK", &task);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &d->auth, d->lcm, "ROBOT_TASK", hdpmsg_robot_task_cmd_t, &task);
+    if (rc != 0)
+        return -1;
     return wait_for(d, task_over, NULL, timeout_s);
 }
 
@@ -407,6 +418,7 @@ static int picture(demo *d, const char *out, const char *tag)
 }
 
 static int verbose, wait_clear;
+static const char *key_arg, *keyring_arg;
 
 static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, const char **out,
                  double *timeout)
@@ -426,6 +438,10 @@ static int parse(int argc, char **argv, unsigned *seed, const char **label, int 
             verbose = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--wait-clear"))
             wait_clear = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--key"))
+            key_arg = argv[i + 1];
+        else if (!strcmp(argv[i], "--keyring"))
+            keyring_arg = argv[i + 1];
         else
             return -1;
     }
@@ -441,8 +457,13 @@ int main(int argc, char **argv)
     double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
     if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
         fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] "
-                        "[--wait-clear 0|1]\n", argv[0]);
+                        "[--wait-clear 0|1] [--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
+    }
+    robot_auth_why why;
+    if (robot_auth_start(&d.auth, key_arg, keyring_arg, &why) != ROBOT_AUTH_E_OK) {
+        printf("demo: %s\n", why.text);
+        return 1;
     }
     double t0 = now_s();
     d.verbose = verbose;
@@ -450,10 +471,11 @@ int main(int argc, char **argv)
     d.lcm = lcm_create(ROBOT_LCM_URL);
     if (!d.lcm)
         return 1;
-    hdpmsg_robot_sim_state_t_subscribe(d.lcm, "ROBOT_SIM_STATE", on_state, &d);
-    hdpmsg_robot_object_list_t_subscribe(d.lcm, "ROBOT_OBJECTS", on_list, &d);
-    hdpmsg_robot_task_status_t_subscribe(d.lcm, "ROBOT_TASK_STATUS", on_task, &d);
-    hdpmsg_robot_fusion_list_t_subscribe(d.lcm, "ROBOT_FUSION", on_fusion, &d);
+    if (!robot_auth_subscribe(&d.auth, d.lcm, "ROBOT_SIM_STATE", 0, on_state_msg, &d) ||
+        !robot_auth_subscribe(&d.auth, d.lcm, "ROBOT_OBJECTS", 0, on_list_msg, &d) ||
+        !robot_auth_subscribe(&d.auth, d.lcm, "ROBOT_TASK_STATUS", 0, on_task_msg, &d) ||
+        !robot_auth_subscribe(&d.auth, d.lcm, "ROBOT_FUSION", 0, on_fusion_msg, &d))
+        return 1; /* the subscriptions live as long as the process */
     if (wait_for(&d, has_state, NULL, 60) != 0) {
         printf("demo: no sim state or object list (is everything running?)\n");
         return 1;

@@ -5,8 +5,8 @@ DEMO_BIN := $(BUILD)/tools/demo/hdp_demo
 $(BUILD)/tools/demo/demo.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(BUILD)/tools/demo/demo.o: $(BUILD)/libhdpmsg.a
 
-$(DEMO_BIN): $(BUILD)/tools/demo/demo.o $(BUILD)/libhdpmsg.a
-	$(CC) -o $@ $^ $(LCM_LIBS) -lm
+$(DEMO_BIN): $(BUILD)/tools/demo/demo.o $(BUILD)/libhdpmsg.a $(AUTH_LIB)
+	$(CC) -o $@ $^ $(AUTH_LIBS) $(LCM_LIBS) -lm
 
 DEMO_CMD := $(MAKE) --no-print-directory $(ROBOT_PROCS) && BUILD=$(BUILD) tools/demo/run_demo
 

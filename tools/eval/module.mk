@@ -9,7 +9,7 @@ EVAL_OPENSET  := $(BUILD)/hdp-eval-open-set
 # The teacher's library (its protocol, learners and BoW file reader) and the
 # messages, without the recognizer.
 EVAL_CFLAGS   := -D_GNU_SOURCE $(LCMTYPES_CFLAGS) -Itools/eval $(TEACHER_CFLAGS)
-EVAL_LIBS     := $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(LCM_LIBS) $(FEATURES_LIBS) -lpthread -lm
+EVAL_LIBS     := $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIBS) $(LCM_LIBS) $(FEATURES_LIBS) -lpthread -lm
 
 EVAL_OBJS := $(EVAL_LIB_OBJS) $(BUILD)/tools/eval/offline.o $(BUILD)/tools/eval/open_ended.o \
     $(BUILD)/tools/eval/open_set.o

@@ -141,7 +141,8 @@ typedef struct robot_auth {
     robot_auth_key self;
     robot_auth_keyring ring;
     robot_auth_fresh fresh[ROBOT_AUTH_MAX_PRINCIPALS]; /* by ring slot */
-    uint64_t last_counter;                  /* the last counter this process sealed with */
+    uint64_t last_counter;                  /* the last counter this process sealed with
+                                             * (sealing is thread-safe; verifying is one thread's) */
     uint32_t open_rights;                   /* rights granted to unsigned messages (0) */
     uint64_t accepted;
     uint64_t refused[ROBOT_AUTH_VERDICTS];  /* by verdict; [ROBOT_AUTH_OK] unused */
