@@ -3,7 +3,7 @@
 # namespace the test makes itself (unshare -n).
 RT_TEST_DIR  := $(BUILD)/tests/runtime
 RT_SUPPORT   := $(RT_TEST_DIR)/support.o
-RT_TESTS     := $(RT_TEST_DIR)/test_runtime_unit $(RT_TEST_DIR)/test_runtime_lcm
+RT_TESTS     := $(RT_TEST_DIR)/test_auth $(RT_TEST_DIR)/test_runtime_unit $(RT_TEST_DIR)/test_runtime_lcm
 RT_TEST_OBJS := $(RT_TESTS:%=%.o) $(RT_SUPPORT)
 
 $(RT_TEST_OBJS): CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS) -DREC_BIN='"$(REC_BIN)"' -DTEACHER_BIN='"$(TEACHER_BIN)"' \
