@@ -5,8 +5,8 @@
 PERCEPTION_BENCH := $(BUILD)/bench/perception/perception_bench
 $(BUILD)/bench/perception/perception_bench.o: CFLAGS_ALL += -Isim $(LCMTYPES_CFLAGS)
 $(BUILD)/bench/perception/perception_bench.o: $(LIBHDPMSG)
-$(PERCEPTION_BENCH): $(BUILD)/bench/perception/perception_bench.o $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS) $(LCM_LIBS)
+$(PERCEPTION_BENCH): $(BUILD)/bench/perception/perception_bench.o $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(LIBHDPMSG) $(AUTH_LIB) | $(SIM_MESHES)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS) $(AUTH_LIBS) $(LCM_LIBS)
 
 ALL_TARGETS += $(PERCEPTION_BENCH)
 .PHONY: bench-perception

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "sim.h"
+#include "robot/auth_lcm.h"
 #include "robot/robot_lcm.h"
 #include "robot/scene.h"
 #include "robot/workcell.h"
@@ -240,6 +241,8 @@ static void score_segments(const scene *s, const robot_scene_object *o, int k, i
 
 typedef struct bench_lcm {
     lcm_t *lcm, *cloud;
+    robot_auth sim, user;             /* the cell's sim (clouds) and user (teaches): $HDP_CELL */
+    char scene_key[512];
     hdpmsg_robot_object_list_t *list; /* the newest */
     int32_t frame;                    /* of the next cloud */
 } bench_lcm;
@@ -247,14 +250,30 @@ typedef struct bench_lcm {
 static bench_lcm L;
 static float *rows[640 * 480]; /* row pointers into a camera's returns for the message */
 
-static void on_list(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_object_list_t *l, void *u)
+static void on_list(const robot_auth_msg *msg, const hdpmsg_robot_object_list_t *l, void *u)
 {
-    (void)rb;
-    (void)ch;
+    (void)msg;
     (void)u;
     if (L.list)
         hdpmsg_robot_object_list_t_destroy(L.list);
     L.list = hdpmsg_robot_object_list_t_copy(l);
+}
+
+ROBOT_AUTH_DECODED(on_list_msg, hdpmsg_robot_object_list_t, on_list)
+
+/* Plays the cell's sim and user with their keys from the cell directory dir. */
+static int open_keys(const char *dir)
+{
+    char key[512];
+    robot_auth_why why;
+    snprintf(L.scene_key, sizeof L.scene_key, "%s/scene.key", dir);
+    snprintf(key, sizeof key, "%s/sim.key", dir);
+    if (robot_auth_start(&L.sim, key, NULL, &why) != ROBOT_AUTH_E_OK)
+        return fprintf(stderr, "perception_bench: %s\n", why.text), -1;
+    snprintf(key, sizeof key, "%s/user.key", dir);
+    if (robot_auth_start(&L.user, key, NULL, &why) != ROBOT_AUTH_E_OK)
+        return fprintf(stderr, "perception_bench: %s\n", why.text), -1;
+    return 0;
 }
 
 /* Publishes the last render as the next frame; returns its number and the wall time just before. */
@@ -273,7 +292,9 @@ static int32_t publish_cloud(const sim_camera *c, int64_t *t_us)
     m.xyz = rows;
     *t_us = wall_us();
     m.utime = m.capture_us = m.published_us = *t_us;
-    hdpmsg_robot_scene_cloud_t_publish(L.cloud, "ROBOT_SCENE_CLOUD", &m);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &L.sim, L.cloud, "ROBOT_SCENE_CLOUD", hdpmsg_robot_scene_cloud_t, &m);
+    (void)rc; /* a lost frame: wait_list times out */
     return m.frame;
 }
 
@@ -296,7 +317,7 @@ static pid_t start_scene(const char *bin)
         if (!freopen("/dev/null", "w", stdout))
             _exit(127);
         /* one frame, one view: no side camera here to answer a second look */
-        execl(bin, bin, "--look-margin", "0", "--teach-side", "0", (char *)NULL);
+        execl(bin, bin, "--look-margin", "0", "--teach-side", "0", "--key", L.scene_key, (char *)NULL);
         _exit(127);
     }
     return pid;
@@ -387,7 +408,9 @@ static int teach(int i, int32_t *seq)
             return -1;
         int32_t want = L.list->taught + 1;
         hdpmsg_robot_teach_t m = {++*seq, o->id, L.list->frame, W.obj[i].label, 0};
-        hdpmsg_robot_teach_t_publish(L.lcm, "ROBOT_TEACH", &m);
+        int rc;
+        ROBOT_AUTH_PUBLISH(rc, &L.user, L.lcm, "ROBOT_TEACH", hdpmsg_robot_teach_t, &m);
+        (void)rc; /* an unsent teach: wait_list times out */
         if (wait_list(f, want, 10) != 0)
             return -1;
     }
@@ -424,7 +447,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "perception_bench: cannot open LCM\n");
         return 1;
     }
-    hdpmsg_robot_object_list_t_subscribe(L.lcm, "ROBOT_OBJECTS", on_list, NULL);
+    const char *cell = getenv("HDP_CELL");
+    if (!cell || open_keys(cell) != 0 ||
+        !robot_auth_subscribe(&L.user, L.lcm, "ROBOT_OBJECTS", 0, on_list_msg, NULL)) {
+        fprintf(stderr, "perception_bench: needs HDP_CELL, a cell made by hdp-keys init\n");
+        return 1;
+    }
 
     /* the taught instances: the first object of each category */
     int taught[SIM_MAX_OBJECTS], ntaught = 0;
