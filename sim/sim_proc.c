@@ -354,6 +354,9 @@ void sim_proc_close(sim_proc *p)
     free(p->rows);
     sim_camera_free(&p->cam);
     sim_camera_free(&p->side);
+    char summary[300];
+    robot_auth_summary(&p->auth, summary, sizeof summary);
+    fprintf(stderr, "sim: messages %s\n", summary);
     for (int i = 0; i < 2; i++)
         if (p->lcm && p->subs[i])
             robot_auth_unsubscribe(p->lcm, p->subs[i]);

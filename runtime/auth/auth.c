@@ -478,7 +478,7 @@ size_t robot_auth_seal_counter(const robot_auth_key *k, uint64_t counter, const 
     return n + ROBOT_AUTH_TRAILER_BYTES;
 }
 
-static uint64_t realtime_us(void)
+uint64_t robot_auth_clock_us(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
@@ -489,7 +489,7 @@ static uint64_t realtime_us(void)
  * clock has not moved on (or went back). Atomic: threads may seal at once. */
 static uint64_t next_counter(robot_auth *a)
 {
-    uint64_t now = realtime_us(), prev = __atomic_load_n(&a->last_counter, __ATOMIC_RELAXED), c;
+    uint64_t now = robot_auth_clock_us(), prev = __atomic_load_n(&a->last_counter, __ATOMIC_RELAXED), c;
     do
         c = now > prev ? now : prev + 1;
     while (!__atomic_compare_exchange_n(&a->last_counter, &prev, c, 1, __ATOMIC_RELAXED,
@@ -608,6 +608,25 @@ void robot_auth_refuse(robot_auth *a, const robot_auth_sender *from, robot_auth_
 {
     a->accepted--;
     refuse(a, from->id ? slot_of(a, from->id) : -1, what, v, from->name);
+}
+
+uint64_t robot_auth_refused_total(const robot_auth *a)
+{
+    uint64_t n = 0;
+    for (int v = 1; v < ROBOT_AUTH_VERDICTS; v++)
+        n += a->refused[v];
+    return n;
+}
+
+void robot_auth_summary(const robot_auth *a, char *buf, size_t cap)
+{
+    size_t at = (size_t)snprintf(buf, cap, "accepted %" PRIu64 ", refused %" PRIu64, a->accepted,
+                                 robot_auth_refused_total(a));
+    for (int v = 1; v < ROBOT_AUTH_VERDICTS && at < cap; v++)
+        at += (size_t)snprintf(buf + at, cap - at, "%s%s %" PRIu64, v == 1 ? " (" : ", ",
+                               robot_auth_verdict_str((robot_auth_verdict)v), a->refused[v]);
+    if (at < cap)
+        snprintf(buf + at, cap - at, ")");
 }
 
 uint64_t robot_auth_last(const robot_auth *a, uint32_t id)

@@ -61,5 +61,12 @@ robot_auth_status robot_auth_start(robot_auth *a, const char *key_arg, const cha
                  "cell's keys; docs/security.md)");
         return ROBOT_AUTH_E_ARG;
     }
-    return robot_auth_open(a, key, ring, why);
+    robot_auth_status s = robot_auth_open(a, key, ring, why);
+    if (s == ROBOT_AUTH_E_OK) {
+        uint64_t now = robot_auth_clock_us();
+        uint64_t floor = now > ROBOT_AUTH_START_SKEW_US ? now - ROBOT_AUTH_START_SKEW_US : 0;
+        for (uint32_t i = 0; i < a->ring.n; i++)
+            robot_auth_restore_last(a, a->ring.p[i].id, floor);
+    }
+    return s;
 }

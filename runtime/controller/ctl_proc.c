@@ -617,14 +617,6 @@ static void clear_label(ctl_proc *p, const char *label)
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "too many rounds");
 }
 
-static uint64_t auth_refused(const robot_auth *a)
-{
-    uint64_t n = 0;
-    for (int v = 1; v < ROBOT_AUTH_VERDICTS; v++)
-        n += a->refused[v];
-    return n;
-}
-
 static void write_stats(const ctl_proc *p)
 {
     FILE *f = p->cfg.stats_path ? fopen(p->cfg.stats_path, "w") : NULL;
@@ -641,7 +633,7 @@ static void write_stats(const ctl_proc *p)
             (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen),
             (unsigned long long)l->off.missed_guest, (unsigned long long)l->off.missed_host,
             (unsigned long long)l->off.missed_own, p->offcpu_source ? p->offcpu_source : "none",
-            (unsigned long long)p->auth.accepted, (unsigned long long)auth_refused(&p->auth));
+            (unsigned long long)p->auth.accepted, (unsigned long long)robot_auth_refused_total(&p->auth));
     fclose(f);
 }
 
@@ -674,6 +666,9 @@ void ctl_proc_close(ctl_proc *p)
         pthread_join(p->rt, NULL);
     ctl_loop_offcpu_flush(&p->loop);
     write_stats(p);
+    char summary[300];
+    robot_auth_summary(&p->auth, summary, sizeof summary);
+    fprintf(stderr, "controller: messages %s\n", summary);
     for (int i = 0; i < 2; i++)
         if (p->lcm && p->subs[i])
             robot_auth_unsubscribe(p->lcm, p->subs[i]);

@@ -93,6 +93,9 @@ int main(int argc, char **argv)
         rt_log("stopping: snapshot failed: %s", why.text);
     else
         rt_log("stopping: snapshot at change %llu written", (unsigned long long)server.state.seq);
+    char summary[300];
+    robot_auth_summary(&lcm.auth, summary, sizeof summary);
+    rt_log("messages %s", summary);
     if (lcm.publish_errors)
         rt_log("%d results or statuses could not be published", lcm.publish_errors);
     rec_lcm_close(&lcm);

@@ -397,6 +397,9 @@ int scene_proc_run(scene_proc *p)
 
 void scene_proc_close(scene_proc *p)
 {
+    char summary[300];
+    robot_auth_summary(&p->auth, summary, sizeof summary);
+    fprintf(stderr, "scene: messages %s\n", summary);
     lcm_t *of[4] = {p->lcm_rec, p->lcm, p->lcm_cloud, p->lcm_cloud};
     for (int i = 0; i < 4; i++)
         if (of[i] && p->subs[i])

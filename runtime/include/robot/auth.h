@@ -212,6 +212,14 @@ void robot_auth_refuse(robot_auth *a, const robot_auth_sender *from, robot_auth_
 uint64_t robot_auth_last(const robot_auth *a, uint32_t id);
 void robot_auth_restore_last(robot_auth *a, uint32_t id, uint64_t counter);
 
+/* "accepted A, refused R (unsigned u, unknown key k, ...)" into buf. */
+void robot_auth_summary(const robot_auth *a, char *buf, size_t cap);
+/* Refusals of every verdict, summed. */
+uint64_t robot_auth_refused_total(const robot_auth *a);
+
+/* The clock counters come from: CLOCK_REALTIME, microseconds. */
+uint64_t robot_auth_clock_us(void);
+
 /* The window filter alone: 1 when counter is fresh (and records it). */
 int robot_auth_fresh_take(robot_auth_fresh *f, uint64_t counter);
 

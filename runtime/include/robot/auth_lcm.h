@@ -73,7 +73,11 @@ int robot_auth_publish(robot_auth *a, lcm_t *lcm, const char *channel, const voi
 
 /* Opens a process's view from --key / --keyring style arguments (either may
  * be NULL: robot_auth_paths). A process with no key is refused with a
- * reason that says how to make one. */
+ * reason that says how to make one. Messages sealed more than
+ * ROBOT_AUTH_START_SKEW_US before the process started are replays to it
+ * (a restarted receiver keeps no counters of its own; the recognizer also
+ * restores its senders' from its journal). */
+#define ROBOT_AUTH_START_SKEW_US 30000000u /* 30 s: the clocks of a cell's hosts agree better */
 robot_auth_status robot_auth_start(robot_auth *a, const char *key_arg, const char *keyring_arg,
                                    robot_auth_why *why);
 

@@ -1,0 +1,15 @@
+# make bench-security (issue 28): an attacker on the cell's LCM group (and CAN
+# bus) while the robot's processes run and a teacher teaches; writes
+# bench/out/security.json, budgets in bench/budgets.py. docs/security.md
+LCM_ATTACKER := $(BUILD)/bench/security/lcm_attacker
+SEC_CLIENT   := $(BUILD)/bench/security/sec_client
+$(BUILD)/bench/security/lcm_attacker.o $(BUILD)/bench/security/sec_client.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS) $(TEACHER_CFLAGS)
+$(BUILD)/bench/security/lcm_attacker.o $(BUILD)/bench/security/sec_client.o: | $(LCMTYPES_STAMP)
+$(LCM_ATTACKER): $(BUILD)/bench/security/lcm_attacker.o $(LIBHDPMSG) $(AUTH_LIB)
+	$(CC) -o $@ $< $(LIBHDPMSG) $(AUTH_LIBS) $(LCM_LIBS)
+
+ALL_TARGETS += $(LCM_ATTACKER)
+$(SEC_CLIENT): $(BUILD)/bench/security/sec_client.o $(LIBTEACHER) $(LIBHDPMSG) $(AUTH_LIB)
+	$(CC) -o $@ $< $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP) $(AUTH_LIBS) $(LCM_LIBS) -lm
+
+ALL_TARGETS += $(SEC_CLIENT)
