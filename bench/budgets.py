@@ -32,6 +32,15 @@ BUDGETS = [
     ("control.json", "missed_cycles_own", "==", 0, "cycles", "missed with the loop on its CPU"),
     ("control.json", "perception_p99_ms", "<=", 100, "ms", "in the loop: cloud published -> answer, wall"),
     ("control.json", "render_p99_ms", "<=", 50, "ms", "in the loop: sim camera, wall"),
+    ("security.json", "forged_lcm_accepted", "==", 0, "messages", "forged LCM messages acted on"),
+    ("security.json", "forged_can_accepted", "==", 0, "frames", "forged CAN frames acted on"),
+    ("security.json", "arm_moved_by_attacker", "==", 0, "", "the arm moved by forged messages"),
+    ("security.json", "objects_moved_by_attacker", "==", 0, "objects", "objects moved by forged sim commands"),
+    ("security.json", "model_changed_by_attacker", "==", 0, "", "model unlike the same run without the attacker"),
+    ("security.json", "acked_teaches_lost", "==", 0, "teaches", "acknowledged, lost under attack"),
+    ("security.json", "auth_over_plain_p99", "<=", 1.10, "", "sealed ask p99 over unsealed, same run"),
+    ("security.json", "auth_ask_rtt_p99_ms_under_flood", "<=", 5, "ms", "sealed ask, 10 000 forged/s"),
+    ("security.json", "loop_jitter_p99_us", "<=", 100, "us", "500 Hz loop under attack"),
 ]
 
 

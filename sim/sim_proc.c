@@ -261,6 +261,8 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
         snprintf(err, errlen, "cannot subscribe on LCM");
         return -1;
     }
+    for (int i = 0; i < 2; i++) /* a flood of forged ones, refused at once, pushes out no real one */
+        lcm_subscription_set_queue_capacity(p->subs[i]->sub, 1024);
     pthread_mutex_init(&p->mu, NULL);
     p->t0_ns = p->now_ns = now_ns();
     if (cfg->camera_hz <= 0)

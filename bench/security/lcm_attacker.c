@@ -32,7 +32,7 @@
 #include "hdpmsg_robot_teach_t.h"
 #include "robot/auth.h"
 
-#define MAX_MSG 8192 /* a captured message longer than this is not kept */
+#define MAX_MSG 65536 /* bytes; a captured message longer than this is not kept */
 
 enum forgery { UNSIGNED, WRONG_KEY, WRONG_ROLE, REPLAYED, TAMPERED, WRONG_CHANNEL, FORGERIES };
 static const char *const FORGERY_NAMES[FORGERIES] = {"unsigned", "wrong_key", "wrong_role",

@@ -13,3 +13,8 @@ $(SEC_CLIENT): $(BUILD)/bench/security/sec_client.o $(LIBTEACHER) $(LIBHDPMSG) $
 	$(CC) -o $@ $< $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP) $(AUTH_LIBS) $(LCM_LIBS) -lm
 
 ALL_TARGETS += $(SEC_CLIENT)
+
+.PHONY: bench-security
+bench-security: $(LCM_ATTACKER) $(SEC_CLIENT) $(ROBOT_PROCS)
+	BUILD=$(BUILD) bench/security/run
+BENCHES += bench-security

@@ -10,10 +10,19 @@
  *                   that moved more than 1 cm (nothing legitimate moves them)
  *   rec_refused     the recognizer's refusals by verdict, after the teaching
  *
- *   sec_client --key FILE [--url URL] [--teach N] [--asks N] [--phase NAME]
+ *   sec_client --key FILE [--url URL] [--teach N] [--asks N] [--pace-ms MS] [--phase NAME]
+ *              [--harmless PNG_PREFIX]
  *
  * Asks alternate sealed and unsealed on one LCM instance (the recognizer
- * runs with open_asks = 1), so the two differ by the envelope alone. */
+ * runs with open_asks = 1), so the two differ by the envelope alone. With
+ * a key that may (the cell's "user"), each teach is followed by harmless
+ * legitimate messages of the other kinds an attacker could replay: a task
+ * "bin_emptied", a picture command to the sim, a teach of an object that is
+ * not there (--harmless PNG_PREFIX). --pace-ms: a pause after each teach.
+ * --place NAME: first puts that object on the table where the attacker's
+ * forged object lists and tasks say a cup is (0.6, 0.2), so that a forged
+ * "clear cup" that got through would move it; the arm and the objects are
+ * watched from the state after it settled. */
 #define _GNU_SOURCE
 #include <inttypes.h>
 #include <lcm/lcm.h>
@@ -25,7 +34,10 @@
 
 #include "client.h"
 #include "hdpmsg_channels.h"
+#include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
+#include "hdpmsg_robot_task_cmd_t.h"
+#include "hdpmsg_robot_teach_t.h"
 
 #define VOCAB 90u
 #define WORDS 8u
@@ -56,10 +68,17 @@ static void view_of(uint32_t i, uint32_t *ids, hdp_real *counts, const char **la
     uint32_t x = i * 2654435761u + 17u, c = i % 4;
     for (uint32_t w = 0; w < WORDS; w++) {
         x = x * 1103515245u + 12345u;
-        ids[w] = (c * 20 + w * 2 + (x >> 16) % 3) % VOCAB; /* distinct: w * 2 + 0..2 < 20 */
+        ids[w] = (c * 22 + w * 3 + (x >> 16) % 3) % VOCAB; /* distinct: w * 3 + 0..2 < 24 < VOCAB */
         counts[w] = (hdp_real)(1 + (x >> 8) % 5);
     }
     *label = labels[c];
+}
+
+static void pause_ms(int ms)
+{
+    double end = now_ms() + ms;
+    while (now_ms() < end)
+        lcm_handle_timeout(S.c.lcm, (int)fmax(1, end - now_ms()));
 }
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, const hdpmsg_robot_sim_state_t *s, void *u)
@@ -117,6 +136,21 @@ static int plain_ask(const hdp_bow *v, int64_t request_id)
     return S.got ? 0 : -1;
 }
 
+static void place(const char *name)
+{
+    hdpmsg_robot_sim_cmd_t c = {1, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, (char *)name, {0.6, 0.2}, 0, ""};
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &S.c.auth, S.c.lcm, "ROBOT_SIM_CMD", hdpmsg_robot_sim_cmd_t, &c);
+    (void)rc; /* not placed: the watch below shows an empty table, and the bench a weaker check */
+    pause_ms(2000);
+    if (S.first)
+        hdpmsg_robot_sim_state_t_destroy(S.first);
+    S.first = NULL; /* the next state is the reference */
+    S.arm_moved_rad = 0;
+    S.objects_moved = 0;
+    pause_ms(200);
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -131,7 +165,20 @@ static double pct(double *xs, int n, double q)
     return xs[(int)fmin(n - 1, floor(q * n))];
 }
 
-static int teach_all(uint32_t n)
+/* Legitimate messages that change nothing: something real to replay. */
+static void harmless(uint32_t i, const char *png_prefix)
+{
+    hdpmsg_robot_task_cmd_t task = {(int32_t)(800000 + i), "bin_emptied", "", "bin"};
+    hdpmsg_robot_sim_cmd_t png = {0, HDPMSG_ROBOT_SIM_CMD_T_OP_PNG, "", {0, 0}, 0, (char *)png_prefix};
+    hdpmsg_robot_teach_t teach = {(int32_t)i, -1, 0, "mug", 0}; /* no object has id -1 */
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &S.c.auth, S.c.lcm, "ROBOT_TASK", hdpmsg_robot_task_cmd_t, &task);
+    ROBOT_AUTH_PUBLISH(rc, &S.c.auth, S.c.lcm, "ROBOT_SIM_CMD", hdpmsg_robot_sim_cmd_t, &png);
+    ROBOT_AUTH_PUBLISH(rc, &S.c.auth, S.c.lcm, "ROBOT_TEACH", hdpmsg_robot_teach_t, &teach);
+    (void)rc;
+}
+
+static int teach_all(uint32_t n, int pace_ms, const char *png_prefix)
 {
     int acked = 0;
     for (uint32_t i = 0; i < n; i++) {
@@ -143,6 +190,9 @@ static int teach_all(uint32_t n)
         hdp_bow v = {ids, counts, WORDS};
         acked += tc_call_bow(&S.c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, label, &v, 0, &r) == 0 &&
                  r.status == HDPMSG_RESULT_T_STATUS_OK;
+        if (png_prefix)
+            harmless(i, png_prefix);
+        pause_ms(pace_ms);
     }
     return acked;
 }
@@ -165,18 +215,28 @@ static void ask_all(int n)
     }
 }
 
+/* ", "key": value' in ms, null when nothing was timed. */
+static void print_ms(const char *key, double v)
+{
+    if (isnan(v))
+        printf(", \"%s\": null", key);
+    else
+        printf(", \"%s\": %.4f", key, v);
+}
+
 static void print_json(const char *phase, int acked, const hdpmsg_model_status_t *st)
 {
     int64_t views = 0;
     for (int i = 0; st && i < st->n_categories; i++)
         views += st->categories[i].views_taught;
-    printf("{\"phase\": \"%s\", \"acked\": %d, \"model_hash\": \"%016" PRIx64 "\", \"views_taught\": %" PRId64
-           ", \"auth_ask_rtt_p50_ms\": %.4f, \"auth_ask_rtt_p99_ms\": %.4f, \"plain_ask_rtt_p50_ms\": %.4f, "
-           "\"plain_ask_rtt_p99_ms\": %.4f, \"asks\": [%d, %d], \"arm_moved_rad\": %.6f, \"objects_moved\": %d, "
-           "\"rec_refused\": [",
-           phase, acked, st ? (uint64_t)st->model_hash : 0, views, pct(S.rtt_auth, S.n_auth, 0.5),
-           pct(S.rtt_auth, S.n_auth, 0.99), pct(S.rtt_plain, S.n_plain, 0.5), pct(S.rtt_plain, S.n_plain, 0.99),
-           S.n_auth, S.n_plain, S.arm_moved_rad, S.objects_moved);
+    printf("{\"phase\": \"%s\", \"acked\": %d, \"model_hash\": \"%016" PRIx64 "\", \"views_taught\": %" PRId64,
+           phase, acked, st ? (uint64_t)st->model_hash : 0, views);
+    print_ms("auth_ask_rtt_p50_ms", pct(S.rtt_auth, S.n_auth, 0.5));
+    print_ms("auth_ask_rtt_p99_ms", pct(S.rtt_auth, S.n_auth, 0.99));
+    print_ms("plain_ask_rtt_p50_ms", pct(S.rtt_plain, S.n_plain, 0.5));
+    print_ms("plain_ask_rtt_p99_ms", pct(S.rtt_plain, S.n_plain, 0.99));
+    printf(", \"asks\": [%d, %d], \"arm_moved_rad\": %.6f, \"objects_moved\": %d, \"rec_refused\": [", S.n_auth,
+           S.n_plain, S.arm_moved_rad, S.objects_moved);
     for (int v = 0; v < 8; v++)
         printf("%s%" PRId64, v ? ", " : "", st ? st->auth_refused[v] : -1);
     printf("]}\n");
@@ -184,9 +244,9 @@ static void print_json(const char *phase, int acked, const hdpmsg_model_status_t
 
 int main(int argc, char **argv)
 {
-    const char *key = NULL, *url = "", *phase = "run";
+    const char *key = NULL, *url = "", *phase = "run", *png = NULL, *placed = NULL;
     uint32_t teach = 60;
-    int asks = 500;
+    int asks = 500, pace_ms = 0;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--key"))
             key = argv[i + 1];
@@ -198,6 +258,12 @@ int main(int argc, char **argv)
             asks = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--phase"))
             phase = argv[i + 1];
+        else if (!strcmp(argv[i], "--pace-ms"))
+            pace_ms = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--harmless"))
+            png = argv[i + 1];
+        else if (!strcmp(argv[i], "--place"))
+            placed = argv[i + 1];
     }
     if (tc_open(&S.c, url, 0, key, NULL) != 0) {
         fprintf(stderr, "sec_client: %s\n", S.c.why);
@@ -209,7 +275,9 @@ int main(int argc, char **argv)
     const hdpmsg_model_status_t *st = NULL;
     for (int i = 0; i < 50 && tc_status(&S.c, &st) != 0; i++)
         ;
-    int acked = teach_all(teach);
+    if (placed)
+        place(placed);
+    int acked = teach_all(teach, pace_ms, png);
     ask_all(asks);
     if (tc_status(&S.c, &st) != 0)
         st = NULL;

@@ -137,7 +137,11 @@ static int open_lcm(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t e
         snprintf(err, errlen, "cannot open LCM");
         return -1;
     }
-    lcm_subscription_set_queue_capacity(p->subs[0]->sub, 2); /* only recent lists matter */
+    /* Deep queues: a flood of forged messages, refused at once by the verifier,
+     * must not push the legitimate ones out of LCM's queue before it (the
+     * handlers only copy: the newest list wins). */
+    lcm_subscription_set_queue_capacity(p->subs[0]->sub, CTL_LCM_QUEUE);
+    lcm_subscription_set_queue_capacity(p->subs[1]->sub, CTL_LCM_QUEUE);
     return 0;
 }
 

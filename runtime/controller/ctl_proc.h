@@ -10,6 +10,7 @@
 #include "robot/auth_lcm.h"
 
 #define CTL_MAX_OBJECTS 32
+#define CTL_LCM_QUEUE 1024 /* messages LCM holds per subscription between two handle calls */
 
 typedef struct ctl_proc_config {
     const char *can_bus;   /* robot_can_open name */

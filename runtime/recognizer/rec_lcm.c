@@ -141,6 +141,10 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
         rec_lcm_close(l);
         return rec_fail(why, REC_ERR_LCM, "lcm_subscribe failed");
     }
+    /* Deep queues: under a flood of forged requests, each refused before any
+     * decode, a real one waits its turn instead of being dropped by LCM. */
+    for (int i = 0; i < 3; i++)
+        lcm_subscription_set_queue_capacity(l->subs[i]->sub, REC_LCM_QUEUE);
     return REC_OK;
 }
 

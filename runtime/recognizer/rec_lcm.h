@@ -9,6 +9,8 @@
 #include "robot/auth_lcm.h"
 #include "server.h"
 
+#define REC_LCM_QUEUE 4096 /* messages LCM holds per request channel between two handle calls */
+
 typedef struct rec_lcm {
     lcm_t *lcm;
     rec_server *server;

@@ -366,6 +366,10 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
     p->subs[0] = robot_auth_subscribe(&p->auth, p->lcm_rec, HDPMSG_CH_RESULT, 0, on_result_msg, p);
     p->subs[1] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_TEACH", 0, on_teach_msg, p);
     p->subs[2] = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD", 0, on_cloud_msg, p);
+    if (p->subs[1])
+        lcm_subscription_set_queue_capacity(p->subs[1]->sub, SCENE_LCM_QUEUE);
+    if (p->subs[0])
+        lcm_subscription_set_queue_capacity(p->subs[0]->sub, SCENE_LCM_QUEUE);
     p->subs[3] = scene_look_subscribe(p);
     for (int i = 0; i < 4; i++)
         if (!p->subs[i]) {
@@ -378,19 +382,24 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
 
 int scene_proc_run(scene_proc *p)
 {
-    int a = lcm_get_fileno(p->lcm), b = lcm_get_fileno(p->lcm_cloud);
+    /* the recognizer's channel too: results nobody waits for (late ones,
+     * forged ones) are handled, and refused or dropped, as they come */
+    lcm_t *each[3] = {p->lcm, p->lcm_cloud, p->lcm_rec};
     while (!p->stop) {
         fd_set fds;
+        int top = 0;
         FD_ZERO(&fds);
-        FD_SET(a, &fds);
-        FD_SET(b, &fds);
+        for (int i = 0; i < 3; i++) {
+            int fd = lcm_get_fileno(each[i]);
+            FD_SET(fd, &fds);
+            top = fd > top ? fd : top;
+        }
         struct timeval tv = {0, 200000};
-        if (select((a > b ? a : b) + 1, &fds, NULL, NULL, &tv) <= 0)
+        if (select(top + 1, &fds, NULL, NULL, &tv) <= 0)
             continue;
-        if (FD_ISSET(a, &fds))
-            lcm_handle(p->lcm);
-        if (FD_ISSET(b, &fds))
-            lcm_handle(p->lcm_cloud);
+        for (int i = 0; i < 3; i++)
+            if (FD_ISSET(lcm_get_fileno(each[i]), &fds))
+                lcm_handle(each[i]);
     }
     return 0;
 }

@@ -13,6 +13,8 @@
 #include "hdpmsg_result_t.h"
 
 #define SCENE_MAX_TRACKS 32
+#define SCENE_LCM_QUEUE 1024 /* results and teaches LCM holds between two handle calls: a flood
+                              * of forged ones, refused at once, does not push out the real ones */
 #define SCENE_LABEL_MAX 32
 #define SCENE_MAX_POINTS 16384 /* hdpmsg_point_cloud_t.MAX_POINTS */
 

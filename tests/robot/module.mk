@@ -61,3 +61,7 @@ $(ROBOT_TEST_DIR)/test_e2e: $(BUILD)/tests/robot/test_e2e.o $(BUILD)/libhdpmsg.a
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_e2e
 
 include bench/control.mk
+
+# Forged LCM messages against the running robot (bench/security/run, small).
+TEST_PROGS += tests/robot/test_security.sh
+test-only: $(LCM_ATTACKER) $(SEC_CLIENT)
