@@ -103,7 +103,8 @@ static int encode_kind(int k, uint64_t i)
     res.request_id = (int64_t)i;
     memcpy(res.label, "cup", 3);
     hdpmsg_robot_object_t obj = {1, {0.6, 0.2, 0.05}, {0.6, 0.2, 0}, {0.03, 0.03, 0.05}, 0, "cup", 1, 0, 100};
-    hdpmsg_robot_object_list_t list = {0, 0, 0, 0, (int32_t)i, 0, 0, 0, 1, &obj};
+    int64_t now = (int64_t)robot_auth_clock_us(); /* fresh, as the controller wants its lists */
+    hdpmsg_robot_object_list_t list = {now, now, now, now, (int32_t)(1 << 20) + (int32_t)i, 0, 0, 0, 1, &obj};
     int cap = MAX_MSG;
     switch (k) {
     case K_TEACH:

@@ -11,7 +11,7 @@
  *   rec_refused     the recognizer's refusals by verdict, after the teaching
  *
  *   sec_client --key FILE [--url URL] [--teach N] [--asks N] [--pace-ms MS] [--phase NAME]
- *              [--harmless PNG_PREFIX]
+ *              [--harmless PNG_PREFIX] [--place NAME] [--watch-ms MS]
  *
  * Asks alternate sealed and unsealed on one LCM instance (the recognizer
  * runs with open_asks = 1), so the two differ by the envelope alone. With
@@ -22,7 +22,8 @@
  * --place NAME: first puts that object on the table where the attacker's
  * forged object lists and tasks say a cup is (0.6, 0.2), so that a forged
  * "clear cup" that got through would move it; the arm and the objects are
- * watched from the state after it settled. */
+ * watched from the state after it settled, until --watch-ms after the
+ * last ask (a forged task would take seconds to move the arm). */
 #define _GNU_SOURCE
 #include <inttypes.h>
 #include <lcm/lcm.h>
@@ -246,7 +247,7 @@ int main(int argc, char **argv)
 {
     const char *key = NULL, *url = "", *phase = "run", *png = NULL, *placed = NULL;
     uint32_t teach = 60;
-    int asks = 500, pace_ms = 0;
+    int asks = 500, pace_ms = 0, watch_ms = 0;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--key"))
             key = argv[i + 1];
@@ -264,6 +265,8 @@ int main(int argc, char **argv)
             png = argv[i + 1];
         else if (!strcmp(argv[i], "--place"))
             placed = argv[i + 1];
+        else if (!strcmp(argv[i], "--watch-ms"))
+            watch_ms = atoi(argv[i + 1]);
     }
     if (tc_open(&S.c, url, 0, key, NULL) != 0) {
         fprintf(stderr, "sec_client: %s\n", S.c.why);
@@ -279,6 +282,7 @@ int main(int argc, char **argv)
         place(placed);
     int acked = teach_all(teach, pace_ms, png);
     ask_all(asks);
+    pause_ms(watch_ms);
     if (tc_status(&S.c, &st) != 0)
         st = NULL;
     print_json(phase, acked, st);
