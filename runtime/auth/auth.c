@@ -1,7 +1,9 @@
 /* Principals, keyrings and the authenticated envelope (robot/auth.h). The
  * cryptography is libsodium's: crypto_auth (HMAC-SHA-512-256),
  * crypto_generichash (BLAKE2b), sodium_memcmp, randombytes. */
+#ifndef _GNU_SOURCE
 #define _GNU_SOURCE
+#endif
 #include "robot/auth.h"
 
 #include <errno.h>
@@ -172,7 +174,7 @@ static int valid_name(const char *s)
 static int key_line(char *line, robot_auth_key *k, unsigned *have)
 {
     char word[16], value[2 * ROBOT_AUTH_KEY_BYTES + 2];
-    if (sscanf(line, "%15s %129s", word, value) != 2)
+    if (sscanf(line, "%15s %65s", word, value) != 2)
         return -1;
     if (strcmp(word, "name") == 0 && valid_name(value)) {
         snprintf(k->name, sizeof k->name, "%s", value);
@@ -257,7 +259,7 @@ robot_auth_status robot_auth_key_save(const char *path, const robot_auth_key *k,
 static int ring_line(const char *line, robot_auth_principal *p)
 {
     char name[ROBOT_AUTH_NAME_MAX + 1], id[16], rights[160], key[2 * ROBOT_AUTH_KEY_BYTES + 2];
-    if (sscanf(line, "%32s %15s %159s %129s", name, id, rights, key) != 4 || !valid_name(name) ||
+    if (sscanf(line, "%32s %15s %159s %65s", name, id, rights, key) != 4 || !valid_name(name) ||
         parse_id(id, &p->id) != 0 || parse_hex_key(key, p->key) != 0)
         return -1;
     snprintf(p->name, sizeof p->name, "%s", name);

@@ -51,9 +51,10 @@ $(FUZZ_FEAT_LIB): $(FUZZ_FEAT)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-FUZZ_TARGETS := snapshot journal rec_snapshot request lcm can pcd dict obj
+FUZZ_AUTH  := $(FUZZ_OBJ)/runtime/auth/auth.o
+FUZZ_TARGETS := snapshot journal rec_snapshot request lcm can pcd dict obj auth
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz_%)
-FUZZ_GENS := $(addprefix $(FUZZ_DIR)/,gen_snapshot gen_store gen_request gen_lcm gen_can gen_pcd gen_dict gen_obj)
+FUZZ_GENS := $(addprefix $(FUZZ_DIR)/,gen_snapshot gen_store gen_request gen_lcm gen_can gen_pcd gen_dict gen_obj gen_auth)
 
 FUZZ_LINK = $(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $(filter %.o %.a,$^)
 $(FUZZ_DIR)/fuzz_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_snapshot.o $(FUZZ_CORE)
@@ -64,12 +65,15 @@ $(FUZZ_DIR)/fuzz_rec_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_rec_snapshot.o $(FUZZ
 	$(FUZZ_LINK) -lz -lm
 # The cloud path needs a dictionary, which the target has not: the feature
 # pipeline (PCL) is linked uninstrumented.
-$(FUZZ_DIR)/fuzz_request: $(FUZZ_OBJ)/tests/fuzz/fuzz_request.o $(FUZZ_REC) $(FUZZ_MSG) $(FUZZ_CORE_QUIET) $(LIBHDP_FEATURES)
-	$(FUZZ_LINK) $(LCM_LIBS) -linih -lz $(FEATURES_LIBS)
+$(FUZZ_DIR)/fuzz_request: $(FUZZ_OBJ)/tests/fuzz/fuzz_request.o $(FUZZ_REC) $(FUZZ_MSG) $(FUZZ_CORE_QUIET) \
+    $(FUZZ_AUTH) $(FUZZ_OBJ)/runtime/auth/auth_lcm.o $(LIBHDP_FEATURES)
+	$(FUZZ_LINK) $(AUTH_LIBS) $(LCM_LIBS) -linih -lz $(FEATURES_LIBS)
 $(FUZZ_DIR)/fuzz_lcm: $(FUZZ_OBJ)/tests/fuzz/fuzz_lcm.o $(FUZZ_MSG)
 	$(FUZZ_LINK) $(LCM_LIBS)
 $(FUZZ_DIR)/fuzz_can: $(FUZZ_OBJ)/tests/fuzz/fuzz_can.o $(FUZZ_CAN)
 	$(FUZZ_LINK) -lm
+$(FUZZ_DIR)/fuzz_auth: $(FUZZ_OBJ)/tests/fuzz/fuzz_auth.o $(FUZZ_AUTH)
+	$(FUZZ_LINK) $(AUTH_LIBS)
 $(FUZZ_DIR)/fuzz_pcd: $(FUZZ_OBJ)/tests/fuzz/fuzz_pcd.o $(FUZZ_FEAT_LIB)
 	$(FUZZ_LINK) -lm
 $(FUZZ_DIR)/fuzz_dict: $(FUZZ_OBJ)/tests/fuzz/fuzz_dict.o $(FUZZ_FEAT_LIB)
@@ -91,6 +95,8 @@ $(FUZZ_DIR)/gen_request $(FUZZ_DIR)/gen_lcm: $(FUZZ_DIR)/gen_%: $(BUILD)/tests/f
 	$(CC) -o $@ $^ $(LCM_LIBS) -lm
 $(FUZZ_DIR)/gen_can: $(BUILD)/tests/fuzz/gen_can.o $(CAN_LIB)
 	$(CC) -o $@ $^ -lm
+$(FUZZ_DIR)/gen_auth: $(BUILD)/tests/fuzz/gen_auth.o $(AUTH_LIB)
+	$(CC) -o $@ $^ $(AUTH_LIBS)
 $(FUZZ_DIR)/gen_pcd $(FUZZ_DIR)/gen_dict: $(FUZZ_DIR)/gen_%: $(BUILD)/tests/fuzz/gen_%.o $(LIBHDP_FEATURES)
 	$(CXX) -o $@ $^ $(FEATURES_LIBS)
 $(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/libhdp/sensor/mesh.o
