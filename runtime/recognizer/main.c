@@ -2,13 +2,18 @@
  * Usage: hdp-recognizer [--config FILE] [--core-config FILE] [--lcm-url URL]
  *        [--model-dir DIR] [--dictionary FILE] [--key FILE] [--keyring FILE]
  *        [--set SECTION.KEY=VALUE]...
- * SIGTERM or SIGINT: write a snapshot and exit 0. SIGHUP: reload the keyring. */
+ *        hdp-recognizer --replay-log LOG [the same flags]
+ * SIGTERM or SIGINT: write a snapshot and exit 0. SIGHUP: reload the keyring.
+ * --replay-log: rebuild the model directory from an lcm-logger log of its
+ * requests, each verified with the cell's keyring from an empty counter
+ * state (replay.h), write a snapshot and exit, without LCM. */
 #include <signal.h>
 #include <string.h>
 #include <time.h>
 
 #include "log.h"
 #include "rec_lcm.h"
+#include "replay.h"
 
 static volatile sig_atomic_t stop_requested, reload_requested;
 
@@ -54,6 +59,42 @@ static void report_refusals(const rec_server *s)
     last = now;
 }
 
+/* Takes "--replay-log LOG" out of argv; LOG or NULL. */
+static const char *take_replay_flag(int *argc, char **argv)
+{
+    for (int i = 1; i + 1 < *argc; i++)
+        if (strcmp(argv[i], "--replay-log") == 0) {
+            const char *log = argv[i + 1];
+            memmove(argv + i, argv + i + 2, (size_t)(*argc - i - 1) * sizeof *argv);
+            *argc -= 2;
+            return log;
+        }
+    return NULL;
+}
+
+static int replay(rec_server *server, const char *log)
+{
+    static robot_auth auth; /* large: the keyring */
+    const char *key;
+    char ring[512];
+    robot_auth_why aw;
+    rec_why why;
+    rec_replay_counts k;
+    robot_auth_paths(server->cfg.key, server->cfg.keyring, &key, ring, sizeof ring);
+    if (robot_auth_open(&auth, NULL, ring, &aw) != ROBOT_AUTH_E_OK) {
+        rt_log("cannot replay: %s", aw.text);
+        return 1;
+    }
+    if (rec_replay_log(server, &auth, log, &k, &why) != REC_OK || rec_server_snapshot(server, &why) != REC_OK) {
+        rt_log("cannot replay: %s", why.text);
+        return 1;
+    }
+    rt_log("replayed %s: %llu requests, %llu applied, %llu refused by the envelope; model at change %llu", log,
+           (unsigned long long)k.requests, (unsigned long long)k.applied, (unsigned long long)k.refused,
+           (unsigned long long)server->state.seq);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static rec_server server; /* large: scratch buffers for the biggest messages */
@@ -61,6 +102,7 @@ int main(int argc, char **argv)
     static rec_lcm lcm; /* large: the keyring and each sender's freshness */
     rec_why why;
     rt_log_init("recognizer");
+    const char *replay_log = take_replay_flag(&argc, argv);
     rec_config_default(&cfg);
     if (rec_config_args(&cfg, argc, argv, 1, &why) != REC_OK) {
         rt_log("%s", why.text);
@@ -73,6 +115,11 @@ int main(int argc, char **argv)
     if (rec_server_open(&server, &cfg, rt_log_sink, NULL, &why) != REC_OK) {
         rt_log("cannot start: %s", why.text);
         return 1;
+    }
+    if (replay_log) {
+        int rc = replay(&server, replay_log);
+        rec_server_close(&server);
+        return rc;
     }
     if (rec_lcm_open(&lcm, &server, cfg.lcm_url, &why) != REC_OK) {
         rt_log("cannot start: %s", why.text);
