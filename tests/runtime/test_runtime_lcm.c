@@ -3,6 +3,7 @@
  * packet leaves the machine). Processes started here are ended by pid. */
 #include <fcntl.h>
 #include <pthread.h>
+#include <sodium.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -780,6 +781,147 @@ static void teacher_tool_commands(void)
     tp_free_dataset(&d);
 }
 
+/* ---- authentication over LCM (robot/auth.h) --------------------------------- */
+
+/* The model's taught views and hash, from a status. */
+static int model_state(tc_client *c, int64_t *views, int64_t *hash, int64_t *refused)
+{
+    const hdpmsg_model_status_t *st;
+    if (tc_status(c, &st) != 0)
+        return -1;
+    *views = 0;
+    for (int i = 0; i < st->n_categories; i++)
+        *views += st->categories[i].views_taught;
+    *hash = st->model_hash;
+    *refused = 0;
+    for (int v = 1; v < 8; v++)
+        *refused += st->auth_refused[v];
+    return 0;
+}
+
+/* Publishes a teach of view v on HDP_REQUEST_BOW sealed by sealer (NULL:
+ * unsigned) for channel with counter (0: the sealer's next), one byte
+ * flipped after sealing when flip. */
+static void publish_teach(tc_client *c, robot_auth *sealer, const char *channel, const hdp_bow *v, uint64_t counter,
+                          int flip)
+{
+    static hdpmsg_request_bow_t m;
+    static uint8_t buf[65536];
+    memset(&m, 0, sizeof m);
+    m.header.client_id = 4242;
+    m.header.request_id = (int64_t)(counter % 100000) + 1;
+    m.header.op = TEACH;
+    memcpy(m.header.label, "forged", 6);
+    m.view.n = (int32_t)v->n;
+    for (uint32_t i = 0; i < v->n; i++) {
+        m.view.ids[i] = (int32_t)v->ids[i];
+        m.view.counts[i] = (double)v->counts[i];
+    }
+    int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf - ROBOT_AUTH_TRAILER_BYTES, &m);
+    size_t sealed = (size_t)n;
+    if (sealer)
+        sealed = counter ? robot_auth_seal_counter(&sealer->self, counter, channel, buf, sealed, sizeof buf)
+                         : robot_auth_seal(sealer, channel, buf, sealed, sizeof buf);
+    if (flip)
+        buf[40] ^= 1;
+    lcm_publish(c->lcm, "HDP_REQUEST_BOW", buf, (unsigned)sealed);
+}
+
+static void forged_and_replayed_teaches_change_nothing_even_after_a_restart(void)
+{
+    static tp_owned_dataset d;
+    proc p;
+    tc_client c, asker;
+    hdpmsg_result_t r;
+    robot_auth forger;
+    int passed = 0;
+    int64_t views, hash, refused, views2, hash2, refused2;
+    CHECK(syn_make(&d, 9, 2, 3, 90, 60) == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
+    CHECK(tc_open(&asker, "", 0, test_key("asker"), NULL) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    const hdp_bow *v = &d.categories[0].views[0];
+    CHECK(tc_call_bow(&c, TEACH, "mug", v, 0, &r) == 0 && r.status == 0);
+    uint64_t taught_counter = c.auth.last_counter;
+    int64_t taught_request = c.next_request - 1;
+    CHECK(model_state(&c, &views, &hash, &refused) == 0 && views == 1 && refused == 0);
+    /* an asker's teach is answered, forbidden */
+    CHECK(tc_call_bow(&asker, TEACH, "mug", v, 0, &r) == 0);
+    CHECK_MSG(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && strstr((char *)r.reason, "forbidden"), "%s",
+              (char *)r.reason);
+    forger = c.auth; /* the teacher's id, another key */
+    crypto_auth_keygen(forger.self.key);
+    publish_teach(&c, NULL, "HDP_REQUEST_BOW", v, 0, 0);                   /* unsigned */
+    publish_teach(&c, &forger, "HDP_REQUEST_BOW", v, 0, 0);                /* wrong key */
+    publish_teach(&c, &c.auth, "HDP_REQUEST_BOW", v, taught_counter, 0);   /* replayed counter */
+    publish_teach(&c, &c.auth, "HDP_REQUEST_CLOUD", v, 0, 0);              /* sealed for another channel */
+    publish_teach(&c, &c.auth, "HDP_REQUEST_BOW", v, 0, 1);                /* tampered */
+    CHECK(model_state(&c, &views2, &hash2, &refused2) == 0);
+    CHECK_MSG(views2 == 1 && hash2 == hash && refused2 == 6, "views %lld, hash same %d, refused %lld (of 6)",
+              (long long)views2, hash2 == hash, (long long)refused2);
+    CHECK(rec_stop(p.pid, SIGTERM) == 0);
+    p.pid = 0;
+    CHECK(proc_start(&p, &c) == 0);
+    publish_teach(&c, &c.auth, "HDP_REQUEST_BOW", v, taught_counter, 0);   /* replayed after the restart */
+    CHECK(model_state(&c, &views2, &hash2, &refused2) == 0);
+    CHECK_MSG(views2 == 1 && hash2 == hash && refused2 == 1, "after restart: views %lld, refused %lld",
+              (long long)views2, (long long)refused2);
+    /* a retry with a fresh counter is still answered once */
+    CHECK(tc_call_bow(&c, TEACH, "mug", v, taught_request, &r) == 0 && r.status == 0 && r.duplicate == 1);
+    CHECK(model_state(&c, &views2, &hash2, &refused2) == 0 && views2 == 1);
+    passed = 1;
+    tc_close(&asker);
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&d);
+}
+
+static int keys(const char *verb, const char *name, const char *rights)
+{
+    char cmd[512], dir[128];
+    snprintf(dir, sizeof dir, "%s", test_key("x"));
+    dir[strlen(dir) - strlen("/x.key")] = '\0';
+    snprintf(cmd, sizeof cmd, "%s %s %s %s %s >/dev/null", KEYS_BIN, verb, dir, name, rights ? rights : "");
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static void rotation_and_revocation_take_effect_on_sighup_and_lose_no_teach(void)
+{
+    static tp_owned_dataset d;
+    proc p;
+    tc_client c, old, fresh;
+    hdpmsg_result_t r;
+    int passed = 0;
+    int64_t views, hash, refused;
+    CHECK(syn_make(&d, 11, 2, 3, 90, 60) == 0);
+    CHECK(keys("add", "tablet", "ask,teach") == 0);
+    CHECK(proc_setup(&p, 100, NULL) == 0 && tc_open(&c, "", 0, test_key("teacher"), NULL) == 0);
+    CHECK(proc_start(&p, &c) == 0);
+    CHECK(tc_open(&old, "", 0, test_key("tablet"), NULL) == 0);
+    old.tries = 1;
+    old.timeout_ms = 500;
+    CHECK(tc_call_bow(&old, TEACH, "mug", &d.categories[0].views[0], 0, &r) == 0 && r.status == 0);
+    CHECK(keys("rotate", "tablet", NULL) == 0 && kill(p.pid, SIGHUP) == 0);
+    CHECK(model_state(&c, &views, &hash, &refused) == 0); /* after the reload */
+    CHECK_MSG(tc_call_bow(&old, TEACH, "mug", &d.categories[0].views[1], 0, &r) != 0, "the old key still teaches");
+    CHECK(tc_open(&fresh, "", 0, test_key("tablet"), NULL) == 0);
+    fresh.tries = 1;
+    fresh.timeout_ms = 500;
+    CHECK(tc_call_bow(&fresh, TEACH, "mug", &d.categories[0].views[2], 0, &r) == 0 && r.status == 0);
+    CHECK(keys("revoke", "tablet", NULL) == 0 && kill(p.pid, SIGHUP) == 0);
+    CHECK(model_state(&c, &views, &hash, &refused) == 0);
+    CHECK_MSG(tc_call_bow(&fresh, TEACH, "mug", &d.categories[1].views[0], 0, &r) != 0, "a revoked key teaches");
+    CHECK(model_state(&c, &views, &hash, &refused) == 0);
+    CHECK_MSG(views == 2 && refused == 2, "views %lld (2 acknowledged), refused %lld", (long long)views,
+              (long long)refused);
+    passed = 1;
+    tc_close(&fresh);
+    tc_close(&old);
+    tc_close(&c);
+    proc_done(&p, passed);
+    tp_free_dataset(&d);
+}
+
 int main(int argc, char **argv)
 {
     if (netns_enter(argc, argv) != 0) {
@@ -803,6 +945,10 @@ int main(int argc, char **argv)
     RUN(teacher_tool_commands);
     rec_kill_started();
     RUN(recognizer_answers_unknown_over_lcm);
+    rec_kill_started();
+    RUN(forged_and_replayed_teaches_change_nothing_even_after_a_restart);
+    rec_kill_started();
+    RUN(rotation_and_revocation_take_effect_on_sighup_and_lose_no_teach);
     rec_kill_started();
     CHECK_EXIT();
 }
