@@ -18,3 +18,9 @@ ALL_TARGETS += $(SEC_CLIENT)
 bench-security: $(LCM_ATTACKER) $(SEC_CLIENT) $(ROBOT_PROCS)
 	BUILD=$(BUILD) bench/security/run
 BENCHES += bench-security
+
+VERIFY_COST := $(BUILD)/bench/security/verify_cost
+$(VERIFY_COST): $(BUILD)/bench/security/verify_cost.o $(AUTH_LIB)
+	$(CC) -o $@ $< $(AUTH_LIBS)
+ALL_TARGETS += $(VERIFY_COST)
+bench-security: $(VERIFY_COST)

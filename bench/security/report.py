@@ -88,6 +88,9 @@ def main():
     can = load(os.path.join(logs, "attacked", "can_attack.json"))
     if can:
         r.update({k: v for k, v in can.items() if k.startswith("forged_can")})
+    cost = load(os.path.join(logs, "verify_cost.json"))
+    if cost:
+        r["verify_cost_us"] = cost
     json.dump(r, open(out, "w"), indent=1)
     print(json.dumps({k: v for k, v in r.items() if not isinstance(v, dict)}))
 
