@@ -1,16 +1,19 @@
 /* The CAN drive nodes of the sim: joints 1..6 and the gripper (node 7).
  * Commands received between two SYNCs are latched at the SYNC (CiA 402
  * synchronous mode); a node without a valid command for SIM_WATCHDOG_NS holds
- * its measured position and reports a fault until a fault reset. */
+ * its measured position and reports a fault until a fault reset. A frame the
+ * receiver refuses (forged, replayed, tampered) is no command: it neither
+ * moves a node nor feeds its watchdog. */
 #include "sim.h"
 
 #include <math.h>
 #include <string.h>
 
-void sim_drives_init(sim_drives *dr, const double pos[ROBOT_CAN_NODES])
+void sim_drives_init(sim_drives *dr, const robot_can_keys *keys, const double pos[ROBOT_CAN_NODES])
 {
     memset(dr, 0, sizeof *dr);
-    robot_can_rx_init(&dr->rx);
+    robot_can_rx_init(&dr->rx, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
+    dr->key = keys->nodes;
     memcpy(dr->q, pos, sizeof dr->q);
 }
 
@@ -43,7 +46,7 @@ static void latch(sim_drives *dr)
     }
 }
 
-int sim_drives_on_frame(sim_drives *dr, const struct can_frame *f, int64_t now_ns)
+int sim_drives_on_frame(sim_drives *dr, const struct canfd_frame *f, int64_t now_ns)
 {
     robot_can_msg m;
     if (robot_can_rx_accept(&dr->rx, f, &m) != ROBOT_CAN_OK)
@@ -69,22 +72,20 @@ void sim_drives_watchdog(sim_drives *dr, const double pos[ROBOT_CAN_NODES], int6
         dr->v[i] = 0;
         dr->pend_have[i] = 0;
         dr->watchdog_faults++;
-        /* a restarted controller counts from 0 again */
-        robot_can_rx_resync(&dr->rx, ROBOT_CAN_COMMAND, (uint8_t)(i + 1));
-        robot_can_rx_resync(&dr->rx, ROBOT_CAN_SYNC, 0);
     }
 }
 
 int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
-                            const double vel[ROBOT_CAN_NODES], int grasped, struct can_frame *out)
+                            const double vel[ROBOT_CAN_NODES], int grasped, struct canfd_frame *out)
 {
     int n = 0;
+    const uint64_t now_us = robot_can_now_us();
     for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         robot_can_msg m;
         memset(&m, 0, sizeof m);
         m.kind = ROBOT_CAN_STATE;
         m.node = (uint8_t)(i + 1);
-        m.seq = ++dr->seq_state[i];
+        m.fv = robot_can_fv_next(&dr->fv, now_us);
         double lim = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? ROBOT_CAN_GRIPPER_POS_MAX : ROBOT_CAN_JOINT_POS_MAX;
         double lo = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? 0.0 : -lim;
         m.position = fmax(lo, fmin(lim, pos[i]));
@@ -93,15 +94,16 @@ int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
                             (dr->fault[i] ? ROBOT_CAN_ST_FAULT | ROBOT_CAN_ST_HOLDING : 0) |
                             (!dr->enabled[i] ? ROBOT_CAN_ST_HOLDING : 0) |
                             (i + 1 == (int)ROBOT_CAN_GRIPPER_NODE && grasped ? ROBOT_CAN_ST_GRASPED : 0));
-        if (robot_can_encode(&m, &out[n]) == ROBOT_CAN_OK)
+        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
             n++;
     }
     return n;
 }
 
-int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out)
+int sim_drives_emcy_frames(sim_drives *dr, struct canfd_frame *out)
 {
     int n = 0;
+    const uint64_t now_us = robot_can_now_us();
     for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         if (!dr->emcy_due[i])
             continue;
@@ -110,9 +112,26 @@ int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out)
         memset(&m, 0, sizeof m);
         m.kind = ROBOT_CAN_EMCY;
         m.node = (uint8_t)(i + 1);
-        m.seq = ++dr->seq_emcy[i];
+        m.fv = robot_can_fv_next(&dr->fv, now_us);
         m.emcy = ROBOT_CAN_EMCY_HEARTBEAT;
-        if (robot_can_encode(&m, &out[n]) == ROBOT_CAN_OK)
+        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
+            n++;
+    }
+    return n;
+}
+
+int sim_drives_heartbeat_frames(sim_drives *dr, struct canfd_frame *out)
+{
+    int n = 0;
+    const uint64_t now_us = robot_can_now_us();
+    for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
+        robot_can_msg m;
+        memset(&m, 0, sizeof m);
+        m.kind = ROBOT_CAN_HEARTBEAT;
+        m.node = (uint8_t)(i + 1);
+        m.nmt = dr->enabled[i] ? ROBOT_CAN_NMT_OPERATIONAL : ROBOT_CAN_NMT_PREOP;
+        m.fv = robot_can_fv_next(&dr->fv, now_us);
+        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
             n++;
     }
     return n;

@@ -30,13 +30,13 @@ SIM_PROC_OBJS := $(BUILD)/sim/sim_proc.o $(BUILD)/sim/sim_main.o
 $(SIM_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(SIM_PROC_OBJS): $(LIBHDPMSG)
 
-$(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(LCM_LIBS)
+$(SIM_BIN): $(SIM_PROC_OBJS) $(SIM_LIB) $(CAN_LIB) $(AUTH_LIB) $(ARM_LIB) $(LIBHDPMSG) | $(SIM_MESHES)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(LCM_LIBS) $(AUTH_LIBS)
 
 ALL_TARGETS += $(SIM_BIN)
 
 # Everything a multi-process run (demo, end-to-end test, benchmark) starts;
 # named here because sim/ is read before tests/, bench/ and tools/.
-ROBOT_PROCS := $(SIM_BIN) $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp_scene \
+ROBOT_PROCS := $(SIM_BIN) $(BUILD)/runtime/hdp_controller $(BUILD)/runtime/hdp-keys $(BUILD)/runtime/hdp_scene \
                $(BUILD)/runtime/hdp-recognizer $(BUILD)/tools/demo/hdp_demo $(BUILD)/hdp-dataset \
                $(BUILD)/hdp-dict $(SIM_MESHES)

@@ -85,26 +85,31 @@ double sim_world_torque(const sim_world *w, int j);
 #define SIM_WATCHDOG_NS 100000000LL /* 100 ms */
 
 typedef struct sim_drives {
-    robot_can_rx rx;
+    robot_can_rx rx;          /* COMMAND and SYNC verified with the controller's key, refusals counted by reason */
+    robot_can_key key;        /* the drives' CAN key: STATE, EMCY and their heartbeats are sealed with it */
+    robot_can_fv fv;          /* the FV of the frames they seal: the realtime clock, rising */
     double pend_q[ROBOT_CAN_NODES], pend_v[ROBOT_CAN_NODES];
     uint8_t pend_flags[ROBOT_CAN_NODES], pend_have[ROBOT_CAN_NODES];
     double q[ROBOT_CAN_NODES], v[ROBOT_CAN_NODES]; /* active targets (radians, rad/s; gripper metres) */
     uint8_t enabled[ROBOT_CAN_NODES], fault[ROBOT_CAN_NODES], emcy_due[ROBOT_CAN_NODES];
     int64_t last_cmd_ns[ROBOT_CAN_NODES];
-    uint8_t seq_state[ROBOT_CAN_NODES], seq_emcy[ROBOT_CAN_NODES];
     uint32_t watchdog_faults;
 } sim_drives;
 
-void sim_drives_init(sim_drives *dr, const double pos[ROBOT_CAN_NODES]);
+/* keys: the bus's (robot_can_keys_load). Frames sealed before now minus
+ * ROBOT_CAN_FV_SKEW_US are never accepted. */
+void sim_drives_init(sim_drives *dr, const robot_can_keys *keys, const double pos[ROBOT_CAN_NODES]);
 /* Feeds one received frame; returns 1 for a SYNC (reply with state frames). */
-int sim_drives_on_frame(sim_drives *dr, const struct can_frame *f, int64_t now_ns);
+int sim_drives_on_frame(sim_drives *dr, const struct canfd_frame *f, int64_t now_ns);
 /* Holds every node whose watchdog expired at its measured position pos. */
 void sim_drives_watchdog(sim_drives *dr, const double pos[ROBOT_CAN_NODES], int64_t now_ns);
 /* State frames of all nodes (measured pos, vel) into out; returns the count. */
 int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
-                            const double vel[ROBOT_CAN_NODES], int grasped, struct can_frame *out);
+                            const double vel[ROBOT_CAN_NODES], int grasped, struct canfd_frame *out);
 /* EMCY frames due (one per new fault); returns the count. */
-int sim_drives_emcy_frames(sim_drives *dr, struct can_frame *out);
+int sim_drives_emcy_frames(sim_drives *dr, struct canfd_frame *out);
+/* Each node's heartbeat (NMT state, the full FV: a receiver resyncs from it) into out; returns the count. */
+int sim_drives_heartbeat_frames(sim_drives *dr, struct canfd_frame *out);
 int sim_drives_any_fault(const sim_drives *dr);
 
 /* ---- ray casts (sim/mesh_rays.cpp): Embree over every geom the camera sees,

@@ -1,9 +1,12 @@
 /* hdp_sim: the MuJoCo work cell driven over CAN, publishing over LCM.
  *   hdp_sim [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] [--camera-hz F]
- *           [--size WxH] [--duration S] [--side-camera 0|1]
+ *           [--size WxH] [--duration S] [--side-camera 0|1] [--key FILE] [--keyring FILE]
+ * --key: the sim (drives) principal's key file (default $HDP_KEY); --keyring:
+ * the cell's keyring (default $HDP_KEYRING, else "keyring" beside the key).
  * --camera-hz 0: no camera (no clouds published), for a machine too slow to
  * ray-cast, as the emulated test guest (tests/field/test_guest.sh). */
 #include "sim_proc.h"
+#include "robot/auth.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,7 +26,7 @@ static void on_mujoco_warning(const char *msg)
     fprintf(stderr, "hdp_sim: MuJoCo: %s\n", msg);
 }
 
-static int parse(int argc, char **argv, sim_proc_config *c)
+static int parse(int argc, char **argv, sim_proc_config *c, const char **key, const char **keyring)
 {
     for (int i = 1; i + 1 < argc; i += 2) {
         const char *k = argv[i], *v = argv[i + 1];
@@ -43,6 +46,10 @@ static int parse(int argc, char **argv, sim_proc_config *c)
             c->duration_s = atof(v);
         else if (!strcmp(k, "--side-camera"))
             c->side_camera = atoi(v);
+        else if (!strcmp(k, "--key"))
+            *key = v;
+        else if (!strcmp(k, "--keyring"))
+            *keyring = v;
         else
             return -1;
     }
@@ -53,11 +60,16 @@ int main(int argc, char **argv)
 {
     sim_proc_config cfg;
     sim_proc_config_default(&cfg);
-    if (parse(argc, argv, &cfg) != 0) {
+    const char *key = NULL, *keyring = NULL;
+    static char keyring_path[512];
+    if (parse(argc, argv, &cfg, &key, &keyring) != 0) {
         fprintf(stderr, "usage: %s [--inventory F] [--can NAME] [--lcm URL] [--cloud-lcm URL] "
-                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1]\n", argv[0]);
+                        "[--camera-hz F] [--size WxH] [--duration S] [--side-camera 0|1] [--key FILE] "
+                        "[--keyring FILE]\n", argv[0]);
         return 2;
     }
+    robot_auth_paths(key, keyring, &cfg.key_path, keyring_path, sizeof keyring_path);
+    cfg.keyring_path = keyring_path;
     mju_user_warning = on_mujoco_warning;
     char err[512] = "";
     if (sim_proc_open(&proc, &cfg, err, sizeof err) != 0) {

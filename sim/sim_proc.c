@@ -6,6 +6,7 @@
 #include "sim_proc.h"
 
 #include <math.h>
+#include <sodium.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,6 +16,7 @@
 #include "hdpmsg_robot_scene_cloud_t.h"
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_sim_state_t.h"
+#include "robot/auth.h"
 #include "robot/robot_lcm.h"
 #include "robot/workcell.h"
 
@@ -46,6 +48,8 @@ void sim_proc_config_default(sim_proc_config *c)
     c->width_px = 640;
     c->height_px = 480;
     c->duration_s = 0;
+    c->key_path = NULL;
+    c->keyring_path = "";
 }
 
 static void measured(const sim_proc *p, double pos[ROBOT_CAN_NODES], double vel[ROBOT_CAN_NODES])
@@ -209,7 +213,15 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     double pos[ROBOT_CAN_NODES] = {0}, vel[ROBOT_CAN_NODES];
     measured(p, pos, vel);
     pos[ROBOT_CAN_NODES - 1] = GRIPPER_OPEN_START;
-    sim_drives_init(&p->dr, pos);
+    robot_can_keys keys;
+    char why[240];
+    if (robot_can_keys_load(&keys, cfg->key_path, cfg->keyring_path, ROBOT_RIGHT_FEEDBACK, why, sizeof why) !=
+        ROBOT_CAN_OK) {
+        snprintf(err, errlen, "CAN keys: %s", why);
+        return -1;
+    }
+    sim_drives_init(&p->dr, &keys, pos);
+    sodium_memzero(&keys, sizeof keys);
     /* Power-on: every drive holds until the master resets it (CiA 402's fault
      * state), so that a controller still streaming the trajectory it sent the
      * previous sim cannot make the arm jump to it (seen at up to 3.6 rad/s). */
@@ -253,7 +265,7 @@ int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t err
     return 0;
 }
 
-static void send_all(sim_proc *p, const struct can_frame *f, int n)
+static void send_all(sim_proc *p, const struct canfd_frame *f, int n)
 {
     for (int i = 0; i < n; i++)
         robot_can_send(&p->bus, &f[i]); /* no listener yet is not an error for a drive */
@@ -261,33 +273,38 @@ static void send_all(sim_proc *p, const struct can_frame *f, int n)
 
 static void heartbeat(sim_proc *p)
 {
-    struct can_frame f[ROBOT_CAN_NODES];
-    int n = 0;
-    for (uint8_t node = 1; node <= ROBOT_CAN_NODES; node++) {
-        robot_can_msg m;
-        memset(&m, 0, sizeof m);
-        m.kind = ROBOT_CAN_HEARTBEAT;
-        m.node = node;
-        m.nmt = p->dr.enabled[node - 1] ? ROBOT_CAN_NMT_OPERATIONAL : ROBOT_CAN_NMT_PREOP;
-        if (robot_can_encode(&m, &f[n]) == ROBOT_CAN_OK)
-            n++;
-    }
-    send_all(p, f, n);
+    struct canfd_frame f[ROBOT_CAN_NODES];
+    send_all(p, f, sim_drives_heartbeat_frames(&p->dr, f));
+}
+
+/* The first refusal of each reason goes to the log; all are counted
+ * (ROBOT_SIM_STATE's can_frames_rejected, and the log line at the end). */
+static void log_refusal(sim_proc *p, const robot_can_rx *before)
+{
+    for (int s = 1; s < ROBOT_CAN_STATUS_COUNT; s++)
+        if (p->dr.rx.rejected[s] > before->rejected[s] && !(p->can_logged & (1u << s))) {
+            p->can_logged |= 1u << s;
+            fprintf(stderr, "sim: the drives refused a CAN frame: %s (further refusals are counted, not logged)\n",
+                    robot_can_status_str((robot_can_status)s));
+        }
 }
 
 /* One 2 ms cycle: CAN in, watchdog, physics, CAN out. */
 static void cycle(sim_proc *p)
 {
-    struct can_frame f, out[ROBOT_CAN_NODES];
+    struct canfd_frame f, out[ROBOT_CAN_NODES];
     double pos[ROBOT_CAN_NODES], vel[ROBOT_CAN_NODES];
     pthread_mutex_lock(&p->mu);
     p->now_ns += CYCLE_NS;
+    const robot_can_rx before = p->dr.rx;
     while (robot_can_recv(&p->bus, &f, 0) == ROBOT_CAN_OK) {
         if (sim_drives_on_frame(&p->dr, &f, p->now_ns)) {
             measured(p, pos, vel);
             send_all(p, out, sim_drives_state_frames(&p->dr, pos, vel, p->w.grasped >= 0, out));
         }
     }
+    if (robot_can_rx_rejected_total(&p->dr.rx) != robot_can_rx_rejected_total(&before))
+        log_refusal(p, &before);
     measured(p, pos, vel);
     sim_drives_watchdog(&p->dr, pos, p->now_ns);
     send_all(p, out, sim_drives_emcy_frames(&p->dr, out));
@@ -304,11 +321,11 @@ int sim_proc_run(sim_proc *p)
 {
     int64_t next = now_ns(), end = p->cfg.duration_s > 0 ? next + (int64_t)(p->cfg.duration_s * 1e9) : 0;
     for (uint64_t k = 0; !p->stop && (!end || next < end); k++) {
+        if (k % 50 == 0)
+            heartbeat(p); /* first: its full FV resyncs a controller before the first STATE */
         cycle(p);
-        if (k % 50 == 0) {
-            heartbeat(p);
+        if (k % 50 == 0)
             publish_state(p);
-        }
         while (lcm_handle_timeout(p->lcm, 0) > 0)
             ;
         next += CYCLE_NS;
@@ -324,9 +341,22 @@ int sim_proc_run(sim_proc *p)
     return 0;
 }
 
+/* What the drives refused, by reason, for the log (and the security bench). */
+static void log_can_counts(const sim_proc *p)
+{
+    const robot_can_rx *rx = &p->dr.rx;
+    fprintf(stderr, "sim: CAN frames accepted %u refused %u", rx->accepted, robot_can_rx_rejected_total(rx));
+    for (int s = 1; s < ROBOT_CAN_STATUS_COUNT; s++)
+        if (rx->rejected[s])
+            fprintf(stderr, "; %s %u", robot_can_status_str((robot_can_status)s), rx->rejected[s]);
+    fprintf(stderr, "\n");
+}
+
 void sim_proc_close(sim_proc *p)
 {
     p->stop = 1;
+    if (p->t0_ns)
+        log_can_counts(p);
     if (p->cam_started)
         pthread_join(p->cam_thread, NULL);
     if (p->dcam)

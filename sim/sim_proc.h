@@ -17,6 +17,8 @@ typedef struct sim_proc_config {
     int side_camera;        /* 1: the second fixed camera answers look requests (ROBOT_LOOK) */
     uint32_t width_px, height_px;
     double duration_s;      /* 0: until SIGTERM / SIGINT */
+    const char *key_path;     /* the sim (drives) principal's key file (robot_auth_paths: NULL when none) */
+    const char *keyring_path; /* the cell's keyring */
 } sim_proc_config;
 
 void sim_proc_config_default(sim_proc_config *c);
@@ -43,6 +45,7 @@ typedef struct sim_proc {
     char png_prefix[256];
     int png_due;
     int64_t t0_ns, now_ns;    /* start and simulated time, ns (CLOCK_MONOTONIC at the start) */
+    uint32_t can_logged;      /* bit s: a refusal for reason s was logged (once each) */
 } sim_proc;
 
 int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen);

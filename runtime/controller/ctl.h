@@ -67,7 +67,10 @@ typedef struct ctl_state {
 
 typedef struct ctl_loop {
     robot_can_bus *bus;
-    robot_can_rx rx;
+    robot_can_rx rx;          /* STATE frames verified with the drives' key, counted by refusal reason */
+    robot_can_key key;        /* the controller's CAN key: SYNC, COMMAND and its heartbeat are sealed with it */
+    robot_can_fv fv;          /* the FV of the frames it seals: the realtime clock, rising */
+    uint64_t now_us;          /* the realtime clock at this cycle, microseconds */
     ctl_state state;
     uint8_t seen[ROBOT_CAN_NODES];
     /* motion: the planner fills traj[1 - active] and then sets pending */
@@ -82,7 +85,6 @@ typedef struct ctl_loop {
     int64_t last_ns;          /* time of the previous cycle */
     int holding_init;         /* q_cmd holds the measured position */
     double q_cmd[ROBOT_UR5E_DOF], qd_cmd[ROBOT_UR5E_DOF];
-    uint8_t seq_cmd[ROBOT_CAN_NODES], seq_sync;
     int64_t last_heartbeat_ns;
     /* statistics */
     uint64_t cycles, missed, frames_sent, frames_received;
@@ -91,7 +93,10 @@ typedef struct ctl_loop {
     ctl_offcpu_track off;
 } ctl_loop;
 
-void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, double width_m);
+/* keys: the bus's (robot_can_keys_load); NULL for a loop that sends
+ * nothing (the statistics' tests). Frames sealed before its start minus
+ * ROBOT_CAN_FV_SKEW_US are never accepted. */
+void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, const robot_can_keys *keys, double width_m);
 /* One cycle at time now_ns: CAN in, trajectory, CAN out. No heap, no blocking. */
 void ctl_loop_cycle(ctl_loop *l, int64_t now_ns);
 /* Records the lateness of a cycle's wake-up (ns after its due time) with

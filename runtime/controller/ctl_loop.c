@@ -10,13 +10,15 @@
 
 #include "robot/workcell.h"
 
-void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, double width_m)
+void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, const robot_can_keys *keys, double width_m)
 {
     memset(l, 0, sizeof *l);
     l->bus = bus;
     l->off.prev_run_delay_ns = -1;
     l->off.prev_cpu = -1;
-    robot_can_rx_init(&l->rx);
+    robot_can_rx_init(&l->rx, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
+    if (keys)
+        l->key = keys->master;
     atomic_store(&l->width_um, lround(width_m * 1e6));
 }
 
@@ -63,7 +65,7 @@ static int any_fault(const ctl_loop *l)
 
 static void receive(ctl_loop *l)
 {
-    struct can_frame f;
+    struct canfd_frame f;
     robot_can_msg m;
     while (robot_can_recv(l->bus, &f, 0) == ROBOT_CAN_OK) {
         l->frames_received++;
@@ -72,10 +74,12 @@ static void receive(ctl_loop *l)
     }
 }
 
-static void send_msg(ctl_loop *l, const robot_can_msg *m)
+/* Seals m with the next FV and sends it. */
+static void send_msg(ctl_loop *l, robot_can_msg *m)
 {
-    struct can_frame f;
-    if (robot_can_encode(m, &f) == ROBOT_CAN_OK && robot_can_send(l->bus, &f) == ROBOT_CAN_OK)
+    struct canfd_frame f;
+    m->fv = robot_can_fv_next(&l->fv, l->now_us);
+    if (robot_can_encode(m, &l->key, &f) == ROBOT_CAN_OK && robot_can_send(l->bus, &f) == ROBOT_CAN_OK)
         l->frames_sent++;
 }
 
@@ -111,7 +115,6 @@ static void command(ctl_loop *l, uint8_t flags)
     m.flags = flags;
     for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
         m.node = (uint8_t)(i + 1);
-        m.seq = ++l->seq_cmd[i];
         if (m.node == ROBOT_CAN_GRIPPER_NODE) {
             m.position = (double)atomic_load(&l->width_um) * 1e-6;
             m.velocity = 0;
@@ -139,6 +142,7 @@ static void heartbeat(ctl_loop *l, int64_t now_ns)
 void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
 {
     l->cycles++;
+    l->now_us = robot_can_now_us();
     receive(l);
     if (l->state.valid) {
         uint8_t flags = ROBOT_CAN_CTL_ENABLE;
@@ -163,7 +167,6 @@ void ctl_loop_cycle(ctl_loop *l, int64_t now_ns)
     robot_can_msg sync;
     memset(&sync, 0, sizeof sync);
     sync.kind = ROBOT_CAN_SYNC;
-    sync.seq = ++l->seq_sync;
     send_msg(l, &sync);
     heartbeat(l, now_ns);
 }

@@ -1,6 +1,10 @@
 /* hdp_controller: task commands over LCM, UR5e motions over CAN at 500 Hz.
- *   hdp_controller [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE] */
+ *   hdp_controller [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE]
+ *                  [--key FILE] [--keyring FILE]
+ * --key: the controller principal's key file (default $HDP_KEY); --keyring:
+ * the cell's keyring (default $HDP_KEYRING, else "keyring" beside the key). */
 #include "ctl_proc.h"
+#include "robot/auth.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,7 +18,7 @@ static void on_signal(int sig)
     proc.stop = 1;
 }
 
-static int parse(int argc, char **argv, ctl_proc_config *c)
+static int parse(int argc, char **argv, ctl_proc_config *c, const char **key, const char **keyring)
 {
     for (int i = 1; i + 1 < argc; i += 2) {
         const char *k = argv[i], *v = argv[i + 1];
@@ -28,6 +32,10 @@ static int parse(int argc, char **argv, ctl_proc_config *c)
             c->duration_s = atof(v);
         else if (!strcmp(k, "--stats"))
             c->stats_path = v;
+        else if (!strcmp(k, "--key"))
+            *key = v;
+        else if (!strcmp(k, "--keyring"))
+            *keyring = v;
         else
             return -1;
     }
@@ -38,10 +46,15 @@ int main(int argc, char **argv)
 {
     ctl_proc_config cfg;
     ctl_proc_config_default(&cfg);
-    if (parse(argc, argv, &cfg) != 0) {
-        fprintf(stderr, "usage: %s [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE]\n", argv[0]);
+    const char *key = NULL, *keyring = NULL;
+    static char keyring_path[512];
+    if (parse(argc, argv, &cfg, &key, &keyring) != 0) {
+        fprintf(stderr, "usage: %s [--can NAME] [--lcm URL] [--speed F] [--duration S] [--stats FILE] "
+                        "[--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
     }
+    robot_auth_paths(key, keyring, &cfg.key_path, keyring_path, sizeof keyring_path);
+    cfg.keyring_path = keyring_path;
     char err[256] = "";
     signal(SIGTERM, on_signal);
     signal(SIGINT, on_signal);

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <sched.h>
+#include <sodium.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/mman.h>
@@ -16,6 +17,7 @@
 #include "hdpmsg_robot_sim_cmd_t.h"
 #include "hdpmsg_robot_task_cmd_t.h"
 #include "hdpmsg_robot_task_status_t.h"
+#include "robot/auth.h"
 #include "robot/robot_lcm.h"
 #include "robot/workcell.h"
 
@@ -48,6 +50,8 @@ void ctl_proc_config_default(ctl_proc_config *c)
     c->speed = 0.6;
     c->duration_s = 0;
     c->stats_path = NULL;
+    c->key_path = NULL;
+    c->keyring_path = "";
 }
 
 /* The loop: each wake reads the thread's run delay (about 1.2 us of CPU)
@@ -117,6 +121,12 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
 {
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
+    robot_can_keys keys;
+    char why[240];
+    if (robot_can_keys_load(&keys, cfg->key_path, cfg->keyring_path, ROBOT_RIGHT_DRIVE, why, sizeof why) != ROBOT_CAN_OK) {
+        snprintf(err, errlen, "CAN keys: %s", why);
+        return -1;
+    }
     robot_can_status cs = robot_can_open(&p->bus, cfg->can_bus, ROBOT_CAN_SIDE_CONTROLLER);
     if (cs != ROBOT_CAN_OK) {
         snprintf(err, errlen, "CAN bus %s: %s", cfg->can_bus, robot_can_status_str(cs));
@@ -130,7 +140,8 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
         hdpmsg_robot_object_list_t_subscribe(p->lcm, "ROBOT_OBJECTS", on_objects, p);
     hdpmsg_robot_object_list_t_subscription_set_queue_capacity(sub, 2); /* only recent lists matter */
     hdpmsg_robot_task_cmd_t_subscribe(p->lcm, "ROBOT_TASK", on_task, p);
-    ctl_loop_init(&p->loop, &p->bus, 0.08);
+    ctl_loop_init(&p->loop, &p->bus, &keys, 0.08);
+    sodium_memzero(&keys, sizeof keys);
     mlockall(MCL_CURRENT | MCL_FUTURE); /* best effort: no page faults in the loop */
     pthread_attr_t attr;
     pthread_attr_init(&attr);
@@ -591,6 +602,20 @@ static void clear_label(ctl_proc *p, const char *label)
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "too many rounds");
 }
 
+/* The STATE frames the loop refused, by reason: "can_refused": {"MAC mismatch": N, ...}. */
+static void write_can_refused(FILE *f, const robot_can_rx *rx)
+{
+    fprintf(f, "\"can_accepted\": %u, \"can_refused_total\": %u, \"can_refused\": {", rx->accepted,
+            robot_can_rx_rejected_total(rx));
+    const char *sep = "";
+    for (int s = 1; s < ROBOT_CAN_STATUS_COUNT; s++)
+        if (rx->rejected[s]) {
+            fprintf(f, "%s\"%s\": %u", sep, robot_can_status_str((robot_can_status)s), rx->rejected[s]);
+            sep = ", ";
+        }
+    fprintf(f, "}");
+}
+
 static void write_stats(const ctl_proc *p)
 {
     FILE *f = p->cfg.stats_path ? fopen(p->cfg.stats_path, "w") : NULL;
@@ -601,12 +626,14 @@ static void write_stats(const ctl_proc *p)
                "\"jitter_p99_us\": %.0f, \"jitter_max_us\": %.0f, \"frames_sent\": %llu, "
                "\"frames_received\": %llu, \"sched_fifo\": %d, \"faults_seen\": %llu, "
                "\"missed_offcpu_guest\": %llu, \"missed_offcpu_host\": %llu, \"missed_own\": %llu, "
-               "\"offcpu_source\": \"%s\"}\n",
+               "\"offcpu_source\": \"%s\", ",
             (unsigned long long)l->cycles, (unsigned long long)l->missed, ctl_loop_jitter_us(l, 0.5),
             ctl_loop_jitter_us(l, 0.99), ctl_loop_jitter_us(l, 1.0), (unsigned long long)l->frames_sent,
             (unsigned long long)l->frames_received, p->rt_fifo, (unsigned long long)atomic_load(&l->faults_seen),
             (unsigned long long)l->off.missed_guest, (unsigned long long)l->off.missed_host,
             (unsigned long long)l->off.missed_own, p->offcpu_source ? p->offcpu_source : "none");
+    write_can_refused(f, &l->rx);
+    fprintf(f, "}\n");
     fclose(f);
 }
 

@@ -16,6 +16,8 @@ typedef struct ctl_proc_config {
     double speed;          /* fraction of the arm's speed and acceleration limits, (0, 1] */
     double duration_s;     /* 0: until SIGTERM */
     const char *stats_path; /* loop statistics as JSON at exit (may be NULL) */
+    const char *key_path;     /* the controller principal's key file (robot_auth_paths: NULL when none) */
+    const char *keyring_path; /* the cell's keyring */
 } ctl_proc_config;
 
 void ctl_proc_config_default(ctl_proc_config *c);

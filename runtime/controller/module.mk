@@ -35,7 +35,7 @@ CTL_PROC_OBJS := $(BUILD)/runtime/controller/ctl_proc.o $(BUILD)/runtime/control
 $(CTL_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(CTL_PROC_OBJS): $(ROBOT_MSG_LIB)
 
-$(CTL_BIN): $(CTL_PROC_OBJS) $(CTL_LIB) $(ARM_LIB) $(CAN_LIB) $(ROBOT_MSG_LIB)
-	$(CXX) -o $@ $^ $(ARM_LIBS) $(LCM_LIBS) -lpthread
+$(CTL_BIN): $(CTL_PROC_OBJS) $(CTL_LIB) $(ARM_LIB) $(CAN_LIB) $(AUTH_LIB) $(ROBOT_MSG_LIB)
+	$(CXX) -o $@ $^ $(ARM_LIBS) $(LCM_LIBS) $(AUTH_LIBS) -lpthread
 
 ALL_TARGETS += $(CTL_BIN)

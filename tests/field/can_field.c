@@ -1,18 +1,22 @@
 /* The controller and the sim's drive nodes over a real SocketCAN interface
  * (issue 15), run inside the test guest (tests/field/test_guest.sh):
  *
- *   can_field pick IF        a planned pick (home, over the object, down, close
+ *   can_field pick IF KEYRING a planned pick (home, over the object, down, close
  *                            the gripper, up) run by the controller's 500 Hz
  *                            loop against the sim's drives, both on IF; the
  *                            drives follow the commands exactly (an ideal
  *                            plant), and at the end every joint must be where
  *                            each motion ended. Prints PASS/FAIL lines and
  *                            "pick-frames controller N drives N".
- *   can_field drives IF N S  the sim's drive nodes on IF for N frames or S
- *                            seconds: each frame is printed "accepted KIND
- *                            NODE" or "refused REASON" as the drives' own
- *                            receiver judged it, a SYNC's latch as "latched
- *                            NODE POSITION" for every node that took a command.
+ *   can_field drives IF N S KEYRING
+ *                            the sim's drive nodes on IF for N frames or S
+ *                            seconds, with the keys of the cell's KEYRING:
+ *                            each frame is printed "accepted KIND NODE" or
+ *                            "refused REASON" as the drives' own receiver
+ *                            judged it, a SYNC's latch as "latched NODE
+ *                            POSITION" for every node that took a command.
+ * Both take their keys from the cell's KEYRING (the controller's and the
+ * drives' CAN keys, as hdp_controller and hdp_sim derive them).
  */
 #define _GNU_SOURCE
 #include <math.h>
@@ -41,6 +45,7 @@ typedef struct rig {
 
 static rig R;
 
+
 static int wait_readable(int fd, int timeout_ms)
 {
     struct pollfd p = {fd, POLLIN, 0};
@@ -51,7 +56,7 @@ static int wait_readable(int fd, int timeout_ms)
  * then the state frames, the watchdog and its EMCYs. */
 static void drives_side(rig *r)
 {
-    struct can_frame f, out[8];
+    struct canfd_frame f, out[8];
     int synced = 0;
     while (!synced && robot_can_recv(&r->drv_bus, &f, 1000000000LL) == ROBOT_CAN_OK)
         if (sim_drives_on_frame(&r->dr, &f, r->now)) {
@@ -78,6 +83,18 @@ static void run_cycles(rig *r, int n)
     }
 }
 
+static robot_can_keys cell_keys;
+
+/* The CAN keys of the cell's keyring (0), or a FAIL line (-1). */
+static int load_keys(const char *keyring)
+{
+    char why[240];
+    if (robot_can_keys_load(&cell_keys, NULL, keyring, 0, why, sizeof why) == ROBOT_CAN_OK)
+        return 0;
+    printf("FAIL can_field_keys: %s\n", why);
+    return -1;
+}
+
 static void pick_over_socketcan(void)
 {
     CHECK(robot_can_open(&R.ctl_bus, bus_name, ROBOT_CAN_SIDE_CONTROLLER) == ROBOT_CAN_OK);
@@ -85,8 +102,8 @@ static void pick_over_socketcan(void)
     CHECK(R.ctl_bus.link == ROBOT_CAN_LINK_SOCKETCAN && R.drv_bus.link == ROBOT_CAN_LINK_SOCKETCAN);
     const double home[6] = ROBOT_WC_HOME_Q;
     double pos[7] = {home[0], home[1], home[2], home[3], home[4], home[5], 0.08};
-    sim_drives_init(&R.dr, pos);
-    ctl_loop_init(&R.loop, &R.ctl_bus, 0.08);
+    sim_drives_init(&R.dr, &cell_keys, pos);
+    ctl_loop_init(&R.loop, &R.ctl_bus, &cell_keys, 0.08);
     R.now = 1000000000LL;
     run_cycles(&R, 10); /* power-on fault, cleared by the controller's fault reset */
     ctl_state st;
@@ -154,10 +171,10 @@ static int drives(int n, double seconds)
     const double home[6] = ROBOT_WC_HOME_Q;
     double pos[7] = {home[0], home[1], home[2], home[3], home[4], home[5], 0.08};
     sim_drives dr;
-    sim_drives_init(&dr, pos);
+    sim_drives_init(&dr, &cell_keys, pos);
     printf("drives-ready\n");
     fflush(stdout);
-    struct can_frame f;
+    struct canfd_frame f;
     for (int k = 0; k < n && robot_can_recv(&bus, &f, (int64_t)(seconds * 1e9)) == ROBOT_CAN_OK; k++) {
         robot_can_rx before = dr.rx;
         uint8_t had[ROBOT_CAN_NODES];
@@ -171,9 +188,9 @@ static int drives(int n, double seconds)
             robot_can_rx delta = dr.rx;
             for (int s = 0; s < ROBOT_CAN_STATUS_COUNT; s++)
                 delta.rejected[s] -= before.rejected[s];
-            robot_can_status why = ROBOT_CAN_OK;
-            rejected_by(&delta, &why);
-            printf("refused %s\n", robot_can_status_str(why));
+            robot_can_status reason = ROBOT_CAN_OK;
+            rejected_by(&delta, &reason);
+            printf("refused %s\n", robot_can_status_str(reason));
         }
         for (int i = 0; sync && i < (int)ROBOT_CAN_NODES; i++)
             if (had[i])
@@ -188,12 +205,14 @@ int main(int argc, char **argv)
 {
     if (argc >= 3)
         snprintf(bus_name, sizeof bus_name, "socketcan:%s", argv[2]);
-    if (argc == 3 && strcmp(argv[1], "pick") == 0) {
+    if (argc == 4 && strcmp(argv[1], "pick") == 0) {
+        if (load_keys(argv[3]) != 0)
+            return 1;
         RUN(pick_over_socketcan);
         CHECK_EXIT();
     }
-    if (argc == 5 && strcmp(argv[1], "drives") == 0)
-        return drives(atoi(argv[3]), atof(argv[4]));
-    fprintf(stderr, "usage: can_field pick IF | can_field drives IF N SECONDS\n");
+    if (argc == 6 && strcmp(argv[1], "drives") == 0)
+        return load_keys(argv[5]) != 0 ? 1 : drives(atoi(argv[3]), atof(argv[4]));
+    fprintf(stderr, "usage: can_field pick IF KEYRING | can_field drives IF N SECONDS KEYRING\n");
     return 2;
 }

@@ -4,8 +4,8 @@
 FIELD_DIR := $(BUILD)/tests/field
 
 $(FIELD_DIR)/can_field.o: CFLAGS_ALL += -Iruntime/controller -Isim -Itests
-$(FIELD_DIR)/can_field: $(FIELD_DIR)/can_field.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+$(FIELD_DIR)/can_field: $(FIELD_DIR)/can_field.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB) $(AUTH_LIB)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(AUTH_LIBS)
 
 $(FIELD_DIR)/power_teacher.o: CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
 $(FIELD_DIR)/power_teacher.o: | $(LCMTYPES_STAMP)

@@ -16,7 +16,13 @@
 #     decoded by the codec, seven STATEs per SYNC answered, and the last
 #     targets in it where the sim and the drives' last STATEs put the arm;
 #   * frames sent with cansend, judged by the sim's drive nodes: accepted,
-#     or refused with the reason.
+#     or refused with the reason (a forged COMMAND, sealed with another key,
+#     among them), and forged COMMANDs sent during the real pick, refused and
+#     counted by hdp_sim's drives.
+# Every frame is CAN FD (vcan0 at mtu 72), sealed with the keys of a fresh
+# cell (hdp-keys init in this test's temporary directory; the guest gets the
+# controller's and the sim's key files and the keyring in /job); the captures
+# are decoded with the keyring, every MAC and FV checked.
 # Then the power cuts, a few of them (tests/field/power_cuts.py, TEST_POWER_CUTS, default 3; make
 # bench-power runs 20 and more). SKIP only when the guest cannot be made or
 # booted (no kernel package, no QEMU): the reason is printed.
@@ -26,7 +32,9 @@ B=${BUILD:-build}
 export BUILD=$B
 mkdir -p "$B/field"
 job=$(mktemp)
-trap 'rm -f "$job"' EXIT
+cell=$(mktemp -d)
+trap 'rm -rf "$job" "$cell"' EXIT
+"$B/runtime/hdp-keys" init "$cell/keys" || { echo "FAIL guest_cell_keys: hdp-keys init failed"; exit 1; }
 # The real pick: the object, where guest_pick puts it (x y, metres), the
 # controller's speed (a fraction of the arm's limits: the emulated sim runs
 # many times slower than real time) and guest_pick's time limit (s).
@@ -51,13 +59,15 @@ capture_end() {
     kill $D; wait $D
     grep -v ' 7FF#$' "$1.raw" > "$1"
 }
+# CAN FD frames: vcan0 carries them at mtu 72 (CANFD_MTU)
+/usr/sbin/ip link set vcan0 down && /usr/sbin/ip link set vcan0 mtu 72 && /usr/sbin/ip link set vcan0 up
 echo "== test_can"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/robot/test_can | sed 's/^/test_can: /'
 echo "== pick"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 capture /tmp/pick.log
-build/tests/field/can_field pick vcan0
+build/tests/field/can_field pick vcan0 /job/keyring
 capture_end /tmp/pick.log
-build/runtime/hdp-can decode < /tmp/pick.log > /tmp/pick.dec
+build/runtime/hdp-can decode --keyring /job/keyring < /tmp/pick.log > /tmp/pick.dec
 echo "capture $(tail -n1 /tmp/pick.dec)"
 for k in sync command state heartbeat emcy; do echo "capture-kind $k $(grep -c "^ok $k " /tmp/pick.dec)"; done
 echo "== real pick"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
@@ -71,13 +81,17 @@ grep -E "^#|^$PICK_OBJ\b" build/sim/meshes/inventory.tsv > /tmp/inv.tsv
 # behind the more it gets): real-time threads get 3 ms in every 10 ms here.
 echo 3000 > /proc/sys/kernel/sched_rt_runtime_us && echo 10000 > /proc/sys/kernel/sched_rt_period_us
 capture /tmp/real.log
-build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /tmp/inv.tsv > /tmp/sim.log 2>&1 &
+build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /tmp/inv.tsv --key /job/sim.key > /tmp/sim.log 2>&1 &
 S=$!
-build/runtime/hdp_controller --can socketcan:vcan0 --speed $PICK_SPEED --stats /tmp/ctl.json > /tmp/ctl.log 2>&1 &
+build/runtime/hdp_controller --can socketcan:vcan0 --speed $PICK_SPEED --stats /tmp/ctl.json --key /job/controller.key > /tmp/ctl.log 2>&1 &
 C=$!
 T0=$(date +%s)
 build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT
 echo "real-pick-wall $(( $(date +%s) - T0 ))"
+# forged COMMANDs (sealed with a key not the cell's: hdp-can's example key) to
+# the real drives: each refused and counted (the sim's last log line)
+for k in 1 2 3 4 5; do cansend vcan0 "$(build/runtime/hdp-can seal --example 201#000000000003)"; sleep 0.05; done
+sleep 0.5
 kill $C; wait $C; kill $S; wait $S
 capture_end /tmp/real.log
 echo "real-ctl-stats $(cat /tmp/ctl.json)"
@@ -87,14 +101,16 @@ grep -v "LCM UDP receive buffer\|multicast_setup\|^ *$\|is smaller than" /tmp/si
 echo "real-capture-bytes $(wc -c < /tmp/real.log)"
 cat /tmp/real.log > /dev/vda && sync
 echo "== cansend"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
-build/tests/field/can_field drives vcan0 9 20 > /tmp/drives.out &
+build/tests/field/can_field drives vcan0 10 20 /job/keyring > /tmp/drives.out &
 P=$!
 n=0; until grep -q drives-ready /tmp/drives.out; do n=$((n+1)); [ $n -gt 100 ] && break; sleep 0.1; done
-C=$(build/runtime/hdp-can seal 202#40420F00000300)     # node 2: 1 rad, enable + fault reset, seq 0
-S=$(build/runtime/hdp-can seal 080#00)                 # SYNC 0
-F=$(build/runtime/hdp-can seal 202#00127A00000301)     # 8 rad: beyond the joints' 7
-case $C in *00) X=${C%??}01 ;; *) X=${C%??}00 ;; esac # the CRC byte changed
-for f in $C $S $C $X 202#40420F0000 7FF#00 12345678#00 $F $(build/runtime/hdp-can seal 080#01); do
+K="--key /job/controller.key"
+C=$(build/runtime/hdp-can seal $K 202#40420F000003)     # node 2: 1 rad, enable + fault reset
+S=$(build/runtime/hdp-can seal $K 080#)                 # SYNC
+G=$(build/runtime/hdp-can seal --example 202#40420F000003) # forged: another key's MAC
+F=$(build/runtime/hdp-can seal $K 202#00127A000003)     # 8 rad: beyond the joints' 7
+case $C in *00) X=${C%??}01 ;; *) X=${C%??}00 ;; esac  # the CRC byte changed
+for f in $C $S $C $X $G 202#40420F0000030000 7FF#00 12345678#00 $F $(build/runtime/hdp-can seal $K 080#); do
     cansend vcan0 $f; sleep 0.05
 done
 wait $P
@@ -104,7 +120,8 @@ JOB
 log=$B/field/guest-can.log
 disk=$B/field/guest-can.disk # the real pick's candump capture comes out here
 rm -f "$disk" && truncate -s 512M "$disk"
-tools/guest/guest run --smp 2 --timeout 1200 --disk "$disk" "$job" > "$log" 2> "$B/field/guest-can.err"
+tools/guest/guest run --smp 2 --timeout 1200 --disk "$disk" "$job" "$cell/keys/controller.key" "$cell/keys/sim.key" \
+    "$cell/keys/keyring" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
 if [ $rc -eq 124 ]; then
     echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"
@@ -124,7 +141,7 @@ cap=$B/field/real-pick.candump
 bytes=$(sed -n 's/^real-capture-bytes \([0-9]*\)$/\1/p' "$log.txt")
 head -c "${bytes:-0}" "$disk" > "$cap"
 rm -f "$disk"
-"$B/runtime/hdp-can" decode < "$cap" > "$cap.dec"
+"$B/runtime/hdp-can" decode --keyring "$cell/keys/keyring" < "$cap" > "$cap.dec"
 echo "real-capture $(tail -n1 "$cap.dec")" >> "$log.txt"
 awk -v master=16 '$1 == "ok" {
         k = $2; n = $3; pos = $5; fl = $7
@@ -166,10 +183,12 @@ read -r r_sync r_cmd r_st r_ctlhb r_grasp < <(sed -n 's/^real-kinds sync \([0-9]
 r_sent=$(sed -n 's/^real-ctl-stats .*"frames_sent": \([0-9]*\),.*/\1/p' "$log.txt")
 # every frame the controller sent is in the capture, decoded (SYNC, a COMMAND
 # per node, its heartbeat), and the drives answered SYNCs, seven STATEs each
-[ -n "${r_n:-}" ] && [ -n "${r_sync:-}" ] && [ -n "${r_sent:-}" ] && [ "$r_n" -gt 0 ] && [ "$r_ref" -eq 0 ] &&
+# but the 5 forged COMMANDs, refused as MAC mismatches
+r_forged=$(grep -c '^refused MAC mismatch$' "$cap.dec")
+[ -n "${r_n:-}" ] && [ -n "${r_sync:-}" ] && [ -n "${r_sent:-}" ] && [ "$r_n" -gt 0 ] && [ "$r_ref" -eq 5 ] && [ "$r_forged" -eq 5 ] &&
     [ $((r_sync + r_cmd + r_ctlhb)) -eq "$r_sent" ] && [ $((r_cmd % 7)) -eq 0 ] &&
     [ "$r_st" -gt 0 ] && [ $((r_st % 7)) -eq 0 ] && [ "$r_st" -le $((7 * r_sync)) ]
-verdict guest_real_pick_capture_decoded_by_the_codec $? "capture ${r_n:-?} frames (${r_ok:-?} ok, ${r_ref:-?} refused); sync ${r_sync:-?} command ${r_cmd:-?} controller heartbeat ${r_ctlhb:-?} for ${r_sent:-?} sent by the controller; state ${r_st:-?}"
+verdict guest_real_pick_capture_decoded_by_the_codec $? "capture ${r_n:-?} frames (${r_ok:-?} ok, ${r_ref:-?} refused, ${r_forged:-?} of them MAC mismatches); sync ${r_sync:-?} command ${r_cmd:-?} controller heartbeat ${r_ctlhb:-?} for ${r_sent:-?} sent by the controller; state ${r_st:-?}"
 # the last targets the capture holds are where the sim (its own LCM state)
 # and the drives (their last STATE frames) say the arm is; the arm swung to
 # the bin and back; the gripper was commanded shut and reported the grasp
@@ -186,12 +205,18 @@ awk -v grasp="${r_grasp:-0}" '
         exit !ok
     }' "$log.txt"
 verdict guest_real_pick_sim_reached_the_commanded_pose $? "$(grep '^pick-end\|^real-node' "$log.txt" | tr '\n' ';'); grasped states ${r_grasp:-?}"
+# the forged COMMANDs sent to hdp_sim during the real pick: refused, counted
+# in its log's last line ("sim: CAN frames accepted N refused N; MAC mismatch N")
+sim_mac=$(sed -n 's/^real-log: .*sim: CAN frames accepted [0-9]* refused [0-9]*.*MAC mismatch \([0-9]*\).*/\1/p' "$log.txt")
+[ "${sim_mac:-0}" -ge 5 ]
+verdict guest_real_drives_refuse_forged_commands $? "sim's count: $(grep 'real-log: .*CAN frames accepted' "$log.txt")"
 # cansend frames judged by the drives
 want="accepted command 2
 accepted sync 0
 latched 2 1.000000
-refused stale sequence counter
+refused stale freshness value
 refused CRC-8 mismatch
+refused MAC mismatch
 refused wrong data length
 refused unknown frame id
 refused unknown frame id

@@ -16,7 +16,7 @@ FUZZ_RUNS ?= -1
 FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_OBJ := $(FUZZ_DIR)/obj
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-FUZZ_INC := $(INCLUDES) -Itests/fuzz -Iruntime/recognizer -Isim -Itools/dataset $(LCMTYPES_CFLAGS) \
+FUZZ_INC := $(INCLUDES) -Itests -Itests/fuzz -Iruntime/recognizer -Isim -Itools/dataset $(LCMTYPES_CFLAGS) \
             $(shell pkg-config --cflags tinyobjloader eigen3 2>/dev/null) -D_GNU_SOURCE $(REAL_DEF)
 FUZZ_CFLAGS := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link $(FUZZ_INC)
 
@@ -43,7 +43,7 @@ FUZZ_STORE := $(addprefix $(FUZZ_OBJ)/runtime/recognizer/,journal.o store.o chan
 FUZZ_REC   := $(REC_SRCS:%.c=$(FUZZ_OBJ)/%.o)
 FUZZ_MSG   := $(LCMTYPES_C:%.c=$(FUZZ_OBJ)/%.o)
 FUZZ_FEAT  := $(filter-out %/describe.o,$(FEATURES_SRCS:%.cpp=$(FUZZ_OBJ)/%.o))
-FUZZ_CAN   := $(FUZZ_OBJ)/runtime/can/can_codec.o $(FUZZ_OBJ)/sim/drives.o
+FUZZ_CAN   := $(FUZZ_OBJ)/runtime/can/can_codec.o $(FUZZ_OBJ)/runtime/can/can_rx.o $(FUZZ_OBJ)/sim/drives.o
 FUZZ_MESH  := $(FUZZ_OBJ)/libhdp/sensor/mesh.o
 FUZZ_FEAT_LIB := $(FUZZ_DIR)/libhdp_features_fuzz.a
 
@@ -69,7 +69,7 @@ $(FUZZ_DIR)/fuzz_request: $(FUZZ_OBJ)/tests/fuzz/fuzz_request.o $(FUZZ_REC) $(FU
 $(FUZZ_DIR)/fuzz_lcm: $(FUZZ_OBJ)/tests/fuzz/fuzz_lcm.o $(FUZZ_MSG)
 	$(FUZZ_LINK) $(LCM_LIBS)
 $(FUZZ_DIR)/fuzz_can: $(FUZZ_OBJ)/tests/fuzz/fuzz_can.o $(FUZZ_CAN)
-	$(FUZZ_LINK) -lm
+	$(FUZZ_LINK) -lsodium -lm
 $(FUZZ_DIR)/fuzz_pcd: $(FUZZ_OBJ)/tests/fuzz/fuzz_pcd.o $(FUZZ_FEAT_LIB)
 	$(FUZZ_LINK) -lm
 $(FUZZ_DIR)/fuzz_dict: $(FUZZ_OBJ)/tests/fuzz/fuzz_dict.o $(FUZZ_FEAT_LIB)
@@ -89,8 +89,8 @@ $(FUZZ_DIR)/gen_store: $(BUILD)/tests/fuzz/gen_store.o $(LIBREC) $(LIBHDP)
 	$(CC) -o $@ $^ -lz -lm
 $(FUZZ_DIR)/gen_request $(FUZZ_DIR)/gen_lcm: $(FUZZ_DIR)/gen_%: $(BUILD)/tests/fuzz/gen_%.o $(LIBHDPMSG) $(LIBHDP)
 	$(CC) -o $@ $^ $(LCM_LIBS) -lm
-$(FUZZ_DIR)/gen_can: $(BUILD)/tests/fuzz/gen_can.o $(CAN_LIB)
-	$(CC) -o $@ $^ -lm
+$(FUZZ_DIR)/gen_can: $(BUILD)/tests/fuzz/gen_can.o $(CAN_LIB) $(AUTH_LIB)
+	$(CC) -o $@ $^ $(AUTH_LIBS) -lm
 $(FUZZ_DIR)/gen_pcd $(FUZZ_DIR)/gen_dict: $(FUZZ_DIR)/gen_%: $(BUILD)/tests/fuzz/gen_%.o $(LIBHDP_FEATURES)
 	$(CXX) -o $@ $^ $(FEATURES_LIBS)
 $(FUZZ_DIR)/gen_obj: $(BUILD)/tests/fuzz/gen_obj.o $(BUILD)/libhdp/sensor/mesh.o

@@ -176,7 +176,7 @@ class CanRelay(threading.Thread):
         elif r < self.p[0] + self.p[1] + self.p[2]:
             self.counts["corrupted"] += 1
             b = bytearray(frame)
-            b[self.rng.choice([0, 1, 4, 8, 9, 10, 11, 12, 13, 14, 15])] ^= 1 << self.rng.randrange(8)
+            b[self.rng.choice([0, 1, 4] + list(range(8, 24)))] ^= 1 << self.rng.randrange(8)  # id, len, data
             copies = [bytes(b)]
         for c in copies:
             try:
@@ -188,7 +188,7 @@ class CanRelay(threading.Thread):
         a, b = self.to_drives[0], self.to_ctl[0]
         while not self.stopping:
             for s in select.select([a, b], [], [], 0.05)[0]:
-                frame = s.recv(64)
+                frame = s.recv(128)  # a struct canfd_frame: 72 bytes
                 if s is a:
                     self.last_from_ctl = time.monotonic()
                     self._forward(frame, self.to_drives)
@@ -502,12 +502,13 @@ def start_all(args, tmp):
     for path in ("runtime/hdp-recognizer", "sim/hdp_sim", "runtime/hdp_controller"):
         shutil.copy2(os.path.join(b, path), tmp)
     model = os.path.join(tmp, "model")
+    subprocess.run([os.path.join(b, "runtime/hdp-keys"), "init", tmp + "/keys"], check=True)  # a fresh cell
     rec = Proc("recognizer", [tmp + "/hdp-recognizer", "--model-dir", model, "--lcm-url", REC_URL,
                               "--set", "core.max_categories=8", "--set", "core.max_topics=10",
                               "--set", "core.max_view_topics=4", "--set", "recognizer.snapshot_every=20"], tmp)
     sim = Proc("sim", [tmp + "/hdp_sim", "--inventory", b + "/sim/meshes/inventory.tsv", "--can", "local:fiS",
-                       "--camera-hz", "0.5", "--size", "16x12"], tmp)
-    ctl = Proc("controller", [tmp + "/hdp_controller", "--can", "local:fiC"], tmp)
+                       "--camera-hz", "0.5", "--size", "16x12", "--key", tmp + "/keys/sim.key"], tmp)
+    ctl = Proc("controller", [tmp + "/hdp_controller", "--can", "local:fiC", "--key", tmp + "/keys/controller.key"], tmp)
     for p in (rec, sim, ctl):
         p.start()
     return rec, sim, ctl

@@ -3,9 +3,10 @@ ROBOT_TEST_DIR := $(BUILD)/tests/robot
 # the sim's, the controller's and the scene's headers, through the include path
 $(ROBOT_TEST_DIR)/%.o: CFLAGS_ALL += -Isim -Iruntime/controller -Iruntime/scene
 
-$(ROBOT_TEST_DIR)/test_can: $(BUILD)/tests/robot/test_can.o $(CAN_LIB)
+# test_can runs the sim's drive nodes (sim/drives.c, no MuJoCo) under refused frames
+$(ROBOT_TEST_DIR)/test_can: $(BUILD)/tests/robot/test_can.o $(BUILD)/sim/drives.o $(CAN_LIB) $(AUTH_LIB)
 	@mkdir -p $(dir $@)
-	$(CC) -o $@ $^ -lm
+	$(CC) -o $@ $^ $(AUTH_LIBS) -lm
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_can
 
@@ -21,9 +22,9 @@ $(ROBOT_TEST_DIR)/test_collision: $(BUILD)/tests/robot/test_collision.o $(ARM_LI
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_collision
 
-$(ROBOT_TEST_DIR)/test_sim: $(BUILD)/tests/robot/test_sim.o $(SIM_LIB) $(ARM_LIB) $(CAN_LIB) | $(SIM_MESHES)
+$(ROBOT_TEST_DIR)/test_sim: $(BUILD)/tests/robot/test_sim.o $(SIM_LIB) $(ARM_LIB) $(CAN_LIB) $(AUTH_LIB) | $(SIM_MESHES)
 	@mkdir -p $(dir $@)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(AUTH_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_sim
 
@@ -33,15 +34,15 @@ $(ROBOT_TEST_DIR)/test_scene: $(BUILD)/tests/robot/test_scene.o $(SCENE_LIB) $(A
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_scene
 
-$(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(BUILD)/tests/support/heapcount.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB)
+$(ROBOT_TEST_DIR)/test_controller: $(BUILD)/tests/robot/test_controller.o $(BUILD)/tests/support/heapcount.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB) $(CAN_LIB) $(AUTH_LIB)
 	@mkdir -p $(dir $@)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(ARM_LIBS) $(AUTH_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_controller
 
-$(ROBOT_TEST_DIR)/test_pick: $(BUILD)/tests/robot/test_pick.o $(CTL_LIB) $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(CAN_LIB) | $(SIM_MESHES)
+$(ROBOT_TEST_DIR)/test_pick: $(BUILD)/tests/robot/test_pick.o $(CTL_LIB) $(SIM_LIB) $(SCENE_LIB) $(ARM_LIB) $(CAN_LIB) $(AUTH_LIB) | $(SIM_MESHES)
 	@mkdir -p $(dir $@)
-	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS)
+	$(CXX) -o $@ $^ $(SIM_LIBS) $(SCENE_LIBS) $(ARM_LIBS) $(AUTH_LIBS)
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_pick
 

@@ -5,6 +5,7 @@
 #include "offcpu.h"
 #include "sim.h"
 #include "check.h"
+#include "support/can_keys.h"
 #include "support/heapcount.h"
 
 #include <math.h>
@@ -235,7 +236,7 @@ static rig R;
 
 static void drives_side(rig *r)
 {
-    struct can_frame f, out[8];
+    struct canfd_frame f, out[8];
     while (robot_can_recv(&r->drv_bus, &f, 0) == ROBOT_CAN_OK)
         if (sim_drives_on_frame(&r->dr, &f, r->now)) {
             double v[7] = {0};
@@ -266,8 +267,9 @@ static int rig_open(rig *r)
         robot_can_open(&r->drv_bus, name, ROBOT_CAN_SIDE_DRIVES) != ROBOT_CAN_OK)
         return -1;
     double pos[7] = {0.1, -1.5, 0.2, -1.5, 0.1, 0.0, 0.08};
-    sim_drives_init(&r->dr, pos);
-    ctl_loop_init(&r->loop, &r->ctl_bus, 0.08);
+    const robot_can_keys keys = test_can_keys();
+    sim_drives_init(&r->dr, &keys, pos);
+    ctl_loop_init(&r->loop, &r->ctl_bus, &keys, 0.08);
     r->now = 1000000000LL;
     return 0;
 }
@@ -328,9 +330,10 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     CHECK(sim_drives_any_fault(&R.dr));
     for (int j = 0; j < 7; j++)
         CHECK(R.dr.q[j] == held[j]); /* holding where it was */
-    /* the controller restarts: a fresh loop, counters from zero */
-    ctl_loop_init(&R.loop, &R.ctl_bus, held[6]);
-    struct can_frame f;
+    /* the controller restarts: a fresh loop, whose FVs (the clock) are above the last ones */
+    const robot_can_keys keys = test_can_keys();
+    ctl_loop_init(&R.loop, &R.ctl_bus, &keys, held[6]);
+    struct canfd_frame f;
     while (robot_can_recv(&R.ctl_bus, &f, 0) == ROBOT_CAN_OK)
         ; /* frames sent to the dead controller */
     run_cycles(&R, 10);
@@ -352,7 +355,7 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
 static void jitter_statistics(void)
 {
     ctl_loop l;
-    ctl_loop_init(&l, NULL, 0.05);
+    ctl_loop_init(&l, NULL, NULL, 0.05);
     for (int i = 0; i < 990; i++)
         ctl_loop_record_lateness(&l, 20000); /* 20 us */
     for (int i = 0; i < 10; i++)
@@ -369,7 +372,7 @@ static ctl_loop OL;
 
 static void offcpu_start(void)
 {
-    ctl_loop_init(&OL, NULL, 0.05);
+    ctl_loop_init(&OL, NULL, NULL, 0.05);
     ctl_loop_set_steal_tick(&OL, TICK_NS);
 }
 
@@ -481,7 +484,7 @@ static void a_miss_with_nothing_off_the_cpu_is_the_loops_own(void)
     ctl_loop_offcpu_flush(&OL);
     CHECK(OL.off.missed_own == 3 && OL.off.pending == 0);
     /* without a steal source or a run delay, every miss is the loop's own */
-    ctl_loop_init(&OL, NULL, 0.05);
+    ctl_loop_init(&OL, NULL, NULL, 0.05);
     wake_at(2, 0.02, -1, -1);
     wake_at(9, 5, -1, -1);
     ctl_loop_record_lateness(&OL, 3 * MS);
@@ -596,7 +599,7 @@ static void *stop_loop_later(void *arg)
 static void a_motion_waits_no_longer_than_the_loop_lives(void)
 {
     static ctl_loop l;
-    ctl_loop_init(&l, NULL, 0.05);
+    ctl_loop_init(&l, NULL, NULL, 0.05);
     static robot_traj t;
     memset(&t, 0, sizeof t);
     pthread_t th;

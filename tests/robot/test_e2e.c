@@ -91,23 +91,26 @@ static double q_dist(const double *a, const double *b)
 
 static lcm_t *lcm;
 static char logdir[256];
+static char cell[64] = "/tmp/hdp-e2e-cell.XXXXXX"; /* a fresh cell's keys (hdp-keys init) */
 
 static pid_t start_sim(void)
 {
     char log[300];
     snprintf(log, sizeof log, "%s/sim.log", logdir);
-    char bin[128];
+    char bin[128], key[128];
     snprintf(bin, sizeof bin, "%s/sim/hdp_sim", B);
-    char *argv[] = {bin, "--camera-hz", "2", NULL};
+    snprintf(key, sizeof key, "%s/keys/sim.key", cell);
+    char *argv[] = {bin, "--camera-hz", "2", "--key", key, NULL};
     return start(log, argv);
 }
 
 static pid_t start_controller(int k)
 {
-    char log[300], bin[128];
+    char log[300], bin[128], key[128];
     snprintf(log, sizeof log, "%s/controller%d.log", logdir, k);
     snprintf(bin, sizeof bin, "%s/runtime/hdp_controller", B);
-    char *argv[] = {bin, NULL};
+    snprintf(key, sizeof key, "%s/keys/controller.key", cell);
+    char *argv[] = {bin, "--key", key, NULL};
     return start(log, argv);
 }
 
@@ -266,6 +269,16 @@ static int private_network(const char **why)
     return 1;
 }
 
+/* A fresh cell's keys in a temporary directory: cell/keys. */
+static int make_cell(void)
+{
+    char cmd[300];
+    if (!mkdtemp(cell))
+        return -1;
+    snprintf(cmd, sizeof cmd, "%s/runtime/hdp-keys init %s/keys", B, cell);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
 int main(void)
 {
     const char *env = getenv("BUILD");
@@ -275,6 +288,10 @@ int main(void)
     char cmd[300];
     snprintf(cmd, sizeof cmd, "mkdir -p %s", logdir);
     const char *why = "";
+    if (make_cell() != 0) {
+        printf("FAIL e2e_setup: cannot make a cell's keys in %s\n", cell);
+        return 1;
+    }
     if (system(cmd) != 0 || !private_network(&why)) {
         printf("SKIP watchdog_holds_and_a_restarted_controller_resumes: %s\n", why);
         printf("SKIP short_demo_clears_one_category_into_the_bin: %s\n", why);
@@ -290,5 +307,8 @@ int main(void)
     RUN(a_stalled_sim_does_not_fault_its_drives);
     RUN(short_demo_clears_one_category_into_the_bin);
     lcm_destroy(lcm);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", cell);
+    if (system(cmd) != 0)
+        printf("# could not remove %s\n", cell);
     CHECK_EXIT();
 }

@@ -2,6 +2,7 @@
  * track, grasping, the CAN drive nodes' watchdog, the depth camera. */
 #include "sim.h"
 #include "check.h"
+#include "support/can_keys.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -217,28 +218,31 @@ static void a_blown_up_step_is_undone_not_reset(void)
     sim_world_park(&W, b);
 }
 
-static struct can_frame cmd(uint8_t node, uint8_t seq, double pos, uint8_t flags)
+/* The controller's frames, sealed with FV fv (microseconds after now). */
+static struct canfd_frame cmd(uint8_t node, uint64_t fv, double pos, uint8_t flags)
 {
     robot_can_msg m;
     memset(&m, 0, sizeof m);
     m.kind = ROBOT_CAN_COMMAND;
     m.node = node;
-    m.seq = seq;
+    m.fv = robot_can_now_us() + fv;
     m.position = pos;
     m.flags = flags;
-    struct can_frame f;
-    robot_can_encode(&m, &f);
+    struct canfd_frame f;
+    const robot_can_keys keys = test_can_keys();
+    robot_can_encode(&m, &keys.master, &f);
     return f;
 }
 
-static struct can_frame sync_frame(uint8_t seq)
+static struct canfd_frame sync_frame(uint64_t fv)
 {
     robot_can_msg m;
     memset(&m, 0, sizeof m);
     m.kind = ROBOT_CAN_SYNC;
-    m.seq = seq;
-    struct can_frame f;
-    robot_can_encode(&m, &f);
+    m.fv = robot_can_now_us() + fv;
+    struct canfd_frame f;
+    const robot_can_keys keys = test_can_keys();
+    robot_can_encode(&m, &keys.master, &f);
     return f;
 }
 
@@ -246,17 +250,18 @@ static void drives_latch_on_sync_and_hold_on_watchdog(void)
 {
     sim_drives dr;
     double pos[7] = {0.1, -1.0, 1.0, -1.0, -1.5, 0.0, 0.05};
-    sim_drives_init(&dr, pos);
+    const robot_can_keys keys = test_can_keys();
+    sim_drives_init(&dr, &keys, pos);
     int64_t t = 1000000000;
-    uint8_t seq = 0;
+    uint64_t cycle = 0; /* the FVs' offset, microseconds */
     for (int k = 0; k < 10; k++, t += 2000000) { /* controller alive at 500 Hz */
-        seq++;
+        cycle++;
         for (uint8_t n = 1; n <= 7; n++) {
-            struct can_frame f = cmd(n, seq, n == 7 ? 0.02 : 0.5, ROBOT_CAN_CTL_ENABLE);
+            struct canfd_frame f = cmd(n, cycle, n == 7 ? 0.02 : 0.5, ROBOT_CAN_CTL_ENABLE);
             CHECK(sim_drives_on_frame(&dr, &f, t) == 0);
             CHECK(k > 0 || dr.q[n - 1] == pos[n - 1]); /* not before the first SYNC */
         }
-        struct can_frame s = sync_frame(seq);
+        struct canfd_frame s = sync_frame(cycle);
         CHECK(sim_drives_on_frame(&dr, &s, t) == 1);
         CHECK(dr.q[0] == 0.5 && dr.q[6] == 0.02 && dr.enabled[0]);
         sim_drives_watchdog(&dr, pos, t);
@@ -270,24 +275,24 @@ static void drives_latch_on_sync_and_hold_on_watchdog(void)
     CHECK(sim_drives_any_fault(&dr) && dr.watchdog_faults == 7);
     for (int n = 0; n < 7; n++)
         CHECK(dr.q[n] == measured[n] && dr.v[n] == 0);
-    struct can_frame out[8];
+    struct canfd_frame out[8];
     CHECK(sim_drives_emcy_frames(&dr, out) == 7);
     robot_can_msg m;
     CHECK(robot_can_decode(&out[2], &m) == ROBOT_CAN_OK && m.kind == ROBOT_CAN_EMCY && m.emcy == ROBOT_CAN_EMCY_HEARTBEAT);
     CHECK(sim_drives_emcy_frames(&dr, out) == 0); /* once per fault */
     CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
     CHECK(robot_can_decode(&out[0], &m) == ROBOT_CAN_OK && (m.flags & ROBOT_CAN_ST_FAULT));
-    /* A restarted controller: counters from 1 again; without fault reset nothing moves. */
+    /* A restarted controller: its FV, the clock, above the last one; without fault reset nothing moves. */
     t += SIM_WATCHDOG_NS * 3;
-    struct can_frame f = cmd(1, 1, 0.7, ROBOT_CAN_CTL_ENABLE), s = sync_frame(1);
+    struct canfd_frame f = cmd(1, 100, 0.7, ROBOT_CAN_CTL_ENABLE), s = sync_frame(101);
     sim_drives_on_frame(&dr, &f, t);
     sim_drives_on_frame(&dr, &s, t);
     CHECK(dr.q[0] == measured[0] && dr.fault[0]);
     for (uint8_t n = 1; n <= 7; n++) {
-        f = cmd(n, 2, n == 7 ? 0.03 : measured[n - 1], ROBOT_CAN_CTL_ENABLE | ROBOT_CAN_CTL_FAULT_RESET);
+        f = cmd(n, 200, n == 7 ? 0.03 : measured[n - 1], ROBOT_CAN_CTL_ENABLE | ROBOT_CAN_CTL_FAULT_RESET);
         sim_drives_on_frame(&dr, &f, t);
     }
-    s = sync_frame(2);
+    s = sync_frame(201);
     CHECK(sim_drives_on_frame(&dr, &s, t) == 1);
     CHECK(!sim_drives_any_fault(&dr) && dr.enabled[0] && dr.q[0] == measured[0]);
     CHECK(sim_drives_state_frames(&dr, measured, pos, 0, out) == 7);
