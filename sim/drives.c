@@ -12,7 +12,7 @@
 void sim_drives_init(sim_drives *dr, const robot_can_keys *keys, const double pos[ROBOT_CAN_NODES])
 {
     memset(dr, 0, sizeof *dr);
-    robot_can_rx_init(&dr->rx, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
+    robot_can_rx_init(&dr->rx, ROBOT_CAN_SIDE_DRIVES, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
     dr->key = keys->nodes;
     memcpy(dr->q, pos, sizeof dr->q);
 }
@@ -75,17 +75,30 @@ void sim_drives_watchdog(sim_drives *dr, const double pos[ROBOT_CAN_NODES], int6
     }
 }
 
+/* A node's frame of kind, its other fields zero, with the drives' next FV. */
+static robot_can_msg node_msg(sim_drives *dr, robot_can_kind kind, int i, uint64_t now_us)
+{
+    robot_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = kind;
+    m.node = (uint8_t)(i + 1);
+    m.fv = robot_can_fv_next(&dr->fv, now_us);
+    return m;
+}
+
+/* m sealed into out[n]; the count of frames in out after it. */
+static int put(const sim_drives *dr, const robot_can_msg *m, struct canfd_frame *out, int n)
+{
+    return robot_can_encode(m, &dr->key, &out[n]) == ROBOT_CAN_OK ? n + 1 : n;
+}
+
 int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
                             const double vel[ROBOT_CAN_NODES], int grasped, struct canfd_frame *out)
 {
     int n = 0;
     const uint64_t now_us = robot_can_now_us();
     for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
-        robot_can_msg m;
-        memset(&m, 0, sizeof m);
-        m.kind = ROBOT_CAN_STATE;
-        m.node = (uint8_t)(i + 1);
-        m.fv = robot_can_fv_next(&dr->fv, now_us);
+        robot_can_msg m = node_msg(dr, ROBOT_CAN_STATE, i, now_us);
         double lim = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? ROBOT_CAN_GRIPPER_POS_MAX : ROBOT_CAN_JOINT_POS_MAX;
         double lo = i + 1 == (int)ROBOT_CAN_GRIPPER_NODE ? 0.0 : -lim;
         m.position = fmax(lo, fmin(lim, pos[i]));
@@ -94,8 +107,7 @@ int sim_drives_state_frames(sim_drives *dr, const double pos[ROBOT_CAN_NODES],
                             (dr->fault[i] ? ROBOT_CAN_ST_FAULT | ROBOT_CAN_ST_HOLDING : 0) |
                             (!dr->enabled[i] ? ROBOT_CAN_ST_HOLDING : 0) |
                             (i + 1 == (int)ROBOT_CAN_GRIPPER_NODE && grasped ? ROBOT_CAN_ST_GRASPED : 0));
-        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
-            n++;
+        n = put(dr, &m, out, n);
     }
     return n;
 }
@@ -108,14 +120,9 @@ int sim_drives_emcy_frames(sim_drives *dr, struct canfd_frame *out)
         if (!dr->emcy_due[i])
             continue;
         dr->emcy_due[i] = 0;
-        robot_can_msg m;
-        memset(&m, 0, sizeof m);
-        m.kind = ROBOT_CAN_EMCY;
-        m.node = (uint8_t)(i + 1);
-        m.fv = robot_can_fv_next(&dr->fv, now_us);
+        robot_can_msg m = node_msg(dr, ROBOT_CAN_EMCY, i, now_us);
         m.emcy = ROBOT_CAN_EMCY_HEARTBEAT;
-        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
-            n++;
+        n = put(dr, &m, out, n);
     }
     return n;
 }
@@ -125,14 +132,9 @@ int sim_drives_heartbeat_frames(sim_drives *dr, struct canfd_frame *out)
     int n = 0;
     const uint64_t now_us = robot_can_now_us();
     for (int i = 0; i < (int)ROBOT_CAN_NODES; i++) {
-        robot_can_msg m;
-        memset(&m, 0, sizeof m);
-        m.kind = ROBOT_CAN_HEARTBEAT;
-        m.node = (uint8_t)(i + 1);
+        robot_can_msg m = node_msg(dr, ROBOT_CAN_HEARTBEAT, i, now_us);
         m.nmt = dr->enabled[i] ? ROBOT_CAN_NMT_OPERATIONAL : ROBOT_CAN_NMT_PREOP;
-        m.fv = robot_can_fv_next(&dr->fv, now_us);
-        if (robot_can_encode(&m, &dr->key, &out[n]) == ROBOT_CAN_OK)
-            n++;
+        n = put(dr, &m, out, n);
     }
     return n;
 }

@@ -12,6 +12,7 @@ static const char *const status_str[ROBOT_CAN_STATUS_COUNT] = {
     "value out of range", "stale freshness value", "node id out of range",
     "socket error", "timeout", "peer not listening", "no SocketCAN",
     "CRC-8 mismatch", "MAC mismatch", "no key", "no CAN FD on the interface",
+    "a frame of this side's own direction",
 };
 
 const char *robot_can_status_str(robot_can_status s)
@@ -39,6 +40,13 @@ static const layout LAYOUT[ROBOT_CAN_KINDS] = {
 void robot_can_key_derive(const uint8_t principal_key[ROBOT_CAN_PRINCIPAL_KEY_BYTES], robot_can_key *out)
 {
     crypto_kdf_derive_from_key(out->k, sizeof out->k, CAN_KDF_SUBKEY, CAN_KDF_CONTEXT, principal_key);
+}
+
+void robot_can_keys_derive(robot_can_keys *out, const uint8_t master_principal[ROBOT_CAN_PRINCIPAL_KEY_BYTES],
+                           const uint8_t nodes_principal[ROBOT_CAN_PRINCIPAL_KEY_BYTES])
+{
+    robot_can_key_derive(master_principal, &out->master);
+    robot_can_key_derive(nodes_principal, &out->nodes);
 }
 
 const robot_can_key *robot_can_key_of(const robot_can_keys *keys, robot_can_kind kind, uint8_t node)

@@ -20,9 +20,10 @@ uint64_t robot_can_fv_next(robot_can_fv *fv, uint64_t now_us)
     return fv->last;
 }
 
-void robot_can_rx_init(robot_can_rx *rx, const robot_can_keys *keys, uint64_t floor_fv)
+void robot_can_rx_init(robot_can_rx *rx, robot_can_side side, const robot_can_keys *keys, uint64_t floor_fv)
 {
     memset(rx, 0, sizeof *rx);
+    rx->side = side;
     if (keys)
         rx->keys = *keys;
     for (unsigned i = 0; i < ROBOT_CAN_SENDERS; i++)
@@ -61,9 +62,12 @@ uint64_t robot_can_rx_fv(const robot_can_rx *rx, const struct canfd_frame *f)
     return s == ROBOT_CAN_OK || s == ROBOT_CAN_ERR_RANGE ? full_fv(rx, &m) : 0;
 }
 
-/* Freshness before the MAC: a replay costs no MAC. */
+/* The direction, then freshness before the MAC: a replay costs no MAC. */
 static robot_can_status authenticate(robot_can_rx *rx, const struct canfd_frame *f, robot_can_msg *m)
 {
+    const int from_master = sender_of(m) == 0;
+    if ((rx->side == ROBOT_CAN_SIDE_CONTROLLER && from_master) || (rx->side == ROBOT_CAN_SIDE_DRIVES && !from_master))
+        return ROBOT_CAN_ERR_DIRECTION;
     const uint64_t fv = full_fv(rx, m);
     uint64_t *last = &rx->last[m->kind][m->node];
     if (fv <= *last)

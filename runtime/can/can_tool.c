@@ -39,12 +39,11 @@ static const char *const kind_name[ROBOT_CAN_KINDS] = {"sync", "command", "state
 
 static robot_can_keys example_keys(void)
 {
-    uint8_t pk[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
+    uint8_t master[ROBOT_CAN_PRINCIPAL_KEY_BYTES], nodes[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
     robot_can_keys k;
-    memset(pk, 0x11, sizeof pk);
-    robot_can_key_derive(pk, &k.master);
-    memset(pk, 0x22, sizeof pk);
-    robot_can_key_derive(pk, &k.nodes);
+    memset(master, 0x11, sizeof master);
+    memset(nodes, 0x22, sizeof nodes);
+    robot_can_keys_derive(&k, master, nodes);
     return k;
 }
 
@@ -220,7 +219,7 @@ static int parse_line(const char *line, struct canfd_frame *f, uint64_t *time_us
 static int decode(const robot_can_keys *keys)
 {
     static robot_can_rx rx;
-    robot_can_rx_init(&rx, keys, 0);
+    robot_can_rx_init(&rx, ROBOT_CAN_SIDE_INJECT, keys, 0);
     char line[512];
     unsigned long frames_n = 0, ok = 0;
     while (fgets(line, sizeof line, stdin)) {
@@ -233,7 +232,7 @@ static int decode(const robot_can_keys *keys)
             return 2;
         }
         if (frames_n == 0 && keys && time_us > ROBOT_CAN_FV_SKEW_US)
-            robot_can_rx_init(&rx, keys, time_us - ROBOT_CAN_FV_SKEW_US);
+            robot_can_rx_init(&rx, ROBOT_CAN_SIDE_INJECT, keys, time_us - ROBOT_CAN_FV_SKEW_US);
         robot_can_msg m;
         robot_can_status s = keys ? robot_can_rx_accept(&rx, &f, &m) : robot_can_decode(&f, &m);
         frames_n++;

@@ -16,7 +16,7 @@ void ctl_loop_init(ctl_loop *l, robot_can_bus *bus, const robot_can_keys *keys, 
     l->bus = bus;
     l->off.prev_run_delay_ns = -1;
     l->off.prev_cpu = -1;
-    robot_can_rx_init(&l->rx, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
+    robot_can_rx_init(&l->rx, ROBOT_CAN_SIDE_CONTROLLER, keys, robot_can_now_us() - ROBOT_CAN_FV_SKEW_US);
     if (keys)
         l->key = keys->master;
     atomic_store(&l->width_um, lround(width_m * 1e6));

@@ -602,7 +602,7 @@ static void clear_label(ctl_proc *p, const char *label)
     status(p, HDPMSG_ROBOT_TASK_STATUS_T_STATE_FAILED, moved, tries.nskip, rejected, "too many rounds");
 }
 
-/* The STATE frames the loop refused, by reason: "can_refused": {"MAC mismatch": N, ...}. */
+/* The frames the loop refused, by reason: "can_refused": {"MAC mismatch": N, ...}. */
 static void write_can_refused(FILE *f, const robot_can_rx *rx)
 {
     fprintf(f, "\"can_accepted\": %u, \"can_refused_total\": %u, \"can_refused\": {", rx->accepted,

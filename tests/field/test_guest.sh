@@ -88,9 +88,13 @@ C=$!
 T0=$(date +%s)
 build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT
 echo "real-pick-wall $(( $(date +%s) - T0 ))"
-# forged COMMANDs (sealed with a key not the cell's: hdp-can's example key) to
-# the real drives: each refused and counted (the sim's last log line)
-for k in 1 2 3 4 5; do cansend vcan0 "$(build/runtime/hdp-can seal --example 201#000000000003)"; sleep 0.05; done
+# forged COMMANDs (sealed with a key not the cell's: hdp-can's example key)
+# to the real drives, each refused as a MAC mismatch and counted (the sim's
+# last log line); their FV 5 s ahead, so that it is fresh when cansend, slow
+# to start under emulation, sends them after the controller's newer frames
+for k in 1 2 3 4 5; do
+    cansend vcan0 "$(build/runtime/hdp-can seal --example --fv $(( $(date +%s) + 5 ))000000 201#000000000003)"; sleep 0.05
+done
 sleep 0.5
 kill $C; wait $C; kill $S; wait $S
 capture_end /tmp/real.log

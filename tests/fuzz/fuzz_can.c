@@ -60,7 +60,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static sim_drives dr;
     const robot_can_keys keys = test_can_keys();
     sim_drives_init(&dr, &keys, home);
-    robot_can_rx_init(&dr.rx, &keys, 0); /* FV 0 as the floor: the inputs replay the same way any day */
+    robot_can_rx_init(&dr.rx, ROBOT_CAN_SIDE_DRIVES, &keys, 0); /* FV 0 as the floor: the inputs replay the same way any day */
     int64_t now_ns = 0;
     uint32_t frames = 0;
     const int mode = size > 0 ? data[0] & 3 : 0;

@@ -43,7 +43,7 @@ static struct canfd_frame sealed(const robot_can_msg *m)
 static robot_can_rx rx_at(uint64_t floor_fv)
 {
     robot_can_rx rx;
-    robot_can_rx_init(&rx, &K, floor_fv);
+    robot_can_rx_init(&rx, ROBOT_CAN_SIDE_INJECT, &K, floor_fv);
     return rx;
 }
 
@@ -367,6 +367,22 @@ static void truncated_fv_rebuilt_and_resynced(void)
     CHECK(robot_can_rx_accept(&rx, &f, &d) == ROBOT_CAN_OK && d.position == 0.3);
 }
 
+/* A side takes only the other side's frames: a genuine STATE sent to the
+ * drives, or a genuine COMMAND to the controller, is refused and counted. */
+static void frames_of_the_receivers_own_direction_refused(void)
+{
+    robot_can_rx drives, controller;
+    robot_can_rx_init(&drives, ROBOT_CAN_SIDE_DRIVES, &K, T0_US);
+    robot_can_rx_init(&controller, ROBOT_CAN_SIDE_CONTROLLER, &K, T0_US);
+    robot_can_msg d, c = msg(ROBOT_CAN_COMMAND, 1, T0_US + 1, 0.1, 0), st = msg(ROBOT_CAN_STATE, 1, T0_US + 2, 0.1, 0);
+    const struct canfd_frame cmd = sealed(&c), state = sealed(&st);
+    CHECK(robot_can_rx_accept(&drives, &state, &d) == ROBOT_CAN_ERR_DIRECTION);
+    CHECK(robot_can_rx_accept(&controller, &cmd, &d) == ROBOT_CAN_ERR_DIRECTION);
+    CHECK(robot_can_rx_accept(&drives, &cmd, &d) == ROBOT_CAN_OK);
+    CHECK(robot_can_rx_accept(&controller, &state, &d) == ROBOT_CAN_OK);
+    CHECK(drives.rejected[ROBOT_CAN_ERR_DIRECTION] == 1 && controller.rejected[ROBOT_CAN_ERR_DIRECTION] == 1);
+}
+
 /* A sender's FV follows the clock and only rises: a restarted sender is
  * accepted at once, an old frame replayed after the restart is not. */
 static void restarted_sender_accepted_old_frames_not(void)
@@ -533,6 +549,7 @@ int main(void)
     RUN(tampered_id_refused);
     RUN(stale_fv_refused);
     RUN(truncated_fv_rebuilt_and_resynced);
+    RUN(frames_of_the_receivers_own_direction_refused);
     RUN(restarted_sender_accepted_old_frames_not);
     RUN(watchdog_and_safe_stop_unchanged_under_refused_frames);
     RUN(local_transport_carries_canfd_frame_bytes);

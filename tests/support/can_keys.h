@@ -9,12 +9,11 @@
 
 static inline robot_can_keys test_can_keys(void)
 {
-    uint8_t pk[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
+    uint8_t master[ROBOT_CAN_PRINCIPAL_KEY_BYTES], nodes[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
     robot_can_keys k;
-    memset(pk, 0x5A, sizeof pk);
-    robot_can_key_derive(pk, &k.master);
-    memset(pk, 0xA5, sizeof pk);
-    robot_can_key_derive(pk, &k.nodes);
+    memset(master, 0x5A, sizeof master);
+    memset(nodes, 0xA5, sizeof nodes);
+    robot_can_keys_derive(&k, master, nodes);
     return k;
 }
 

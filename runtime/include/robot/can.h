@@ -51,6 +51,7 @@ typedef enum robot_can_status {
     ROBOT_CAN_ERR_MAC,      /* the MAC does not match: forged, tampered, or its FV out of sync */
     ROBOT_CAN_ERR_KEY,      /* no key for this frame's sender, or a key file or keyring refused */
     ROBOT_CAN_ERR_NO_FD,    /* the interface does not carry CAN FD frames (ip link set IF mtu 72) */
+    ROBOT_CAN_ERR_DIRECTION, /* a frame this side sends itself (a COMMAND to the controller, a STATE to the drives) */
     ROBOT_CAN_STATUS_COUNT
 } robot_can_status;
 
@@ -140,6 +141,10 @@ const robot_can_key *robot_can_key_of(const robot_can_keys *keys, robot_can_kind
  * its 32-byte key, context "hdp-can1", subkey 1. */
 void robot_can_key_derive(const uint8_t principal_key[ROBOT_CAN_PRINCIPAL_KEY_BYTES], robot_can_key *out);
 
+/* A bus's keys from the principal keys of the controller (master) and of the drives (nodes). */
+void robot_can_keys_derive(robot_can_keys *out, const uint8_t master_principal[ROBOT_CAN_PRINCIPAL_KEY_BYTES],
+                           const uint8_t nodes_principal[ROBOT_CAN_PRINCIPAL_KEY_BYTES]);
+
 /* A bus's keys from the cell: the key file of this process's principal,
  * which must hold right own_right (ROBOT_RIGHT_DRIVE for the controller,
  * ROBOT_RIGHT_FEEDBACK for the drives; 0 and key_path NULL for a tool that
@@ -180,29 +185,6 @@ int robot_can_fv_is_full(robot_can_kind kind);
 /* 1 when the frame's MAC is the one key gives its id, payload and full fv. */
 int robot_can_mac_ok(const struct canfd_frame *frame, const robot_can_key *key, uint64_t fv);
 
-/* A receiver: decode, freshness and MAC, counting what it refuses. Per
- * sender (the controller, each node) the highest FV accepted, from which a
- * truncated FV is rebuilt (the nearest value with those low bits); per
- * (kind, node) the last FV accepted, which a frame's must exceed. Both start
- * at the floor: nothing sealed before it is accepted. */
-typedef struct robot_can_rx {
-    robot_can_keys keys;
-    uint64_t ref[ROBOT_CAN_SENDERS];
-    uint64_t last[ROBOT_CAN_KINDS][ROBOT_CAN_MASTER_NODE + 1];
-    uint32_t accepted;
-    uint32_t rejected[ROBOT_CAN_STATUS_COUNT]; /* by status */
-} robot_can_rx;
-
-/* floor_fv: robot_can_now_us() - ROBOT_CAN_FV_SKEW_US for a process
- * starting (a frame recorded before it is never accepted), 0 in tests. */
-void robot_can_rx_init(robot_can_rx *rx, const robot_can_keys *keys, uint64_t floor_fv);
-robot_can_status robot_can_rx_accept(robot_can_rx *rx, const struct canfd_frame *frame, robot_can_msg *out);
-/* The full FV rx would check the frame's MAC with (0 when the frame does
- * not decode but for a value out of range: its id, length or CRC-8). */
-uint64_t robot_can_rx_fv(const robot_can_rx *rx, const struct canfd_frame *frame);
-uint32_t robot_can_rx_rejected_total(const robot_can_rx *rx);
-
-/* ---- transport ---- */
 /* SIDE_INJECT: a third node on the bus (tools, the attacker bench): on the
  * local link its frames go to both sides, and it receives nothing. */
 typedef enum robot_can_side {
@@ -210,6 +192,32 @@ typedef enum robot_can_side {
     ROBOT_CAN_SIDE_DRIVES = 1,
     ROBOT_CAN_SIDE_INJECT = 2
 } robot_can_side;
+
+/* A receiver: decode, freshness and MAC, counting what it refuses. Per
+ * sender (the controller, each node) the highest FV accepted, from which a
+ * truncated FV is rebuilt (the nearest value with those low bits); per
+ * (kind, node) the last FV accepted, which a frame's must exceed. Both start
+ * at the floor: nothing sealed before it is accepted. */
+typedef struct robot_can_rx {
+    robot_can_keys keys;
+    robot_can_side side;      /* the drives take the controller's frames, the controller the drives'; INJECT both */
+    uint64_t ref[ROBOT_CAN_SENDERS];
+    uint64_t last[ROBOT_CAN_KINDS][ROBOT_CAN_MASTER_NODE + 1];
+    uint32_t accepted;
+    uint32_t rejected[ROBOT_CAN_STATUS_COUNT]; /* by status */
+} robot_can_rx;
+
+/* side: whose frames it takes (the other side's; a tool, SIDE_INJECT: all).
+ * floor_fv: robot_can_now_us() - ROBOT_CAN_FV_SKEW_US for a process
+ * starting (a frame recorded before it is never accepted), 0 in tests. */
+void robot_can_rx_init(robot_can_rx *rx, robot_can_side side, const robot_can_keys *keys, uint64_t floor_fv);
+robot_can_status robot_can_rx_accept(robot_can_rx *rx, const struct canfd_frame *frame, robot_can_msg *out);
+/* The full FV rx would check the frame's MAC with (0 when the frame does
+ * not decode but for a value out of range: its id, length or CRC-8). */
+uint64_t robot_can_rx_fv(const robot_can_rx *rx, const struct canfd_frame *frame);
+uint32_t robot_can_rx_rejected_total(const robot_can_rx *rx);
+
+/* ---- transport ---- */
 typedef enum robot_can_link { ROBOT_CAN_LINK_SOCKETCAN = 0, ROBOT_CAN_LINK_LOCAL = 1 } robot_can_link;
 
 typedef struct robot_can_bus {
