@@ -352,6 +352,54 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     CHECK(R.dr.watchdog_faults == 7);
 }
 
+/* STATE frames put on the bus by a third node, forged (another key),
+ * tampered (a bit of a genuine one changed, its CRC-8 made right) and
+ * replayed: the loop refuses and counts them, its measured state does not
+ * move, and the genuine STATEs still come through. */
+static void the_loop_refuses_forged_tampered_and_replayed_states(void)
+{
+    robot_can_bus inj;
+    char name[64];
+    snprintf(name, sizeof name, "local:ctltest-%d", (int)getpid());
+    CHECK(robot_can_open(&inj, name, ROBOT_CAN_SIDE_INJECT) == ROBOT_CAN_OK);
+    run_cycles(&R, 2);
+    ctl_state before, after;
+    ctl_loop_read_state(&R.loop, &before);
+    const robot_can_keys keys = test_can_keys();
+    uint8_t other[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
+    memset(other, 0x77, sizeof other);
+    robot_can_key wrong;
+    robot_can_key_derive(other, &wrong);
+    robot_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = ROBOT_CAN_STATE;
+    m.node = 1;
+    m.position = before.q[0] + 1.0; /* a lie about where the arm is */
+    m.flags = ROBOT_CAN_ST_FAULT;
+    m.fv = robot_can_now_us() + 1000000;
+    struct canfd_frame forged, tampered, replayed;
+    robot_can_encode(&m, &wrong, &forged);
+    robot_can_encode(&m, &keys.nodes, &tampered);
+    tampered.data[0] ^= 1;
+    tampered.data[15] = robot_can_crc8(tampered.can_id, tampered.data, 15);
+    m.fv = robot_can_now_us() - 500000; /* sealed half a second ago */
+    robot_can_encode(&m, &keys.nodes, &replayed);
+    const uint32_t refused = robot_can_rx_rejected_total(&R.loop.rx);
+    const struct canfd_frame *attack[3] = {&forged, &tampered, &replayed};
+    for (int k = 0; k < 30; k++) { /* one a cycle: the 7 genuine STATEs and it fit the socket's queue of 10 */
+        CHECK(robot_can_send(&inj, attack[k % 3]) == ROBOT_CAN_OK);
+        run_cycles(&R, 1);
+    }
+    robot_can_close(&inj);
+    ctl_loop_read_state(&R.loop, &after);
+    CHECK_MSG(fabs(after.q[0] - before.q[0]) < 1e-6 && !(after.status[0] & ROBOT_CAN_ST_FAULT), "q0 %g -> %g",
+              before.q[0], after.q[0]);
+    CHECK_MSG(robot_can_rx_rejected_total(&R.loop.rx) - refused == 30, "refused %u",
+              robot_can_rx_rejected_total(&R.loop.rx) - refused);
+    CHECK(R.loop.rx.rejected[ROBOT_CAN_ERR_MAC] == 20 && R.loop.rx.rejected[ROBOT_CAN_ERR_STALE] == 10);
+    CHECK(atomic_load(&R.loop.faults_seen) == 0 && !atomic_load(&R.loop.aborted));
+}
+
 static void jitter_statistics(void)
 {
     ctl_loop l;
@@ -619,6 +667,7 @@ int main(void)
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
     RUN(loop_follows_a_trajectory_over_can_without_heap);
+    RUN(the_loop_refuses_forged_tampered_and_replayed_states);
     RUN(silence_faults_the_drives_and_a_restarted_controller_resumes);
     RUN(jitter_statistics);
     RUN(a_motion_waits_no_longer_than_the_loop_lives);
