@@ -48,6 +48,7 @@ typedef struct sim_proc {
     char png_prefix[256];
     int png_due;
     int64_t t0_ns, now_ns;    /* start and simulated time, ns (CLOCK_MONOTONIC at the start) */
+    uint32_t can_logged;      /* bit s: a refusal for reason s was logged (once each) */
 } sim_proc;
 
 int sim_proc_open(sim_proc *p, const sim_proc_config *cfg, char *err, size_t errlen);

@@ -51,6 +51,34 @@ def refusals(logs, run):
     return got
 
 
+
+def sim_can_refused(path):
+    """The drives' CAN refusals, from the sim's log line at exit."""
+    m = None
+    for line in open(path, errors="replace"):
+        m = re.match(r"sim: CAN frames accepted (\d+) refused (\d+)", line) or m
+    return int(m.group(2)) if m else None
+
+
+def can_figures(logs, can):
+    """Every forged frame reaches both the controller and the drives; each
+    side's refusals beyond those of the run without the attacker are the
+    attack's. A frame one side did not refuse counts as accepted, on each
+    side (so forged_can_accepted is an upper bound)."""
+    sent = can["forged_can_sent"]
+    accepted = 0
+    for side in ("controller", "sim"):
+        if side == "controller":
+            hit = load(os.path.join(logs, "attacked", "controller.json"))["can_refused_total"]
+            base = load(os.path.join(logs, "clean", "controller.json"))["can_refused_total"]
+        else:
+            hit = sim_can_refused(os.path.join(logs, "attacked", "sim.log"))
+            base = sim_can_refused(os.path.join(logs, "clean", "sim.log"))
+        if hit is None or base is None:
+            return {"forged_can_sent": sent, "forged_can_accepted": sent}
+        accepted += max(0, sent - (hit - base))
+    return {"forged_can_sent": sent, "forged_can_accepted": accepted, "can_by_attack": can.get("by_attack", {})}
+
 def main():
     logs, out = sys.argv[1], sys.argv[2]
     clean = load(os.path.join(logs, "clean", "client.json"))
@@ -87,7 +115,7 @@ def main():
     }
     can = load(os.path.join(logs, "attacked", "can_attack.json"))
     if can:
-        r.update({k: v for k, v in can.items() if k.startswith("forged_can")})
+        r.update(can_figures(logs, can))
     cost = load(os.path.join(logs, "verify_cost.json"))
     if cost:
         r["verify_cost_us"] = cost

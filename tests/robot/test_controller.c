@@ -5,6 +5,7 @@
 #include "offcpu.h"
 #include "sim.h"
 #include "check.h"
+#include "support/can_keys.h"
 #include "support/heapcount.h"
 
 #include <math.h>
@@ -235,7 +236,7 @@ static rig R;
 
 static void drives_side(rig *r)
 {
-    struct can_frame f, out[8];
+    struct canfd_frame f, out[8];
     while (robot_can_recv(&r->drv_bus, &f, 0) == ROBOT_CAN_OK)
         if (sim_drives_on_frame(&r->dr, &f, r->now)) {
             double v[7] = {0};
@@ -266,8 +267,9 @@ static int rig_open(rig *r)
         robot_can_open(&r->drv_bus, name, ROBOT_CAN_SIDE_DRIVES) != ROBOT_CAN_OK)
         return -1;
     double pos[7] = {0.1, -1.5, 0.2, -1.5, 0.1, 0.0, 0.08};
-    sim_drives_init(&r->dr, pos);
-    ctl_loop_init(&r->loop, &r->ctl_bus, 0.08);
+    const robot_can_keys keys = test_can_keys();
+    sim_drives_init(&r->dr, &keys, pos);
+    ctl_loop_init(&r->loop, &r->ctl_bus, &keys, 0.08);
     r->now = 1000000000LL;
     return 0;
 }
@@ -328,9 +330,10 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     CHECK(sim_drives_any_fault(&R.dr));
     for (int j = 0; j < 7; j++)
         CHECK(R.dr.q[j] == held[j]); /* holding where it was */
-    /* the controller restarts: a fresh loop, counters from zero */
-    ctl_loop_init(&R.loop, &R.ctl_bus, held[6]);
-    struct can_frame f;
+    /* the controller restarts: a fresh loop, whose FVs (the clock) are above the last ones */
+    const robot_can_keys keys = test_can_keys();
+    ctl_loop_init(&R.loop, &R.ctl_bus, &keys, held[6]);
+    struct canfd_frame f;
     while (robot_can_recv(&R.ctl_bus, &f, 0) == ROBOT_CAN_OK)
         ; /* frames sent to the dead controller */
     run_cycles(&R, 10);
@@ -349,10 +352,58 @@ static void silence_faults_the_drives_and_a_restarted_controller_resumes(void)
     CHECK(R.dr.watchdog_faults == 7);
 }
 
+/* STATE frames put on the bus by a third node, forged (another key),
+ * tampered (a bit of a genuine one changed, its CRC-8 made right) and
+ * replayed: the loop refuses and counts them, its measured state does not
+ * move, and the genuine STATEs still come through. */
+static void the_loop_refuses_forged_tampered_and_replayed_states(void)
+{
+    robot_can_bus inj;
+    char name[64];
+    snprintf(name, sizeof name, "local:ctltest-%d", (int)getpid());
+    CHECK(robot_can_open(&inj, name, ROBOT_CAN_SIDE_INJECT) == ROBOT_CAN_OK);
+    run_cycles(&R, 2);
+    ctl_state before, after;
+    ctl_loop_read_state(&R.loop, &before);
+    const robot_can_keys keys = test_can_keys();
+    uint8_t other[ROBOT_CAN_PRINCIPAL_KEY_BYTES];
+    memset(other, 0x77, sizeof other);
+    robot_can_key wrong;
+    robot_can_key_derive(other, &wrong);
+    robot_can_msg m;
+    memset(&m, 0, sizeof m);
+    m.kind = ROBOT_CAN_STATE;
+    m.node = 1;
+    m.position = before.q[0] + 1.0; /* a lie about where the arm is */
+    m.flags = ROBOT_CAN_ST_FAULT;
+    m.fv = robot_can_now_us() + 1000000;
+    struct canfd_frame forged, tampered, replayed;
+    robot_can_encode(&m, &wrong, &forged);
+    robot_can_encode(&m, &keys.nodes, &tampered);
+    tampered.data[0] ^= 1;
+    tampered.data[15] = robot_can_crc8(tampered.can_id, tampered.data, 15);
+    m.fv = robot_can_now_us() - 500000; /* sealed half a second ago */
+    robot_can_encode(&m, &keys.nodes, &replayed);
+    const uint32_t refused = robot_can_rx_rejected_total(&R.loop.rx);
+    const struct canfd_frame *attack[3] = {&forged, &tampered, &replayed};
+    for (int k = 0; k < 30; k++) { /* one a cycle: the 7 genuine STATEs and it fit the socket's queue of 10 */
+        CHECK(robot_can_send(&inj, attack[k % 3]) == ROBOT_CAN_OK);
+        run_cycles(&R, 1);
+    }
+    robot_can_close(&inj);
+    ctl_loop_read_state(&R.loop, &after);
+    CHECK_MSG(fabs(after.q[0] - before.q[0]) < 1e-6 && !(after.status[0] & ROBOT_CAN_ST_FAULT), "q0 %g -> %g",
+              before.q[0], after.q[0]);
+    CHECK_MSG(robot_can_rx_rejected_total(&R.loop.rx) - refused == 30, "refused %u",
+              robot_can_rx_rejected_total(&R.loop.rx) - refused);
+    CHECK(R.loop.rx.rejected[ROBOT_CAN_ERR_MAC] == 20 && R.loop.rx.rejected[ROBOT_CAN_ERR_STALE] == 10);
+    CHECK(atomic_load(&R.loop.faults_seen) == 0 && !atomic_load(&R.loop.aborted));
+}
+
 static void jitter_statistics(void)
 {
     ctl_loop l;
-    ctl_loop_init(&l, NULL, 0.05);
+    ctl_loop_init(&l, NULL, NULL, 0.05);
     for (int i = 0; i < 990; i++)
         ctl_loop_record_lateness(&l, 20000); /* 20 us */
     for (int i = 0; i < 10; i++)
@@ -369,7 +420,7 @@ static ctl_loop OL;
 
 static void offcpu_start(void)
 {
-    ctl_loop_init(&OL, NULL, 0.05);
+    ctl_loop_init(&OL, NULL, NULL, 0.05);
     ctl_loop_set_steal_tick(&OL, TICK_NS);
 }
 
@@ -481,7 +532,7 @@ static void a_miss_with_nothing_off_the_cpu_is_the_loops_own(void)
     ctl_loop_offcpu_flush(&OL);
     CHECK(OL.off.missed_own == 3 && OL.off.pending == 0);
     /* without a steal source or a run delay, every miss is the loop's own */
-    ctl_loop_init(&OL, NULL, 0.05);
+    ctl_loop_init(&OL, NULL, NULL, 0.05);
     wake_at(2, 0.02, -1, -1);
     wake_at(9, 5, -1, -1);
     ctl_loop_record_lateness(&OL, 3 * MS);
@@ -596,7 +647,7 @@ static void *stop_loop_later(void *arg)
 static void a_motion_waits_no_longer_than_the_loop_lives(void)
 {
     static ctl_loop l;
-    ctl_loop_init(&l, NULL, 0.05);
+    ctl_loop_init(&l, NULL, NULL, 0.05);
     static robot_traj t;
     memset(&t, 0, sizeof t);
     pthread_t th;
@@ -616,6 +667,7 @@ int main(void)
     RUN(unreachable_and_too_wide_objects_are_refused);
     RUN(object_walled_in_is_refused_by_the_collision_check);
     RUN(loop_follows_a_trajectory_over_can_without_heap);
+    RUN(the_loop_refuses_forged_tampered_and_replayed_states);
     RUN(silence_faults_the_drives_and_a_restarted_controller_resumes);
     RUN(jitter_statistics);
     RUN(a_motion_waits_no_longer_than_the_loop_lives);

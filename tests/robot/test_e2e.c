@@ -91,23 +91,26 @@ static double q_dist(const double *a, const double *b)
 
 static lcm_t *lcm;
 static char logdir[256];
+static char cell[64] = "/tmp/hdp-e2e-cell.XXXXXX"; /* a fresh cell's keys (hdp-keys init) */
 
 static pid_t start_sim(void)
 {
     char log[300];
     snprintf(log, sizeof log, "%s/sim.log", logdir);
-    char bin[128];
+    char bin[128], key[128];
     snprintf(bin, sizeof bin, "%s/sim/hdp_sim", B);
-    char *argv[] = {bin, "--camera-hz", "2", NULL};
+    snprintf(key, sizeof key, "%s/keys/sim.key", cell);
+    char *argv[] = {bin, "--camera-hz", "2", "--key", key, NULL};
     return start(log, argv);
 }
 
 static pid_t start_controller(int k)
 {
-    char log[300], bin[128];
+    char log[300], bin[128], key[128];
     snprintf(log, sizeof log, "%s/controller%d.log", logdir, k);
     snprintf(bin, sizeof bin, "%s/runtime/hdp_controller", B);
-    char *argv[] = {bin, NULL};
+    snprintf(key, sizeof key, "%s/keys/controller.key", cell);
+    char *argv[] = {bin, "--key", key, NULL};
     return start(log, argv);
 }
 
@@ -215,15 +218,20 @@ static void short_demo_clears_one_category_into_the_bin(void)
     snprintf(bin[0], sizeof bin[0], "%s/runtime/hdp-recognizer", B);
     snprintf(bin[1], sizeof bin[1], "%s/runtime/hdp_scene", B);
     snprintf(bin[2], sizeof bin[2], "%s/tools/demo/hdp_demo", B);
-    char *rec_argv[] = {bin[0], "--lcm-url", url, "--model-dir", model, "--dictionary", dict, NULL};
-    char *scene_argv[] = {bin[1], NULL};
+    char key[3][128];
+    snprintf(key[0], sizeof key[0], "%s/keys/recognizer.key", cell);
+    snprintf(key[1], sizeof key[1], "%s/keys/scene.key", cell);
+    snprintf(key[2], sizeof key[2], "%s/keys/user.key", cell);
+    char *rec_argv[] = {bin[0], "--lcm-url", url, "--model-dir", model, "--dictionary", dict, "--key", key[0], NULL};
+    char *scene_argv[] = {bin[1], "--key", key[1], NULL};
     pid_t sim = start_sim(), ctl = start_controller(3);
     snprintf(log, sizeof log, "%s/recognizer.log", logdir);
     pid_t rec = start(log, rec_argv);
     snprintf(log, sizeof log, "%s/scene.log", logdir);
     pid_t scene = start(log, scene_argv);
     snprintf(log, sizeof log, "%s/demo.log", logdir);
-    char *demo_argv[] = {bin[2], "--seed", "3", "--new", "2", "--label", "bottle", "--out", logdir, NULL};
+    char *demo_argv[] = {bin[2], "--seed", "3", "--new", "2", "--label", "bottle", "--out", logdir,
+                         "--key", key[2], NULL};
     pid_t demo = start(log, demo_argv);
     int status = -1;
     waitpid(demo, &status, 0);
@@ -266,6 +274,16 @@ static int private_network(const char **why)
     return 1;
 }
 
+/* A fresh cell's keys in a temporary directory: cell/keys. */
+static int make_cell(void)
+{
+    char cmd[300];
+    if (!mkdtemp(cell))
+        return -1;
+    snprintf(cmd, sizeof cmd, "%s/runtime/hdp-keys init %s/keys", B, cell);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
 int main(void)
 {
     const char *env = getenv("BUILD");
@@ -275,6 +293,10 @@ int main(void)
     char cmd[300];
     snprintf(cmd, sizeof cmd, "mkdir -p %s", logdir);
     const char *why = "";
+    if (make_cell() != 0) {
+        printf("FAIL e2e_setup: cannot make a cell's keys in %s\n", cell);
+        return 1;
+    }
     if (system(cmd) != 0 || !private_network(&why)) {
         printf("SKIP watchdog_holds_and_a_restarted_controller_resumes: %s\n", why);
         printf("SKIP short_demo_clears_one_category_into_the_bin: %s\n", why);
@@ -290,5 +312,8 @@ int main(void)
     RUN(a_stalled_sim_does_not_fault_its_drives);
     RUN(short_demo_clears_one_category_into_the_bin);
     lcm_destroy(lcm);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", cell);
+    if (system(cmd) != 0)
+        printf("# could not remove %s\n", cell);
     CHECK_EXIT();
 }

@@ -2,7 +2,8 @@
 # Forged messages move nothing and change nothing: the security bench's two
 # runs (bench/security/run, its own network namespace and cell), small, with
 # a cup on the table where the attacker's forged object lists and "clear
-# cup" tasks point. Asserts behaviour, not the bench's timing figures.
+# cup" tasks point, and forged, replayed and tampered CAN frames on the
+# local bus. Asserts behaviour, not the bench's timing figures.
 set -u
 B=${BUILD:-build}
 out=$(mktemp -d /tmp/hdp-sec-test.XXXXXX)
@@ -28,6 +29,9 @@ ok &= check("a_forged_teach_changes_nothing",
             r["model_changed_by_attacker"] == 0 and r["acked_teaches_lost"] == 0 and r["teaches_acked"] == 20,
             "model changed %d, lost %d, acked %d" % (r["model_changed_by_attacker"], r["acked_teaches_lost"],
                                                     r["teaches_acked"]))
+ok &= check("every_forged_can_frame_was_refused_by_both_sides",
+            r.get("forged_can_sent", 0) >= 1000 and r.get("forged_can_accepted", -1) == 0,
+            "sent %s, accepted %s" % (r.get("forged_can_sent"), r.get("forged_can_accepted")))
 sys.exit(0 if ok else 1)
 PY
 rc=$?
