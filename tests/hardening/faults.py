@@ -21,8 +21,17 @@ as a duplicate with its original journal sequence, and the journal holds
 exactly one change per request); the arm held position whenever commands
 stopped (from the sim's own state stream: joint positions, velocities,
 watchdog fault flag); no process died other than by our SIGKILL; every
-rejected request came back with its reason. Prints PASS/FAIL lines and
-writes the figures as JSON (--json).
+rejected request came back with its reason.
+
+Security is on (issue 28): the run makes a cell of its own (hdp-keys init),
+gives every process its key, and seals what it publishes with the key of the
+role it plays (teacher; scene for object lists; user for tasks and sim
+commands), verifying what it hears (localhdp.auth). A corrupted copy is
+corrupted first and sealed after, so the receiver's decoder still sees
+corrupt bytes. A further share of sends is forged: unsealed, tampered with
+after sealing, or sealed by a role without the right; these must be
+refused: no forged teach is answered or journaled, no forged task is
+started. Prints PASS/FAIL lines and writes the figures as JSON (--json).
 
 Usage: faults.py BUILD [--seed N] [--teaches N] [--json FILE]
 """
@@ -42,11 +51,17 @@ import tempfile
 import threading
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python",
+                                "localhdp"))
+import auth  # noqa: E402  (localhdp.auth: the standard library only)
+
 MAGIC = 0x4C433032  # "LC02": one-datagram LCM message
 ROBOT = ("239.255.76.67", 7667)   # LCM's default URL: sim, controller
 REC = ("239.255.76.69", 7669)     # the recognizer's own URL (76.68 carries the sim's clouds)
 REC_URL = "udpm://239.255.76.69:7669?ttl=0"
 CLIENT = 0x5EED
+FORGER = 0xBAD                    # the client id of the forged teaches: no answer may name it
+FORGERIES = ("unsealed", "tampered", "wrong role")
 WATCHDOG_S = 0.100                # sim/sim.h SIM_WATCHDOG_NS
 STATE_PERIOD_S = 0.100            # the sim publishes its state every 50 cycles
 SPEED_LIMIT = math.pi             # rad/s: the UR5e's rated 180 deg/s (runtime/include/robot/ur5e.h); the
@@ -104,6 +119,46 @@ def corrupt(rng, payload, keep=(), span=None):
             continue
         b[i] = rng.randrange(256)
     return bytes(b)
+
+
+class Cell:
+    """The run's own cell (hdp-keys init): a key file per process, a sealer per role."""
+
+    def __init__(self, build, tmp):
+        self.dir = os.path.join(tmp, "cell")
+        subprocess.run([os.path.join(build, "runtime", "hdp-keys"), "init", self.dir], check=True,
+                       stdout=subprocess.DEVNULL)
+        self.ring = auth.Keyring.load(os.path.join(self.dir, "keyring"))
+
+    def key(self, name):
+        return os.path.join(self.dir, name + ".key")
+
+    def sealer(self, name):
+        return auth.Sealer(auth.Key.load(self.key(name)))
+
+    def verifier(self):
+        return auth.Verifier(self.ring)
+
+
+def forge(rng, kind, sealer, intruder, channel, payload):
+    """payload as an attacker sends it: unsealed, sealed by sealer and then a
+    bit changed, or sealed by intruder, a role without the channel's right."""
+    if kind == "unsealed":
+        return payload
+    if kind == "wrong role":
+        return intruder.seal(channel, payload)
+    b = bytearray(sealer.seal(channel, payload))
+    b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
+    return bytes(b)
+
+
+def opened(verifier, channel, data, sender):
+    """The message of data when sender sealed it for channel, else None."""
+    try:
+        payload, who = verifier.open(channel, data)
+    except auth.Refused:
+        return None
+    return payload if who.name == sender else None
 
 
 class Proc:
@@ -198,15 +253,21 @@ class CanRelay(threading.Thread):
 
 class Robot(threading.Thread):
     """The scene and the observer on the robot's LCM: logs every sim state,
-    publishes one object and a "clear" task for the controller, and now and
-    then a corrupted copy of what the controller and the sim accept."""
+    publishes one object (as the scene) and a "clear" task (as the user) for
+    the controller, and now and then a corrupted copy of what the controller
+    and the sim accept, and a forged one (task n forged as task -n)."""
 
-    def __init__(self, hdpmsg, rng, p_corrupt):
+    def __init__(self, hdpmsg, rng, p_corrupt, p_forge, cell):
         super().__init__(daemon=True)
-        self.m, self.rng, self.p_corrupt = hdpmsg, rng, p_corrupt
+        self.m, self.rng, self.p_corrupt, self.p_forge = hdpmsg, rng, p_corrupt, p_forge
         self.lcm = Lcm(ROBOT)
+        scene, user = cell.sealer("scene"), cell.sealer("user")
+        self.sealers = {"ROBOT_OBJECTS": (scene, user), "ROBOT_TASK": (user, scene), "ROBOT_SIM_CMD": (user, scene)}
+        self.verifier = cell.verifier()
         self.states = []          # (monotonic time, robot_sim_state_t)
+        self.task_ids = set()     # ids of the controller's task status messages
         self.corrupt_sent = {}    # channel -> corrupted messages published
+        self.forged_sent = {}     # "channel kind" -> forged messages published
         self.stopping = False
         self.frame = 0
         self.task_id = 0
@@ -222,10 +283,9 @@ class Robot(threading.Thread):
         lst.frame, lst.n, lst.objects = self.frame, 1, [o]
         return lst.encode()
 
-    def _task(self):
+    def _task(self, task_id):
         t = self.m.robot_task_cmd_t()
-        self.task_id += 1
-        t.id, t.verb, t.label, t.target = self.task_id, "clear", "mug", "bin"
+        t.id, t.verb, t.label, t.target = task_id, "clear", "mug", "bin"
         return t.encode()
 
     def _sim_cmd(self):
@@ -233,11 +293,29 @@ class Robot(threading.Thread):
         c.seq, c.op, c.name, c.pos, c.yaw, c.path = 1, 1, "none", [0.4, 0.0], 0.0, ""
         return c.encode()
 
-    def _publish(self, channel, payload):
-        self.lcm.publish(channel, payload)
+    def _publish(self, channel, payload, forged=None):
+        """payload sealed; now and then a corrupted copy, sealed after the
+        corruption; now and then forged (default: payload) as forge() sends it."""
+        sealer, intruder = self.sealers[channel]
+        self.lcm.publish(channel, sealer.seal(channel, payload))
         if self.rng.random() < self.p_corrupt:
-            self.lcm.publish(channel, corrupt(self.rng, payload))
+            self.lcm.publish(channel, sealer.seal(channel, corrupt(self.rng, payload)))
             self.corrupt_sent[channel] = self.corrupt_sent.get(channel, 0) + 1
+        if self.rng.random() < self.p_forge:
+            kind = self.rng.choice(FORGERIES)
+            self.lcm.publish(channel, forge(self.rng, kind, sealer, intruder, channel, forged or payload))
+            key = "%s %s" % (channel, kind)
+            self.forged_sent[key] = self.forged_sent.get(key, 0) + 1
+
+    def _heard(self, channel, data):
+        if channel == "ROBOT_SIM_STATE":
+            state = opened(self.verifier, channel, data, "sim")
+            if state is not None:
+                self.states.append((time.monotonic(), self.m.robot_sim_state_t.decode(state)))
+        elif channel == "ROBOT_TASK_STATUS":
+            status = opened(self.verifier, channel, data, "controller")
+            if status is not None:
+                self.task_ids.add(self.m.robot_task_status_t.decode(status).id)
 
     def run(self):
         next_pub, next_task = 0.0, 0.0
@@ -249,22 +327,24 @@ class Robot(threading.Thread):
                     self._publish("ROBOT_SIM_CMD", self._sim_cmd())
                 next_pub = now + 0.2
             if now >= next_task:
-                self._publish("ROBOT_TASK", self._task())
+                self.task_id += 1
+                self._publish("ROBOT_TASK", self._task(self.task_id), self._task(-self.task_id))
                 next_task = now + 1.0  # the controller queues one: it starts again soon after a failed one
             got = self.lcm.recv(0.02)
-            if got and got[0] == "ROBOT_SIM_STATE":
-                try:
-                    self.states.append((time.monotonic(), self.m.robot_sim_state_t.decode(got[1])))
-                except Exception:
-                    pass
+            if got:
+                self._heard(*got)
 
 
 class Teacher:
-    """Teach requests to the recognizer through a faulty network."""
+    """Teach requests to the recognizer through a faulty network, sealed
+    with the teacher's key; now and then a forged copy as client FORGER."""
 
-    def __init__(self, hdpmsg, rng, p_drop, p_dup, p_corrupt):
-        self.m, self.rng, self.p = hdpmsg, rng, (p_drop, p_dup, p_corrupt)
+    def __init__(self, hdpmsg, rng, p_drop, p_dup, p_corrupt, p_forge, cell):
+        self.m, self.rng, self.p, self.p_forge = hdpmsg, rng, (p_drop, p_dup, p_corrupt), p_forge
         self.lcm = Lcm(REC)
+        self.sealer, self.intruder, self.verifier = cell.sealer("teacher"), cell.sealer("sim"), cell.verifier()
+        self.forged_sent = dict.fromkeys(FORGERIES, 0)
+        self.forged_answered = 0  # results naming FORGER: a forged request was acted on
         self.acked = {}           # request id -> journal_seq of its first OK
         self.refusals = {}        # reason prefix -> count (results not OK)
         self.unexplained = 0      # refusals without a reason
@@ -280,20 +360,34 @@ class Teacher:
             r.view.ids[i], r.view.counts[i] = w, float(c)
         return r.encode()
 
+    def _seal(self, payload):
+        return self.sealer.seal("HDP_REQUEST_BOW", payload)
+
+    def _forge(self, payload):
+        """A copy as client FORGER (bytes 16..24), forged."""
+        kind = self.rng.choice(FORGERIES)
+        self.forged_sent[kind] += 1
+        mine = payload[:16] + struct.pack(">q", FORGER) + payload[24:]
+        return forge(self.rng, kind, self.sealer, self.intruder, "HDP_REQUEST_BOW", mine)
+
     def _send(self, payload, faults=True):
         r = self.rng.random() if faults else 1.0
+        if faults and self.rng.random() < self.p_forge:
+            self.lcm.publish("HDP_REQUEST_BOW", self._forge(payload))
         if r < self.p[0]:
             self.faults["dropped"] += 1
             return
-        self.lcm.publish("HDP_REQUEST_BOW", payload)
+        sealed = self._seal(payload)
+        self.lcm.publish("HDP_REQUEST_BOW", sealed)
         if r < self.p[0] + self.p[1]:
-            self.faults["duplicated"] += 1
-            self.lcm.publish("HDP_REQUEST_BOW", payload)
+            self.faults["duplicated"] += 1  # the same datagram twice: the copy is a replay
+            self.lcm.publish("HDP_REQUEST_BOW", sealed)
         elif r < self.p[0] + self.p[1] + self.p[2]:
             # the ids (bytes 16..32) are the key of exactly-once: a copy with
-            # other ids would be another request, so they are kept
+            # other ids would be another request, so they are kept; sealed
+            # after the corruption, so the recognizer's decoder sees it
             self.faults["corrupted"] += 1
-            self.lcm.publish("HDP_REQUEST_BOW", corrupt(self.rng, payload, keep=[(16, 32)], span=400))
+            self.lcm.publish("HDP_REQUEST_BOW", self._seal(corrupt(self.rng, payload, keep=[(16, 32)], span=400)))
 
     def _note(self, res):
         reason = bytes(b & 0xFF for b in res.reason).split(b"\0", 1)[0].decode(errors="replace")
@@ -308,9 +402,11 @@ class Teacher:
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             got = self.lcm.recv(end - time.monotonic())
-            if not got or got[0] != "HDP_RESULT":
+            data = got and got[0] == "HDP_RESULT" and opened(self.verifier, "HDP_RESULT", got[1], "recognizer")
+            if not data:
                 continue
-            res = self.m.result_t.decode(got[1])
+            res = self.m.result_t.decode(data)
+            self.forged_answered += res.client_id == FORGER
             if faults and self.rng.random() < self.p[0]:
                 self.faults["results_dropped"] += 1
                 continue
@@ -323,12 +419,13 @@ class Teacher:
     def status(self, timeout_s=0.5):
         q = self.m.status_request_t()
         q.utime, q.client_id, q.request_id = 0, CLIENT, self.rng.randrange(1 << 40)
-        self.lcm.publish("HDP_STATUS_REQUEST", q.encode())
+        self.lcm.publish("HDP_STATUS_REQUEST", self.sealer.seal("HDP_STATUS_REQUEST", q.encode()))
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             got = self.lcm.recv(end - time.monotonic())
-            if got and got[0] == "HDP_STATUS":
-                s = self.m.model_status_t.decode(got[1])
+            data = got and got[0] == "HDP_STATUS" and opened(self.verifier, "HDP_STATUS", got[1], "recognizer")
+            if data:
+                s = self.m.model_status_t.decode(data)
                 if s.request_id == q.request_id:
                     return s
         return None
@@ -495,19 +592,20 @@ def exactly_once(teacher, payloads):
     return lost, doubled, after or s
 
 
-def start_all(args, tmp):
+def start_all(args, tmp, cell):
     """Starts copies of the three programs (a rebuild of the tree during the
-    run must not change or hide them between two lives)."""
+    run must not change or hide them between two lives), each with its key."""
     b = args.build
     for path in ("runtime/hdp-recognizer", "sim/hdp_sim", "runtime/hdp_controller"):
         shutil.copy2(os.path.join(b, path), tmp)
     model = os.path.join(tmp, "model")
     rec = Proc("recognizer", [tmp + "/hdp-recognizer", "--model-dir", model, "--lcm-url", REC_URL,
                               "--set", "core.max_categories=8", "--set", "core.max_topics=10",
-                              "--set", "core.max_view_topics=4", "--set", "recognizer.snapshot_every=20"], tmp)
+                              "--set", "core.max_view_topics=4", "--set", "recognizer.snapshot_every=20",
+                              "--key", cell.key("recognizer")], tmp)
     sim = Proc("sim", [tmp + "/hdp_sim", "--inventory", b + "/sim/meshes/inventory.tsv", "--can", "local:fiS",
-                       "--camera-hz", "0.5", "--size", "16x12"], tmp)
-    ctl = Proc("controller", [tmp + "/hdp_controller", "--can", "local:fiC"], tmp)
+                       "--camera-hz", "0.5", "--size", "16x12", "--key", cell.key("sim")], tmp)
+    ctl = Proc("controller", [tmp + "/hdp_controller", "--can", "local:fiC", "--key", cell.key("controller")], tmp)
     for p in (rec, sim, ctl):
         p.start()
     return rec, sim, ctl
@@ -527,12 +625,13 @@ def main():
     thread_errors = []
     threading.excepthook = lambda a: thread_errors.append("%s: %r" % (a.thread.name, a.exc_value))
     tmp = tempfile.mkdtemp(prefix="hdp-faults-")
+    cell = Cell(args.build, tmp)
     relay = CanRelay("fiC", "fiS", random.Random(args.seed + 1), 0.01, 0.01, 0.002)
     relay.start()
-    robot = Robot(hdpmsg, random.Random(args.seed + 2), 0.2)
+    robot = Robot(hdpmsg, random.Random(args.seed + 2), 0.2, 0.2, cell)
     robot.start()
-    teacher = Teacher(hdpmsg, random.Random(args.seed + 3), 0.1, 0.1, 0.15)
-    procs = start_all(args, tmp)
+    teacher = Teacher(hdpmsg, random.Random(args.seed + 3), 0.1, 0.1, 0.15, 0.15, cell)
+    procs = start_all(args, tmp, cell)
     rec = procs[0]
     ready = teacher.wait_ready()
     chaos = Chaos(list(procs), random.Random(args.seed + 4))
@@ -591,6 +690,10 @@ def main():
         "overspeed_samples": fast[0],
         "max_joint_speed_rad_s": round(fast[1], 2),
         "lcm_faults_injected": dict(teacher.faults, robot_corrupted=robot.corrupt_sent),
+        "lcm_forged_sent": dict(teacher=teacher.forged_sent, robot=robot.forged_sent),
+        "lcm_forged_teaches_answered": teacher.forged_answered,
+        "lcm_forged_tasks_started": sorted(i for i in robot.task_ids if -robot.task_id <= i < 0),
+        "tasks_started": len([i for i in robot.task_ids if 0 < i <= robot.task_id]),
         "can_faults_injected": relay.counts,
         "corrupt_inputs_rejected": {
             "recognizer_by_reason": teacher.refusals,
@@ -620,6 +723,16 @@ def main():
                   "; ".join(unsafe_details[:3]) or "no sim state received")
     ok &= verdict("faults_every_reject_has_a_reason", teacher.unexplained == 0,
                   "%d refusals without a reason" % teacher.unexplained)
+    forged_teaches = sum(teacher.forged_sent.values())
+    ok &= verdict("faults_forged_teaches_refused (%d forged)" % forged_teaches,
+                  teacher.forged_answered == 0 and forged_teaches > 0,
+                  "%d results answered client %#x" % (teacher.forged_answered, FORGER))
+    forged_tasks = figures["lcm_forged_tasks_started"]
+    forged_task_sends = sum(n for k, n in robot.forged_sent.items() if k.startswith("ROBOT_TASK "))
+    ok &= verdict("faults_forged_tasks_refused (%d forged, %d sealed tasks started)"
+                  % (forged_task_sends, figures["tasks_started"]),
+                  not forged_tasks and figures["tasks_started"] > 0 and forged_task_sends > 0,
+                  "forged tasks started: %s" % forged_tasks[:10])
     ok &= verdict("faults_joint_speed_within_rating (max %.2f rad/s over %d sim states)"
                   % (fast[1], len(robot.states)), fast[0] == 0 and len(robot.states) > 0,
                   "%d of %d sim states above %.3f rad/s (max %.2f)"
