@@ -189,10 +189,13 @@ def test_a_full_window_raises_its_floor():
     assert not f.take(100) and not f.take(101) and f.take(150)
 
 
-def test_the_sealer_counter_rises_by_at_least_one():
+def test_the_sealer_counter_is_the_clock_and_rises_by_at_least_one(monkeypatch):
+    """The realtime clock in microseconds; one more than the last when the clock stands still or goes back."""
+    clock = iter([7_000_000_000, 7_000_000_000, 6_000_000_000, 9_000_000_000])
+    monkeypatch.setattr(auth.time, "time_ns", lambda: next(clock))
     sealer = auth.Sealer(auth.Key("t", 1, bytes(32)))
-    counters = [int.from_bytes(sealer.seal("ROBOT_TASK", b"")[8:16], "little") for _ in range(1000)]
-    assert all(b > a for a, b in zip(counters, counters[1:]))
+    counters = [int.from_bytes(sealer.seal("ROBOT_TASK", b"")[8:16], "little") for _ in range(4)]
+    assert counters == [7_000_000, 7_000_001, 7_000_002, 9_000_000]
 
 
 # ---- key files --------------------------------------------------------------------------

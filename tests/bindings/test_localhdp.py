@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import localhdp
+from localhdp import auth
 
 V = 90
 
@@ -354,7 +355,7 @@ def test_feature_errors_carry_the_librarys_status(real_views, tmp_path):
 def test_python_reference_covers_the_api(root):
     """docs/python.md names every public name of the package and every public method."""
     page = open(os.path.join(root, "docs", "python.md")).read()
-    names = set(localhdp.__all__) | {n for n in dir(localhdp.Model) if not n.startswith("_")}
+    names = set(localhdp.__all__) | {n for n in dir(localhdp.Model) if not n.startswith("_")} | set(auth.__all__)
     if localhdp.HAVE_FEATURES:
         names |= set(features.__all__) | {n for n in dir(features.Dictionary) if not n.startswith("_")}
     missing = sorted(n for n in names if not re.search(r"\b%s\b" % re.escape(n), page))

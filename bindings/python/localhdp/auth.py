@@ -23,8 +23,8 @@ import struct
 import threading
 import time
 
-__all__ = ["Key", "Keyring", "Principal", "Sender", "Sealer", "Verifier", "Refused", "KeyFileError",
-           "RIGHTS", "CHANNELS", "channel_rights", "seal_counter", "key_paths", "start"]
+__all__ = ["Key", "Keyring", "Principal", "Sender", "Sealer", "Verifier", "Fresh", "Refused", "KeyFileError",
+           "RIGHTS", "CHANNELS", "channel_rights", "parse_rights", "seal_counter", "key_paths", "start"]
 
 MAGIC = b"HDA1"
 KEY_BYTES = 32
@@ -282,17 +282,27 @@ class Verifier:
         p = self.keyring.by_id(pid)
         if p is None:
             raise Refused("unknown key", channel, "an unknown principal")
-        raw = channel.encode()
         fresh = self.fresh.setdefault(pid, Fresh())
-        for reason, bad in (("revoked key", lambda: p.revoked),
-                            ("sealed for another channel", lambda: not hmac.compare_digest(head[16:], _channel_id(raw))),
-                            ("not allowed for this operation", lambda: not p.rights & need),
-                            ("replayed", lambda: not fresh.fresh(counter)),
-                            ("tampered with", lambda: not hmac.compare_digest(tag, _tag(p.key, raw, msg, head)))):
-            if bad():
-                raise Refused(reason, channel, p.name)
+        reason = self._check(p, fresh, channel.encode(), need, msg, head, tag)
+        if reason:
+            raise Refused(reason, channel, p.name)
         fresh.take(counter)
         return msg, Sender(p.id, p.name, p.rights, counter)
+
+    @staticmethod
+    def _check(p, fresh, channel, need, msg, head, tag):
+        """The first check a message of p fails, in robot_auth_open_msg's order, or None."""
+        if p.revoked:
+            return "revoked key"
+        if not hmac.compare_digest(head[16:], _channel_id(channel)):
+            return "sealed for another channel"
+        if not p.rights & need:
+            return "not allowed for this operation"
+        if not fresh.fresh(struct.unpack("<Q", head[8:16])[0]):
+            return "replayed"
+        if not hmac.compare_digest(tag, _tag(p.key, channel, msg, head)):
+            return "tampered with"
+        return None
 
     def _unsigned(self, channel, data, need):
         if not self.open_rights & need:
