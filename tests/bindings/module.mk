@@ -5,4 +5,4 @@ test-only: $(BUILD)/tests/bindings/c_calls
 # localhdp.auth against the C envelope (runtime/auth).
 $(BUILD)/tests/bindings/c_auth: $(BUILD)/tests/bindings/c_auth.o $(AUTH_LIB)
 	$(CC) -o $@ $< $(AUTH_LIBS)
-test-only: $(BUILD)/tests/bindings/c_auth $(KEYS_BIN)
+test-only: $(BUILD)/tests/bindings/c_auth
