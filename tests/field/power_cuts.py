@@ -19,6 +19,11 @@ boot resends every request ever sent and reads the model's status:
     recognizer (in the same guest: the same CPU and libm) taught the same
     requests in the same order without a cut.
 
+Security is on: the run makes a cell of its own (hdp-keys init) and gives
+each boot the recognizer's and the teacher's key files (in /job); the
+recognizer keeps each sender's counter with its journal, so the teacher's
+resends after a cut are fresh messages of a retried request, not replays.
+
 Prints PASS/FAIL lines; --json writes the figures.
 Usage: power_cuts.py BUILD [--cuts N] [--seed N] [--json FILE]"""
 import argparse
@@ -39,13 +44,15 @@ SNAPSHOT_EVERY = 2      # a snapshot (write, fsync, rename, directory fsync) eve
 REC_FLAGS = ["--lcm-url", URL, "--set", "recognizer.snapshot_every=%d" % SNAPSHOT_EVERY]
 LABELS = 8
 SKIP = 125              # tools/guest: the guest could not be made or booted
+KEY_FILES = ("recognizer.key", "teacher.key", "keyring")  # of the cell, in the guest's /job
 
 
 def job_script(first, last, final):
     """The guest's job: mount, start the recognizer, wait for it, teach."""
-    rec = "build/runtime/hdp-recognizer --model-dir /mnt/model " + " ".join("'%s'" % f for f in REC_FLAGS)
-    teach = "build/tests/field/power_teacher '%s' %d %d %d" % (URL, CLIENT, first, last)
-    status = "build/runtime/hdp-teacher --lcm-url '%s' status" % URL
+    rec = "build/runtime/hdp-recognizer --key /job/recognizer.key --model-dir /mnt/model " + \
+        " ".join("'%s'" % f for f in REC_FLAGS)
+    teach = "HDP_KEY=/job/teacher.key build/tests/field/power_teacher '%s' %d %d %d" % (URL, CLIENT, first, last)
+    status = "build/runtime/hdp-teacher --key /job/teacher.key --lcm-url '%s' status" % URL
     lines = [
         "mount -t ext4 /dev/vda /mnt || { echo 'mount failed'; exit 1; }",
         "ls /mnt/model 2>/dev/null | sed 's/^/found: /'",
@@ -78,15 +85,15 @@ def job_script(first, last, final):
 class Boot:
     """One boot of the guest; reads its console in a thread."""
 
-    def __init__(self, build, disk, job, log):
+    def __init__(self, build, disk, job, cell, log):
         self.pidfile = tempfile.mktemp(suffix=".pid")
         self.jobfile = tempfile.mktemp(suffix=".sh")
         with open(self.jobfile, "w") as f:
             f.write(job)
         env = dict(os.environ, BUILD=build)
-        self.proc = subprocess.Popen(["tools/guest/guest", "run", "--disk", disk, "--pidfile", self.pidfile,
-                                      "--timeout", "900", self.jobfile], stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True, env=env)
+        argv = ["tools/guest/guest", "run", "--disk", disk, "--pidfile", self.pidfile, "--timeout", "900",
+                self.jobfile] + [os.path.join(cell, f) for f in KEY_FILES]
+        self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         self.lines, self.acks, self.log = [], [], log
         self.teaching = threading.Event()
         self.reader = threading.Thread(target=self._read, daemon=True)
@@ -120,6 +127,14 @@ class Boot:
             if os.path.exists(p):
                 os.unlink(p)
         return rc, err
+
+
+def make_cell(build):
+    """A fresh cell (hdp-keys init) in DIR/cell of a temporary DIR, removed at exit."""
+    tmp = tempfile.TemporaryDirectory(prefix="hdp-power-cell-")
+    subprocess.run([os.path.join(build, "runtime", "hdp-keys"), "init", os.path.join(tmp.name, "cell")],
+                   check=True, stdout=subprocess.DEVNULL)
+    return tmp
 
 
 def status_of(lines, prefix):
@@ -156,6 +171,8 @@ def main():
     with open(disk, "wb") as f:
         f.truncate(64 << 20)
     subprocess.run(["mkfs.ext4", "-q", "-F", disk], check=True)
+    cell_dir = make_cell(args.build)
+    cell = os.path.join(cell_dir.name, "cell")
     acked = {}              # request id -> journal sequence of its acknowledgement
     doubled_acks = []       # an acknowledgement naming another sequence than an earlier one
     next_req, sent_max, cuts, cut_delays, acks_per_boot = 1, 0, 0, [], []
@@ -163,7 +180,7 @@ def main():
     t0 = time.monotonic()
     for k in range(args.cuts):
         log.write("=== boot %d: requests from %d\n" % (k + 1, next_req))
-        boot = Boot(args.build, disk, job_script(next_req, 1 << 30, False), log)
+        boot = Boot(args.build, disk, job_script(next_req, 1 << 30, False), cell, log)
         delay = rng.uniform(0.0, 4.0)
         ok = boot.cut(delay)
         rc, err = boot.wait()
@@ -187,7 +204,7 @@ def main():
         sent_max = max(sent_max, max((a[0] for a in boot.acks), default=next_req - 1) + 1)
         next_req = max((a[0] for a in boot.acks), default=next_req - 1) + 1
     log.write("=== final boot: requests 1..%d again\n" % sent_max)
-    boot = Boot(args.build, disk, job_script(1, sent_max, True), log)
+    boot = Boot(args.build, disk, job_script(1, sent_max, True), cell, log)
     rc, err = boot.wait()
     seconds = time.monotonic() - t0
     found_by_boot.append(boot.lines)
