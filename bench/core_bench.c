@@ -61,7 +61,7 @@ static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES
 /* Times ask() on every held-out view (the least of ASK_PASSES runs each) into
  * ask_us; *right counts the answers naming the view's category. Nonzero when
  * an ask fails. */
-static int time_asks(hdp_model *m, double *ask_us, size_t *na, size_t *right)
+static int time_asks(hdp_model *m, uint32_t top, double *ask_us, size_t *na, size_t *right)
 {
     uint32_t ranked[CATEGORIES];
     hdp_real scores[CATEGORIES];
@@ -69,7 +69,7 @@ static int time_asks(hdp_model *m, double *ask_us, size_t *na, size_t *right)
     for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
         for (uint32_t c = 0; c < CATEGORIES; c++) {
             const hdp_bow bow = synth_bow(&views[c][i]);
-            hdp_answer ans = {ranked, scores, CATEGORIES, 0, 0};
+            hdp_answer ans = {ranked, scores, top, 0, 0};
             for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
                 heapcount_on = 1;
                 const double t0 = now_us();
@@ -233,7 +233,9 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < nt; i++)
         teach_us[i] = percentile(runs[i], TEACH_PASSES, 0);
-    if (time_asks(m, ask_us, &na, &right) != 0)
+    const char *top = getenv("HDP_BENCH_TOP");
+    const uint32_t want_top = top ? (uint32_t)atoi(top) : CATEGORIES;
+    if (time_asks(m, want_top, ask_us, &na, &right) != 0)
         return 5;
     uint32_t topics_min = 1000, topics_max = 0;
     double topics_mean = 0;
@@ -247,7 +249,7 @@ int main(int argc, char **argv)
     const double teach_p50 = percentile(teach_us, nt, 50), teach_p99 = percentile(teach_us, nt, 99);
     const double ask_p50 = percentile(ask_us, na, 50), ask_p99 = percentile(ask_us, na, 99);
     if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 ||
-        time_asks(m, ask_full_us, &na, &right_full) != 0)
+        time_asks(m, want_top, ask_full_us, &na, &right_full) != 0)
         return 5;
     const double ask_full_p50 = percentile(ask_full_us, na, 50), ask_full_p99 = percentile(ask_full_us, na, 99);
     FILE *jf = fopen(argv[3], "w");

@@ -49,6 +49,9 @@ static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat
         d->lda_alpha = TAKE(c, hdp_real, K);
         d->active = TAKE(c, uint32_t, K);
         d->lda_beta_t = TAKE(c, hdp_real, V * K);
+        d->lda_log_top = TAKE(c, double, V);
+        if (!shared_slot)
+            d->ring_top = TAKE(c, hdp_real, V);
     }
     if (is_lda(cfg->method, shared_slot) && !(cfg->method == HDP_METHOD_SHARED_LDA && !shared_slot)) {
         d->nkw = TAKE(c, uint32_t, K * V);
@@ -87,6 +90,8 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->phinorm = TAKE(c, hdp_real, N);
     d->scores = TAKE(c, hdp_real, C);
     d->order = TAKE(c, uint32_t, C);
+    d->bounds = TAKE(c, double, C);
+    d->top = TAKE(c, uint32_t, C);
     d->perm = TAKE(c, uint32_t, K);
     d->row = TAKE(c, hdp_real, K > V ? K : V);
     d->seen = TAKE(c, uint32_t, V);
@@ -154,7 +159,8 @@ hdp_status hdp_init_abi(const hdp_config *cfg, void *arena, size_t arena_bytes, 
     m->s.seen_epoch = 0;
     for (uint32_t v = 0; v < cfg->vocab_size; v++)
         m->s.seen[v] = 0;
-    hdpi_baseline_init(m);
+    if (hdpi_ops(m)->init)
+        hdpi_ops(m)->init(m);
     *out = m;
     return HDP_OK;
 }

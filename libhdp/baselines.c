@@ -30,11 +30,6 @@ static double shared_corpus(const hdp_model *m)
     return m->views_seen + 1.0 > capacity ? m->views_seen + 1.0 : capacity;
 }
 
-static bool gibbs_method(const hdp_model *m)
-{
-    return m->cfg.method == HDP_METHOD_LOCAL_LDA || m->cfg.method == HDP_METHOD_SHARED_LDA;
-}
-
 uint32_t hdpi_count_tokens(hdp_real count)
 {
     const double r = floor((double)count + 0.5);
@@ -75,26 +70,33 @@ static void clear_counts(const hdp_model *m, hdpi_category *lda)
     memset(lda->nk, 0, sizeof(uint32_t) * m->cfg.max_topics);
 }
 
-void hdpi_baseline_init(hdp_model *m)
+static void shared_hdp_init(hdp_model *m)
 {
-    m->views_seen = 0;
-    m->thetas_fresh = false;
-    if (m->cfg.method == HDP_METHOD_SHARED_HDP)
-        hdpi_topics_init(m, m->shared, m->cfg.max_categories, shared_corpus(m));
-    if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
-        clear_counts(m, m->shared);
-        m->shared->rng = slot_seed(m, m->cfg.max_categories);
-    }
+    hdpi_topics_init(m, m->shared, m->cfg.max_categories, shared_corpus(m));
 }
 
-void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+static void shared_lda_init(hdp_model *m)
+{
+    clear_counts(m, m->shared);
+    m->shared->rng = slot_seed(m, m->cfg.max_categories);
+}
+
+static void slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
 {
     c->topics_used = 0;
     c->rng = slot_seed(m, index);
-    if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
-        clear_counts(m, c);
-    if (m->cfg.method == HDP_METHOD_BOW_CATEGORY)
-        memset(c->word_total, 0, sizeof(hdp_real) * (m->cfg.vocab_size + 1u));
+}
+
+static void local_lda_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+{
+    slot_init(m, c, index);
+    clear_counts(m, c);
+}
+
+static void category_bow_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+{
+    slot_init(m, c, index);
+    memset(c->word_total, 0, sizeof(hdp_real) * (m->cfg.vocab_size + 1u));
 }
 
 /* ---- collapsed Gibbs ---- */
@@ -167,7 +169,7 @@ static void lda_sweep_slot(const hdp_model *m, hdpi_category *c, uint32_t slot)
     sweep(m, lda, &lda->rng, stored_z(m, c, slot), expand(m, &stored), true);
 }
 
-static void lda_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view)
+static hdp_status lda_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     const uint32_t S = m->cfg.max_stored_views, slot = c->ring_next;
     hdpi_category *lda = lda_of(m, c);
@@ -187,6 +189,8 @@ static void lda_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view)
         used += lda->nk[k] > 0;
     c->topics_used = used;
     c->updates++;
+    (void)scale; /* a Gibbs sampler counts tokens, not views */
+    return HDP_OK;
 }
 
 /* ---- topic proportions ---- */
@@ -238,7 +242,7 @@ static void shared_hdp_refresh_thetas(hdp_model *m)
     m->thetas_fresh = true;
 }
 
-static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view)
+static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
     const uint32_t S = m->cfg.max_stored_views, slot = c->ring_next;
     const hdp_status st = hdpi_update(m, m->shared, view, shared_corpus(m));
@@ -254,82 +258,48 @@ static hdp_status shared_hdp_teach(hdp_model *m, hdpi_category *c, const hdp_bow
     }
     hdpi_refresh(m, m->shared);
     c->updates++;
+    (void)scale; /* the shared model's scale is the views it has seen */
     return HDP_OK;
 }
 
-hdp_status hdpi_baseline_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
+static hdp_status category_bow_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
 {
-    (void)scale; /* the shared model's scale is the views it has seen */
-    switch (m->cfg.method) {
-    case HDP_METHOD_SHARED_HDP:
-        return shared_hdp_teach(m, c, view);
-    case HDP_METHOD_LOCAL_LDA:
-    case HDP_METHOD_SHARED_LDA:
-        lda_teach(m, c, view);
-        return HDP_OK;
-    case HDP_METHOD_BOW_CATEGORY:
-        for (uint32_t n = 0; n < view->n; n++) {
-            c->word_total[view->ids[n]] += view->counts[n];
-            c->word_total[m->cfg.vocab_size] += view->counts[n];
-        }
-        hdpi_ring_store(m, c, view);
-        return HDP_OK;
-    default: /* BoW: the stored views are the model */
-        hdpi_ring_store(m, c, view);
-        return HDP_OK;
+    for (uint32_t n = 0; n < view->n; n++) {
+        c->word_total[view->ids[n]] += view->counts[n];
+        c->word_total[m->cfg.vocab_size] += view->counts[n];
     }
+    hdpi_ring_store(m, c, view);
+    (void)scale; /* counts of every view taught */
+    return HDP_OK;
+}
+
+/* BoW: the stored views are the model. */
+static hdp_status bow_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale)
+{
+    hdpi_ring_store(m, c, view);
+    (void)scale;
+    return HDP_OK;
 }
 
 /* ---- ask ---- */
-void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view)
+static void shared_lda_prepare(hdp_model *m, const hdp_bow *view)
 {
-    hdp_scratch *s = &m->s;
-    if (m->cfg.method == HDP_METHOD_SHARED_LDA) {
-        lda_infer(m, m->shared, view, slot_seed(m, UINT32_MAX - 1), s->view_theta);
-    } else if (m->cfg.method == HDP_METHOD_SHARED_HDP) {
-        if (!m->thetas_fresh)
-            shared_hdp_refresh_thetas(m);
-        shared_hdp_theta(m, view, s->view_theta);
-    } else if (m->cfg.method == HDP_METHOD_BOW) {
-        hdpi_hist_prepare(m, view);
-    }
+    lda_infer(m, m->shared, view, slot_seed(m, UINT32_MAX - 1), m->s.view_theta);
 }
 
-void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view)
+static void shared_hdp_prepare(hdp_model *m, const hdp_bow *view)
 {
-    double total = 0.0; /* hist[w] is valid where seen[w] holds the view's stamp */
-    for (uint32_t n = 0; n < view->n; n++)
-        total += view->counts[n];
-    for (uint32_t n = 0; n < view->n; n++)
-        m->s.hist[view->ids[n]] = (hdp_real)(view->counts[n] / total);
-}
-
-static double chi2(double p, double q)
-{
-    return p + q > 0.0 ? (p - q) * (p - q) / (p + q) : 0.0;
+    if (!m->thetas_fresh)
+        shared_hdp_refresh_thetas(m);
+    shared_hdp_theta(m, view, m->s.view_theta);
 }
 
 static double chi2_dense(const hdp_real *a, const hdp_real *b, uint32_t n)
 {
     double d = 0.0;
     for (uint32_t i = 0; i < n; i++)
-        d += chi2(a[i], b[i]);
+        d += hdpi_chi2(a[i], b[i]);
     return d;
-}
-
-/* chi-squared between the asked view (scratch hist) and a stored one. */
-static double chi2_bow(const hdp_model *m, const hdp_bow *stored)
-{
-    double total = 0.0, overlap = 0.0, d = 0.0;
-    for (uint32_t n = 0; n < stored->n; n++)
-        total += stored->counts[n];
-    for (uint32_t n = 0; n < stored->n; n++) {
-        const uint32_t w = stored->ids[n];
-        const double p = m->s.seen[w] == m->s.seen_epoch ? m->s.hist[w] : 0.0;
-        d += chi2(p, stored->counts[n] / total);
-        overlap += p;
-    }
-    return d + (1.0 - overlap); /* the asked view's words the stored one lacks */
 }
 
 static double stored_distance(hdp_model *m, const hdpi_category *c, uint32_t slot)
@@ -348,18 +318,18 @@ static double stored_distance(hdp_model *m, const hdpi_category *c, uint32_t slo
         for (uint32_t i = 0; i < n; i++)
             m->s.ndk[z[i]]++;
         for (uint32_t k = 0; k < K; k++)
-            d += chi2(m->s.view_theta[k], (m->s.ndk[k] + alpha) / (n + K * alpha));
+            d += hdpi_chi2(m->s.view_theta[k], (m->s.ndk[k] + alpha) / (n + K * alpha));
         return d;
     }
     default: {
         const hdp_bow stored = hdpi_ring_view(m, c, slot);
-        return chi2_bow(m, &stored);
+        return hdpi_chi2_to(m, &stored);
     }
     }
 }
 
 /* log p(view | theta, phi) under a category's LDA, theta inferred by Gibbs. */
-static double local_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+static double local_lda_likelihood(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     const uint32_t K = m->cfg.max_topics, V = m->cfg.vocab_size;
     const double eta = m->cfg.eta;
@@ -376,7 +346,7 @@ static double local_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bo
 }
 
 /* log p(view | category) under the category's smoothed word histogram. */
-static double category_bow_score(const hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+static double category_bow_likelihood(const hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     const uint32_t V = m->cfg.vocab_size;
     const double eta = m->cfg.eta, log_total = log(c->word_total[V] + V * eta);
@@ -386,28 +356,20 @@ static double category_bow_score(const hdp_model *m, const hdpi_category *c, con
     return score;
 }
 
-double hdpi_chi2_to(const hdp_model *m, const hdp_bow *stored)
+static hdp_real local_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
-    return chi2_bow(m, stored);
+    return (hdp_real)local_lda_likelihood(m, c, view);
 }
 
-double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c)
+static hdp_real category_bow_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
-    double best = INFINITY;
-    for (uint32_t slot = 0; slot < c->ring_count; slot++) {
-        const hdp_bow stored = hdpi_ring_view(m, c, slot);
-        const double d = chi2_bow(m, &stored);
-        best = d < best ? d : best;
-    }
-    return best;
+    return (hdp_real)category_bow_likelihood(m, c, view);
 }
 
-hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+/* The nearest stored view's distance, negated (higher is better). */
+static hdp_real nearest_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
-    if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
-        return (hdp_real)local_lda_score(m, c, view);
-    if (m->cfg.method == HDP_METHOD_BOW_CATEGORY)
-        return (hdp_real)category_bow_score(m, c, view);
+    (void)view; /* prepare() took what the distances need */
     double best = INFINITY;
     for (uint32_t slot = 0; slot < c->ring_count; slot++) {
         const double d = stored_distance(m, c, slot);
@@ -416,26 +378,48 @@ hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow
     return (hdp_real)-best;
 }
 
-void hdpi_baseline_rebuild(hdp_model *m)
+static void shared_hdp_rebuild(hdp_model *m)
 {
     m->thetas_fresh = false;
-    if (m->cfg.method == HDP_METHOD_SHARED_HDP)
-        hdpi_refresh(m, m->shared);
-    if (!gibbs_method(m))
-        return;
-    if (m->cfg.method == HDP_METHOD_SHARED_LDA)
+    hdpi_refresh(m, m->shared);
+}
+
+/* The Gibbs counts, from every stored view's token topics. */
+static void gibbs_rebuild(hdp_model *m)
+{
+    const bool shared = m->cfg.method == HDP_METHOD_SHARED_LDA;
+    if (shared)
         clear_counts(m, m->shared);
     for (uint32_t i = 0; i < m->n_categories; i++) {
         hdpi_category *c = &m->cat[i], *lda = lda_of(m, c);
-        if (m->cfg.method == HDP_METHOD_LOCAL_LDA)
+        if (!shared)
             clear_counts(m, c);
         for (uint32_t slot = 0; slot < c->ring_count; slot++) {
             const hdp_bow stored = hdpi_ring_view(m, c, slot);
             add_tokens(m, lda, stored_z(m, c, slot), expand(m, &stored), +1);
         }
         uint32_t used = 0;
-        for (uint32_t k = 0; k < m->cfg.max_topics && m->cfg.method == HDP_METHOD_LOCAL_LDA; k++)
+        for (uint32_t k = 0; k < m->cfg.max_topics && !shared; k++)
             used += c->nk[k] > 0;
         c->topics_used = used;
     }
 }
+
+const hdpi_method_ops hdpi_local_lda_ops = {
+    .slot_init = local_lda_slot_init, .teach = lda_teach, .score = local_lda_score,
+    .rebuild = gibbs_rebuild, .tokens = true,
+};
+const hdpi_method_ops hdpi_shared_lda_ops = {
+    .init = shared_lda_init, .slot_init = slot_init, .teach = lda_teach, .prepare = shared_lda_prepare,
+    .score = nearest_score, .rebuild = gibbs_rebuild, .tokens = true,
+};
+const hdpi_method_ops hdpi_shared_hdp_ops = {
+    .init = shared_hdp_init, .slot_init = slot_init, .teach = shared_hdp_teach, .prepare = shared_hdp_prepare,
+    .score = nearest_score, .rebuild = shared_hdp_rebuild,
+};
+const hdpi_method_ops hdpi_bow_ops = {
+    .slot_init = slot_init, .teach = bow_teach, .prepare = hdpi_hist_prepare, .score = nearest_score,
+};
+const hdpi_method_ops hdpi_bow_category_ops = {
+    .slot_init = category_bow_slot_init, .teach = category_bow_teach, .score = category_bow_score,
+};

@@ -50,8 +50,6 @@ hdp_status hdp_category_view(const hdp_model *m, uint32_t index, uint32_t j, hdp
     const hdpi_category *c = &m->cat[index];
     if (j >= c->ring_count)
         return HDP_ERR_VIEW_INDEX;
-    const uint32_t S = m->cfg.max_stored_views;
-    const uint32_t oldest = c->ring_count < S ? 0 : c->ring_next;
-    *view = hdpi_ring_view(m, c, (oldest + j) % S);
+    *view = hdpi_ring_view(m, c, hdpi_ring_slot(m, c, j));
     return HDP_OK;
 }

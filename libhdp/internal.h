@@ -44,11 +44,14 @@ typedef struct hdpi_category {
     uint32_t *ring_n;       /* [S]: words of each stored view */
     uint32_t *ring_ids;     /* [S][W] */
     hdp_real *ring_counts;  /* [S][W] */
+    hdp_real *ring_top;     /* Local-HDP: [V] the largest normalised count of each word
+                             * over the stored views (derived; the pruned ask's bound) */
     /* derived from the learned state by hdpi_refresh(), never encoded */
     hdp_real *lda_alpha;    /* [K]: alpha0 E[sigma_k] */
     uint32_t *active;       /* [K]: topics ask() evaluates, in order */
     uint32_t n_active;
     hdp_real *lda_beta_t;   /* [V][n_active]: beta of active topic a for word w at w*n_active + a */
+    double *lda_log_top;    /* [V]: log(max_a beta_aw + floor), the pruned ask's bound */
     uint32_t topics_used;
     /* the baselines (baselines.c); NULL where the method has no use for them */
     uint64_t rng;           /* LDA: the category's (or shared model's) Gibbs stream */
@@ -78,6 +81,9 @@ typedef struct hdp_scratch {
     hdp_real *phinorm;    /* [N] */
     hdp_real *scores;     /* [C] */
     uint32_t *order;      /* [C] */
+    double *bounds;       /* [C]: the pruned ask's upper bounds of the scores */
+    uint32_t *top;        /* [C]: the pruned ask's best categories so far, best first */
+    uint32_t evaluated;   /* categories the last ask scored exactly (tests read it) */
     uint32_t *perm;       /* [K] */
     hdp_real *row;        /* [max(K, V)] */
     uint32_t *seen;       /* [V]: duplicate-word check, epoch-stamped */
@@ -109,29 +115,52 @@ struct hdp_model {
     hdp_scratch s;
 };
 
+/* ---- methods (methods.c): what each hdp_method does, in one table ---- */
+typedef struct hdpi_method_ops {
+    void (*init)(hdp_model *m); /* NULL or the model-wide state (a shared model) at init */
+    void (*slot_init)(const hdp_model *m, hdpi_category *c, uint32_t index);
+    /* Teach one view into category c, the ring store and replays included;
+     * scale is c's |c| after it. All or nothing. */
+    hdp_status (*teach)(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
+    void (*prepare)(hdp_model *m, const hdp_bow *view); /* NULL or the per-ask work of every category */
+    hdp_real (*score)(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+    /* NULL or an upper bound of score() (after prepare), cheaper than it: the
+     * pruned ask scores categories in bound order until no bound can win. */
+    double (*bound)(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+    void (*rebuild)(hdp_model *m); /* NULL or the derived state, after a decode or hdp_set_ask */
+    bool tokens;                   /* views are Gibbs tokens: max_view_tokens applies */
+} hdpi_method_ops;
+
+extern const hdpi_method_ops hdpi_local_hdp_ops, hdpi_local_lda_ops, hdpi_shared_lda_ops, hdpi_shared_hdp_ops,
+    hdpi_bow_ops, hdpi_bow_category_ops;
+const hdpi_method_ops *hdpi_ops(const hdp_model *m);
+
+/* ---- stored views (ring.c) ---- */
+/* Stores the view in the ring slot ring_next, evicting the oldest. */
+void hdpi_ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view);
+hdp_bow hdpi_ring_view(const hdp_model *m, const hdpi_category *c, uint32_t slot);
+/* The ring slot of stored view j, j = 0 the oldest (hdp_category_view's order). */
+uint32_t hdpi_ring_slot(const hdp_model *m, const hdpi_category *c, uint32_t j);
+/* The asked view's normalised histogram into scratch (hist), read where
+ * seen[] holds the view's stamp (after hdpi_check_view). */
+void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view);
+double hdpi_chi2(double p, double q); /* (p - q)^2 / (p + q), 0 at 0 */
+/* The chi-squared distance of the prepared histogram to one stored view. */
+double hdpi_chi2_to(const hdp_model *m, const hdp_bow *stored);
+/* ... to category c's nearest stored view (+inf when none) ... */
+double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c);
+/* ... and to its nearest but ring slot skip (none when no other is left). */
+double hdpi_nearest_chi2_but(const hdp_model *m, const hdpi_category *c, uint32_t skip, double none);
+/* ring_top of c from its stored views (ring_store keeps it, a decode calls it). */
+void hdpi_ring_top(const hdp_model *m, hdpi_category *c);
+/* A lower bound of hdpi_nearest_chi2(c) in O(view->n), from ring_top; the
+ * view's histogram prepared. */
+double hdpi_nearest_lower(const hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+
 /* ---- baselines (baselines.c) ---- */
 /* Tokens of a view for the Gibbs methods: max(1, round(count)) per word. */
 uint32_t hdpi_view_tokens(const hdp_bow *view);
 uint32_t hdpi_count_tokens(hdp_real count);
-void hdpi_baseline_init(hdp_model *m);
-void hdpi_baseline_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index);
-/* Teach one view into category c (the ring store and replay included), for
- * every method but Local-HDP; scale is the category's |c| after it. */
-hdp_status hdpi_baseline_teach(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
-hdp_real hdpi_baseline_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
-/* Per-ask work shared by all categories (the view's proportions). */
-void hdpi_baseline_prepare(hdp_model *m, const hdp_bow *view);
-/* The asked view's normalised histogram into scratch (hist), then the
- * chi-squared distance to category c's nearest stored view. */
-void hdpi_hist_prepare(hdp_model *m, const hdp_bow *view);
-double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c);
-/* The chi-squared distance of the prepared histogram to one stored view. */
-double hdpi_chi2_to(const hdp_model *m, const hdp_bow *stored);
-/* Rebuild derived counts after a decode. */
-void hdpi_baseline_rebuild(hdp_model *m);
-/* The ring slot the next stored view goes to, evicting the oldest. */
-void hdpi_ring_store(const hdp_model *m, hdpi_category *c, const hdp_bow *view);
-hdp_bow hdpi_ring_view(const hdp_model *m, const hdpi_category *c, uint32_t slot);
 
 /* ---- arena (arena.c) ---- */
 /* Places every region of the model for cfg at base (or only measures when
@@ -160,36 +189,47 @@ hdpi_estep_out hdpi_view_estep(hdp_model *m, const hdp_bow *view, hdp_real *boun
 void hdpi_refresh(const hdp_model *m, hdpi_category *c);
 /* Bound of the LDA E-step of the view against category c. */
 hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t *iterations);
+/* An upper bound of hdpi_lda_score(c, view) from lda_log_top, O(view->n). */
+double hdpi_lda_upper(const hdpi_category *c, const hdp_bow *view);
 
-/* ---- model (model.c) ---- */
-void hdpi_category_init(const hdp_model *m, uint32_t index);
+/* ---- online HDP (online_hdp.c), of Local-HDP and the shared HDP ---- */
 /* Random initial topics (lambda) of an HDP slot for a corpus of corpus_views
  * views; index seeds them. */
 void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views);
-hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
-hdp_status hdpi_check_label(const char *label);
+/* The learning rate of c's next M-step, (tau0 + t + 1)^-kappa, t as rate_step says. */
+double hdpi_rho(const hdp_model *m, const hdpi_category *c);
+/* E-step and M-step of one view with the scale |c|; nothing changes on error. */
+hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
+
+/* ---- Local-HDP (local_hdp.c) ---- */
 /* The views one pass of a teach into c updates with, in order (Algorithm 1
  * repeats "use an object view to update the parameters"): ring slots, the
  * view being taught as HDPI_NEW_VIEW; plan has room for S + 1. Returns their
  * number. Computed before the new view is stored. */
 #define HDPI_NEW_VIEW UINT32_MAX
 uint32_t hdpi_pass_plan(const hdp_model *m, const hdpi_category *c, uint32_t *plan);
-/* The learning rate of c's next M-step, (tau0 + t + 1)^-kappa, t as rate_step says. */
-double hdpi_rho(const hdp_model *m, const hdpi_category *c);
-/* E-step and M-step of one view with the scale |c|; nothing changes on error. */
-hdp_status hdpi_update(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
-/* A fresh stamp for the scratch seen[] array (duplicate checks). */
-uint32_t hdpi_next_epoch(hdp_scratch *s, uint32_t vocab_size);
+/* HDP_SCORE_LDA_NEAREST from its parts: the LDA score per token of the
+ * prepared view minus the nearest weight times the chi-squared distance. */
+double hdpi_nearest_score(const hdp_model *m, double lda_score, double chi2);
+/* The score of a view stored in c at ring slot skip, its nearest-view term
+ * over c's other stored views (2 when none is left). */
+hdp_real hdpi_local_hdp_score_but(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t skip);
+
+/* ---- model (model.c) ---- */
+void hdpi_category_init(const hdp_model *m, uint32_t index);
+hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
+hdp_status hdpi_check_label(const char *label);
+/* A fresh stamp for the scratch seen[] array (duplicate checks, the asked
+ * view's histogram). */
+uint32_t hdpi_next_epoch(hdp_model *m);
 
 /* Ask: the per-view work shared by all categories (after hdpi_check_view),
  * then the view's score against one category. */
 void hdpi_ask_prepare(hdp_model *m, const hdp_bow *view);
-/* HDP_SCORE_LDA_NEAREST from its parts: the LDA score per token of the
- * prepared view minus the nearest weight times the chi-squared distance. */
-double hdpi_nearest_score(const hdp_model *m, double lda_score, double chi2);
-/* Ranks the categories by m->s.scores into ans (best first, stable). */
-void hdpi_rank(hdp_model *m, hdp_answer *ans);
 hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+/* Ranks the categories by m->s.scores into ans (best first, stable): its
+ * first min(capacity, C) entries. */
+void hdpi_rank(hdp_model *m, hdp_answer *ans);
 
 /* ---- snapshot (snapshot.c) ---- */
 uint32_t hdpi_crc32(const void *data, size_t bytes);

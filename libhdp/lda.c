@@ -46,8 +46,12 @@ void hdpi_refresh(const hdp_model *m, hdpi_category *c)
         inv_total[a] = (hdp_real)(1.0 / (V * eta + c->lambda_sum[c->active[a]]));
     for (uint32_t w = 0; w < V; w++) {
         hdp_real *beta = &c->lda_beta_t[(size_t)w * na];
-        for (uint32_t a = 0; a < na; a++)
+        hdp_real top = 0;
+        for (uint32_t a = 0; a < na; a++) {
             beta[a] = (hdp_real)((c->lambda[(size_t)c->active[a] * V + w] + eta) * inv_total[a]);
+            top = beta[a] > top ? beta[a] : top;
+        }
+        c->lda_log_top[w] = log((double)top + PHINORM_FLOOR);
     }
 }
 
@@ -145,4 +149,23 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
     if (iterations)
         *iterations = it;
     return (hdp_real)lda_bound(s, c, view);
+}
+
+/* Rounding allowance of hdpi_lda_upper per token of the view: the bound's
+ * terms are computed in hdp_real (1024 ulps of 1, 2.3e-13 in double, 1.2e-4
+ * in float). */
+#define UPPER_SLACK_PER_TOKEN (1024.0 * (sizeof(hdp_real) == sizeof(float) ? 0x1.0p-23 : 0x1.0p-52))
+
+/* hdpi_lda_score's bound is sum_n count_n log phinorm_n - KL(q(theta) ||
+ * p(theta | alpha)). The KL is >= 0, and phinorm_n = sum_a exp(E log
+ * theta_a) beta_{a, w_n} + floor <= max_a beta_{a, w_n} + floor, since
+ * exp(E log theta_a) <= E theta_a (Jensen) and those sum to 1. */
+double hdpi_lda_upper(const hdpi_category *c, const hdp_bow *view)
+{
+    double upper = 0.0, tokens = 0.0;
+    for (uint32_t n = 0; n < view->n; n++) {
+        upper += view->counts[n] * c->lda_log_top[view->ids[n]];
+        tokens += view->counts[n];
+    }
+    return upper + UPPER_SLACK_PER_TOKEN * tokens;
 }

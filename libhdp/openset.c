@@ -40,28 +40,6 @@ hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t inde
     return HDP_OK;
 }
 
-/* The ring slot of stored view j, j = 0 the oldest (hdp_category_view's order). */
-static uint32_t ring_slot(const hdp_model *m, const hdpi_category *c, uint32_t j)
-{
-    const uint32_t S = m->cfg.max_stored_views;
-    return ((c->ring_count < S ? 0 : c->ring_next) + j) % S;
-}
-
-/* The nearest-view distance of the prepared histogram to c's stored views
- * but slot `skip`; 2 (the largest chi-squared distance) when none is left. */
-static double nearest_but(const hdp_model *m, const hdpi_category *c, uint32_t skip)
-{
-    double best = 2.0;
-    for (uint32_t slot = 0; slot < c->ring_count; slot++) {
-        if (slot == skip)
-            continue;
-        const hdp_bow stored = hdpi_ring_view(m, c, slot);
-        const double d = hdpi_chi2_to(m, &stored);
-        best = d < best ? d : best;
-    }
-    return best;
-}
-
 hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_real *score)
 {
     hdp_status st = score ? check_index(m, index) : HDP_ERR_NULL;
@@ -72,18 +50,16 @@ hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_r
     const hdpi_category *c = &m->cat[index];
     if (j >= c->ring_count)
         return HDP_ERR_VIEW_INDEX;
-    const uint32_t slot = ring_slot(m, c, j);
+    const uint32_t slot = hdpi_ring_slot(m, c, j);
     const hdp_bow view = hdpi_ring_view(m, c, slot);
     st = hdpi_check_view(m, &view); /* stamps the scratch histogram's words */
     if (st != HDP_OK)
         return st;
     hdpi_ask_prepare(m, &view);
-    const double s = m->cfg.ask.score == HDP_SCORE_LDA_NEAREST
-                         ? hdpi_nearest_score(m, hdpi_lda_score(m, c, &view, NULL), nearest_but(m, c, slot))
-                         : (double)hdpi_ask_score(m, c, &view);
+    const hdp_real s = hdpi_local_hdp_score_but(m, c, &view, slot);
     if (!isfinite(s))
         return HDP_ERR_NUMERIC;
-    *score = (hdp_real)s;
+    *score = s;
     return HDP_OK;
 }
 

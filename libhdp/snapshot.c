@@ -398,7 +398,7 @@ static bool topics_ok(reader *r, const hdp_config *cfg, hdpi_category *dst)
 /* Distinct ids below V, checked against the scratch stamps. */
 static bool ids_ok(hdp_model *m, reader ids, uint32_t n)
 {
-    const uint32_t epoch = hdpi_next_epoch(&m->s, m->cfg.vocab_size);
+    const uint32_t epoch = hdpi_next_epoch(m);
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t id = get_u32(&ids);
         if (id >= m->cfg.vocab_size || m->s.seen[id] == epoch)
@@ -561,9 +561,8 @@ static hdp_status walk_decode(hdp_model *m, const unsigned char *p, size_t total
         return HDP_ERR_SNAP_CORRUPT;
     if (apply) {
         m->n_categories = n;
-        for (uint32_t i = 0; i < n && m->cfg.method == HDP_METHOD_LOCAL_HDP; i++)
-            hdpi_refresh(m, &m->cat[i]);
-        hdpi_baseline_rebuild(m);
+        if (hdpi_ops(m)->rebuild)
+            hdpi_ops(m)->rebuild(m);
     }
     return HDP_OK;
 }

@@ -480,8 +480,8 @@ static void bad_input_changes_nothing(void)
     TRY("NULL view", HDP_ERR_NULL, hdp_teach(f.m, "c0", NULL));
     uint32_t ranked[1];
     hdp_real scores[1];
-    hdp_answer small = {ranked, scores, 1, 0, 0};
-    TRY("answer too small", HDP_ERR_BUFFER_SMALL, hdp_ask(f.m, &bow, &small));
+    hdp_answer none = {ranked, scores, 0, 0, 0};
+    TRY("answer of no entries", HDP_ERR_BUFFER_SMALL, hdp_ask(f.m, &bow, &none));
     for (int i = 0; i < k; i++)
         CHECK_MSG(r[i].got == r[i].want, "%s: got \"%s\", want \"%s\"", r[i].what, hdp_status_str(r[i].got),
                   hdp_status_str(r[i].want));

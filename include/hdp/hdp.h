@@ -271,13 +271,23 @@ hdp_status hdp_correct(hdp_model *m, const char *true_label, const hdp_bow *view
 typedef struct hdp_answer {
     uint32_t *ranked;   /* category indices, best first */
     hdp_real *scores;   /* score of ranked[i]: log-likelihood bound, higher is better */
-    uint32_t capacity;  /* entries of ranked and scores; >= hdp_num_categories() */
-    uint32_t n;         /* out: entries written (= hdp_num_categories()) */
+    uint32_t capacity;  /* entries of ranked and scores, >= 1: the top-N the caller needs */
+    uint32_t n;         /* out: entries written, min(capacity, hdp_num_categories()) */
     uint32_t best;      /* out: ranked[0] */
 } hdp_answer;
 
 /* Score the view against every category and rank them. Does not change what
- * the model has learned (it uses only scratch memory in the arena). */
+ * the model has learned (it uses only scratch memory in the arena).
+ * The answer's n entries are exactly the first n of the exhaustive answer
+ * (capacity >= hdp_num_categories(): every category scored): the same
+ * categories in the same order with the same scores, ties by lower index.
+ * With a smaller capacity the ask is pruned where the score has an upper
+ * bound (Local-HDP's LDA scores, the shipped one included): categories are
+ * scored in the order of their bounds until the n-th best score found beats
+ * every bound left, so asking for the top 1 costs a few categories' scores.
+ * A caller that needs every score (a sum over views, a threshold on the
+ * k-th) passes capacity hdp_num_categories() or more; a pruned ask fails
+ * with HDP_ERR_NUMERIC only when a category it scored is not finite. */
 hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *answer);
 
 /* One category as hdp_category() reports it. */
