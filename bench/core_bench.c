@@ -21,6 +21,9 @@
  * shape. */
 enum { CATEGORIES = 51, TAUGHT = 7, HELD_OUT = 5, POOL_TOPICS = 40, MAX_SHAPES = 3 };
 enum { TEACH_PASSES = 5, ASK_PASSES = 5 };
+/* The shipped ask names the best category (hdp_answer capacity 1: pruned);
+ * the runtime's recognizer ranks 16 (its result's MAX_RANKED). */
+enum { ASK_TOP = 1, RUNTIME_RANKED = 16 };
 
 /* CPU time of this thread: on the shared machine the wall clock also counts
  * the neighbours' time slices. The peer is timed the same way. */
@@ -58,33 +61,52 @@ static synth_shape shapes[CATEGORIES][MAX_SHAPES];
 static uint32_t n_shapes[CATEGORIES];
 static double runs[CATEGORIES * TAUGHT][TEACH_PASSES > ASK_PASSES ? TEACH_PASSES : ASK_PASSES];
 
-/* Times ask() on every held-out view (the least of ASK_PASSES runs each) into
- * ask_us; *right counts the answers naming the view's category. Nonzero when
- * an ask fails. */
-static int time_asks(hdp_model *m, uint32_t top, double *ask_us, size_t *na, size_t *right)
+/* The least of ASK_PASSES timings of one ask of the view for the top `top`
+ * categories, in us; -1 when it fails. */
+static double time_ask(hdp_model *m, const hdp_bow *bow, hdp_answer *ans)
 {
-    uint32_t ranked[CATEGORIES];
-    hdp_real scores[CATEGORIES];
-    *na = *right = 0;
+    for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
+        heapcount_on = 1;
+        const double t0 = now_us();
+        const hdp_status st = hdp_ask(m, bow, ans);
+        runs[0][pass] = now_us() - t0;
+        heapcount_on = 0;
+        if (st != HDP_OK)
+            return -1;
+    }
+    return percentile(runs[0], ASK_PASSES, 0);
+}
+
+/* The asks of every held-out view: the shipped one (the best category,
+ * ASK_TOP; its latency into ask_us), the exhaustive one (every category's
+ * score; into exhaustive_us) and the runtime's 16 ranked (into top16_us). */
+typedef struct asks {
+    double *ask_us, *exhaustive_us, *top16_us;
+    size_t n, right, agree; /* views asked; shipped answers naming the view's category; the same best */
+} asks;
+
+static int time_asks(hdp_model *m, asks *a)
+{
+    uint32_t ranked[CATEGORIES], ranked_all[CATEGORIES];
+    hdp_real scores[CATEGORIES], scores_all[CATEGORIES];
+    a->n = a->right = a->agree = 0;
     for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
         for (uint32_t c = 0; c < CATEGORIES; c++) {
             const hdp_bow bow = synth_bow(&views[c][i]);
-            hdp_answer ans = {ranked, scores, top, 0, 0};
-            for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
-                heapcount_on = 1;
-                const double t0 = now_us();
-                const hdp_status st = hdp_ask(m, &bow, &ans);
-                runs[0][pass] = now_us() - t0;
-                heapcount_on = 0;
-                if (st != HDP_OK)
-                    return 5;
-            }
-            ask_us[(*na)++] = percentile(runs[0], ASK_PASSES, 0);
+            hdp_answer ans = {ranked, scores, ASK_TOP, 0, 0}, all = {ranked_all, scores_all, CATEGORIES, 0, 0};
+            hdp_answer top16 = {ranked_all, scores_all, RUNTIME_RANKED, 0, 0};
+            a->top16_us[a->n] = time_ask(m, &bow, &top16);
+            a->exhaustive_us[a->n] = time_ask(m, &bow, &all);
+            a->ask_us[a->n] = time_ask(m, &bow, &ans);
+            if (a->ask_us[a->n] < 0 || a->exhaustive_us[a->n] < 0 || a->top16_us[a->n] < 0)
+                return 5;
+            a->n++;
+            a->agree += ans.best == all.best;
             hdp_category_info info;
             hdp_category(m, ans.best, &info);
             char want[8];
             snprintf(want, sizeof want, "c%u", c);
-            *right += strcmp(info.label, want) == 0;
+            a->right += strcmp(info.label, want) == 0;
         }
     return 0;
 }
@@ -208,8 +230,9 @@ int main(int argc, char **argv)
     /* The machine is shared and noisy, and noise only adds: every teach is
      * timed in TEACH_PASSES identical runs from a fresh model, every ask
      * ASK_PASSES times, and the least of each one's timings is its latency. */
-    static double teach_us[CATEGORIES * TAUGHT], ask_us[CATEGORIES * HELD_OUT], ask_full_us[CATEGORIES * HELD_OUT];
-    size_t nt = 0, na = 0, right = 0, right_full = 0;
+    static double teach_us[CATEGORIES * TAUGHT], times[6][CATEGORIES * HELD_OUT];
+    asks part = {times[0], times[1], times[2], 0, 0, 0}, full = {times[3], times[4], times[5], 0, 0, 0};
+    size_t nt = 0;
     heapcount_calls = 0;
     for (uint32_t pass = 0; pass < TEACH_PASSES; pass++) {
         if (hdp_init(&cfg, arena, bytes, &m) != HDP_OK)
@@ -233,9 +256,7 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < nt; i++)
         teach_us[i] = percentile(runs[i], TEACH_PASSES, 0);
-    const char *top = getenv("HDP_BENCH_TOP");
-    const uint32_t want_top = top ? (uint32_t)atoi(top) : CATEGORIES;
-    if (time_asks(m, want_top, ask_us, &na, &right) != 0)
+    if (time_asks(m, &part) != 0)
         return 5;
     uint32_t topics_min = 1000, topics_max = 0;
     double topics_mean = 0;
@@ -247,11 +268,13 @@ int main(int argc, char **argv)
         topics_mean += info.topics_used / (double)CATEGORIES;
     }
     const double teach_p50 = percentile(teach_us, nt, 50), teach_p99 = percentile(teach_us, nt, 99);
-    const double ask_p50 = percentile(ask_us, na, 50), ask_p99 = percentile(ask_us, na, 99);
-    if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 ||
-        time_asks(m, want_top, ask_full_us, &na, &right_full) != 0)
+    if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 || time_asks(m, &full) != 0)
         return 5;
-    const double ask_full_p50 = percentile(ask_full_us, na, 50), ask_full_p99 = percentile(ask_full_us, na, 99);
+    const size_t na = part.n;
+    const double ask_p50 = percentile(part.ask_us, na, 50), ask_p99 = percentile(part.ask_us, na, 99);
+    const double exh_p50 = percentile(part.exhaustive_us, na, 50), exh_p99 = percentile(part.exhaustive_us, na, 99);
+    const double ask_full_p50 = percentile(full.ask_us, na, 50), ask_full_p99 = percentile(full.ask_us, na, 99);
+    const double exh_full_p50 = percentile(full.exhaustive_us, na, 50);
     FILE *jf = fopen(argv[3], "w");
     if (!jf)
         return 4;
@@ -260,10 +283,15 @@ int main(int argc, char **argv)
             " \"teach_p50_us\": %.1f, \"teach_p99_us\": %.1f, \"ask_p50_us\": %.1f, \"ask_p99_us\": %.1f,\n"
             " \"arena_bytes\": %zu, \"heap_calls_inference\": %lu, \"accuracy\": %.4f,\n"
             " \"topics_used_min\": %u, \"topics_used_mean\": %.2f, \"topics_used_max\": %u,\n"
-            " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f, \"accuracy_full\": %.4f}\n",
+            " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f, \"accuracy_full\": %.4f,\n"
+            " \"ask_exhaustive_p50_us\": %.1f, \"ask_exhaustive_p99_us\": %.1f, \"ask_speedup\": %.2f,\n"
+            " \"ask_full_exhaustive_p50_us\": %.1f, \"ask_full_speedup\": %.2f, \"ask_agree_exhaustive_bench\": %.4f,\n"
+            " \"ask_top16_p50_us\": %.1f, \"ask_top16_p99_us\": %.1f, \"ask_full_top16_p99_us\": %.1f}\n",
             vocab, CATEGORIES, CATEGORIES * TAUGHT, na, teach_p50, teach_p99, ask_p50, ask_p99, bytes,
-            heapcount_calls, (double)right / (double)na, topics_min, topics_mean, topics_max, cfg.max_stored_views,
-            ask_full_p50, ask_full_p99, (double)right_full / (double)na);
+            heapcount_calls, (double)part.right / (double)na, topics_min, topics_mean, topics_max, cfg.max_stored_views,
+            ask_full_p50, ask_full_p99, (double)full.right / (double)na, exh_p50, exh_p99, exh_p50 / ask_p50,
+            exh_full_p50, exh_full_p50 / ask_full_p50, (double)(part.agree + full.agree) / (double)(2 * na),
+            percentile(part.top16_us, na, 50), percentile(part.top16_us, na, 99), percentile(full.top16_us, na, 99));
     fclose(jf);
     synth_world_free(&w);
     free(arena);

@@ -16,6 +16,7 @@ typedef struct cv_result {
     double mean, std;   /* accuracy over the permutations, fractions */
     double seconds;     /* wall-clock, all permutations and folds */
     double on_peer;     /* accuracy on the peer's folds only (cv_cells), a fraction */
+    uint32_t agree, asked; /* libhdp: views whose top-1 ask named the exhaustive ask's best */
     uint32_t perms, folds_run; /* permutations run, folds of each tested */
     int ok;             /* 0: failed, why says why */
     char why[512];
@@ -35,6 +36,7 @@ typedef struct cv_job {
     cv_cells peer_cells;      /* where on_peer is measured */
     uint32_t *fold, *order;   /* [perm][view] */
     uint32_t *right, *tested; /* [perm * folds_run + fold] */
+    uint32_t *agree;          /* [perm * folds_run + fold]: views of ask_agrees() */
     int *failed;              /* [perm * folds_run + fold] */
     int why_taken;
     char why[512];            /* the first failure's reason */
@@ -59,8 +61,23 @@ static int train(const cv_job *j, const tp_learner *L, uint32_t p, uint32_t f)
     return 0;
 }
 
-/* Asks every test view of (perm, fold); a class never taught is a wrong answer. */
-static int test(cv_job *j, const tp_learner *L, uint32_t p, uint32_t f)
+/* Whether the shipped top-1 ask (pruned) names the exhaustive ask's best:
+ * 1 or 0, -1 when an ask fails. */
+static int ask_agrees(hdp_model *m, const hdp_bow *view)
+{
+    const uint32_t n = hdp_num_categories(m);
+    uint32_t *ranked = malloc(sizeof *ranked * (n ? n : 1));
+    hdp_real *scores = malloc(sizeof *scores * (n ? n : 1));
+    hdp_answer top = {ranked, scores, 1, 0, 0}, all = {ranked, scores, n, 0, 0};
+    int rc = ranked && scores && hdp_ask(m, view, &top) == HDP_OK && hdp_ask(m, view, &all) == HDP_OK ? 0 : -1;
+    free(ranked);
+    free(scores);
+    return rc ? rc : top.best == all.best;
+}
+
+/* Asks every test view of (perm, fold); a class never taught is a wrong
+ * answer. model (NULL for the peer): also counts ask_agrees(). */
+static int test(cv_job *j, const tp_learner *L, hdp_model *model, uint32_t p, uint32_t f)
 {
     const uint32_t *fold = j->fold + (size_t)p * j->d->n_views;
     size_t k = (size_t)p * j->folds_run + f;
@@ -72,6 +89,10 @@ static int test(cv_job *j, const tp_learner *L, uint32_t p, uint32_t f)
             return -1;
         j->tested[k]++;
         j->right[k] += strcmp(best, label_of(j->d, v)) == 0;
+        const int agrees = model ? ask_agrees(model, &j->d->set.views[v]) : 0;
+        if (agrees < 0)
+            return -1;
+        j->agree[k] += (uint32_t)agrees;
     }
     return 0;
 }
@@ -85,7 +106,7 @@ static void cv_task(void *user, uint32_t k)
     if (rc == 0)
         rc = train(j, &l.L, p, f);
     if (rc == 0)
-        rc = test(j, &l.L, p, f);
+        rc = test(j, &l.L, j->peer ? NULL : l.em.m, p, f);
     int expected = 0;
     if (rc != 0 && __atomic_compare_exchange_n(&j->why_taken, &expected, 1, 0, __ATOMIC_ACQ_REL, __ATOMIC_RELAXED))
         snprintf(j->why, sizeof j->why, "%s", ev_learner_error(&l));
@@ -121,6 +142,7 @@ static void summarise(const cv_job *j, cv_result *r)
         for (uint32_t k = u * per; k < (u + 1) * per; k++) {
             right += j->right[k];
             tested += j->tested[k];
+            r->agree += j->agree[k];
             if (j->failed[k] && r->ok) {
                 r->ok = 0;
                 snprintf(r->why, sizeof r->why, "%s", j->why);
@@ -134,6 +156,7 @@ static void summarise(const cv_job *j, cv_result *r)
         if (k / j->folds_run < j->peer_cells.perms && k % j->folds_run < j->peer_cells.folds)
             peer_right += j->right[k], peer_tested += j->tested[k];
     r->on_peer = peer_tested ? (double)peer_right / peer_tested : 0;
+    r->asked = j->peer ? 0 : all_tested;
     if (acc)
         mean_std(acc, n, &r->mean, &r->std);
     r->mean = all_tested ? (double)all_right / all_tested : 0;
@@ -149,9 +172,9 @@ static int cross_validate(const ev_data *d, const hdp_config *cfg, const ev_peer
 {
     size_t cells = (size_t)n_perms * folds_run, views = (size_t)n_perms * d->n_views;
     cv_job j = {d, cfg, peer, n_folds, n_perms, folds_run, peer_cells, malloc(views * 4 + 4), malloc(views * 4 + 4),
-                calloc(cells, 4), calloc(cells, 4), calloc(cells, sizeof(int)), 0, "", 0,
+                calloc(cells, 4), calloc(cells, 4), calloc(cells, 4), calloc(cells, sizeof(int)), 0, "", 0,
                 peer ? EV_PEER_KEY : ev_method_key(cfg->method)};
-    int rc = j.fold && j.order && j.right && j.tested && j.failed ? 0 : -1;
+    int rc = j.fold && j.order && j.right && j.tested && j.agree && j.failed ? 0 : -1;
     for (uint32_t p = 0; rc == 0 && p < n_perms; p++)
         rc = ev_folds(d, split, n_folds, seed + p, j.fold + (size_t)p * d->n_views,
                       j.order + (size_t)p * d->n_views);
@@ -167,6 +190,7 @@ static int cross_validate(const ev_data *d, const hdp_config *cfg, const ev_peer
     free(j.order);
     free(j.right);
     free(j.tested);
+    free(j.agree);
     free(j.failed);
     return rc;
 }
@@ -191,8 +215,10 @@ static void usage(void)
             "  --peer-permutations P  the peer on the first P permutations only (default: all)\n"
             "  --peer-folds F   the peer tests the first F folds of each permutation (default: all)\n"
             "  --json PATH      write {method: {accuracy_view_folds, accuracy_instance_folds, seconds,\n"
-            "                   permutations, folds_tested}}, and with the peer on_peer_folds: the\n"
-            "                   two accuracies on the peer's folds only\n"
+            "                   permutations, folds_tested, ask_agree_exhaustive}}, and with the peer\n"
+            "                   on_peer_folds: the two accuracies on the peer's folds only\n"
+            "                   (ask_agree_exhaustive: the share of the tested views whose top-1 ask,\n"
+            "                   pruned, names the exhaustive ask's best category; both splits)\n"
             "  --sweep-iw LIST --sweep-vs LIST --sweep-sl LIST --sweep-words LIST\n"
             "                   instead of the method table: one row per value, the other\n"
             "                   parameters at --iw/--vs/--sl/--words (needs views, not a BoW file)\n",
@@ -280,6 +306,9 @@ static void write_json(const char *path, const method_row *rows, int with_peer_f
         json_accuracy(f, r, 1, 0);
         fprintf(f, ", \"seconds\": %.3f, \"permutations\": %u, \"folds_tested\": %u", timed->seconds, timed->perms,
                 timed->folds_run);
+        const uint32_t agree = r->split[0].agree + r->split[1].agree, asked = r->split[0].asked + r->split[1].asked;
+        if (asked)
+            fprintf(f, ", \"ask_agree_exhaustive\": %.6f, \"ask_agree_views\": %u", (double)agree / asked, asked);
         if (with_peer_folds) {
             fprintf(f, ", \"on_peer_folds\": {\"accuracy_view_folds\": ");
             json_accuracy(f, r, 0, 1);
