@@ -75,6 +75,7 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->elog_top = TAKE(c, hdp_real, K);
     d->elog_view = TAKE(c, hdp_real, T);
     d->varphi = TAKE(c, hdp_real, T * K);
+    d->varphi_t = TAKE(c, hdp_real, K * T);
     d->log_varphi = TAKE(c, hdp_real, T * K);
     d->zeta = TAKE(c, hdp_real, N * T);
     d->log_zeta = TAKE(c, hdp_real, N * T);

@@ -90,7 +90,7 @@ static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
         hdp_real *row = &s->log_varphi[t * K];
         hdpi_log_normalize(row, KE);
         for (uint32_t k = 0; k < KE; k++)
-            s->varphi[t * K + k] = (hdp_real)exp(row[k]);
+            s->varphi[t * K + k] = s->varphi_t[k * T + t] = (hdp_real)hdpi_exp(row[k]);
     }
 }
 
@@ -100,18 +100,21 @@ static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
     hdp_scratch *s = &m->s;
     for (uint32_t n = 0; n < view->n; n++) {
         const hdp_real *eb = &s->elogbeta[(size_t)n * K];
-        hdp_real *lz = &s->log_zeta[n * T];
-        for (uint32_t t = 0; t < T; t++) {
-            const hdp_real *vp = &s->varphi[t * K];
-            hdp_real dot = 0;
-            for (uint32_t k = 0; k < KE; k++)
-                dot += vp[k] * eb[k];
-            s->data[n * T + t] = dot;
-            lz[t] = dot + (with_prior ? s->elog_view[t] : 0);
+        hdp_real *lz = &s->log_zeta[n * T], *dot = &s->data[n * T];
+        for (uint32_t t = 0; t < T; t++)
+            dot[t] = 0;
+        /* dot_t = sum_k varphi_tk eb_k, summed in k's order for every t at
+         * once: the loop over t is contiguous in varphi_t and vectorises */
+        for (uint32_t k = 0; k < KE; k++) {
+            const hdp_real *vt = &s->varphi_t[k * T], e = eb[k];
+            for (uint32_t t = 0; t < T; t++)
+                dot[t] += vt[t] * e;
         }
+        for (uint32_t t = 0; t < T; t++)
+            lz[t] = dot[t] + (with_prior ? s->elog_view[t] : 0);
         hdpi_log_normalize(lz, T);
         for (uint32_t t = 0; t < T; t++)
-            s->zeta[n * T + t] = (hdp_real)exp(lz[t]);
+            s->zeta[n * T + t] = (hdp_real)hdpi_exp(lz[t]);
     }
 }
 

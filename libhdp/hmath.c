@@ -41,7 +41,7 @@ double hdpi_logsumexp(const hdp_real *x, uint32_t n)
         return top;
     double sum = 0.0;
     for (uint32_t i = 0; i < n; i++)
-        sum += exp(x[i] - top);
+        sum += hdpi_exp(x[i] - top);
     return top + log(sum);
 }
 

@@ -14,6 +14,12 @@
 #define HDP_SNAPSHOT_VERSION 4u
 
 /* ---- math (hmath.c) ---- */
+/* exp(x), with the 0 that exp gives below -746 returned without libm's
+ * underflow path (the E-steps' exp of log-probabilities far below the top). */
+static inline double hdpi_exp(double x)
+{
+    return x < -746.0 ? 0.0 : exp(x);
+}
 double hdpi_digamma(double x);              /* x > 0 */
 double hdpi_lgamma(double x);               /* x > 0 */
 double hdpi_logsumexp(const hdp_real *x, uint32_t n);
@@ -70,6 +76,7 @@ typedef struct hdp_scratch {
     hdp_real *elog_top;   /* [K]: E[log sigma_k(u, v)] */
     hdp_real *elog_view;  /* [T]: E[log pi_t(a, b)] */
     hdp_real *varphi;     /* [T][K] */
+    hdp_real *varphi_t;   /* [K][T]: varphi transposed, for the word map's dot products */
     hdp_real *log_varphi; /* [T][K] */
     hdp_real *zeta;       /* [N][T] */
     hdp_real *log_zeta;   /* [N][T] */
