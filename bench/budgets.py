@@ -11,9 +11,11 @@ import sys
 
 # file, key, comparison, limit, unit, what it is
 BUDGETS = [
-    ("core.json", "ask_p99_us", "<=", 1000, "us", "ask over every category, V 90, one core"),
-    ("core.json", "ask_full_p99_us", "<=", 1000, "us", "the same, every category's stored views full"),
-    ("core.json", "teach_p99_us", "<=", 10000, "us", "teach one view"),
+    ("core.json", "ask_p99_us", "<=", 100, "us", "ask for the best category, V 90, one core"),
+    ("core.json", "ask_full_p99_us", "<=", 100, "us", "the same, every category's stored views full"),
+    ("core.json", "ask_p99_us_v2000", "<=", 500, "us", "the same at V 2000"),
+    ("core.json", "ask_agree_exhaustive", "==", 1, "", "the pruned ask's best is the exhaustive ask's"),
+    ("core.json", "teach_p99_us", "<=", 1000, "us", "teach one view"),
     ("core.json", "heap_calls_inference", "==", 0, "calls", "heap calls while teaching and asking"),
     ("features.json", "bow_p99_ms", "<=", 20, "ms", "cloud -> bag of words, CPU"),
     ("features.json", "dataset_build_s", "<=", 600, "s", "the default dataset, built"),

@@ -78,6 +78,7 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->varphi_t = TAKE(c, hdp_real, K * T);
     d->log_varphi = TAKE(c, hdp_real, T * K);
     d->zeta = TAKE(c, hdp_real, N * T);
+    d->zeta_w = TAKE(c, hdp_real, T * N);
     d->log_zeta = TAKE(c, hdp_real, N * T);
     d->data = TAKE(c, hdp_real, N * T);
     d->a = TAKE(c, hdp_real, T);

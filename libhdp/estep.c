@@ -70,46 +70,59 @@ void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_
     hdpi_expect_log_sticks(u, v, K, s->elog_top);
 }
 
+/* Columns summed per block: BLOCK accumulators stay in registers. */
+#define BLOCK 8u
+
+/* out[j] = init[j] (0 when init is NULL) + sum_{i < n} a[i] b[i stride + j]
+ * for j < cols, each sum in i's order (the plain loop's rounding), BLOCK
+ * columns at a time: the inner loop over a block vectorises. */
+static void column_sums(hdp_real *out, const hdp_real *init, const hdp_real *a, const hdp_real *b, uint32_t n,
+                        size_t stride, uint32_t cols)
+{
+    for (uint32_t j0 = 0; j0 < cols; j0 += BLOCK) {
+        const uint32_t width = cols - j0 < BLOCK ? cols - j0 : BLOCK;
+        hdp_real acc[BLOCK];
+        for (uint32_t j = 0; j < BLOCK; j++)
+            acc[j] = init && j < width ? init[j0 + j] : 0;
+        if (width == BLOCK) {
+            for (uint32_t i = 0; i < n; i++)
+                for (uint32_t j = 0; j < BLOCK; j++)
+                    acc[j] += a[i] * b[i * stride + j0 + j];
+        } else {
+            for (uint32_t i = 0; i < n; i++)
+                for (uint32_t j = 0; j < width; j++)
+                    acc[j] += a[i] * b[i * stride + j0 + j];
+        }
+        for (uint32_t j = 0; j < width; j++)
+            out[j0 + j] = acc[j];
+    }
+}
+
+/* log varphi_tk = [E log sigma_k] + sum_n zeta_nt count_n E[log beta_{k, w_n}] */
 static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
 {
-    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics;
+    const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics, N = view->n;
     hdp_scratch *s = &m->s;
-    for (uint32_t t = 0; t < T; t++)
-        for (uint32_t k = 0; k < KE; k++)
-            s->log_varphi[t * K + k] = with_prior ? s->elog_top[k] : 0;
-    for (uint32_t n = 0; n < view->n; n++) {
-        const hdp_real *eb = &s->elogbeta[(size_t)n * K];
-        for (uint32_t t = 0; t < T; t++) {
-            const hdp_real weight = s->zeta[n * T + t] * view->counts[n];
-            hdp_real *row = &s->log_varphi[t * K];
-            for (uint32_t k = 0; k < KE; k++)
-                row[k] += weight * eb[k];
-        }
-    }
+    for (uint32_t n = 0; n < N; n++)
+        for (uint32_t t = 0; t < T; t++)
+            s->zeta_w[t * N + n] = s->zeta[n * T + t] * view->counts[n];
     for (uint32_t t = 0; t < T; t++) {
         hdp_real *row = &s->log_varphi[t * K];
+        column_sums(row, with_prior ? s->elog_top : NULL, &s->zeta_w[t * N], s->elogbeta, N, K, KE);
         hdpi_log_normalize(row, KE);
         for (uint32_t k = 0; k < KE; k++)
             s->varphi[t * K + k] = s->varphi_t[k * T + t] = (hdp_real)hdpi_exp(row[k]);
     }
 }
 
+/* log zeta_nt = [E log pi_t] + sum_k varphi_tk E[log beta_{k, w_n}] (data) */
 static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
 {
     const uint32_t K = m->cfg.max_topics, KE = m->s.live, T = m->cfg.max_view_topics;
     hdp_scratch *s = &m->s;
     for (uint32_t n = 0; n < view->n; n++) {
-        const hdp_real *eb = &s->elogbeta[(size_t)n * K];
         hdp_real *lz = &s->log_zeta[n * T], *dot = &s->data[n * T];
-        for (uint32_t t = 0; t < T; t++)
-            dot[t] = 0;
-        /* dot_t = sum_k varphi_tk eb_k, summed in k's order for every t at
-         * once: the loop over t is contiguous in varphi_t and vectorises */
-        for (uint32_t k = 0; k < KE; k++) {
-            const hdp_real *vt = &s->varphi_t[k * T], e = eb[k];
-            for (uint32_t t = 0; t < T; t++)
-                dot[t] += vt[t] * e;
-        }
+        column_sums(dot, NULL, &s->elogbeta[(size_t)n * K], s->varphi_t, KE, T, T);
         for (uint32_t t = 0; t < T; t++)
             lz[t] = dot[t] + (with_prior ? s->elog_view[t] : 0);
         hdpi_log_normalize(lz, T);

@@ -79,6 +79,7 @@ typedef struct hdp_scratch {
     hdp_real *varphi_t;   /* [K][T]: varphi transposed, for the word map's dot products */
     hdp_real *log_varphi; /* [T][K] */
     hdp_real *zeta;       /* [N][T] */
+    hdp_real *zeta_w;     /* [T][N]: zeta_nt count_n, transposed for varphi's sums */
     hdp_real *log_zeta;   /* [N][T] */
     hdp_real *data;       /* [N][T]: sum_k varphi_tk E[log beta_{k, w_n}] */
     hdp_real *a, *b;      /* [T] */
