@@ -14,6 +14,9 @@
 #define HDP_SNAPSHOT_VERSION 4u
 
 /* ---- math (hmath.c) ---- */
+/* The rounding allowance of the pruned ask's bounds, per unit of what they
+ * bound: 1024 ulps of 1 in hdp_real (2.3e-13 in double, 1.2e-4 in float). */
+#define HDPI_BOUND_SLACK (1024.0 * (sizeof(hdp_real) == sizeof(float) ? 0x1.0p-23 : 0x1.0p-52))
 /* exp(x), with the 0 that exp gives below -746 returned without libm's
  * underflow path (the E-steps' exp of log-probabilities far below the top). */
 static inline double hdpi_exp(double x)

@@ -151,11 +151,6 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
     return (hdp_real)lda_bound(s, c, view);
 }
 
-/* Rounding allowance of hdpi_lda_upper per token of the view: the bound's
- * terms are computed in hdp_real (1024 ulps of 1, 2.3e-13 in double, 1.2e-4
- * in float). */
-#define UPPER_SLACK_PER_TOKEN (1024.0 * (sizeof(hdp_real) == sizeof(float) ? 0x1.0p-23 : 0x1.0p-52))
-
 /* hdpi_lda_score's bound is sum_n count_n log phinorm_n - KL(q(theta) ||
  * p(theta | alpha)). The KL is >= 0, and phinorm_n = sum_a exp(E log
  * theta_a) beta_{a, w_n} + floor <= max_a beta_{a, w_n} + floor, since
@@ -167,5 +162,5 @@ double hdpi_lda_upper(const hdpi_category *c, const hdp_bow *view)
         upper += view->counts[n] * c->lda_log_top[view->ids[n]];
         tokens += view->counts[n];
     }
-    return upper + UPPER_SLACK_PER_TOKEN * tokens;
+    return upper + HDPI_BOUND_SLACK * tokens; /* per token: the score's terms are hdp_real */
 }

@@ -93,9 +93,6 @@ double hdpi_nearest_chi2(const hdp_model *m, const hdpi_category *c)
     return hdpi_nearest_chi2_but(m, c, UINT32_MAX, INFINITY);
 }
 
-/* Rounding allowance of hdpi_nearest_lower (1024 ulps of 1 of hdp_real). */
-#define LOWER_SLACK (1024.0 * (sizeof(hdp_real) == sizeof(float) ? 0x1.0p-23 : 0x1.0p-52))
-
 /* With p the view's and q a stored view's normalised words, chi2 = sum_w
  * (p_w + q_w) - 4 sum_w p_w q_w / (p_w + q_w) = 2 - 4 sum_w p_w q_w / (p_w +
  * q_w), each term increasing in q_w: q_w <= ring_top_w bounds it for every
@@ -107,6 +104,6 @@ double hdpi_nearest_lower(const hdp_model *m, const hdpi_category *c, const hdp_
         const double p = m->s.hist[view->ids[n]], q = c->ring_top[view->ids[n]];
         shared += p * q / (p + q);
     }
-    const double lower = 2.0 - 4.0 * shared - LOWER_SLACK;
+    const double lower = 2.0 - 4.0 * shared - HDPI_BOUND_SLACK;
     return lower > 0.0 && c->ring_count > 0 ? lower : 0.0;
 }
