@@ -49,6 +49,9 @@ static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat
         d->lda_alpha = TAKE(c, hdp_real, K);
         d->active = TAKE(c, uint32_t, K);
         d->lda_beta_t = TAKE(c, hdp_real, V * K);
+        d->lda_log_top = TAKE(c, double, V);
+        if (!shared_slot)
+            d->ring_top = TAKE(c, hdp_real, V);
     }
     if (is_lda(cfg->method, shared_slot) && !(cfg->method == HDP_METHOD_SHARED_LDA && !shared_slot)) {
         d->nkw = TAKE(c, uint32_t, K * V);
@@ -72,8 +75,10 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->elog_top = TAKE(c, hdp_real, K);
     d->elog_view = TAKE(c, hdp_real, T);
     d->varphi = TAKE(c, hdp_real, T * K);
+    d->varphi_t = TAKE(c, hdp_real, K * T);
     d->log_varphi = TAKE(c, hdp_real, T * K);
     d->zeta = TAKE(c, hdp_real, N * T);
+    d->zeta_w = TAKE(c, hdp_real, T * N);
     d->log_zeta = TAKE(c, hdp_real, N * T);
     d->data = TAKE(c, hdp_real, N * T);
     d->a = TAKE(c, hdp_real, T);
@@ -87,6 +92,8 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->phinorm = TAKE(c, hdp_real, N);
     d->scores = TAKE(c, hdp_real, C);
     d->order = TAKE(c, uint32_t, C);
+    d->bounds = TAKE(c, double, C);
+    d->top = TAKE(c, uint32_t, C);
     d->perm = TAKE(c, uint32_t, K);
     d->row = TAKE(c, hdp_real, K > V ? K : V);
     d->seen = TAKE(c, uint32_t, V);
@@ -154,7 +161,8 @@ hdp_status hdp_init_abi(const hdp_config *cfg, void *arena, size_t arena_bytes, 
     m->s.seen_epoch = 0;
     for (uint32_t v = 0; v < cfg->vocab_size; v++)
         m->s.seen[v] = 0;
-    hdpi_baseline_init(m);
+    if (hdpi_ops(m)->init)
+        hdpi_ops(m)->init(m);
     *out = m;
     return HDP_OK;
 }

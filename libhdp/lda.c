@@ -46,8 +46,12 @@ void hdpi_refresh(const hdp_model *m, hdpi_category *c)
         inv_total[a] = (hdp_real)(1.0 / (V * eta + c->lambda_sum[c->active[a]]));
     for (uint32_t w = 0; w < V; w++) {
         hdp_real *beta = &c->lda_beta_t[(size_t)w * na];
-        for (uint32_t a = 0; a < na; a++)
+        hdp_real top = 0;
+        for (uint32_t a = 0; a < na; a++) {
             beta[a] = (hdp_real)((c->lambda[(size_t)c->active[a] * V + w] + eta) * inv_total[a]);
+            top = beta[a] > top ? beta[a] : top;
+        }
+        c->lda_log_top[w] = log((double)top + PHINORM_FLOOR);
     }
 }
 
@@ -145,4 +149,18 @@ hdp_real hdpi_lda_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
     if (iterations)
         *iterations = it;
     return (hdp_real)lda_bound(s, c, view);
+}
+
+/* hdpi_lda_score's bound is sum_n count_n log phinorm_n - KL(q(theta) ||
+ * p(theta | alpha)). The KL is >= 0, and phinorm_n = sum_a exp(E log
+ * theta_a) beta_{a, w_n} + floor <= max_a beta_{a, w_n} + floor, since
+ * exp(E log theta_a) <= E theta_a (Jensen) and those sum to 1. */
+double hdpi_lda_upper(const hdpi_category *c, const hdp_bow *view)
+{
+    double upper = 0.0, tokens = 0.0;
+    for (uint32_t n = 0; n < view->n; n++) {
+        upper += view->counts[n] * c->lda_log_top[view->ids[n]];
+        tokens += view->counts[n];
+    }
+    return upper + HDPI_BOUND_SLACK * tokens; /* per token: the score's terms are hdp_real */
 }
