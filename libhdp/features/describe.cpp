@@ -1,6 +1,7 @@
 // Normals and spin images at the key-points of one view (and its shape words, shape.cpp).
-// Normals: PCL's plane fit (pcl::computePointNormal) over a radius
-// neighbourhood; neighbours come from neighbour_grid (grid.hpp).
+// Normals: PCL's plane fit (pcl::computePointNormal's arithmetic, summed
+// while the neighbours are visited) over a radius neighbourhood; neighbours
+// come from neighbour_grid (grid.hpp).
 // Spin images: the rectangular, non-angular spin image of
 // pcl::SpinImageEstimation (same bins, bilinear weights and normalisation,
 // but accumulated in single precision), written here so that any image
@@ -12,45 +13,82 @@
 #include <memory>
 
 #include <pcl/features/normal_3d.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
 
 #include "grid.hpp"
 #include "internal.hpp"
 
 namespace {
 
-using cloud_t = pcl::PointCloud<pcl::PointXYZ>;
-
 // Grid cells per search radius: finer cells visit fewer points outside the
 // ball but more cells (2 measured best on the dataset's views).
 constexpr int grid_divisions = 2;
 
-cloud_t::Ptr make_cloud(const float *xyz, size_t n)
-{
-    cloud_t::Ptr c(new cloud_t);
-    c->resize(n);
-    for (size_t i = 0; i < n; i++)
-        (*c)[i] = pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-    return c;
-}
+// PCL's computeMeanAndCovarianceMatrix (pcl/common/impl/centroid.hpp),
+// accumulated point by point as it does (shifted by the first point, in
+// single precision, in the neighbours' order) without an index list.
+struct covariance_sum {
+    Eigen::Matrix<float, 1, 9, Eigen::RowMajor> accu = Eigen::Matrix<float, 1, 9, Eigen::RowMajor>::Zero();
+    Eigen::Vector3f shift = Eigen::Vector3f::Zero();
+    size_t count = 0;
 
-// Unit normal at point i towards the viewpoint; the direction to the viewpoint
-// when the neighbourhood is too small for a plane.
-Eigen::Vector3f normal_at(const cloud_t &cloud, const hdp_feat::neighbour_grid &grid, size_t i, double radius,
-                          const Eigen::Vector3f &vp, pcl::Indices &nn)
+    void add(float qx, float qy, float qz)
+    {
+        if (count++ == 0)
+            shift = Eigen::Vector3f(qx, qy, qz);
+        const float x = qx - shift.x(), y = qy - shift.y(), z = qz - shift.z();
+        accu[0] += x * x;
+        accu[1] += x * y;
+        accu[2] += x * z;
+        accu[3] += y * y;
+        accu[4] += y * z;
+        accu[5] += z * z;
+        accu[6] += x;
+        accu[7] += y;
+        accu[8] += z;
+    }
+
+    // PCL's computePointNormal from the sums: false when too few points for a plane.
+    bool plane(Eigen::Vector4f &plane_out) const
+    {
+        if (count < 3)
+            return false;
+        Eigen::Matrix<float, 1, 9, Eigen::RowMajor> a = accu;
+        a /= float(count);
+        const Eigen::Vector4f centroid(a[6] + shift.x(), a[7] + shift.y(), a[8] + shift.z(), 1.f);
+        Eigen::Matrix3f cov;
+        cov.coeffRef(0) = a[0] - a[6] * a[6];
+        cov.coeffRef(1) = a[1] - a[6] * a[7];
+        cov.coeffRef(2) = a[2] - a[6] * a[8];
+        cov.coeffRef(4) = a[3] - a[7] * a[7];
+        cov.coeffRef(5) = a[4] - a[7] * a[8];
+        cov.coeffRef(8) = a[5] - a[8] * a[8];
+        cov.coeffRef(3) = cov.coeff(1);
+        cov.coeffRef(6) = cov.coeff(2);
+        cov.coeffRef(7) = cov.coeff(5);
+        float curvature;
+        pcl::solvePlaneParameters(cov, centroid, plane_out, curvature);
+        return true;
+    }
+};
+
+// Unit normal at p towards the viewpoint, from the points within radius_m;
+// the direction to the viewpoint when the neighbourhood is too small for a plane.
+Eigen::Vector3f normal_at(const hdp_feat::neighbour_grid &grid, const float *p, double radius_m,
+                          const Eigen::Vector3f &vp)
 {
-    const Eigen::Vector3f p = cloud[i].getVector3fMap();
-    const float r2 = float(radius * radius);
-    nn.clear();
-    grid.visit(p.data(), [&](uint32_t j, const float *q) {
-        if ((Eigen::Map<const Eigen::Vector3f>(q) - p).squaredNorm() <= r2)
-            nn.push_back(pcl::index_t(j));
+    const float r2 = float(radius_m * radius_m);
+    const float *X = grid.x(), *Y = grid.y(), *Z = grid.z();
+    covariance_sum sum;
+    grid.visit_runs(p, [&](uint32_t s0, uint32_t s1) {
+        for (uint32_t s = s0; s < s1; s++) {
+            const float dx = X[s] - p[0], dy = Y[s] - p[1], dz = Z[s] - p[2];
+            if (dx * dx + (dy * dy + dz * dz) <= r2) // summed as Eigen's squaredNorm
+                sum.add(X[s], Y[s], Z[s]);
+        }
     });
-    Eigen::Vector3f towards = vp - p;
+    const Eigen::Vector3f towards = vp - Eigen::Map<const Eigen::Vector3f>(p);
     Eigen::Vector4f plane;
-    float curvature;
-    if (nn.size() < 3 || !pcl::computePointNormal(cloud, nn, plane, curvature) || !std::isfinite(plane[0])) {
+    if (!sum.plane(plane) || !std::isfinite(plane[0])) {
         float len = towards.norm();
         return len > 0.f ? Eigen::Vector3f(towards / len) : Eigen::Vector3f(0.f, 0.f, -1.f);
     }
@@ -67,41 +105,82 @@ struct spin_geometry {
     double cos_support; // support angle cosine (0 = all)
 };
 
-// One neighbour's contribution to the image m [IW+1][2IW+1], as PCL's
-// computeSiForPoint (the same bins and bilinear weights) but in single
-// precision, with the cylinder test done on squared lengths first (about
-// half of the support sphere lies outside it). The bilinear weights are
-// continuous across bin edges, so a rounding that moves a point over an edge
-// changes the image only by a rounding (tests/features: within 1e-5 of PCL's).
-void add_neighbour(const spin_geometry &g, const Eigen::Vector3f &dir, const Eigen::Vector3f &axis, float *m)
+// Points of a run whose geometry is computed before they are added (fits the stack, vectorises).
+constexpr uint32_t spin_block = 64;
+
+// The bins and bilinear weights of a block of points, as PCL's
+// computeSiForPoint (the same bins and weights) but in single precision, with
+// the cylinder test done on squared lengths. b.bin[l] is the top-left bin of
+// point l's 2 x 2 in the image [IW+1][2IW+1], -1 outside the cylinder (or the
+// key-point itself). Branch-free, so the compiler vectorises it (AVX2 where
+// the CPU has it: the same operations, so the same values); the integer
+// conversions are clamped first, which changes no bin of a point inside.
+struct spin_block_geometry {
+    int32_t bin[spin_block];
+    float a[spin_block], b[spin_block]; // the fractions along the rows and the columns
+};
+
+__attribute__((target_clones("avx2", "default"))) void
+spin_geometry_of(const spin_geometry &g, const float *__restrict X, const float *__restrict Y,
+                 const float *__restrict Z, uint32_t len, const float *o, const float *axis,
+                 spin_block_geometry &__restrict b)
 {
-    const float n2 = dir.squaredNorm();
-    if (n2 < 1e-20f)
-        return; // the key-point itself
-    const float beta = dir.dot(axis);
-    if (std::fabs(beta) >= g.extent)
-        return; // outside the cylinder
-    const float a2 = n2 - beta * beta;
-    if (a2 >= g.extent * g.extent)
-        return;
-    const float as = std::sqrt(std::max(a2, 0.f)) * g.inv_bin, bs = beta * g.inv_bin + float(g.width);
-    const int ab = std::min(int(as), g.width - 1), bb = std::min(int(bs), 2 * g.width - 1);
-    const float a = std::min(as - float(ab), 1.f), b = std::min(bs - float(bb), 1.f);
-    const int cols = 2 * g.width + 1;
-    float *row = &m[ab * cols + bb];
-    row[0] += (1 - a) * (1 - b);
-    row[1] += (1 - a) * b;
-    row[cols] += a * (1 - b);
-    row[cols + 1] += a * b;
+    const float e2 = g.extent * g.extent, w = float(g.width), extent = g.extent, inv_bin = g.inv_bin;
+    const float o0 = o[0], o1 = o[1], o2 = o[2], a0 = axis[0], a1 = axis[1], a2 = axis[2];
+    const int width = g.width, cols = 2 * g.width + 1;
+    for (uint32_t l = 0; l < len; l++) {
+        const float dx = X[l] - o0, dy = Y[l] - o1, dz = Z[l] - o2;
+        // summed as Eigen sums a 3-vector: x + (y + z)
+        const float n2 = dx * dx + (dy * dy + dz * dz), beta = dx * a0 + (dy * a1 + dz * a2);
+        const float r2 = n2 - beta * beta; // squared distance from the axis
+        const bool in = (n2 >= 1e-20f) & (std::fabs(beta) < extent) & (r2 < e2);
+        const float as = std::sqrt(std::max(r2, 0.f)) * inv_bin, bs = beta * inv_bin + w;
+        const int ab = std::min(int(std::min(as, w)), width - 1);
+        const int bb = std::min(int(std::min(std::max(bs, 0.f), 2 * w)), 2 * width - 1);
+        b.a[l] = std::min(as - float(ab), 1.f);
+        b.b[l] = std::min(bs - float(bb), 1.f);
+        b.bin[l] = in ? ab * cols + bb : -1;
+    }
 }
 
 // Whether neighbour j passes the support-angle test (normals of both signs count).
-bool within_support(const spin_geometry &g, const Eigen::Vector3f &axis, const float *nj)
+bool within_support(const spin_geometry &g, const float *axis, const float *nj)
 {
     if (g.cos_support <= 0.0)
         return true;
-    double c = axis.x() * nj[0] + axis.y() * nj[1] + axis.z() * nj[2];
+    double c = axis[0] * nj[0] + axis[1] * nj[1] + axis[2] * nj[2];
     return std::fabs(c) >= g.cos_support;
+}
+
+// Adds the sorted points [s0, s1) of the grid to the image m, in their order
+// (so each bin sums the same values in the same order on every build: the
+// bilinear weights are continuous across bin edges, and tests/features checks
+// the images are within 1e-5 of PCL's).
+void spin_run(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, uint32_t s0, uint32_t s1,
+              const float *o, const float *axis, const std::vector<float> &all_normals, float *m)
+{
+    spin_block_geometry b;
+    uint32_t kept[spin_block];
+    const int cols = 2 * g.width + 1;
+    for (uint32_t s = s0; s < s1; s += spin_block) {
+        const uint32_t len = std::min(spin_block, s1 - s);
+        spin_geometry_of(g, grid.x() + s, grid.y() + s, grid.z() + s, len, o, axis, b);
+        uint32_t n = 0; // the points inside, in order, without a branch
+        for (uint32_t l = 0; l < len; l++) {
+            kept[n] = l;
+            n += b.bin[l] >= 0 &&
+                 (all_normals.empty() || within_support(g, axis, &all_normals[3 * size_t(grid.index(s + l))]));
+        }
+        for (uint32_t k = 0; k < n; k++) {
+            const uint32_t l = kept[k];
+            const float a = b.a[l], c = b.b[l];
+            float *row = &m[b.bin[l]];
+            row[0] += (1 - a) * (1 - c);
+            row[1] += (1 - a) * c;
+            row[cols] += a * (1 - c);
+            row[cols + 1] += a * c;
+        }
+    }
 }
 
 // The spin image at key-point `centre` into out; neighbours from the grid of
@@ -111,10 +190,8 @@ void spin_image(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, co
                 float *out)
 {
     std::fill(m.begin(), m.end(), 0.f);
-    const Eigen::Vector3f o = Eigen::Map<const Eigen::Vector3f>(centre);
-    grid.visit(centre, [&](uint32_t j, const float *q) {
-        if (all_normals.empty() || within_support(g, axis, &all_normals[3 * size_t(j)]))
-            add_neighbour(g, Eigen::Vector3f(Eigen::Map<const Eigen::Vector3f>(q) - o), axis, m.data());
+    grid.visit_runs(centre, [&](uint32_t s0, uint32_t s1) {
+        spin_run(g, grid, s0, s1, centre, axis.data(), all_normals, m.data());
     });
     double sum = 0.0;
     for (float x : m)
@@ -139,7 +216,6 @@ hdp_feat_status check_cloud(const float *xyz, size_t n)
 hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, const hdp_feat_params &p,
                          hdp_feat_view &v)
 {
-    cloud_t::Ptr cloud = make_cloud(xyz, n);
     hdp_feat::neighbour_grid near, support;
     hdp_feat_status st = near.build(xyz, n, p.normal_radius_m, grid_divisions);
     if (st == HDP_FEAT_OK)
@@ -147,13 +223,12 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
     if (st != HDP_FEAT_OK)
         return st;
     const size_t K = v.keypoints.size();
-    pcl::Indices nn;
     // Neighbour normals are needed only for a support angle.
     std::vector<float> all_normals;
     if (p.support_angle_cos > 0.0) {
         all_normals.resize(3 * n);
         for (size_t i = 0; i < n; i++) {
-            Eigen::Vector3f nrm = normal_at(*cloud, near, i, p.normal_radius_m, vp, nn);
+            Eigen::Vector3f nrm = normal_at(near, xyz + 3 * i, p.normal_radius_m, vp);
             std::copy(nrm.data(), nrm.data() + 3, &all_normals[3 * i]);
         }
     }
@@ -166,7 +241,7 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
     std::vector<float> m(v.dim);
     for (size_t k = 0; k < K; k++) {
         size_t i = v.keypoints[k];
-        Eigen::Vector3f axis = all_normals.empty() ? normal_at(*cloud, near, i, p.normal_radius_m, vp, nn)
+        Eigen::Vector3f axis = all_normals.empty() ? normal_at(near, xyz + 3 * i, p.normal_radius_m, vp)
                                                    : Eigen::Vector3f(Eigen::Map<Eigen::Vector3f>(&all_normals[3 * i]));
         std::copy(axis.data(), axis.data() + 3, &v.normals[3 * k]);
         spin_image(g, support, xyz + 3 * i, axis, all_normals, m, &v.descriptors[size_t(v.dim) * k]);

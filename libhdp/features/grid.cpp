@@ -32,14 +32,19 @@ hdp_feat_status neighbour_grid::build(const float *xyz, size_t n, double radius_
     keys_.clear();
     start_.clear();
     order_.resize(n);
-    sorted_.resize(3 * n);
+    x_.resize(n);
+    y_.resize(n);
+    z_.resize(n);
     for (size_t s = 0; s < n; s++) {
         if (s == 0 || keyed[s].first != keyed[s - 1].first) {
             keys_.push_back(keyed[s].first);
             start_.push_back(uint32_t(s));
         }
+        const float *q = xyz + 3 * size_t(keyed[s].second);
         order_[s] = keyed[s].second;
-        std::copy(xyz + 3 * size_t(keyed[s].second), xyz + 3 * size_t(keyed[s].second) + 3, &sorted_[3 * s]);
+        x_[s] = q[0];
+        y_[s] = q[1];
+        z_[s] = q[2];
     }
     start_.push_back(uint32_t(n));
     return HDP_FEAT_OK;

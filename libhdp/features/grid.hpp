@@ -1,7 +1,9 @@
 // A sparse uniform grid for fixed-radius neighbour queries: the points sorted
-// by cell, so the candidates of a query are a few contiguous runs. Used
-// instead of a kd-tree because a spin image's support holds thousands of
-// points, which a kd-tree returns one by one into an index list.
+// by cell, so the candidates of a query are a few contiguous runs (one per
+// column of cells), stored coordinate by coordinate so that a run's
+// geometry vectorises. Used instead of a kd-tree because a spin image's
+// support holds thousands of points, which a kd-tree returns one by one into
+// an index list.
 #ifndef HDP_FEATURES_GRID_HPP
 #define HDP_FEATURES_GRID_HPP
 
@@ -20,10 +22,12 @@ class neighbour_grid {
     // cloud spans 2^21 cells or more along an axis.
     hdp_feat_status build(const float *xyz, size_t n, double radius_m, int divisions);
 
-    // Calls f(j, q) for every point j (index into the cloud, q its xyz) in the
-    // cells that meet the ball of radius_m around p: a superset of the points
-    // within radius_m of p.
-    template <class F> void visit(const float *p, F &&f) const
+    // Calls f(s0, s1) for every run [s0, s1) of sorted points (see x(), y(),
+    // z(), index()) in the cells of one column that meet the ball of radius_m
+    // around p: together a superset of the points within radius_m of p, in
+    // the same order on every call (columns by x then y, cells by z, points
+    // by cloud index within a cell).
+    template <class F> void visit_runs(const float *p, F &&f) const
     {
         int64_t c[3];
         for (int a = 0; a < 3; a++)
@@ -39,15 +43,19 @@ class neighbour_grid {
                 int64_t z1 = std::min<int64_t>(int64_t(std::floor((p[2] + h) / cell_)) - lo_[2], span_ - 1);
                 if (z0 > z1)
                     continue;
-                auto it = std::lower_bound(keys_.begin(), keys_.end(), key(x, y, z0));
-                for (const uint64_t end = key(x, y, z1); it != keys_.end() && *it <= end; ++it) {
-                    size_t cell = size_t(it - keys_.begin());
-                    for (uint32_t s = start_[cell]; s < start_[cell + 1]; s++)
-                        f(order_[s], &sorted_[3 * size_t(s)]);
-                }
+                // a column's cells are consecutive keys, so its points one run
+                auto first = std::lower_bound(keys_.begin(), keys_.end(), key(x, y, z0));
+                auto last = std::upper_bound(first, keys_.end(), key(x, y, z1));
+                if (first != last)
+                    f(start_[size_t(first - keys_.begin())], start_[size_t(last - keys_.begin())]);
             }
         }
     }
+
+    const float *x() const { return x_.data(); } // [n] sorted points' coordinates, metres
+    const float *y() const { return y_.data(); }
+    const float *z() const { return z_.data(); }
+    uint32_t index(uint32_t s) const { return order_[s]; } // cloud index of sorted point s
 
   private:
     static constexpr int64_t span_ = int64_t(1) << 21;
@@ -64,7 +72,7 @@ class neighbour_grid {
     std::vector<uint64_t> keys_;  // occupied cells, increasing
     std::vector<uint32_t> start_; // [cells + 1] first sorted point of each cell
     std::vector<uint32_t> order_; // cloud index of each sorted point
-    std::vector<float> sorted_;   // [n][3] the points in cell order
+    std::vector<float> x_, y_, z_; // [n] the points in cell order
 };
 
 } // namespace hdp_feat
