@@ -32,22 +32,24 @@ class neighbour_grid {
         int64_t c[3];
         for (int a = 0; a < 3; a++)
             c[a] = int64_t(std::floor(double(p[a]) / cell_)) - lo_[a];
-        for (int64_t x = c[0] - reach_; x <= c[0] + reach_; x++) {
+        for (int64_t x = std::max<int64_t>(c[0] - reach_, 0); x <= std::min(c[0] + reach_, dims_[0] - 1); x++) {
             const double gx = gap(p[0], x, 0);
-            for (int64_t y = c[1] - reach_; y <= c[1] + reach_; y++) {
+            for (int64_t y = std::max<int64_t>(c[1] - reach_, 0); y <= std::min(c[1] + reach_, dims_[1] - 1); y++) {
                 const double gy = gap(p[1], y, 1), h2 = radius_ * radius_ - gx * gx - gy * gy;
-                if (h2 < 0.0 || x < 0 || y < 0 || x >= span_ || y >= span_)
+                if (h2 < 0.0)
                     continue; // the column misses the ball
                 const double h = std::sqrt(h2);
                 int64_t z0 = std::max<int64_t>(int64_t(std::floor((p[2] - h) / cell_)) - lo_[2], 0);
-                int64_t z1 = std::min<int64_t>(int64_t(std::floor((p[2] + h) / cell_)) - lo_[2], span_ - 1);
-                if (z0 > z1)
-                    continue;
-                // a column's cells are consecutive keys, so its points one run
-                auto first = std::lower_bound(keys_.begin(), keys_.end(), key(x, y, z0));
-                auto last = std::upper_bound(first, keys_.end(), key(x, y, z1));
-                if (first != last)
-                    f(start_[size_t(first - keys_.begin())], start_[size_t(last - keys_.begin())]);
+                int64_t z1 = std::min<int64_t>(int64_t(std::floor((p[2] + h) / cell_)) - lo_[2], dims_[2] - 1);
+                uint32_t first, last;
+                if (z0 <= z1 && column(uint64_t(x * dims_[1] + y), first, last)) {
+                    // a column's cells are consecutive keys, so its points one run
+                    const uint64_t *k = keys_.data();
+                    first = uint32_t(std::lower_bound(k + first, k + last, key(x, y, z0)) - k);
+                    last = uint32_t(std::upper_bound(k + first, k + last, key(x, y, z1)) - k);
+                    if (first != last)
+                        f(start_[first], start_[last]);
+                }
             }
         }
     }
@@ -58,19 +60,28 @@ class neighbour_grid {
     uint32_t index(uint32_t s) const { return order_[s]; } // cloud index of sorted point s
 
   private:
-    static constexpr int64_t span_ = int64_t(1) << 21;
-    static uint64_t key(int64_t x, int64_t y, int64_t z) { return uint64_t(x) << 42 | uint64_t(y) << 21 | uint64_t(z); }
+    // Cells are numbered (x * dims_y + y) * dims_z + z: increasing in x, then y, then z.
+    uint64_t key(int64_t x, int64_t y, int64_t z) const { return uint64_t((x * dims_[1] + y) * dims_[2] + z); }
     // Distance from coordinate v to cell i of axis a (0 inside it).
     double gap(float v, int64_t i, int a) const
     {
         double lo = double(i + lo_[a]) * cell_, hi = lo + cell_;
         return v < lo ? lo - v : v > hi ? v - hi : 0.0;
     }
+    // The occupied cells [first, last) of column col (x * dims_y + y); false when it has none.
+    bool column(uint64_t col, uint32_t &first, uint32_t &last) const;
+    void index_columns();
+
+    struct column_slot {
+        uint64_t col = UINT64_MAX; // UINT64_MAX: empty slot
+        uint32_t first = 0, last = 0;
+    };
     double cell_ = 1.0, radius_ = 1.0;
     int64_t reach_ = 1; // cells a ball reaches beyond the query's cell
-    int64_t lo_[3] = {0, 0, 0};
+    int64_t lo_[3] = {0, 0, 0}, dims_[3] = {0, 0, 0};
     std::vector<uint64_t> keys_;  // occupied cells, increasing
     std::vector<uint32_t> start_; // [cells + 1] first sorted point of each cell
+    std::vector<column_slot> columns_; // open-addressing hash of the occupied columns, a power of 2 long
     std::vector<uint32_t> order_; // cloud index of each sorted point
     std::vector<float> x_, y_, z_; // [n] the points in cell order
 };

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "hdp/features.h"
@@ -62,6 +63,11 @@ template <class F> hdp_feat_status guard(F &&f) noexcept
         return HDP_FEAT_ERR_INTERNAL;
     }
 }
+
+// Sorts (key, cloud index) pairs by key, stably, so that pairs made in index
+// order come out as std::sort gives them; keys at most max_key (grid.cpp: an
+// LSD radix sort over max_key's bits).
+void sort_keyed(std::vector<std::pair<uint64_t, uint32_t>> &v, uint64_t max_key);
 
 // Key-point indices of a cloud (keypoints.cpp).
 hdp_feat_status keypoints(const float *xyz, size_t n, double voxel, std::vector<uint32_t> &out);

@@ -9,11 +9,11 @@
 
 namespace {
 
-constexpr int64_t axis_span = int64_t(1) << 21; // voxels per axis a 63-bit key holds
+constexpr int64_t axis_span = int64_t(1) << 21; // voxels per axis (the documented limit)
 
 struct voxel_coords {
     std::vector<int64_t> ijk; // [n][3] floor(x / voxel)
-    int64_t lo[3];
+    int64_t lo[3], dims[3];   // the lowest voxel and the voxels spanned, per axis
 };
 
 hdp_feat_status voxelise(const float *xyz, size_t n, double voxel, voxel_coords &vc)
@@ -33,17 +33,20 @@ hdp_feat_status voxelise(const float *xyz, size_t n, double voxel, voxel_coords 
         vc.lo[a] = std::min(vc.lo[a], vc.ijk[i]);
         hi[a] = std::max(hi[a], vc.ijk[i]);
     }
-    for (int a = 0; a < 3; a++)
+    for (int a = 0; a < 3; a++) {
         if (hi[a] - vc.lo[a] >= axis_span)
             return HDP_FEAT_ERR_VOXEL_RANGE;
+        vc.dims[a] = hi[a] - vc.lo[a] + 1;
+    }
     return HDP_FEAT_OK;
 }
 
-uint64_t voxel_key(const voxel_coords &vc, size_t i)
+// Voxels numbered (x * dims_y + y) * dims_z + z: increasing in x, then y, then z.
+uint64_t voxel_key(const voxel_coords &vc, const int64_t *ijk)
 {
     uint64_t k = 0;
     for (int a = 0; a < 3; a++)
-        k = (k << 21) | uint64_t(vc.ijk[3 * i + a] - vc.lo[a]);
+        k = k * uint64_t(vc.dims[a]) + uint64_t(ijk[a] - vc.lo[a]);
     return k;
 }
 
@@ -70,8 +73,9 @@ hdp_feat_status keypoints(const float *xyz, size_t n, double voxel, std::vector<
         return st;
     std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
     for (size_t i = 0; i < n; i++)
-        keyed[i] = {voxel_key(vc, i), uint32_t(i)};
-    std::sort(keyed.begin(), keyed.end());
+        keyed[i] = {voxel_key(vc, &vc.ijk[3 * i]), uint32_t(i)};
+    const int64_t top[3] = {vc.lo[0] + vc.dims[0] - 1, vc.lo[1] + vc.dims[1] - 1, vc.lo[2] + vc.dims[2] - 1};
+    hdp_feat::sort_keyed(keyed, voxel_key(vc, top));
     out.clear();
     for (size_t g = 0; g < n;) {
         size_t best = keyed[g].second;
