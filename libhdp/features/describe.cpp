@@ -165,11 +165,14 @@ void spin_run(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, uint
     for (uint32_t s = s0; s < s1; s += spin_block) {
         const uint32_t len = std::min(spin_block, s1 - s);
         spin_geometry_of(g, grid.x() + s, grid.y() + s, grid.z() + s, len, o, axis, b);
+        if (!all_normals.empty())
+            for (uint32_t l = 0; l < len; l++)
+                if (!within_support(g, axis, &all_normals[3 * size_t(grid.index(s + l))]))
+                    b.bin[l] = -1;
         uint32_t n = 0; // the points inside, in order, without a branch
         for (uint32_t l = 0; l < len; l++) {
             kept[n] = l;
-            n += b.bin[l] >= 0 &&
-                 (all_normals.empty() || within_support(g, axis, &all_normals[3 * size_t(grid.index(s + l))]));
+            n += b.bin[l] >= 0;
         }
         for (uint32_t k = 0; k < n; k++) {
             const uint32_t l = kept[k];

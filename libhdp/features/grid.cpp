@@ -1,7 +1,5 @@
 #include "grid.hpp"
 
-#include "internal.hpp"
-
 namespace hdp_feat {
 
 void sort_keyed(std::vector<std::pair<uint64_t, uint32_t>> &v, uint64_t max_key)
@@ -41,10 +39,10 @@ hdp_feat_status neighbour_grid::build(const float *xyz, size_t n, double radius_
     for (int a = 0; a < 3; a++)
         lo_[a] = INT64_MAX;
     for (size_t i = 0; i < 3 * n; i++) {
-        double q = std::floor(double(xyz[i]) / cell_m);
+        const double q = double(xyz[i]) / cell_m;
         if (!(std::fabs(q) < 4e18))
             return HDP_FEAT_ERR_VOXEL_RANGE;
-        ijk[i] = int64_t(q);
+        ijk[i] = floor_int(q);
         lo_[i % 3] = std::min(lo_[i % 3], ijk[i]);
         hi[i % 3] = std::max(hi[i % 3], ijk[i]);
     }

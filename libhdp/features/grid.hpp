@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hdp/features.h"
+#include "internal.hpp"
 
 namespace hdp_feat {
 
@@ -31,7 +32,7 @@ class neighbour_grid {
     {
         int64_t c[3];
         for (int a = 0; a < 3; a++)
-            c[a] = int64_t(std::floor(double(p[a]) / cell_)) - lo_[a];
+            c[a] = floor_int(double(p[a]) / cell_) - lo_[a];
         for (int64_t x = std::max<int64_t>(c[0] - reach_, 0); x <= std::min(c[0] + reach_, dims_[0] - 1); x++) {
             const double gx = gap(p[0], x, 0);
             for (int64_t y = std::max<int64_t>(c[1] - reach_, 0); y <= std::min(c[1] + reach_, dims_[1] - 1); y++) {
@@ -39,8 +40,8 @@ class neighbour_grid {
                 if (h2 < 0.0)
                     continue; // the column misses the ball
                 const double h = std::sqrt(h2);
-                int64_t z0 = std::max<int64_t>(int64_t(std::floor((p[2] - h) / cell_)) - lo_[2], 0);
-                int64_t z1 = std::min<int64_t>(int64_t(std::floor((p[2] + h) / cell_)) - lo_[2], dims_[2] - 1);
+                int64_t z0 = std::max<int64_t>(floor_int((p[2] - h) / cell_) - lo_[2], 0);
+                int64_t z1 = std::min<int64_t>(floor_int((p[2] + h) / cell_) - lo_[2], dims_[2] - 1);
                 uint32_t first, last;
                 if (z0 <= z1 && column(uint64_t(x * dims_[1] + y), first, last)) {
                     // a column's cells are consecutive keys, so its points one run

@@ -64,6 +64,14 @@ template <class F> hdp_feat_status guard(F &&f) noexcept
     }
 }
 
+// int64_t(std::floor(v)) for |v| < 2^62, inline (std::floor is a library call
+// on baseline x86-64, and the grids take several per query).
+inline int64_t floor_int(double v)
+{
+    const int64_t t = int64_t(v); // towards zero
+    return t - int64_t(double(t) > v);
+}
+
 // Sorts (key, cloud index) pairs by key, stably, so that pairs made in index
 // order come out as std::sort gives them; keys at most max_key (grid.cpp: an
 // LSD radix sort over max_key's bits).

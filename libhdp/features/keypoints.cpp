@@ -25,11 +25,11 @@ hdp_feat_status voxelise(const float *xyz, size_t n, double voxel, voxel_coords 
     for (size_t i = 0; i < 3 * n; i++) {
         if (!std::isfinite(xyz[i]))
             return HDP_FEAT_ERR_CLOUD_NONFINITE;
-        double q = std::floor(double(xyz[i]) / voxel);
+        const double q = double(xyz[i]) / voxel;
         if (std::fabs(q) > 4e18)
             return HDP_FEAT_ERR_VOXEL_RANGE;
         int a = int(i % 3);
-        vc.ijk[i] = int64_t(q);
+        vc.ijk[i] = hdp_feat::floor_int(q);
         vc.lo[a] = std::min(vc.lo[a], vc.ijk[i]);
         hi[a] = std::max(hi[a], vc.ijk[i]);
     }
