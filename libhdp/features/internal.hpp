@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "hdp/features.h"
@@ -62,6 +63,19 @@ template <class F> hdp_feat_status guard(F &&f) noexcept
         return HDP_FEAT_ERR_INTERNAL;
     }
 }
+
+// int64_t(std::floor(v)) for |v| < 2^62, inline (std::floor is a library call
+// on baseline x86-64, and the grids take several per query).
+inline int64_t floor_int(double v)
+{
+    const int64_t t = int64_t(v); // towards zero
+    return t - int64_t(double(t) > v);
+}
+
+// Sorts (key, cloud index) pairs by key, stably, so that pairs made in index
+// order come out as std::sort gives them; keys at most max_key (grid.cpp: an
+// LSD radix sort over max_key's bits).
+void sort_keyed(std::vector<std::pair<uint64_t, uint32_t>> &v, uint64_t max_key);
 
 // Key-point indices of a cloud (keypoints.cpp).
 hdp_feat_status keypoints(const float *xyz, size_t n, double voxel, std::vector<uint32_t> &out);
