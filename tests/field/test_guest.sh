@@ -18,7 +18,10 @@
 #   * frames sent with cansend, judged by the sim's drive nodes: accepted,
 #     or refused with the reason (a forged COMMAND, sealed with another key,
 #     among them), and forged COMMANDs sent during the real pick, refused and
-#     counted by hdp_sim's drives.
+#     counted by hdp_sim's drives;
+#   * the security bench's CAN attacker (bench/security/can_attacker) on
+#     vcan0: 1000 forged, wrong-key, replayed and tampered frames, each
+#     refused by both hdp_controller and hdp_sim.
 # Every frame is CAN FD (vcan0 at mtu 72), sealed with the keys of a fresh
 # cell (hdp-keys init in this test's temporary directory; the guest gets the
 # controller's and the sim's key files and the keyring in /job); the captures
@@ -119,6 +122,22 @@ for f in $C $S $C $X $G 202#40420F0000030000 7FF#00 12345678#00 $F $(build/runti
 done
 wait $P
 sed 's/^/drives: /' /tmp/drives.out
+echo "== attack"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
+# the security bench's CAN attacker on vcan0 as a third node: 1000 forged,
+# wrong-key, replayed and tampered COMMANDs and STATEs while hdp_sim and
+# hdp_controller run; each side counts its refusals (the controller's
+# --stats, the sim's last log line)
+build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /tmp/inv.tsv --key /job/sim.key > /tmp/sim2.log 2>&1 &
+S=$!
+build/runtime/hdp_controller --can socketcan:vcan0 --stats /tmp/ctl2.json --key /job/controller.key > /tmp/ctl2.log 2>&1 &
+C=$!
+sleep 5
+build/bench/security/can_attacker --bus socketcan:vcan0 --n 1000 --rate 400 --recorded-with /job > /tmp/attack.json 2> /tmp/attack.err
+sleep 1
+kill $C; wait $C; kill $S; wait $S
+echo "attack-json $(cat /tmp/attack.json) $(cat /tmp/attack.err)"
+echo "attack-ctl $(cat /tmp/ctl2.json)"
+echo "attack-sim $(grep 'CAN frames accepted' /tmp/sim2.log)"
 echo "== end"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 JOB
 log=$B/field/guest-can.log
@@ -229,6 +248,13 @@ accepted sync 0"
 got=$(sed -n 's/^drives: //p' "$log.txt" | grep -v drives-ready)
 [ "$got" = "$want" ]
 verdict guest_cansend_frames_accepted_or_refused_with_reasons $? "drives said: $(echo "$got" | tr '\n' ';')"
+# the attacker's frames on vcan0: every one refused by both the controller
+# (STATEs forged, COMMANDs of its own direction) and the drives
+a_sent=$(sed -n 's/^attack-json {"forged_can_sent": \([0-9]*\),.*/\1/p' "$log.txt")
+a_ctl=$(sed -n 's/^attack-ctl .*"can_refused_total": \([0-9]*\),.*/\1/p' "$log.txt")
+a_sim=$(sed -n 's/^attack-sim sim: CAN frames accepted [0-9]* refused \([0-9]*\).*/\1/p' "$log.txt")
+[ "${a_sent:-0}" -ge 1000 ] && [ "${a_ctl:-0}" -ge "$a_sent" ] && [ "${a_sim:-0}" -ge "$a_sent" ]
+verdict guest_can_attacker_frames_refused_by_both_sides $? "sent ${a_sent:-?}, refused by the controller ${a_ctl:-?}, by the drives ${a_sim:-?}: $(grep '^attack-' "$log.txt" | tr '\n' ';')"
 # power cuts: a few in make test
 py=$(command -v python3)
 "$py" tests/field/power_cuts.py "$B" --cuts "${TEST_POWER_CUTS:-3}" --json "$B/field/power-cuts-test.json" || fail=1
