@@ -218,10 +218,8 @@ static void auth_log(void *user, const char *line)
 static int open_can(sim_proc *p, const sim_proc_config *cfg, const double *pos, char *err, size_t errlen)
 {
     robot_can_keys keys;
-    char why[240], ring[512];
-    const char *key;
-    robot_auth_paths(cfg->key, cfg->keyring, &key, ring, sizeof ring);
-    if (robot_can_keys_load(&keys, key, ring, ROBOT_RIGHT_FEEDBACK, why, sizeof why) != ROBOT_CAN_OK) {
+    char why[240];
+    if (robot_can_keys_open(&keys, cfg->key, cfg->keyring, ROBOT_RIGHT_FEEDBACK, why, sizeof why) != ROBOT_CAN_OK) {
         snprintf(err, errlen, "CAN keys: %s", why);
         return -1;
     }

@@ -5,6 +5,7 @@
 #define _GNU_SOURCE
 #endif
 #include "robot/auth.h"
+#include "robot/bytes.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -431,20 +432,6 @@ void robot_auth_set_keyring(robot_auth *a, const robot_auth_keyring *ring)
 
 /* --- the envelope ----------------------------------------------------- */
 
-static void put_le(uint8_t *p, uint64_t v, int bytes)
-{
-    for (int i = 0; i < bytes; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-static uint64_t get_le(const uint8_t *p, int bytes)
-{
-    uint64_t v = 0;
-    for (int i = bytes - 1; i >= 0; i--)
-        v = v << 8 | p[i];
-    return v;
-}
-
 static void channel_id(const char *channel, uint8_t out[8])
 {
     crypto_generichash(out, 8, (const uint8_t *)channel, strlen(channel), NULL, 0);
@@ -473,8 +460,8 @@ size_t robot_auth_seal_counter(const robot_auth_key *k, uint64_t counter, const 
         return 0;
     uint8_t *t = buf + n;
     memcpy(t, MAGIC, 4);
-    put_le(t + 4, k->id, 4);
-    put_le(t + 8, counter, 8);
+    robot_put_le(t + 4, k->id, 4);
+    robot_put_le(t + 8, counter, 8);
     channel_id(channel, t + 16);
     tag_of(k->key, channel, buf, n, t, t + 24);
     return n + ROBOT_AUTH_TRAILER_BYTES;
@@ -579,12 +566,12 @@ robot_auth_verdict robot_auth_open_msg(robot_auth *a, const char *channel, uint3
         memcmp(data + bytes - ROBOT_AUTH_TRAILER_BYTES, MAGIC, 4) != 0)
         return open_unsigned(a, channel, need, bytes, msg_bytes, from);
     const uint8_t *t = data + bytes - ROBOT_AUTH_TRAILER_BYTES;
-    int slot = slot_of(a, (uint32_t)get_le(t + 4, 4));
+    int slot = slot_of(a, (uint32_t)robot_get_le(t + 4, 4));
     if (slot < 0)
         return refuse(a, -1, channel, ROBOT_AUTH_UNKNOWN_KEY, "an unknown principal");
     const robot_auth_principal *p = &a->ring.p[slot];
     uint8_t want[8], tag[ROBOT_AUTH_TAG_BYTES];
-    uint64_t counter = get_le(t + 8, 8);
+    uint64_t counter = robot_get_le(t + 8, 8);
     size_t n = bytes - ROBOT_AUTH_TRAILER_BYTES;
     if (p->revoked)
         return refuse(a, slot, channel, ROBOT_AUTH_REVOKED, p->name);

@@ -2,6 +2,7 @@
  * sealed SecOC style (a freshness value and a truncated SipHash-2-4 MAC)
  * with a CRC-8 in its last byte. */
 #include "robot/can.h"
+#include "robot/bytes.h"
 
 #include <math.h>
 #include <sodium.h>
@@ -69,24 +70,10 @@ uint8_t robot_can_crc8(uint32_t id, const uint8_t *data, size_t n)
     return (uint8_t)(crc ^ 0xFF);
 }
 
-static void put_le(uint8_t *p, uint64_t v, int bytes)
-{
-    for (int i = 0; i < bytes; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-static uint64_t get_le(const uint8_t *p, int bytes)
-{
-    uint64_t v = 0;
-    for (int i = bytes - 1; i >= 0; i--)
-        v = v << 8 | p[i];
-    return v;
-}
-
 /* 24-bit two's complement: positions (|x| <= 8 388 607 micro-units). */
 static int32_t get_i24(const uint8_t *p)
 {
-    return (int32_t)((uint32_t)get_le(p, 3) ^ 0x800000u) - 0x800000;
+    return (int32_t)((uint32_t)robot_get_le(p, 3) ^ 0x800000u) - 0x800000;
 }
 
 static int is_node(uint8_t node) { return node >= 1 && node <= ROBOT_CAN_NODES; }
@@ -136,9 +123,9 @@ static void mac_of(const struct canfd_frame *f, const layout *l, const robot_can
                    uint8_t mac[ROBOT_CAN_MAC_BYTES])
 {
     uint8_t in[2 + 8 + 8], tag[crypto_shorthash_BYTES];
-    put_le(in, f->can_id, 2);
+    robot_put_le(in, f->can_id, 2);
     memcpy(in + 2, f->data, l->payload);
-    put_le(in + 2 + l->payload, fv, 8);
+    robot_put_le(in + 2 + l->payload, fv, 8);
     crypto_shorthash(tag, in, 2u + l->payload + 8u, key->k);
     memcpy(mac, tag, ROBOT_CAN_MAC_BYTES);
 }
@@ -154,7 +141,7 @@ robot_can_status robot_can_seal(struct canfd_frame *f, const robot_can_key *key,
     if (f->len != l->len)
         return ROBOT_CAN_ERR_LENGTH;
     uint8_t *at = f->data + l->payload;
-    put_le(at, fv, l->fv_bytes);
+    robot_put_le(at, fv, l->fv_bytes);
     mac_of(f, l, key, fv, at + l->fv_bytes);
     memset(at + l->fv_bytes + ROBOT_CAN_MAC_BYTES, 0, (size_t)(l->len - 1 - l->payload - l->fv_bytes - ROBOT_CAN_MAC_BYTES));
     f->data[l->len - 1] = robot_can_crc8(f->can_id, f->data, l->len - 1u);
@@ -174,8 +161,8 @@ int robot_can_mac_ok(const struct canfd_frame *f, const robot_can_key *key, uint
 
 static void put_pdo(const robot_can_msg *m, uint8_t *p)
 {
-    put_le(p, (uint32_t)(int32_t)lround(m->position * ROBOT_CAN_POS_SCALE), 3);
-    put_le(p + 3, (uint16_t)(int16_t)lround(m->velocity * ROBOT_CAN_VEL_SCALE), 2);
+    robot_put_le(p, (uint32_t)(int32_t)lround(m->position * ROBOT_CAN_POS_SCALE), 3);
+    robot_put_le(p + 3, (uint16_t)(int16_t)lround(m->velocity * ROBOT_CAN_VEL_SCALE), 2);
     p[5] = m->flags;
 }
 
@@ -205,7 +192,7 @@ static robot_can_status put_payload(const robot_can_msg *m, struct canfd_frame *
         if (!is_node(m->node))
             return ROBOT_CAN_ERR_NODE;
         f->can_id = ROBOT_CAN_ID_EMCY + m->node;
-        put_le(f->data, m->emcy, 2);
+        robot_put_le(f->data, m->emcy, 2);
         return ROBOT_CAN_OK;
     default:
         return ROBOT_CAN_ERR_ID;
@@ -231,14 +218,14 @@ static robot_can_status get_payload(const struct canfd_frame *f, robot_can_msg *
     case ROBOT_CAN_COMMAND:
     case ROBOT_CAN_STATE:
         m->position = get_i24(f->data) / ROBOT_CAN_POS_SCALE;
-        m->velocity = (int16_t)get_le(f->data + 3, 2) / ROBOT_CAN_VEL_SCALE;
+        m->velocity = (int16_t)robot_get_le(f->data + 3, 2) / ROBOT_CAN_VEL_SCALE;
         m->flags = f->data[5];
         return pos_ok(m->node, m->position) && vel_ok(m->velocity) ? ROBOT_CAN_OK : ROBOT_CAN_ERR_RANGE;
     case ROBOT_CAN_HEARTBEAT:
         m->nmt = f->data[0];
         return ROBOT_CAN_OK;
     case ROBOT_CAN_EMCY:
-        m->emcy = (uint16_t)get_le(f->data, 2);
+        m->emcy = (uint16_t)robot_get_le(f->data, 2);
         return ROBOT_CAN_OK;
     default:
         return ROBOT_CAN_OK;
@@ -271,6 +258,6 @@ robot_can_status robot_can_decode(const struct canfd_frame *f, robot_can_msg *m)
         return shape;
     m->kind = (robot_can_kind)kind;
     m->node = (uint8_t)(f->can_id & 0x7Fu);
-    m->fv = get_le(f->data + l->payload, l->fv_bytes);
+    m->fv = robot_get_le(f->data + l->payload, l->fv_bytes);
     return get_payload(f, m);
 }

@@ -89,3 +89,12 @@ robot_can_status robot_can_keys_load(robot_can_keys *out, const char *key_path, 
     sodium_memzero(&ring, sizeof ring);
     return s;
 }
+
+robot_can_status robot_can_keys_open(robot_can_keys *out, const char *key_arg, const char *keyring_arg,
+                                     uint32_t own_right, char *why, size_t why_cap)
+{
+    char ring[512];
+    const char *key;
+    robot_auth_paths(key_arg, keyring_arg, &key, ring, sizeof ring);
+    return robot_can_keys_load(out, key, ring, own_right, why, why_cap);
+}

@@ -152,10 +152,8 @@ int ctl_proc_open(ctl_proc *p, const ctl_proc_config *cfg, char *err, size_t err
     memset(p, 0, sizeof *p);
     p->cfg = *cfg;
     robot_can_keys keys;
-    char why[240], ring[512];
-    const char *key;
-    robot_auth_paths(cfg->key, cfg->keyring, &key, ring, sizeof ring);
-    if (robot_can_keys_load(&keys, key, ring, ROBOT_RIGHT_DRIVE, why, sizeof why) != ROBOT_CAN_OK) {
+    char why[240];
+    if (robot_can_keys_open(&keys, cfg->key, cfg->keyring, ROBOT_RIGHT_DRIVE, why, sizeof why) != ROBOT_CAN_OK) {
         snprintf(err, errlen, "CAN keys: %s", why);
         return -1;
     }

@@ -154,6 +154,12 @@ void robot_can_keys_derive(robot_can_keys *out, const uint8_t master_principal[R
 robot_can_status robot_can_keys_load(robot_can_keys *out, const char *key_path, const char *keyring_path,
                                      uint32_t own_right, char *why, size_t why_cap);
 
+/* robot_can_keys_load with the paths a process takes (robot_auth_paths: a
+ * NULL key_arg is $HDP_KEY, a NULL keyring_arg $HDP_KEYRING or the keyring
+ * beside the key). */
+robot_can_status robot_can_keys_open(robot_can_keys *out, const char *key_arg, const char *keyring_arg,
+                                     uint32_t own_right, char *why, size_t why_cap);
+
 /* The realtime clock in microseconds: what a sender's FV follows. */
 uint64_t robot_can_now_us(void);
 
