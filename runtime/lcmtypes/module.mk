@@ -13,11 +13,12 @@ LCM_LIBS        := $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
 
 # Hardening of the generated decoders (issue 6, see lcm_checked.h): include
 # it first; refuse an array count below 0 or above the bytes left before
-# allocating (each element takes at least a byte); free what a failed decode
-# allocated.
+# allocating (each element takes at least a byte); zero the message first
+# and free what a failed decode allocated (a caller's struct left over from
+# an earlier message would otherwise have its stale pointers freed twice).
 LCMTYPES_HARDEN := -e '1i \#include "lcm_checked.h"' \
     -e 's/^\( *\)p\[element\]\.\([a-z0-9_]*\) = ([^)]*) lcm_malloc(sizeof([^)]*) \* p\[element\]\.\([a-z0-9_]*\));$$/\1if (p[element].\3 < 0 || p[element].\3 > maxlen - pos) { p[element].\3 = 0; return -1; }\n&/' \
-    -e 's/^    thislen = __\(hdpmsg_[a-z0-9_]*\)_decode_array(buf, offset + pos, maxlen - pos, p, 1);$$/&\n    if (thislen < 0) __\1_decode_array_cleanup(p, 1);/'
+    -e 's/^    thislen = __\(hdpmsg_[a-z0-9_]*\)_decode_array(buf, offset + pos, maxlen - pos, p, 1);$$/    memset(p, 0, sizeof *p);\n&\n    if (thislen < 0) __\1_decode_array_cleanup(p, 1);/'
 
 $(LCMTYPES_STAMP): $(LCMTYPES_DEFS) runtime/lcmtypes/lcm_checked.h runtime/lcmtypes/hdpmsg_channels.h
 	@rm -rf $(LCMTYPES_DIR)/python $(LCMTYPES_DIR)/c/*.[ch] && mkdir -p $(LCMTYPES_DIR)/c $(LCMTYPES_DIR)/python

@@ -2,8 +2,11 @@
  * the test guest (tests/field/test_guest.sh) beside build/sim/hdp_sim (camera
  * off) and build/runtime/hdp_controller, which talk CAN over vcan0:
  *
- *   guest_pick NAME X Y TIMEOUT_S
+ *   guest_pick NAME X Y TIMEOUT_S KEY
  *
+ * KEY: the key file of a principal of the cell with the rights objects, task
+ * and sim (test_guest.sh adds one); every message it publishes is sealed
+ * with it, and the keyring beside it is the cell's (robot/auth_lcm.h).
  * Over the robot's LCM (ROBOT_LCM_URL) it places the sim's object NAME at
  * (X, Y) on the table (robot_sim_cmd_t OP_PLACE), then stands in for the
  * camera, the scene process and the recognizer, which are not in the guest:
@@ -27,6 +30,7 @@
 #include <time.h>
 
 #include "check.h"
+#include "robot/auth_lcm.h"
 #include "robot/robot_lcm.h"
 #include "robot/workcell.h"
 #include "hdpmsg_robot_object_list_t.h"
@@ -42,6 +46,7 @@
 
 static struct {
     lcm_t *lcm;
+    robot_auth auth;
     hdpmsg_robot_sim_state_t *state;
     long states;
     int8_t task_state;
@@ -143,7 +148,9 @@ static void publish_objects(void)
     int64_t t = wall_us();
     hdpmsg_robot_object_list_t l = {G.state ? G.state->utime : 0, t, t, t, ++frame,
                                     G.state ? G.state->applied_cmd_seq : 0, 0, 0, n, objs};
-    hdpmsg_robot_object_list_t_publish(G.lcm, "ROBOT_OBJECTS", &l);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &G.auth, G.lcm, "ROBOT_OBJECTS", hdpmsg_robot_object_list_t, &l);
+    (void)rc; /* the next list, half a second on, stands in for a lost one */
 }
 
 /* Handles LCM until pred holds (1) or timeout_s passes (0), publishing
@@ -196,7 +203,9 @@ static void pick_by_the_real_processes(void)
               G.state ? "faulted" : "no state");
     printf("pick-drives-enabled after %.1f s, sim time %.1f s\n", now_s() - t0, (double)G.state->utime * 1e-6);
     hdpmsg_robot_sim_cmd_t place = {1, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, (char *)G.name, {G.x, G.y}, 0.3, ""};
-    hdpmsg_robot_sim_cmd_t_publish(G.lcm, "ROBOT_SIM_CMD", &place);
+    int rc;
+    ROBOT_AUTH_PUBLISH(rc, &G.auth, G.lcm, "ROBOT_SIM_CMD", hdpmsg_robot_sim_cmd_t, &place);
+    CHECK_MSG(rc == 0, "cannot seal and publish the place command");
     CHECK_MSG(wait_for(placed, 20, 0), "the sim did not place %s at %.2f %.2f (sim time %.1f s, applied %d)", G.name, G.x, G.y, (double)G.state->utime * 1e-6, G.state->applied_cmd_seq);
     states_at = G.states;
     wait_for(later_state, 10, 0); /* the object settles */
@@ -206,7 +215,8 @@ static void pick_by_the_real_processes(void)
     snprintf(label, sizeof label, "%s", o->label);
     hdpmsg_robot_task_cmd_t task = {TASK_ID, "clear", label, "bin"};
     double t_task = now_s();
-    hdpmsg_robot_task_cmd_t_publish(G.lcm, "ROBOT_TASK", &task);
+    ROBOT_AUTH_PUBLISH(rc, &G.auth, G.lcm, "ROBOT_TASK", hdpmsg_robot_task_cmd_t, &task);
+    CHECK_MSG(rc == 0, "cannot seal and publish the task");
     int over = wait_for(task_over, G.timeout_s - (now_s() - t0), 1);
     printf("pick-task %.1f s, sim time %.1f s\n", now_s() - t_task, (double)G.state->utime * 1e-6);
     CHECK_MSG(over, "the task did not end within the time left of %.0f s (state %d: %s)", G.timeout_s, G.task_state,
@@ -229,9 +239,14 @@ static void pick_by_the_real_processes(void)
 
 int main(int argc, char **argv)
 {
-    if (argc != 5) {
-        fprintf(stderr, "usage: guest_pick NAME X Y TIMEOUT_S\n");
+    if (argc != 6) {
+        fprintf(stderr, "usage: guest_pick NAME X Y TIMEOUT_S KEY\n");
         return 2;
+    }
+    robot_auth_why why;
+    if (robot_auth_start(&G.auth, argv[5], NULL, &why) != ROBOT_AUTH_E_OK) {
+        printf("FAIL pick_by_the_real_processes: %s\n", why.text);
+        return 1;
     }
     G.name = argv[1];
     G.x = atof(argv[2]);

@@ -15,11 +15,12 @@ $(FIELD_DIR)/power_teacher: $(FIELD_DIR)/power_teacher.o $(LIBTEACHER) $(LIBREC)
 # The user and the eyes of the guest's pick by hdp_sim and hdp_controller.
 $(FIELD_DIR)/guest_pick.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS) -Itests
 $(FIELD_DIR)/guest_pick.o: $(LIBHDPMSG)
-$(FIELD_DIR)/guest_pick: $(FIELD_DIR)/guest_pick.o $(LIBHDPMSG)
-	$(CC) -o $@ $^ $(LCM_LIBS) -lm
+$(FIELD_DIR)/guest_pick: $(FIELD_DIR)/guest_pick.o $(LIBHDPMSG) $(AUTH_LIB)
+	$(CC) -o $@ $^ $(AUTH_LIBS) $(LCM_LIBS) -lm
 
 FIELD_GUEST_BINS := $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(FIELD_DIR)/guest_pick $(CAN_TOOL) $(REC_BIN) \
-                    $(TEACHER_BIN) $(BUILD)/tests/robot/test_can $(SIM_BIN) $(BUILD)/runtime/hdp_controller
+                    $(TEACHER_BIN) $(BUILD)/tests/robot/test_can $(SIM_BIN) $(BUILD)/runtime/hdp_controller \
+                    $(BUILD)/bench/security/can_attacker
 ALL_TARGETS += $(FIELD_DIR)/can_field $(FIELD_DIR)/power_teacher $(FIELD_DIR)/guest_pick
 
 TEST_PROGS += tests/field/test_dbc.sh tests/field/test_lcm_replay.sh tests/field/test_guest.sh

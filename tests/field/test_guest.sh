@@ -37,7 +37,9 @@ mkdir -p "$B/field"
 job=$(mktemp)
 cell=$(mktemp -d)
 trap 'rm -rf "$job" "$cell"' EXIT
-"$B/runtime/hdp-keys" init "$cell/keys" || { echo "FAIL guest_cell_keys: hdp-keys init failed"; exit 1; }
+# guest_pick plays the scene and the user: a principal of its own
+"$B/runtime/hdp-keys" init "$cell/keys" && "$B/runtime/hdp-keys" add "$cell/keys" guest_pick objects,task,sim ||
+    { echo "FAIL guest_cell_keys: hdp-keys init failed"; exit 1; }
 # The real pick: the object, where guest_pick puts it (x y, metres), the
 # controller's speed (a fraction of the arm's limits: the emulated sim runs
 # many times slower than real time) and guest_pick's time limit (s).
@@ -89,7 +91,7 @@ S=$!
 build/runtime/hdp_controller --can socketcan:vcan0 --speed $PICK_SPEED --stats /tmp/ctl.json --key /job/controller.key > /tmp/ctl.log 2>&1 &
 C=$!
 T0=$(date +%s)
-build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT
+build/tests/field/guest_pick $PICK_OBJ $PICK_AT $PICK_TIMEOUT /job/guest_pick.key
 echo "real-pick-wall $(( $(date +%s) - T0 ))"
 # forged COMMANDs (sealed with a key not the cell's: hdp-can's example key)
 # to the real drives, each refused as a MAC mismatch and counted (the sim's
@@ -144,7 +146,7 @@ log=$B/field/guest-can.log
 disk=$B/field/guest-can.disk # the real pick's candump capture comes out here
 rm -f "$disk" && truncate -s 512M "$disk"
 tools/guest/guest run --smp 2 --timeout 1200 --disk "$disk" "$job" "$cell/keys/controller.key" "$cell/keys/sim.key" \
-    "$cell/keys/keyring" > "$log" 2> "$B/field/guest-can.err"
+    "$cell/keys/guest_pick.key" "$cell/keys/keyring" > "$log" 2> "$B/field/guest-can.err"
 rc=$?
 if [ $rc -eq 124 ]; then
     echo "FAIL guest_boot: $(tail -n1 "$B/field/guest-can.err"); console: $(tail -n3 "$log" | tr -d '\r' | tr '\n' ';')"

@@ -9,7 +9,9 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "hdpmsg_robot_object_list_t.h"
 #include "robot/auth.h"
+#include "robot/auth_lcm.h"
 
 #define CH "ROBOT_TASK" /* needs ROBOT_RIGHT_TASK */
 
@@ -316,6 +318,36 @@ static void malformed_keyrings_name_the_line_and_change_nothing(void)
     CHECK(system(cmd) == 0);
 }
 
+static int objects_seen;
+static void on_list(const robot_auth_msg *m, const hdpmsg_robot_object_list_t *l, void *user)
+{
+    (void)m;
+    (void)user;
+    objects_seen += l->n;
+}
+ROBOT_AUTH_DECODED(list_handler, hdpmsg_robot_object_list_t, on_list)
+
+/* A verified message that fails to decode after a good one, in the same
+ * handler: its cleanup frees only what it allocated. With the message left
+ * as the stack had it, a list cut before its objects freed the previous
+ * list's objects a second time (the controller crashed in the fault test;
+ * glibc aborts here). */
+static void a_cut_message_after_a_good_one_frees_nothing_twice(void)
+{
+    hdpmsg_robot_object_t objs[2] = {{.label = "cup"}, {.label = "mug"}};
+    hdpmsg_robot_object_list_t l = {.n = 2, .objects = objs};
+    uint8_t buf[1024];
+    int n = hdpmsg_robot_object_list_t_encode(buf, 0, sizeof buf, &l);
+    CHECK(n > 56);
+    for (int k = 0; k < 50; k++) {
+        robot_auth_msg good = {.data = buf, .bytes = (size_t)n, .channel = "ROBOT_OBJECTS"}, cut = good;
+        cut.bytes = 16 + (size_t)(k % 40); /* cut before or inside the objects */
+        list_handler(&good, NULL);
+        list_handler(&cut, NULL);
+    }
+    CHECK_MSG(objects_seen == 100, "%d objects handled", objects_seen);
+}
+
 int main(void)
 {
     if (sodium_init() < 0)
@@ -337,5 +369,6 @@ int main(void)
     RUN(sealing_rises_even_when_the_clock_does_not);
     RUN(key_files_readable_by_others_are_refused);
     RUN(malformed_keyrings_name_the_line_and_change_nothing);
+    RUN(a_cut_message_after_a_good_one_frees_nothing_twice);
     CHECK_EXIT();
 }

@@ -10,6 +10,7 @@
 #include <lcm/lcm.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "robot/auth.h"
 
@@ -65,6 +66,8 @@ int robot_auth_publish(robot_auth *a, lcm_t *lcm, const char *channel, const voi
     static void NAME(const robot_auth_msg *m_, void *user_)               \
     {                                                                      \
         TYPE msg_;                                                         \
+        memset(&msg_, 0, sizeof msg_); /* as lcm-gen's own stub: a failed  \
+            decode's cleanup frees only what it allocated */                \
         if (TYPE##_decode(m_->data, 0, (int)m_->bytes, &msg_) < 0)         \
             return;                                                        \
         FN(m_, &msg_, user_);                                              \
