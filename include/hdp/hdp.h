@@ -37,7 +37,7 @@ typedef double hdp_real;
 #define HDP_LABEL_MAX 32u /* bytes of a label, including the terminating NUL */
 
 /* This header's version: raised whenever a public struct or enum changes. */
-#define HDP_HEADER_VERSION 2u
+#define HDP_HEADER_VERSION 3u
 /* The interface a caller is compiled against: the header's version and the
  * width of hdp_real in bytes. hdp_init passes it to the library, which refuses
  * a caller whose value is not its own (HDP_ERR_ABI). */
@@ -101,6 +101,17 @@ typedef enum hdp_status {
     HDP_ERR_CFG_INIT,             /* init_mass must be finite and > 0 */
     /* init, added later */
     HDP_ERR_ABI,                  /* the caller was built with another hdp.h version or hdp_real */
+    /* fleet: snapshots and category blobs of another layout, person's operations (issue 31) */
+    HDP_ERR_SNAP_VOCAB,           /* snapshot or blob of another vocabulary size V */
+    HDP_ERR_SNAP_TOPICS,          /* snapshot or blob of another topic count K */
+    HDP_ERR_SNAP_DICTIONARY,      /* snapshot or blob of another dictionary (hdp_set_dictionary) */
+    HDP_ERR_SNAP_FIT,             /* more categories, stored views, words or tokens per view than
+                                     this model's arena holds */
+    HDP_ERR_NOT_PORTABLE,         /* a shared-topic method: its categories cannot be exported,
+                                     imported or undone one by one */
+    HDP_ERR_NO_UNDO,              /* the model's last teach or correct was not of this label (or
+                                     was undone, forgotten, merged into or decoded over since) */
+    HDP_ERR_LABEL_TAKEN,          /* rename to a label the model already has */
     HDP_STATUS_COUNT
 } hdp_status;
 
@@ -339,15 +350,152 @@ size_t hdp_encoded_bytes_max(const hdp_config *cfg);
 /* Writes the snapshot into buf (HDP_ERR_BUFFER_SMALL when capacity is less
  * than hdp_encoded_bytes()); *written (may be NULL) receives its size. */
 hdp_status hdp_encode(const hdp_model *m, void *buf, size_t capacity, size_t *written);
-/* Replaces m's learned state with the snapshot's; m keeps its own ask options.
- * HDP_ERR_SNAP_CONFIG when the snapshot's layout or learning settings (every
- * field but ask) differ from m's. On any error m is unchanged. */
+/* Replaces m's learned state with the snapshot's; m keeps its own ask options
+ * and configuration. A snapshot of another layout loads where it fits (its
+ * categories, stored views, words and tokens per view within m's), one taught
+ * under other learning settings loads too (hdp_model_taught() says which).
+ * Refused: another V (HDP_ERR_SNAP_VOCAB), K (HDP_ERR_SNAP_TOPICS),
+ * dictionary id (HDP_ERR_SNAP_DICTIONARY), method or real type
+ * (HDP_ERR_SNAP_CONFIG), what does not fit (HDP_ERR_SNAP_FIT). On any error
+ * m is unchanged. */
 hdp_status hdp_decode(hdp_model *m, const void *buf, size_t bytes);
 /* The configuration a snapshot was taken with (its header and checksum
  * verified), to size and init a model that decodes it; cfg->ask is
  * hdp_config_default()'s (a snapshot does not record ask options). HDP_ERR_SNAP_CONFIG
  * when it was written by a build of another real type. */
 hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg);
+
+/* ---- Fleet: a category as a portable unit, and a person's operations ----
+ * (issue 31; docs/core.md "Fleet"). Local-HDP keeps each category's model
+ * independent of the others, so one category travels alone: exported as a
+ * versioned, checksummed blob (its topics, stored views, counts and
+ * provenance), imported into another model of the same V, K and dictionary.
+ * The shared-topic baselines (shared LDA, shared HDP) return
+ * HDP_ERR_NOT_PORTABLE for export, import and undo. Every call here changes
+ * nothing when it fails, and none allocates. */
+
+#define HDP_ORIGIN_MAX 48u /* bytes of an origin id (a robot's name), including the NUL */
+#define HDP_MERGED_MAX 8u  /* ids of imported blobs a category remembers */
+
+/* The model's identity and clock, set by the caller (the library has no
+ * clock and no name of its own). None is learned state: a snapshot records
+ * the dictionary id, not the origin or the clock. */
+/* Origin id of what this model is taught from now on: 1..HDP_ORIGIN_MAX-1
+ * bytes, or "" (the default: unknown). */
+hdp_status hdp_set_origin(hdp_model *m, const char *origin);
+/* The time provenance records for the following teaches, corrects and
+ * imports: milliseconds since the Unix epoch of the caller's clock (0, the
+ * default: unknown). */
+hdp_status hdp_set_clock(hdp_model *m, uint64_t unix_ms);
+/* The dictionary the model's views are words of (hdp_dict_checksum(); 0, the
+ * default: unknown). Recorded in snapshots and blobs: a snapshot or blob of
+ * another non-zero id is refused (HDP_ERR_SNAP_DICTIONARY); one of id 0 is
+ * accepted. A model that has categories and a non-zero id keeps it
+ * (HDP_ERR_SNAP_DICTIONARY for another). */
+hdp_status hdp_set_dictionary(hdp_model *m, uint64_t dictionary_id);
+uint64_t hdp_dictionary(const hdp_model *m); /* 0 for NULL */
+
+/* Where a category's knowledge came from. */
+typedef struct hdp_provenance {
+    char origin[HDP_ORIGIN_MAX]; /* the origin id of the model that first taught it ("" unknown) */
+    uint64_t created_ms;         /* hdp_set_clock time of that first teach (0 unknown) */
+    uint64_t changed_ms;         /* of its last teach, correct, import or undo */
+    uint32_t views_imported;     /* of views_taught: those replayed from imported blobs */
+    uint32_t imports;            /* imported blobs that changed it */
+    uint32_t n_merged;           /* entries of merged[] */
+    uint64_t merged[HDP_MERGED_MAX]; /* ids (hdp_import_report.blob_id) of the last n_merged
+                                        blobs imported into it, oldest first */
+} hdp_provenance;
+
+/* The provenance of category `index` (HDP_ERR_CATEGORY_INDEX past the
+ * last). With hdp_num_categories() and hdp_category(), the list of what a
+ * robot knows: labels, views, corrections, provenance. */
+hdp_status hdp_category_provenance(const hdp_model *m, uint32_t index, hdp_provenance *out);
+
+/* An upper bound of any blob's size for this configuration (0 when cfg is
+ * invalid): a category with a full ring of views of max_view_words words. */
+size_t hdp_category_export_bytes_max(const hdp_config *cfg);
+/* One category as a blob into buf (HDP_ERR_BUFFER_SMALL when cap is less
+ * than its size; *len, may be NULL, receives the size; with buf NULL and cap
+ * 0 only *len is set). HDP_ERR_UNKNOWN_LABEL for a label the model lacks.
+ * The blob records the exporting model's origin and clock, its dictionary id
+ * and configuration. Its bytes are a function of the category and those. */
+hdp_status hdp_category_export(const hdp_model *m, const char *label, uint8_t *buf, size_t cap, size_t *len);
+
+typedef enum hdp_import_action {
+    HDP_IMPORT_ADDED = 0, /* a new label: the category as exported */
+    HDP_IMPORT_MERGED,    /* a label both have: the blob's stored views that this category
+                             does not store were taught into it, oldest first (the merge
+                             rule, chosen by measurement: docs/core.md "Fleet") */
+    HDP_IMPORT_UNCHANGED, /* nothing new: the blob's id is in the category's merged[], or
+                             it stores every view of the blob; the model is unchanged */
+    HDP_IMPORT_ACTION_COUNT
+} hdp_import_action;
+
+/* What hdp_category_import did, or (hdp_category_blob_info) what a blob holds. */
+typedef struct hdp_import_report {
+    hdp_import_action action;
+    uint32_t index;             /* the category's index in the model */
+    char label[HDP_LABEL_MAX];  /* the blob's label */
+    uint64_t blob_id;           /* 64-bit FNV-1a of the blob's bytes: its provenance id */
+    uint32_t views_added;       /* stored views taught (merged) or added (a new label) */
+    uint32_t views_taught;      /* the blob's category: |c| ... */
+    uint32_t corrections;       /* ... its corrections ... */
+    uint32_t views_stored;      /* ... and its stored views */
+    hdp_provenance provenance;  /* the blob's category's provenance as exported */
+    char exporter[HDP_ORIGIN_MAX]; /* origin id of the model that exported it */
+    uint64_t exported_ms;       /* its clock then */
+    uint32_t taught_differs;    /* bits (1u << i, hdp_setting_names[i]) of the learning
+                                   settings the blob was taught with that differ from
+                                   the importing model's */
+} hdp_import_report;
+
+/* Imports a blob (its checksum and content verified in full first; report
+ * may be NULL): a new label is added (HDP_ERR_TABLE_FULL when no slot is
+ * free), a known one merged, a blob already merged changes nothing. Refused,
+ * the model unchanged: a corrupt blob (HDP_ERR_SNAP_TRUNCATED, _MAGIC,
+ * _VERSION, _CHECKSUM, _CORRUPT), another V (HDP_ERR_SNAP_VOCAB), K
+ * (HDP_ERR_SNAP_TOPICS), dictionary (HDP_ERR_SNAP_DICTIONARY), method or real
+ * type (HDP_ERR_SNAP_CONFIG), more stored views, words or tokens per view than
+ * this model holds (HDP_ERR_SNAP_FIT), a non-finite merge (HDP_ERR_NUMERIC).
+ * Other learning settings are accepted (report->taught_differs). A merge
+ * ends the undo record of that category. */
+hdp_status hdp_category_import(hdp_model *m, const uint8_t *buf, size_t len, hdp_import_report *report);
+/* The report of a blob without importing it (checksum and header verified;
+ * action HDP_IMPORT_ADDED, index 0, taught_differs 0): its label, id,
+ * counts and provenance, for a caller that routes or journals blobs. */
+hdp_status hdp_category_blob_info(const uint8_t *buf, size_t len, hdp_import_report *report);
+
+/* Removes the category; the categories after it move down one index.
+ * HDP_ERR_UNKNOWN_LABEL when there is none. */
+hdp_status hdp_category_forget(hdp_model *m, const char *label);
+/* Reverts the model's last teach or correct when it was of this label: the
+ * category as it was before it (a category that teach created is removed).
+ * One undo record per model, kept in the arena (not in snapshots): the
+ * state of the category the last teach or correct changed, before it.
+ * HDP_ERR_UNKNOWN_LABEL for an unknown label, HDP_ERR_NO_UNDO when the
+ * record is of another label or spent (an undo, a merge into it, a forget,
+ * a decode), HDP_ERR_NOT_PORTABLE for the shared-topic methods. */
+hdp_status hdp_category_undo(hdp_model *m, const char *label);
+/* Renames a category (its index, model and provenance stay). HDP_ERR_UNKNOWN_LABEL
+ * for from, HDP_ERR_LABEL_* for a bad to, HDP_ERR_LABEL_TAKEN when the model
+ * has to already (from == to included). */
+hdp_status hdp_category_rename(hdp_model *m, const char *from, const char *to);
+
+/* What a snapshot the model decoded was taught with. A snapshot of another
+ * layout loads wherever it fits (fewer categories, stored views, words or
+ * tokens per view than the model holds) and one taught under other learning
+ * settings loads too; V, K, dictionary, method and real type must match.
+ * The learning settings, one bit each in `differs` (1u << i names
+ * hdp_setting_names[i], the hdp_config field of that name): */
+extern const char *const hdp_setting_names[]; /* NULL-terminated: "max_categories",
+                                                 "max_view_topics", "max_view_words",
+                                                 "max_stored_views", "alpha0", ... */
+/* *taught: the configuration the model's knowledge was taught with (the
+ * last decoded snapshot's, ask options the model's; the model's own after
+ * init); *differs (may be NULL): the bits of its fields that differ from
+ * hdp_model_config(m)'s. */
+hdp_status hdp_model_taught(const hdp_model *m, hdp_config *taught, uint32_t *differs);
 
 #ifdef __cplusplus
 }
