@@ -3,6 +3,8 @@
  * measures (base == NULL) and places, so hdp_arena_bytes() is exact. */
 #include "internal.h"
 
+#include <string.h>
+
 typedef struct cursor {
     unsigned char *base; /* NULL: measure only */
     size_t used;
@@ -102,6 +104,8 @@ static void layout_scratch(cursor *c, const hdp_config *cfg, hdp_scratch *s)
     d->hist = TAKE(c, hdp_real, V);
     d->zq = TAKE(c, uint16_t, cfg->max_view_tokens);
     d->words = TAKE(c, uint32_t, cfg->max_view_tokens);
+    d->import_ids = TAKE(c, uint32_t, N);
+    d->import_counts = TAKE(c, hdp_real, N);
     d->ndk = TAKE(c, uint32_t, K);
     d->prob = TAKE(c, hdp_real, K);
     if (cfg->method == HDP_METHOD_LOCAL_HDP) {
@@ -126,9 +130,54 @@ size_t hdpi_layout(const hdp_config *cfg, unsigned char *base, hdp_model *m)
         layout_category(&c, cfg, m ? shared_slot : NULL, true);
     if (m)
         m->shared = shared_slot;
+    hdpi_category *spare = shared ? NULL : TAKE(&c, hdpi_category, 2);
+    for (uint32_t i = 0; !shared && i < 2; i++)
+        layout_category(&c, cfg, m ? &spare[i] : NULL, false);
+    if (m)
+        m->spare = spare;
     layout_scratch(&c, cfg, m ? &m->s : NULL);
     return c.used;
 }
+
+#define COPY(field, count)                                                          \
+    do {                                                                            \
+        if (src->field)                                                             \
+            memcpy(dst->field, src->field, sizeof *src->field * (size_t)(count));    \
+    } while (0)
+
+void hdpi_slot_copy(const hdp_config *cfg, hdpi_category *dst, const hdpi_category *src)
+{
+    const size_t K = cfg->max_topics, V = cfg->vocab_size;
+    const size_t S = cfg->max_stored_views, W = cfg->max_view_words, Z = cfg->max_view_tokens;
+    COPY(ring_n, S);
+    COPY(ring_ids, S * W);
+    COPY(ring_counts, S * W);
+    COPY(lambda, K * V);
+    COPY(lambda_sum, K);
+    COPY(stick_ss, K);
+    COPY(lda_alpha, K);
+    COPY(active, K);
+    COPY(lda_beta_t, V * K);
+    COPY(lda_log_top, V);
+    COPY(ring_top, V);
+    COPY(nkw, K * V);
+    COPY(nk, K);
+    COPY(z, S * Z);
+    COPY(word_total, V + 1);
+    COPY(theta, S * K);
+    memcpy(dst->label, src->label, HDP_LABEL_MAX);
+    dst->views_taught = src->views_taught;
+    dst->corrections = src->corrections;
+    dst->updates = src->updates;
+    dst->ring_count = src->ring_count;
+    dst->ring_next = src->ring_next;
+    dst->n_active = src->n_active;
+    dst->topics_used = src->topics_used;
+    dst->rng = src->rng;
+    dst->prov = src->prov;
+}
+
+#undef COPY
 
 size_t hdp_arena_bytes(const hdp_config *cfg)
 {
@@ -156,7 +205,7 @@ hdp_status hdp_init_abi(const hdp_config *cfg, void *arena, size_t arena_bytes, 
     if (arena_bytes < hdpi_layout(cfg, NULL, NULL))
         return HDP_ERR_ARENA_SMALL;
     hdp_model *m = arena;
-    *m = (hdp_model){.cfg = *cfg};
+    *m = (hdp_model){.cfg = *cfg, .taught = *cfg};
     hdpi_layout(cfg, arena, m);
     m->s.seen_epoch = 0;
     for (uint32_t v = 0; v < cfg->vocab_size; v++)

@@ -10,8 +10,11 @@
 
 /* 2: no shared-HDP proportions (derived, see baselines.c); 3: the teach
  * schedule in the config block, the category BoW; 4: no ask options in the
- * config block. Versions 1 (but its shared HDP), 2 and 3 still read. */
-#define HDP_SNAPSHOT_VERSION 4u
+ * config block; 5: the dictionary id, each category's provenance. Versions 1
+ * (but its shared HDP) to 4 still read. */
+#define HDP_SNAPSHOT_VERSION 5u
+/* A category blob's format (hdp_category_export), its own numbering. */
+#define HDP_BLOB_VERSION 1u
 
 /* ---- math (hmath.c) ---- */
 /* The rounding allowance of the pruned ask's bounds, per unit of what they
@@ -71,6 +74,7 @@ typedef struct hdpi_category {
                              * taught, then their sum */
     hdp_real *theta;        /* shared HDP: [S][K] topic proportions of each stored view, a
                              * cache recomputed at ask after the shared topics changed */
+    hdp_provenance prov;    /* where it came from (fleet.c) */
 } hdpi_category;
 
 /* Per-view scratch, reused by every call (the "data" of the MuJoCo split). */
@@ -106,6 +110,8 @@ typedef struct hdp_scratch {
     hdp_real *hist;       /* [V]: the asked view's normalised histogram */
     uint16_t *zq;         /* [max_view_tokens]: topics of the asked view's tokens */
     uint32_t *words;      /* [max_view_tokens]: word of each token */
+    uint32_t *import_ids; /* [max_view_words]: a blob's stored view being merged */
+    hdp_real *import_counts; /* [max_view_words] */
     uint32_t *ndk;        /* [K] */
     hdp_real *prob;       /* [K] */
     /* Local-HDP's teach: the plan of one pass and the state it may restore */
@@ -123,6 +129,18 @@ struct hdp_model {
     bool thetas_fresh;     /* shared HDP: every stored view's theta is under the current topics */
     hdpi_category *cat;    /* [C] */
     hdpi_category *shared; /* shared methods: the one topic model of all categories */
+    /* fleet (fleet.c): per-category methods only, else NULL. spare[undo_slot]
+     * holds the category the last teach or correct changed, as it was before
+     * (undo_label's; undo_new: that teach created it); the other spare backs
+     * up a category while a teach or a merge runs. */
+    hdpi_category *spare;  /* [2] */
+    uint32_t undo_slot;
+    bool undo_valid, undo_new;
+    char undo_label[HDP_LABEL_MAX];
+    char origin[HDP_ORIGIN_MAX];
+    uint64_t clock_ms;
+    uint64_t dictionary;
+    hdp_config taught;     /* what the learned state was taught with (hdp_model_taught) */
     hdp_scratch s;
 };
 
@@ -241,6 +259,19 @@ hdp_real hdpi_ask_score(hdp_model *m, const hdpi_category *c, const hdp_bow *vie
 /* Ranks the categories by m->s.scores into ans (best first, stable): its
  * first min(capacity, C) entries. */
 void hdpi_rank(hdp_model *m, hdp_answer *ans);
+
+/* Copies category slot src's whole state (learned and derived) into dst. */
+void hdpi_slot_copy(const hdp_config *cfg, hdpi_category *dst, const hdpi_category *src);
+
+/* ---- fleet (fleet.c) ---- */
+bool hdpi_portable(const hdp_config *cfg); /* a per-category method: blobs and undo */
+/* Index of a known label, UINT32_MAX for none. */
+uint32_t hdpi_find_label(const hdp_model *m, const char *label);
+/* Removes category index, moving the later ones down (their slots with them). */
+void hdpi_remove_category(hdp_model *m, uint32_t index);
+/* Adds id to the category's merged[] (the oldest dropped when full). */
+void hdpi_note_merged(hdpi_category *c, uint64_t id);
+uint32_t hdpi_settings_differ(const hdp_config *a, const hdp_config *b);
 
 /* ---- snapshot (snapshot.c) ---- */
 uint32_t hdpi_crc32(const void *data, size_t bytes);

@@ -10,6 +10,7 @@ void hdpi_category_init(const hdp_model *m, uint32_t index)
     memset(c->label, 0, sizeof c->label);
     c->views_taught = c->corrections = c->updates = 0;
     c->ring_count = c->ring_next = 0;
+    c->prov = (hdp_provenance){0};
     hdpi_ops(m)->slot_init(m, c, index);
 }
 
@@ -64,12 +65,30 @@ hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view)
     return HDP_OK;
 }
 
-static uint32_t find_label(const hdp_model *m, const char *label)
+uint32_t hdpi_find_label(const hdp_model *m, const char *label)
 {
     for (uint32_t i = 0; i < m->n_categories; i++)
         if (strncmp(m->cat[i].label, label, HDP_LABEL_MAX) == 0)
             return i;
     return UINT32_MAX;
+}
+
+/* What a teach or correct of c records: its provenance, and (per-category
+ * methods) the undo record, the state before it kept in the spare that
+ * backed it up. */
+static void note_learned(hdp_model *m, hdpi_category *c, bool is_new)
+{
+    if (is_new) {
+        memcpy(c->prov.origin, m->origin, HDP_ORIGIN_MAX);
+        c->prov.created_ms = m->clock_ms;
+    }
+    c->prov.changed_ms = m->clock_ms;
+    if (!m->spare)
+        return;
+    m->undo_slot = 1u - m->undo_slot;
+    m->undo_valid = true;
+    m->undo_new = is_new;
+    memcpy(m->undo_label, c->label, HDP_LABEL_MAX);
 }
 
 static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bool correction)
@@ -81,7 +100,7 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
         st = hdpi_check_view(m, view);
     if (st != HDP_OK)
         return st;
-    uint32_t index = find_label(m, label);
+    uint32_t index = hdpi_find_label(m, label);
     const bool is_new = index == UINT32_MAX;
     if (is_new) {
         if (correction)
@@ -92,6 +111,8 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
         hdpi_category_init(m, index); /* a free slot: not part of the model until committed */
     }
     hdpi_category *c = &m->cat[index];
+    if (m->spare && !is_new) /* the other spare: the undo record stays until this succeeds */
+        hdpi_slot_copy(&m->cfg, &m->spare[1u - m->undo_slot], c);
     const double scale = c->views_taught + 1.0;
     st = hdpi_ops(m)->teach(m, c, view, scale);
     if (st != HDP_OK)
@@ -102,6 +123,7 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
     }
     c->views_taught++;
     c->corrections += correction;
+    note_learned(m, c, is_new);
     return HDP_OK;
 }
 
@@ -259,7 +281,7 @@ hdp_status hdp_find(const hdp_model *m, const char *label, uint32_t *index)
 {
     if (!m || !label || !index)
         return HDP_ERR_NULL;
-    const uint32_t i = find_label(m, label);
+    const uint32_t i = hdpi_find_label(m, label);
     if (i == UINT32_MAX)
         return HDP_ERR_UNKNOWN_LABEL;
     *index = i;

@@ -54,6 +54,13 @@ static const status_entry status_table[HDP_STATUS_COUNT] = {
     STATUS(HDP_ERR_CFG_TEACH, "config: replay_order and rate_step must be enum values, teach_passes 1..100"),
     STATUS(HDP_ERR_CFG_INIT, "config: init_mass must be finite and > 0"),
     STATUS(HDP_ERR_ABI, "the caller was built with another hdp.h version or hdp_real than the library"),
+    STATUS(HDP_ERR_SNAP_VOCAB, "snapshot or category blob of another vocabulary size (V)"),
+    STATUS(HDP_ERR_SNAP_TOPICS, "snapshot or category blob of another topic count (K)"),
+    STATUS(HDP_ERR_SNAP_DICTIONARY, "snapshot or category blob of another dictionary"),
+    STATUS(HDP_ERR_SNAP_FIT, "more categories, stored views, words or tokens per view than the model's arena holds"),
+    STATUS(HDP_ERR_NOT_PORTABLE, "the method shares topics between categories: no category export, import or undo"),
+    STATUS(HDP_ERR_NO_UNDO, "nothing to undo for this label: the model's last teach or correct was of another, or is spent"),
+    STATUS(HDP_ERR_LABEL_TAKEN, "the model already has a category of that label"),
 };
 
 #undef STATUS

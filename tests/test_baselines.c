@@ -207,7 +207,8 @@ static void every_method_restores_and_continues_exactly(void)
 }
 
 /* Full tables, full rings of the widest views: the snapshot stays within
- * hdp_encoded_bytes_max, for every method. */
+ * hdp_encoded_bytes_max, for every method, and so does a category blob within
+ * hdp_category_export_bytes_max where the method has blobs. */
 static void snapshot_bound_holds_when_full(void)
 {
     for (int method = 0; method < HDP_METHOD_COUNT; method++) {
@@ -232,7 +233,16 @@ static void snapshot_bound_holds_when_full(void)
             }
         const size_t bound = hdp_encoded_bytes_max(&cfg), used = hdp_encoded_bytes(m);
         CHECK_MSG(used <= bound && bound > 0, "%s: %zu bytes > bound %zu", hdp_method_names[method], used, bound);
-        CHECK_MSG(bound - used <= 64, "%s: bound %zu is loose for %zu", hdp_method_names[method], bound, used);
+        size_t blob = 0;
+        const hdp_status exported = hdp_category_export(m, "a", NULL, 0, &blob);
+        const bool portable = method != HDP_METHOD_SHARED_LDA && method != HDP_METHOD_SHARED_HDP;
+        CHECK_MSG(portable ? exported == HDP_OK && blob <= hdp_category_export_bytes_max(&cfg)
+                           : exported == HDP_ERR_NOT_PORTABLE,
+                  "%s: blob of %zu bytes, bound %zu: \"%s\"", hdp_method_names[method], blob,
+                  hdp_category_export_bytes_max(&cfg), hdp_status_str(exported));
+        /* loose only by the merged blob ids a category may hold but these lack */
+        const size_t slack = 64 + (size_t)cfg.max_categories * 8 * HDP_MERGED_MAX;
+        CHECK_MSG(bound - used <= slack, "%s: bound %zu is loose for %zu", hdp_method_names[method], bound, used);
         free(arena);
     }
 }

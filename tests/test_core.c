@@ -573,7 +573,7 @@ static void bad_snapshots_are_rejected_and_change_nothing(void)
     const hdp_config cfg = small_config();
     fixture src, dst, other;
     hdp_config other_cfg = cfg;
-    other_cfg.eta = 0.02;
+    other_cfg.vocab_size = other_cfg.max_view_words = 80;
     CHECK(fixture_init(&src, &cfg) == 0 && fixture_init(&dst, &cfg) == 0 && fixture_init(&other, &other_cfg) == 0);
     synth_world w;
     CHECK(synth_world_init(&w, cfg.vocab_size, 12, 0.1, 0, 13) == 0);
@@ -620,7 +620,7 @@ static void bad_snapshots_are_rejected_and_change_nothing(void)
     for (int i = 0; i < k; i++)
         CHECK_MSG(got[i] == cases[i].want, "%s: got \"%s\", want \"%s\"", cases[i].what, hdp_status_str(got[i]),
                   hdp_status_str(cases[i].want));
-    CHECK(hdp_decode(other.m, snap, n) == HDP_ERR_SNAP_CONFIG);
+    CHECK(hdp_decode(other.m, snap, n) == HDP_ERR_SNAP_VOCAB);
     CHECK(hdp_num_categories(other.m) == 0);
     size_t n1;
     unsigned char *after = encode(dst.m, &n1);
