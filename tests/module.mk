@@ -6,7 +6,8 @@ $(BUILD)/tests/%.o: CXXFLAGS_ALL += -Itests -Ilibhdp
 # Core tests: each program links the core archive and tests/support.
 TEST_SUPPORT_OBJS := $(BUILD)/tests/support/synth.o
 CORE_TESTS := $(BUILD)/tests/test_math $(BUILD)/tests/test_core $(BUILD)/tests/test_baselines $(BUILD)/tests/test_noheap \
-              $(BUILD)/tests/test_openset $(BUILD)/tests/test_fuse $(BUILD)/tests/test_ask_prune
+              $(BUILD)/tests/test_openset $(BUILD)/tests/test_fuse $(BUILD)/tests/test_ask_prune \
+              $(BUILD)/tests/test_fleet
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJS) $(LIBHDP)
 	$(CC) -o $@ $^ -lm
