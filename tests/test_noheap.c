@@ -1,6 +1,7 @@
 /* No heap after init: the allocation functions are interposed and counted
  * while teach, ask, correct, encode and decode run (and Local-HDP's unknown
- * score and fused ask). */
+ * score and fused ask, and the fleet's export, import, undo, rename and
+ * forget where the method has them). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,6 +22,25 @@ static void counter_counts_calls(void)
     free(p);
     heapcount_on = 0;
     CHECK_MSG(heapcount_calls == 2, "the counter saw %lu of 2 calls", heapcount_calls);
+}
+
+/* copy (m decoded) learns a view more of label and sends it to m as a blob,
+ * which merges it; copy then undoes, renames and forgets the label. */
+static int fleet_calls(hdp_model *m, hdp_model *copy, const char *label, synth_world *w, const synth_shape *shape)
+{
+    static unsigned char blob[1 << 20];
+    size_t n = 0;
+    hdp_import_report rep;
+    heapcount_on = 0;
+    synth_draw_view(w, shape, 250, hdp_model_config(m)->max_view_words, &view);
+    heapcount_on = 1;
+    const hdp_bow bow = synth_bow(&view);
+    int ok = hdp_teach(copy, label, &bow) == HDP_OK;
+    ok &= hdp_category_export(copy, label, blob, sizeof blob, &n) == HDP_OK;
+    ok &= hdp_category_import(m, blob, n, &rep) == HDP_OK && rep.action == HDP_IMPORT_MERGED;
+    ok &= hdp_category_undo(copy, label) == HDP_OK;
+    ok &= hdp_category_rename(copy, label, "renamed") == HDP_OK && hdp_category_forget(copy, "renamed") == HDP_OK;
+    return ok;
 }
 
 static void no_heap_in(hdp_method method)
@@ -63,6 +83,8 @@ static void no_heap_in(hdp_method method)
             ok &= hdp_correct(m, label, &bow) == HDP_OK;
             ok &= hdp_encode(m, snap, sizeof snap, &n) == HDP_OK;
             ok &= hdp_decode(copy, snap, n) == HDP_OK;
+            if (method != HDP_METHOD_SHARED_LDA && method != HDP_METHOD_SHARED_HDP)
+                ok &= fleet_calls(m, copy, label, &w, &shapes[i]);
             heapcount_on = 0;
         }
     CHECK_MSG(ok, "method %d: a call failed", (int)method);
