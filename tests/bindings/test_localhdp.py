@@ -140,8 +140,9 @@ BAD_INPUT = [
      "HDP_ERR_SNAP_TRUNCATED"),
     ("corrupt_snapshot", lambda m, v: m.load_bytes(m.to_bytes()[:100] + b"\xff" + m.to_bytes()[101:]),
      localhdp.SnapshotError, "HDP_ERR_SNAP_CHECKSUM"),
-    ("other_config_snapshot", lambda m, v: m.load_bytes(localhdp.Model(max_categories=3).to_bytes()),
-     localhdp.SnapshotError, "HDP_ERR_SNAP_CONFIG"),
+    ("other_vocabulary_snapshot",
+     lambda m, v: m.load_bytes(localhdp.Model(vocab_size=80, max_view_words=80).to_bytes()),
+     localhdp.SnapshotError, "HDP_ERR_SNAP_VOCAB"),
     ("bad_config", lambda m, v: localhdp.Model(kappa=2.0), localhdp.ConfigError, "HDP_ERR_CFG_KAPPA"),
     ("unknown_config_field", lambda m, v: localhdp.Model(max_topic=4), TypeError, None),
     ("unknown_method", lambda m, v: localhdp.Model("lsa"), ValueError, None),
@@ -372,3 +373,94 @@ def test_names_are_the_cores_and_the_old_spelling_still_reads():
     assert new.config["replay_order"] == "new_last" and new.config["rate_step"] == "per_update"
     with pytest.raises(ValueError, match="unknown method"):
         localhdp.Model("local hdp")
+
+
+# ---- fleet: category blobs and a person's operations ---------------------------
+
+def two_robots(rng):
+    a = localhdp.Model(max_categories=4, max_topics=12, max_stored_views=6)
+    b = localhdp.Model(max_categories=4, max_topics=12, max_stored_views=6)
+    a.set_origin("robot-a")
+    a.set_clock(1000)
+    for v in views(rng, 0, 3):
+        a.teach(v, "mug")
+    for v in views(rng, 1, 2):
+        b.teach(v, "mug")
+    for v in views(rng, 2, 2):
+        a.teach(v, "bowl")
+    return a, b
+
+
+def test_category_blobs_add_merge_and_do_nothing_twice():
+    rng = np.random.default_rng(21)
+    a, b = two_robots(rng)
+    blob = a.export_category("bowl")
+    info = localhdp.blob_info(blob)
+    assert info["label"] == "bowl" and info["exporter"] == "robot-a" and info["views_stored"] == 2
+    first = b.import_category(blob)
+    assert first["action"] == "added" and first["blob_id"] == info["blob_id"] and first["taught_differs"] == []
+    assert b.labels == ["mug", "bowl"] and b.stored_views("bowl")[1].counts.tolist() == \
+        a.stored_views("bowl")[1].counts.tolist()
+    assert b.provenance("bowl")["origin"] == "robot-a" and b.provenance("bowl")["merged"] == [info["blob_id"]]
+    snap = b.to_bytes()
+    assert b.import_category(blob)["action"] == "unchanged" and b.to_bytes() == snap
+    merged = a.import_category(b.export_category("mug"))
+    assert merged["action"] == "merged" and merged["views_added"] == 2 and a.category("mug").views_taught == 5
+
+
+@pytest.mark.parametrize("change, kind, status", [
+    (lambda blob: blob[:-3], localhdp.SnapshotError, "HDP_ERR_SNAP_TRUNCATED"),
+    (lambda blob: b"X" + blob[1:], localhdp.SnapshotError, "HDP_ERR_SNAP_MAGIC"),
+    (lambda blob: blob[:40] + bytes([blob[40] ^ 1]) + blob[41:], localhdp.SnapshotError, "HDP_ERR_SNAP_CHECKSUM"),
+])
+def test_bad_blobs_raise_and_change_nothing(change, kind, status):
+    rng = np.random.default_rng(22)
+    a, b = two_robots(rng)
+    snap = b.to_bytes()
+    with pytest.raises(kind) as err:
+        b.import_category(change(a.export_category("bowl")))
+    assert err.value.name == status and b.to_bytes() == snap
+
+
+def test_a_blob_of_another_vocabulary_is_refused():
+    rng = np.random.default_rng(23)
+    a, _ = two_robots(rng)
+    other = localhdp.Model(max_categories=4, max_topics=12, vocab_size=80, max_view_words=80)
+    with pytest.raises(localhdp.SnapshotError) as err:
+        other.import_category(a.export_category("mug"))
+    assert err.value.name == "HDP_ERR_SNAP_VOCAB" and len(other) == 0
+
+
+def test_forget_undo_rename():
+    rng = np.random.default_rng(24)
+    a, _ = two_robots(rng)
+    snap = a.to_bytes()
+    with pytest.raises(localhdp.StateError) as err:
+        a.undo("mug")  # the last teach was bowl's
+    assert err.value.name == "HDP_ERR_NO_UNDO"
+    with pytest.raises(localhdp.UnknownLabelError):
+        a.forget("cup")
+    with pytest.raises(localhdp.InputError) as err:
+        a.rename("mug", "bowl")
+    assert err.value.name == "HDP_ERR_LABEL_TAKEN" and a.to_bytes() == snap
+    a.teach(views(rng, 3, 1)[0], "mug")
+    a.undo("mug")
+    assert a.to_bytes() == snap
+    a.rename("mug", "cup")
+    assert a.labels == ["cup", "bowl"]
+    a.forget("cup")
+    assert a.labels == ["bowl"]
+
+
+def test_a_snapshot_of_other_settings_loads_and_says_so():
+    rng = np.random.default_rng(25)
+    old = localhdp.Model(max_categories=4, max_topics=12, max_stored_views=6, tau0=1.0, kappa=0.6)
+    for v in views(rng, 0, 3):
+        old.teach(v, "mug")
+    new = localhdp.Model(max_categories=8, max_topics=12, max_stored_views=20)
+    new.load_bytes(old.to_bytes())
+    taught, differing = new.taught()
+    assert taught["tau0"] == 1.0 and taught["max_stored_views"] == 6
+    assert differing == ["max_categories", "max_stored_views", "tau0", "kappa"]
+    assert set(differing) <= set(localhdp.SETTING_NAMES)
+    assert new.labels == ["mug"] and new.config["tau0"] != 1.0

@@ -28,7 +28,7 @@ from .errors import (CapacityError, ConfigError, FeatureError, FeatureFileError,
                      InputError, SnapshotError, StateError, UnknownLabelError, error_for)
 
 __all__ = ["Model", "Bow", "CategoryInfo", "METHODS", "SCORES", "LABEL_MAX", "HAVE_FEATURES", "default_config",
-           "arena_bytes", "as_bow", "snapshot_config", "status_names", "HdpError", "ConfigError", "InputError",
+           "arena_bytes", "as_bow", "snapshot_config", "blob_info", "status_names", "SETTING_NAMES", "HdpError", "ConfigError", "InputError",
            "UnknownLabelError", "CapacityError", "StateError", "SnapshotError", "FeatureError",
            "FeatureInputError", "FeatureFileError"]
 
@@ -40,6 +40,8 @@ _ENUMS = {"method": METHODS, "score": SCORES,
           "replay_order": {name: i for i, name in enumerate(_core.REPLAY_NAMES)},
           "rate_step": {name: i for i, name in enumerate(_core.RATE_NAMES)}}
 LABEL_MAX = _core.LABEL_MAX  # bytes of a label with its terminating NUL
+# hdp_setting_names: the config fields Model.taught() reports, bit i = name i
+SETTING_NAMES = _core.SETTING_NAMES
 
 
 def _value(key, name):
@@ -100,6 +102,16 @@ def arena_bytes(method="local_hdp", **fields):
 def snapshot_config(blob):
     """The configuration a snapshot was taken with (its checksum verified)."""
     return _named(_core.snapshot_config(blob))
+
+
+def blob_info(blob):
+    """What a category blob holds (label, blob_id, counts, provenance,
+    exporter, exported_ms) without importing it; its checksum verified."""
+    return _core.blob_info(blob)
+
+
+def _settings(bits):
+    return [name for i, name in enumerate(SETTING_NAMES) if bits >> i & 1]
 
 
 def _word_error(detail):
@@ -253,14 +265,75 @@ class Model:
             out.append(Bow(np.frombuffer(ids, np.uint32).copy(), np.frombuffer(counts, np.float64).copy()))
         return out
 
+    # ---- fleet: a category as a portable unit, a person's operations -------------
+    def set_origin(self, origin):
+        """The origin id (a robot's name) what is taught from now on records."""
+        self._m.set_origin(_label(origin))
+
+    def set_clock(self, unix_ms):
+        """The time (ms since the Unix epoch) provenance records from now on."""
+        self._m.set_clock(int(unix_ms))
+
+    @property
+    def dictionary(self):
+        """The dictionary id the model's words are of (0: unknown)."""
+        return self._m.dictionary()
+
+    @dictionary.setter
+    def dictionary(self, dictionary_id):
+        self._m.set_dictionary(int(dictionary_id))
+
+    def export_category(self, label):
+        """One category as a blob (versioned, CRC-32): model, stored views, counts, provenance."""
+        return self._m.export_category(_label(label))
+
+    def import_category(self, blob):
+        """Import a blob: a new label is added, a known one merged, the same blob
+        again changes nothing. Returns the report (action "added", "merged" or
+        "unchanged", label, blob_id, views_added, provenance, taught_differs as
+        a list of setting names, ...); a refused blob raises and changes nothing."""
+        report = self._m.import_category(blob)
+        self._labels = []
+        report["taught_differs"] = _settings(report["taught_differs"])
+        return report
+
+    def forget(self, label):
+        """Remove the category; the later ones move down one index."""
+        self._m.forget(_label(label))
+        self._labels = []
+
+    def undo(self, label):
+        """Revert the model's last teach or correct, when it was of this label."""
+        self._m.undo(_label(label))
+        self._labels = []
+
+    def rename(self, old, new):
+        """Rename a category; InputError when the new label is taken or invalid."""
+        self._m.rename(_label(old), _label(new))
+        self._labels = []
+
+    def provenance(self, label):
+        """Where the category came from: origin, created_ms, changed_ms,
+        views_imported, imports, merged (blob ids)."""
+        return self._m.provenance(self._index(label))
+
+    def taught(self):
+        """(config, differing): the configuration the model's knowledge was
+        taught with (a decoded snapshot's), and the names of its fields that
+        differ from the model's own."""
+        cfg, bits = self._m.taught()
+        return _named(cfg), _settings(bits)
+
     # ---- snapshots -------------------------------------------------------------------
     def to_bytes(self):
         """The whole learned state: the library's snapshot (versioned, CRC-32)."""
         return self._m.encode()
 
     def load_bytes(self, blob):
-        """Replace the learned state with a snapshot's (of this configuration);
-        on error nothing changes."""
+        """Replace the learned state with a snapshot's: one of another layout
+        loads where it fits, one taught under other learning settings too
+        (taught() says which); another V, K or dictionary raises SnapshotError.
+        On error nothing changes."""
         self._m.decode(blob)
         self._labels = []
 

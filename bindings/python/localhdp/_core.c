@@ -415,6 +415,188 @@ static PyObject *model_decode(model_object *self, PyObject *args)
     return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
 }
 
+
+/* ---- fleet: category blobs and a person's operations ------------------------ */
+
+/* One str argument (or two) without NUL characters. */
+static int get_names(PyObject *args, const char **a, const char **b)
+{
+    Py_ssize_t na = 0, nb = 0;
+    const int ok = b ? PyArg_ParseTuple(args, "s#s#", a, &na, b, &nb) : PyArg_ParseTuple(args, "s#", a, &na);
+    if (!ok)
+        return -1;
+    if ((size_t)na != strlen(*a) || (b && (size_t)nb != strlen(*b))) {
+        PyErr_SetString(PyExc_ValueError, "a label cannot hold a NUL character");
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *provenance_dict(const hdp_provenance *p)
+{
+    PyObject *merged = PyList_New(p->n_merged);
+    for (uint32_t i = 0; merged && i < p->n_merged; i++) {
+        PyObject *id = PyLong_FromUnsignedLongLong(p->merged[i]);
+        if (!id) {
+            Py_CLEAR(merged);
+            break;
+        }
+        PyList_SET_ITEM(merged, i, id);
+    }
+    if (!merged)
+        return NULL;
+    return Py_BuildValue("{s:s,s:K,s:K,s:I,s:I,s:N}", "origin", p->origin, "created_ms",
+                         (unsigned long long)p->created_ms, "changed_ms", (unsigned long long)p->changed_ms,
+                         "views_imported", p->views_imported, "imports", p->imports, "merged", merged);
+}
+
+static PyObject *report_dict(const hdp_import_report *r)
+{
+    static const char *const actions[] = {"added", "merged", "unchanged"};
+    PyObject *prov = provenance_dict(&r->provenance);
+    if (!prov)
+        return NULL;
+    return Py_BuildValue("{s:s,s:I,s:s,s:K,s:I,s:I,s:I,s:I,s:N,s:s,s:K,s:I}", "action", actions[r->action], "index",
+                         r->index, "label", r->label, "blob_id", (unsigned long long)r->blob_id, "views_added",
+                         r->views_added, "views_taught", r->views_taught, "corrections", r->corrections,
+                         "views_stored", r->views_stored, "provenance", prov, "exporter", r->exporter, "exported_ms",
+                         (unsigned long long)r->exported_ms, "taught_differs", r->taught_differs);
+}
+
+/* export_category(label) -> the blob's bytes */
+static PyObject *model_export(model_object *self, PyObject *args)
+{
+    const char *label;
+    if (!ready(self) || get_names(args, &label, NULL) != 0)
+        return NULL;
+    model_lock(self);
+    size_t n = 0;
+    hdp_status st = hdp_category_export(self->m, label, NULL, 0, &n);
+    PyObject *out = st == HDP_OK ? PyBytes_FromStringAndSize(NULL, (Py_ssize_t)n) : NULL;
+    if (out)
+        st = hdp_category_export(self->m, label, (uint8_t *)PyBytes_AS_STRING(out), n, &n);
+    model_unlock(self);
+    if (st != HDP_OK) {
+        Py_XDECREF(out);
+        return raise_status(st);
+    }
+    return out;
+}
+
+/* import_category(bytes) -> dict of hdp_import_report */
+static PyObject *model_import(model_object *self, PyObject *args)
+{
+    Py_buffer b;
+    if (!ready(self) || !PyArg_ParseTuple(args, "y*", &b))
+        return NULL;
+    hdp_import_report rep;
+    hdp_status st;
+    model_lock(self);
+    Py_BEGIN_ALLOW_THREADS
+    st = hdp_category_import(self->m, b.buf, (size_t)b.len, &rep);
+    Py_END_ALLOW_THREADS
+    model_unlock(self);
+    PyBuffer_Release(&b);
+    return st == HDP_OK ? report_dict(&rep) : raise_status(st);
+}
+
+static PyObject *by_label(model_object *self, PyObject *args, hdp_status (*fn)(hdp_model *, const char *))
+{
+    const char *label;
+    if (!ready(self) || get_names(args, &label, NULL) != 0)
+        return NULL;
+    model_lock(self);
+    const hdp_status st = fn(self->m, label);
+    model_unlock(self);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+static PyObject *model_forget(model_object *self, PyObject *args)
+{
+    return by_label(self, args, hdp_category_forget);
+}
+
+static PyObject *model_undo(model_object *self, PyObject *args)
+{
+    return by_label(self, args, hdp_category_undo);
+}
+
+static PyObject *model_set_origin(model_object *self, PyObject *args)
+{
+    return by_label(self, args, hdp_set_origin);
+}
+
+static PyObject *model_rename(model_object *self, PyObject *args)
+{
+    const char *from, *to;
+    if (!ready(self) || get_names(args, &from, &to) != 0)
+        return NULL;
+    model_lock(self);
+    const hdp_status st = hdp_category_rename(self->m, from, to);
+    model_unlock(self);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+static PyObject *model_provenance(model_object *self, PyObject *args)
+{
+    unsigned int index;
+    if (!ready(self) || !PyArg_ParseTuple(args, "I", &index))
+        return NULL;
+    hdp_provenance p;
+    model_lock(self);
+    const hdp_status st = hdp_category_provenance(self->m, index, &p);
+    model_unlock(self);
+    return st == HDP_OK ? provenance_dict(&p) : raise_status(st);
+}
+
+static PyObject *by_u64(model_object *self, PyObject *args, hdp_status (*fn)(hdp_model *, uint64_t))
+{
+    unsigned long long x;
+    if (!ready(self) || !PyArg_ParseTuple(args, "K", &x))
+        return NULL;
+    model_lock(self);
+    const hdp_status st = fn(self->m, (uint64_t)x);
+    model_unlock(self);
+    return st == HDP_OK ? Py_NewRef(Py_None) : raise_status(st);
+}
+
+static PyObject *model_set_clock(model_object *self, PyObject *args)
+{
+    return by_u64(self, args, hdp_set_clock);
+}
+
+static PyObject *model_set_dictionary(model_object *self, PyObject *args)
+{
+    return by_u64(self, args, hdp_set_dictionary);
+}
+
+static PyObject *model_dictionary(model_object *self, PyObject *unused)
+{
+    (void)unused;
+    if (!ready(self))
+        return NULL;
+    model_lock(self);
+    const uint64_t id = hdp_dictionary(self->m);
+    model_unlock(self);
+    return PyLong_FromUnsignedLongLong(id);
+}
+
+/* taught() -> (config dict, differs bits) */
+static PyObject *model_taught(model_object *self, PyObject *unused)
+{
+    (void)unused;
+    if (!ready(self))
+        return NULL;
+    hdp_config cfg;
+    uint32_t differs = 0;
+    model_lock(self);
+    const hdp_status st = hdp_model_taught(self->m, &cfg, &differs);
+    model_unlock(self);
+    if (st != HDP_OK)
+        return raise_status(st);
+    return Py_BuildValue("(NI)", config_to_dict(&cfg), differs);
+}
+
 static PyObject *model_get_config(model_object *self, void *unused)
 {
     (void)unused;
@@ -437,6 +619,17 @@ static PyMethodDef model_methods[] = {
     {"view", (PyCFunction)model_view, METH_VARARGS, "view(index, j) -> (ids bytes, counts bytes)"},
     {"encode", (PyCFunction)model_encode, METH_NOARGS, "the snapshot bytes"},
     {"decode", (PyCFunction)model_decode, METH_VARARGS, "decode(bytes): replace the learned state"},
+    {"export_category", (PyCFunction)model_export, METH_VARARGS, "export_category(label) -> blob bytes"},
+    {"import_category", (PyCFunction)model_import, METH_VARARGS, "import_category(bytes) -> report dict"},
+    {"forget", (PyCFunction)model_forget, METH_VARARGS, "forget(label)"},
+    {"undo", (PyCFunction)model_undo, METH_VARARGS, "undo(label): revert the last teach or correct"},
+    {"rename", (PyCFunction)model_rename, METH_VARARGS, "rename(from, to)"},
+    {"provenance", (PyCFunction)model_provenance, METH_VARARGS, "provenance(index) -> dict"},
+    {"set_origin", (PyCFunction)model_set_origin, METH_VARARGS, "set_origin(str)"},
+    {"set_clock", (PyCFunction)model_set_clock, METH_VARARGS, "set_clock(unix_ms)"},
+    {"set_dictionary", (PyCFunction)model_set_dictionary, METH_VARARGS, "set_dictionary(id)"},
+    {"dictionary", (PyCFunction)model_dictionary, METH_NOARGS, "the dictionary id (0 unknown)"},
+    {"taught", (PyCFunction)model_taught, METH_NOARGS, "taught() -> (config dict, differs bits)"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -503,6 +696,18 @@ static PyObject *mod_snapshot_config(PyObject *mod, PyObject *args)
     return st == HDP_OK ? config_to_dict(&cfg) : raise_status(st);
 }
 
+static PyObject *mod_blob_info(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    Py_buffer b;
+    if (!PyArg_ParseTuple(args, "y*", &b))
+        return NULL;
+    hdp_import_report rep;
+    const hdp_status st = hdp_category_blob_info(b.buf, (size_t)b.len, &rep);
+    PyBuffer_Release(&b);
+    return st == HDP_OK ? report_dict(&rep) : raise_status(st);
+}
+
 static PyObject *mod_status_name(PyObject *mod, PyObject *args)
 {
     (void)mod;
@@ -522,6 +727,7 @@ static PyMethodDef module_methods[] = {
     {"config_check", mod_config_check, METH_VARARGS, "config_check(dict) -> the full checked dict"},
     {"arena_bytes", mod_arena_bytes, METH_VARARGS, "arena_bytes(dict) -> bytes of the arena"},
     {"snapshot_config", mod_snapshot_config, METH_VARARGS, "snapshot_config(bytes) -> dict"},
+    {"blob_info", mod_blob_info, METH_VARARGS, "blob_info(bytes) -> report dict of a category blob"},
     {"status_name", mod_status_name, METH_VARARGS, "status_name(int) -> 'HDP_ERR_...'"},
     {"status_reason", mod_status_reason, METH_VARARGS, "status_reason(int) -> the library's reason"},
     {NULL, NULL, 0, NULL},
@@ -569,7 +775,8 @@ PyMODINIT_FUNC PyInit__core(void)
         PyModule_AddIntConstant(mod, "LABEL_MAX", HDP_LABEL_MAX) < 0 ||
         PyModule_AddIntConstant(mod, "REAL_BYTES", sizeof(hdp_real)) < 0 ||
         add_names(mod, "METHOD_NAMES", hdp_method_names) < 0 || add_names(mod, "SCORE_NAMES", hdp_score_names) < 0 ||
-        add_names(mod, "REPLAY_NAMES", hdp_replay_names) < 0 || add_names(mod, "RATE_NAMES", hdp_rate_names) < 0) {
+        add_names(mod, "REPLAY_NAMES", hdp_replay_names) < 0 || add_names(mod, "RATE_NAMES", hdp_rate_names) < 0 ||
+        add_names(mod, "SETTING_NAMES", hdp_setting_names) < 0) {
         Py_DECREF(mod);
         return NULL;
     }

@@ -73,7 +73,8 @@ def _core_class(name):
              "HDP_ERR_VIEW_INDEX": UnknownLabelError, "HDP_ERR_TABLE_FULL": CapacityError,
              "HDP_ERR_ARENA_SMALL": CapacityError, "HDP_ERR_ARENA_ALIGN": CapacityError,
              "HDP_ERR_BUFFER_SMALL": CapacityError, "HDP_ERR_NO_CATEGORIES": StateError,
-             "HDP_ERR_NUMERIC": StateError, "HDP_ERR_NO_TOPICS": StateError}
+             "HDP_ERR_NUMERIC": StateError, "HDP_ERR_NO_TOPICS": StateError, "HDP_ERR_NOT_PORTABLE": StateError,
+             "HDP_ERR_NO_UNDO": StateError}
     return kinds.get(name, InputError)
 
 
