@@ -865,31 +865,68 @@ static bool stored_in(const hdp_model *m, const hdpi_category *c, const hdp_bow 
     return false;
 }
 
-/* The record's views that c does not store, taught into c oldest first
- * (teach, or only counted); *added their number. */
-static hdp_status merge_views(hdp_model *m, const blob *b, const unsigned char *p, hdpi_category *c, bool teach,
-                              uint32_t *added)
+/* The record's stored views that c does not store. */
+static uint32_t new_views(hdp_model *m, const blob *b, const unsigned char *p, const hdpi_category *c)
 {
     reader r = {p, b->end, b->record_at, false};
     hdpi_category hdr;
     size_t label_at = 0;
     category_header(NULL, &b->src, &r, &hdr, &label_at);
-    *added = 0;
+    uint32_t n = 0;
     for (uint32_t i = 0; i < hdr.ring_count; i++) {
         const hdp_bow v = next_view(m, &b->src, &r);
-        if (stored_in(m, c, &v))
-            continue;
-        ++*added;
-        if (!teach)
-            continue;
-        hdp_status st = hdpi_check_view(m, &v);
-        if (st == HDP_OK)
-            st = hdpi_ops(m)->teach(m, c, &v, c->views_taught + 1.0);
-        if (st != HDP_OK)
-            return st;
-        c->views_taught++;
+        n += !stored_in(m, c, &v);
     }
-    return HDP_OK;
+    return n;
+}
+
+/* One view into c as a teach does: |c| the views taught so far and this one. */
+static hdp_status teach_one(hdp_model *m, hdpi_category *c, const hdp_bow *v)
+{
+    hdp_status st = hdpi_check_view(m, v);
+    if (st == HDP_OK)
+        st = hdpi_ops(m)->teach(m, c, v, c->views_taught + 1.0);
+    c->views_taught += st == HDP_OK;
+    return st;
+}
+
+/* The merge rule (docs/core.md "Fleet", chosen by measurement): category
+ * index taught anew from its initial topics with its own stored views (the
+ * category as it was, in keep) and the record's new ones, interleaved oldest
+ * first (own 1, theirs 1, own 2, ...). Its label, corrections and
+ * provenance stay; |c| is its own plus the views added (*added). */
+static hdp_status rebuild_merged(hdp_model *m, const blob *b, const unsigned char *p, uint32_t index,
+                                 const hdpi_category *keep, uint32_t *added)
+{
+    hdpi_category *c = &m->cat[index];
+    hdpi_category_init(m, index);
+    reader r = {p, b->end, b->record_at, false};
+    hdpi_category hdr;
+    size_t label_at = 0;
+    category_header(NULL, &b->src, &r, &hdr, &label_at);
+    uint32_t own = 0, theirs = 0;
+    hdp_status st = HDP_OK;
+    *added = 0;
+    while (st == HDP_OK && (own < keep->ring_count || theirs < hdr.ring_count)) {
+        if (own < keep->ring_count) {
+            const hdp_bow v = hdpi_ring_view(m, keep, hdpi_ring_slot(m, keep, own++));
+            st = teach_one(m, c, &v);
+        }
+        while (st == HDP_OK && theirs < hdr.ring_count) {
+            theirs++;
+            const hdp_bow v = next_view(m, &b->src, &r);
+            if (stored_in(m, keep, &v))
+                continue;
+            st = teach_one(m, c, &v);
+            ++*added;
+            break;
+        }
+    }
+    memcpy(c->label, keep->label, HDP_LABEL_MAX);
+    c->views_taught = keep->views_taught + *added;
+    c->corrections = keep->corrections;
+    c->prov = keep->prov;
+    return st;
 }
 
 /* What an import that changed c records in its provenance. */
@@ -926,8 +963,8 @@ static hdp_status import_new(hdp_model *m, blob *b, const unsigned char *p)
     return HDP_OK;
 }
 
-/* A label both have: the blob's new views replayed into it; all or nothing
- * (the other spare keeps the category until the last view is taught). */
+/* A label both have, and the blob has views it lacks: rebuilt with them;
+ * all or nothing (the other spare keeps the category until it is done). */
 static hdp_status import_merge(hdp_model *m, blob *b, const unsigned char *p, uint32_t index)
 {
     hdpi_category *c = &m->cat[index];
@@ -936,13 +973,12 @@ static hdp_status import_merge(hdp_model *m, blob *b, const unsigned char *p, ui
     for (uint32_t i = 0; i < c->prov.n_merged; i++)
         if (c->prov.merged[i] == b->rep.blob_id)
             return HDP_OK;
-    uint32_t added = 0;
-    merge_views(m, b, p, c, false, &added);
-    if (added == 0)
+    if (new_views(m, b, p, c) == 0)
         return HDP_OK;
     hdpi_category *keep = &m->spare[1u - m->undo_slot];
     hdpi_slot_copy(&m->cfg, keep, c);
-    const hdp_status st = merge_views(m, b, p, c, true, &added);
+    uint32_t added = 0;
+    const hdp_status st = rebuild_merged(m, b, p, index, keep, &added);
     if (st != HDP_OK) {
         hdpi_slot_copy(&m->cfg, c, keep);
         return st;

@@ -261,9 +261,10 @@ static void bad_blobs_are_refused_with_a_reason(void)
         fixture_free(all[i]);
 }
 
-/* The merge rule: the blob's stored views that the category lacks are
- * taught into it, oldest first, exactly as teaching them would. */
-static void merge_teaches_the_new_stored_views_oldest_first(void)
+/* The merge rule: the category taught anew from its initial topics with
+ * its own stored views and the blob's new ones, interleaved oldest first,
+ * exactly as teaching them into a new category would. */
+static void merge_rebuilds_from_both_rings_interleaved(void)
 {
     const hdp_config cfg = small_config();
     fixture a, b, want;
@@ -272,17 +273,21 @@ static void merge_teaches_the_new_stored_views_oldest_first(void)
     CHECK(teach_n(a.m, "mug", 0, 3) == HDP_OK && teach_n(a.m, "bowl", 1, 2) == HDP_OK);
     CHECK(teach_n(b.m, "mug", 2, 4) == HDP_OK); /* another instance of mug */
     bytes sa = snapshot(a.m);
-    CHECK(hdp_decode(want.m, sa.p, sa.n) == HDP_OK);
-    for (uint32_t j = 0; j < 4; j++) {
+    for (uint32_t j = 0; j < 4; j++) { /* a's 1, b's 1, a's 2, b's 2, a's 3, b's 3, b's 4 */
         hdp_bow v;
+        if (j < 3)
+            CHECK(hdp_category_view(a.m, 0, j, &v) == HDP_OK && hdp_teach(want.m, "mug", &v) == HDP_OK);
         CHECK(hdp_category_view(b.m, 0, j, &v) == HDP_OK && hdp_teach(want.m, "mug", &v) == HDP_OK);
     }
     bytes blob = blob_of(b.m, "mug");
     hdp_import_report rep;
     CHECK(hdp_category_import(a.m, blob.p, blob.n, &rep) == HDP_OK);
     CHECK(rep.action == HDP_IMPORT_MERGED && rep.index == 0 && rep.views_added == 4);
-    CHECK_MSG(same_category(a.m, 0, want.m, 0), "the merged category is not b's views taught into a's");
-    CHECK(same_category(a.m, 1, want.m, 1));
+    CHECK_MSG(same_category(a.m, 0, want.m, 0), "the merged category is not both rings taught interleaved");
+    fixture before_merge; /* bowl is as it was */
+    CHECK(fixture_init(&before_merge, &cfg) == 0 && hdp_decode(before_merge.m, sa.p, sa.n) == HDP_OK);
+    CHECK(same_category(a.m, 1, before_merge.m, 1));
+    fixture_free(&before_merge);
     hdp_provenance p;
     CHECK(hdp_category_provenance(a.m, 0, &p) == HDP_OK && p.views_imported == 4 && p.imports == 1);
     /* a's own category comes back (an echo): every view is stored, nothing changes */
@@ -516,7 +521,7 @@ int main(void)
 {
     RUN(export_import_round_trip);
     RUN(bad_blobs_are_refused_with_a_reason);
-    RUN(merge_teaches_the_new_stored_views_oldest_first);
+    RUN(merge_rebuilds_from_both_rings_interleaved);
     RUN(the_same_blob_twice_changes_nothing_the_second_time);
     RUN(forget_undo_rename_and_their_refusals);
     RUN(provenance_records_origin_and_clock);

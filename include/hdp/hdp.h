@@ -424,9 +424,10 @@ hdp_status hdp_category_export(const hdp_model *m, const char *label, uint8_t *b
 
 typedef enum hdp_import_action {
     HDP_IMPORT_ADDED = 0, /* a new label: the category as exported */
-    HDP_IMPORT_MERGED,    /* a label both have: the blob's stored views that this category
-                             does not store were taught into it, oldest first (the merge
-                             rule, chosen by measurement: docs/core.md "Fleet") */
+    HDP_IMPORT_MERGED,    /* a label both have: the category taught anew, from its initial
+                             topics, with its own stored views and the blob's that it does
+                             not store, interleaved oldest first (the merge rule, chosen by
+                             measurement: docs/core.md "Fleet"); |c| = its own + added */
     HDP_IMPORT_UNCHANGED, /* nothing new: the blob's id is in the category's merged[], or
                              it stores every view of the blob; the model is unchanged */
     HDP_IMPORT_ACTION_COUNT
