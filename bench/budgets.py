@@ -43,13 +43,14 @@ BUDGETS = [
     ("security.json", "auth_over_plain_p99", "<=", 1.10, "", "sealed ask p99 over unsealed, same run"),
     ("security.json", "auth_ask_rtt_p99_ms_under_flood", "<=", 5, "ms", "sealed ask, 10 000 forged/s"),
     ("security.json", "loop_jitter_p99_us", "<=", 100, "us", "500 Hz loop under attack"),
+    ("fleet_merge.json", "merge_gain_over_alone_best", ">=", 0, "", "merged category's accuracy minus the better alone"),
 ]
 
 
 def verdict(value, op, limit):
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return "no figure"
-    met = value <= limit if op == "<=" else value == limit
+    met = value <= limit if op == "<=" else value >= limit if op == ">=" else value == limit
     return "met" if met else "MISSED"
 
 

@@ -9,11 +9,12 @@ instance is held out once. Each robot's accuracy on the held-out views (all
 classes, named right by ask's best) is measured alone, then:
 
   merge_accuracy    A after importing every category blob of B (each label both
-                    have: merged by the core's rule, B's stored views taught
-                    into A's category oldest first)
+                    have: merged by the core's rule, the category taught anew
+                    with A's and B's stored views interleaved)
   merge_alone_best  the better of A and B alone
-  rebuild_accuracy  the rule it was chosen over: a fresh model taught the union
-                    of A's and B's stored views of each label, interleaved
+  replay_accuracy   the rule it was chosen over: B's stored views taught into
+                    A's category as it is, oldest first (the ring then holds
+                    mostly B's views)
   merge_accuracy_ba B after importing A's blobs (the other direction)
 
 Figures are means over the folds and the report seeds. The rule was chosen
@@ -22,6 +23,7 @@ bytes_per_category: the median size of the blobs of a model taught every
 view of the default data at the core's defaults (hdp_config_default) with
 the default dictionary's V (bytes_per_category_vocab).
 
+merge_gain_over_alone_best = merge_accuracy - merge_alone_best (budget >= 0).
 Writes bench/out/fleet_merge.json (bench/out/fleet.json is the runtime's).
 Times: CPU seconds of this process (time.process_time).
 """
@@ -96,16 +98,12 @@ def merged(into, other):
     return m
 
 
-def rebuilt(vocab, a, b):
-    """A fresh model taught, per label, the stored views of a and b interleaved."""
-    m = model(vocab)
-    for label in sorted(set(a.labels) | set(b.labels)):
-        va = a.stored_views(label) if label in a.labels else []
-        vb = b.stored_views(label) if label in b.labels else []
-        for i in range(max(len(va), len(vb))):
-            for views in (va, vb):
-                if i < len(views):
-                    m.teach(views[i], label)
+def replayed(into, other):
+    """into with other's stored views of each label taught into it, oldest first."""
+    m = localhdp.Model.from_bytes(into.to_bytes())
+    for label in other.labels:
+        for view in other.stored_views(label):
+            m.teach(view, label)
     return m
 
 
@@ -133,10 +131,10 @@ def main():
             a, b = taught(vocab, va, rng), taught(vocab, vb, rng)
             run = {"seed": seed, "fold": fold, "alone_a": accuracy(a, held), "alone_b": accuracy(b, held),
                    "merge_ab": accuracy(merged(a, b), held), "merge_ba": accuracy(merged(b, a), held),
-                   "rebuild": accuracy(rebuilt(vocab, a, b), held), "held_out_views": len(held)}
+                   "replay": accuracy(replayed(a, b), held), "held_out_views": len(held)}
             runs.append(run)
-            print("seed %d fold %d: A %.4f B %.4f merged A<-B %.4f B<-A %.4f rebuilt %.4f" % (
-                seed, fold, run["alone_a"], run["alone_b"], run["merge_ab"], run["merge_ba"], run["rebuild"]),
+            print("seed %d fold %d: A %.4f B %.4f merged A<-B %.4f B<-A %.4f replayed A<-B %.4f" % (
+                seed, fold, run["alone_a"], run["alone_b"], run["merge_ab"], run["merge_ba"], run["replay"]),
                 flush=True)
     median_bytes = bytes_per_category(rows, vocab)
 
@@ -147,7 +145,8 @@ def main():
         "merge_accuracy": mean("merge_ab"),
         "merge_alone_best": round(statistics.mean(max(r["alone_a"], r["alone_b"]) for r in runs), 4),
         "merge_accuracy_ba": mean("merge_ba"),
-        "rebuild_accuracy": mean("rebuild"),
+        "merge_gain_over_alone_best": None,
+        "replay_accuracy": mean("replay"),
         "merge_alone_a": mean("alone_a"),
         "merge_alone_b": mean("alone_b"),
         "merge_at_least_alone_best_runs": sum(r["merge_ab"] >= max(r["alone_a"], r["alone_b"]) for r in runs),
@@ -159,6 +158,7 @@ def main():
         "cpu_seconds": round(time.process_time() - t0, 1),
         "runs": runs,
     }
+    out["merge_gain_over_alone_best"] = round(out["merge_accuracy"] - out["merge_alone_best"], 4)
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
         json.dump(out, f, indent=1)
