@@ -381,7 +381,7 @@ hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg);
  * clock and no name of its own). None is learned state: a snapshot records
  * the dictionary id, not the origin or the clock. */
 /* Origin id of what this model is taught from now on: 1..HDP_ORIGIN_MAX-1
- * bytes, or "" (the default: unknown). */
+ * bytes, or "" (the default: unknown); HDP_ERR_LABEL_TOO_LONG when longer. */
 hdp_status hdp_set_origin(hdp_model *m, const char *origin);
 /* The time provenance records for the following teaches, corrects and
  * imports: milliseconds since the Unix epoch of the caller's clock (0, the
@@ -422,6 +422,7 @@ size_t hdp_category_export_bytes_max(const hdp_config *cfg);
  * and configuration. Its bytes are a function of the category and those. */
 hdp_status hdp_category_export(const hdp_model *m, const char *label, uint8_t *buf, size_t cap, size_t *len);
 
+/* What an import did (hdp_import_report.action). */
 typedef enum hdp_import_action {
     HDP_IMPORT_ADDED = 0, /* a new label: the category as exported */
     HDP_IMPORT_MERGED,    /* a label both have: the category taught anew, from its initial
