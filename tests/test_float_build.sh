@@ -4,7 +4,7 @@
 # property and is not repeated here.
 set -u
 cd "$(dirname "$0")/.."
-tests=(test_math test_core test_baselines test_noheap test_ask_prune)
+tests=(test_math test_core test_baselines test_noheap test_ask_prune test_fleet)
 if ! make -s BUILD=build/float REAL=float "${tests[@]/#/build/float/tests/}" >build/float.log 2>&1; then
     echo "FAIL float_build_compiles: $(grep -m1 -E 'error' build/float.log)"
     exit 1
