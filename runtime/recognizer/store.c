@@ -153,8 +153,11 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         bad = hdp_status_str(hs);
     if (*bad) {
         free(b);
-        return rec_fail(why, hs == HDP_ERR_SNAP_CONFIG ? REC_ERR_CONFIG : REC_ERR_CORRUPT,
-                        "snapshot %s: %s", name, bad);
+        /* a sound model this configuration cannot hold (another V, K,
+         * dictionary, method, or more than fits): not corrupt */
+        const int other = hs == HDP_ERR_SNAP_CONFIG || hs == HDP_ERR_SNAP_VOCAB || hs == HDP_ERR_SNAP_TOPICS ||
+                           hs == HDP_ERR_SNAP_DICTIONARY || hs == HDP_ERR_SNAP_FIT;
+        return rec_fail(why, other ? REC_ERR_CONFIG : REC_ERR_CORRUPT, "snapshot %s: %s", name, bad);
     }
     st->seq = rec_get_u64(b + 8);
     rec_dedup_clear(st->dedup);

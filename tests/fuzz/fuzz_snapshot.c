@@ -94,8 +94,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort(); /* a snapshot's config that no model could take */
     hdp_status st = hdp_decode(s->m, in, size - 1);
     free(in);
-    if (st == HDP_OK && (cfg_st != HDP_OK || !same_config(&snap_cfg, hdp_model_config(s->m))))
-        abort(); /* an accepted snapshot whose config reads back otherwise */
+    hdp_config taught;
+    if (st == HDP_OK && (cfg_st != HDP_OK || hdp_model_taught(s->m, &taught, NULL) != HDP_OK ||
+                         !same_config(&snap_cfg, &taught)))
+        abort(); /* an accepted snapshot whose config reads back otherwise than it was taught with */
     size_t n = encode(s->m, s->after, s->cap);
     if (st != HDP_OK) {
         if (n != s->n_before || memcmp(s->before, s->after, n) != 0)
