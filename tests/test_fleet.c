@@ -161,6 +161,46 @@ static void export_import_round_trip(void)
     fixture_free(&b);
 }
 
+/* Every per-category method: its categories, exported and imported into an
+ * empty model in the same order, answer as they did. */
+static void every_portable_method_round_trips(void)
+{
+    const hdp_method methods[] = {HDP_METHOD_LOCAL_HDP, HDP_METHOD_LOCAL_LDA, HDP_METHOD_BOW, HDP_METHOD_BOW_CATEGORY};
+    for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++) {
+        hdp_config cfg = small_config();
+        hdp_config_method_default(&cfg, methods[k]);
+        const hdp_config small = small_config();
+        cfg.max_categories = small.max_categories;
+        cfg.max_topics = small.max_topics;
+        cfg.vocab_size = cfg.max_view_words = small.vocab_size;
+        cfg.max_stored_views = small.max_stored_views;
+        fixture a, b;
+        CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
+        world_init(19);
+        CHECK(teach_n(a.m, "mug", 0, 3) == HDP_OK && teach_n(a.m, "bowl", 1, 9) == HDP_OK);
+        const char *labels[] = {"mug", "bowl"};
+        for (int i = 0; i < 2; i++) {
+            bytes blob = blob_of(a.m, labels[i]);
+            hdp_import_report rep;
+            CHECK_MSG(hdp_category_import(b.m, blob.p, blob.n, &rep) == HDP_OK && rep.action == HDP_IMPORT_ADDED,
+                      "%s: import %s", hdp_method_names[methods[k]], labels[i]);
+            free(blob.p);
+        }
+        for (int t = 0; t < 4; t++) {
+            synth_draw_view(&world, &shapes[t % 2], 180, 60, &view);
+            const hdp_bow bow = synth_bow(&view);
+            uint32_t ra[2], rb[2];
+            hdp_real sa[2], sb[2];
+            hdp_answer aa = {ra, sa, 2, 0, 0}, ab = {rb, sb, 2, 0, 0};
+            CHECK(hdp_ask(a.m, &bow, &aa) == HDP_OK && hdp_ask(b.m, &bow, &ab) == HDP_OK);
+            CHECK_MSG(ra[0] == rb[0] && ra[1] == rb[1] && sa[0] == sb[0] && sa[1] == sb[1], "%s: answers differ",
+                      hdp_method_names[methods[k]]);
+        }
+        fixture_free(&a);
+        fixture_free(&b);
+    }
+}
+
 static void write_u32_le(unsigned char *p, uint32_t x)
 {
     for (int i = 0; i < 4; i++)
@@ -520,6 +560,7 @@ static void snapshots_taught_under_other_settings_load_and_say_so(void)
 int main(void)
 {
     RUN(export_import_round_trip);
+    RUN(every_portable_method_round_trips);
     RUN(bad_blobs_are_refused_with_a_reason);
     RUN(merge_rebuilds_from_both_rings_interleaved);
     RUN(the_same_blob_twice_changes_nothing_the_second_time);
