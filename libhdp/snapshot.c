@@ -1,20 +1,27 @@
-/* Snapshots: the whole learned state as little-endian bytes.
+/* Snapshots: the whole learned state as little-endian bytes; and category
+ * blobs, one category of it (hdp_category_export, at the end).
  *
- *   "HDPS" | u32 version | u64 total bytes | config | u32 categories |
+ *   "HDPS" | u32 version | u64 total bytes | config | [v5: u64 dictionary] |
+ *   u32 categories |
  *   per category: label[32] u32 views_taught corrections updates ring_count
- *     ring_next | [Local-LDA: u64 rng] | ring_count stored views: u32 n,
- *     u32 ids[n], real counts[n], [LDA: u16 topic per token] [shared HDP:
- *     real theta[K]] | [Local-HDP: stick_ss[K] lambda_sum[K] lambda[K][V]]
- *     [category BoW: word_total[V + 1]] |
+ *     ring_next | [Local-LDA: u64 rng] | [v5: provenance: origin[48] u64
+ *     created_ms changed_ms u32 views_imported imports n_merged u64
+ *     merged[n_merged]] | ring_count stored views: u32 n, u32 ids[n], real
+ *     counts[n], [LDA: u16 topic per token] | [Local-HDP: stick_ss[K]
+ *     lambda_sum[K] lambda[K][V]] [category BoW: word_total[V + 1]] |
  *   [shared LDA: u64 rng] [shared HDP: u32 views_seen updates, its topics] |
  *   u32 CRC-32 of all before it
  *
  * Reals are IEEE 754 of the build's hdp_real (the config block records its
- * width). The config block holds what a model must match to decode it: its
- * layout and learning, not its ask options (versions 1 to 3 held those too;
- * they are skipped). Version 2's block lacks the teach schedule, which then
- * must be version 2's own; version 1 is version 2 but for the shared HDP. Decoding validates everything in a first pass that writes nothing,
- * then applies the same bytes in a second pass that cannot fail. */
+ * width). The config block holds the writer's layout and learning, not its
+ * ask options (versions 1 to 3 held those too; they are skipped). Version
+ * 2's block lacks the teach schedule, which then must be version 2's own;
+ * version 1 is version 2 but for the shared HDP. A model decodes a snapshot
+ * of its V, K, dictionary, method and real type wherever it fits (its
+ * categories, rings and views within the model's); the other settings may
+ * differ (hdp_model_taught). Decoding validates everything in a first pass
+ * that writes nothing, then applies the same bytes in a second pass that
+ * cannot fail. */
 #include "internal.h"
 
 #include <string.h>
@@ -167,7 +174,6 @@ static void put_config(writer *w, const hdp_config *c, uint32_t version)
     put_f64(w, c->init_mass);
 }
 
-#define CONFIG_BYTES_MAX 180u /* put_config's block: 152 bytes in version 2 */
 
 /* The config block, as put_config writes it; *real_bytes is sizeof(hdp_real)
  * of the build that wrote it. c->ask is the defaults, whatever the block of

@@ -303,7 +303,8 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *answer);
 
 /* One category as hdp_category() reports it. */
 typedef struct hdp_category_info {
-    const char *label;     /* points into the model; valid until the next decode */
+    const char *label;     /* points into the model; valid until the next decode, import,
+                              forget, undo or rename */
     uint32_t views_taught; /* |c|: views taught or corrected into this category */
     uint32_t corrections;  /* of which corrections */
     uint32_t views_stored; /* views held in the category's ring */
