@@ -490,6 +490,13 @@ static void snapshots_load_into_a_bigger_ring_and_table(void)
     CHECK(hdp_model_taught(b.m, &taught, &differs) == HDP_OK && taught.max_stored_views == 8);
     CHECK(differs == ((1u << 0) | (1u << 3))); /* max_categories, max_stored_views */
     CHECK(strcmp(hdp_setting_names[0], "max_categories") == 0 && strcmp(hdp_setting_names[3], "max_stored_views") == 0);
+    /* so does a blob, into a model of the bigger layout */
+    fixture fresh;
+    bytes blob = blob_of(a.m, "mug");
+    CHECK(fixture_init(&fresh, &big) == 0 && hdp_category_import(fresh.m, blob.p, blob.n, NULL) == HDP_OK);
+    CHECK(same_category(a.m, 0, fresh.m, 0));
+    free(blob.p);
+    fixture_free(&fresh);
     /* it goes on learning in the bigger ring: 9 views of mug stored after one more */
     CHECK(teach_n(b.m, "mug", 0, 1) == HDP_OK);
     hdp_category_info info;
