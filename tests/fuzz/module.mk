@@ -52,12 +52,15 @@ $(FUZZ_FEAT_LIB): $(FUZZ_FEAT)
 	$(AR) rcs $@ $^
 
 FUZZ_AUTH  := $(FUZZ_OBJ)/runtime/auth/auth.o
-FUZZ_TARGETS := snapshot journal rec_snapshot request lcm can pcd dict obj auth
+FUZZ_TARGETS := snapshot journal rec_snapshot request lcm can pcd dict obj auth blob
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_DIR)/fuzz_%)
-FUZZ_GENS := $(addprefix $(FUZZ_DIR)/,gen_snapshot gen_store gen_request gen_lcm gen_can gen_pcd gen_dict gen_obj gen_auth)
+FUZZ_GENS := $(addprefix $(FUZZ_DIR)/,gen_snapshot gen_store gen_request gen_lcm gen_can gen_pcd gen_dict gen_obj gen_auth \
+    gen_blob)
 
 FUZZ_LINK = $(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $(filter %.o %.a,$^)
 $(FUZZ_DIR)/fuzz_snapshot: $(FUZZ_OBJ)/tests/fuzz/fuzz_snapshot.o $(FUZZ_CORE)
+	$(FUZZ_LINK) -lm
+$(FUZZ_DIR)/fuzz_blob: $(FUZZ_OBJ)/tests/fuzz/fuzz_blob.o $(FUZZ_CORE)
 	$(FUZZ_LINK) -lm
 $(FUZZ_DIR)/fuzz_journal: $(FUZZ_OBJ)/tests/fuzz/fuzz_journal.o $(FUZZ_STORE) $(FUZZ_CORE_QUIET)
 	$(FUZZ_LINK) -lz -lm
@@ -88,6 +91,8 @@ $(BUILD)/tests/fuzz/gen_%.o: CXXFLAGS_ALL += $(FUZZ_GEN_CFLAGS) $(shell pkg-conf
 $(BUILD)/tests/fuzz/gen_%.o: | $(LCMTYPES_STAMP)
 
 $(FUZZ_DIR)/gen_snapshot: $(BUILD)/tests/fuzz/gen_snapshot.o $(LIBHDP)
+	$(CC) -o $@ $^ -lm
+$(FUZZ_DIR)/gen_blob: $(BUILD)/tests/fuzz/gen_blob.o $(LIBHDP)
 	$(CC) -o $@ $^ -lm
 $(FUZZ_DIR)/gen_store: $(BUILD)/tests/fuzz/gen_store.o $(LIBREC) $(LIBHDP)
 	$(CC) -o $@ $^ -lz -lm
