@@ -930,6 +930,9 @@ static hdp_status rebuild_merged(hdp_model *m, const blob *b, const unsigned cha
     }
     memcpy(c->label, keep->label, HDP_LABEL_MAX);
     c->views_taught = keep->views_taught + *added;
+    /* t_c: the rebuild's M-steps, and at least one per view it counts (the
+     * invariant a snapshot's decode checks), when it had views beyond its ring */
+    c->updates = c->updates > c->views_taught ? c->updates : c->views_taught;
     c->corrections = keep->corrections;
     c->prov = keep->prov;
     return st;

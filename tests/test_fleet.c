@@ -345,6 +345,29 @@ static void merge_rebuilds_from_both_rings_interleaved(void)
     fixture_free(&want);
 }
 
+/* A category taught beyond its ring, without replays, merged: its |c|
+ * counts every view and its snapshot still decodes. */
+static void a_merge_beyond_the_ring_keeps_a_decodable_snapshot(void)
+{
+    hdp_config cfg = small_config();
+    cfg.replay_views = 0;
+    fixture a, b, c;
+    CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0 && fixture_init(&c, &cfg) == 0);
+    world_init(23);
+    CHECK(teach_n(a.m, "mug", 0, 20) == HDP_OK && teach_n(b.m, "mug", 2, 3) == HDP_OK);
+    bytes blob = blob_of(b.m, "mug");
+    CHECK(hdp_category_import(a.m, blob.p, blob.n, NULL) == HDP_OK);
+    hdp_category_info info;
+    CHECK(hdp_category(a.m, 0, &info) == HDP_OK && info.views_taught == 23 && info.updates >= 23);
+    bytes s = snapshot(a.m);
+    CHECK(hdp_decode(c.m, s.p, s.n) == HDP_OK && same_category(a.m, 0, c.m, 0));
+    free(s.p);
+    free(blob.p);
+    fixture_free(&a);
+    fixture_free(&b);
+    fixture_free(&c);
+}
+
 static void the_same_blob_twice_changes_nothing_the_second_time(void)
 {
     hdp_config cfg = small_config();
@@ -570,6 +593,7 @@ int main(void)
     RUN(every_portable_method_round_trips);
     RUN(bad_blobs_are_refused_with_a_reason);
     RUN(merge_rebuilds_from_both_rings_interleaved);
+    RUN(a_merge_beyond_the_ring_keeps_a_decodable_snapshot);
     RUN(the_same_blob_twice_changes_nothing_the_second_time);
     RUN(forget_undo_rename_and_their_refusals);
     RUN(provenance_records_origin_and_clock);
