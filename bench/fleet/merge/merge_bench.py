@@ -32,6 +32,7 @@ import json
 import os
 import re
 import statistics
+import subprocess
 import sys
 import time
 
@@ -119,6 +120,8 @@ def main():
     ap.add_argument("--input", default="data/views/bow-90.tsv")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--out", default="bench/out/fleet_merge.json")
+    ap.add_argument("--cost", help="blob_cost program: its keys (blob_bytes_v90, export_us, import_added_us, "
+                    "import_merged_ms, thread CPU medians of 3) are added")
     args = ap.parse_args()
     t0 = time.process_time()
     rows, vocab = read_bows(args.input)
@@ -159,6 +162,8 @@ def main():
         "runs": runs,
     }
     out["merge_gain_over_alone_best"] = round(out["merge_accuracy"] - out["merge_alone_best"], 4)
+    if args.cost:
+        out.update(json.loads(subprocess.run([args.cost], check=True, capture_output=True, text=True).stdout))
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w") as f:
         json.dump(out, f, indent=1)
