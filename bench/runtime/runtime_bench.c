@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -133,8 +134,9 @@ static double throughput(tc_client *c, const tp_owned_dataset *d, int window, do
                 req.view.ids[i] = (int32_t)v->ids[i];
                 req.view.counts[i] = v->counts[i];
             }
-            int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
-            lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, buf, (unsigned)n);
+            int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf - ROBOT_AUTH_TRAILER_BYTES, &req);
+            size_t sealed = robot_auth_seal(&c->auth, HDPMSG_CH_REQUEST_BOW, buf, (size_t)n, sizeof buf);
+            lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, buf, (unsigned)sealed);
             sent++;
         }
         if (lcm_handle_timeout(c->lcm, 1000) <= 0)
@@ -186,6 +188,16 @@ static void paper_config(rec_config *cfg, const char *dir)
     cfg->core.max_view_words = 0;
 }
 
+/* recognizer.ask_ranked, which write_config leaves at its default. */
+static int append_ranked(const char *path, int ranked)
+{
+    FILE *f = fopen(path, "a");
+    if (!f)
+        return -1;
+    fprintf(f, "[recognizer]\nask_ranked = %d\n", ranked);
+    return fclose(f);
+}
+
 int main(int argc, char **argv)
 {
     static double ask[2000], ask_server[2000], cloud[100], teach[300];
@@ -193,6 +205,8 @@ int main(int argc, char **argv)
     rec_config cfg;
     tp_owned_dataset d;
     tc_client c;
+    const char *env_ranked = getenv("HDP_BENCH_ASK_RANKED");
+    int ask_ranked = env_ranked ? atoi(env_ranked) : 1;
     if (netns_enter(argc, argv) != 0) {
         printf("runtime_bench: cannot make a private network namespace (needs unshare -n)\n");
         return 1;
@@ -204,7 +218,7 @@ int main(int argc, char **argv)
     paper_config(&cfg, dir);
     snprintf(cfg_path, sizeof cfg_path, "%s/recognizer.ini", dir);
     snprintf(log_path, sizeof log_path, "%s/recognizer.log", dir);
-    if (write_config(cfg_path, &cfg) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
+    if (write_config(cfg_path, &cfg) != 0 || append_ranked(cfg_path, ask_ranked) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
         tc_open(&c, "", 0, test_key("teacher"), NULL) != 0)
         return 1;
     pid_t pid = rec_start(cfg_path, log_path);
@@ -229,6 +243,7 @@ int main(int argc, char **argv)
     double p50 = quantile(ask, 2000, 0.5), p99 = quantile(ask, 2000, 0.99);
     double cloud_p99 = quantile(cloud, n_cloud, 0.99), teach_p99 = quantile(teach, 300, 0.99);
     double server_p99 = quantile(ask_server, 2000, 0.99);
+    mkdir("bench/out", 0755);
     FILE *f = fopen("bench/out/runtime.json", "w");
     if (!f)
         return 1;

@@ -45,6 +45,7 @@ void rec_config_default(rec_config *c)
     c->unknown_on = 1;
     c->unknown_threshold = REC_UNKNOWN_DEFAULT;
     c->cloud_scale = 1.0;
+    c->ask_ranked = REC_RANKED_MAX;
     hdp_config_default(&c->core);
     c->core.vocab_size = 0;     /* the dictionary's (rec_config_resolve) */
     c->core.max_view_words = 0; /* vocab_size */
@@ -172,6 +173,17 @@ static rec_status set_cloud_scale(rec_config *c, const char *v, rec_why *why)
     return REC_OK;
 }
 
+/* 1..REC_RANKED_MAX. */
+static rec_status set_ranked(rec_config *c, const char *v, rec_why *why)
+{
+    uint64_t x;
+    if (parse_u64(v, REC_RANKED_MAX, &x) != 0 || x == 0)
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.ask_ranked: want 1..%u ranked labels, got \"%s\"",
+                        REC_RANKED_MAX, v);
+    c->ask_ranked = (uint32_t)x;
+    return REC_OK;
+}
+
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
                           rec_why *why)
 {
@@ -199,6 +211,8 @@ rec_status rec_config_set(rec_config *c, const char *section, const char *key, c
         return set_flag(&c->open_asks, key, value, why);
     if (strcmp(key, "unknown_threshold") == 0)
         return set_unknown(c, value, why);
+    if (strcmp(key, "ask_ranked") == 0)
+        return set_ranked(c, value, why);
     return rec_fail(why, REC_ERR_CONFIG, "recognizer.%s: unknown key", key);
 }
 
@@ -299,5 +313,8 @@ rec_status rec_config_check(const rec_config *c, rec_why *why)
                         c->unknown_threshold, REC_UNKNOWN_MIN, REC_UNKNOWN_MAX);
     if (!c->model_dir[0])
         return rec_fail(why, REC_ERR_CONFIG, "recognizer.model_dir is empty");
+    if (c->ask_ranked < 1 || c->ask_ranked > REC_RANKED_MAX)
+        return rec_fail(why, REC_ERR_CONFIG, "recognizer.ask_ranked: %u is out of range 1..%u", c->ask_ranked,
+                        REC_RANKED_MAX);
     return REC_OK;
 }

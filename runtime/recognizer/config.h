@@ -1,7 +1,7 @@
 /* The recognizer's configuration: an INI file (inih) and command-line flags.
  *
  *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries,
- *                 unknown_threshold, cloud_scale, key, keyring, open_asks
+ *                 unknown_threshold, cloud_scale, key, keyring, open_asks, ask_ranked
  *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
  *
  * Flags: --config FILE (all sections), --core-config FILE ([core] only),
@@ -30,6 +30,8 @@ typedef struct rec_config {
     char key[512];           /* its key file; "" = $HDP_KEY (robot/auth.h) */
     char keyring[512];       /* the cell's keyring; "" = $HDP_KEYRING, else beside the key */
     int open_asks;           /* 1: unsigned asks and status requests are answered (0) */
+    uint32_t ask_ranked;     /* ranked labels and scores an ask answers with, 1..REC_RANKED_MAX:
+                              * the core's exact top N (pruned below every category) */
     hdp_config core;
 } rec_config;
 
@@ -39,12 +41,14 @@ typedef struct rec_config {
 /* The range of recognizer.cloud_scale. */
 #define REC_CLOUD_SCALE_MIN 0.01
 #define REC_CLOUD_SCALE_MAX 100.0
+/* The most ranked labels a result carries (hdpmsg_result_t.MAX_RANKED). */
+#define REC_RANKED_MAX 16u
 /* The shipped threshold (docs/core.md, "Open set": chosen on the selection seeds). */
 #define REC_UNKNOWN_DEFAULT 0.963
 
 /* Defaults: LCM's URL, model_dir "hdp-model", no dictionary, a snapshot every
  * 100 changes, 4096 dedup entries, unknown answers on at REC_UNKNOWN_DEFAULT,
- * hdp_config_default() with V = 90. */
+ * REC_RANKED_MAX ranked labels, hdp_config_default() with V = 90. */
 void rec_config_default(rec_config *c);
 /* One setting; REC_ERR_CONFIG names an unknown key or a bad value. */
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,

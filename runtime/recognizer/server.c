@@ -17,6 +17,7 @@
 #include "hdpmsg_status_request_t.h"
 
 _Static_assert(HDPMSG_BOW_T_MAX_WORDS == REC_MAX_WORDS, "bow_t.MAX_WORDS is REC_MAX_WORDS");
+_Static_assert(HDPMSG_RESULT_T_MAX_RANKED == REC_RANKED_MAX, "result_t.MAX_RANKED is REC_RANKED_MAX");
 _Static_assert(HDPMSG_REQUEST_HEADER_T_LABEL_BYTES == HDP_LABEL_MAX, "label bytes");
 _Static_assert(HDPMSG_REQUEST_HEADER_T_OP_TEACH == REC_OP_TEACH &&
                    HDPMSG_REQUEST_HEADER_T_OP_ASK == REC_OP_ASK &&
@@ -212,15 +213,19 @@ static int check_bow(const hdpmsg_bow_t *v, rec_change *c, hdpmsg_result_t *r)
 
 /* ---- serving ------------------------------------------------------------ */
 
+/* Asks the core for the configured top N only (recognizer.ask_ranked): the
+ * pruned ask scores the categories that can enter it, the exhaustive one
+ * every category (docs/core.md, "The pruned ask"). */
 static void serve_ask(rec_server *s, hdpmsg_result_t *r)
 {
     hdp_bow view = {s->change.ids, s->change.counts, s->change.n};
-    hdp_answer a = {s->ranked, s->scores, s->cfg.core.max_categories, 0, 0};
+    uint32_t top = s->cfg.ask_ranked < s->cfg.core.max_categories ? s->cfg.ask_ranked : s->cfg.core.max_categories;
+    hdp_answer a = {s->ranked, s->scores, top, 0, 0};
     hdp_status hs = hdp_ask(s->model, &view, &a);
     result_core(r, hs);
     if (hs != HDP_OK)
         return;
-    r->n_ranked = (int32_t)(a.n < HDPMSG_RESULT_T_MAX_RANKED ? a.n : HDPMSG_RESULT_T_MAX_RANKED);
+    r->n_ranked = (int32_t)a.n;
     for (int32_t i = 0; i < r->n_ranked; i++) {
         hdp_category_info info;
         hdp_category(s->model, a.ranked[i], &info);

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "hdp/openset.h"
 #include "heapcount.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"
@@ -199,6 +200,25 @@ static void config_refuses_a_bad_cloud_scale(void)
         CHECK(c.cloud_scale == 1.0); /* unchanged */
     }
     CHECK(rec_config_set(&c, "recognizer", "cloud_scale", "3", &why) == REC_OK && c.cloud_scale == 3.0);
+}
+
+static void config_refuses_a_bad_ask_ranked(void)
+{
+    rec_config c;
+    rec_why why;
+    rec_config_default(&c);
+    CHECK(c.ask_ranked == REC_RANKED_MAX);
+    static const char *const bad[] = {"0", "17", "-1", "", "two", "3x", "1e1"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        why.text[0] = '\0';
+        CHECK_MSG(rec_config_set(&c, "recognizer", "ask_ranked", bad[i], &why) == REC_ERR_CONFIG,
+                  "\"%s\" accepted", bad[i]);
+        CHECK_MSG(strstr(why.text, "ask_ranked") != NULL, "\"%s\": %s", bad[i], why.text);
+        CHECK(c.ask_ranked == REC_RANKED_MAX); /* unchanged */
+    }
+    CHECK(rec_config_set(&c, "recognizer", "ask_ranked", "1", &why) == REC_OK && c.ask_ranked == 1);
+    c.ask_ranked = 0;
+    CHECK(rec_config_check(&c, &why) == REC_ERR_CONFIG && strstr(why.text, "ask_ranked"));
 }
 
 /* ---- protocol ------------------------------------------------------------- */
@@ -480,6 +500,47 @@ static void server_answers_unknown_far_from_every_category(void)
     CHECK(r.unknown_score > 1.0 && far_score > 1.0);
     rec_server_close(&srv);
     tmp_remove(dir);
+}
+
+/* With recognizer.ask_ranked N an ask answers the first N entries of the
+ * exhaustive ask of the same model, to the bit, and the same unknown score. */
+static void server_ask_ranked_answers_the_exhaustive_top_n(void)
+{
+    static const uint32_t tops[] = {1, 2, 5};
+    for (size_t t = 0; t < sizeof tops / sizeof tops[0]; t++) {
+        char dir[64];
+        rec_config cfg;
+        rec_why why;
+        ref_model ref;
+        CHECK(tmp_dir(dir, sizeof dir) == 0);
+        test_config(&cfg, dir, 100);
+        cfg.ask_ranked = tops[t];
+        CHECK(ref_init(&ref, &cfg.core) == 0);
+        CHECK_MSG(rec_server_open(&srv, &cfg, capture, NULL, &why) == REC_OK, "%s", why.text);
+        CHECK(teach_some(6, 3, &ref) == 0);
+        int same = 1, asked = 0;
+        for (uint32_t c = 0; c < 6; c++)
+            for (uint32_t v = 3; v < 12; v++) {
+                const hdp_bow *view = &data.categories[c].views[v];
+                uint32_t ranked[16];
+                hdp_real scores[16], u = 0;
+                hdp_answer a = {ranked, scores, cfg.core.max_categories, 0, 0};
+                hdpmsg_result_t r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", view, 100 + asked++);
+                CHECK(hdp_ask(ref.m, view, &a) == HDP_OK && a.n == 6);
+                CHECK(hdp_unknown_score(ref.m, a.best, scores[0], &u) == HDP_OK);
+                same &= r.status == HDPMSG_RESULT_T_STATUS_OK && r.n_ranked == (int32_t)tops[t] &&
+                        r.unknown_score == (double)u;
+                for (uint32_t i = 0; same && i < tops[t]; i++) {
+                    hdp_category_info info;
+                    hdp_category(ref.m, ranked[i], &info);
+                    same &= strcmp((char *)r.ranked_labels[i], info.label) == 0 && r.scores[i] == (double)scores[i];
+                }
+            }
+        CHECK_MSG(same, "ask_ranked %u: an answer differs from the exhaustive ask's first entries", tops[t]);
+        rec_server_close(&srv);
+        ref_free(&ref);
+        tmp_remove(dir);
+    }
 }
 
 /* One malformed message: its result must be an error with a reason and the
@@ -784,6 +845,7 @@ int main(void)
     RUN(config_errors_name_the_key);
     RUN(config_refuses_a_bad_unknown_threshold);
     RUN(config_refuses_a_bad_cloud_scale);
+    RUN(config_refuses_a_bad_ask_ranked);
     RUN(protocol_perfect_learner_learns_every_category);
     RUN(protocol_hopeless_learner_reaches_the_breakpoint);
     RUN(protocol_unknown_answer_is_a_corrected_miss);
@@ -791,6 +853,7 @@ int main(void)
     RUN(bow_tsv_groups_views_by_class);
     RUN(server_teaches_asks_and_corrects);
     RUN(server_answers_unknown_far_from_every_category);
+    RUN(server_ask_ranked_answers_the_exhaustive_top_n);
     RUN(server_refuses_bad_messages_and_keeps_its_model);
     RUN(server_retried_teach_is_acknowledged_once_applied);
     RUN(server_full_table_and_missing_dictionary_are_clear_errors);
