@@ -19,7 +19,8 @@ BUDGETS = [
     ("core.json", "heap_calls_inference", "==", 0, "calls", "heap calls while teaching and asking"),
     ("features.json", "bow_p99_ms", "<=", 20, "ms", "cloud -> bag of words, CPU"),
     ("features.json", "dataset_build_s", "<=", 600, "s", "the default dataset, built"),
-    ("runtime.json", "ask_rtt_p99_ms", "<=", 5, "ms", "ask over LCM, round trip"),
+    ("runtime.json", "ask_rtt_p99_ms", "<=", 0.25, "ms", "ask over LCM, round trip, wall"),
+    ("runtime.json", "asks_per_s", ">=", 10000, "asks/s", "asks answered over LCM, 8 in flight, wall"),
     ("reliability.json", "acked_teaches_lost", "==", 0, "teaches", "acknowledged, lost across kills"),
     ("reliability.json", "acked_teaches_doubled", "==", 0, "teaches", "acknowledged, applied twice"),
     ("reliability.json", "unsafe_motion_events", "==", 0, "events", "motion during faults"),
@@ -49,7 +50,7 @@ BUDGETS = [
 def verdict(value, op, limit):
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return "no figure"
-    met = value <= limit if op == "<=" else value == limit
+    met = {"<=": value <= limit, ">=": value >= limit}.get(op, value == limit)
     return "met" if met else "MISSED"
 
 

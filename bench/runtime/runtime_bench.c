@@ -1,14 +1,18 @@
 /* The runtime benchmark (issue 4): the recognizer as a process over LCM, in
  * a private network namespace, with 51 categories learned (synthetic bags of
- * words, 3 views each, V = 90) and the paper's core settings (K 100, T 10).
- * Measures, client side, from request published to result received:
- *   ask_rtt_p50_ms, ask_rtt_p99_ms   ask with a bag of words (budget p99 <= 5 ms)
+ * words, 3 views each, V = 90) and the paper's core settings (K 100, T 10),
+ * every message sealed (robot/auth.h). Its asks are for the best label
+ * (recognizer.ask_ranked 1: the core's pruned ask; HDP_BENCH_ASK_RANKED=N
+ * asks for N ranked labels instead). Measures, client side, wall clock, from
+ * request published to result received:
+ *   ask_rtt_p50_ms, ask_rtt_p99_ms   ask with a bag of words (budget p99 <= 0.25 ms, issue 29)
  *   ask_in_recognizer_p99_ms         of which spent in the recognizer (result_t.elapsed_us)
  *   ask_cloud_rtt_p99_ms             ask with a rendered object cloud (~3000 points)
- *   asks_per_s                       sustained asks per second, 8 in flight, none lost
+ *   asks_per_s                       sustained asks per second, 8 in flight, each answered
+ *                                    once (budget >= 10 000)
  *   teach_rtt_p99_ms                 teach with durability on (journal fsync before the ack)
  *   rss_mb                           the recognizer's peak resident set (VmHWM)
- * Writes bench/out/runtime.json; exits 1 when the budget is missed. */
+ * Writes bench/out/runtime.json; exits 1 when a budget is missed. */
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,7 +27,9 @@
 #include "support.h"
 
 #define CATEGORIES 51
-#define BUDGET_ASK_P99_MS 5.0
+#define BUDGET_ASK_P99_MS 0.25 /* issue 29 */
+#define BUDGET_ASKS_PER_S 10000.0
+#define WINDOW 8 /* asks in flight in the throughput run */
 
 static double now_ms(void)
 {
@@ -99,55 +105,81 @@ static int rtt_cloud(tc_client *c, const char *dir, int n, double *ms, double *p
 
 /* ---- throughput --------------------------------------------------------- */
 
+#define MAX_ASKS 200000 /* a bound on the asks of one throughput run */
+
 typedef struct counter {
-    int64_t client_id;
-    int received;
+    int64_t first_id;       /* request id of the first ask sent */
+    int sent, received, ok; /* received: distinct asks answered; ok: of which STATUS_OK */
+    int repeated;           /* answers to an ask already answered */
+    uint8_t seen[MAX_ASKS];
 } counter;
 
-static void on_any_result(const lcm_recv_buf_t *rbuf, const char *ch, const hdpmsg_result_t *r,
-                          void *user)
+static void on_answer(const hdpmsg_result_t *r, void *user)
 {
     counter *k = user;
-    (void)rbuf;
-    (void)ch;
-    k->received += r->client_id == k->client_id && r->status == 0;
+    int64_t i = r->request_id - k->first_id;
+    if (i < 0 || i >= k->sent)
+        return;
+    if (k->seen[i]++) {
+        k->repeated++;
+        return;
+    }
+    k->received++;
+    k->ok += r->status == 0;
 }
 
-/* Keeps `window` asks in flight for seconds; asks/s, or -1 when replies were lost. */
-static double throughput(tc_client *c, const tp_owned_dataset *d, int window, double seconds)
+/* CPU seconds a process has used (user + system), from /proc. */
+static double process_cpu_s(pid_t pid)
 {
-    static hdpmsg_request_bow_t req;
-    static uint8_t buf[65536];
-    counter k = {c->client_id, 0};
-    hdpmsg_result_t_subscription_t *sub = hdpmsg_result_t_subscribe(c->lcm, HDPMSG_CH_RESULT, on_any_result, &k);
-    int sent = 0;
-    double t0 = now_ms(), end = t0 + seconds * 1e3;
-    memset(&req, 0, sizeof req);
-    req.header.client_id = c->client_id;
-    req.header.op = HDPMSG_REQUEST_HEADER_T_OP_ASK;
-    while (now_ms() < end) {
-        while (sent - k.received < window) {
-            const hdp_bow *v = &d->categories[sent % CATEGORIES].views[4];
-            req.header.request_id = 1000000 + sent;
-            req.view.n = (int32_t)v->n;
-            for (uint32_t i = 0; i < v->n; i++) {
-                req.view.ids[i] = (int32_t)v->ids[i];
-                req.view.counts[i] = v->counts[i];
-            }
-            int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf - ROBOT_AUTH_TRAILER_BYTES, &req);
-            size_t sealed = robot_auth_seal(&c->auth, HDPMSG_CH_REQUEST_BOW, buf, (size_t)n, sizeof buf);
-            lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, buf, (unsigned)sealed);
-            sent++;
+    char path[64];
+    unsigned long utime = 0, stime = 0;
+    snprintf(path, sizeof path, "/proc/%d/stat", (int)pid);
+    FILE *f = fopen(path, "r");
+    if (!f || fscanf(f, "%*d %*s %*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &utime, &stime) != 2)
+        utime = stime = 0;
+    if (f)
+        fclose(f);
+    return (double)(utime + stime) / (double)sysconf(_SC_CLK_TCK);
+}
+
+static double self_cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+/* Keeps `window` asks in flight for seconds, each answered once; asks/s, or -1
+ * when an ask was lost, refused or answered twice. Prints the CPU time each
+ * ask cost the recognizer (rec) and this client. */
+static double throughput(tc_client *c, pid_t rec, const tp_owned_dataset *d, int window, double seconds)
+{
+    static counter k;
+    memset(&k, 0, sizeof k);
+    k.first_id = c->next_request;
+    c->on_any = on_answer;
+    c->on_any_user = &k;
+    double t0 = now_ms(), end = t0 + seconds * 1e3, rec_cpu0 = process_cpu_s(rec), cpu0 = self_cpu_s();
+    while (now_ms() < end && k.sent < MAX_ASKS) {
+        while (k.sent - k.received < window && k.sent < MAX_ASKS) {
+            const hdp_bow *v = &d->categories[k.sent % CATEGORIES].views[4];
+            if (tc_send_bow(c, HDPMSG_REQUEST_HEADER_T_OP_ASK, "", v) != k.first_id + k.sent)
+                return -1;
+            k.sent++;
         }
         if (lcm_handle_timeout(c->lcm, 1000) <= 0)
             break; /* a reply was lost: the window never drains */
     }
     double elapsed_s = (now_ms() - t0) / 1e3;
-    while (k.received < sent && lcm_handle_timeout(c->lcm, 500) > 0)
+    double rec_cpu = process_cpu_s(rec) - rec_cpu0, cpu = self_cpu_s() - cpu0;
+    while (k.received < k.sent && lcm_handle_timeout(c->lcm, 500) > 0)
         ;
-    hdpmsg_result_t_unsubscribe(c->lcm, sub);
-    printf("# throughput: %d sent, %d answered in %.2f s\n", sent, k.received, elapsed_s);
-    return k.received == sent ? sent / elapsed_s : -1;
+    c->on_any = NULL;
+    printf("# throughput: %d in flight, %d sent, %d answered (%d ok, %d twice) in %.2f s; CPU per ask "
+           "%.1f us in the recognizer, %.1f us in this client\n",
+           window, k.sent, k.received, k.ok, k.repeated, elapsed_s, rec_cpu / k.sent * 1e6,
+           cpu / k.sent * 1e6);
+    return k.received == k.sent && k.ok == k.sent && k.repeated == 0 ? k.sent / elapsed_s : -1;
 }
 
 static double peak_rss_mb(pid_t pid)
@@ -218,8 +250,8 @@ int main(int argc, char **argv)
     paper_config(&cfg, dir);
     snprintf(cfg_path, sizeof cfg_path, "%s/recognizer.ini", dir);
     snprintf(log_path, sizeof log_path, "%s/recognizer.log", dir);
-    if (write_config(cfg_path, &cfg) != 0 || append_ranked(cfg_path, ask_ranked) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
-        tc_open(&c, "", 0, test_key("teacher"), NULL) != 0)
+    if (write_config(cfg_path, &cfg) != 0 || append_ranked(cfg_path, ask_ranked) != 0 ||
+        syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 || tc_open(&c, "", 0, test_key("teacher"), NULL) != 0)
         return 1;
     pid_t pid = rec_start(cfg_path, log_path);
     int ok = pid > 0 && rec_wait_ready(&c, 5000) == 0;
@@ -233,7 +265,7 @@ int main(int argc, char **argv)
     double points = 0;
     int n_cloud = ok ? rtt_cloud(&c, dir, 100, cloud, &points) : 0;
     ok = ok && rtt_bow(&c, HDPMSG_REQUEST_HEADER_T_OP_TEACH, &d, 300, teach, NULL) == 0;
-    double per_s = ok ? throughput(&c, &d, 8, 3.0) : -1;
+    double per_s = ok ? throughput(&c, pid, &d, WINDOW, 3.0) : -1;
     double rss = peak_rss_mb(pid);
     rec_stop(pid, SIGTERM);
     if (!ok || n_cloud < 10) {
@@ -242,24 +274,25 @@ int main(int argc, char **argv)
     }
     double p50 = quantile(ask, 2000, 0.5), p99 = quantile(ask, 2000, 0.99);
     double cloud_p99 = quantile(cloud, n_cloud, 0.99), teach_p99 = quantile(teach, 300, 0.99);
-    double server_p99 = quantile(ask_server, 2000, 0.99);
+    double server_p99 = quantile(ask_server, 2000, 0.99), server_p50 = quantile(ask_server, 2000, 0.5);
     mkdir("bench/out", 0755);
     FILE *f = fopen("bench/out/runtime.json", "w");
     if (!f)
         return 1;
     fprintf(f, "{\n  \"categories\": %d,\n  \"vocab_size\": 90,\n  \"ask_rtt_p50_ms\": %.3f,\n"
-               "  \"ask_rtt_p99_ms\": %.3f,\n  \"budget_ask_rtt_p99_ms\": %.1f,\n"
+               "  \"ask_rtt_p99_ms\": %.3f,\n  \"budget_ask_rtt_p99_ms\": %.2f,\n"
                "  \"ask_in_recognizer_p99_ms\": %.3f,\n"
                "  \"ask_cloud_rtt_p99_ms\": %.3f,\n  \"cloud_points_mean\": %.0f,\n"
                "  \"asks_per_s\": %.0f,\n  \"teach_rtt_p99_ms\": %.3f,\n  \"rss_mb\": %.1f\n}\n",
             CATEGORIES, p50, p99, BUDGET_ASK_P99_MS, server_p99, cloud_p99, points, per_s, teach_p99, rss);
     fclose(f);
-    printf("runtime_bench: ask p50 %.3f ms p99 %.3f ms (budget %.1f; in the recognizer p99 %.3f), "
-           "cloud ask p99 %.3f ms (%.0f points), %.0f asks/s, teach p99 %.3f ms, rss %.1f MB "
-           "-> bench/out/runtime.json\n",
-           p50, p99, BUDGET_ASK_P99_MS, server_p99, cloud_p99, points, per_s, teach_p99, rss);
+    printf("runtime_bench: ask (%d ranked) p50 %.3f ms p99 %.3f ms (budget %.2f; in the recognizer p50 %.3f "
+           "p99 %.3f), cloud ask p99 %.3f ms (%.0f points), %.0f asks/s (budget %.0f), teach p99 %.3f ms, "
+           "rss %.1f MB -> bench/out/runtime.json\n",
+           ask_ranked, p50, p99, BUDGET_ASK_P99_MS, server_p50, server_p99, cloud_p99, points, per_s,
+           BUDGET_ASKS_PER_S, teach_p99, rss);
     tc_close(&c);
     tp_free_dataset(&d);
     tmp_remove(dir);
-    return p99 <= BUDGET_ASK_P99_MS && per_s > 0 ? 0 : 1;
+    return p99 <= BUDGET_ASK_P99_MS && per_s >= BUDGET_ASKS_PER_S ? 0 : 1;
 }

@@ -29,6 +29,8 @@ static void on_result(const robot_auth_msg *m, const hdpmsg_result_t *r, void *u
     (void)m;
     int mine = r->client_id == c->client_id && r->request_id == c->want_request;
     int unreadable = r->client_id == 0 && r->request_id == 0 && c->want_request < 0;
+    if (c->on_any && r->client_id == c->client_id)
+        c->on_any(r, c->on_any_user);
     if (!c->got && (mine || unreadable)) {
         c->result = *r;
         c->got = 1;
@@ -141,8 +143,8 @@ static void fill_header(tc_client *c, hdpmsg_request_header_t *h, int8_t op, con
         memcpy(h->label, label, strnlen(label, HDP_LABEL_MAX - 1));
 }
 
-int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
-                int64_t request_id, hdpmsg_result_t *out)
+/* Encodes a bag-of-words request into c->buf; its size, or -1. */
+static int encode_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view, int64_t request_id)
 {
     hdpmsg_request_bow_t *m = &c->bow;
     uint32_t n = view->n < HDPMSG_BOW_T_MAX_WORDS ? view->n : HDPMSG_BOW_T_MAX_WORDS;
@@ -153,11 +155,26 @@ int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
         m->view.ids[i] = (int32_t)view->ids[i];
         m->view.counts[i] = (double)view->counts[i];
     }
-    int bytes = hdpmsg_request_bow_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), m);
-    if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_BOW, (size_t)bytes, m->header.request_id) != 0)
+    return hdpmsg_request_bow_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), m);
+}
+
+int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
+                int64_t request_id, hdpmsg_result_t *out)
+{
+    int bytes = encode_bow(c, op, label, view, request_id);
+    if (bytes < 0 || exchange(c, HDPMSG_CH_REQUEST_BOW, (size_t)bytes, c->bow.header.request_id) != 0)
         return -1;
     *out = c->result;
     return 0;
+}
+
+int64_t tc_send_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view)
+{
+    int bytes = encode_bow(c, op, label, view, 0);
+    size_t sealed = bytes < 0 ? 0 : robot_auth_seal(&c->auth, HDPMSG_CH_REQUEST_BOW, c->buf, (size_t)bytes, c->buf_cap);
+    if (!sealed || lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, c->buf, (unsigned)sealed) != 0)
+        return -1;
+    return c->bow.header.request_id;
 }
 
 int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, size_t n,

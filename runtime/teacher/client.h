@@ -36,6 +36,9 @@ typedef struct tc_client {
     uint8_t *buf;           /* encoded request, then room for its trailer */
     size_t buf_cap;
     char why[200];          /* why tc_open failed */
+    /* when set, every result of this client id heard (tc_send_bow's included) */
+    void (*on_any)(const hdpmsg_result_t *r, void *user);
+    void *on_any_user;
 } tc_client;
 
 /* url "" or NULL = LCM's default; client_id 0 = random; key and keyring as
@@ -50,6 +53,10 @@ void tc_close(tc_client *c);
  * request_id 0 = the next new id. */
 int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
                 int64_t request_id, hdpmsg_result_t *out);
+/* Publishes the request once and returns at once: its request id, or -1. For
+ * a client that keeps several requests in flight, hearing their results
+ * through on_any while it handles LCM (lcm_handle_timeout on c->lcm). */
+int64_t tc_send_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view);
 /* The same with a cloud of n points xyz [n][3] metres; viewpoint may be NULL. */
 int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, size_t n,
                   const float *viewpoint, int64_t request_id, hdpmsg_result_t *out);
