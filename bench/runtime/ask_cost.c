@@ -5,8 +5,9 @@
  *   handle      rec_server_handle_bow at recognizer.ask_ranked 1 and 16: all
  *               the recognizer does between verifying and publishing
  *   core ask    hdp_ask for the top 1, 2 and 16, and every category
- *   unknown     hdp_unknown_score of the best, with 3 stored views a category
- *               and again after the bench's 300 further teaches
+ *   unknown     hdp_unknown_score of the best, with 3 stored views a category,
+ *               after the bench's 300 further teaches, and with every
+ *               category's ring of stored views full (50, a model of its own)
  *   seal/verify the envelope of one 12 kB request (robot/auth.h)
  *   decode      the request's generated decoder
  * Prints medians and p99s in microseconds; writes no figure of the budget
@@ -26,6 +27,7 @@
 #define CATEGORIES 51
 #define ASKS 2000
 #define MORE_TEACHES 300
+#define RING 50 /* hdp_config_default's max_stored_views */
 
 static double cpu_us(void)
 {
@@ -170,6 +172,45 @@ static int time_envelope(const tp_owned_dataset *d)
     return 0;
 }
 
+/* The top-1 ask and its unknown score once every ring is full: a model of
+ * RING views a category (the recognizer's journal would fsync each). */
+static int time_full_rings(void)
+{
+    static double ask_us[ASKS], unknown_us[ASKS];
+    hdp_config cfg;
+    ref_model ref;
+    tp_owned_dataset d;
+    hdp_config_default(&cfg);
+    cfg.max_categories = 64;
+    cfg.vocab_size = 90;
+    cfg.max_view_words = 90;
+    if (cfg.max_stored_views != RING || ref_init(&ref, &cfg) != 0 ||
+        syn_make(&d, 5, CATEGORIES, RING + 10, 90, 60) != 0)
+        return -1;
+    int rc = 0;
+    for (uint32_t v = 0; rc == 0 && v < RING; v++)
+        for (uint32_t k = 0; rc == 0 && k < CATEGORIES; k++)
+            rc = hdp_teach(ref.m, d.categories[k].label, &d.categories[k].views[v]) == HDP_OK ? 0 : -1;
+    for (int i = 0; rc == 0 && i < ASKS; i++) {
+        uint32_t ranked[1];
+        hdp_real scores[1], u;
+        hdp_answer a = {ranked, scores, 1, 0, 0};
+        double t0 = cpu_us();
+        rc = hdp_ask(ref.m, &d.categories[i % CATEGORIES].views[RING + (i / CATEGORIES) % 10], &a) == HDP_OK ? 0 : -1;
+        double t1 = cpu_us();
+        rc = rc == 0 && hdp_unknown_score(ref.m, a.best, scores[0], &u) == HDP_OK ? 0 : -1;
+        ask_us[i] = t1 - t0;
+        unknown_us[i] = cpu_us() - t1;
+    }
+    if (rc == 0) {
+        report("every ring full (50 views): hdp_ask, top 1", ask_us, ASKS);
+        report("every ring full: hdp_unknown_score", unknown_us, ASKS);
+    }
+    ref_free(&ref);
+    tp_free_dataset(&d);
+    return rc;
+}
+
 static int open_servers(const char *dir)
 {
     for (int s = 0; s < 2; s++) {
@@ -217,5 +258,9 @@ int main(void)
         rec_server_close(&servers[s]);
     tp_free_dataset(&d);
     tmp_remove(dir);
+    if (rc == 0 && time_full_rings() != 0) {
+        printf("ask_cost: the model of full rings failed\n");
+        rc = 1;
+    }
     return rc;
 }
