@@ -153,7 +153,8 @@ static int time_envelope(const tp_owned_dataset *d)
         double t0 = cpu_us();
         size_t sealed = robot_auth_seal(&teacher, HDPMSG_CH_REQUEST_BOW, buf, n, sizeof buf);
         double t1 = cpu_us();
-        int verdict = robot_auth_open_msg(&recognizer, HDPMSG_CH_REQUEST_BOW, need, buf, sealed, &bytes, &from);
+        int verdict =
+            robot_auth_open_msg(&recognizer, HDPMSG_CH_REQUEST_BOW, need, buf, sealed, &bytes, &from);
         double t2 = cpu_us();
         hdpmsg_request_bow_t_decode(buf, 0, (int)bytes, &req);
         double t3 = cpu_us();
@@ -165,7 +166,8 @@ static int time_envelope(const tp_owned_dataset *d)
         verify_us[i] = t2 - t1;
         decode_us[i] = t3 - t2;
     }
-    printf("  (request of %zu bytes sealed)\n", (size_t)hdpmsg_request_bow_t_encoded_size(&req) + ROBOT_AUTH_TRAILER_BYTES);
+    printf("  (request of %zu bytes sealed)\n",
+           (size_t)hdpmsg_request_bow_t_encoded_size(&req) + ROBOT_AUTH_TRAILER_BYTES);
     report("seal a request (the client)", seal_us, ASKS);
     report("verify it (the recognizer)", verify_us, ASKS);
     report("decode it", decode_us, ASKS);
@@ -195,8 +197,9 @@ static int time_full_rings(void)
         uint32_t ranked[1];
         hdp_real scores[1], u;
         hdp_answer a = {ranked, scores, 1, 0, 0};
+        const hdp_bow *v = &d.categories[i % CATEGORIES].views[RING + (i / CATEGORIES) % 10];
         double t0 = cpu_us();
-        rc = hdp_ask(ref.m, &d.categories[i % CATEGORIES].views[RING + (i / CATEGORIES) % 10], &a) == HDP_OK ? 0 : -1;
+        rc = hdp_ask(ref.m, v, &a) == HDP_OK ? 0 : -1;
         double t1 = cpu_us();
         rc = rc == 0 && hdp_unknown_score(ref.m, a.best, scores[0], &u) == HDP_OK ? 0 : -1;
         ask_us[i] = t1 - t0;
@@ -237,8 +240,8 @@ int main(void)
     char dir[64];
     tp_owned_dataset d;
     int64_t id = 1;
-    if (tmp_dir(dir, sizeof dir) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 || open_servers(dir) != 0 ||
-        teach(&d, 0, 3 * CATEGORIES, &id) != 0)
+    if (tmp_dir(dir, sizeof dir) != 0 || syn_make(&d, 5, CATEGORIES, 12, 90, 60) != 0 ||
+        open_servers(dir) != 0 || teach(&d, 0, 3 * CATEGORIES, &id) != 0)
         return 1;
     printf("ask_cost: one ask in the recognizer, thread CPU time, %d asks, %d categories of 3 views\n", ASKS,
            CATEGORIES);

@@ -219,8 +219,8 @@ static int check_bow(const hdpmsg_bow_t *v, rec_change *c, hdpmsg_result_t *r)
 static void serve_ask(rec_server *s, hdpmsg_result_t *r)
 {
     hdp_bow view = {s->change.ids, s->change.counts, s->change.n};
-    uint32_t top = s->cfg.ask_ranked < s->cfg.core.max_categories ? s->cfg.ask_ranked : s->cfg.core.max_categories;
-    hdp_answer a = {s->ranked, s->scores, top, 0, 0};
+    const uint32_t max = s->cfg.core.max_categories;
+    hdp_answer a = {s->ranked, s->scores, s->cfg.ask_ranked < max ? s->cfg.ask_ranked : max, 0, 0};
     hdp_status hs = hdp_ask(s->model, &view, &a);
     result_core(r, hs);
     if (hs != HDP_OK)

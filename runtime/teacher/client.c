@@ -171,7 +171,8 @@ int tc_call_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view,
 int64_t tc_send_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view)
 {
     int bytes = encode_bow(c, op, label, view, 0);
-    size_t sealed = bytes < 0 ? 0 : robot_auth_seal(&c->auth, HDPMSG_CH_REQUEST_BOW, c->buf, (size_t)bytes, c->buf_cap);
+    size_t sealed =
+        bytes < 0 ? 0 : robot_auth_seal(&c->auth, HDPMSG_CH_REQUEST_BOW, c->buf, (size_t)bytes, c->buf_cap);
     if (!sealed || lcm_publish(c->lcm, HDPMSG_CH_REQUEST_BOW, c->buf, (unsigned)sealed) != 0)
         return -1;
     return c->bow.header.request_id;

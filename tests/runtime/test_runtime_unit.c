@@ -524,7 +524,7 @@ static void server_ask_ranked_answers_the_exhaustive_top_n(void)
                 const hdp_bow *view = &data.categories[c].views[v];
                 uint32_t ranked[16];
                 hdp_real scores[16], u = 0;
-                hdp_answer a = {ranked, scores, cfg.core.max_categories, 0, 0};
+                hdp_answer a = {ranked, scores, 16, 0, 0}; /* 16 > 6 categories: exhaustive */
                 hdpmsg_result_t r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", view, 100 + asked++);
                 CHECK(hdp_ask(ref.m, view, &a) == HDP_OK && a.n == 6);
                 CHECK(hdp_unknown_score(ref.m, a.best, scores[0], &u) == HDP_OK);
@@ -533,7 +533,8 @@ static void server_ask_ranked_answers_the_exhaustive_top_n(void)
                 for (uint32_t i = 0; same && i < tops[t]; i++) {
                     hdp_category_info info;
                     hdp_category(ref.m, ranked[i], &info);
-                    same &= strcmp((char *)r.ranked_labels[i], info.label) == 0 && r.scores[i] == (double)scores[i];
+                    same &= strcmp((char *)r.ranked_labels[i], info.label) == 0 &&
+                            r.scores[i] == (double)scores[i];
                 }
             }
         CHECK_MSG(same, "ask_ranked %u: an answer differs from the exhaustive ask's first entries", tops[t]);
