@@ -31,7 +31,7 @@ typedef struct rec_config {
     char keyring[512];       /* the cell's keyring; "" = $HDP_KEYRING, else beside the key */
     int open_asks;           /* 1: unsigned asks and status requests are answered (0) */
     uint32_t ask_ranked;     /* ranked labels and scores an ask answers with, 1..REC_RANKED_MAX:
-                              * the core's exact top N (pruned below every category) */
+                              * the core's exact top N, pruned when fewer than every category */
     hdp_config core;
 } rec_config;
 
