@@ -63,9 +63,17 @@ hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_r
     return HDP_OK;
 }
 
-hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown)
+/* The leave-one-out scores of category index's stored views against a
+ * view's score: their mean and shrunk spread (hdp_unknown_score) and how many
+ * lie above it (hdp_open_set's novelty). */
+typedef struct self_stats {
+    double z;            /* standard deviations the score lies below the mean */
+    uint32_t above, n;   /* stored views scoring above it, of n */
+} self_stats;
+
+static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, self_stats *out)
 {
-    hdp_status st = unknown ? check_index(m, index) : HDP_ERR_NULL;
+    hdp_status st = check_index(m, index);
     if (st != HDP_OK)
         return st;
     if (m->cfg.method != HDP_METHOD_LOCAL_HDP)
@@ -74,6 +82,7 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
         return HDP_ERR_NUMERIC;
     const uint32_t n = m->cat[index].ring_count;
     double sum = 0.0, sq = 0.0;
+    uint32_t above = 0;
     for (uint32_t j = 0; j < n; j++) {
         hdp_real s;
         st = hdp_score_stored_view(m, index, j, &s);
@@ -81,12 +90,54 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
             return st;
         sum += s;
         sq += (double)s * s;
+        above += s > score;
     }
     /* the spread: the stored views' sum of squares, shrunk towards the prior
      * spread with HDP_UNKNOWN_PRIOR_VIEWS pseudo-views */
     const double mean = sum / n, ss = fmax(sq - sum * sum / n, 0.0);
     const double n0 = HDP_UNKNOWN_PRIOR_VIEWS, sd0 = HDP_UNKNOWN_PRIOR_SD;
     const double sd = sqrt((ss + n0 * sd0 * sd0) / (n - 1 + n0));
-    *unknown = (hdp_real)((mean - score) / sd);
+    *out = (self_stats){(mean - score) / sd, above, n};
+    return HDP_OK;
+}
+
+hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown)
+{
+    self_stats s;
+    hdp_status st = unknown ? self_stats_of(m, index, score, &s) : HDP_ERR_NULL;
+    if (st == HDP_OK)
+        *unknown = (hdp_real)s.z;
+    return st;
+}
+
+hdp_status hdp_confidence(hdp_real margin, hdp_real novelty, hdp_real *confidence)
+{
+    if (!confidence)
+        return HDP_ERR_NULL;
+    if (!(margin >= 0.0) || !(novelty >= 0.0 && novelty <= 1.0))
+        return HDP_ERR_NUMERIC;
+    const double m = fmin((double)margin, HDP_CONFIDENCE_MARGIN_MAX) + HDP_CONFIDENCE_MARGIN_EPS;
+    const double x = HDP_CONFIDENCE_BIAS + HDP_CONFIDENCE_LOG_MARGIN * log(m) + HDP_CONFIDENCE_NOVELTY * novelty;
+    *confidence = (hdp_real)(1.0 / (1.0 + exp(-x)));
+    return HDP_OK;
+}
+
+hdp_status hdp_open_set(hdp_model *m, const hdp_answer *a, hdp_open_answer *out)
+{
+    if (!a || !out || !a->ranked || !a->scores)
+        return HDP_ERR_NULL;
+    if (a->n < 1)
+        return HDP_ERR_CATEGORY_INDEX;
+    self_stats s;
+    hdp_status st = self_stats_of(m, a->best, a->scores[0], &s);
+    if (st != HDP_OK)
+        return st;
+    const double novelty = (double)s.above / (s.n + 1);
+    const double margin = a->n > 1 ? (double)(a->scores[0] - a->scores[1]) : HDP_CONFIDENCE_MARGIN_MAX;
+    hdp_real p;
+    st = hdp_confidence((hdp_real)margin, (hdp_real)novelty, &p);
+    if (st != HDP_OK)
+        return st;
+    *out = (hdp_open_answer){(hdp_real)s.z, (hdp_real)novelty, p, novelty > HDP_NOVELTY_THRESHOLD};
     return HDP_OK;
 }

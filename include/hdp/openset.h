@@ -46,6 +46,53 @@ hdp_status hdp_nearest_distance(hdp_model *m, const hdp_bow *view, uint32_t inde
  * object) has not shown its spread yet. Local-HDP only (HDP_ERR_CFG_METHOD). */
 hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_real *unknown);
 
+/* ---- Novelty and confidence (docs/core.md, "Open set") ------------------
+ * hdp_open_set() reads an answer of hdp_ask() (pruned or not: it needs the
+ * top two scores, so capacity >= 2 for a margin) and returns, from one pass
+ * over the best category's stored views:
+ * - novelty: the share of the best category's own stored views whose
+ *   leave-one-out score (hdp_score_stored_view) lies above the view's, of
+ *   their number + 1: a conformal rank, 0..1, higher is more novel. It is
+ *   measured against the category itself, like hdp_unknown_score, but needs
+ *   no assumption on the shape of the scores' spread (it separated held-out
+ *   classes best of the candidates measured by `make open-set`).
+ * - confidence: the probability that answer->best is the view's category,
+ *   from hdp_confidence(margin, novelty), margin = scores[0] - scores[1]
+ *   (HDP_CONFIDENCE_MARGIN_MAX with one category). A view of a category never
+ *   taught has no right label, so a novel view gets a low confidence too.
+ * The constants below were fitted by `make open-set` on its selection seeds
+ * (101-103, the first half of the classes held out); the report seeds
+ * (1-3, the other half) never chose them. */
+
+/* Confidence = 1 / (1 + exp(-(BIAS + LOG_MARGIN ln(min(margin, MAX) + EPS)
+ * + NOVELTY novelty))): a logistic fit of "the label is right" (margin in
+ * score units, nats per token at HDP_SCORE_LDA_NEAREST). */
+#define HDP_CONFIDENCE_BIAS 2.3452
+#define HDP_CONFIDENCE_LOG_MARGIN 0.6580
+#define HDP_CONFIDENCE_NOVELTY -2.7207
+#define HDP_CONFIDENCE_MARGIN_MAX 4.0
+#define HDP_CONFIDENCE_MARGIN_EPS 0.001
+/* hdp_open_answer.unknown: novelty above this (chosen on the selection seeds
+ * as the highest level flagging at least 0.70 of the held-out classes' views). */
+#define HDP_NOVELTY_THRESHOLD 0.8599
+
+typedef struct hdp_open_answer {
+    hdp_real unknown_z;  /* hdp_unknown_score of the best category (standard deviations) */
+    hdp_real novelty;    /* 0..1, higher is more novel (above) */
+    hdp_real confidence; /* 0..1: the probability that the best label is right */
+    int unknown;         /* 1: novelty > HDP_NOVELTY_THRESHOLD */
+} hdp_open_answer;
+
+/* The open-set reading of answer a (filled by hdp_ask on view, nothing
+ * changed since). Local-HDP only (HDP_ERR_CFG_METHOD); HDP_ERR_NULL for a
+ * missing pointer, HDP_ERR_CATEGORY_INDEX for an empty answer. */
+hdp_status hdp_open_set(hdp_model *m, const hdp_answer *a, hdp_open_answer *out);
+
+/* The calibrated confidence of a label whose score leads the second by
+ * margin (>= 0) with the given novelty (0..1); increasing in margin,
+ * decreasing in novelty. HDP_ERR_NUMERIC for a value out of range. */
+hdp_status hdp_confidence(hdp_real margin, hdp_real novelty, hdp_real *confidence);
+
 #ifdef __cplusplus
 }
 #endif

@@ -20,16 +20,28 @@
 #include "outpaths.h"
 
 /* The candidate unknown scores, higher = more unknown. */
-enum { U_SELF_Z, U_SELF_RANK, U_SELF_GAP, U_NEAREST, U_SCORE, U_MARGIN, U_COUNT };
-static const char *const u_names[U_COUNT] = {"self_z", "self_rank", "self_gap", "nearest_chi2", "neg_score",
-                                             "neg_margin"};
+enum { U_NOVELTY, U_SELF_Z, U_SELF_RANK, U_SELF_GAP, U_NEAREST, U_SCORE, U_MARGIN,
+       U_D1, U_D2, U_D3, U_Z1, U_Z2, U_Z3, U_Q1, U_Q2, U_Q3, U_LDA, U_LDA_Z, U_AGREE, U_MEAN1, U_SD1, U_MEAN3, U_SD3,
+       U_D1B, U_N, U_UNSURE, U_COUNT };
+static const char *const u_names[U_COUNT] = {"novelty", "self_z", "self_rank", "self_gap", "nearest_chi2", "neg_score",
+                                             "neg_margin", "d1", "d2", "d3", "z1", "z2", "z3", "q1", "q2", "q3",
+                                             "neg_lda", "lda_z", "disagree", "mean1", "sd1", "mean3", "sd3",
+                                             "d1_second", "ring_n", "unsure"};
 static const char *const u_about[U_COUNT] = {
-    "std devs below the best category's own stored views (hdp_unknown_score, shipped)",
+    "hdp_open_set novelty: share of the best category's own stored views scoring above the view (shipped)",
+    "std devs below the best category's own stored views (hdp_unknown_score)",
     "share of the best category's own stored views scoring above the view (conformal)",
     "mean score of the best category's own stored views minus the view's",
     "chi-squared distance to the nearest stored view of any category",
     "minus the best category's score",
-    "minus (best score - second score)"};
+    "minus (best score - second score)",
+    "1st nearest chi2 to the best category", "2nd", "3rd",
+    "z of d1 against the category's leave-one-out 1st-nearest distances", "z of d2 (LOO 2nd)", "z of d3 (LOO 3rd)",
+    "quantile of d1 among LOO 1st-nearest", "q of d2", "q of d3",
+    "minus the LDA part of the best score", "z of the LDA part against stored views' LOO",
+    "nearest-view category differs from the best (plus self_z/100)", "mean LOO d1", "sd LOO d1",
+    "mean LOO d3", "sd LOO d3", "d1 to the second category", "stored views",
+    "1 - hdp_open_set confidence"};
 
 typedef struct answer {
     double u[U_COUNT];
@@ -71,8 +83,93 @@ static double rank_above(const hdp_real *self, uint32_t n, double score)
     return (double)above / (n + 1);
 }
 
+/* The leave-one-out k-th nearest distances (k = 1..3) of a category's
+ * stored views among its others, computed once a fold (the model does not
+ * change while the fold is asked). */
+typedef struct loo_cache {
+    uint8_t *done;   /* [categories] */
+    double *loo;     /* [categories][stored][3] */
+    double *dense;   /* [vocab] zero between calls */
+    hdp_bow *ring;   /* [stored] */
+    uint32_t stored;
+} loo_cache;
+
+static double chi2_bow(const hdp_bow *a, const hdp_bow *b, double *dense)
+{
+    double ta = 0, tb = 0, d = 0, overlap = 0;
+    for (uint32_t n = 0; n < a->n; n++)
+        ta += a->counts[n];
+    for (uint32_t n = 0; n < a->n; n++)
+        dense[a->ids[n]] = a->counts[n] / ta;
+    for (uint32_t n = 0; n < b->n; n++)
+        tb += b->counts[n];
+    for (uint32_t n = 0; n < b->n; n++) {
+        double p = dense[b->ids[n]], q = b->counts[n] / tb;
+        d += p + q > 0 ? (p - q) * (p - q) / (p + q) : 0;
+        overlap += p;
+    }
+    for (uint32_t n = 0; n < a->n; n++)
+        dense[a->ids[n]] = 0;
+    return d + (1.0 - overlap);
+}
+
+/* The three smallest distances from v to the ring's views but `skip`. */
+static void nearest3(const hdp_bow *v, const hdp_bow *ring, uint32_t n, uint32_t skip, double *dense, double *k3)
+{
+    k3[0] = k3[1] = k3[2] = 2.0;
+    for (uint32_t j = 0; j < n; j++) {
+        if (j == skip)
+            continue;
+        double d = chi2_bow(v, &ring[j], dense);
+        if (d < k3[2]) {
+            k3[2] = d;
+            for (int i = 2; i > 0 && k3[i] < k3[i - 1]; i--) {
+                double t = k3[i]; k3[i] = k3[i - 1]; k3[i - 1] = t;
+            }
+        }
+    }
+}
+
+static hdp_status load_ring(hdp_model *m, uint32_t c, loo_cache *lc, uint32_t *n)
+{
+    hdp_category_info info;
+    hdp_status st = hdp_category(m, c, &info);
+    for (uint32_t j = 0; st == HDP_OK && j < info.views_stored; j++)
+        st = hdp_category_view(m, c, j, &lc->ring[j]);
+    *n = info.views_stored;
+    return st;
+}
+
+static hdp_status loo_of(hdp_model *m, uint32_t c, loo_cache *lc, const double **out)
+{
+    uint32_t n;
+    hdp_status st = HDP_OK;
+    if (!lc->done[c]) {
+        st = load_ring(m, c, lc, &n);
+        for (uint32_t j = 0; st == HDP_OK && j < n; j++)
+            nearest3(&lc->ring[j], lc->ring, n, j, lc->dense, &lc->loo[((size_t)c * lc->stored + j) * 3]);
+        lc->done[c] = st == HDP_OK;
+    }
+    *out = &lc->loo[(size_t)c * lc->stored * 3];
+    return st;
+}
+
+static double zq(const double *loo, uint32_t n, int k, double d, double *q)
+{
+    double sum = 0, sq = 0, below = 0;
+    for (uint32_t j = 0; j < n; j++) {
+        double x = loo[j * 3 + k];
+        sum += x, sq += x * x;
+        below += x < d ? 1.0 : x == d ? 0.5 : 0.0;
+    }
+    double mean = sum / n, sd = sqrt(fmax(sq / n - mean * mean, 0.0) + 1e-4);
+    *q = (below + 1.0) / (n + 2.0) + 1e-3 * d; /* d breaks ties among the saturated */
+    return (d - mean) / sd;
+}
+
 /* The candidates of one answer a (best first) of view v. */
-static hdp_status candidates(hdp_model *m, const hdp_bow *v, const hdp_answer *a, hdp_real *self, answer *out)
+static hdp_status candidates(hdp_model *m, const hdp_bow *v, const hdp_answer *a, hdp_real *self, answer *out,
+                             loo_cache *lc, double weight)
 {
     hdp_category_info info;
     hdp_status st = hdp_category(m, a->best, &info);
@@ -89,14 +186,55 @@ static hdp_status candidates(hdp_model *m, const hdp_bow *v, const hdp_answer *a
     if (st == HDP_OK)
         st = hdp_unknown_score(m, a->best, a->scores[0], &u);
     out->u[U_SELF_Z] = u;
+    uint32_t arg = a->best;
     for (uint32_t c = 0; st == HDP_OK && c < a->n; c++) {
         hdp_real chi2;
-        st = hdp_nearest_distance(m, v, c, &chi2);
-        nearest = chi2 < nearest ? chi2 : nearest;
+        st = hdp_nearest_distance(m, v, a->ranked[c], &chi2);
+        if (chi2 < nearest)
+            nearest = chi2, arg = a->ranked[c];
+        if (c == 1)
+            out->u[U_D1B] = chi2;
     }
     out->u[U_NEAREST] = nearest;
     out->u[U_SCORE] = -a->scores[0];
     out->u[U_MARGIN] = a->n > 1 ? -(a->scores[0] - a->scores[1]) : 0;
+    const double *loo = NULL;
+    uint32_t n = 0;
+    if (st == HDP_OK)
+        st = loo_of(m, a->best, lc, &loo);
+    if (st == HDP_OK)
+        st = load_ring(m, a->best, lc, &n);
+    if (st != HDP_OK)
+        return st;
+    double k3[3];
+    nearest3(v, lc->ring, n, UINT32_MAX, lc->dense, k3);
+    for (int k = 0; k < 3; k++) {
+        out->u[U_D1 + k] = k3[k];
+        out->u[U_Z1 + k] = zq(loo, n, k, k3[k], &out->u[U_Q1 + k]);
+    }
+    double lda = a->scores[0] + weight * k3[0], lsum = 0, lsq = 0;
+    for (uint32_t j = 0; j < n; j++) {
+        double x = self[j] + weight * loo[j * 3];
+        lsum += x, lsq += x * x;
+    }
+    double lmean = lsum / n, lsd = sqrt(fmax(lsq / n - lmean * lmean, 0.0) + 1e-4);
+    out->u[U_LDA] = -lda;
+    out->u[U_LDA_Z] = (lmean - lda) / lsd;
+    out->u[U_AGREE] = (arg != a->best) + u / 100.0;
+    double s1 = 0, q1 = 0, s3 = 0, q3 = 0;
+    for (uint32_t j = 0; j < n; j++) {
+        s1 += loo[j * 3], q1 += loo[j * 3] * loo[j * 3];
+        s3 += loo[j * 3 + 2], q3 += loo[j * 3 + 2] * loo[j * 3 + 2];
+    }
+    out->u[U_MEAN1] = s1 / n;
+    out->u[U_SD1] = sqrt(fmax(q1 / n - s1 * s1 / n / n, 0));
+    out->u[U_MEAN3] = s3 / n;
+    out->u[U_SD3] = sqrt(fmax(q3 / n - s3 * s3 / n / n, 0));
+    out->u[U_N] = n;
+    hdp_open_answer oa;
+    st = hdp_open_set(m, a, &oa);
+    out->u[U_NOVELTY] = oa.novelty;
+    out->u[U_UNSURE] = 1.0 - oa.confidence;
     return st;
 }
 
@@ -105,7 +243,8 @@ static const char *label_of(const ev_data *d, uint32_t v)
     return d->set.data.categories[d->view_class[v]].label;
 }
 
-static hdp_status run_fold(os_job *j, uint32_t f, hdp_model *m, uint32_t *ranked, hdp_real *scores, hdp_real *self)
+static hdp_status run_fold(os_job *j, uint32_t f, hdp_model *m, uint32_t *ranked, hdp_real *scores, hdp_real *self,
+                           loo_cache *lc)
 {
     const ev_data *d = j->d;
     hdp_status st = HDP_OK;
@@ -123,7 +262,7 @@ static hdp_status run_fold(os_job *j, uint32_t f, hdp_model *m, uint32_t *ranked
         if (st == HDP_OK)
             st = hdp_category(m, a.best, &info);
         if (st == HDP_OK)
-            st = candidates(m, &d->set.views[v], &a, self, &j->ans[v]);
+            st = candidates(m, &d->set.views[v], &a, self, &j->ans[v], lc, j->cfg.ask.nearest_weight);
         j->ans[v].unknown = j->held[d->view_class[v]];
         j->ans[v].right = !j->ans[v].unknown && st == HDP_OK && strcmp(info.label, label_of(d, v)) == 0;
         j->asked[v] = st == HDP_OK;
@@ -138,9 +277,13 @@ static void fold_task(void *user, uint32_t f)
     uint32_t *ranked = calloc(j->cfg.max_categories, sizeof *ranked);
     hdp_real *scores = calloc(j->cfg.max_categories, sizeof *scores);
     hdp_real *self = calloc(j->cfg.max_stored_views, sizeof *self);
-    hdp_status st = ranked && scores && self ? ev_model_init(&em, &j->cfg) : HDP_ERR_ARENA_SMALL;
+    const uint32_t C = j->cfg.max_categories, S = j->cfg.max_stored_views;
+    loo_cache lc = {calloc(C, 1), calloc((size_t)C * S * 3, sizeof(double)), calloc(j->d->vocab + 1, sizeof(double)),
+                    calloc(S, sizeof(hdp_bow)), S};
+    hdp_status st = ranked && scores && self && lc.done && lc.loo && lc.dense && lc.ring ? ev_model_init(&em, &j->cfg)
+                                                                                      : HDP_ERR_ARENA_SMALL;
     if (st == HDP_OK) {
-        st = run_fold(j, f, em.m, ranked, scores, self);
+        st = run_fold(j, f, em.m, ranked, scores, self, &lc);
         ev_model_free(&em);
     }
     if (st != HDP_OK) {
@@ -150,6 +293,10 @@ static void fold_task(void *user, uint32_t f)
     free(ranked);
     free(scores);
     free(self);
+    free(lc.done);
+    free(lc.loo);
+    free(lc.dense);
+    free(lc.ring);
 }
 
 /* ---- runs ---------------------------------------------------------------- */
@@ -238,7 +385,7 @@ static rates rates_at(const answer *a, uint32_t n, double t)
 {
     uint32_t np = 0, nn = 0, tp = 0, fp = 0, wrong = 0, wrong_left = 0, right_left = 0;
     for (uint32_t i = 0; i < n; i++) {
-        int flag = a[i].u[U_SELF_Z] > t;
+        int flag = a[i].u[U_NOVELTY] > t;
         if (a[i].unknown) {
             np++;
             tp += flag;
@@ -254,24 +401,81 @@ static rates rates_at(const answer *a, uint32_t n, double t)
                    nn ? (double)wrong_left / nn : NAN, nn ? (double)right_left / nn : NAN};
 }
 
-/* The threshold of the shipped score maximising TUR - FUR (Youden's J),
- * midway between neighbouring values. */
+/* The highest threshold of the shipped score whose true-unknown rate is at
+ * least TUR_WANTED (issue 30's operating point), midway between
+ * neighbouring values. */
+#define TUR_WANTED 0.70
 static double choose_threshold(const answer *a, uint32_t n)
 {
-    double *v = malloc((n + 1) * sizeof *v), best_t = 0, best_j = -2;
+    double *v = malloc((n + 1) * sizeof *v), best_t = 0;
     for (uint32_t i = 0; i < n; i++)
-        v[i] = a[i].u[U_SELF_Z];
+        v[i] = a[i].u[U_NOVELTY];
     qsort(v, n, sizeof *v, cmp_double);
     for (uint32_t i = 0; i + 1 < n; i++) {
         if (v[i] == v[i + 1])
             continue;
         double t = 0.5 * (v[i] + v[i + 1]);
-        rates r = rates_at(a, n, t);
-        if (r.tur - r.fur > best_j)
-            best_j = r.tur - r.fur, best_t = t;
+        if (rates_at(a, n, t).tur >= TUR_WANTED)
+            best_t = t;
     }
     free(v);
     return best_t;
+}
+
+/* ---- the confidence -------------------------------------------------------- */
+
+#define ECE_BINS 10
+/* Expected calibration error of the confidence (1 - U_UNSURE) against
+ * "the label is right" (a held-out class's view never is): equal-width bins,
+ * each weighted by its share of the answers. */
+static double ece(const answer *a, uint32_t n)
+{
+    double conf[ECE_BINS] = {0}, right[ECE_BINS] = {0}, count[ECE_BINS] = {0}, e = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        double p = 1.0 - a[i].u[U_UNSURE];
+        int b = p >= 1.0 ? ECE_BINS - 1 : (int)(p * ECE_BINS);
+        conf[b] += p, right[b] += a[i].right, count[b] += 1;
+    }
+    for (int b = 0; b < ECE_BINS; b++)
+        e += count[b] ? fabs(conf[b] - right[b]) / n : 0;
+    return e;
+}
+
+/* The features of hdp_confidence: 1, ln(min(margin, MAX) + EPS), novelty. */
+static void conf_features(const answer *a, double x[3])
+{
+    x[0] = 1.0;
+    x[1] = log(fmin(-a->u[U_MARGIN], HDP_CONFIDENCE_MARGIN_MAX) + HDP_CONFIDENCE_MARGIN_EPS);
+    x[2] = a->u[U_NOVELTY];
+}
+
+/* Logistic regression of "right" on conf_features by Newton's method
+ * (3 x 3 solve by Cramer's rule); w: bias, log margin, novelty. */
+static void fit_confidence(const answer *a, uint32_t n, double w[3])
+{
+    w[0] = w[1] = w[2] = 0;
+    for (int it = 0; it < 30; it++) {
+        double g[3] = {0}, H[3][3] = {{1e-6, 0, 0}, {0, 1e-6, 0}, {0, 0, 1e-6}}, x[3];
+        for (uint32_t i = 0; i < n; i++) {
+            conf_features(&a[i], x);
+            double p = 1.0 / (1.0 + exp(-(w[0] * x[0] + w[1] * x[1] + w[2] * x[2])));
+            for (int r = 0; r < 3; r++) {
+                g[r] += (a[i].right - p) * x[r];
+                for (int c = 0; c < 3; c++)
+                    H[r][c] += p * (1 - p) * x[r] * x[c];
+            }
+        }
+        double det = H[0][0] * (H[1][1] * H[2][2] - H[1][2] * H[2][1]) - H[0][1] * (H[1][0] * H[2][2] - H[1][2] * H[2][0]) +
+                     H[0][2] * (H[1][0] * H[2][1] - H[1][1] * H[2][0]);
+        for (int c = 0; c < 3; c++) { /* w += H^-1 g: column c replaced by g */
+            double M[3][3];
+            memcpy(M, H, sizeof M);
+            for (int r = 0; r < 3; r++)
+                M[r][c] = g[r];
+            w[c] += (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                     M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+        }
+    }
 }
 
 /* ---- the command ---------------------------------------------------------- */
@@ -286,7 +490,7 @@ static void usage(void)
             "  --runs R (3)     seeds S..S+R-1 (--seed S)\n"
             "  --folds F (10) --folds-run F (all)  --split instance|view (instance)\n"
             "  --threshold T    report at T (default: choose the best on these runs)\n"
-            "  --json PATH      write the figures (bench/out/open_set.json)\n"
+            "  --json PATH      write the figures (bench/out/openset.json)\n"
             "  --answers PATH   write every answer: unknown (held out), right, each candidate score\n"
             "  --from-answers PATH  report from such a file (another --threshold) instead of running;\n"
             "                   give the --seed --runs --pool of the run that wrote it, for the JSON\n",
@@ -372,16 +576,19 @@ static void report(const os_opts *o, const answer *a, uint32_t n, const char *he
         printf("| %s: %s | %.4f |\n", u_names[k], u_about[k], au[k]);
     }
     int chosen = isnan(o->threshold);
-    double t = chosen ? choose_threshold(a, n) : o->threshold;
+    double t = chosen ? choose_threshold(a, n) : o->threshold, w[3], e = ece(a, n);
     rates r = rates_at(a, n, t);
-    printf("\nthreshold on self_z: %.4f (%s)\n"
+    fit_confidence(a, n, w);
+    printf("\nthreshold on novelty: %.4f (%s)\n"
            "| views | asked | flagged unknown |\n|---|---|---|\n"
            "| of held-out classes (true-unknown rate) | %u | %.4f |\n"
            "| of known classes (false-unknown rate) | %u | %.4f |\n"
            "known classes: named wrong %.4f without the unknown answer, %.4f with it (wrong and not flagged); "
-           "named right and not flagged %.4f\n",
-           t, chosen ? "chosen on these runs: the largest true-unknown minus false-unknown rate" : "given",
-           unknown, r.tur, n - unknown, r.fur, r.wrong, r.wrong_left, r.right_left);
+           "named right and not flagged %.4f\n"
+           "confidence (hdp_open_set): ECE %.4f over %u answers (%d bins; a held-out class's view is never right)\n"
+           "confidence refitted on these runs: bias %.4f, log margin %.4f, novelty %.4f\n",
+           t, chosen ? "chosen on these runs: the highest flagging at least 0.70 of held-out views" : "given",
+           unknown, r.tur, n - unknown, r.fur, r.wrong, r.wrong_left, r.right_left, e, n, ECE_BINS, w[0], w[1], w[2]);
     printf("held out: %s\n", held_names);
     if (!o->json)
         return;
@@ -391,14 +598,16 @@ static void report(const os_opts *o, const answer *a, uint32_t n, const char *he
         return;
     }
     fprintf(f,
-            "{\n \"unknown_score\": \"self_z\",\n \"auroc\": %.6f,\n \"threshold\": %.6f,\n"
+            "{\n \"unknown_score\": \"novelty\",\n \"auroc\": %.6f,\n \"threshold\": %.6f,\n"
             " \"threshold_chosen_here\": %s,\n \"true_unknown_rate\": %.6f,\n \"false_unknown_rate\": %.6f,\n"
+            " \"ece\": %.6f,\n \"ece_bins\": %d,\n"
+            " \"confidence_fit_here\": [%.6f, %.6f, %.6f],\n"
             " \"known_wrong_rate\": %.6f,\n \"known_wrong_unflagged_rate\": %.6f,\n"
             " \"unknown_views\": %u,\n \"known_views\": %u,\n \"held_out_classes\": %u,\n"
             " \"pool\": \"%s\",\n \"split\": \"%s\",\n \"seed_first\": %llu,\n \"runs\": %u,\n"
             " \"held_out\": \"%s\",\n \"auroc_by_score\": {",
-            au[U_SELF_Z], t, chosen ? "true" : "false", r.tur, r.fur, r.wrong, r.wrong_left, unknown, n - unknown,
-            o->held_out, o->pool == 0 ? "all" : o->pool == 1 ? "first" : "second",
+            au[U_NOVELTY], t, chosen ? "true" : "false", r.tur, r.fur, e, ECE_BINS, w[0], w[1], w[2], r.wrong,
+            r.wrong_left, unknown, n - unknown, o->held_out, o->pool == 0 ? "all" : o->pool == 1 ? "first" : "second",
             o->split == EV_BY_VIEW ? "view" : "instance", (unsigned long long)o->ev.seed, o->runs, held_names);
     for (int k = 0; k < U_COUNT; k++)
         fprintf(f, "%s\"%s\": %.6f", k ? ", " : "", u_names[k], au[k]);
@@ -410,7 +619,7 @@ static void report(const os_opts *o, const answer *a, uint32_t n, const char *he
 static long read_answers(const char *path, answer **out)
 {
     FILE *f = fopen(path, "r");
-    char line[1024];
+    char line[4096];
     long n = 0, cap = 0, bad = !f || !fgets(line, sizeof line, f) || strncmp(line, "unknown\tright\t", 14) != 0;
     *out = NULL;
     while (!bad && fgets(line, sizeof line, f)) {
