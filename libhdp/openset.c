@@ -64,11 +64,12 @@ hdp_status hdp_score_stored_view(hdp_model *m, uint32_t index, uint32_t j, hdp_r
 }
 
 /* The leave-one-out scores of category index's stored views against a
- * view's score: their mean and shrunk spread (hdp_unknown_score) and how many
- * lie above it (hdp_open_set's novelty). */
+ * view's score: their mean and shrunk spread (hdp_unknown_score) and the
+ * smoothed share of them above it (hdp_open_set's novelty). */
 typedef struct self_stats {
-    double z;            /* standard deviations the score lies below the mean */
-    uint32_t above, n;   /* stored views scoring above it, of n */
+    double z;       /* standard deviations the score lies below the mean */
+    double above;   /* sum over stored views of Phi((s_j - score) / HDP_NOVELTY_BANDWIDTH) */
+    uint32_t n;     /* stored views */
 } self_stats;
 
 static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, self_stats *out)
@@ -81,8 +82,7 @@ static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, se
     if (!isfinite(score))
         return HDP_ERR_NUMERIC;
     const uint32_t n = m->cat[index].ring_count;
-    double sum = 0.0, sq = 0.0;
-    uint32_t above = 0;
+    double sum = 0.0, sq = 0.0, above = 0.0;
     for (uint32_t j = 0; j < n; j++) {
         hdp_real s;
         st = hdp_score_stored_view(m, index, j, &s);
@@ -90,7 +90,8 @@ static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, se
             return st;
         sum += s;
         sq += (double)s * s;
-        above += s > score;
+        /* a Gaussian kernel of width HDP_NOVELTY_BANDWIDTH: Phi((s - score) / h) */
+        above += 0.5 * erfc((score - s) / (HDP_NOVELTY_BANDWIDTH * 1.4142135623730951));
     }
     /* the spread: the stored views' sum of squares, shrunk towards the prior
      * spread with HDP_UNKNOWN_PRIOR_VIEWS pseudo-views */
@@ -132,7 +133,7 @@ hdp_status hdp_open_set(hdp_model *m, const hdp_answer *a, hdp_open_answer *out)
     hdp_status st = self_stats_of(m, a->best, a->scores[0], &s);
     if (st != HDP_OK)
         return st;
-    const double novelty = (double)s.above / (s.n + 1);
+    const double novelty = s.above / (s.n + 1);
     const double margin = a->n > 1 ? (double)(a->scores[0] - a->scores[1]) : HDP_CONFIDENCE_MARGIN_MAX;
     hdp_real p;
     st = hdp_confidence((hdp_real)margin, (hdp_real)novelty, &p);

@@ -153,10 +153,113 @@ static void bad_input_is_refused(void)
     free(g.arena);
 }
 
+/* Three categories of 6 views each, one disjoint topic each (topics 0..2);
+ * then 4 held-out views of each taught category and 4 views of topic 7,
+ * never taught: each of the latter is more novel than every held-out view of
+ * a taught one, and less confidently named. */
+static void untaught_category_is_more_novel_than_new_views_of_taught_ones(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 8) == 0);
+    synth_view v;
+    for (uint32_t c = 0; c < 3; c++) {
+        const synth_shape s = {1, {c}, {1.0}};
+        char label[8];
+        snprintf(label, sizeof label, "c%u", c);
+        for (uint32_t k = 0; k < 6; k++) {
+            synth_draw_view(&w, &s, 200, 90, &v);
+            const hdp_bow b = synth_bow(&v);
+            CHECK(hdp_teach(f.m, label, &b) == HDP_OK);
+        }
+    }
+    double known_novelty = 0, known_conf = 1, new_novelty = 1, new_conf = 0;
+    for (uint32_t c = 0; c < 4; c++) {
+        const synth_shape s = {1, {c < 3 ? c : 7}, {1.0}};
+        for (uint32_t k = 0; k < 4; k++) {
+            uint32_t ranked[8];
+            hdp_real scores[8];
+            hdp_answer a = {ranked, scores, 2, 0, 0}; /* a pruned ask: the top two */
+            hdp_open_answer o;
+            synth_draw_view(&w, &s, 200, 90, &v);
+            const hdp_bow b = synth_bow(&v);
+            CHECK(hdp_ask(f.m, &b, &a) == HDP_OK && hdp_open_set(f.m, &a, &o) == HDP_OK);
+            CHECK(o.novelty >= 0 && o.novelty < 1 && o.confidence > 0 && o.confidence < 1);
+            if (c < 3) {
+                CHECK_MSG(a.best == c, "held-out view of c%u named c%u", c, a.best);
+                known_novelty = fmax(known_novelty, o.novelty), known_conf = fmin(known_conf, o.confidence);
+            } else {
+                new_novelty = fmin(new_novelty, o.novelty), new_conf = fmax(new_conf, o.confidence);
+            }
+        }
+    }
+    CHECK_MSG(new_novelty > known_novelty, "untaught: novelty >= %g, taught: <= %g", new_novelty, known_novelty);
+    CHECK_MSG(new_conf < known_conf, "untaught: confidence <= %g, taught: >= %g", new_conf, known_conf);
+    synth_world_free(&w);
+    free(f.arena);
+}
+
+/* hdp_confidence rises with the margin, falls with the novelty, stays in
+ * (0, 1), and refuses what is out of range. */
+static void confidence_is_monotone_in_margin_and_novelty(void)
+{
+    hdp_real prev = 0, p;
+    for (int i = 0; i <= 60; i++) {
+        const hdp_real margin = (hdp_real)(i * 0.05);
+        CHECK(hdp_confidence(margin, 0.3, &p) == HDP_OK);
+        CHECK_MSG(p > 0 && p < 1 && p > prev, "margin %g: %g after %g", (double)margin, (double)p, (double)prev);
+        prev = p;
+    }
+    prev = 1;
+    for (int i = 0; i <= 10; i++) {
+        CHECK(hdp_confidence(0.2, (hdp_real)(i * 0.1), &p) == HDP_OK);
+        CHECK_MSG(p < prev, "novelty %g: %g after %g", i * 0.1, (double)p, (double)prev);
+        prev = p;
+    }
+    CHECK(hdp_confidence(-0.1, 0.3, &p) == HDP_ERR_NUMERIC);
+    CHECK(hdp_confidence(NAN, 0.3, &p) == HDP_ERR_NUMERIC);
+    CHECK(hdp_confidence(0.1, 1.5, &p) == HDP_ERR_NUMERIC);
+    CHECK(hdp_confidence(0.1, 0.3, NULL) == HDP_ERR_NULL);
+}
+
+/* hdp_open_set's unknown_z is hdp_unknown_score's; its novelty is the
+ * smoothed share of the stored views scoring above; bad answers are refused. */
+static void open_set_agrees_with_its_parts(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 9) == 0);
+    CHECK(teach_three(f.m, &w) == 0);
+    uint32_t ranked[8];
+    hdp_real scores[8], u, s;
+    hdp_answer a = {ranked, scores, 8, 0, 0};
+    hdp_open_answer o;
+    const hdp_bow b = synth_bow(&views[2][1]);
+    CHECK(hdp_ask(f.m, &b, &a) == HDP_OK && hdp_open_set(f.m, &a, &o) == HDP_OK);
+    CHECK(hdp_unknown_score(f.m, a.best, a.scores[0], &u) == HDP_OK && o.unknown_z == u);
+    double above = 0;
+    for (uint32_t j = 0; j < 6; j++) {
+        CHECK(hdp_score_stored_view(f.m, a.best, j, &s) == HDP_OK);
+        above += 0.5 * erfc((a.scores[0] - s) / (HDP_NOVELTY_BANDWIDTH * sqrt(2.0)));
+    }
+    CHECK_MSG(fabs(o.novelty - above / 7.0) < 1e-6, "novelty %g, %g of 6 above", (double)o.novelty, above);
+    CHECK(o.unknown == (o.novelty > HDP_NOVELTY_THRESHOLD));
+    CHECK(hdp_open_set(f.m, NULL, &o) == HDP_ERR_NULL && hdp_open_set(f.m, &a, NULL) == HDP_ERR_NULL);
+    hdp_answer empty = {ranked, scores, 8, 0, 0};
+    CHECK(hdp_open_set(f.m, &empty, &o) == HDP_ERR_CATEGORY_INDEX);
+    synth_world_free(&w);
+    free(f.arena);
+}
+
 int main(void)
 {
     RUN(far_view_is_unknown_and_a_taught_view_is_not);
     RUN(stored_view_scores_leave_the_view_out_of_the_nearest_term);
     RUN(bad_input_is_refused);
+    RUN(untaught_category_is_more_novel_than_new_views_of_taught_ones);
+    RUN(confidence_is_monotone_in_margin_and_novelty);
+    RUN(open_set_agrees_with_its_parts);
     CHECK_EXIT();
 }

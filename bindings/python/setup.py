@@ -48,7 +48,7 @@ checkout_or_die()
 FEATURES = have_pcl()
 CORE_A = os.path.join(BUILD, "pic", "libhdp.a")
 FEATURES_A = os.path.join(BUILD, "pic", "libhdp_features.a")
-HEADERS = [os.path.join(ROOT, "include", "hdp", h) for h in ("hdp.h", "features.h")] + ["localhdp/pyhdp.h"]
+HEADERS = [os.path.join(ROOT, "include", "hdp", h) for h in ("hdp.h", "openset.h", "features.h")] + ["localhdp/pyhdp.h"]
 COMMON = dict(include_dirs=[os.path.join(ROOT, "include"), os.path.join(HERE, "localhdp")],
               extra_compile_args=["-std=c11", "-Wall", "-Wextra"])
 # depends: relink when make has rebuilt an archive

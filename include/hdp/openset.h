@@ -52,10 +52,12 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
  * over the best category's stored views:
  * - novelty: the share of the best category's own stored views whose
  *   leave-one-out score (hdp_score_stored_view) lies above the view's, of
- *   their number + 1: a conformal rank, 0..1, higher is more novel. It is
- *   measured against the category itself, like hdp_unknown_score, but needs
- *   no assumption on the shape of the scores' spread (it separated held-out
- *   classes best of the candidates measured by `make open-set`).
+ *   their number + 1, each view counted smoothly (Phi((s_j - score) / h),
+ *   h = HDP_NOVELTY_BANDWIDTH): a smoothed conformal rank, 0..1, higher is
+ *   more novel. Measured against the category itself, like
+ *   hdp_unknown_score, but with no assumption on the shape of the scores'
+ *   spread; the smoothing keeps apart views that all score below every
+ *   stored one (a plain rank ties them at n / (n + 1)).
  * - confidence: the probability that answer->best is the view's category,
  *   from hdp_confidence(margin, novelty), margin = scores[0] - scores[1]
  *   (HDP_CONFIDENCE_MARGIN_MAX with one category). A view of a category never
@@ -67,14 +69,17 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
 /* Confidence = 1 / (1 + exp(-(BIAS + LOG_MARGIN ln(min(margin, MAX) + EPS)
  * + NOVELTY novelty))): a logistic fit of "the label is right" (margin in
  * score units, nats per token at HDP_SCORE_LDA_NEAREST). */
-#define HDP_CONFIDENCE_BIAS 2.3452
-#define HDP_CONFIDENCE_LOG_MARGIN 0.6580
-#define HDP_CONFIDENCE_NOVELTY -2.7207
+#define HDP_CONFIDENCE_BIAS 2.3664
+#define HDP_CONFIDENCE_LOG_MARGIN 0.6559
+#define HDP_CONFIDENCE_NOVELTY -2.7824
 #define HDP_CONFIDENCE_MARGIN_MAX 4.0
 #define HDP_CONFIDENCE_MARGIN_EPS 0.001
+/* The kernel width of the novelty, score units: a third of
+ * HDP_UNKNOWN_PRIOR_SD (set a priori, not tuned). */
+#define HDP_NOVELTY_BANDWIDTH 0.2
 /* hdp_open_answer.unknown: novelty above this (chosen on the selection seeds
  * as the highest level flagging at least 0.70 of the held-out classes' views). */
-#define HDP_NOVELTY_THRESHOLD 0.8599
+#define HDP_NOVELTY_THRESHOLD 0.8509
 
 typedef struct hdp_open_answer {
     hdp_real unknown_z;  /* hdp_unknown_score of the best category (standard deviations) */

@@ -53,6 +53,8 @@ static void result_begin(hdpmsg_result_t *r, int64_t client_id, int64_t request_
     r->request_id = request_id;
     r->op = op;
     r->core_status = -1;
+    r->confidence = NAN; /* ask fills them */
+    r->novelty = NAN;
 }
 
 static void result_set(hdpmsg_result_t *r, int8_t status, const char *fmt, ...)
@@ -228,13 +230,15 @@ static void serve_ask(rec_server *s, hdpmsg_result_t *r)
         r->scores[i] = (double)a.scores[i];
     }
     memcpy(r->label, r->ranked_labels[0], HDP_LABEL_MAX);
-    hdp_real u = 0;
-    hs = hdp_unknown_score(s->model, a.best, a.scores[0], &u);
+    hdp_open_answer o;
+    hs = hdp_open_set(s->model, &a, &o);
     if (hs != HDP_OK) {
         result_core(r, hs);
         return;
     }
-    r->unknown_score = (double)u;
+    r->unknown_score = (double)o.unknown_z;
+    r->confidence = (double)o.confidence;
+    r->novelty = (double)o.novelty;
     r->unknown = s->cfg.unknown_on && r->unknown_score > s->cfg.unknown_threshold;
     if (r->unknown)
         result_set(r, HDPMSG_RESULT_T_STATUS_OK, "unknown: %.2f standard deviations below %s's own views (threshold %.2f)",

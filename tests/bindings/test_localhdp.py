@@ -214,6 +214,23 @@ def test_topics_and_stored_views_are_what_was_taught():
         bow_model.topics("mug")
 
 
+def test_answer_carries_the_c_confidence_and_novelty():
+    model = localhdp.Model(max_categories=4, max_stored_views=8)
+    rng = np.random.default_rng(4)
+    for t in range(3):
+        for v in views(rng, t, 6):
+            model.teach(v, "t%d" % t)
+    known = model.answer(views(rng, 1, 1)[0])
+    new = model.answer(views(rng, 5, 1)[0])  # topic 5 was never taught
+    assert known["label"] == "t1" and len(known["ranking"]) == 3
+    assert 0 < new["confidence"] < known["confidence"] < 1 and new["novelty"] > known["novelty"]
+    margin = known["ranking"][0][1] - known["ranking"][1][1]
+    assert known["confidence"] == localhdp._core.confidence(margin, known["novelty"])
+    assert localhdp._core.confidence(0.5, 0.2) > localhdp._core.confidence(0.1, 0.2)
+    with pytest.raises(localhdp.HdpError):
+        localhdp._core.confidence(-1.0, 0.2)
+
+
 # ---- threads -------------------------------------------------------------------------
 
 def heavy_model():

@@ -50,4 +50,4 @@ open-set: $(EVAL_OPENSET)
 	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 101 --runs 3 \
 	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool first --json $(BUILD)/eval/open_set_selection.json
 	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 1 --runs 3 \
-	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool second --threshold 0.8599 --json bench/out/openset.json
+	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool second --threshold 0.8509 --json bench/out/openset.json

@@ -208,6 +208,19 @@ class Model:
         ranking = [(labels[i], score) for i, score in ranked]
         return ranking[0][0], ranking
 
+    def answer(self, bow):
+        """An ask with its open-set reading (include/hdp/openset.h, hdp_open_set): a dict of
+        label, ranking [(label, score), ...], confidence (the calibrated probability that the
+        label is right, 0..1), novelty (0..1, higher is more novel), unknown_score (standard
+        deviations, hdp_unknown_score) and unknown (novelty above HDP_NOVELTY_THRESHOLD).
+        Local-HDP only."""
+        b = as_bow(bow, self.vocab_size)
+        ranked, novelty, confidence, unknown_z, unknown = self._m.answer(b.ids, b.counts)
+        labels = self.labels
+        ranking = [(labels[i], score) for i, score in ranked]
+        return {"label": ranking[0][0], "ranking": ranking, "confidence": confidence, "novelty": novelty,
+                "unknown_score": unknown_z, "unknown": bool(unknown)}
+
     # ---- what has been learned ---------------------------------------------------
     @property
     def labels(self):

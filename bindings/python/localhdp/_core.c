@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "hdp/hdp.h"
+#include "hdp/openset.h"
 #include "pyhdp.h"
 
 #if defined(HDP_REAL_FLOAT) && HDP_REAL_FLOAT
@@ -304,6 +305,56 @@ static PyObject *model_ask(model_object *self, PyObject *args)
     return st == HDP_OK ? out : raise_status(st);
 }
 
+/* answer(ids, counts) -> ([(category index, score), ...], novelty, confidence,
+ * unknown_z, unknown): an ask and its open-set reading (hdp_open_set) */
+static PyObject *model_answer(model_object *self, PyObject *args)
+{
+    PyObject *ids, *counts;
+    if (!ready(self) || !PyArg_ParseTuple(args, "OO", &ids, &counts))
+        return NULL;
+    Py_buffer bi, bc;
+    hdp_bow bow;
+    if (get_bow(ids, counts, &bi, &bc, &bow) != 0)
+        return NULL;
+    hdp_answer ans = {self->ranked, self->scores, self->cfg.max_categories, 0, 0};
+    hdp_open_answer o;
+    hdp_status st;
+    model_lock(self);
+    Py_BEGIN_ALLOW_THREADS
+    st = hdp_ask(self->m, &bow, &ans);
+    if (st == HDP_OK)
+        st = hdp_open_set(self->m, &ans, &o);
+    Py_END_ALLOW_THREADS
+    PyObject *ranked = st == HDP_OK ? PyList_New(ans.n) : NULL;
+    for (uint32_t i = 0; ranked && i < ans.n; i++) {
+        PyObject *pair = Py_BuildValue("(Id)", ans.ranked[i], (double)ans.scores[i]);
+        if (!pair) {
+            Py_CLEAR(ranked);
+            break;
+        }
+        PyList_SET_ITEM(ranked, i, pair);
+    }
+    model_unlock(self);
+    release_bow(&bi, &bc);
+    if (st != HDP_OK)
+        return raise_status(st);
+    return ranked ? Py_BuildValue("(Ndddi)", ranked, (double)o.novelty, (double)o.confidence, (double)o.unknown_z,
+                                  o.unknown)
+                  : NULL;
+}
+
+/* confidence(margin, novelty) -> hdp_confidence */
+static PyObject *mod_confidence(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    double margin, novelty;
+    if (!PyArg_ParseTuple(args, "dd", &margin, &novelty))
+        return NULL;
+    hdp_real p;
+    const hdp_status st = hdp_confidence((hdp_real)margin, (hdp_real)novelty, &p);
+    return st == HDP_OK ? PyFloat_FromDouble((double)p) : raise_status(st);
+}
+
 static PyObject *model_num_categories(model_object *self, PyObject *unused)
 {
     (void)unused;
@@ -431,6 +482,8 @@ static PyMethodDef model_methods[] = {
     {"teach", (PyCFunction)model_teach, METH_VARARGS, "teach(label, ids, counts)"},
     {"correct", (PyCFunction)model_correct, METH_VARARGS, "correct(true_label, ids, counts)"},
     {"ask", (PyCFunction)model_ask, METH_VARARGS, "ask(ids, counts) -> [(index, score), ...] best first"},
+    {"answer", (PyCFunction)model_answer, METH_VARARGS,
+     "answer(ids, counts) -> ([(index, score), ...], novelty, confidence, unknown_z, unknown)"},
     {"num_categories", (PyCFunction)model_num_categories, METH_NOARGS, "number of categories"},
     {"category", (PyCFunction)model_category, METH_VARARGS, "category(index) -> dict"},
     {"topics", (PyCFunction)model_topics, METH_VARARGS, "topics(index, weight[K], word[K*V])"},
@@ -519,6 +572,7 @@ static PyObject *mod_status_reason(PyObject *mod, PyObject *args)
 
 static PyMethodDef module_methods[] = {
     {"config_default", mod_config_default, METH_VARARGS, "config_default(method=0) -> dict"},
+    {"confidence", mod_confidence, METH_VARARGS, "confidence(margin, novelty) -> probability the label is right"},
     {"config_check", mod_config_check, METH_VARARGS, "config_check(dict) -> the full checked dict"},
     {"arena_bytes", mod_arena_bytes, METH_VARARGS, "arena_bytes(dict) -> bytes of the arena"},
     {"snapshot_config", mod_snapshot_config, METH_VARARGS, "snapshot_config(bytes) -> dict"},
