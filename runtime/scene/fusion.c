@@ -42,6 +42,7 @@ int scene_fusion_add(scene_fusion *f, const char (*labels)[SCENE_FUSION_LABEL_MA
             memcpy(f->label[k], labels[i], SCENE_FUSION_LABEL_MAX);
             f->sum_nats[k] = 0;
             f->ranked_by[k] = 0;
+            f->confidence[k] = NAN;
         }
         f->sum_nats[k] += scores[i];
         f->ranked_by[k]++;
@@ -75,6 +76,22 @@ scene_say scene_fusion_say(const scene_fusion *f, int unknown_views, double comm
     if (f->views > 0 && unknown_views == f->views)
         return SCENE_SAY_NOVEL;
     return *best >= 0 && *margin_nats >= commit_margin_nats ? SCENE_SAY_NAME : SCENE_SAY_UNSURE;
+}
+
+void scene_fusion_note(scene_fusion *f, const char *label, double confidence)
+{
+    const int k = find(f, label);
+    if (k >= 0 && isfinite(confidence) && !(f->confidence[k] >= confidence))
+        f->confidence[k] = confidence;
+}
+
+scene_say scene_fusion_say_sure(const scene_fusion *f, int unknown_views, double commit_margin_nats,
+                                double commit_confidence, int *best, double *margin_nats)
+{
+    const scene_say say = scene_fusion_say(f, unknown_views, commit_margin_nats, best, margin_nats);
+    if (say == SCENE_SAY_NOVEL || commit_confidence <= 0 || *best < 0 || !isfinite(f->confidence[*best]))
+        return say;
+    return f->confidence[*best] >= commit_confidence ? SCENE_SAY_NAME : SCENE_SAY_UNSURE;
 }
 
 int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats)

@@ -17,6 +17,8 @@ typedef struct scene_fusion {
     char label[SCENE_FUSION_LABELS][SCENE_FUSION_LABEL_MAX];
     double sum_nats[SCENE_FUSION_LABELS]; /* summed log-likelihood bounds over the views that ranked it */
     int ranked_by[SCENE_FUSION_LABELS];   /* views that ranked it */
+    double confidence[SCENE_FUSION_LABELS]; /* the highest result_t.confidence of the views that ranked it
+                                               first (scene_fusion_note); NaN: none did */
 } scene_fusion;
 
 void scene_fusion_reset(scene_fusion *f);
@@ -40,6 +42,17 @@ int scene_fusion_best(const scene_fusion *f, double *margin_nats);
 typedef enum scene_say { SCENE_SAY_NAME, SCENE_SAY_NOVEL, SCENE_SAY_UNSURE } scene_say;
 scene_say scene_fusion_say(const scene_fusion *f, int unknown_views, double commit_margin_nats, int *best,
                            double *margin_nats);
+/* Notes that a view added with label first carried confidence (result_t:
+ * the calibrated probability that its label is right); a label not in f or
+ * a confidence that is not a number is ignored. */
+void scene_fusion_note(scene_fusion *f, const char *label, double confidence);
+/* scene_fusion_say with the confidence rule (commit_confidence > 0): the
+ * fused answer is named when some view that ranked it first was at least
+ * commit_confidence sure of it, else SCENE_SAY_UNSURE ("what is this?");
+ * SCENE_SAY_NOVEL as scene_fusion_say. Where no view carried a confidence
+ * (a recognizer before result_t.confidence), the margin rule decides. */
+scene_say scene_fusion_say_sure(const scene_fusion *f, int unknown_views, double commit_margin_nats,
+                                double commit_confidence, int *best, double *margin_nats);
 /* 1 when the answer so far is one view whose margin is below threshold_nats
  * (ambiguous: another view is wanted). */
 int scene_fusion_ambiguous(const scene_fusion *f, double threshold_nats);

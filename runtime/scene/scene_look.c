@@ -38,10 +38,14 @@ static void name_track(const scene_proc *p, scene_track *t)
     if (t->look != SCENE_LOOK_NONE)
         t->look = SCENE_LOOK_DONE;
     int best;
-    scene_say say = scene_fusion_say(&t->fusion, (int)t->unknown_views, p->cfg.commit_margin_nats, &best, &t->margin);
-    if (best < 0) { /* the views share no label: the first view's answer, by its own margin */
+    const double level = p->cfg.commit_confidence;
+    scene_say say = scene_fusion_say_sure(&t->fusion, (int)t->unknown_views, p->cfg.commit_margin_nats, level, &best,
+                                          &t->margin);
+    if (best < 0) { /* the views share no label: the first view's answer, by its own margin or confidence */
         t->margin = t->first_margin;
-        if (say == SCENE_SAY_UNSURE && t->margin >= p->cfg.commit_margin_nats)
+        const int sure = level > 0 && isfinite(t->first_confidence) ? t->first_confidence >= level
+                                                                   : t->margin >= p->cfg.commit_margin_nats;
+        if (say == SCENE_SAY_UNSURE && sure)
             say = SCENE_SAY_NAME;
     }
     snprintf(t->best_label, sizeof t->best_label, "%s", best >= 0 ? t->fusion.label[best] : t->first_label);
@@ -62,8 +66,10 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
                                     r->n_ranked) == 0;
     p->asked += r->status == HDPMSG_RESULT_T_STATUS_OK;
     t->unknown_views += ok && r->unknown;
-    if (ok)
+    if (ok) {
         t->unknown_min = fmin(t->unknown_min, r->unknown_score);
+        scene_fusion_note(&t->fusion, (const char *)r->ranked_labels[0], r->confidence);
+    }
     if (t->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_USER)
         return; /* taught meanwhile: the user's word stands */
     if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */
@@ -77,9 +83,12 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
         return; /* not answered: asked again with the next frame */
     int best = scene_fusion_best(&t->fusion, &t->first_margin);
     snprintf(t->first_label, sizeof t->first_label, "%s", best >= 0 ? t->fusion.label[best] : "");
+    t->first_confidence = r->confidence;
     /* a view too unsure to name is worth a look too, whatever look_margin_nats says */
-    const double look_below = fmax(p->cfg.look_margin_nats, p->cfg.commit_margin_nats);
-    if (look_below > 0 && scene_fusion_ambiguous(&t->fusion, look_below)) {
+    const int confidence_rule = p->cfg.commit_confidence > 0 && isfinite(r->confidence);
+    const double look_below = fmax(p->cfg.look_margin_nats, confidence_rule ? 0 : p->cfg.commit_margin_nats);
+    const int unsure = confidence_rule && p->cfg.look_margin_nats > 0 && r->confidence < p->cfg.commit_confidence;
+    if (unsure || (look_below > 0 && scene_fusion_ambiguous(&t->fusion, look_below))) {
         t->look = SCENE_LOOK_WANTED;
         t->look_since_us = scene_wall_us();
         return;

@@ -57,6 +57,7 @@ void scene_proc_config_default(scene_proc_config *c)
     c->look_margin_nats = SCENE_LOOK_MARGIN_NATS;
     c->look_timeout_s = 4.0;   /* 8 frames of the main camera at 2 Hz */
     c->commit_margin_nats = SCENE_COMMIT_MARGIN_NATS;
+    c->commit_confidence = SCENE_COMMIT_CONFIDENCE;
     c->teach_side_view = 1;
 }
 
@@ -201,6 +202,7 @@ static void update_tracks(scene_proc *p, const robot_scene_object *objs, int n)
             t->unknown_min = HUGE_VAL;
             t->look = SCENE_LOOK_NONE;
             t->first_label[0] = 0;
+            t->first_confidence = NAN;
             t->side_teach_op = 0;
             track_event(p, t, &objs[k], "new");
         }

@@ -43,6 +43,7 @@ typedef struct scene_track {
     char first_label[SCENE_LABEL_MAX]; /* the first view's answer alone */
     char best_label[SCENE_LABEL_MAX];  /* the fused answer, also when too unsure to name (label "") */
     double first_margin, margin;       /* nats: lead of the first view's answer, of the fused one */
+    double first_confidence;           /* the first view's result_t.confidence (NaN: none) */
     int8_t side_teach_op;     /* the user taught or corrected it: the side camera's view is taught too (OP_*), 0: none */
     int64_t side_teach_since_us, side_teach_pending; /* wall clock of the user's teach; request id in flight */
     uint32_t n;               /* points in xyz (world frame) */
@@ -59,6 +60,13 @@ typedef struct scene_track {
  * half the goal's 5 % wrong, a margin for the selection's small sample) with
  * the learner's defaults of 2026-12-18 (docs/robot.md "When the robot asks"). */
 #define SCENE_COMMIT_MARGIN_NATS 0.06
+/* The default of commit_confidence: the robot names an object only when the
+ * recognizer's calibrated confidence (result_t.confidence) is at least this,
+ * else it asks "what is this?" (docs/robot.md "When the robot asks"). Set
+ * from the goal, not tuned: a named object should be wrong at most 5 % of
+ * the time (asks_wrong_rate), and a calibrated 0.9 leaves that margin over
+ * the views that clear it, most of which are far above it. */
+#define SCENE_COMMIT_CONFIDENCE 0.9
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
@@ -74,6 +82,9 @@ typedef struct scene_proc_config {
     double look_timeout_s;    /* a look not answered by then: named from the first view */
     double commit_margin_nats; /* a fused answer leading the second category by less is not given:
                                   the robot asks "what is this?" instead; 0: always named */
+    double commit_confidence;  /* > 0: the confidence rule instead (scene_fusion_say_sure): a fused answer
+                                  no view was this sure of (result_t.confidence) is not given; and a
+                                  first view less sure than this gets a second look. 0: the margin rule */
     int teach_side_view;      /* 1: a view the user teaches or corrects is taught from the side camera too,
                                  so that the model knows the objects as the second look sees them */
     const char *key;          /* the scene's key file; NULL = $HDP_KEY (robot/auth.h) */

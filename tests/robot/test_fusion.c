@@ -213,6 +213,33 @@ static void the_robot_names_only_an_answer_leading_by_the_commit_margin(void)
     CHECK(scene_fusion_say(&f, 0, 0.0, &best, &m) == SCENE_SAY_UNSURE && best == -1); /* nothing heard yet */
 }
 
+/* The confidence rule: bottle (the fused answer) is named only when a view
+ * that ranked it first was at least commit_confidence sure of it; a view sure
+ * of cup does not count for bottle; with no confidence heard the margin rule
+ * decides; novel stays novel. */
+static void the_robot_names_only_an_answer_a_view_was_sure_of(void)
+{
+    scene_fusion f;
+    scene_fusion_reset(&f);
+    const label_t a[3] = {"cup", "bottle", "cube"}, b[3] = {"bottle", "cube", "cup"};
+    const double sa[3] = {-410.0, -412.0, -430.0}, sb[3] = {-388.0, -391.0, -391.0};
+    CHECK(scene_fusion_add(&f, a, sa, 3) == 0 && scene_fusion_add(&f, b, sb, 3) == 0);
+    int best = -2;
+    double m = 0;
+    CHECK(scene_fusion_say_sure(&f, 0, 5.0, 0.9, &best, &m) == SCENE_SAY_UNSURE); /* margin rule: 1 < 5 */
+    CHECK(scene_fusion_say_sure(&f, 0, 0.5, 0.9, &best, &m) == SCENE_SAY_NAME);
+    scene_fusion_note(&f, "cup", 0.99);
+    scene_fusion_note(&f, "bottle", 0.7);
+    scene_fusion_note(&f, "bottle", NAN);
+    scene_fusion_note(&f, "vase", 0.99); /* not in f */
+    CHECK(scene_fusion_say_sure(&f, 0, 0.0, 0.9, &best, &m) == SCENE_SAY_UNSURE && !strcmp(f.label[best], "bottle"));
+    CHECK(scene_fusion_say_sure(&f, 0, 0.0, 0.7, &best, &m) == SCENE_SAY_NAME);
+    CHECK(scene_fusion_say_sure(&f, 0, 5.0, 0.0, &best, &m) == SCENE_SAY_UNSURE); /* 0: the margin rule */
+    scene_fusion_note(&f, "bottle", 0.95);
+    CHECK(scene_fusion_say_sure(&f, 0, 5.0, 0.9, &best, &m) == SCENE_SAY_NAME); /* the margin no longer decides */
+    CHECK(scene_fusion_say_sure(&f, 2, 0.0, 0.9, &best, &m) == SCENE_SAY_NOVEL);
+}
+
 static void a_label_missing_from_a_view_and_bad_views_are_refused(void)
 {
     scene_fusion f;
@@ -251,6 +278,7 @@ int main(int argc, char **argv)
     RUN(the_fused_answer_is_the_argmax_of_the_summed_scores);
     RUN(a_label_missing_from_a_view_and_bad_views_are_refused);
     RUN(the_robot_names_only_an_answer_leading_by_the_commit_margin);
+    RUN(the_robot_names_only_an_answer_a_view_was_sure_of);
     RUN(two_views_of_one_object_are_associated_to_its_track);
     RUN(touching_objects_are_associated_to_their_own_tracks);
     RUN(a_track_with_nothing_in_the_other_view_associates_with_nothing);
