@@ -74,9 +74,12 @@ void scene_look_on_answer(scene_proc *p, scene_track *t, const hdpmsg_result_t *
         return; /* taught meanwhile: the user's word stands */
     if (t->look == SCENE_LOOK_ASKED) { /* the side view's answer, or its failure */
         name_track(p, t);
-        fprintf(stderr, "scene: object %d: first view %s by %.2f nats, side view %s by %.2f, fused %s by %.2f\n",
-                t->id, t->first_label, t->first_margin, ok ? (const char *)r->label : "(none)",
-                ok && r->n_ranked > 1 ? r->scores[0] - r->scores[1] : 0.0, t->label, t->margin);
+        fprintf(stderr,
+                "scene: object %d: first view %s by %.2f nats (confidence %.3f), side view %s by %.2f (confidence %.3f), "
+                "fused %s by %.2f\n",
+                t->id, t->first_label, t->first_margin, t->first_confidence, ok ? (const char *)r->label : "(none)",
+                ok && r->n_ranked > 1 ? r->scores[0] - r->scores[1] : 0.0, ok ? r->confidence : NAN, t->label,
+                t->margin);
         return;
     }
     if (!ok || t->fusion.views != 1)
@@ -230,9 +233,12 @@ void scene_look_publish(scene_proc *p)
         scene_track *t = &p->tracks[i];
         if (!t->first_label[0] || (t->look != SCENE_LOOK_NONE && t->look != SCENE_LOOK_DONE))
             continue; /* not named by the recognizer yet */
+        const int best = scene_fusion_best(&t->fusion, NULL);
         v[n++] = (hdpmsg_robot_view_fusion_t){t->id, (int8_t)t->fusion.views, (int8_t)(t->look == SCENE_LOOK_DONE),
                                               t->first_label, fmin(t->first_margin, NO_SECOND), t->best_label,
-                                              fmin(t->margin, NO_SECOND), fmin(t->unknown_min, NO_SECOND)};
+                                              fmin(t->margin, NO_SECOND), fmin(t->unknown_min, NO_SECOND),
+                                              t->first_confidence,
+                                              best >= 0 ? t->fusion.confidence[best] : t->first_confidence};
     }
     hdpmsg_robot_fusion_list_t list = {p->frame, n, v};
     int rc;

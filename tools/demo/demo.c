@@ -4,7 +4,13 @@
  * is wrong, or answers its "what is this?" where it is unsure (it never acts
  * on an object it asked about), then asks it to clear every object of one
  * category into the bin, and checks the outcome from the sim's own state.
- *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]
+ * One category (seeded) is never taught: 1 or 2 of its objects (--novel) are
+ * among the new ones; the robot should ask about them, and the user answers
+ * with the new label, which the robot learns (a teach: there is no category
+ * to correct into). A name of a known category for one of them is counted
+ * apart from the taught categories' answers ("novel named").
+ *   hdp_demo [--seed N] [--label L] [--new N] [--novel N] [--out DIR] [--timeout S] [--verbose 0|1]
+ *            [--wait-clear 0|1]
  * --wait-clear 1: before teaching, wait until the scene process has dropped
  * every track of an earlier scene (bench/control_bench runs scenes back to
  * back against one scene process; a fresh one has none). */
@@ -36,7 +42,7 @@ typedef struct item {
     char name[NAME_MAX_], label[NAME_MAX_];
     double size[3];
     double x, y, yaw;
-    int role;         /* 0 unused, 1 taught, 2 new */
+    int role;         /* 0 unused, 1 taught, 2 new (of a taught category), 3 new of the category never taught */
     double pos[3];    /* latest from the sim */
 } item;
 
@@ -144,16 +150,21 @@ static void tell_views(demo *d, const item *it, const hdpmsg_robot_object_t *o)
         d->no_record++;
         return;
     }
-    d->first_right += !strcmp(v->first_label, it->label);
-    d->looks += v->looked;
-    d->looks_changed += v->looked && strcmp(v->first_label, label) != 0;
+    if (it->role == 2) { /* the second look's figures are of the taught categories' objects */
+        d->first_right += !strcmp(v->first_label, it->label);
+        d->looks += v->looked;
+        d->looks_changed += v->looked && strcmp(v->first_label, label) != 0;
+    }
     if (d->verbose || v->looked)
         printf("    (first view: %s by %.1f nats; %d view%s: %s by %.1f nats)\n", v->first_label, v->first_margin,
                v->views, v->views > 1 ? "s" : "", v->label, v->margin);
-    /* one line per ask for bench/control_calibrate (the fused answer even where the robot asked instead) */
-    printf("ask record: truth %s, said %s, fused %s by %.6g nats over %d view%s, first %s by %.6g nats, "
-           "unknown score %.6g\n", it->label, said_unknown ? "(unknown)" : label, v->label[0] ? v->label : "(none)",
-           v->margin, v->views, v->views > 1 ? "s" : "", v->first_label, v->first_margin, v->unknown_score);
+    /* one line per ask for bench/control_calibrate (the fused answer even where the robot asked instead);
+     * an object of the category never taught has its own prefix ("new-category record") */
+    printf("%s: truth %s, said %s, fused %s by %.6g nats over %d view%s, first %s by %.6g nats, "
+           "unknown score %.6g, confidence %.6g, first confidence %.6g\n", it->role == 3 ? "new-category record" : "ask record",
+           it->label, said_unknown ? "(unknown)" : label, v->label[0] ? v->label : "(none)", v->margin, v->views,
+           v->views > 1 ? "s" : "", v->first_label, v->first_margin, v->unknown_score, v->confidence,
+           v->first_confidence);
 }
 
 static void on_task(const robot_auth_msg *m, const hdpmsg_robot_task_status_t *s, void *u)
@@ -280,8 +291,10 @@ static int spot(demo *d, item *it)
     return -1;
 }
 
-/* Roles: one instance per category is taught, up to n_new others are new. */
-static void choose(demo *d, int n_new)
+/* Roles: one category (seeded) is never taught, n_novel (at most) of its
+ * objects are new; one instance of each other category is taught, up to
+ * n_new others are new. */
+static void choose(demo *d, int n_new, int n_novel)
 {
     for (int i = d->n - 1; i > 0; i--) { /* seeded shuffle */
         int j = (int)(urand(d) * (i + 1));
@@ -289,16 +302,19 @@ static void choose(demo *d, int n_new)
         d->it[i] = d->it[j];
         d->it[j] = t;
     }
-    int placed_new = 0;
+    const char *never = n_novel > 0 && d->n > 0 ? d->it[(int)(urand(d) * d->n)].label : "";
+    int placed_new = 0, placed_novel = 0;
     for (int i = 0; i < d->n; i++) {
         int seen = 0;
         for (int k = 0; k < i; k++)
             seen |= d->it[k].role == 1 && !strcmp(d->it[k].label, d->it[i].label);
-        if (!seen)
+        if (strcmp(d->it[i].label, never) == 0)
+            d->it[i].role = placed_novel++ < n_novel ? 3 : 0;
+        else if (!seen)
             d->it[i].role = 1;
     }
     for (int i = 0; i < d->n && placed_new < n_new; i++)
-        if (!d->it[i].role) {
+        if (!d->it[i].role && strcmp(d->it[i].label, never) != 0) {
             d->it[i].role = 2;
             placed_new++;
         }
@@ -335,7 +351,7 @@ static int all_new_named(const demo *d, const void *a)
     if (!list_after(d, a))
         return 0;
     for (int i = 0; i < d->n; i++) {
-        if (d->it[i].role != 2)
+        if (d->it[i].role < 2)
             continue;
         const hdpmsg_robot_object_t *o = object_at(d, d->it[i].x, d->it[i].y);
         if (!o || o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
@@ -344,11 +360,44 @@ static int all_new_named(const demo *d, const void *a)
     return 1;
 }
 
-static int ask_phase(demo *d, int *asked, int *right, int *unknown, int *corrected)
+typedef struct ask_counts {
+    int asked, right, unknown, corrected; /* new objects of taught categories */
+    int novel, novel_asked, novel_named;  /* new objects of the category never taught */
+} ask_counts;
+
+/* The user's reply to the robot's answer o for item it, counted in c. */
+static int reply(demo *d, item *it, const hdpmsg_robot_object_t *o, ask_counts *c)
+{
+    const int dunno = o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN, ok = !dunno && !strcmp(o->label, it->label);
+    if (dunno)
+        printf("  robot: what is this? (%s)  user: a %s%s\n", it->name, it->label, it->role == 3 ? " (new to it)" : "");
+    else
+        printf("  robot: is this a %s? (%s)  user: %s%s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
+               ok ? "" : it->label, it->role == 3 ? " (new to it)" : "");
+    tell_views(d, it, o);
+    if (it->role == 3) { /* the label is new to the robot: taught, not corrected */
+        c->novel++;
+        c->novel_asked += dunno;
+        c->novel_named += !dunno;
+        return tell(d, it, it->label, 0);
+    }
+    c->asked++;
+    c->unknown += dunno;
+    if (ok) {
+        c->right++;
+        return 0;
+    }
+    if (tell(d, it, it->label, 1) != 0)
+        return -1;
+    c->corrected++;
+    return 0;
+}
+
+static int ask_phase(demo *d, ask_counts *c)
 {
     int32_t seq = 0;
     for (int i = 0; i < d->n; i++)
-        if (d->it[i].role == 2) {
+        if (d->it[i].role >= 2) {
             if (spot(d, &d->it[i]) != 0)
                 return -1;
             seq = sim_cmd(d, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, d->it[i].name, d->it[i].x, d->it[i].y,
@@ -360,23 +409,10 @@ static int ask_phase(demo *d, int *asked, int *right, int *unknown, int *correct
     }
     for (int i = 0; i < d->n; i++) {
         item *it = &d->it[i];
-        if (it->role != 2)
+        if (it->role < 2)
             continue;
         const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
-        (*asked)++;
-        int dunno = o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN, ok = !dunno && !strcmp(o->label, it->label);
-        if (dunno)
-            printf("  robot: what is this? (%s)  user: a %s\n", it->name, it->label);
-        else
-            printf("  robot: is this a %s? (%s)  user: %s%s\n", o->label, it->name, ok ? "yes" : "no, a ",
-                   ok ? "" : it->label);
-        *unknown += dunno;
-        tell_views(d, it, o);
-        if (ok)
-            (*right)++;
-        else if (tell(d, it, it->label, 1) == 0)
-            (*corrected)++;
-        else
+        if (reply(d, it, o, c) != 0)
             return -1;
     }
     return 0;
@@ -420,8 +456,8 @@ static int picture(demo *d, const char *out, const char *tag)
 static int verbose, wait_clear;
 static const char *key_arg, *keyring_arg;
 
-static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, const char **out,
-                 double *timeout)
+static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, int *n_novel,
+                 const char **out, double *timeout)
 {
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--seed"))
@@ -430,6 +466,8 @@ static int parse(int argc, char **argv, unsigned *seed, const char **label, int 
             *label = argv[i + 1];
         else if (!strcmp(argv[i], "--new"))
             *n_new = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--novel"))
+            *n_novel = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--out"))
             *out = argv[i + 1];
         else if (!strcmp(argv[i], "--timeout"))
@@ -453,10 +491,10 @@ int main(int argc, char **argv)
     static demo d;
     unsigned seed = 1;
     const char *label = NULL, *out = "build/demo";
-    int n_new = 6;
+    int n_new = 6, n_novel = -1; /* -1: 1 or 2, seeded */
     double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
-    if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
-        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] "
+    if (parse(argc, argv, &seed, &label, &n_new, &n_novel, &out, &timeout) != 0) {
+        fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--novel N] [--out DIR] [--timeout S] [--verbose 0|1] "
                         "[--wait-clear 0|1] [--key FILE] [--keyring FILE]\n", argv[0]);
         return 2;
     }
@@ -494,17 +532,22 @@ int main(int argc, char **argv)
         return 1;
     }
     int recoveries0 = d.physics_recoveries;
-    choose(&d, n_new);
-    if (!label) /* the category to clear: seeded */
-        label = d.it[(int)(urand(&d) * d.n)].label;
-    int taught = 0, asked = 0, right = 0, unknown = 0, corrected = 0;
+    if (n_novel < 0)
+        n_novel = 1 + (urand(&d) < 0.5);
+    choose(&d, n_new, n_novel);
+    for (int tries = 0; !label && tries < 1000; tries++) { /* the category to clear: seeded, a taught one */
+        const item *it = &d.it[(int)(urand(&d) * d.n)];
+        label = it->role == 1 ? it->label : NULL;
+    }
+    int taught = 0;
+    ask_counts c = {0};
     printf("teaching:\n");
     if (teach_phase(&d, &taught) != 0) {
         printf("demo: teaching failed\n");
         return 1;
     }
     printf("new objects (%.1f s):\n", now_s() - t0);
-    if (ask_phase(&d, &asked, &right, &unknown, &corrected) != 0) {
+    if (ask_phase(&d, &c) != 0) {
         printf("demo: naming failed\n");
         return 1;
     }
@@ -534,11 +577,13 @@ int main(int argc, char **argv)
     }
     int ok = done && d.task_state == HDPMSG_ROBOT_TASK_STATUS_T_STATE_DONE && missed == 0 && wrong == 0;
     printf("second look: asked %d, right from the first view alone %d, second looks %d, answers changed by them %d, "
-           "no record %d\n", asked, d.first_right, d.looks, d.looks_changed, d.no_record);
+           "no record %d\n", c.asked, d.first_right, d.looks, d.looks_changed, d.no_record);
     printf("sim: physics steps undone %d (a blown-up step, not reset)\n", d.physics_recoveries - recoveries0);
+    printf("never taught: %d new objects, asked %d, named as a known category %d\n", c.novel, c.novel_asked,
+           c.novel_named);
     printf("taught %d views, asked %d, right %d, unknown %d, wrong %d, corrected %d, objects moved %d, "
-           "objects wrongly moved %d, left behind %d, time %.1f s: %s (%s)\n", taught, asked, right, unknown,
-           asked - right - unknown, corrected, moved, wrong, missed,
+           "objects wrongly moved %d, left behind %d, time %.1f s: %s (%s)\n", taught, c.asked, c.right, c.unknown,
+           c.asked - c.right - c.unknown, c.corrected, moved, wrong, missed,
            now_s() - t0, ok ? "SUCCESS" : "FAILURE", d.task_msg);
     if (d.verbose)
         printf("controller: moved %d, skipped %d, motions refused by the collision check %d\n", d.task_moved,
