@@ -15,6 +15,7 @@
 #include "support/heapcount.h"
 #include "support/synth.h"
 #include "hdp/hdp.h"
+#include "hdp/openset.h"
 
 /* Categories look like objects seen from several sides: 1 to 3 "shapes"
  * each, a shape mixing 1 or 2 topics of a shared pool, a view showing one
@@ -107,6 +108,41 @@ static int time_asks(hdp_model *m, asks *a)
             char want[8];
             snprintf(want, sizeof want, "c%u", c);
             a->right += strcmp(info.label, want) == 0;
+        }
+    return 0;
+}
+
+/* The open-set reading of every held-out view (include/hdp/openset.h): a
+ * pruned ask for the top two (the confidence's margin), then hdp_open_set,
+ * whose one pass over the best category's stored views is its whole cost.
+ * Each timed ASK_PASSES times, the least kept: open_us the hdp_open_set
+ * call, both_us the ask and it. */
+static int time_open_set(hdp_model *m, double *open_us, double *both_us)
+{
+    uint32_t ranked[2];
+    hdp_real scores[2];
+    size_t n = 0;
+    for (uint32_t i = TAUGHT; i < TAUGHT + HELD_OUT; i++)
+        for (uint32_t c = 0; c < CATEGORIES; c++, n++) {
+            const hdp_bow bow = synth_bow(&views[c][i]);
+            hdp_answer ans = {ranked, scores, 2, 0, 0};
+            for (uint32_t pass = 0; pass < ASK_PASSES; pass++) {
+                hdp_open_answer o;
+                heapcount_on = 1;
+                const double t0 = now_us();
+                hdp_status st = hdp_ask(m, &bow, &ans);
+                const double t1 = now_us();
+                if (st == HDP_OK)
+                    st = hdp_open_set(m, &ans, &o);
+                const double t2 = now_us();
+                heapcount_on = 0;
+                if (st != HDP_OK)
+                    return 5;
+                runs[0][pass] = t2 - t1;
+                runs[1][pass] = t2 - t0;
+            }
+            open_us[n] = percentile(runs[0], ASK_PASSES, 0);
+            both_us[n] = percentile(runs[1], ASK_PASSES, 0);
         }
     return 0;
 }
@@ -230,7 +266,7 @@ int main(int argc, char **argv)
     /* The machine is shared and noisy, and noise only adds: every teach is
      * timed in TEACH_PASSES identical runs from a fresh model, every ask
      * ASK_PASSES times, and the least of each one's timings is its latency. */
-    static double teach_us[CATEGORIES * TAUGHT], times[6][CATEGORIES * HELD_OUT];
+    static double teach_us[CATEGORIES * TAUGHT], times[8][CATEGORIES * HELD_OUT];
     asks part = {times[0], times[1], times[2], 0, 0, 0}, full = {times[3], times[4], times[5], 0, 0, 0};
     size_t nt = 0;
     heapcount_calls = 0;
@@ -268,7 +304,8 @@ int main(int argc, char **argv)
         topics_mean += info.topics_used / (double)CATEGORIES;
     }
     const double teach_p50 = percentile(teach_us, nt, 50), teach_p99 = percentile(teach_us, nt, 99);
-    if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 || time_asks(m, &full) != 0)
+    if (fill_rings(m, &w, cfg.max_stored_views, cfg.max_view_words) != 0 || time_asks(m, &full) != 0 ||
+        time_open_set(m, times[6], times[7]) != 0)
         return 5;
     const size_t na = part.n;
     const double ask_p50 = percentile(part.ask_us, na, 50), ask_p99 = percentile(part.ask_us, na, 99);
@@ -286,12 +323,14 @@ int main(int argc, char **argv)
             " \"stored_views\": %u, \"ask_full_p50_us\": %.1f, \"ask_full_p99_us\": %.1f, \"accuracy_full\": %.4f,\n"
             " \"ask_exhaustive_p50_us\": %.1f, \"ask_exhaustive_p99_us\": %.1f, \"ask_speedup\": %.2f,\n"
             " \"ask_full_exhaustive_p50_us\": %.1f, \"ask_full_speedup\": %.2f, \"ask_agree_exhaustive_bench\": %.4f,\n"
-            " \"ask_top16_p50_us\": %.1f, \"ask_top16_p99_us\": %.1f, \"ask_full_top16_p99_us\": %.1f}\n",
+            " \"ask_top16_p50_us\": %.1f, \"ask_top16_p99_us\": %.1f, \"ask_full_top16_p99_us\": %.1f,\n"
+            " \"open_set_full_p50_us\": %.1f, \"open_set_full_p99_us\": %.1f, \"ask_top2_open_set_full_p99_us\": %.1f}\n",
             vocab, CATEGORIES, CATEGORIES * TAUGHT, na, teach_p50, teach_p99, ask_p50, ask_p99, bytes,
             heapcount_calls, (double)part.right / (double)na, topics_min, topics_mean, topics_max, cfg.max_stored_views,
             ask_full_p50, ask_full_p99, (double)full.right / (double)na, exh_p50, exh_p99, exh_p50 / ask_p50,
             exh_full_p50, exh_full_p50 / ask_full_p50, (double)(part.agree + full.agree) / (double)(2 * na),
-            percentile(part.top16_us, na, 50), percentile(part.top16_us, na, 99), percentile(full.top16_us, na, 99));
+            percentile(part.top16_us, na, 50), percentile(part.top16_us, na, 99), percentile(full.top16_us, na, 99),
+            percentile(times[6], na, 50), percentile(times[6], na, 99), percentile(times[7], na, 99));
     fclose(jf);
     synth_world_free(&w);
     free(arena);

@@ -50,6 +50,8 @@ def main():
         "ask_full_exhaustive_p50_us": v90["ask_full_exhaustive_p50_us"],
         "ask_top16_p50_us": v90["ask_top16_p50_us"], "ask_top16_p99_us": v90["ask_top16_p99_us"],
         "ask_full_top16_p99_us": v90["ask_full_top16_p99_us"],
+        "open_set_full_p50_us": v90["open_set_full_p50_us"], "open_set_full_p99_us": v90["open_set_full_p99_us"],
+        "ask_top2_open_set_full_p99_us": v90["ask_top2_open_set_full_p99_us"],
     }
     json.dump(out, open(out_path, "w"), indent=1)
     print("core benchmark: %d categories x 7 views taught, %d held-out views asked, K=100 T=10, one core"
@@ -71,6 +73,9 @@ def main():
                                               out["ask_agree_exhaustive_bench"]))
     print("  the runtime's 16 ranked (exact top 16): p50 %.0f us, p99 %.0f us; every ring full p99 %.0f us"
           % (out["ask_top16_p50_us"], out["ask_top16_p99_us"], out["ask_full_top16_p99_us"]))
+    print("  the open-set reading (hdp_open_set after a top-2 ask, every ring full): p50 %.0f us, p99 %.0f us;"
+          " with the ask p99 %.0f us (not in the ask budget: the recognizer's, after the answer)"
+          % (out["open_set_full_p50_us"], out["open_set_full_p99_us"], out["ask_top2_open_set_full_p99_us"]))
     print("gensim Local-HDP peer, same V=90 views, same run:")
     print("  ask p50 %.0f us (%.1fx ours), teach p50 %.0f us (%.1fx ours), accuracy %.4f (ours %.4f)"
           % (out["peer_ask_p50_us"], out["peer_ask_ratio"], out["peer_teach_p50_us"], out["peer_teach_ratio"],
