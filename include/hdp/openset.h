@@ -68,11 +68,15 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
 
 /* Confidence = 1 / (1 + exp(-(BIAS + LOG_MARGIN ln(min(margin, MAX) + EPS)
  * + NOVELTY novelty))): a logistic fit of "the label is right" (margin in
- * score units, nats per token at HDP_SCORE_LDA_NEAREST). */
+ * score units, nats per token at HDP_SCORE_LDA_NEAREST). The bias: */
 #define HDP_CONFIDENCE_BIAS 2.3664
+/* The weight of ln(margin): positive, so the confidence rises with the margin. */
 #define HDP_CONFIDENCE_LOG_MARGIN 0.6559
+/* The weight of the novelty: negative, a novel view is less likely named right. */
 #define HDP_CONFIDENCE_NOVELTY -2.7824
+/* Margins above this count as this (and a one-category answer's margin is it). */
 #define HDP_CONFIDENCE_MARGIN_MAX 4.0
+/* Added to the margin before the logarithm (a margin of 0 stays finite). */
 #define HDP_CONFIDENCE_MARGIN_EPS 0.001
 /* The kernel width of the novelty, score units: a third of
  * HDP_UNKNOWN_PRIOR_SD (set a priori, not tuned). */
@@ -81,6 +85,7 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
  * as the highest level flagging at least 0.70 of the held-out classes' views). */
 #define HDP_NOVELTY_THRESHOLD 0.8509
 
+/* What hdp_open_set returns. */
 typedef struct hdp_open_answer {
     hdp_real unknown_z;  /* hdp_unknown_score of the best category (standard deviations) */
     hdp_real novelty;    /* 0..1, higher is more novel (above) */

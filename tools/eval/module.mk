@@ -42,7 +42,8 @@ study: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 
 # Unknown detection (docs/results.md, "Open-set answers"): the threshold
 # chosen on seeds 101-103 and the first half of the classes, then reported
-# on seeds 1-3 and the other half at the recognizer's shipped threshold.
+# on seeds 1-3 and the other half at the shipped HDP_NOVELTY_THRESHOLD (0.8509);
+# the confidence (HDP_CONFIDENCE_*) fitted on the same selection runs.
 OPEN_SET_FOLDS_RUN ?= 3
 .PHONY: open-set
 open-set: $(EVAL_OPENSET)
