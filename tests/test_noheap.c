@@ -56,10 +56,11 @@ static void no_heap_in(hdp_method method)
             ok &= hdp_teach(m, label, &bow) == HDP_OK;
             ok &= hdp_ask(m, &bow, &ans) == HDP_OK;
             hdp_real u;
+            hdp_open_answer o;
             const hdp_bow twice[2] = {bow, bow};
             if (method == HDP_METHOD_LOCAL_HDP)
                 ok &= hdp_unknown_score(m, ans.best, ans.scores[0], &u) == HDP_OK &&
-                      hdp_ask_fused(m, twice, 2, &ans) == HDP_OK;
+                      hdp_open_set(m, &ans, &o) == HDP_OK && hdp_ask_fused(m, twice, 2, &ans) == HDP_OK;
             ok &= hdp_correct(m, label, &bow) == HDP_OK;
             ok &= hdp_encode(m, snap, sizeof snap, &n) == HDP_OK;
             ok &= hdp_decode(copy, snap, n) == HDP_OK;
