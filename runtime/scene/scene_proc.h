@@ -62,11 +62,12 @@ typedef struct scene_track {
 #define SCENE_COMMIT_MARGIN_NATS 0.06
 /* The default of commit_confidence: the robot names an object only when the
  * recognizer's calibrated confidence (result_t.confidence) is at least this,
- * else it asks "what is this?" (docs/robot.md "When the robot asks"). Set
- * from the goal, not tuned: a named object should be wrong at most 5 % of
- * the time (asks_wrong_rate), and a calibrated 0.9 leaves that margin over
- * the views that clear it, most of which are far above it. */
-#define SCENE_COMMIT_CONFIDENCE 0.9
+ * else it asks "what is this?". Chosen on the selection scenes
+ * (bench/control_bench seeds 101-110, a fresh model each, both rules off;
+ * bench/control_calibrate --confidence): the most right names with at most
+ * 5 % wrong and at most 10 % of the never-taught category's objects named
+ * (docs/robot.md "When the robot asks"). */
+#define SCENE_COMMIT_CONFIDENCE 0.6528
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
