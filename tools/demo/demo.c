@@ -291,10 +291,10 @@ static int spot(demo *d, item *it)
     return -1;
 }
 
-/* Roles: one category (seeded) is never taught, n_novel (at most) of its
- * objects are new; one instance of each other category is taught, up to
- * n_new others are new. */
-static void choose(demo *d, int n_new, int n_novel)
+/* Roles: one category (seeded; never `keep`, the category to clear when
+ * given) is never taught, n_novel (at most) of its objects are new; one
+ * instance of each other category is taught, up to n_new others are new. */
+static void choose(demo *d, int n_new, int n_novel, const char *keep)
 {
     for (int i = d->n - 1; i > 0; i--) { /* seeded shuffle */
         int j = (int)(urand(d) * (i + 1));
@@ -302,7 +302,11 @@ static void choose(demo *d, int n_new, int n_novel)
         d->it[i] = d->it[j];
         d->it[j] = t;
     }
-    const char *never = n_novel > 0 && d->n > 0 ? d->it[(int)(urand(d) * d->n)].label : "";
+    const char *never = "";
+    for (int tries = 0; n_novel > 0 && d->n > 0 && !never[0] && tries < 1000; tries++) {
+        const char *l = d->it[(int)(urand(d) * d->n)].label;
+        never = keep && !strcmp(l, keep) ? "" : l;
+    }
     int placed_new = 0, placed_novel = 0;
     for (int i = 0; i < d->n; i++) {
         int seen = 0;
@@ -534,7 +538,7 @@ int main(int argc, char **argv)
     int recoveries0 = d.physics_recoveries;
     if (n_novel < 0)
         n_novel = 1 + (urand(&d) < 0.5);
-    choose(&d, n_new, n_novel);
+    choose(&d, n_new, n_novel, label);
     for (int tries = 0; !label && tries < 1000; tries++) { /* the category to clear: seeded, a taught one */
         const item *it = &d.it[(int)(urand(&d) * d.n)];
         label = it->role == 1 ? it->label : NULL;
