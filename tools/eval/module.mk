@@ -42,7 +42,8 @@ study: $(EVAL_OFFLINE) $(EVAL_OPEN) $(HDP_DICT) $(HDP_BOWTOOL)
 
 # Unknown detection (docs/results.md, "Open-set answers"): the threshold
 # chosen on seeds 101-103 and the first half of the classes, then reported
-# on seeds 1-3 and the other half at the recognizer's shipped threshold.
+# on seeds 1-3 and the other half at the shipped HDP_NOVELTY_THRESHOLD (0.8509);
+# the confidence (HDP_CONFIDENCE_*) fitted on the same selection runs.
 OPEN_SET_FOLDS_RUN ?= 3
 .PHONY: open-set
 open-set: $(EVAL_OPENSET)
@@ -50,4 +51,4 @@ open-set: $(EVAL_OPENSET)
 	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 101 --runs 3 \
 	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool first --json $(BUILD)/eval/open_set_selection.json
 	$(EVAL_OPENSET) --input data/views/manifest.tsv --work $(BUILD)/eval/work --seed 1 --runs 3 \
-	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool second --threshold 0.963 --json bench/out/open_set.json
+	    --folds-run $(OPEN_SET_FOLDS_RUN) --pool second --threshold 0.8509 --json bench/out/openset.json
