@@ -12,6 +12,10 @@
 #include <cmath>
 #include <memory>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include <pcl/features/normal_3d.h>
 
 #include "grid.hpp"
@@ -120,7 +124,7 @@ struct spin_block_geometry {
     float a[spin_block], b[spin_block]; // the fractions along the rows and the columns
 };
 
-__attribute__((target_clones("avx2", "default"))) void
+__attribute__((target_clones("avx512f", "avx2", "default"))) void
 spin_geometry_of(const spin_geometry &g, const float *__restrict X, const float *__restrict Y,
                  const float *__restrict Z, uint32_t len, const float *o, const float *axis,
                  spin_block_geometry &__restrict b)
@@ -152,16 +156,71 @@ bool within_support(const spin_geometry &g, const float *axis, const float *nj)
     return std::fabs(c) >= g.cos_support;
 }
 
-// Adds the sorted points [s0, s1) of the grid to the image m, in their order
-// (so each bin sums the same values in the same order on every build: the
-// bilinear weights are continuous across bin edges, and tests/features checks
-// the images are within 1e-5 of PCL's).
+// Appends the points of b[0, len) inside the cylinder (bin >= 0) to bin,
+// a and c from position at, in order; returns the new length. The arrays
+// have room for spin_block values beyond it (stores run past the last kept).
+uint32_t spin_compact_portable(const spin_block_geometry &b, uint32_t len, uint32_t at, int32_t *bin, float *a,
+                               float *c)
+{
+    for (uint32_t l = 0; l < len; l++) { // without a branch
+        bin[at] = b.bin[l];
+        a[at] = b.a[l];
+        c[at] = b.b[l];
+        at += b.bin[l] >= 0;
+    }
+    return at;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same with AVX-512's compress, 16 points at a time (data moved, not computed: the same result).
+__attribute__((target("avx512f"))) uint32_t spin_compact_avx512(const spin_block_geometry &b, uint32_t len,
+                                                                uint32_t at, int32_t *bin, float *a, float *c)
+{
+    uint32_t l = 0;
+    for (; l + 16 <= len; l += 16) {
+        const __m512i k = _mm512_loadu_si512(b.bin + l);
+        const __mmask16 in = _mm512_cmpge_epi32_mask(k, _mm512_setzero_si512());
+        _mm512_storeu_si512(bin + at, _mm512_maskz_compress_epi32(in, k));
+        _mm512_storeu_ps(a + at, _mm512_maskz_compress_ps(in, _mm512_loadu_ps(b.a + l)));
+        _mm512_storeu_ps(c + at, _mm512_maskz_compress_ps(in, _mm512_loadu_ps(b.b + l)));
+        at += uint32_t(__builtin_popcount(in));
+    }
+    for (; l < len; l++) {
+        bin[at] = b.bin[l];
+        a[at] = b.a[l];
+        c[at] = b.b[l];
+        at += b.bin[l] >= 0;
+    }
+    return at;
+}
+#endif
+
+uint32_t spin_compact(const spin_block_geometry &b, uint32_t len, uint32_t at, int32_t *bin, float *a, float *c)
+{
+#if defined(__x86_64__) && defined(__GNUC__)
+    static const bool avx512 = __builtin_cpu_supports("avx512f");
+    if (avx512)
+        return spin_compact_avx512(b, len, at, bin, a, c);
+#endif
+    return spin_compact_portable(b, len, at, bin, a, c);
+}
+
+// One key-point's points inside its support cylinder, in the grid's order
+// (columns, cells, cloud index): each one's top-left bin and fractions
+// (spin_block_geometry). Sized for a whole cloud, so never reallocated.
+struct spin_points {
+    std::vector<int32_t> bin;
+    std::vector<float> a, b;
+    uint32_t len = 0;
+    explicit spin_points(size_t n) : bin(n + spin_block), a(n + spin_block), b(n + spin_block) {}
+};
+
+// Appends the points of the sorted run [s0, s1) of the grid that lie inside
+// the cylinder around o (and within the support angle) to out, in order.
 void spin_run(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, uint32_t s0, uint32_t s1,
-              const float *o, const float *axis, const std::vector<float> &all_normals, float *m)
+              const float *o, const float *axis, const std::vector<float> &all_normals, spin_points &out)
 {
     spin_block_geometry b;
-    uint32_t kept[spin_block];
-    const int cols = 2 * g.width + 1;
     for (uint32_t s = s0; s < s1; s += spin_block) {
         const uint32_t len = std::min(spin_block, s1 - s);
         spin_geometry_of(g, grid.x() + s, grid.y() + s, grid.z() + s, len, o, axis, b);
@@ -169,37 +228,55 @@ void spin_run(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, uint
             for (uint32_t l = 0; l < len; l++)
                 if (!within_support(g, axis, &all_normals[3 * size_t(grid.index(s + l))]))
                     b.bin[l] = -1;
-        uint32_t n = 0; // the points inside, in order, without a branch
-        for (uint32_t l = 0; l < len; l++) {
-            kept[n] = l;
-            n += b.bin[l] >= 0;
-        }
-        for (uint32_t k = 0; k < n; k++) {
-            const uint32_t l = kept[k];
-            const float a = b.a[l], c = b.b[l];
-            float *row = &m[b.bin[l]];
+        out.len = spin_compact(b, len, out.len, out.bin.data(), out.a.data(), out.b.data());
+    }
+}
+
+// The points of key-point `centre`'s image; neighbours from the grid of
+// radius SL (the support cylinder lies within SL of the key-point).
+void spin_collect(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, const float *centre,
+                  const float *axis, const std::vector<float> &all_normals, spin_points &out)
+{
+    out.len = 0;
+    grid.visit_runs(centre, [&](uint32_t s0, uint32_t s1) { spin_run(g, grid, s0, s1, centre, axis, all_normals, out); });
+}
+
+// Key-points whose images are accumulated together (spin_accumulate).
+constexpr size_t spin_lanes = 4;
+
+// Adds the bilinear weights of each image's points to its image m[q]
+// ([IW+1][2IW+1], zeroed), the images' points interleaved: every bin of an
+// image still sums its points' weights in the points' order, so each image
+// is bit for bit what it is alone (tests/features checks it against PCL's
+// within 1e-5). The interleaving only lets the CPU overlap the additions of
+// different images: within one image, consecutive points mostly fall in the
+// same bins, and each addition waits for the one before through memory.
+void spin_accumulate(const spin_geometry &g, const spin_points *const *pts, size_t lanes, float *const *m)
+{
+    const int cols = 2 * g.width + 1;
+    uint32_t most = 0;
+    for (size_t q = 0; q < lanes; q++)
+        most = std::max(most, pts[q]->len);
+    for (uint32_t j = 0; j < most; j++)
+        for (size_t q = 0; q < spin_lanes; q++) {
+            if (q >= lanes || j >= pts[q]->len)
+                continue;
+            const float a = pts[q]->a[j], c = pts[q]->b[j];
+            float *row = m[q] + pts[q]->bin[j];
             row[0] += (1 - a) * (1 - c);
             row[1] += (1 - a) * c;
             row[cols] += a * (1 - c);
             row[cols + 1] += a * c;
         }
-    }
 }
 
-// The spin image at key-point `centre` into out; neighbours from the grid of
-// radius SL (the support cylinder lies within SL of the key-point).
-void spin_image(const spin_geometry &g, const hdp_feat::neighbour_grid &grid, const float *centre,
-                const Eigen::Vector3f &axis, const std::vector<float> &all_normals, std::vector<float> &m,
-                float *out)
+// Image m ([dim]) normalised into out as PCL does: to sum 1 unless nothing but the point.
+void spin_normalise(const std::vector<float> &m, float *out)
 {
-    std::fill(m.begin(), m.end(), 0.f);
-    grid.visit_runs(centre, [&](uint32_t s0, uint32_t s1) {
-        spin_run(g, grid, s0, s1, centre, axis.data(), all_normals, m.data());
-    });
     double sum = 0.0;
     for (float x : m)
         sum += double(x);
-    const double scale = sum > 0.0 ? 1.0 / sum : 1.0; // PCL's: normalise unless nothing but the point
+    const double scale = sum > 0.0 ? 1.0 / sum : 1.0;
     for (size_t k = 0; k < m.size(); k++)
         out[k] = float(double(m[k]) * scale);
 }
@@ -241,13 +318,28 @@ hdp_feat_status describe(const float *xyz, size_t n, const Eigen::Vector3f &vp, 
     const double bin = p.support_length_m / p.image_width / std::sqrt(2.0);
     const spin_geometry g{int(p.image_width), float(1.0 / bin), float(bin * p.image_width),
                           p.support_angle_cos};
-    std::vector<float> m(v.dim);
     for (size_t k = 0; k < K; k++) {
         size_t i = v.keypoints[k];
         Eigen::Vector3f axis = all_normals.empty() ? normal_at(near, xyz + 3 * i, p.normal_radius_m, vp)
                                                    : Eigen::Vector3f(Eigen::Map<Eigen::Vector3f>(&all_normals[3 * i]));
         std::copy(axis.data(), axis.data() + 3, &v.normals[3 * k]);
-        spin_image(g, support, xyz + 3 * i, axis, all_normals, m, &v.descriptors[size_t(v.dim) * k]);
+    }
+    std::vector<spin_points> pts(spin_lanes, spin_points(n));
+    std::vector<std::vector<float>> m(spin_lanes, std::vector<float>(v.dim));
+    const spin_points *lane_pts[spin_lanes];
+    float *lane_m[spin_lanes];
+    for (size_t k0 = 0; k0 < K; k0 += spin_lanes) {
+        const size_t lanes = std::min(spin_lanes, K - k0);
+        for (size_t q = 0; q < lanes; q++) {
+            spin_collect(g, support, xyz + 3 * size_t(v.keypoints[k0 + q]), &v.normals[3 * (k0 + q)], all_normals,
+                         pts[q]);
+            std::fill(m[q].begin(), m[q].end(), 0.f);
+            lane_pts[q] = &pts[q];
+            lane_m[q] = m[q].data();
+        }
+        spin_accumulate(g, lane_pts, lanes, lane_m);
+        for (size_t q = 0; q < lanes; q++)
+            spin_normalise(m[q], &v.descriptors[size_t(v.dim) * (k0 + q)]);
     }
     return HDP_FEAT_OK;
 }

@@ -14,7 +14,7 @@ FEATURES_OBJS := $(FEATURES_SRCS:%.cpp=$(BUILD)/%.o)
 LIBHDP_FEATURES := $(BUILD)/libhdp_features.a
 
 # -O3 for the spin-image and nearest-word loops; PCL headers are noisy under -Wextra.
-FEATURES_CXXFLAGS := -O3 -fno-math-errno $(PCL_CFLAGS) -Wno-deprecated-declarations -Wno-maybe-uninitialized
+FEATURES_CXXFLAGS := -O3 -fno-math-errno -ffp-contract=off $(PCL_CFLAGS) -Wno-deprecated-declarations -Wno-maybe-uninitialized
 $(FEATURES_OBJS): CXXFLAGS_ALL += $(FEATURES_CXXFLAGS)
 
 $(LIBHDP_FEATURES): $(FEATURES_OBJS)
