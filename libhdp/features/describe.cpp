@@ -75,6 +75,23 @@ struct covariance_sum {
     }
 };
 
+// Points of a run tested for the ball at a time (fits the stack, vectorises).
+constexpr uint32_t ball_block = 64;
+
+// in[l] = 1 when point l of the block lies within the ball of squared radius
+// r2 around p, 0 otherwise; summed as Eigen's squaredNorm. Branch-free, so the
+// compiler vectorises it (the same operations, so the same verdicts).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void
+within_ball(const float *__restrict X, const float *__restrict Y, const float *__restrict Z, uint32_t len,
+            const float *p, float r2, uint8_t *__restrict in)
+{
+    const float p0 = p[0], p1 = p[1], p2 = p[2];
+    for (uint32_t l = 0; l < len; l++) {
+        const float dx = X[l] - p0, dy = Y[l] - p1, dz = Z[l] - p2;
+        in[l] = dx * dx + (dy * dy + dz * dz) <= r2;
+    }
+}
+
 // Unit normal at p towards the viewpoint, from the points within radius_m;
 // the direction to the viewpoint when the neighbourhood is too small for a plane.
 Eigen::Vector3f normal_at(const hdp_feat::neighbour_grid &grid, const float *p, double radius_m,
@@ -84,10 +101,18 @@ Eigen::Vector3f normal_at(const hdp_feat::neighbour_grid &grid, const float *p, 
     const float *X = grid.x(), *Y = grid.y(), *Z = grid.z();
     covariance_sum sum;
     grid.visit_runs(p, [&](uint32_t s0, uint32_t s1) {
-        for (uint32_t s = s0; s < s1; s++) {
-            const float dx = X[s] - p[0], dy = Y[s] - p[1], dz = Z[s] - p[2];
-            if (dx * dx + (dy * dy + dz * dz) <= r2) // summed as Eigen's squaredNorm
-                sum.add(X[s], Y[s], Z[s]);
+        uint8_t in[ball_block];
+        uint32_t kept[ball_block];
+        for (uint32_t s = s0; s < s1; s += ball_block) {
+            const uint32_t len = std::min(ball_block, s1 - s);
+            within_ball(X + s, Y + s, Z + s, len, p, r2, in);
+            uint32_t n = 0; // the points inside, in order, without a branch
+            for (uint32_t l = 0; l < len; l++) {
+                kept[n] = s + l;
+                n += in[l];
+            }
+            for (uint32_t k = 0; k < n; k++)
+                sum.add(X[kept[k]], Y[kept[k]], Z[kept[k]]);
         }
     });
     const Eigen::Vector3f towards = vp - Eigen::Map<const Eigen::Vector3f>(p);
