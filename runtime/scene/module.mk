@@ -14,7 +14,9 @@ $(SCENE_LIB): $(BUILD)/runtime/scene/segment.o $(BUILD)/runtime/scene/fusion.o
 ALL_TARGETS += $(SCENE_LIB)
 
 SCENE_BIN := $(BUILD)/runtime/hdp_scene
-SCENE_PROC_OBJS := $(BUILD)/runtime/scene/scene_proc.o $(BUILD)/runtime/scene/scene_look.o $(BUILD)/runtime/scene/scene_main.o
+SCENE_CLOUD_OBJ := $(BUILD)/runtime/scene/scene_cloud.o
+SCENE_PROC_OBJS := $(BUILD)/runtime/scene/scene_proc.o $(BUILD)/runtime/scene/scene_look.o $(BUILD)/runtime/scene/scene_main.o \
+                   $(SCENE_CLOUD_OBJ)
 $(SCENE_PROC_OBJS): CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(SCENE_PROC_OBJS): $(BUILD)/libhdpmsg.a
 

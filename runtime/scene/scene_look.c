@@ -11,6 +11,7 @@
  * goes out on ROBOT_FUSION. */
 #define _GNU_SOURCE
 #include "scene_proc.h"
+#include "scene_cloud.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -24,7 +25,6 @@
 #include "hdpmsg_robot_object_t.h"
 #include "hdpmsg_robot_scene_cloud_t.h"
 
-#define MAX_SCENE_POINTS 307200 /* robot_scene_cloud_t.MAX_POINTS */
 #define NO_SECOND 1e300         /* robot_view_fusion_t: a margin with no second category */
 
 /* Names t by the fused answer of its views (the first view's when they share
@@ -147,16 +147,19 @@ static void side_teach(scene_proc *p, scene_track *t, const hdpmsg_robot_scene_c
 
 /* The side camera's frame: each track wanting a look since before its
  * capture finds its object in it and asks the recognizer about that view. */
-static void on_side_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_cloud_t *c, void *user)
+static void on_side_cloud(const robot_auth_msg *m, void *user)
 {
-    (void)m;
     scene_proc *p = user;
+    hdpmsg_robot_scene_cloud_t head, *c = &head;
+    const float *flat;
+    if (scene_cloud_decode(m->data, m->bytes, c, &flat) < 0)
+        return; /* inconsistent: ignored */
     int due = 0;
     for (int i = 0; i < p->ntracks; i++)
         due += (p->tracks[i].look == SCENE_LOOK_WANTED && p->tracks[i].look_since_us <= c->capture_us) ||
                (p->tracks[i].side_teach_op && p->tracks[i].side_teach_since_us <= c->capture_us);
-    if (!due || c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
-        return; /* nothing to look at, or an inconsistent size */
+    if (!due)
+        return; /* nothing to look at */
     if ((size_t)c->n > p->seg_cap) {
         float *grown = realloc(p->seg_xyz, 3 * (size_t)c->n * sizeof(float));
         if (!grown)
@@ -164,9 +167,6 @@ static void on_side_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_clou
         p->seg_xyz = grown;
         p->seg_cap = (size_t)c->n;
     }
-    static float flat[MAX_SCENE_POINTS * 3];
-    for (int i = 0; i < c->n; i++)
-        memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
     robot_scene_params params = p->params;
     memcpy(params.viewpoint, c->camera_pos, sizeof params.viewpoint);
     robot_scene_object objs[SCENE_MAX_TRACKS];
@@ -202,12 +202,10 @@ static void on_side_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_clou
     scene_publish_objects(p);
 }
 
-ROBOT_AUTH_DECODED(on_side_cloud_msg, hdpmsg_robot_scene_cloud_t, on_side_cloud)
-
 robot_auth_sub *scene_look_subscribe(scene_proc *p)
 {
     robot_auth_sub *s = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD_SIDE", 0,
-                                             on_side_cloud_msg, p);
+                                             on_side_cloud, p);
     if (s)
         lcm_subscription_set_queue_capacity(s->sub, 1);
     return s;

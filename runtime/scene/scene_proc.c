@@ -6,6 +6,7 @@
  * (scene_look.c). The object list, with labels, is published after every frame. */
 #define _GNU_SOURCE
 #include "scene_proc.h"
+#include "scene_cloud.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -275,12 +276,13 @@ void scene_publish_objects(scene_proc *p)
     (void)rc; /* the next frame publishes it again */
 }
 
-static void on_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_cloud_t *c, void *user)
+static void on_cloud(const robot_auth_msg *m, void *user)
 {
-    (void)m;
     scene_proc *p = user;
-    if (c->n < 0 || c->n > MAX_SCENE_POINTS || (int64_t)c->n > (int64_t)c->width_px * c->height_px)
-        return; /* inconsistent size: ignored */
+    hdpmsg_robot_scene_cloud_t head, *c = &head;
+    const float *flat;
+    if (scene_cloud_decode(m->data, m->bytes, c, &flat) < 0)
+        return; /* inconsistent: ignored */
     if ((size_t)c->n > p->seg_cap) {
         free(p->seg_xyz);
         p->seg_cap = (size_t)c->n;
@@ -289,9 +291,6 @@ static void on_cloud(const robot_auth_msg *m, const hdpmsg_robot_scene_cloud_t *
             return;
         }
     }
-    static float flat[MAX_SCENE_POINTS * 3];
-    for (int i = 0; i < c->n; i++)
-        memcpy(flat + 3 * i, c->xyz[i], 3 * sizeof(float));
     robot_scene_object objs[SCENE_MAX_TRACKS];
     int n = 0;
     int64_t start_us = scene_wall_us(), cpu0_us = clock_us(CLOCK_THREAD_CPUTIME_ID);
@@ -336,7 +335,6 @@ static void on_teach(const robot_auth_msg *msg, const hdpmsg_robot_teach_t *m, v
 
 ROBOT_AUTH_DECODED(on_result_msg, hdpmsg_result_t, on_result)
 ROBOT_AUTH_DECODED(on_teach_msg, hdpmsg_robot_teach_t, on_teach)
-ROBOT_AUTH_DECODED(on_cloud_msg, hdpmsg_robot_scene_cloud_t, on_cloud)
 
 static void auth_log(void *user, const char *line)
 {
@@ -365,7 +363,7 @@ int scene_proc_open(scene_proc *p, const scene_proc_config *cfg, char *err, size
     }
     p->subs[0] = robot_auth_subscribe(&p->auth, p->lcm_rec, HDPMSG_CH_RESULT, 0, on_result_msg, p);
     p->subs[1] = robot_auth_subscribe(&p->auth, p->lcm, "ROBOT_TEACH", 0, on_teach_msg, p);
-    p->subs[2] = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD", 0, on_cloud_msg, p);
+    p->subs[2] = robot_auth_subscribe(&p->auth, p->lcm_cloud, "ROBOT_SCENE_CLOUD", 0, on_cloud, p);
     if (p->subs[1])
         lcm_subscription_set_queue_capacity(p->subs[1]->sub, SCENE_LCM_QUEUE);
     if (p->subs[0])

@@ -52,6 +52,15 @@ $(ROBOT_TEST_DIR)/test_fusion: $(BUILD)/tests/robot/test_fusion.o $(SIM_LIB) $(S
 
 TEST_PROGS += $(ROBOT_TEST_DIR)/test_fusion
 
+# The scene process's cloud decoder against LCM's
+$(BUILD)/tests/robot/test_scene_cloud.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
+$(BUILD)/tests/robot/test_scene_cloud.o: $(BUILD)/libhdpmsg.a
+$(ROBOT_TEST_DIR)/test_scene_cloud: $(BUILD)/tests/robot/test_scene_cloud.o $(SCENE_CLOUD_OBJ) $(BUILD)/libhdpmsg.a
+	@mkdir -p $(dir $@)
+	$(CC) -o $@ $^ $(LCM_LIBS)
+
+TEST_PROGS += $(ROBOT_TEST_DIR)/test_scene_cloud
+
 # Multi-process: sim, controller, recognizer, scene and the scripted user.
 $(BUILD)/tests/robot/test_e2e.o: CFLAGS_ALL += $(LCMTYPES_CFLAGS)
 $(BUILD)/tests/robot/test_e2e.o: $(BUILD)/libhdpmsg.a
