@@ -24,7 +24,7 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
-const double budget_bow_p99_ms = 20.0, budget_dataset_s = 600.0;
+const double budget_bow_p99_ms = 5.0, budget_dataset_s = 600.0;
 
 double ms_since(clock_type::time_point t0)
 {

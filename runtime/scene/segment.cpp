@@ -44,10 +44,10 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 bool inside(const robot_scene_params &p, const float *q)
 {
+    bool in = true; // without a branch: most points are inside
     for (int a = 0; a < 3; a++)
-        if (q[a] < p.roi_min[a] || q[a] > p.roi_max[a])
-            return false;
-    return true;
+        in &= !(q[a] < p.roi_min[a]) & !(q[a] > p.roi_max[a]);
+    return in;
 }
 
 // The table plane z = c (normal along z within 10 degrees), fitted to cloud.
@@ -271,6 +271,7 @@ struct voxels {
     std::vector<int> key;       // per voxel: its cell
     std::vector<int> top;       // per voxel: the top of its vertical run (voxel rows)
     std::vector<int> of_point;  // per point: its voxel
+    std::vector<uint8_t> used;  // [nx][ny]: the column holds a voxel
 };
 
 void voxelise(const robot_scene_params &p, const Cloud &pts, const std::vector<float> &height, voxels &v)
@@ -281,6 +282,7 @@ void voxelise(const robot_scene_params &p, const Cloud &pts, const std::vector<f
     v.nz = int(std::ceil(double(*std::max_element(height.begin(), height.end())) / c)) + 1; // up to the highest point
     v.cell.assign(size_t(v.nx) * size_t(v.ny) * size_t(v.nz), -1);
     v.key.clear();
+    v.used.assign(size_t(v.nx) * size_t(v.ny), 0);
     v.of_point.resize(pts.size());
     for (size_t i = 0; i < pts.size(); i++) {
         int ix = std::clamp(int((pts[i].x - p.roi_min[0]) / c), 0, v.nx - 1);
@@ -290,6 +292,7 @@ void voxelise(const robot_scene_params &p, const Cloud &pts, const std::vector<f
         if (k < 0) {
             k = int(v.key.size());
             v.key.push_back(int((size_t(ix) * size_t(v.ny) + size_t(iy)) * size_t(v.nz) + size_t(iz)));
+            v.used[size_t(ix) * size_t(v.ny) + size_t(iy)] = 1;
         }
         v.of_point[i] = k;
     }
@@ -298,6 +301,8 @@ void voxelise(const robot_scene_params &p, const Cloud &pts, const std::vector<f
     // run's top, a sloped surface's rise with it.
     v.top.assign(v.key.size(), 0);
     for (size_t col = 0; col < size_t(v.nx) * size_t(v.ny); col++) {
+        if (!v.used[col])
+            continue; // most columns hold nothing above the table
         const int *z = &v.cell[col * size_t(v.nz)];
         for (int lo = 0; lo < v.nz;) {
             if (z[lo] < 0) {
@@ -372,14 +377,20 @@ extern "C" robot_status robot_scene_segment(const robot_scene_params *p, const f
     if (!(p->cell_m >= 0.001 && p->cluster_tol_m > 0 && p->step_m >= 0 && p->cluster_tol_m <= 10 * p->cell_m))
         return ROBOT_ERR_RANGE; // voxels under 1 mm, or a tolerance over 10 voxels: the grid or the search explodes
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); // the library never prints
-    Cloud::Ptr roi(new Cloud), sample(new Cloud);
-    roi->reserve(n);
+    // The points in the region of interest, as indices: a frame's 180 000
+    // points copied into a PCL cloud cost more than the plane fit.
+    std::vector<uint32_t> roi;
+    roi.reserve(n);
     for (size_t i = 0; i < n; i++)
         if (inside(*p, xyz + 3 * i))
-            roi->push_back(pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));
-    size_t stride = roi->size() / PLANE_SAMPLE + 1; /* the plane is fitted to a sample: it is most points */
-    for (size_t i = 0; i < roi->size(); i += stride)
-        sample->push_back((*roi)[i]);
+            roi.push_back(uint32_t(i));
+    const size_t stride = roi.size() / PLANE_SAMPLE + 1; /* the plane is fitted to a sample: it is most points */
+    Cloud::Ptr sample(new Cloud);
+    sample->reserve(roi.size() / stride + 1);
+    for (size_t i = 0; i < roi.size(); i += stride) {
+        const float *q = xyz + 3 * size_t(roi[i]);
+        sample->push_back(pcl::PointXYZ(q[0], q[1], q[2]));
+    }
     pcl::ModelCoefficients coef;
     if (sample->size() < 100 || !fit_plane(*p, sample, coef))
         return ROBOT_ERR_EMPTY;
@@ -387,10 +398,11 @@ extern "C" robot_status robot_scene_segment(const robot_scene_params *p, const f
     const double plane_z = -d / c; // at the origin; the table is level within 10 degrees
     Cloud::Ptr above(new Cloud);
     std::vector<float> height;
-    for (const auto &q : *roi) {
-        const float h = (a * q.x + b * q.y + c * q.z + d) / c; // height above the plane
+    for (uint32_t i : roi) {
+        const float *q = xyz + 3 * size_t(i);
+        const float h = (a * q[0] + b * q[1] + c * q[2] + d) / c; // height above the plane
         if (h > p->min_height_m) {
-            above->push_back(q);
+            above->push_back(pcl::PointXYZ(q[0], q[1], q[2]));
             height.push_back(h);
         }
     }
