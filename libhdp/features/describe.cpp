@@ -181,13 +181,13 @@ bool within_support(const spin_geometry &g, const float *axis, const float *nj)
     return std::fabs(c) >= g.cos_support;
 }
 
-// Appends the points of b[0, len) inside the cylinder (bin >= 0) to bin,
+// Appends the points of b[from, len) inside the cylinder (bin >= 0) to bin,
 // a and c from position at, in order; returns the new length. The arrays
 // have room for spin_block values beyond it (stores run past the last kept).
-uint32_t spin_compact_portable(const spin_block_geometry &b, uint32_t len, uint32_t at, int32_t *bin, float *a,
-                               float *c)
+uint32_t spin_compact_portable(const spin_block_geometry &b, uint32_t from, uint32_t len, uint32_t at, int32_t *bin,
+                               float *a, float *c)
 {
-    for (uint32_t l = 0; l < len; l++) { // without a branch
+    for (uint32_t l = from; l < len; l++) { // without a branch
         bin[at] = b.bin[l];
         a[at] = b.a[l];
         c[at] = b.b[l];
@@ -210,13 +210,7 @@ __attribute__((target("avx512f"))) uint32_t spin_compact_avx512(const spin_block
         _mm512_storeu_ps(c + at, _mm512_maskz_compress_ps(in, _mm512_loadu_ps(b.b + l)));
         at += uint32_t(__builtin_popcount(in));
     }
-    for (; l < len; l++) {
-        bin[at] = b.bin[l];
-        a[at] = b.a[l];
-        c[at] = b.b[l];
-        at += b.bin[l] >= 0;
-    }
-    return at;
+    return spin_compact_portable(b, l, len, at, bin, a, c);
 }
 #endif
 
@@ -227,7 +221,7 @@ uint32_t spin_compact(const spin_block_geometry &b, uint32_t len, uint32_t at, i
     if (avx512)
         return spin_compact_avx512(b, len, at, bin, a, c);
 #endif
-    return spin_compact_portable(b, len, at, bin, a, c);
+    return spin_compact_portable(b, 0, len, at, bin, a, c);
 }
 
 // One key-point's points inside its support cylinder, in the grid's order
