@@ -35,7 +35,7 @@ static robot_auth_status fail(robot_auth_why *why, robot_auth_status s, const ch
 }
 
 static const char *const RIGHT_NAMES[ROBOT_RIGHT_COUNT] = {
-    "ask", "teach", "task", "sim", "look", "result", "objects", "sense", "status", "drive", "feedback"};
+    "ask", "teach", "task", "sim", "look", "result", "objects", "sense", "status", "drive", "feedback", "share"};
 
 int robot_auth_rights_parse(const char *text, uint32_t *rights)
 {
@@ -88,6 +88,10 @@ static const struct {
     {"ROBOT_SCENE_CLOUD", ROBOT_RIGHT_SENSE},
     {"ROBOT_SCENE_CLOUD_SIDE", ROBOT_RIGHT_SENSE},
     {"ROBOT_TASK_STATUS", ROBOT_RIGHT_STATUS},
+    {"HDP_FLEET", ROBOT_RIGHT_SHARE},
+    {"HDP_FLEET_SYNC", ROBOT_RIGHT_SHARE},
+    {"HDP_FLEET_REQUEST", ROBOT_RIGHT_ASK | ROBOT_RIGHT_TEACH},
+    {"HDP_FLEET_LIST", ROBOT_RIGHT_RESULT},
 };
 
 uint32_t robot_auth_channel_rights(const char *channel)
@@ -571,9 +575,10 @@ static robot_auth_verdict open_unsigned(robot_auth *a, const char *channel, uint
     return ROBOT_AUTH_OK;
 }
 
-robot_auth_verdict robot_auth_open_msg(robot_auth *a, const char *channel, uint32_t need,
-                                       const uint8_t *data, size_t bytes, size_t *msg_bytes,
-                                       robot_auth_sender *from)
+/* robot_auth_open_msg, with the freshness window checked and taken when ordered. */
+static robot_auth_verdict open_msg(robot_auth *a, const char *channel, uint32_t need,
+                                   const uint8_t *data, size_t bytes, size_t *msg_bytes,
+                                   robot_auth_sender *from, int ordered)
 {
     if (bytes < ROBOT_AUTH_TRAILER_BYTES ||
         memcmp(data + bytes - ROBOT_AUTH_TRAILER_BYTES, MAGIC, 4) != 0)
@@ -593,16 +598,31 @@ robot_auth_verdict robot_auth_open_msg(robot_auth *a, const char *channel, uint3
         return refuse(a, slot, channel, ROBOT_AUTH_WRONG_CHANNEL, p->name);
     if (!(p->rights & need))
         return refuse(a, slot, channel, ROBOT_AUTH_FORBIDDEN, p->name);
-    if (!fresh_peek(&a->fresh[slot], counter))
+    if (ordered && !fresh_peek(&a->fresh[slot], counter))
         return refuse(a, slot, channel, ROBOT_AUTH_REPLAYED, p->name);
     tag_of(p->key, channel, data, n, t, tag);
     if (sodium_memcmp(tag, t + 24, ROBOT_AUTH_TAG_BYTES) != 0)
         return refuse(a, slot, channel, ROBOT_AUTH_TAMPERED, p->name);
-    robot_auth_fresh_take(&a->fresh[slot], counter);
+    if (ordered)
+        robot_auth_fresh_take(&a->fresh[slot], counter);
     *msg_bytes = n;
     *from = (robot_auth_sender){p->id, p->rights, counter, p->name};
     a->accepted++;
     return ROBOT_AUTH_OK;
+}
+
+robot_auth_verdict robot_auth_open_msg(robot_auth *a, const char *channel, uint32_t need,
+                                       const uint8_t *data, size_t bytes, size_t *msg_bytes,
+                                       robot_auth_sender *from)
+{
+    return open_msg(a, channel, need, data, bytes, msg_bytes, from, 1);
+}
+
+robot_auth_verdict robot_auth_open_unordered(robot_auth *a, const char *channel, uint32_t need,
+                                             const uint8_t *data, size_t bytes, size_t *msg_bytes,
+                                             robot_auth_sender *from)
+{
+    return open_msg(a, channel, need, data, bytes, msg_bytes, from, 0);
 }
 
 void robot_auth_refuse(robot_auth *a, const robot_auth_sender *from, robot_auth_verdict v,

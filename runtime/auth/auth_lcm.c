@@ -8,8 +8,12 @@ static void on_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     robot_auth_sub *s = user;
     robot_auth_msg m = {.channel = channel};
-    if (robot_auth_open_msg(s->auth, channel, s->need, rbuf->data, rbuf->data_size, &m.bytes,
-                            &m.from) != ROBOT_AUTH_OK)
+    robot_auth_verdict v =
+        s->unordered ? robot_auth_open_unordered(s->auth, channel, s->need, rbuf->data,
+                                                 rbuf->data_size, &m.bytes, &m.from)
+                     : robot_auth_open_msg(s->auth, channel, s->need, rbuf->data, rbuf->data_size,
+                                           &m.bytes, &m.from);
+    if (v != ROBOT_AUTH_OK)
         return;
     m.data = rbuf->data;
     s->fn(&m, s->user);
@@ -21,11 +25,20 @@ robot_auth_sub *robot_auth_subscribe(robot_auth *a, lcm_t *lcm, const char *chan
     robot_auth_sub *s = calloc(1, sizeof *s);
     if (!s)
         return NULL;
-    *s = (robot_auth_sub){a, need ? need : robot_auth_channel_rights(channel), fn, user, NULL};
+    *s = (robot_auth_sub){a, need ? need : robot_auth_channel_rights(channel), fn, user, NULL, 0};
     if (!(s->sub = lcm_subscribe(lcm, channel, on_raw, s))) {
         free(s);
         return NULL;
     }
+    return s;
+}
+
+robot_auth_sub *robot_auth_subscribe_unordered(robot_auth *a, lcm_t *lcm, const char *channel,
+                                               uint32_t need, robot_auth_handler fn, void *user)
+{
+    robot_auth_sub *s = robot_auth_subscribe(a, lcm, channel, need, fn, user);
+    if (s)
+        s->unordered = 1; /* before any message: LCM calls handlers only from lcm_handle */
     return s;
 }
 

@@ -24,7 +24,7 @@ static const struct {
     const char *name;
     const char *rights;
 } DEFAULT_CELL[] = {
-    {"recognizer", "result"},
+    {"recognizer", "result,share"},
     {"scene", "ask,teach,look,objects"},
     {"controller", "sim,status,drive"},
     {"sim", "sense,feedback"},
@@ -84,7 +84,7 @@ static int add(robot_auth_keyring *r, const char *name, const char *rights)
     if (r->n == ROBOT_AUTH_MAX_PRINCIPALS)
         return die("the keyring is full");
     if (robot_auth_rights_parse(rights, &p.rights) != 0)
-        return die("unknown right: use ask,teach,task,sim,look,result,objects,sense,status,drive,feedback");
+        return die("unknown right: use ask,teach,task,sim,look,result,objects,sense,status,drive,feedback,share");
     snprintf(p.name, sizeof p.name, "%s", name);
     for (uint32_t i = 0; i < r->n; i++)
         p.id = r->p[i].id > p.id ? r->p[i].id : p.id;
@@ -183,7 +183,7 @@ static int usage(void)
 {
     fputs("usage: hdp-keys init DIR | add DIR NAME RIGHTS | allow DIR NAME RIGHTS |\n"
           "       rotate DIR NAME | revoke DIR NAME | export DIR OUT NAME... | list DIR\n"
-          "rights: ask,teach,task,sim,look,result,objects,sense,status,drive,feedback\n",
+          "rights: ask,teach,task,sim,look,result,objects,sense,status,drive,feedback,share\n",
           stderr);
     return 2;
 }

@@ -34,7 +34,7 @@ WINDOW = 32            # accepted counters remembered per principal
 CHANNEL_MAX = 64       # bytes of a channel name, NUL included
 MAX_PRINCIPALS = 64
 
-RIGHTS = ("ask", "teach", "task", "sim", "look", "result", "objects", "sense", "status", "drive", "feedback")
+RIGHTS = ("ask", "teach", "task", "sim", "look", "result", "objects", "sense", "status", "drive", "feedback", "share")
 
 # Who may publish on each channel (CHANNELS[] in runtime/auth/auth.c).
 CHANNELS = {
@@ -53,6 +53,10 @@ CHANNELS = {
     "ROBOT_SCENE_CLOUD": frozenset({"sense"}),
     "ROBOT_SCENE_CLOUD_SIDE": frozenset({"sense"}),
     "ROBOT_TASK_STATUS": frozenset({"status"}),
+    "HDP_FLEET": frozenset({"share"}),
+    "HDP_FLEET_SYNC": frozenset({"share"}),
+    "HDP_FLEET_REQUEST": frozenset({"ask", "teach"}),
+    "HDP_FLEET_LIST": frozenset({"result"}),
 }
 
 _NAME = re.compile(r"[-_.0-9A-Za-z]{1,31}\Z")

@@ -63,9 +63,10 @@ typedef enum robot_right {
     ROBOT_RIGHT_SENSE = 1u << 7,    /* the sim's clouds and state */
     ROBOT_RIGHT_STATUS = 1u << 8,   /* the controller's task status */
     ROBOT_RIGHT_DRIVE = 1u << 9,    /* CAN: COMMAND and SYNC frames (the controller) */
-    ROBOT_RIGHT_FEEDBACK = 1u << 10 /* CAN: STATE frames (the drives) */
+    ROBOT_RIGHT_FEEDBACK = 1u << 10, /* CAN: STATE frames (the drives) */
+    ROBOT_RIGHT_SHARE = 1u << 11     /* a fleet's categories and tombstones (HDP_FLEET) */
 } robot_right;
-#define ROBOT_RIGHT_COUNT 11u
+#define ROBOT_RIGHT_COUNT 12u
 
 /* Why a message was refused; ROBOT_AUTH_OK when it was not. */
 typedef enum robot_auth_verdict {
@@ -202,6 +203,13 @@ size_t robot_auth_seal_counter(const robot_auth_key *k, uint64_t counter, const 
 robot_auth_verdict robot_auth_open_msg(robot_auth *a, const char *channel, uint32_t need,
                                        const uint8_t *data, size_t bytes, size_t *msg_bytes,
                                        robot_auth_sender *from);
+/* Every check of robot_auth_open_msg but freshness, and nothing recorded
+ * but counts: for a message whose payload carries its own order and whose
+ * second arrival changes nothing (a fleet's category states, retained by an
+ * MQTT broker for hours: each label's version decides, docs/fleet.md). */
+robot_auth_verdict robot_auth_open_unordered(robot_auth *a, const char *channel, uint32_t need,
+                                             const uint8_t *data, size_t bytes, size_t *msg_bytes,
+                                             robot_auth_sender *from);
 /* Counts and logs a refusal decided above this layer (the recognizer's
  * per-operation check). */
 void robot_auth_refuse(robot_auth *a, const robot_auth_sender *from, robot_auth_verdict v,

@@ -33,12 +33,16 @@ typedef struct robot_auth_sub {
     robot_auth_handler fn;
     void *user;
     lcm_subscription_t *sub;
+    int unordered; /* verified with robot_auth_open_unordered */
 } robot_auth_sub;
 
 /* Subscribes fn to channel through the verifier. need 0: the channel's own
  * rights (robot_auth_channel_rights). NULL when LCM refuses. */
 robot_auth_sub *robot_auth_subscribe(robot_auth *a, lcm_t *lcm, const char *channel,
                                      uint32_t need, robot_auth_handler fn, void *user);
+/* Same, verified without the freshness window (robot_auth_open_unordered). */
+robot_auth_sub *robot_auth_subscribe_unordered(robot_auth *a, lcm_t *lcm, const char *channel,
+                                               uint32_t need, robot_auth_handler fn, void *user);
 void robot_auth_unsubscribe(lcm_t *lcm, robot_auth_sub *s);
 
 /* Seals the n bytes at msg (copied) and publishes them; 0 or -1. */
