@@ -1,4 +1,5 @@
-/* A change to the model: one teach or correct, as journaled and replayed.
+/* A change to the model: one teach or correct, or (issue 31) one forget,
+ * undo, rename or category import, as journaled and replayed.
  * The live path and the journal replay both apply changes with
  * rec_change_apply, so a replayed model is the model that was acknowledged. */
 #ifndef REC_CHANGE_H
@@ -14,8 +15,15 @@
 typedef enum rec_op {
     REC_OP_TEACH = 1,   /* = hdpmsg_request_header_t.OP_TEACH */
     REC_OP_ASK = 2,
-    REC_OP_CORRECT = 3
+    REC_OP_CORRECT = 3,
+    /* the fleet's changes (fleet.h): journaled, never sent as requests */
+    REC_OP_FORGET = 4,  /* label forgotten (here, or a tombstone from the fleet) */
+    REC_OP_UNDO = 5,    /* label's last teach or correct taken back */
+    REC_OP_RENAME = 6,  /* label renamed to label2 */
+    REC_OP_IMPORT = 7   /* a category blob from the fleet (blob) */
 } rec_op;
+
+#define REC_CHANGE_REPLACE 1u /* import: forget what this robot holds of the label first */
 
 typedef struct rec_change {
     uint64_t seq;         /* 1, 2, ...: changes applied since the model was empty */
@@ -25,7 +33,15 @@ typedef struct rec_change {
     char label[HDP_LABEL_MAX];
     uint32_t principal;   /* who sent it (robot/auth.h); 0: unsigned or journaled before auth */
     uint64_t counter;     /* its authenticated counter: a replay of it is refused after a restart */
-    uint32_t n;           /* distinct words, 1..REC_MAX_WORDS */
+    /* the fleet (journal records "HDJ3"; 0 in older ones) */
+    char label2[HDP_LABEL_MAX]; /* rename: the new label */
+    uint64_t version;     /* the label's fleet version after this change */
+    uint32_t origin;      /* principal id that made that version */
+    uint64_t clock_ms;    /* hdp_set_clock time for provenance (0: unknown) */
+    uint8_t flags;        /* REC_CHANGE_REPLACE */
+    const uint8_t *blob;  /* import: the blob (journaled in its own file, store.h) */
+    size_t blob_bytes;
+    uint32_t n;           /* distinct words, 1..REC_MAX_WORDS (0 for the fleet's ops) */
     uint32_t ids[REC_MAX_WORDS];
     hdp_real counts[REC_MAX_WORDS];
 } rec_change;
@@ -71,8 +87,36 @@ const rec_dedup_entry *rec_dedup_at(const rec_dedup *d, uint32_t i);
  * hdp_encode's do, is the same constant for every model.) */
 uint64_t rec_hash64(const void *bytes, size_t n);
 
+/* A label's state in the fleet: the highest (version, origin) taken. */
+typedef struct rec_fleet_entry {
+    char label[HDP_LABEL_MAX];
+    uint8_t state;      /* REC_FLEET_KNOWN or REC_FLEET_FORGOTTEN */
+    uint8_t dirty;      /* changed here and not yet shared (not persisted) */
+    uint64_t version;
+    uint32_t origin;
+    char renamed_to[HDP_LABEL_MAX];
+} rec_fleet_entry;
+#define REC_FLEET_KNOWN 1   /* = fleet_category_t.STATE_KNOWN */
+#define REC_FLEET_FORGOTTEN 2
+#define REC_FLEET_MAX 512u  /* labels (tombstones included) a robot keeps */
+
+typedef struct rec_fleet {
+    rec_fleet_entry e[REC_FLEET_MAX];
+    uint32_t n;
+    int last_import; /* hdp_import_action of the last import applied */
+} rec_fleet;
+
+/* The entry of label, or NULL. */
+rec_fleet_entry *rec_fleet_find(rec_fleet *f, const char *label);
+/* Sets label's state (adding it; the oldest tombstone makes room when full). */
+rec_fleet_entry *rec_fleet_set(rec_fleet *f, const char *label, uint8_t state, uint64_t version,
+                               uint32_t origin);
+
 /* Applies c to the model (hdp_teach or hdp_correct) and, on success, records
  * it in d. On failure neither changes. */
 hdp_status rec_change_apply(hdp_model *m, rec_dedup *d, const rec_change *c);
+/* The same for every op, and each change's fleet state into f (may be NULL
+ * for a recognizer outside a fleet: then only teach and correct apply). */
+hdp_status rec_change_apply_fleet(hdp_model *m, rec_dedup *d, rec_fleet *f, const rec_change *c);
 
 #endif

@@ -41,6 +41,7 @@ void rec_config_default(rec_config *c)
     memset(c, 0, sizeof *c);
     strcpy(c->model_dir, "hdp-model");
     c->snapshot_every = 100;
+    c->fleet_batch_ms = 50;
     c->dedup_entries = 4096;
     c->unknown_on = 1;
     c->unknown_threshold = REC_UNKNOWN_DEFAULT;
@@ -172,11 +173,27 @@ static rec_status set_cloud_scale(rec_config *c, const char *v, rec_why *why)
     return REC_OK;
 }
 
+static rec_status set_fleet(rec_config *c, const char *key, const char *value, rec_why *why)
+{
+    if (strcmp(key, "name") == 0) {
+        if (strpbrk(value, "+#/"))
+            return rec_fail(why, REC_ERR_CONFIG, "fleet.name: an MQTT topic level, without + # /");
+        return set_string(c->fleet_name, sizeof c->fleet_name, key, value, why);
+    }
+    if (strcmp(key, "robot") == 0)
+        return set_string(c->fleet_robot, sizeof c->fleet_robot, key, value, why);
+    if (strcmp(key, "batch_ms") == 0)
+        return set_count(&c->fleet_batch_ms, key, value, why);
+    return rec_fail(why, REC_ERR_CONFIG, "fleet.%s: unknown key", key);
+}
+
 rec_status rec_config_set(rec_config *c, const char *section, const char *key, const char *value,
                           rec_why *why)
 {
     if (strcmp(section, "core") == 0)
         return set_core(&c->core, key, value, why);
+    if (strcmp(section, "fleet") == 0)
+        return set_fleet(c, key, value, why);
     if (strcmp(section, "recognizer") != 0)
         return rec_fail(why, REC_ERR_CONFIG, "unknown section [%s]", section);
     if (strcmp(key, "lcm_url") == 0)

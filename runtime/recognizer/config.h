@@ -3,6 +3,7 @@
  *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries,
  *                 unknown_threshold, cloud_scale, key, keyring, open_asks
  *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
+ *   [fleet]       name, robot, batch_ms (issue 31, fleet.h)
  *
  * Flags: --config FILE (all sections), --core-config FILE ([core] only),
  * --lcm-url URL, --model-dir DIR, --dictionary FILE, --key FILE, --keyring FILE,
@@ -30,6 +31,9 @@ typedef struct rec_config {
     char key[512];           /* its key file; "" = $HDP_KEY (robot/auth.h) */
     char keyring[512];       /* the cell's keyring; "" = $HDP_KEYRING, else beside the key */
     int open_asks;           /* 1: unsigned asks and status requests are answered (0) */
+    char fleet_name[32];     /* [fleet] name: the fleet it shares categories with; "" = none */
+    char fleet_robot[48];    /* [fleet] robot: its origin id in provenance (its principal's name) */
+    uint32_t fleet_batch_ms; /* [fleet] batch_ms: changes shared at most this often, >= 1 (50) */
     hdp_config core;
 } rec_config;
 

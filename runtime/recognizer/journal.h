@@ -4,8 +4,12 @@
  *   u32 magic "HDJ1" | u32 body bytes | body | u32 CRC-32 of all before it
  * with body = u64 seq | i64 client id | i64 request id | u8 op |
  *   label[32] | u32 n | u32 ids[n] | f64 counts[n] | u32 principal |
- *   u64 counter, all little-endian (magic "HDJ2"; "HDJ1" records, written
- *   before authentication, end after counts and are still read).
+ *   u64 counter | label2[32] | u64 version | u32 origin | u64 clock ms |
+ *   u8 flags, all little-endian (magic "HDJ3", issue 31: the fleet's ops,
+ *   forget, undo, rename and import, have n = 0 and an import's blob is the
+ *   file blob-<seq>.hdpb beside the journal, store.h; "HDJ2" records end after
+ *   the counter, "HDJ1" ones, written before authentication, after counts;
+ *   both are still read).
  * Records are appended with one write and made durable with fdatasync before
  * the change is acknowledged. Reading stops at the first record that is
  * short, has a bad magic, size or checksum, or breaks the sequence: that is a
@@ -19,7 +23,7 @@
 #include "change.h"
 #include "status.h"
 
-#define REC_JOURNAL_RECORD_MAX (8u + 61u + 12u * REC_MAX_WORDS + 12u + 4u) /* bytes */
+#define REC_JOURNAL_RECORD_MAX (8u + 61u + 12u * REC_MAX_WORDS + 12u + 53u + 4u) /* bytes */
 
 /* Encodes c into buf (REC_JOURNAL_RECORD_MAX bytes is always enough);
  * returns the record's size. */

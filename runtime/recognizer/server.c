@@ -8,12 +8,14 @@
 #include <string.h>
 #include <time.h>
 
+#include "fleet.h"
 #include "hdp/features.h"
 #include "hdp/openset.h"
 #include "hdpmsg_bow_t.h"
 #include "hdpmsg_category_status_t.h"
 #include "hdpmsg_point_cloud_t.h"
 #include "hdpmsg_request_header_t.h"
+#include "hdpmsg_fleet_request_t.h"
 #include "hdpmsg_status_request_t.h"
 
 _Static_assert(HDPMSG_BOW_T_MAX_WORDS == REC_MAX_WORDS, "bow_t.MAX_WORDS is REC_MAX_WORDS");
@@ -243,12 +245,14 @@ static void serve_ask(rec_server *s, hdpmsg_result_t *r)
 
 /* After a failed journal write the model holds a change the disk does not:
  * rebuild it from the disk. */
-static void reload(rec_server *s)
+void rec_server_reload(rec_server *s)
 {
     rec_why why;
     rec_store_close(&s->store);
     rec_dedup_clear(&s->dedup);
     s->state.seq = 0;
+    if (s->fleet)
+        s->fleet->n = 0;
     hdp_status hs = hdp_init(&s->cfg.core, s->arena, hdp_arena_bytes(&s->cfg.core), &s->model);
     s->state.model = s->model;
     rec_status rs = hs == HDP_OK ? rec_store_open(&s->store, s->cfg.model_dir, &s->state, s->log,
@@ -277,18 +281,20 @@ static void serve_change(rec_server *s, hdpmsg_result_t *r)
         return;
     }
     c->seq = s->state.seq + 1;
-    hdp_status hs = rec_change_apply(s->model, &s->dedup, c);
+    rec_fleet_stamp(s, c);
+    hdp_status hs = rec_change_apply_fleet(s->model, &s->dedup, s->fleet, c);
     result_core(r, hs);
     if (hs != HDP_OK)
         return;
     rec_why why;
     if (rec_store_append(&s->store, c, &why) != REC_OK) {
         rec_say(s->log, s->log_user, "change %" PRIu64 " not applied: %s", c->seq, why.text);
-        reload(s);
+        rec_server_reload(s);
         result_set(r, HDPMSG_RESULT_T_STATUS_UNAVAILABLE, "journal write failed: %.100s", why.text);
         return;
     }
     s->state.seq = c->seq;
+    rec_fleet_changed(s, c);
     r->journal_seq = (int64_t)c->seq;
     if (++s->since_snapshot >= s->cfg.snapshot_every && rec_server_snapshot(s, &why) != REC_OK)
         rec_say(s->log, s->log_user,
@@ -492,14 +498,20 @@ static rec_status allocate(rec_server *s, rec_why *why)
     s->ranked = calloc(core->max_categories, sizeof *s->ranked);
     s->scores = calloc(core->max_categories, sizeof *s->scores);
     s->cat_status = calloc(core->max_categories, sizeof *s->cat_status);
-    if (!s->arena || !s->dedup_storage || !s->ranked || !s->scores || !s->cat_status)
+    s->list_cap = core->max_categories + REC_FLEET_MAX;
+    s->list_entries = calloc(s->list_cap, sizeof *s->list_entries);
+    if (!s->arena || !s->dedup_storage || !s->ranked || !s->scores || !s->cat_status || !s->list_entries)
         return rec_fail(why, REC_ERR_NO_MEMORY, "arena of %zu bytes and tables", arena_bytes);
     hdp_status hs = hdp_init(core, s->arena, arena_bytes, &s->model);
     if (hs != HDP_OK)
         return rec_fail(why, REC_ERR_CORE, "hdp_init: %s", hdp_status_str(hs));
     rec_dedup_init(&s->dedup, s->dedup_storage, s->cfg.dedup_entries);
-    s->state = (rec_state){s->model, &s->dedup, 0};
-    return REC_OK;
+    s->state = (rec_state){s->model, &s->dedup, 0, NULL};
+    if (!s->cfg.fleet_name[0])
+        return REC_OK;
+    if (s->cfg.fleet_robot[0] && hdp_set_origin(s->model, s->cfg.fleet_robot) != HDP_OK)
+        return rec_fail(why, REC_ERR_CONFIG, "fleet.robot: not a valid origin id");
+    return rec_fleet_open(s, why);
 }
 
 static void measure_types(rec_server *s)
@@ -510,6 +522,9 @@ static void measure_types(rec_server *s)
     s->bow_bytes = (size_t)hdpmsg_request_bow_t_encoded_size(&s->bow_msg);
     s->cloud_bytes = (size_t)hdpmsg_request_cloud_t_encoded_size(&s->cloud_msg);
     s->status_req_bytes = (size_t)hdpmsg_status_request_t_encoded_size(&q);
+    hdpmsg_fleet_request_t fq;
+    memset(&fq, 0, sizeof fq);
+    s->fleet_req_bytes = (size_t)hdpmsg_fleet_request_t_encoded_size(&fq);
 }
 
 rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log, void *log_user,
@@ -545,6 +560,8 @@ void rec_server_close(rec_server *s)
     free(s->scores);
     free(s->cat_status);
     free(s->model_buf);
+    free(s->list_entries);
+    rec_fleet_close(s);
     memset(s, 0, sizeof *s);
     s->store.dirfd = -1;
     s->store.lockfd = -1;

@@ -31,6 +31,16 @@ typedef struct rec_sender {
     const char *name;   /* for refusals */
 } rec_sender;
 
+/* Counts of what other recognizers of the fleet sent (fleet.h). */
+typedef struct rec_fleet_counts {
+    uint64_t taken;   /* states that changed this robot (imports, tombstones) */
+    uint64_t stale;   /* at or below the version held: nothing changed */
+    uint64_t refused; /* malformed, another fleet, or refused by the core (see the log) */
+    uint64_t merged;  /* of taken: merged into a label this robot made last */
+} rec_fleet_counts;
+
+struct _hdpmsg_fleet_entry_t;
+
 typedef struct rec_server {
     rec_config cfg;
     void *arena;
@@ -60,6 +70,16 @@ typedef struct rec_server {
     hdpmsg_category_status_t *cat_status; /* [max_categories] */
     uint8_t *model_buf;      /* status: the encoded model, for its CRC */
     size_t model_cap;
+    /* the fleet (fleet.h); fleet NULL when the configuration names none */
+    rec_fleet *fleet;
+    uint32_t fleet_self;     /* this recognizer's principal id */
+    uint8_t *blob_buf;       /* one category blob (hdp_category_export_bytes_max) */
+    size_t blob_cap;
+    uint32_t share_cursor;   /* rec_fleet_next's place in the table */
+    rec_fleet_counts fleet_counts;
+    struct _hdpmsg_fleet_entry_t *list_entries; /* [list_cap]: a list's answer */
+    uint32_t list_cap;
+    size_t fleet_req_bytes;  /* encoded size of hdpmsg_fleet_request_t */
 } rec_server;
 
 /* Sets up the model, loads the dictionary (when configured) and restores the
@@ -81,6 +101,10 @@ void rec_server_handle_cloud(rec_server *s, const void *data, size_t bytes,
 /* One message from HDP_STATUS_REQUEST; 0 and *out filled (its categories
  * point into the server), or -1 when the message is not a status request. */
 int rec_server_status(rec_server *s, const void *data, size_t bytes, hdpmsg_model_status_t *out);
+
+/* After a failed journal write: rebuilds the model from the disk (a change
+ * the journal lacks is gone); on failure changes are refused from then on. */
+void rec_server_reload(rec_server *s);
 
 /* Writes a snapshot now (SIGTERM). */
 rec_status rec_server_snapshot(rec_server *s, rec_why *why);

@@ -16,10 +16,12 @@
 #include "bytes.h"
 
 #define SNAP_MAGIC 0x31534448u /* "HDS1" */
-#define SNAP_VERSION 2u        /* 2: the senders' counters after the dedup table; 1 still read */
+#define SNAP_VERSION 3u        /* 3: the fleet's labels after the senders; 2: the senders' counters
+                                  after the dedup table; 2 and 1 still read */
 #define SNAP_HEAD 20u          /* magic, version, seq, dedup count */
 #define DEDUP_ENTRY 24u
 #define SENDER_ENTRY 12u       /* u32 principal | u64 counter */
+#define FLEET_ENTRY 77u        /* label[32] | u8 state | u64 version | u32 origin | renamed_to[32] */
 #define MAX_FILES 64           /* snapshots or segments considered at start-up */
 #define NAME_BYTES 48
 
@@ -31,6 +33,11 @@ static void snap_name(char *out, uint64_t seq)
 static void journal_name(char *out, uint64_t seq)
 {
     snprintf(out, NAME_BYTES, "journal-%016" PRIx64 ".hdpj", seq);
+}
+
+static void blob_name(char *out, uint64_t seq)
+{
+    snprintf(out, NAME_BYTES, "blob-%016" PRIx64 ".hdpb", seq);
 }
 
 /* ---- listing ------------------------------------------------------------ */
@@ -108,14 +115,14 @@ static rec_status read_file(int dirfd, const char *name, uint8_t **buf, size_t *
 
 /* Checks a snapshot's framing; "" or why it is bad. */
 static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_dedup,
-                                  uint32_t *n_senders, uint64_t *model_bytes)
+                                  uint32_t *n_senders, uint32_t *n_fleet, uint64_t *model_bytes)
 {
     if (bytes < SNAP_HEAD + 12u)
         return "shorter than its header";
     if (rec_get_u32(b) != SNAP_MAGIC)
         return "not a recognizer snapshot (bad magic)";
     uint32_t version = rec_get_u32(b + 4);
-    if (version != SNAP_VERSION && version != 1u)
+    if (version < 1u || version > SNAP_VERSION)
         return "unknown snapshot version";
     if ((uint32_t)crc32(0L, b, (uInt)(bytes - 4)) != rec_get_u32(b + bytes - 4))
         return "checksum mismatch";
@@ -123,17 +130,52 @@ static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_de
     size_t at = SNAP_HEAD + (size_t)*n_dedup * DEDUP_ENTRY;
     if (at + 12u > bytes)
         return "dedup table runs past the end";
-    *n_senders = 0;
-    if (version == SNAP_VERSION) {
+    *n_senders = *n_fleet = 0;
+    if (version >= 2u) {
         *n_senders = rec_get_u32(b + at);
         if (*n_senders > REC_MAX_SENDERS || at + 4u + *n_senders * SENDER_ENTRY + 12u > bytes)
             return "senders table runs past the end";
         at += 4u + *n_senders * SENDER_ENTRY;
     }
+    if (version >= 3u) {
+        *n_fleet = rec_get_u32(b + at);
+        if (*n_fleet > REC_FLEET_MAX || at + 4u + (size_t)*n_fleet * FLEET_ENTRY + 12u > bytes)
+            return "fleet table runs past the end";
+        at += 4u + (size_t)*n_fleet * FLEET_ENTRY;
+    }
     *model_bytes = rec_get_u64(b + at);
     if (*model_bytes != bytes - at - 12u)
         return "model size disagrees with the file size";
     return "";
+}
+
+static void read_fleet(rec_fleet *f, const uint8_t *p, uint32_t n)
+{
+    f->n = 0;
+    for (uint32_t i = 0; i < n; i++, p += FLEET_ENTRY) {
+        char label[HDP_LABEL_MAX];
+        memcpy(label, p, HDP_LABEL_MAX);
+        label[HDP_LABEL_MAX - 1] = '\0';
+        rec_fleet_entry *e = rec_fleet_set(f, label, p[32], rec_get_u64(p + 33), rec_get_u32(p + 41));
+        if (e) {
+            memcpy(e->renamed_to, p + 45, HDP_LABEL_MAX);
+            e->renamed_to[HDP_LABEL_MAX - 1] = '\0';
+        }
+    }
+}
+
+static void write_fleet(const rec_fleet *f, uint8_t *p)
+{
+    rec_put_u32(p, f ? f->n : 0);
+    p += 4;
+    for (uint32_t i = 0; f && i < f->n; i++, p += FLEET_ENTRY) {
+        const rec_fleet_entry *e = &f->e[i];
+        memcpy(p, e->label, HDP_LABEL_MAX);
+        p[32] = e->state;
+        rec_put_u64(p + 33, e->version);
+        rec_put_u32(p + 41, e->origin);
+        memcpy(p + 45, e->renamed_to, HDP_LABEL_MAX);
+    }
 }
 
 rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why *why)
@@ -143,10 +185,11 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
     rec_status rs = read_file(dirfd, name, &b, &bytes, why);
     if (rs != REC_OK)
         return rs;
-    uint32_t n_dedup = 0, n_senders = 0;
+    uint32_t n_dedup = 0, n_senders = 0, n_fleet = 0;
     uint64_t model_bytes = 0;
-    const char *bad = check_snapshot(b, bytes, &n_dedup, &n_senders, &model_bytes);
+    const char *bad = check_snapshot(b, bytes, &n_dedup, &n_senders, &n_fleet, &model_bytes);
     size_t senders_at = SNAP_HEAD + (size_t)n_dedup * DEDUP_ENTRY + 4u;
+    size_t fleet_at = senders_at + (size_t)n_senders * SENDER_ENTRY + 4u;
     size_t at = bytes - 12u - (size_t)model_bytes;
     hdp_status hs = *bad ? HDP_OK : hdp_decode(st->model, b + at + 8, (size_t)model_bytes);
     if (!*bad && hs != HDP_OK)
@@ -167,6 +210,8 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         const uint8_t *e = b + senders_at + (size_t)i * SENDER_ENTRY;
         rec_dedup_note_sender(st->dedup, rec_get_u32(e), rec_get_u64(e + 4));
     }
+    if (st->fleet)
+        read_fleet(st->fleet, b + fleet_at, n_fleet);
     free(b);
     return REC_OK;
 }
@@ -175,7 +220,8 @@ static rec_status encode_snapshot(rec_store *s, const rec_state *st, size_t *byt
 {
     size_t model = hdp_encoded_bytes(st->model);
     size_t senders_at = SNAP_HEAD + (size_t)st->dedup->count * DEDUP_ENTRY;
-    size_t at = senders_at + 4u + (size_t)st->dedup->n_senders * SENDER_ENTRY;
+    size_t fleet_at = senders_at + 4u + (size_t)st->dedup->n_senders * SENDER_ENTRY;
+    size_t at = fleet_at + 4u + (st->fleet ? (size_t)st->fleet->n * FLEET_ENTRY : 0);
     *bytes = at + 8u + model + 4u;
     if (*bytes > s->snap_cap) {
         uint8_t *nb = realloc(s->snap_buf, *bytes);
@@ -202,6 +248,7 @@ static rec_status encode_snapshot(rec_store *s, const rec_state *st, size_t *byt
         rec_put_u32(p, st->dedup->senders[i].principal);
         rec_put_u64(p + 4, st->dedup->senders[i].counter);
     }
+    write_fleet(st->fleet, b + fleet_at);
     rec_put_u64(b + at, (uint64_t)model);
     size_t written = 0;
     hdp_status hs = hdp_encode(st->model, b + at + 8, model, &written);
@@ -249,6 +296,13 @@ static void drop_old_files(rec_store *s)
         journal_name(name, segs.seq[i]);
         unlinkat(s->dirfd, name, 0);
     }
+    seq_list blobs; /* an import's blob is needed while its change may be replayed */
+    if (list_files(s->dirfd, "blob-", ".hdpb", &blobs, NULL) == REC_OK)
+        for (int i = 0; i < blobs.n; i++)
+            if (blobs.seq[i] <= keep) {
+                blob_name(name, blobs.seq[i]);
+                unlinkat(s->dirfd, name, 0);
+            }
     fsync(s->dirfd);
 }
 
@@ -305,17 +359,30 @@ static rec_status load_newest(rec_store *s, rec_state *st, int *fell_back, rec_w
 }
 
 typedef struct replay_ctx {
+    rec_store *s;
     rec_state *st;
     rec_why *why;
     uint32_t applied;
 } replay_ctx;
 
-static rec_status replay_one(void *user, const rec_change *c)
+static rec_status replay_one(void *user, const rec_change *cc)
 {
     replay_ctx *r = user;
+    rec_change *c = (rec_change *)cc; /* the store's scratch: the blob is attached here */
+    uint8_t *blob = NULL;
     if (c->seq <= r->st->seq)
         return REC_OK; /* already in the snapshot */
-    hdp_status hs = rec_change_apply(r->st->model, r->st->dedup, c);
+    if (c->op == REC_OP_IMPORT) {
+        char name[NAME_BYTES];
+        blob_name(name, c->seq);
+        rec_status rs = read_file(r->s->dirfd, name, &blob, &c->blob_bytes, r->why);
+        if (rs != REC_OK)
+            return rs;
+        c->blob = blob;
+    }
+    hdp_status hs = rec_change_apply_fleet(r->st->model, r->st->dedup, r->st->fleet, c);
+    free(blob);
+    c->blob = NULL;
     if (hs != HDP_OK)
         return rec_fail(r->why, REC_ERR_CORE, "journal change %" PRIu64 " does not apply: %s",
                         c->seq, hdp_status_str(hs));
@@ -341,7 +408,7 @@ static rec_status replay(rec_store *s, rec_state *st, uint32_t *applied, int *cu
 {
     seq_list segs;
     rec_status rs = list_files(s->dirfd, "journal-", ".hdpj", &segs, why);
-    replay_ctx r = {st, why, 0};
+    replay_ctx r = {s, st, why, 0};
     *cut = 0;
     for (int i = 0; rs == REC_OK && i < segs.n; i++) {
         char name[NAME_BYTES];
@@ -447,6 +514,13 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
 
 rec_status rec_store_append(rec_store *s, const rec_change *c, rec_why *why)
 {
+    if (c->op == REC_OP_IMPORT) { /* the blob is on disk before the record that names it */
+        char name[NAME_BYTES];
+        blob_name(name, c->seq);
+        rec_status rs = write_durably(s->dirfd, name, c->blob, c->blob_bytes, why);
+        if (rs != REC_OK)
+            return rs;
+    }
     return rec_journal_append(&s->journal, c, why);
 }
 

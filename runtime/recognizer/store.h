@@ -5,8 +5,14 @@
  *                       u32 magic "HDS1" | u32 version | u64 seq |
  *                       u32 n | n x (i64 client, i64 request, u64 seq) |
  *                       u32 m | m x (u32 principal, u64 counter) |
+ *                       u32 f | f x (label[32], u8 state, u64 version,
+ *                                    u32 origin, renamed_to[32]) |
  *                       u64 model bytes | hdp_encode() bytes | u32 CRC-32
- *                       (version 2; version 1, without the senders, is still read)
+ *                       (version 3; version 2, without the fleet's labels, and
+ *                       version 1, without the senders either, are still read)
+ *   blob-<seq>.hdpb     the category blob of import change <seq>, written
+ *                       durably before its journal record; dropped with the
+ *                       segments that may replay it
  *   journal-<seq>.hdpj  the changes after snapshot <seq> (see journal.h)
  *
  * Two snapshots are kept, with the journal segments from the older one on, so
@@ -31,6 +37,7 @@ typedef struct rec_state {
     hdp_model *model;
     rec_dedup *dedup;
     uint64_t seq; /* changes applied since the model was empty */
+    rec_fleet *fleet; /* the fleet's labels (issue 31); NULL outside a fleet */
 } rec_state;
 
 typedef struct rec_store {

@@ -71,7 +71,7 @@ static int load_final(const proc *p, uint64_t seq, ref_model *out, rec_dedup *d)
     int dfd = open(p->model_dir, O_RDONLY | O_DIRECTORY);
     if (dfd < 0 || ref_init(out, &p->cfg.core) != 0)
         return -1;
-    rec_state st = {out->m, d, 0};
+    rec_state st = {out->m, d, 0, NULL};
     rec_status rs = rec_snapshot_load(dfd, name, &st, &why);
     close(dfd);
     if (rs != REC_OK)
