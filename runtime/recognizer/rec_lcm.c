@@ -145,16 +145,21 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
      * decode, a real one waits its turn instead of being dropped by LCM. */
     for (int i = 0; i < 3; i++)
         lcm_subscription_set_queue_capacity(l->subs[i]->sub, REC_LCM_QUEUE);
-    return REC_OK;
+    if (server->fleet && (rs = rec_fleet_lcm_open(l, why)) != REC_OK)
+        rec_lcm_close(l);
+    return rs;
 }
 
 int rec_lcm_serve(rec_lcm *l, int timeout_ms)
 {
-    return lcm_handle_timeout(l->lcm, timeout_ms);
+    int rc = lcm_handle_timeout(l->lcm, rec_fleet_lcm_wait_ms(l, timeout_ms));
+    rec_fleet_lcm_tick(l);
+    return rc;
 }
 
 void rec_lcm_close(rec_lcm *l)
 {
+    rec_fleet_lcm_close(l);
     for (int i = 0; i < 3; i++)
         if (l->lcm && l->subs[i])
             robot_auth_unsubscribe(l->lcm, l->subs[i]);

@@ -21,6 +21,7 @@ typedef struct rec_lcm {
     uint8_t *out; /* encoded result or status, then its trailer */
     size_t out_cap;
     int publish_errors;
+    struct rec_fleet_lcm *fleet; /* the fleet's channels (rec_fleet_lcm.c); NULL outside a fleet */
 } rec_lcm;
 
 /* url "" = LCM's default. The key and keyring come from the server's
@@ -34,5 +35,14 @@ rec_status rec_lcm_reload_keys(rec_lcm *l, rec_why *why);
  * (or an interrupting signal), else the number handled (0 or 1). */
 int rec_lcm_serve(rec_lcm *l, int timeout_ms);
 void rec_lcm_close(rec_lcm *l);
+
+/* The fleet's channels (rec_fleet_lcm.c): HDP_FLEET in and out (batched),
+ * HDP_FLEET_SYNC, HDP_FLEET_REQUEST and its answers. */
+rec_status rec_fleet_lcm_open(rec_lcm *l, rec_why *why);
+/* The longest rec_lcm_serve may wait before the fleet's next batch. */
+int rec_fleet_lcm_wait_ms(rec_lcm *l, int timeout_ms);
+/* Shares what changed when the batch interval has passed. */
+void rec_fleet_lcm_tick(rec_lcm *l);
+void rec_fleet_lcm_close(rec_lcm *l);
 
 #endif

@@ -10,6 +10,7 @@
 
 #include "fleet.h"
 #include "hdp/features.h"
+#include "robot/auth.h"
 #include "hdp/openset.h"
 #include "hdpmsg_bow_t.h"
 #include "hdpmsg_category_status_t.h"
@@ -509,6 +510,16 @@ static rec_status allocate(rec_server *s, rec_why *why)
     s->state = (rec_state){s->model, &s->dedup, 0, NULL};
     if (!s->cfg.fleet_name[0])
         return REC_OK;
+    if (!s->cfg.fleet_robot[0]) { /* the key's principal: set before the journal replays */
+        const char *key;
+        char ring[512];
+        robot_auth_key k;
+        robot_auth_why aw;
+        robot_auth_paths(s->cfg.key, s->cfg.keyring, &key, ring, sizeof ring);
+        if (key && robot_auth_key_load(key, &k, &aw) == ROBOT_AUTH_E_OK)
+            snprintf(s->cfg.fleet_robot, sizeof s->cfg.fleet_robot, "%s", k.name);
+        memset(&k, 0, sizeof k);
+    }
     if (s->cfg.fleet_robot[0] && hdp_set_origin(s->model, s->cfg.fleet_robot) != HDP_OK)
         return rec_fail(why, REC_ERR_CONFIG, "fleet.robot: not a valid origin id");
     return rec_fleet_open(s, why);

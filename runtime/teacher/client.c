@@ -6,6 +6,7 @@
 #include <time.h>
 
 #include "hdpmsg_channels.h"
+#include "hdpmsg_fleet_request_t.h"
 #include "hdpmsg_request_header_t.h"
 #include "hdpmsg_status_request_t.h"
 
@@ -47,6 +48,19 @@ static void on_status(const robot_auth_msg *m, const hdpmsg_model_status_t *s, v
     c->got = 1;
 }
 
+static void on_list(const robot_auth_msg *m, const hdpmsg_fleet_list_t *l, void *user)
+{
+    tc_client *c = user;
+    (void)m;
+    if (c->got || l->client_id != c->client_id || l->request_id != c->want_request)
+        return;
+    if (c->list)
+        hdpmsg_fleet_list_t_destroy(c->list);
+    c->list = hdpmsg_fleet_list_t_copy(l);
+    c->got = 1;
+}
+
+ROBOT_AUTH_DECODED(on_list_msg, hdpmsg_fleet_list_t, on_list)
 ROBOT_AUTH_DECODED(on_result_msg, hdpmsg_result_t, on_result)
 ROBOT_AUTH_DECODED(on_status_msg, hdpmsg_model_status_t, on_status)
 
@@ -84,8 +98,9 @@ int tc_open(tc_client *c, const char *url, int64_t client_id, const char *key,
     if (c->lcm) {
         c->result_sub = robot_auth_subscribe(&c->auth, c->lcm, HDPMSG_CH_RESULT, 0, on_result_msg, c);
         c->status_sub = robot_auth_subscribe(&c->auth, c->lcm, HDPMSG_CH_STATUS, 0, on_status_msg, c);
+        c->list_sub = robot_auth_subscribe(&c->auth, c->lcm, HDPMSG_CH_FLEET_LIST, 0, on_list_msg, c);
     }
-    if (!c->buf || !c->lcm || !c->result_sub || !c->status_sub) {
+    if (!c->buf || !c->lcm || !c->result_sub || !c->status_sub || !c->list_sub) {
         tc_close(c);
         snprintf(c->why, sizeof c->why, "cannot open LCM (%s)", url && url[0] ? url : "default URL");
         return -1;
@@ -97,6 +112,9 @@ void tc_close(tc_client *c)
 {
     robot_auth_unsubscribe(c->lcm, c->result_sub);
     robot_auth_unsubscribe(c->lcm, c->status_sub);
+    robot_auth_unsubscribe(c->lcm, c->list_sub);
+    if (c->list)
+        hdpmsg_fleet_list_t_destroy(c->list);
     if (c->lcm)
         lcm_destroy(c->lcm);
     if (c->status)
@@ -187,6 +205,38 @@ int tc_status(tc_client *c, const hdpmsg_model_status_t **out)
     if (bytes < 0 || exchange(c, HDPMSG_CH_STATUS_REQUEST, (size_t)bytes, q.request_id) != 0)
         return -1;
     *out = c->status;
+    return 0;
+}
+
+static int fleet_request(tc_client *c, int8_t op, const char *label, const char *new_label)
+{
+    hdpmsg_fleet_request_t q;
+    memset(&q, 0, sizeof q);
+    q.utime = utime_now();
+    q.client_id = c->client_id;
+    q.request_id = c->next_request++;
+    q.op = op;
+    if (label)
+        memcpy(q.label, label, strnlen(label, HDP_LABEL_MAX - 1));
+    if (new_label)
+        memcpy(q.new_label, new_label, strnlen(new_label, HDP_LABEL_MAX - 1));
+    int bytes = hdpmsg_fleet_request_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), &q);
+    return bytes < 0 ? -1 : exchange(c, HDPMSG_CH_FLEET_REQUEST, (size_t)bytes, q.request_id);
+}
+
+int tc_fleet(tc_client *c, int8_t op, const char *label, const char *new_label, hdpmsg_result_t *out)
+{
+    if (fleet_request(c, op, label, new_label) != 0)
+        return -1;
+    *out = c->result;
+    return 0;
+}
+
+int tc_fleet_list(tc_client *c, const hdpmsg_fleet_list_t **out)
+{
+    if (fleet_request(c, HDPMSG_FLEET_REQUEST_T_OP_LIST, "", "") != 0)
+        return -1;
+    *out = c->list;
     return 0;
 }
 

@@ -13,6 +13,7 @@
 
 #include "hdp/hdp.h"
 #include "robot/auth_lcm.h"
+#include "hdpmsg_fleet_list_t.h"
 #include "hdpmsg_model_status_t.h"
 #include "hdpmsg_request_bow_t.h"
 #include "hdpmsg_request_cloud_t.h"
@@ -31,6 +32,8 @@ typedef struct tc_client {
     int got;
     hdpmsg_result_t result;
     hdpmsg_model_status_t *status; /* last status received, owned */
+    robot_auth_sub *list_sub;
+    hdpmsg_fleet_list_t *list;     /* last list received, owned */
     hdpmsg_request_bow_t bow;
     hdpmsg_request_cloud_t cloud;
     uint8_t *buf;           /* encoded request, then room for its trailer */
@@ -56,6 +59,13 @@ int tc_call_cloud(tc_client *c, int8_t op, const char *label, const float *xyz, 
 /* Asks for the model status; 0 and *out (valid until the next call or
  * tc_close), or -1 on no reply. */
 int tc_status(tc_client *c, const hdpmsg_model_status_t **out);
+/* A person's operation on the recognizer's knowledge (issue 31):
+ * hdpmsg_fleet_request_t.OP_FORGET, OP_UNDO (label) or OP_RENAME (label to
+ * new_label); 0 and *out on a reply, -1 on none. */
+int tc_fleet(tc_client *c, int8_t op, const char *label, const char *new_label, hdpmsg_result_t *out);
+/* The labels with their views, corrections and provenance; 0 and *out (valid
+ * until the next call or tc_close), or -1 on no reply. */
+int tc_fleet_list(tc_client *c, const hdpmsg_fleet_list_t **out);
 /* Publishes raw bytes, sealed (tests of malformed messages), and waits for any result
  * of this client id or of an unreadable message; 0 and *out, or -1. */
 int tc_call_raw(tc_client *c, const char *channel, const void *bytes, size_t n, int64_t request_id,

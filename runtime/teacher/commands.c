@@ -1,5 +1,7 @@
 #include "commands.h"
 
+#include "hdpmsg_fleet_category_t.h"
+
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -126,6 +128,54 @@ int tt_status(const tt_options *o)
         printf("  %-31s taught %d corrected %d stored %d updates %d topics %d\n",
                (const char *)k->label, k->views_taught, k->corrections, k->views_stored,
                k->updates, k->topics_used);
+    }
+    tc_close(&c);
+    return 0;
+}
+
+/* ---- what the robot knows (issue 31) -------------------------------------- */
+
+int tt_fleet(const tt_options *o, int op, const char *label, const char *new_label)
+{
+    static const char *const done[] = {"", "forgot", "undid the last teach or correct of", "renamed"};
+    tc_client c;
+    hdpmsg_result_t r;
+    if (open_client(o, &c) != 0)
+        return EXIT_NO_REPLY;
+    int rc = tc_fleet(&c, (int8_t)op, label, new_label, &r) == 0 ? 0 : EXIT_NO_REPLY;
+    if (rc == EXIT_NO_REPLY)
+        rt_log("no reply from the recognizer");
+    if (rc == 0 && (rc = verdict(&r)) == 0)
+        printf("ok %s %s%s%s change %" PRId64 "%s\n", done[op], label, new_label ? " to " : "",
+               new_label ? new_label : "", r.journal_seq, r.duplicate ? " (duplicate)" : "");
+    tc_close(&c);
+    return rc;
+}
+
+int tt_list(const tt_options *o)
+{
+    tc_client c;
+    const hdpmsg_fleet_list_t *l;
+    if (open_client(o, &c) != 0)
+        return EXIT_NO_REPLY;
+    if (tc_fleet_list(&c, &l) != 0) {
+        rt_log("no reply from the recognizer");
+        tc_close(&c);
+        return EXIT_NO_REPLY;
+    }
+    printf("fleet %s, robot %d, change %" PRId64 ", %d labels\n", l->fleet[0] ? (const char *)l->fleet : "(none)",
+           l->self, l->journal_seq, l->n);
+    for (int32_t i = 0; i < l->n; i++) {
+        const hdpmsg_fleet_entry_t *e = &l->entries[i];
+        if (e->state == HDPMSG_FLEET_CATEGORY_T_STATE_FORGOTTEN)
+            printf("  %-31s forgotten%s%s, version %" PRId64 " by %d\n", (const char *)e->label,
+                   e->renamed_to[0] ? ": renamed to " : "", (const char *)e->renamed_to, e->version, e->origin);
+        else
+            printf("  %-31s taught %d corrected %d stored %d imported %d (%d blobs), first taught by %s, "
+                   "version %" PRId64 " by %d, changed %" PRId64 " ms\n",
+                   (const char *)e->label, e->views_taught, e->corrections, e->views_stored, e->views_imported,
+                   e->imports, e->first_taught_by[0] ? (const char *)e->first_taught_by : "?", e->version,
+                   e->origin, e->changed_ms);
     }
     tc_close(&c);
     return 0;

@@ -14,6 +14,9 @@ typedef struct tt_options {
 int tt_change(const tt_options *o, int op, const char *label, const char *view_path);
 int tt_ask(const tt_options *o, const char *view_path);
 int tt_status(const tt_options *o);
+/* op: hdpmsg_fleet_request_t.OP_FORGET, OP_UNDO, OP_RENAME (new_label, else NULL). */
+int tt_fleet(const tt_options *o, int op, const char *label, const char *new_label);
+int tt_list(const tt_options *o);
 int tt_simulate(const tt_options *o, int argc, char **argv);
 
 #endif

@@ -5,6 +5,7 @@
  *     correct LABEL VIEW
  *     ask VIEW
  *     status
+ *     forget LABEL | undo LABEL | rename LABEL NEW | list     what the robot knows (issue 31)
  *     simulate BOW.tsv [--seed N] [--trace] [--inproc CONFIG-FLAGS...]
  *
  * simulate runs the open-ended simulated teacher (runtime/teacher/protocol.h)
@@ -24,7 +25,8 @@
 static int usage(void)
 {
     rt_log("usage: hdp-teacher [--lcm-url URL] [--timeout-ms MS] [--key FILE] [--keyring FILE] "
-           "teach LABEL VIEW | correct LABEL VIEW | ask VIEW | status | "
+           "teach LABEL VIEW | correct LABEL VIEW | ask VIEW | status | forget LABEL | undo LABEL | "
+           "rename LABEL NEW | list | "
            "simulate BOW.tsv [--seed N] [--trace] [--inproc FLAGS...]");
     return 2;
 }
@@ -59,6 +61,14 @@ int main(int argc, char **argv)
         return tt_ask(&o, args[0]);
     if (strcmp(cmd, "status") == 0 && rest == 0)
         return tt_status(&o);
+    if (strcmp(cmd, "forget") == 0 && rest == 1)
+        return tt_fleet(&o, 1, args[0], NULL);
+    if (strcmp(cmd, "undo") == 0 && rest == 1)
+        return tt_fleet(&o, 2, args[0], NULL);
+    if (strcmp(cmd, "rename") == 0 && rest == 2)
+        return tt_fleet(&o, 3, args[0], args[1]);
+    if (strcmp(cmd, "list") == 0 && rest == 0)
+        return tt_list(&o);
     if (strcmp(cmd, "simulate") == 0 && rest >= 1)
         return tt_simulate(&o, rest, args);
     return usage();

@@ -1,0 +1,150 @@
+/* The recognizer's fleet channels on LCM (fleet.h, docs/fleet.md):
+ *   HDP_FLEET          states in (verified without the freshness window: a
+ *                      state's version orders it) and out, batched every
+ *                      [fleet] batch_ms
+ *   HDP_FLEET_SYNC     sent once at start; heard from another: every state again
+ *   HDP_FLEET_REQUEST  a person's forget, undo, rename, list
+ *   HDP_FLEET_LIST     the list's answer */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fleet.h"
+#include "hdpmsg_channels.h"
+#include "hdpmsg_fleet_request_t.h"
+#include "rec_lcm.h"
+
+typedef struct rec_fleet_lcm {
+    robot_auth_sub *subs[3];
+    hdpmsg_fleet_category_t state;
+    hdpmsg_fleet_list_t list;
+    uint8_t *buf; /* one encoded state or list, then its trailer */
+    size_t cap;
+    int64_t last_share_ns;
+    int share_all; /* a sync was heard (or we started): every state, not only the changed */
+} rec_fleet_lcm;
+
+static void seal_publish(rec_lcm *l, const char *channel, int n)
+{
+    size_t sealed = n < 0 ? 0 : robot_auth_seal(&l->auth, channel, l->fleet->buf, (size_t)n, l->fleet->cap);
+    if (!sealed || lcm_publish(l->lcm, channel, l->fleet->buf, (unsigned)sealed) != 0)
+        l->publish_errors++;
+}
+
+static void on_state(const robot_auth_msg *m, void *user)
+{
+    rec_lcm *l = user;
+    rec_fleet_take(l->server, m->data, m->bytes, m->from.id);
+}
+
+static void on_sync(const robot_auth_msg *m, void *user)
+{
+    rec_lcm *l = user;
+    if (m->from.id != l->auth.self.id)
+        l->fleet->share_all = 1;
+}
+
+static void on_request(const robot_auth_msg *m, void *user)
+{
+    rec_lcm *l = user;
+    rec_fleet_lcm *f = l->fleet;
+    rec_sender from = {m->from.id, m->from.counter, (m->from.rights & ROBOT_RIGHT_TEACH) != 0, m->from.name};
+    int64_t forbidden = l->server->forbidden;
+    int rc = rec_fleet_handle_request(l->server, m->data, m->bytes, &from, rec_now_ns(), &l->result, &f->list);
+    if (rc == 1) {
+        int n = hdpmsg_fleet_list_t_encode(f->buf, 0, (int)(f->cap - ROBOT_AUTH_TRAILER_BYTES), &f->list);
+        seal_publish(l, HDPMSG_CH_FLEET_LIST, n);
+    } else if (rc == 0) {
+        if (l->server->forbidden != forbidden)
+            robot_auth_refuse(&l->auth, &m->from, ROBOT_AUTH_FORBIDDEN, m->channel);
+        int n = hdpmsg_result_t_encode(l->out, 0, (int)(l->out_cap - ROBOT_AUTH_TRAILER_BYTES), &l->result);
+        size_t sealed = n < 0 ? 0 : robot_auth_seal(&l->auth, HDPMSG_CH_RESULT, l->out, (size_t)n, l->out_cap);
+        if (!sealed || lcm_publish(l->lcm, HDPMSG_CH_RESULT, l->out, (unsigned)sealed) != 0)
+            l->publish_errors++;
+    }
+}
+
+/* The larger of a state with the biggest blob and a list with every entry. */
+static size_t buf_bytes(const rec_server *s)
+{
+    hdpmsg_fleet_list_t list;
+    memset(&list, 0, sizeof list);
+    list.n = (int32_t)s->list_cap;
+    list.entries = s->list_entries;
+    size_t a = s->blob_cap + 512u; /* the state's fixed fields are 150 bytes */
+    size_t b = (size_t)hdpmsg_fleet_list_t_encoded_size(&list);
+    return (a > b ? a : b) + ROBOT_AUTH_TRAILER_BYTES;
+}
+
+static void send_sync(rec_lcm *l)
+{
+    hdpmsg_fleet_request_t q;
+    memset(&q, 0, sizeof q);
+    q.utime = rec_utime_now();
+    q.op = HDPMSG_FLEET_REQUEST_T_OP_SYNC;
+    seal_publish(l, HDPMSG_CH_FLEET_SYNC,
+                 hdpmsg_fleet_request_t_encode(l->fleet->buf, 0, (int)(l->fleet->cap - ROBOT_AUTH_TRAILER_BYTES), &q));
+}
+
+rec_status rec_fleet_lcm_open(rec_lcm *l, rec_why *why)
+{
+    rec_fleet_lcm *f = calloc(1, sizeof *f);
+    if (!f)
+        return rec_fail(why, REC_ERR_NO_MEMORY, "fleet channels");
+    l->fleet = f;
+    if (!(l->auth.self.id) || !(robot_auth_find_id(&l->auth.ring, l->auth.self.id)))
+        return rec_fail(why, REC_ERR_CONFIG, "fleet: this recognizer's key is not in the keyring");
+    if (!(robot_auth_find_id(&l->auth.ring, l->auth.self.id)->rights & ROBOT_RIGHT_SHARE))
+        return rec_fail(why, REC_ERR_CONFIG, "fleet %s: principal %s lacks the share right (hdp-keys allow)",
+                        l->server->cfg.fleet_name, l->auth.self.name);
+    rec_fleet_set_self(l->server, l->auth.self.id, NULL); /* its origin name was set at open */
+    f->cap = buf_bytes(l->server);
+    f->buf = malloc(f->cap);
+    if (!f->buf)
+        return rec_fail(why, REC_ERR_NO_MEMORY, "fleet buffer of %zu bytes", f->cap);
+    f->subs[0] = robot_auth_subscribe_unordered(&l->auth, l->lcm, HDPMSG_CH_FLEET, 0, on_state, l);
+    f->subs[1] = robot_auth_subscribe_unordered(&l->auth, l->lcm, HDPMSG_CH_FLEET_SYNC, 0, on_sync, l);
+    f->subs[2] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_FLEET_REQUEST, 0, on_request, l);
+    if (!f->subs[0] || !f->subs[1] || !f->subs[2])
+        return rec_fail(why, REC_ERR_LCM, "lcm_subscribe (fleet) failed");
+    lcm_subscription_set_queue_capacity(f->subs[0]->sub, REC_LCM_QUEUE);
+    f->share_all = 1; /* what a kill kept from being shared, and a late joiner's catch-up */
+    send_sync(l);
+    return REC_OK;
+}
+
+int rec_fleet_lcm_wait_ms(rec_lcm *l, int timeout_ms)
+{
+    if (!l->fleet)
+        return timeout_ms;
+    int batch = (int)l->server->cfg.fleet_batch_ms;
+    return timeout_ms < batch ? timeout_ms : batch;
+}
+
+void rec_fleet_lcm_tick(rec_lcm *l)
+{
+    rec_fleet_lcm *f = l->fleet;
+    if (!f)
+        return;
+    int64_t now = rec_now_ns();
+    if (now - f->last_share_ns < (int64_t)l->server->cfg.fleet_batch_ms * 1000000)
+        return;
+    f->last_share_ns = now;
+    int all = f->share_all;
+    f->share_all = 0;
+    while (rec_fleet_next(l->server, &f->state, all) == 0)
+        seal_publish(l, HDPMSG_CH_FLEET,
+                     hdpmsg_fleet_category_t_encode(f->buf, 0, (int)(f->cap - ROBOT_AUTH_TRAILER_BYTES), &f->state));
+}
+
+void rec_fleet_lcm_close(rec_lcm *l)
+{
+    rec_fleet_lcm *f = l->fleet;
+    if (!f)
+        return;
+    for (int i = 0; i < 3; i++)
+        if (l->lcm && f->subs[i])
+            robot_auth_unsubscribe(l->lcm, f->subs[i]);
+    free(f->buf);
+    free(f);
+    l->fleet = NULL;
+}
