@@ -182,6 +182,8 @@ hdp_status rec_change_apply_fleet(hdp_model *m, rec_dedup *d, rec_fleet *f, cons
                (c->op == REC_OP_UNDO && !has_label(m, c->label));
     rec_fleet_entry *e = rec_fleet_set(f, c->label, gone ? REC_FLEET_FORGOTTEN : REC_FLEET_KNOWN,
                                        c->version, c->origin);
+    if (e && c->op == REC_OP_FORGET && c->label2[0]) /* a rename's tombstone from the fleet */
+        memcpy(e->renamed_to, c->label2, HDP_LABEL_MAX);
     if (e && c->op == REC_OP_RENAME) {
         memcpy(e->renamed_to, c->label2, HDP_LABEL_MAX);
         rec_fleet_set(f, c->label2, REC_FLEET_KNOWN, c->version, c->origin);

@@ -184,6 +184,8 @@ static rec_status set_fleet(rec_config *c, const char *key, const char *value, r
         return set_string(c->fleet_robot, sizeof c->fleet_robot, key, value, why);
     if (strcmp(key, "batch_ms") == 0)
         return set_count(&c->fleet_batch_ms, key, value, why);
+    if (strcmp(key, "lcm_url") == 0)
+        return set_string(c->fleet_lcm_url, sizeof c->fleet_lcm_url, key, value, why);
     return rec_fail(why, REC_ERR_CONFIG, "fleet.%s: unknown key", key);
 }
 

@@ -3,7 +3,7 @@
  *   [recognizer]  lcm_url, model_dir, dictionary, snapshot_every, dedup_entries,
  *                 unknown_threshold, cloud_scale, key, keyring, open_asks
  *   [core]        every field of hdp_config by name (score = lda | hdp_bound)
- *   [fleet]       name, robot, batch_ms (issue 31, fleet.h)
+ *   [fleet]       name, robot, batch_ms, lcm_url (issue 31, fleet.h)
  *
  * Flags: --config FILE (all sections), --core-config FILE ([core] only),
  * --lcm-url URL, --model-dir DIR, --dictionary FILE, --key FILE, --keyring FILE,
@@ -34,6 +34,7 @@ typedef struct rec_config {
     char fleet_name[32];     /* [fleet] name: the fleet it shares categories with; "" = none */
     char fleet_robot[48];    /* [fleet] robot: its origin id in provenance (its principal's name) */
     uint32_t fleet_batch_ms; /* [fleet] batch_ms: changes shared at most this often, >= 1 (50) */
+    char fleet_lcm_url[256]; /* [fleet] lcm_url: where the cell's recognizers share; "" = lcm_url */
     hdp_config core;
 } rec_config;
 

@@ -248,8 +248,11 @@ int rec_fleet_handle_request(rec_server *s, const void *data, size_t bytes, cons
         out->journal_seq = (int64_t)s->state.seq;
     out->utime = rec_utime_now();
     s->requests++;
-    if (out->status != HDPMSG_RESULT_T_STATUS_OK)
+    if (out->status != HDPMSG_RESULT_T_STATUS_OK) {
         s->rejected++;
+        snprintf(s->last_refusal, sizeof s->last_refusal, "client %" PRId64 " request %" PRId64 ": %s",
+                 out->client_id, out->request_id, (const char *)out->reason);
+    }
     return 0;
 }
 
@@ -294,6 +297,7 @@ static int take_known(rec_server *s, const hdpmsg_fleet_category_t *m, rec_fleet
     c->origin = (uint32_t)m->origin;
     c->blob = m->blob;
     c->blob_bytes = (size_t)m->blob_bytes;
+    c->clock_ms = (uint64_t)rec_utime_now() / 1000;
     if (mine) { /* merged: a version of our own, shared when it added views */
         c->version = (uint64_t)m->version > e->version ? (uint64_t)m->version + 1 : e->version + 1;
         c->origin = s->fleet_self;
@@ -340,10 +344,10 @@ int rec_fleet_take(rec_server *s, const void *data, size_t bytes, uint32_t sende
             c->op = REC_OP_FORGET;
             c->version = (uint64_t)m.version;
             c->origin = (uint32_t)m.origin;
+            memcpy(c->label2, m.renamed_to, HDP_LABEL_MAX);
             hdp_status hs = commit(s, c, &jt);
             rc = hs == HDP_OK ? 1 : refuse(s, label, jt ? jt : hdp_status_str(hs));
             if (rc == 1 && (e = rec_fleet_find(s->fleet, label)) != NULL) {
-                memcpy(e->renamed_to, m.renamed_to, HDP_LABEL_MAX);
                 e->dirty = 0;
                 s->fleet_counts.taken++;
             }

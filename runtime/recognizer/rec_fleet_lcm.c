@@ -1,10 +1,14 @@
 /* The recognizer's fleet channels on LCM (fleet.h, docs/fleet.md):
+ * on [fleet] lcm_url (the cell's robots share it; each robot's requests stay
+ * on its own recognizer.lcm_url), or on the requests' LCM when it is "":
  *   HDP_FLEET          states in (verified without the freshness window: a
  *                      state's version orders it) and out, batched every
  *                      [fleet] batch_ms
  *   HDP_FLEET_SYNC     sent once at start; heard from another: every state again
  *   HDP_FLEET_REQUEST  a person's forget, undo, rename, list
  *   HDP_FLEET_LIST     the list's answer */
+#include <errno.h>
+#include <poll.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,6 +18,8 @@
 #include "rec_lcm.h"
 
 typedef struct rec_fleet_lcm {
+    lcm_t *lcm;  /* [fleet] lcm_url's, shared by the cell's recognizers; else the requests' */
+    lcm_t *own;  /* lcm when it is not the requests' (closed here) */
     robot_auth_sub *subs[3];
     hdpmsg_fleet_category_t state;
     hdpmsg_fleet_list_t list;
@@ -23,10 +29,10 @@ typedef struct rec_fleet_lcm {
     int share_all; /* a sync was heard (or we started): every state, not only the changed */
 } rec_fleet_lcm;
 
-static void seal_publish(rec_lcm *l, const char *channel, int n)
+static void seal_publish(rec_lcm *l, lcm_t *lcm, const char *channel, int n)
 {
     size_t sealed = n < 0 ? 0 : robot_auth_seal(&l->auth, channel, l->fleet->buf, (size_t)n, l->fleet->cap);
-    if (!sealed || lcm_publish(l->lcm, channel, l->fleet->buf, (unsigned)sealed) != 0)
+    if (!sealed || lcm_publish(lcm, channel, l->fleet->buf, (unsigned)sealed) != 0)
         l->publish_errors++;
 }
 
@@ -52,7 +58,7 @@ static void on_request(const robot_auth_msg *m, void *user)
     int rc = rec_fleet_handle_request(l->server, m->data, m->bytes, &from, rec_now_ns(), &l->result, &f->list);
     if (rc == 1) {
         int n = hdpmsg_fleet_list_t_encode(f->buf, 0, (int)(f->cap - ROBOT_AUTH_TRAILER_BYTES), &f->list);
-        seal_publish(l, HDPMSG_CH_FLEET_LIST, n);
+        seal_publish(l, l->lcm, HDPMSG_CH_FLEET_LIST, n);
     } else if (rc == 0) {
         if (l->server->forbidden != forbidden)
             robot_auth_refuse(&l->auth, &m->from, ROBOT_AUTH_FORBIDDEN, m->channel);
@@ -81,7 +87,7 @@ static void send_sync(rec_lcm *l)
     memset(&q, 0, sizeof q);
     q.utime = rec_utime_now();
     q.op = HDPMSG_FLEET_REQUEST_T_OP_SYNC;
-    seal_publish(l, HDPMSG_CH_FLEET_SYNC,
+    seal_publish(l, l->fleet->lcm, HDPMSG_CH_FLEET_SYNC,
                  hdpmsg_fleet_request_t_encode(l->fleet->buf, 0, (int)(l->fleet->cap - ROBOT_AUTH_TRAILER_BYTES), &q));
 }
 
@@ -101,8 +107,12 @@ rec_status rec_fleet_lcm_open(rec_lcm *l, rec_why *why)
     f->buf = malloc(f->cap);
     if (!f->buf)
         return rec_fail(why, REC_ERR_NO_MEMORY, "fleet buffer of %zu bytes", f->cap);
-    f->subs[0] = robot_auth_subscribe_unordered(&l->auth, l->lcm, HDPMSG_CH_FLEET, 0, on_state, l);
-    f->subs[1] = robot_auth_subscribe_unordered(&l->auth, l->lcm, HDPMSG_CH_FLEET_SYNC, 0, on_sync, l);
+    const char *url = l->server->cfg.fleet_lcm_url;
+    f->lcm = url[0] ? (f->own = lcm_create(url)) : l->lcm;
+    if (!f->lcm)
+        return rec_fail(why, REC_ERR_LCM, "lcm_create(%s) failed (fleet.lcm_url)", url);
+    f->subs[0] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET, 0, on_state, l);
+    f->subs[1] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET_SYNC, 0, on_sync, l);
     f->subs[2] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_FLEET_REQUEST, 0, on_request, l);
     if (!f->subs[0] || !f->subs[1] || !f->subs[2])
         return rec_fail(why, REC_ERR_LCM, "lcm_subscribe (fleet) failed");
@@ -120,6 +130,23 @@ int rec_fleet_lcm_wait_ms(rec_lcm *l, int timeout_ms)
     return timeout_ms < batch ? timeout_ms : batch;
 }
 
+int rec_fleet_lcm_handle(rec_lcm *l, int timeout_ms)
+{
+    rec_fleet_lcm *f = l->fleet;
+    if (!f || !f->own)
+        return lcm_handle_timeout(l->lcm, timeout_ms);
+    struct pollfd p[2] = {{lcm_get_fileno(l->lcm), POLLIN, 0}, {lcm_get_fileno(f->own), POLLIN, 0}};
+    int n = poll(p, 2, timeout_ms);
+    if (n < 0)
+        return errno == EINTR ? 0 : -1;
+    int handled = 0;
+    if (p[0].revents & POLLIN)
+        handled += lcm_handle(l->lcm) == 0;
+    if (p[1].revents & POLLIN)
+        handled += lcm_handle(f->own) == 0;
+    return handled;
+}
+
 void rec_fleet_lcm_tick(rec_lcm *l)
 {
     rec_fleet_lcm *f = l->fleet;
@@ -132,7 +159,7 @@ void rec_fleet_lcm_tick(rec_lcm *l)
     int all = f->share_all;
     f->share_all = 0;
     while (rec_fleet_next(l->server, &f->state, all) == 0)
-        seal_publish(l, HDPMSG_CH_FLEET,
+        seal_publish(l, f->lcm, HDPMSG_CH_FLEET,
                      hdpmsg_fleet_category_t_encode(f->buf, 0, (int)(f->cap - ROBOT_AUTH_TRAILER_BYTES), &f->state));
 }
 
@@ -142,8 +169,10 @@ void rec_fleet_lcm_close(rec_lcm *l)
     if (!f)
         return;
     for (int i = 0; i < 3; i++)
-        if (l->lcm && f->subs[i])
-            robot_auth_unsubscribe(l->lcm, f->subs[i]);
+        if (f->subs[i])
+            robot_auth_unsubscribe(i == 2 ? l->lcm : f->lcm, f->subs[i]);
+    if (f->own)
+        lcm_destroy(f->own);
     free(f->buf);
     free(f);
     l->fleet = NULL;

@@ -152,7 +152,7 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
 
 int rec_lcm_serve(rec_lcm *l, int timeout_ms)
 {
-    int rc = lcm_handle_timeout(l->lcm, rec_fleet_lcm_wait_ms(l, timeout_ms));
+    int rc = rec_fleet_lcm_handle(l, rec_fleet_lcm_wait_ms(l, timeout_ms));
     rec_fleet_lcm_tick(l);
     return rc;
 }

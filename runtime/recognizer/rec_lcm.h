@@ -41,6 +41,8 @@ void rec_lcm_close(rec_lcm *l);
 rec_status rec_fleet_lcm_open(rec_lcm *l, rec_why *why);
 /* The longest rec_lcm_serve may wait before the fleet's next batch. */
 int rec_fleet_lcm_wait_ms(rec_lcm *l, int timeout_ms);
+/* lcm_handle_timeout over the requests' LCM and the fleet's own, when it has one. */
+int rec_fleet_lcm_handle(rec_lcm *l, int timeout_ms);
 /* Shares what changed when the batch interval has passed. */
 void rec_fleet_lcm_tick(rec_lcm *l);
 void rec_fleet_lcm_close(rec_lcm *l);
