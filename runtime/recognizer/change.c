@@ -134,32 +134,39 @@ static int has_label(const hdp_model *m, const char *label)
     return 0;
 }
 
+/* Imports c's blob; with REC_CHANGE_REPLACE, instead of what the model
+ * holds of the label: a rename aside, the import, then a forget of the old
+ * one, so that a blob the core refuses leaves the model as it was. */
+static hdp_status replace_with(hdp_model *m, rec_fleet *f, const rec_change *c)
+{
+    static const char aside[] = "~fleet-replaced";
+    hdp_import_report rep;
+    int replace = (c->flags & REC_CHANGE_REPLACE) && has_label(m, c->label);
+    hdp_status st = replace ? hdp_category_rename(m, c->label, aside) : HDP_OK;
+    if (st != HDP_OK)
+        return st;
+    st = hdp_category_import(m, c->blob, c->blob_bytes, &rep);
+    if (replace)
+        (void)(st == HDP_OK ? hdp_category_forget(m, aside) : hdp_category_rename(m, aside, c->label));
+    if (st == HDP_OK && f)
+        f->last_import = (int)rep.action;
+    return st;
+}
+
 /* A fleet op on the model; the fleet table is set by the caller on success. */
 static hdp_status apply_fleet_op(hdp_model *m, rec_fleet *f, const rec_change *c)
 {
     switch (c->op) {
     case REC_OP_FORGET: /* a tombstone of a label this robot never had is still taken */
         return has_label(m, c->label) ? hdp_category_forget(m, c->label) : HDP_OK;
-    case REC_OP_UNDO:
-        return hdp_category_undo(m, c->label);
+    case REC_OP_UNDO: /* its result: the category as the undo left it, or gone */
+        if (!(c->flags & REC_CHANGE_BLOB))
+            return has_label(m, c->label) ? hdp_category_forget(m, c->label) : HDP_OK;
+        return replace_with(m, f, c);
     case REC_OP_RENAME:
         return hdp_category_rename(m, c->label, c->label2);
-    case REC_OP_IMPORT: {
-        /* a replace is a rename aside, the import, then a forget of the old
-         * one: a blob the core refuses leaves the model as it was */
-        static const char aside[] = "~fleet-replaced";
-        hdp_import_report rep;
-        int replace = (c->flags & REC_CHANGE_REPLACE) && has_label(m, c->label);
-        hdp_status st = replace ? hdp_category_rename(m, c->label, aside) : HDP_OK;
-        if (st != HDP_OK)
-            return st;
-        st = hdp_category_import(m, c->blob, c->blob_bytes, &rep);
-        if (replace)
-            (void)(st == HDP_OK ? hdp_category_forget(m, aside) : hdp_category_rename(m, aside, c->label));
-        if (st == HDP_OK)
-            f->last_import = (int)rep.action;
-        return st;
-    }
+    case REC_OP_IMPORT:
+        return replace_with(m, f, c);
     default:
         return HDP_ERR_NULL;
     }
@@ -170,14 +177,15 @@ hdp_status rec_change_apply_fleet(hdp_model *m, rec_dedup *d, rec_fleet *f, cons
     if (f && c->clock_ms)
         hdp_set_clock(m, c->clock_ms);
     hdp_status st = c->op == REC_OP_TEACH || c->op == REC_OP_CORRECT ? rec_change_apply(m, d, c)
-                    : f                                             ? apply_fleet_op(m, f, c)
-                                                                    : HDP_ERR_NULL;
-    if (st != HDP_OK || !f)
+                                                                    : apply_fleet_op(m, f, c);
+    if (st != HDP_OK)
         return st;
     if (c->op != REC_OP_TEACH && c->op != REC_OP_CORRECT && c->client_id) { /* a person's */
         rec_dedup_add(d, c->client_id, c->request_id, c->seq);
         rec_dedup_note_sender(d, c->principal, c->counter);
     }
+    if (!f)
+        return HDP_OK;
     int gone = c->op == REC_OP_FORGET || c->op == REC_OP_RENAME ||
                (c->op == REC_OP_UNDO && !has_label(m, c->label));
     rec_fleet_entry *e = rec_fleet_set(f, c->label, gone ? REC_FLEET_FORGOTTEN : REC_FLEET_KNOWN,

@@ -18,12 +18,15 @@ typedef enum rec_op {
     REC_OP_CORRECT = 3,
     /* the fleet's changes (fleet.h): journaled, never sent as requests */
     REC_OP_FORGET = 4,  /* label forgotten (here, or a tombstone from the fleet) */
-    REC_OP_UNDO = 5,    /* label's last teach or correct taken back */
+    REC_OP_UNDO = 5,    /* label's last teach or correct taken back: journaled as its result
+                         * (the category after it as a blob, or none when the undo removed
+                         * it), since the core's undo record is not in snapshots */
     REC_OP_RENAME = 6,  /* label renamed to label2 */
     REC_OP_IMPORT = 7   /* a category blob from the fleet (blob) */
 } rec_op;
 
 #define REC_CHANGE_REPLACE 1u /* import: forget what this robot holds of the label first */
+#define REC_CHANGE_BLOB 2u    /* the change carries a blob (an import; an undo's result) */
 
 typedef struct rec_change {
     uint64_t seq;         /* 1, 2, ...: changes applied since the model was empty */
@@ -115,8 +118,8 @@ rec_fleet_entry *rec_fleet_set(rec_fleet *f, const char *label, uint8_t state, u
 /* Applies c to the model (hdp_teach or hdp_correct) and, on success, records
  * it in d. On failure neither changes. */
 hdp_status rec_change_apply(hdp_model *m, rec_dedup *d, const rec_change *c);
-/* The same for every op, and each change's fleet state into f (may be NULL
- * for a recognizer outside a fleet: then only teach and correct apply). */
+/* The same for every op, and each change's fleet state into f (NULL for a
+ * recognizer outside a fleet: its forgets, undos and renames apply unshared). */
 hdp_status rec_change_apply_fleet(hdp_model *m, rec_dedup *d, rec_fleet *f, const rec_change *c);
 
 #endif

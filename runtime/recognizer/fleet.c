@@ -16,12 +16,15 @@ _Static_assert(HDPMSG_FLEET_CATEGORY_T_STATE_KNOWN == REC_FLEET_KNOWN &&
 
 rec_status rec_fleet_open(rec_server *s, rec_why *why)
 {
-    s->fleet = calloc(1, sizeof *s->fleet);
     s->blob_cap = hdp_category_export_bytes_max(&s->cfg.core);
     s->blob_buf = s->blob_cap ? malloc(s->blob_cap) : NULL;
-    if (!s->fleet || !s->blob_buf)
-        return rec_fail(why, REC_ERR_NO_MEMORY, "fleet table and a category blob of %zu bytes",
-                        s->blob_cap);
+    if (!s->blob_buf)
+        return rec_fail(why, REC_ERR_NO_MEMORY, "a category blob of %zu bytes", s->blob_cap);
+    if (!s->cfg.fleet_name[0])
+        return REC_OK; /* a person's forget, undo and rename still work, unshared */
+    s->fleet = calloc(1, sizeof *s->fleet);
+    if (!s->fleet)
+        return rec_fail(why, REC_ERR_NO_MEMORY, "fleet table");
     s->state.fleet = s->fleet;
     return REC_OK;
 }
@@ -83,8 +86,11 @@ static hdp_status commit(rec_server *s, rec_change *c, const char **why_text)
     rec_why why;
     c->seq = s->state.seq + 1;
     hdp_status hs = rec_change_apply_fleet(s->model, &s->dedup, s->fleet, c);
-    if (hs != HDP_OK)
+    if (hs != HDP_OK) {
+        if (c->op == REC_OP_UNDO) /* the model was undone before: back to what the disk holds */
+            rec_server_reload(s);
         return hs;
+    }
     if (rec_store_append(&s->store, c, &why) != REC_OK) {
         snprintf(text, sizeof text, "journal write failed: %.100s", why.text);
         *why_text = text;
@@ -100,6 +106,22 @@ static hdp_status commit(rec_server *s, rec_change *c, const char **why_text)
 }
 
 /* ---- a person's requests ------------------------------------------------- */
+
+/* Undoes c->label in the model now and makes c its result, as journaled:
+ * the category's blob after the undo, or none when the undo removed it. */
+static hdp_status undo_result(rec_server *s, rec_change *c)
+{
+    hdp_status hs = hdp_category_undo(s->model, c->label);
+    if (hs != HDP_OK)
+        return hs;
+    size_t len = 0;
+    if (hdp_category_export(s->model, c->label, s->blob_buf, s->blob_cap, &len) == HDP_OK) {
+        c->blob = s->blob_buf;
+        c->blob_bytes = len;
+        c->flags = REC_CHANGE_BLOB | REC_CHANGE_REPLACE;
+    }
+    return HDP_OK;
+}
 
 static int label_ok(const int8_t *l)
 {
@@ -209,7 +231,9 @@ static void serve_person(rec_server *s, const hdpmsg_fleet_request_t *q, const r
         c->version = v2 > c->version ? v2 : c->version;
     }
     const char *jt = NULL;
-    hdp_status hs = commit(s, c, &jt);
+    hdp_status hs = c->op == REC_OP_UNDO ? undo_result(s, c) : HDP_OK;
+    if (hs == HDP_OK)
+        hs = commit(s, c, &jt);
     r->core_status = (int32_t)hs;
     if (jt) {
         say(r, HDPMSG_RESULT_T_STATUS_UNAVAILABLE, jt);
@@ -292,7 +316,7 @@ static int take_known(rec_server *s, const hdpmsg_fleet_category_t *m, rec_fleet
         return refuse(s, (const char *)m->label, "the blob is of another label");
     int mine = e && e->state == REC_FLEET_KNOWN && e->origin == s->fleet_self && has_label(s, rep.label);
     c->op = REC_OP_IMPORT;
-    c->flags = mine ? 0 : (uint8_t)REC_CHANGE_REPLACE;
+    c->flags = (uint8_t)(REC_CHANGE_BLOB | (mine ? 0 : REC_CHANGE_REPLACE));
     c->version = (uint64_t)m->version;
     c->origin = (uint32_t)m->origin;
     c->blob = m->blob;

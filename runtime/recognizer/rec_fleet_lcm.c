@@ -17,6 +17,8 @@
 #include "hdpmsg_fleet_request_t.h"
 #include "rec_lcm.h"
 
+#define REC_FLEET_BURST 4 /* states sent in one batch */
+
 typedef struct rec_fleet_lcm {
     lcm_t *lcm;  /* [fleet] lcm_url's, shared by the cell's recognizers; else the requests' */
     lcm_t *own;  /* lcm when it is not the requests' (closed here) */
@@ -45,8 +47,10 @@ static void on_state(const robot_auth_msg *m, void *user)
 static void on_sync(const robot_auth_msg *m, void *user)
 {
     rec_lcm *l = user;
-    if (m->from.id != l->auth.self.id)
+    if (m->from.id != l->auth.self.id && !l->fleet->share_all) {
         l->fleet->share_all = 1;
+        l->server->share_cursor = 0; /* the whole table again, from its start */
+    }
 }
 
 static void on_request(const robot_auth_msg *m, void *user)
@@ -91,40 +95,51 @@ static void send_sync(rec_lcm *l)
                  hdpmsg_fleet_request_t_encode(l->fleet->buf, 0, (int)(l->fleet->cap - ROBOT_AUTH_TRAILER_BYTES), &q));
 }
 
+/* The fleet's own channels, for a recognizer whose configuration names one. */
+static rec_status open_sharing(rec_lcm *l, rec_why *why)
+{
+    rec_fleet_lcm *f = l->fleet;
+    const robot_auth_principal *me = robot_auth_find_id(&l->auth.ring, l->auth.self.id);
+    if (!me)
+        return rec_fail(why, REC_ERR_CONFIG, "fleet: this recognizer's key is not in the keyring");
+    if (!(me->rights & ROBOT_RIGHT_SHARE))
+        return rec_fail(why, REC_ERR_CONFIG, "fleet %s: principal %s lacks the share right (hdp-keys allow)",
+                        l->server->cfg.fleet_name, l->auth.self.name);
+    rec_fleet_set_self(l->server, l->auth.self.id, NULL); /* its origin name was set at open */
+    const char *url = l->server->cfg.fleet_lcm_url;
+    if (url[0] && !(f->lcm = f->own = lcm_create(url)))
+        return rec_fail(why, REC_ERR_LCM, "lcm_create(%s) failed (fleet.lcm_url)", url);
+    f->subs[0] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET, 0, on_state, l);
+    f->subs[1] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET_SYNC, 0, on_sync, l);
+    if (!f->subs[0] || !f->subs[1])
+        return rec_fail(why, REC_ERR_LCM, "lcm_subscribe (fleet) failed");
+    lcm_subscription_set_queue_capacity(f->subs[0]->sub, REC_LCM_QUEUE);
+    f->share_all = 1; /* what a kill kept from being shared, and a late joiner's catch-up */
+    l->server->share_cursor = 0;
+    send_sync(l);
+    return REC_OK;
+}
+
 rec_status rec_fleet_lcm_open(rec_lcm *l, rec_why *why)
 {
     rec_fleet_lcm *f = calloc(1, sizeof *f);
     if (!f)
         return rec_fail(why, REC_ERR_NO_MEMORY, "fleet channels");
     l->fleet = f;
-    if (!(l->auth.self.id) || !(robot_auth_find_id(&l->auth.ring, l->auth.self.id)))
-        return rec_fail(why, REC_ERR_CONFIG, "fleet: this recognizer's key is not in the keyring");
-    if (!(robot_auth_find_id(&l->auth.ring, l->auth.self.id)->rights & ROBOT_RIGHT_SHARE))
-        return rec_fail(why, REC_ERR_CONFIG, "fleet %s: principal %s lacks the share right (hdp-keys allow)",
-                        l->server->cfg.fleet_name, l->auth.self.name);
-    rec_fleet_set_self(l->server, l->auth.self.id, NULL); /* its origin name was set at open */
+    f->lcm = l->lcm;
     f->cap = buf_bytes(l->server);
     f->buf = malloc(f->cap);
     if (!f->buf)
         return rec_fail(why, REC_ERR_NO_MEMORY, "fleet buffer of %zu bytes", f->cap);
-    const char *url = l->server->cfg.fleet_lcm_url;
-    f->lcm = url[0] ? (f->own = lcm_create(url)) : l->lcm;
-    if (!f->lcm)
-        return rec_fail(why, REC_ERR_LCM, "lcm_create(%s) failed (fleet.lcm_url)", url);
-    f->subs[0] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET, 0, on_state, l);
-    f->subs[1] = robot_auth_subscribe_unordered(&l->auth, f->lcm, HDPMSG_CH_FLEET_SYNC, 0, on_sync, l);
     f->subs[2] = robot_auth_subscribe(&l->auth, l->lcm, HDPMSG_CH_FLEET_REQUEST, 0, on_request, l);
-    if (!f->subs[0] || !f->subs[1] || !f->subs[2])
-        return rec_fail(why, REC_ERR_LCM, "lcm_subscribe (fleet) failed");
-    lcm_subscription_set_queue_capacity(f->subs[0]->sub, REC_LCM_QUEUE);
-    f->share_all = 1; /* what a kill kept from being shared, and a late joiner's catch-up */
-    send_sync(l);
-    return REC_OK;
+    if (!f->subs[2])
+        return rec_fail(why, REC_ERR_LCM, "lcm_subscribe (fleet requests) failed");
+    return l->server->fleet ? open_sharing(l, why) : REC_OK;
 }
 
 int rec_fleet_lcm_wait_ms(rec_lcm *l, int timeout_ms)
 {
-    if (!l->fleet)
+    if (!l->fleet || !l->server->fleet)
         return timeout_ms;
     int batch = (int)l->server->cfg.fleet_batch_ms;
     return timeout_ms < batch ? timeout_ms : batch;
@@ -150,17 +165,22 @@ int rec_fleet_lcm_handle(rec_lcm *l, int timeout_ms)
 void rec_fleet_lcm_tick(rec_lcm *l)
 {
     rec_fleet_lcm *f = l->fleet;
-    if (!f)
+    if (!f || !l->server->fleet)
         return;
     int64_t now = rec_now_ns();
     if (now - f->last_share_ns < (int64_t)l->server->cfg.fleet_batch_ms * 1000000)
         return;
     f->last_share_ns = now;
-    int all = f->share_all;
-    f->share_all = 0;
-    while (rec_fleet_next(l->server, &f->state, all) == 0)
+    /* at most REC_FLEET_BURST states a batch: a category is tens of kB (its
+     * topics), and a sync's burst must not overflow the receivers' sockets */
+    for (int n = 0; n < REC_FLEET_BURST; n++) {
+        if (rec_fleet_next(l->server, &f->state, f->share_all) != 0) {
+            f->share_all = 0; /* the table's end: every state of this round sent */
+            return;
+        }
         seal_publish(l, f->lcm, HDPMSG_CH_FLEET,
                      hdpmsg_fleet_category_t_encode(f->buf, 0, (int)(f->cap - ROBOT_AUTH_TRAILER_BYTES), &f->state));
+    }
 }
 
 void rec_fleet_lcm_close(rec_lcm *l)

@@ -145,7 +145,7 @@ rec_status rec_lcm_open(rec_lcm *l, rec_server *server, const char *url, rec_why
      * decode, a real one waits its turn instead of being dropped by LCM. */
     for (int i = 0; i < 3; i++)
         lcm_subscription_set_queue_capacity(l->subs[i]->sub, REC_LCM_QUEUE);
-    if (server->fleet && (rs = rec_fleet_lcm_open(l, why)) != REC_OK)
+    if ((rs = rec_fleet_lcm_open(l, why)) != REC_OK)
         rec_lcm_close(l);
     return rs;
 }

@@ -509,7 +509,7 @@ static rec_status allocate(rec_server *s, rec_why *why)
     rec_dedup_init(&s->dedup, s->dedup_storage, s->cfg.dedup_entries);
     s->state = (rec_state){s->model, &s->dedup, 0, NULL};
     if (!s->cfg.fleet_name[0])
-        return REC_OK;
+        return rec_fleet_open(s, why);
     if (!s->cfg.fleet_robot[0]) { /* the key's principal: set before the journal replays */
         const char *key;
         char ring[512];

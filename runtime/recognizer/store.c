@@ -149,6 +149,14 @@ static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_de
     return "";
 }
 
+/* A good snapshot of a model this configuration cannot hold (another V, K,
+ * dictionary, method, or more than it fits): kept, and the start stopped. */
+static int another_configuration(hdp_status hs)
+{
+    return hs == HDP_ERR_SNAP_CONFIG || hs == HDP_ERR_SNAP_VOCAB || hs == HDP_ERR_SNAP_TOPICS ||
+           hs == HDP_ERR_SNAP_DICTIONARY || hs == HDP_ERR_SNAP_FIT;
+}
+
 static void read_fleet(rec_fleet *f, const uint8_t *p, uint32_t n)
 {
     f->n = 0;
@@ -196,7 +204,7 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         bad = hdp_status_str(hs);
     if (*bad) {
         free(b);
-        return rec_fail(why, hs == HDP_ERR_SNAP_CONFIG ? REC_ERR_CONFIG : REC_ERR_CORRUPT,
+        return rec_fail(why, another_configuration(hs) ? REC_ERR_CONFIG : REC_ERR_CORRUPT,
                         "snapshot %s: %s", name, bad);
     }
     st->seq = rec_get_u64(b + 8);
@@ -372,7 +380,7 @@ static rec_status replay_one(void *user, const rec_change *cc)
     uint8_t *blob = NULL;
     if (c->seq <= r->st->seq)
         return REC_OK; /* already in the snapshot */
-    if (c->op == REC_OP_IMPORT) {
+    if (c->op == REC_OP_IMPORT || (c->flags & REC_CHANGE_BLOB)) {
         char name[NAME_BYTES];
         blob_name(name, c->seq);
         rec_status rs = read_file(r->s->dirfd, name, &blob, &c->blob_bytes, r->why);
@@ -514,7 +522,7 @@ rec_status rec_store_open(rec_store *s, const char *dir, rec_state *st, rec_log_
 
 rec_status rec_store_append(rec_store *s, const rec_change *c, rec_why *why)
 {
-    if (c->op == REC_OP_IMPORT) { /* the blob is on disk before the record that names it */
+    if (c->op == REC_OP_IMPORT || (c->flags & REC_CHANGE_BLOB)) { /* on disk before the record naming it */
         char name[NAME_BYTES];
         blob_name(name, c->seq);
         rec_status rs = write_durably(s->dirfd, name, c->blob, c->blob_bytes, why);

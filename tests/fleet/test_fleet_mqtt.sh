@@ -52,10 +52,10 @@ site() { # NAME KEY REQUEST-PORT FLEET-PORT MODEL
     cat >"$dir/$1.ini" <<INI
 [recognizer]
 model_dir = $5
-lcm_url = $U:$3?ttl=0
+lcm_url = $U:$3?ttl=0&recv_buf_size=2097152
 [fleet]
 name = f1
-lcm_url = $U:$4?ttl=0
+lcm_url = $U:$4?ttl=0&recv_buf_size=2097152
 batch_ms = 20
 INI
     "$bin/hdp-recognizer" --config "$dir/$1.ini" --key "$dir/cell/$2.key" >>"$dir/$1.log" 2>&1 &
@@ -65,7 +65,7 @@ INI
 bridge() { # NAME LOCAL-PRINCIPAL MQTT-USER FLEET-PORT
     "$bin/hdp-fleet-bridge" --key "$dir/cell/bridge.key" --fleet f1 --broker 127.0.0.1:$port \
         --cafile "$dir/broker/ca.crt" --mqtt-user "$3" --mqtt-password-file "$dir/broker/$3.pass" \
-        --local "$2" --lcm-url "$U:$4?ttl=0" >>"$dir/bridge-$1.log" 2>&1 &
+        --local "$2" --lcm-url "$U:$4?ttl=0&recv_buf_size=2097152" >>"$dir/bridge-$1.log" 2>&1 &
     pids+=($!)
     eval "bpid_$1=$!"
 }
