@@ -7,7 +7,13 @@
  *   hdp_demo [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] [--wait-clear 0|1]
  * --wait-clear 1: before teaching, wait until the scene process has dropped
  * every track of an earlier scene (bench/control_bench runs scenes back to
- * back against one scene process; a fresh one has none). */
+ * back against one scene process; a fresh one has none).
+ * --role (the fleet demo, issue 31; tools/demo/run_demo_fleet): "teacher"
+ * teaches and corrects as above and stops before the task; "worker" teaches
+ * nothing: it places the same seeded objects, waits until the robot names
+ * each of them (from categories another robot was taught, shared by the
+ * fleet), never corrects it, and asks it to clear the category; "both" (the
+ * default) is the one-robot demo. */
 #define _GNU_SOURCE
 #include <lcm/lcm.h>
 #include <math.h>
@@ -382,6 +388,50 @@ static int ask_phase(demo *d, int *asked, int *right, int *unknown, int *correct
     return 0;
 }
 
+static int all_placed_named(const demo *d, const void *a)
+{
+    if (!list_after(d, a))
+        return 0;
+    for (int i = 0; i < d->n; i++) {
+        if (!d->it[i].role)
+            continue;
+        const hdpmsg_robot_object_t *o = object_at(d, d->it[i].x, d->it[i].y);
+        if (!o || o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_NONE)
+            return 0;
+    }
+    return 1;
+}
+
+/* A robot nobody taught: every chosen object placed, named by the robot
+ * from what the fleet shared; the user says nothing. */
+static int worker_phase(demo *d, int *asked, int *right, int *unknown)
+{
+    int32_t seq = 0;
+    printf("objects on this robot's table (it was taught nothing here):\n");
+    for (int i = 0; i < d->n; i++)
+        if (d->it[i].role) {
+            if (spot(d, &d->it[i]) != 0)
+                return -1;
+            seq = sim_cmd(d, HDPMSG_ROBOT_SIM_CMD_T_OP_PLACE, d->it[i].name, d->it[i].x, d->it[i].y,
+                          d->it[i].yaw, NULL);
+        }
+    if (wait_for(d, all_placed_named, &seq, 90) != 0)
+        return -1;
+    for (int i = 0; i < d->n; i++) {
+        const item *it = &d->it[i];
+        if (!it->role)
+            continue;
+        const hdpmsg_robot_object_t *o = object_at(d, it->x, it->y);
+        int dunno = o->source == HDPMSG_ROBOT_OBJECT_T_SOURCE_UNKNOWN, ok = !dunno && !strcmp(o->label, it->label);
+        printf("  robot: %s %s (%s, truly a %s)\n", dunno ? "unsure, best guess" : "this is a", o->label,
+               it->name, it->label);
+        (*asked)++;
+        *unknown += dunno;
+        *right += ok;
+    }
+    return 0;
+}
+
 static int task_over(const demo *d, const void *a)
 {
     (void)a;
@@ -418,6 +468,7 @@ static int picture(demo *d, const char *out, const char *tag)
 }
 
 static int verbose, wait_clear;
+static const char *role = "both";
 static const char *key_arg, *keyring_arg;
 
 static int parse(int argc, char **argv, unsigned *seed, const char **label, int *n_new, const char **out,
@@ -442,6 +493,9 @@ static int parse(int argc, char **argv, unsigned *seed, const char **label, int 
             key_arg = argv[i + 1];
         else if (!strcmp(argv[i], "--keyring"))
             keyring_arg = argv[i + 1];
+        else if (!strcmp(argv[i], "--role") &&
+                 (!strcmp(argv[i + 1], "both") || !strcmp(argv[i + 1], "teacher") || !strcmp(argv[i + 1], "worker")))
+            role = argv[i + 1];
         else
             return -1;
     }
@@ -457,7 +511,7 @@ int main(int argc, char **argv)
     double timeout = 400; /* the task's; a pick takes 30 to 50 s on the 2-core VM under load */
     if (parse(argc, argv, &seed, &label, &n_new, &out, &timeout) != 0) {
         fprintf(stderr, "usage: %s [--seed N] [--label L] [--new N] [--out DIR] [--timeout S] [--verbose 0|1] "
-                        "[--wait-clear 0|1] [--key FILE] [--keyring FILE]\n", argv[0]);
+                        "[--wait-clear 0|1] [--key FILE] [--keyring FILE] [--role both|teacher|worker]\n", argv[0]);
         return 2;
     }
     robot_auth_why why;
@@ -498,15 +552,28 @@ int main(int argc, char **argv)
     if (!label) /* the category to clear: seeded */
         label = d.it[(int)(urand(&d) * d.n)].label;
     int taught = 0, asked = 0, right = 0, unknown = 0, corrected = 0;
-    printf("teaching:\n");
-    if (teach_phase(&d, &taught) != 0) {
-        printf("demo: teaching failed\n");
-        return 1;
+    if (!strcmp(role, "worker")) {
+        if (worker_phase(&d, &asked, &right, &unknown) != 0) {
+            printf("demo: the robot did not name every object\n");
+            return 1;
+        }
+    } else {
+        printf("teaching:\n");
+        if (teach_phase(&d, &taught) != 0) {
+            printf("demo: teaching failed\n");
+            return 1;
+        }
+        printf("new objects (%.1f s):\n", now_s() - t0);
+        if (ask_phase(&d, &asked, &right, &unknown, &corrected) != 0) {
+            printf("demo: naming failed\n");
+            return 1;
+        }
     }
-    printf("new objects (%.1f s):\n", now_s() - t0);
-    if (ask_phase(&d, &asked, &right, &unknown, &corrected) != 0) {
-        printf("demo: naming failed\n");
-        return 1;
+    if (!strcmp(role, "teacher")) {
+        printf("taught %d views, asked %d, right %d, unknown %d, corrected %d, time %.1f s: TAUGHT (the task is "
+               "another robot's)\n", taught, asked, right, unknown, corrected, now_s() - t0);
+        lcm_destroy(d.lcm);
+        return 0;
     }
     if (picture(&d, out, "before") != 0)
         printf("demo: no picture before the task\n");

@@ -11,3 +11,8 @@ $(DEMO_BIN): $(BUILD)/tools/demo/demo.o $(BUILD)/libhdpmsg.a $(AUTH_LIB)
 DEMO_CMD := $(MAKE) --no-print-directory $(ROBOT_PROCS) && BUILD=$(BUILD) tools/demo/run_demo
 
 ALL_TARGETS += $(DEMO_BIN)
+
+# The fleet demo (issue 31): two cells in their own namespaces, a broker between them.
+.PHONY: demo-fleet
+demo-fleet: all
+	@$(MAKE) --no-print-directory $(ROBOT_PROCS) && BUILD=$(BUILD) tools/demo/run_demo_fleet $(DEMO_FLEET_ARGS)
