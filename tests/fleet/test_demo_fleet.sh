@@ -10,7 +10,7 @@ command -v mosquitto >/dev/null || [ -x /usr/sbin/mosquitto ] ||
     { echo "SKIP demo_fleet: mosquitto is not installed (tools/apt/fleet.txt)"; exit 0; }
 unshare -n true 2>/dev/null || { echo "SKIP demo_fleet: cannot make network namespaces"; exit 0; }
 out=$(mktemp -d /tmp/hdp-demo-fleet-test.XXXXXX)
-BUILD=$build timeout 600 tools/demo/run_demo_fleet --seed 2 --new 2 --out "$out" >"$out/run.log" 2>&1
+BUILD=$build timeout 600 tools/demo/run_demo_fleet --seed 1 --new 2 --out "$out" >"$out/run.log" 2>&1
 rc=$?
 summary=$(grep -E "objects wrongly moved" "$out/run.log" | tail -1)
 if [ $rc -eq 0 ] && echo "$summary" | grep -q "objects wrongly moved 0, left behind 0,.*SUCCESS"; then
