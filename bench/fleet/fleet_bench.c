@@ -78,6 +78,7 @@ static char dir[64];
 static char dict_path[512]; /* the data's dictionary: V is its vocabulary, as on the robot */
 static uint32_t dict_vocab;
 static pid_t bridges[2];
+static double lat_p50[2];
 
 static double now_ms(void)
 {
@@ -139,8 +140,9 @@ static int robot_start(robot *r)
         snprintf(key, sizeof key, "%s/cell/teacher.key", dir);
         if (tc_open(&r->c, url, 0, key, NULL) != 0)
             return -1;
+        r->c.timeout_ms = 5000; /* an fsync takes 70-100 ms on the shared VM, seconds at its worst */
     }
-    return r->pid > 0 && rec_wait_ready(&r->c, 10000) == 0 ? 0 : -1;
+    return r->pid > 0 && rec_wait_ready(&r->c, 30000) == 0 ? 0 : -1;
 }
 
 static pid_t spawn_bridge(const char *user, const char *local1, const char *local2, int fleet_port)
@@ -251,7 +253,13 @@ static void make_split(const tp_owned_dataset *d, split *s)
 static int teach_view(robot *r, const char *label, const hdp_bow *v)
 {
     hdpmsg_result_t res;
-    return tc_call_bow(&r->c, TEACH, label, v, 0, &res) == 0 && res.status == 0 ? 0 : -1;
+    if (tc_call_bow(&r->c, TEACH, label, v, 0, &res) != 0) {
+        fprintf(stderr, "fleet_bench: no answer to a teach of %s (%s)\n", label, r->log);
+        return -1;
+    }
+    if (res.status != 0)
+        fprintf(stderr, "fleet_bench: teach of %s refused: %s\n", label, (const char *)res.reason);
+    return res.status == 0 ? 0 : -1;
 }
 
 /* The label r names v as; "" when no answer. */
@@ -353,6 +361,11 @@ static int latency(const tp_owned_dataset *d, const split *s, double *p99_lcm, d
     }
     *p99_lcm = p99(lcm, LAT_TRIALS);
     *p99_mqtt = p99(mqtt, LAT_TRIALS);
+    lat_p50[0] = lcm[LAT_TRIALS / 2]; /* sorted by p99 */
+    lat_p50[1] = mqtt[LAT_TRIALS / 2];
+    for (int t = 0; t < LAT_TRIALS; t++)
+        fprintf(stderr, "%s%.0f/%.0f", t ? " " : "# latency ms, sorted, lcm/mqtt: ", lcm[t], mqtt[t]);
+    fprintf(stderr, "\n");
     return 0;
 }
 
@@ -370,8 +383,10 @@ static int kills(const tp_owned_dataset *d, const split *s, unsigned *rng)
         sleep_ms((int)((*rng >> 8) % 61));
         robot *victim = &R[k % 2 ? 0 : 1];
         rec_stop(victim->pid, SIGKILL);
-        if (robot_start(victim) != 0)
+        if (robot_start(victim) != 0) {
+            fprintf(stderr, "fleet_bench: %s did not start again after kill %d\n", victim->log, k);
             return -1;
+        }
     }
     return 0;
 }
@@ -557,11 +572,11 @@ out:
         fprintf(f,
                 "{\n  \"fleet_accuracy\": %.4f,\n  \"single_accuracy\": %.4f,\n  \"fleet_accuracy_shortfall\": %.4f,\n"
                 "  \"fleet_accuracy_per_robot\": [%.4f, %.4f, %.4f],\n  \"share_latency_p99_ms_lcm\": %.1f,\n"
-                "  \"share_latency_p99_ms_mqtt\": %.1f,\n  \"categories_lost\": %d,\n  \"categories_doubled\": %d,\n"
+                "  \"share_latency_p99_ms_mqtt\": %.1f,\n  \"share_latency_p50_ms_lcm\": %.1f,\n  \"share_latency_p50_ms_mqtt\": %.1f,\n  \"categories_lost\": %d,\n  \"categories_doubled\": %d,\n"
                 "  \"kills\": %d,\n  \"bytes_per_category\": %.0f,\n  \"forged_category_accepted\": %d,\n"
                 "  \"forged_category_sent\": %d,\n  \"classes\": %u,\n  \"latency_trials\": %d,\n"
                 "  \"latency_clock\": \"wall, CLOCK_MONOTONIC\"\n}\n",
-                fleet, single, single - fleet, acc[0], acc[1], acc[2], lat_lcm, lat_mqtt, lost, doubled, KILLS,
+                fleet, single, single - fleet, acc[0], acc[1], acc[2], lat_lcm, lat_mqtt, lat_p50[0], lat_p50[1], lost, doubled, KILLS,
                 bytes, forged, 3 * FORGED, d.data.n_categories, LAT_TRIALS);
         fclose(f);
         printf("fleet: accuracy %.4f (robots %.4f %.4f %.4f) vs one robot %.4f; share p99 %.1f ms LCM, %.1f ms MQTT; "

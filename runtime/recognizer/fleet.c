@@ -391,7 +391,7 @@ int rec_fleet_next(rec_server *s, hdpmsg_fleet_category_t *out, int all)
         return -1;
     for (; s->share_cursor < s->fleet->n; s->share_cursor++) {
         rec_fleet_entry *e = &s->fleet->e[s->share_cursor];
-        if (!e->dirty && !all)
+        if (!e->dirty && !(all && e->origin == s->fleet_self))
             continue;
         e->dirty = 0;
         memset(out, 0, sizeof *out);

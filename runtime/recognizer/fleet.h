@@ -45,8 +45,9 @@ int rec_fleet_handle_request(rec_server *s, const void *data, size_t bytes, cons
 int rec_fleet_take(rec_server *s, const void *data, size_t bytes, uint32_t sender);
 
 /* The next label to share into *out (its blob points into the server, valid
- * until the next call); 0, or -1 when none is left. all: every label this
- * robot holds, dirty or not (a sync). */
+ * until the next call); 0, or -1 when none is left. all: also every label
+ * whose last version this robot made (a sync: each label is sent again by its
+ * maker, not by every robot that holds it; a bridge sends the other sites'). */
 int rec_fleet_next(rec_server *s, hdpmsg_fleet_category_t *out, int all);
 
 #endif
