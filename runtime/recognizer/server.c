@@ -256,9 +256,13 @@ void rec_server_reload(rec_server *s)
         s->fleet->n = 0;
     hdp_status hs = hdp_init(&s->cfg.core, s->arena, hdp_arena_bytes(&s->cfg.core), &s->model);
     s->state.model = s->model;
+    if (hs == HDP_OK && s->fleet && s->cfg.fleet_robot[0])
+        hdp_set_origin(s->model, s->cfg.fleet_robot); /* before the replay, as at start */
     rec_status rs = hs == HDP_OK ? rec_store_open(&s->store, s->cfg.model_dir, &s->state, s->log,
                                                   s->log_user, &why)
                                  : REC_ERR_CORE;
+    if (rs == REC_OK && s->fleet && s->dict)
+        hdp_set_dictionary(s->model, hdp_dict_checksum(s->dict));
     s->store_broken = rs != REC_OK;
     s->since_snapshot = 0;
     if (s->store_broken)
@@ -556,6 +560,9 @@ rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log,
         rs = allocate(s, why);
     if (rs == REC_OK)
         rs = rec_store_open(&s->store, cfg->model_dir, &s->state, log, log_user, why);
+    if (rs == REC_OK && s->fleet && s->dict && hdp_set_dictionary(s->model, hdp_dict_checksum(s->dict)) != HDP_OK)
+        rs = rec_fail(why, REC_ERR_CONFIG, "the model directory's categories are of another dictionary than %s",
+                      cfg->dictionary); /* in a fleet, blobs of another dictionary are then refused */
     if (rs != REC_OK)
         rec_server_close(s);
     return rs;

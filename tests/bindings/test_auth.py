@@ -86,7 +86,7 @@ def test_python_opens_what_c_seals(c_auth, cell, tmp_path):
     v = verifier(cell)
     payload, sender = v.open("HDP_RESULT", sealed)
     assert payload == PAYLOAD
-    assert (sender.name, sender.rights) == ("recognizer", frozenset({"result"}))
+    assert (sender.name, sender.rights) == ("recognizer", frozenset({"result", "share"}))
     with pytest.raises(auth.Refused) as e:
         v.open("HDP_RESULT", sealed)
     assert e.value.reason == "replayed"
