@@ -303,7 +303,8 @@ hdp_status hdp_ask(hdp_model *m, const hdp_bow *view, hdp_answer *answer);
 
 /* One category as hdp_category() reports it. */
 typedef struct hdp_category_info {
-    const char *label;     /* points into the model; valid until the next decode */
+    const char *label;     /* points into the model; valid until the next decode, import,
+                              forget, undo or rename */
     uint32_t views_taught; /* |c|: views taught or corrected into this category */
     uint32_t corrections;  /* of which corrections */
     uint32_t views_stored; /* views held in the category's ring */
@@ -381,7 +382,7 @@ hdp_status hdp_snapshot_config(const void *buf, size_t bytes, hdp_config *cfg);
  * clock and no name of its own). None is learned state: a snapshot records
  * the dictionary id, not the origin or the clock. */
 /* Origin id of what this model is taught from now on: 1..HDP_ORIGIN_MAX-1
- * bytes, or "" (the default: unknown). */
+ * bytes, or "" (the default: unknown); HDP_ERR_LABEL_TOO_LONG when longer. */
 hdp_status hdp_set_origin(hdp_model *m, const char *origin);
 /* The time provenance records for the following teaches, corrects and
  * imports: milliseconds since the Unix epoch of the caller's clock (0, the
@@ -422,11 +423,13 @@ size_t hdp_category_export_bytes_max(const hdp_config *cfg);
  * and configuration. Its bytes are a function of the category and those. */
 hdp_status hdp_category_export(const hdp_model *m, const char *label, uint8_t *buf, size_t cap, size_t *len);
 
+/* What an import did (hdp_import_report.action). */
 typedef enum hdp_import_action {
     HDP_IMPORT_ADDED = 0, /* a new label: the category as exported */
-    HDP_IMPORT_MERGED,    /* a label both have: the blob's stored views that this category
-                             does not store were taught into it, oldest first (the merge
-                             rule, chosen by measurement: docs/core.md "Fleet") */
+    HDP_IMPORT_MERGED,    /* a label both have: the category taught anew, from its initial
+                             topics, with its own stored views and the blob's that it does
+                             not store, interleaved oldest first (the merge rule, chosen by
+                             measurement: docs/core.md "Fleet"); |c| = its own + added */
     HDP_IMPORT_UNCHANGED, /* nothing new: the blob's id is in the category's merged[], or
                              it stores every view of the blob; the model is unchanged */
     HDP_IMPORT_ACTION_COUNT

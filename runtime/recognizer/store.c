@@ -149,14 +149,6 @@ static const char *check_snapshot(const uint8_t *b, size_t bytes, uint32_t *n_de
     return "";
 }
 
-/* A good snapshot of a model this configuration cannot hold (another V, K,
- * dictionary, method, or more than it fits): kept, and the start stopped. */
-static int another_configuration(hdp_status hs)
-{
-    return hs == HDP_ERR_SNAP_CONFIG || hs == HDP_ERR_SNAP_VOCAB || hs == HDP_ERR_SNAP_TOPICS ||
-           hs == HDP_ERR_SNAP_DICTIONARY || hs == HDP_ERR_SNAP_FIT;
-}
-
 static void read_fleet(rec_fleet *f, const uint8_t *p, uint32_t n)
 {
     f->n = 0;
@@ -204,8 +196,11 @@ rec_status rec_snapshot_load(int dirfd, const char *name, rec_state *st, rec_why
         bad = hdp_status_str(hs);
     if (*bad) {
         free(b);
-        return rec_fail(why, another_configuration(hs) ? REC_ERR_CONFIG : REC_ERR_CORRUPT,
-                        "snapshot %s: %s", name, bad);
+        /* a sound model this configuration cannot hold (another V, K,
+         * dictionary, method, or more than fits): not corrupt */
+        const int other = hs == HDP_ERR_SNAP_CONFIG || hs == HDP_ERR_SNAP_VOCAB || hs == HDP_ERR_SNAP_TOPICS ||
+                           hs == HDP_ERR_SNAP_DICTIONARY || hs == HDP_ERR_SNAP_FIT;
+        return rec_fail(why, other ? REC_ERR_CONFIG : REC_ERR_CORRUPT, "snapshot %s: %s", name, bad);
     }
     st->seq = rec_get_u64(b + 8);
     rec_dedup_clear(st->dedup);
