@@ -43,7 +43,6 @@ BUDGETS = [
     ("security.json", "auth_over_plain_p99", "<=", 1.10, "", "sealed ask p99 over unsealed, same run"),
     ("security.json", "auth_ask_rtt_p99_ms_under_flood", "<=", 5, "ms", "sealed ask, 10 000 forged/s"),
     ("security.json", "loop_jitter_p99_us", "<=", 100, "us", "500 Hz loop under attack"),
-<<<<<<< HEAD
     ("fleet.json", "fleet_accuracy_shortfall", "<=", 0.01, "", "one robot taught all minus the worst of 3 sharing"),
     ("fleet.json", "share_latency_p99_ms_lcm", "<=", 1000, "ms", "teach acked on A -> B names it, one cell, wall"),
     ("fleet.json", "share_latency_p99_ms_mqtt", "<=", 1000, "ms", "the same, other site via the broker, wall"),
@@ -51,9 +50,7 @@ BUDGETS = [
     ("fleet.json", "categories_doubled", "==", 0, "labels", "twice, with extra views, or back after 20 kills"),
     ("fleet.json", "bytes_per_category", "<=", 131072, "bytes", "a sealed category state at the defaults"),
     ("fleet.json", "forged_category_accepted", "==", 0, "states", "states from outside the fleet taken"),
-=======
     ("fleet_merge.json", "merge_gain_over_alone_best", ">=", 0, "", "merged category's accuracy minus the better alone"),
->>>>>>> fleet-core
 ]
 
 
