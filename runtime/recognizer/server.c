@@ -8,12 +8,15 @@
 #include <string.h>
 #include <time.h>
 
+#include "fleet.h"
 #include "hdp/features.h"
+#include "robot/auth.h"
 #include "hdp/openset.h"
 #include "hdpmsg_bow_t.h"
 #include "hdpmsg_category_status_t.h"
 #include "hdpmsg_point_cloud_t.h"
 #include "hdpmsg_request_header_t.h"
+#include "hdpmsg_fleet_request_t.h"
 #include "hdpmsg_status_request_t.h"
 
 _Static_assert(HDPMSG_BOW_T_MAX_WORDS == REC_MAX_WORDS, "bow_t.MAX_WORDS is REC_MAX_WORDS");
@@ -252,17 +255,23 @@ static void serve_ask(rec_server *s, hdpmsg_result_t *r)
 
 /* After a failed journal write the model holds a change the disk does not:
  * rebuild it from the disk. */
-static void reload(rec_server *s)
+void rec_server_reload(rec_server *s)
 {
     rec_why why;
     rec_store_close(&s->store);
     rec_dedup_clear(&s->dedup);
     s->state.seq = 0;
+    if (s->fleet)
+        s->fleet->n = 0;
     hdp_status hs = hdp_init(&s->cfg.core, s->arena, hdp_arena_bytes(&s->cfg.core), &s->model);
     s->state.model = s->model;
+    if (hs == HDP_OK && s->fleet && s->cfg.fleet_robot[0])
+        hdp_set_origin(s->model, s->cfg.fleet_robot); /* before the replay, as at start */
     rec_status rs = hs == HDP_OK ? rec_store_open(&s->store, s->cfg.model_dir, &s->state, s->log,
                                                   s->log_user, &why)
                                  : REC_ERR_CORE;
+    if (rs == REC_OK && s->fleet && s->dict)
+        hdp_set_dictionary(s->model, hdp_dict_checksum(s->dict));
     s->store_broken = rs != REC_OK;
     s->since_snapshot = 0;
     if (s->store_broken)
@@ -286,18 +295,20 @@ static void serve_change(rec_server *s, hdpmsg_result_t *r)
         return;
     }
     c->seq = s->state.seq + 1;
-    hdp_status hs = rec_change_apply(s->model, &s->dedup, c);
+    rec_fleet_stamp(s, c);
+    hdp_status hs = rec_change_apply_fleet(s->model, &s->dedup, s->fleet, c);
     result_core(r, hs);
     if (hs != HDP_OK)
         return;
     rec_why why;
     if (rec_store_append(&s->store, c, &why) != REC_OK) {
         rec_say(s->log, s->log_user, "change %" PRIu64 " not applied: %s", c->seq, why.text);
-        reload(s);
+        rec_server_reload(s);
         result_set(r, HDPMSG_RESULT_T_STATUS_UNAVAILABLE, "journal write failed: %.100s", why.text);
         return;
     }
     s->state.seq = c->seq;
+    rec_fleet_changed(s, c);
     r->journal_seq = (int64_t)c->seq;
     if (++s->since_snapshot >= s->cfg.snapshot_every && rec_server_snapshot(s, &why) != REC_OK)
         rec_say(s->log, s->log_user,
@@ -501,14 +512,30 @@ static rec_status allocate(rec_server *s, rec_why *why)
     s->ranked = calloc(core->max_categories, sizeof *s->ranked);
     s->scores = calloc(core->max_categories, sizeof *s->scores);
     s->cat_status = calloc(core->max_categories, sizeof *s->cat_status);
-    if (!s->arena || !s->dedup_storage || !s->ranked || !s->scores || !s->cat_status)
+    s->list_cap = core->max_categories + REC_FLEET_MAX;
+    s->list_entries = calloc(s->list_cap, sizeof *s->list_entries);
+    if (!s->arena || !s->dedup_storage || !s->ranked || !s->scores || !s->cat_status || !s->list_entries)
         return rec_fail(why, REC_ERR_NO_MEMORY, "arena of %zu bytes and tables", arena_bytes);
     hdp_status hs = hdp_init(core, s->arena, arena_bytes, &s->model);
     if (hs != HDP_OK)
         return rec_fail(why, REC_ERR_CORE, "hdp_init: %s", hdp_status_str(hs));
     rec_dedup_init(&s->dedup, s->dedup_storage, s->cfg.dedup_entries);
-    s->state = (rec_state){s->model, &s->dedup, 0};
-    return REC_OK;
+    s->state = (rec_state){s->model, &s->dedup, 0, NULL};
+    if (!s->cfg.fleet_name[0])
+        return rec_fleet_open(s, why);
+    if (!s->cfg.fleet_robot[0]) { /* the key's principal: set before the journal replays */
+        const char *key;
+        char ring[512];
+        robot_auth_key k;
+        robot_auth_why aw;
+        robot_auth_paths(s->cfg.key, s->cfg.keyring, &key, ring, sizeof ring);
+        if (key && robot_auth_key_load(key, &k, &aw) == ROBOT_AUTH_E_OK)
+            snprintf(s->cfg.fleet_robot, sizeof s->cfg.fleet_robot, "%s", k.name);
+        memset(&k, 0, sizeof k);
+    }
+    if (s->cfg.fleet_robot[0] && hdp_set_origin(s->model, s->cfg.fleet_robot) != HDP_OK)
+        return rec_fail(why, REC_ERR_CONFIG, "fleet.robot: not a valid origin id");
+    return rec_fleet_open(s, why);
 }
 
 static void measure_types(rec_server *s)
@@ -519,6 +546,9 @@ static void measure_types(rec_server *s)
     s->bow_bytes = (size_t)hdpmsg_request_bow_t_encoded_size(&s->bow_msg);
     s->cloud_bytes = (size_t)hdpmsg_request_cloud_t_encoded_size(&s->cloud_msg);
     s->status_req_bytes = (size_t)hdpmsg_status_request_t_encoded_size(&q);
+    hdpmsg_fleet_request_t fq;
+    memset(&fq, 0, sizeof fq);
+    s->fleet_req_bytes = (size_t)hdpmsg_fleet_request_t_encoded_size(&fq);
 }
 
 rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log, void *log_user,
@@ -539,6 +569,9 @@ rec_status rec_server_open(rec_server *s, const rec_config *cfg, rec_log_fn log,
         rs = allocate(s, why);
     if (rs == REC_OK)
         rs = rec_store_open(&s->store, cfg->model_dir, &s->state, log, log_user, why);
+    if (rs == REC_OK && s->fleet && s->dict && hdp_set_dictionary(s->model, hdp_dict_checksum(s->dict)) != HDP_OK)
+        rs = rec_fail(why, REC_ERR_CONFIG, "the model directory's categories are of another dictionary than %s",
+                      cfg->dictionary); /* in a fleet, blobs of another dictionary are then refused */
     if (rs != REC_OK)
         rec_server_close(s);
     return rs;
@@ -554,6 +587,8 @@ void rec_server_close(rec_server *s)
     free(s->scores);
     free(s->cat_status);
     free(s->model_buf);
+    free(s->list_entries);
+    rec_fleet_close(s);
     memset(s, 0, sizeof *s);
     s->store.dirfd = -1;
     s->store.lockfd = -1;
