@@ -130,5 +130,6 @@ kill "$bpid_a" "$bpid_b"; wait "$bpid_a" "$bpid_b" 2>/dev/null
 grep -h "refused" "$dir"/bridge-*.log | sed 's/^/# /'
 [ "$(grep -Eh -o "[0-9]+ refused" "$dir/bridge-a.log" "$dir/bridge-b.log" | tr '\n' ' ')" = "2 refused 2 refused " ]
 check fleet_mqtt_bridges_refused_both_forgeries $? "each bridge should have refused the 2 forged states"
+cleanup # the broker ends by the pid in $dir, so before $dir goes
 if [ "$failed" -eq 0 ]; then rm -rf "$dir"; else echo "# kept $dir"; fi
 exit 0
