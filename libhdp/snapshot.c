@@ -554,9 +554,8 @@ static bool provenance_ok(reader *r, hdp_provenance *p)
 }
 
 /* A category record's label (its offset in the buffer), counters and
- * provenance into hdr, checked against the writer's layout and the model's
- * ring. */
-/* m NULL: no fit check. */
+ * provenance into hdr, checked against the writer's layout and, unless m is
+ * NULL, against the model's ring. */
 static hdp_status category_header(const hdp_model *m, const source *src, reader *r, hdpi_category *hdr, size_t *label_at)
 {
     *hdr = (hdpi_category){0};

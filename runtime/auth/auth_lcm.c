@@ -50,18 +50,6 @@ void robot_auth_unsubscribe(lcm_t *lcm, robot_auth_sub *s)
     }
 }
 
-int robot_auth_publish(robot_auth *a, lcm_t *lcm, const char *channel, const void *msg, size_t n)
-{
-    uint8_t *b = malloc(n + ROBOT_AUTH_TRAILER_BYTES);
-    if (!b)
-        return -1;
-    memcpy(b, msg, n);
-    size_t sealed = robot_auth_seal(a, channel, b, n, n + ROBOT_AUTH_TRAILER_BYTES);
-    int rc = sealed && lcm_publish(lcm, channel, b, (unsigned)sealed) == 0 ? 0 : -1;
-    free(b);
-    return rc;
-}
-
 robot_auth_status robot_auth_start(robot_auth *a, const char *key_arg, const char *keyring_arg,
                                    robot_auth_why *why)
 {

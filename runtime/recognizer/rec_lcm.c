@@ -35,23 +35,21 @@ static void after_request(rec_lcm *l, const robot_auth_msg *m, int64_t forbidden
     publish_result(l);
 }
 
-static void on_bow(const robot_auth_msg *m, void *user)
+typedef void (*request_fn)(rec_server *s, const void *data, size_t bytes, const rec_sender *from, int64_t recv_ns,
+                           hdpmsg_result_t *out);
+
+/* One verified request through the server's handler, then its answer. */
+static void serve(rec_lcm *l, const robot_auth_msg *m, request_fn handle)
 {
-    rec_lcm *l = user;
     int64_t t0 = rec_now_ns(), forbidden = l->server->forbidden;
     rec_sender from = sender_of(m);
-    rec_server_handle_bow(l->server, m->data, m->bytes, &from, t0, &l->result);
+    handle(l->server, m->data, m->bytes, &from, t0, &l->result);
     after_request(l, m, forbidden);
 }
 
-static void on_cloud(const robot_auth_msg *m, void *user)
-{
-    rec_lcm *l = user;
-    int64_t t0 = rec_now_ns(), forbidden = l->server->forbidden;
-    rec_sender from = sender_of(m);
-    rec_server_handle_cloud(l->server, m->data, m->bytes, &from, t0, &l->result);
-    after_request(l, m, forbidden);
-}
+static void on_bow(const robot_auth_msg *m, void *user) { serve(user, m, rec_server_handle_bow); }
+
+static void on_cloud(const robot_auth_msg *m, void *user) { serve(user, m, rec_server_handle_cloud); }
 
 static void on_status(const robot_auth_msg *m, void *user)
 {

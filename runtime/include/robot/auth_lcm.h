@@ -46,9 +46,6 @@ robot_auth_sub *robot_auth_subscribe_unordered(robot_auth *a, lcm_t *lcm, const 
                                                uint32_t need, robot_auth_handler fn, void *user);
 void robot_auth_unsubscribe(lcm_t *lcm, robot_auth_sub *s);
 
-/* Seals the n bytes at msg (copied) and publishes them; 0 or -1. */
-int robot_auth_publish(robot_auth *a, lcm_t *lcm, const char *channel, const void *msg, size_t n);
-
 /* Publishes *msgp, an lcm-gen message of type TYPE, sealed; rc is 0 or -1. */
 #define ROBOT_AUTH_PUBLISH(rc, a, lcm, channel, TYPE, msgp)                                     \
     do {                                                                                       \
