@@ -19,7 +19,6 @@ uint32_t hdpi_crc32(const void *data, size_t bytes); /* libhdp/internal.h */
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 typedef struct fuzz_slot {
-    void *arena;
     hdp_model *m;
     uint8_t *base, *now, *blob;
     size_t cap, n_base;
@@ -27,29 +26,18 @@ typedef struct fuzz_slot {
 
 static fuzz_slot slots[HDP_METHOD_COUNT];
 
-static size_t encode(const hdp_model *m, uint8_t *buf, size_t cap)
-{
-    size_t n = 0;
-    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
-        abort();
-    return n;
-}
-
 /* The method's model, taught two labels, and its snapshot then (base). */
 static fuzz_slot *slot(hdp_method method)
 {
     fuzz_slot *s = &slots[method];
-    if (s->arena)
+    if (s->m)
         return s;
-    hdp_config c;
-    fuzz_core_config(&c, method);
-    size_t bytes = hdp_arena_bytes(&c);
-    s->arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    s->m = fuzz_model_new(method);
     s->cap = 1u << 22;
     s->base = malloc(s->cap);
     s->now = malloc(s->cap);
     s->blob = malloc(s->cap);
-    if (!s->arena || !s->base || !s->now || !s->blob || hdp_init(&c, s->arena, bytes, &s->m) != HDP_OK)
+    if (!s->base || !s->now || !s->blob)
         abort();
     uint32_t ids[FUZZ_VOCAB];
     hdp_real counts[FUZZ_VOCAB];
@@ -59,20 +47,8 @@ static fuzz_slot *slot(hdp_method method)
         if (hdp_teach(s->m, k % 2 ? "cup" : "mug", &v) != HDP_OK)
             abort();
     }
-    s->n_base = encode(s->m, s->base, s->cap);
+    s->n_base = fuzz_encode(s->m, s->base, s->cap);
     return s;
-}
-
-/* Stated size (u64 at byte 8) and trailing CRC-32 made to match the bytes. */
-static void reseal(uint8_t *p, size_t n)
-{
-    if (n < 20)
-        return;
-    for (int i = 0; i < 8; i++)
-        p[8 + i] = (uint8_t)((uint64_t)n >> (8 * i));
-    uint32_t crc = hdpi_crc32(p, n - 4);
-    for (int i = 0; i < 4; i++)
-        p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
 }
 
 /* What an accepted import must be: the label blob_info read, idempotent,
@@ -84,14 +60,14 @@ static void check_accepted(fuzz_slot *s, const uint8_t *in, size_t n, const hdp_
     if (hdp_category_blob_info(in, n, &info) != HDP_OK || strcmp(info.label, rep->label) != 0 ||
         info.blob_id != rep->blob_id || hdp_find(s->m, rep->label, &index) != HDP_OK || index != rep->index)
         abort(); /* accepted, but not what the blob says */
-    size_t n1 = encode(s->m, s->now, s->cap);
+    size_t n1 = fuzz_encode(s->m, s->now, s->cap);
     if (hdp_category_import(s->m, in, n, &again) != HDP_OK || again.action != HDP_IMPORT_UNCHANGED)
         abort(); /* the same blob twice changed something */
     size_t b = 0;
     if (hdp_category_export(s->m, rep->label, s->blob, s->cap, &b) != HDP_OK ||
         hdp_category_import(s->m, s->blob, b, &again) != HDP_OK || again.action != HDP_IMPORT_UNCHANGED)
         abort(); /* the category's own export came back as news */
-    if (encode(s->m, s->blob, s->cap) != n1 || memcmp(s->blob, s->now, n1) != 0)
+    if (fuzz_encode(s->m, s->blob, s->cap) != n1 || memcmp(s->blob, s->now, n1) != 0)
         abort(); /* an unchanged import changed the model */
     uint32_t ids[FUZZ_VOCAB], ranked[4];
     hdp_real counts[FUZZ_VOCAB], scores[4];
@@ -114,7 +90,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     memcpy(in, data + 1, size - 1);
     if (data[0] & 0x80)
-        reseal(in, size - 1);
+        fuzz_reseal(in, size - 1);
     hdp_import_report rep;
     const hdp_status st = hdp_category_import(s->m, in, size - 1, &rep);
     const bool shared = method == HDP_METHOD_SHARED_LDA || method == HDP_METHOD_SHARED_HDP;
@@ -123,7 +99,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == HDP_OK) {
         check_accepted(s, in, size - 1, &rep);
     } else {
-        const size_t n = encode(s->m, s->now, s->cap);
+        const size_t n = fuzz_encode(s->m, s->now, s->cap);
         if (n != s->n_base || memcmp(s->now, s->base, n) != 0)
             abort(); /* a refused blob changed the model */
     }

@@ -6,6 +6,7 @@
 #define HDP_FUZZ_MODEL_H
 
 #include <stdint.h>
+#include <stdlib.h>
 
 #include "hdp/hdp.h"
 
@@ -33,6 +34,45 @@ static inline void fuzz_view(uint32_t k, uint32_t n, uint32_t *ids, hdp_real *co
     v->ids = ids;
     v->counts = counts;
     v->n = n;
+}
+
+/* The method's model in an arena of its own (both leak: a fuzz target's
+ * models live as long as it does); aborts when the core refuses. */
+static inline hdp_model *fuzz_model_new(hdp_method method)
+{
+    hdp_config c;
+    fuzz_core_config(&c, method);
+    const size_t bytes = hdp_arena_bytes(&c);
+    void *arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
+    hdp_model *m = NULL;
+    if (!arena || hdp_init(&c, arena, bytes, &m) != HDP_OK)
+        abort();
+    return m;
+}
+
+/* hdp_encode's bytes of m; aborts when they do not fit in cap. */
+static inline size_t fuzz_encode(const hdp_model *m, uint8_t *buf, size_t cap)
+{
+    size_t n = 0;
+    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
+        abort();
+    return n;
+}
+
+uint32_t hdpi_crc32(const void *data, size_t bytes); /* libhdp/internal.h */
+
+/* A snapshot's or blob's stated size (u64 at byte 8) and trailing CRC-32
+ * made to match its n bytes, so that mutations reach the decoder behind
+ * the checksum. */
+static inline void fuzz_reseal(uint8_t *p, size_t n)
+{
+    if (n < 20)
+        return;
+    for (int i = 0; i < 8; i++)
+        p[8 + i] = (uint8_t)((uint64_t)n >> (8 * i));
+    uint32_t crc = hdpi_crc32(p, n - 4);
+    for (int i = 0; i < 4; i++)
+        p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
 }
 
 #endif

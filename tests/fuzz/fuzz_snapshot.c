@@ -16,7 +16,6 @@ uint32_t hdpi_crc32(const void *data, size_t bytes); /* libhdp/internal.h */
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 typedef struct fuzz_slot {
-    void *arena;
     hdp_model *m;
     uint8_t *before, *after;
     size_t cap, n_before; /* n_before: bytes of `before`, the model's encoding now */
@@ -24,44 +23,19 @@ typedef struct fuzz_slot {
 
 static fuzz_slot slots[HDP_METHOD_COUNT];
 
-static size_t encode(const hdp_model *m, uint8_t *buf, size_t cap)
-{
-    size_t n = 0;
-    if (hdp_encode(m, buf, cap, &n) != HDP_OK)
-        abort();
-    return n;
-}
-
 static fuzz_slot *slot(hdp_method method)
 {
     fuzz_slot *s = &slots[method];
-    if (s->arena)
+    if (s->m)
         return s;
-    hdp_config c;
-    fuzz_core_config(&c, method);
-    size_t bytes = hdp_arena_bytes(&c);
-    s->arena = aligned_alloc(HDP_ARENA_ALIGN, (bytes + HDP_ARENA_ALIGN - 1) / HDP_ARENA_ALIGN * HDP_ARENA_ALIGN);
-    if (!s->arena || hdp_init(&c, s->arena, bytes, &s->m) != HDP_OK)
-        abort();
+    s->m = fuzz_model_new(method);
     s->cap = 1u << 22;
     s->before = malloc(s->cap);
     s->after = malloc(s->cap);
     if (!s->before || !s->after)
         abort();
-    s->n_before = encode(s->m, s->before, s->cap);
+    s->n_before = fuzz_encode(s->m, s->before, s->cap);
     return s;
-}
-
-/* Stated size (u64 at byte 8) and trailing CRC-32 made to match the bytes. */
-static void reseal(uint8_t *p, size_t n)
-{
-    if (n < 20)
-        return;
-    for (int i = 0; i < 8; i++)
-        p[8 + i] = (uint8_t)((uint64_t)n >> (8 * i));
-    uint32_t crc = hdpi_crc32(p, n - 4);
-    for (int i = 0; i < 4; i++)
-        p[n - 4 + i] = (uint8_t)(crc >> (8 * i));
 }
 
 /* Field by field (a struct compare would read padding), the ask options aside:
@@ -87,7 +61,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     memcpy(in, data + 1, size - 1);
     if (data[0] & 0x80)
-        reseal(in, size - 1);
+        fuzz_reseal(in, size - 1);
     hdp_config snap_cfg;
     const hdp_status cfg_st = hdp_snapshot_config(in, size - 1, &snap_cfg);
     if (cfg_st == HDP_OK && hdp_config_check(&snap_cfg) != HDP_OK)
@@ -98,7 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == HDP_OK && (cfg_st != HDP_OK || hdp_model_taught(s->m, &taught, NULL) != HDP_OK ||
                          !same_config(&snap_cfg, &taught)))
         abort(); /* an accepted snapshot whose config reads back otherwise than it was taught with */
-    size_t n = encode(s->m, s->after, s->cap);
+    size_t n = fuzz_encode(s->m, s->after, s->cap);
     if (st != HDP_OK) {
         if (n != s->n_before || memcmp(s->before, s->after, n) != 0)
             abort(); /* a refused snapshot changed the model */
