@@ -72,7 +72,8 @@ static void clear_counts(const hdp_model *m, hdpi_category *lda)
 
 static void shared_hdp_init(hdp_model *m)
 {
-    hdpi_topics_init(m, m->shared, m->cfg.max_categories, shared_corpus(m));
+    const uint64_t key = m->cfg.seed ^ (0xd1b54a32d192ed03ull * (m->cfg.max_categories + 1ull));
+    hdpi_topics_init(m, m->shared, key, shared_corpus(m));
 }
 
 static void shared_lda_init(hdp_model *m)
@@ -81,21 +82,22 @@ static void shared_lda_init(hdp_model *m)
     m->shared->rng = slot_seed(m, m->cfg.max_categories);
 }
 
-static void slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+static void slot_init(const hdp_model *m, hdpi_category *c, uint64_t key)
 {
+    (void)m;
     c->topics_used = 0;
-    c->rng = slot_seed(m, index);
+    c->rng = key;
 }
 
-static void local_lda_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+static void local_lda_slot_init(const hdp_model *m, hdpi_category *c, uint64_t key)
 {
-    slot_init(m, c, index);
+    slot_init(m, c, key);
     clear_counts(m, c);
 }
 
-static void category_bow_slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+static void category_bow_slot_init(const hdp_model *m, hdpi_category *c, uint64_t key)
 {
-    slot_init(m, c, index);
+    slot_init(m, c, key);
     memset(c->word_total, 0, sizeof(hdp_real) * (m->cfg.vocab_size + 1u));
 }
 
@@ -334,7 +336,7 @@ static double local_lda_likelihood(hdp_model *m, const hdpi_category *c, const h
     const uint32_t K = m->cfg.max_topics, V = m->cfg.vocab_size;
     const double eta = m->cfg.eta;
     hdp_real *theta = m->s.view_theta;
-    lda_infer(m, c, view, slot_seed(m, (uint32_t)(c - m->cat)) ^ 0xa5a5a5a5u, theta);
+    lda_infer(m, c, view, hdpi_label_key(m, c->label) ^ 0xa5a5a5a5u, theta);
     double score = 0.0;
     for (uint32_t n = 0; n < view->n; n++) {
         double p = 0.0;

@@ -147,7 +147,8 @@ struct hdp_model {
 /* ---- methods (methods.c): what each hdp_method does, in one table ---- */
 typedef struct hdpi_method_ops {
     void (*init)(hdp_model *m); /* NULL or the model-wide state (a shared model) at init */
-    void (*slot_init)(const hdp_model *m, hdpi_category *c, uint32_t index);
+    /* A fresh slot for a category whose random stream is key (hdpi_label_key) */
+    void (*slot_init)(const hdp_model *m, hdpi_category *c, uint64_t key);
     /* Teach one view into category c, the ring store and replays included;
      * scale is c's |c| after it. All or nothing. */
     hdp_status (*teach)(hdp_model *m, hdpi_category *c, const hdp_bow *view, double scale);
@@ -223,8 +224,8 @@ double hdpi_lda_upper(const hdpi_category *c, const hdp_bow *view);
 
 /* ---- online HDP (online_hdp.c), of Local-HDP and the shared HDP ---- */
 /* Random initial topics (lambda) of an HDP slot for a corpus of corpus_views
- * views; index seeds them. */
-void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views);
+ * views, drawn from the random stream key. */
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint64_t key, double corpus_views);
 /* The learning rate of c's next M-step, (tau0 + t + 1)^-kappa, t as rate_step says. */
 double hdpi_rho(const hdp_model *m, const hdpi_category *c);
 /* E-step and M-step of one view with the scale |c|; nothing changes on error. */
@@ -245,7 +246,12 @@ double hdpi_nearest_score(const hdp_model *m, double lda_score, double chi2);
 hdp_real hdpi_local_hdp_score_but(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t skip);
 
 /* ---- model (model.c) ---- */
-void hdpi_category_init(const hdp_model *m, uint32_t index);
+/* Slot index made a fresh category of label (its random stream from the label). */
+void hdpi_category_init(const hdp_model *m, uint32_t index, const char *label);
+/* The random stream of label's category: the model's seed and the label, not
+ * the slot, so that the same views taught in the same order give the same
+ * category on any robot, whichever slot it holds (docs/fleet.md). */
+uint64_t hdpi_label_key(const hdp_model *m, const char *label);
 hdp_status hdpi_check_view(hdp_model *m, const hdp_bow *view);
 hdp_status hdpi_check_label(const char *label);
 /* A fresh stamp for the scratch seen[] array (duplicate checks, the asked

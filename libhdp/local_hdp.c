@@ -7,9 +7,9 @@
 
 #include <string.h>
 
-static void slot_init(const hdp_model *m, hdpi_category *c, uint32_t index)
+static void slot_init(const hdp_model *m, hdpi_category *c, uint64_t key)
 {
-    hdpi_topics_init(m, c, index, 1.0);
+    hdpi_topics_init(m, c, key, 1.0);
 }
 
 /* Up to replay_views stored views besides the one being taught, as ring
@@ -26,14 +26,13 @@ static uint32_t others_newest_first(const hdp_model *m, const hdpi_category *c, 
 }
 
 /* replay_views of the kept views in a random order (a partial Fisher-Yates
- * shuffle), seeded by the seed, the category and its teach count. */
+ * shuffle), seeded by the category's stream (its label) and its teach count. */
 static uint32_t others_random(const hdp_model *m, const hdpi_category *c, uint32_t *slots)
 {
     const uint32_t S = m->cfg.max_stored_views;
     const uint32_t kept = c->ring_count < S ? c->ring_count : S - 1;
     const uint32_t n = m->cfg.replay_views < kept ? m->cfg.replay_views : kept;
-    uint64_t rng = m->cfg.seed ^ (0x9e3779b97f4a7c15ull * (uint64_t)(c - m->cat + 1)) ^
-                   ((uint64_t)c->views_taught << 32);
+    uint64_t rng = hdpi_label_key(m, c->label) ^ ((uint64_t)c->views_taught << 32);
     for (uint32_t r = 0; r < kept; r++)
         slots[r] = (c->ring_next + S - 1 - r) % S;
     for (uint32_t r = 0; r < n; r++) {

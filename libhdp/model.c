@@ -4,14 +4,22 @@
 
 #include <string.h>
 
-void hdpi_category_init(const hdp_model *m, uint32_t index)
+uint64_t hdpi_label_key(const hdp_model *m, const char *label)
+{
+    uint64_t h = 0xcbf29ce484222325ull; /* FNV-1a, 64 bits */
+    for (uint32_t i = 0; i < HDP_LABEL_MAX && label[i] != '\0'; i++)
+        h = (h ^ (unsigned char)label[i]) * 0x100000001b3ull;
+    return m->cfg.seed ^ h;
+}
+
+void hdpi_category_init(const hdp_model *m, uint32_t index, const char *label)
 {
     hdpi_category *c = &m->cat[index];
     memset(c->label, 0, sizeof c->label);
     c->views_taught = c->corrections = c->updates = 0;
     c->ring_count = c->ring_next = 0;
     c->prov = (hdp_provenance){0};
-    hdpi_ops(m)->slot_init(m, c, index);
+    hdpi_ops(m)->slot_init(m, c, hdpi_label_key(m, label));
 }
 
 hdp_status hdpi_check_label(const char *label)
@@ -108,7 +116,7 @@ static hdp_status learn(hdp_model *m, const char *label, const hdp_bow *view, bo
         if (m->n_categories == m->cfg.max_categories)
             return HDP_ERR_TABLE_FULL;
         index = m->n_categories;
-        hdpi_category_init(m, index); /* a free slot: not part of the model until committed */
+        hdpi_category_init(m, index, label); /* a free slot: not part of the model until committed */
     }
     hdpi_category *c = &m->cat[index];
     if (m->spare && !is_new) /* the other spare: the undo record stays until this succeeds */

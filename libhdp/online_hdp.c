@@ -11,11 +11,11 @@
  * (the trap of ALGORITHM.md), and a larger D lets the random start outweigh a
  * category's first views (measured in docs/core.md). The shared HDP takes its
  * corpus, see shared_corpus() in baselines.c. */
-void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint32_t index, double corpus_views)
+void hdpi_topics_init(const hdp_model *m, hdpi_category *c, uint64_t key, double corpus_views)
 {
     const hdp_config *cfg = &m->cfg;
     const uint32_t K = cfg->max_topics, V = cfg->vocab_size;
-    uint64_t rng = cfg->seed ^ (0xd1b54a32d192ed03ull * (index + 1ull));
+    uint64_t rng = key;
     const double scale = corpus_views * cfg->init_mass / ((double)K * V);
     c->updates = 0;
     for (uint32_t k = 0; k < K; k++) {

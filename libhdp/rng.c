@@ -1,6 +1,6 @@
 /* splitmix64 (Steele, Lea, Flood 2014): tiny, fast, and fully determined by
- * its 64-bit state, so a category slot's initial draw depends only on
- * (seed, slot). */
+ * its 64-bit state, so a category's initial draw depends only on
+ * (seed, label): hdpi_label_key. */
 #include "internal.h"
 
 uint64_t hdpi_rng_next(uint64_t *state)

@@ -904,7 +904,7 @@ static hdp_status rebuild_merged(hdp_model *m, const blob *b, const unsigned cha
                                  const hdpi_category *keep, uint32_t *added)
 {
     hdpi_category *c = &m->cat[index];
-    hdpi_category_init(m, index);
+    hdpi_category_init(m, index, keep->label);
     reader r = {p, b->end, b->record_at, false};
     hdpi_category hdr;
     size_t label_at = 0;
@@ -955,7 +955,7 @@ static hdp_status import_new(hdp_model *m, blob *b, const unsigned char *p)
         return HDP_ERR_TABLE_FULL;
     const uint32_t index = m->n_categories;
     hdpi_category *c = &m->cat[index];
-    hdpi_category_init(m, index);
+    hdpi_category_init(m, index, b->rep.label); /* then the blob's state over it */
     reader r = {p, b->end, b->record_at, false};
     category_ok(m, &b->src, &r, c, UINT32_MAX); /* validated: cannot fail */
     if (c->prov.origin[0] == '\0')

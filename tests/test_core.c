@@ -204,8 +204,10 @@ static void bound_never_decreases_after_third_iteration(void)
     static hdp_real trace[200];
     uint32_t checked = 0;
     for (uint32_t trial = 0; trial < 60; trial++) {
-        /* a fresh random model: a new slot, plus a few views for half the trials */
-        hdpi_category_init(f.m, 0);
+        /* a fresh random model: a new label's stream, plus a few views for half the trials */
+        char label[16];
+        snprintf(label, sizeof label, "trial %u", trial);
+        hdpi_category_init(f.m, 0, label);
         hdpi_category *c = &f.m->cat[0];
         for (uint32_t k = 0; k < cfg.max_topics; k++)
             c->stick_ss[k] = (hdp_real)(trial % 2 ? 0 : 50 * synth_unit(&w));
@@ -246,7 +248,7 @@ static void prior_terms_left_out_for_three_iterations(void)
         f.m->cfg.estep_max_iter = iters;
         f.m->cfg.estep_tolerance = -1; /* below any change: exactly `iters` iterations */
         for (int variant = 0; variant < 2; variant++) {
-            hdpi_category_init(f.m, 0); /* same slot, same seed: same lambda */
+            hdpi_category_init(f.m, 0, "a"); /* same label, same stream: same lambda */
             for (uint32_t k = 0; k < cfg.max_topics; k++)
                 f.m->cat[0].stick_ss[k] = (hdp_real)(variant ? 1000.0 / (k + 1) : 0.0);
             hdpi_category_expectations(f.m, &f.m->cat[0], &bow);

@@ -201,6 +201,45 @@ static void every_portable_method_round_trips(void)
     }
 }
 
+/* A category learns the same whichever slot it holds, so the robot that
+ * taught it and the robots that import it hold what one robot taught every
+ * category would (fleet_accuracy against single_accuracy): bowl taught alone,
+ * and the same views of bowl taught after a mug, are the same category and
+ * score a view the same. */
+static void a_category_learns_the_same_in_any_slot(void)
+{
+    const hdp_method methods[] = {HDP_METHOD_LOCAL_HDP, HDP_METHOD_LOCAL_LDA};
+    for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++) {
+        hdp_config cfg = small_config();
+        hdp_config_method_default(&cfg, methods[k]);
+        const hdp_config small = small_config();
+        cfg.max_categories = small.max_categories;
+        cfg.max_topics = small.max_topics;
+        cfg.vocab_size = cfg.max_view_words = small.vocab_size;
+        cfg.max_stored_views = small.max_stored_views;
+        fixture a, b;
+        CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
+        world_init(7);
+        CHECK(teach_n(b.m, "mug", 0, 4) == HDP_OK);
+        world_init(5); /* the same shapes and views again */
+        CHECK(teach_n(a.m, "bowl", 1, 6) == HDP_OK);
+        world_init(5);
+        CHECK(teach_n(b.m, "bowl", 1, 6) == HDP_OK);
+        CHECK_MSG(same_category(a.m, 0, b.m, 1), "%s: bowl in slot 0 and slot 1 differ", hdp_method_names[methods[k]]);
+        for (int t = 0; t < 4; t++) {
+            synth_draw_view(&world, &shapes[1], 180, 60, &view);
+            const hdp_bow bow = synth_bow(&view);
+            uint32_t ra[1], rb[2];
+            hdp_real sa[1], sb[2];
+            hdp_answer aa = {ra, sa, 1, 0, 0}, ab = {rb, sb, 2, 0, 0};
+            CHECK(hdp_ask(a.m, &bow, &aa) == HDP_OK && hdp_ask(b.m, &bow, &ab) == HDP_OK);
+            CHECK_MSG(sa[0] == sb[rb[0] == 1 ? 0 : 1], "%s: bowl's scores differ", hdp_method_names[methods[k]]);
+        }
+        fixture_free(&a);
+        fixture_free(&b);
+    }
+}
+
 static void write_u32_le(unsigned char *p, uint32_t x)
 {
     for (int i = 0; i < 4; i++)
@@ -591,6 +630,7 @@ int main(void)
 {
     RUN(export_import_round_trip);
     RUN(every_portable_method_round_trips);
+    RUN(a_category_learns_the_same_in_any_slot);
     RUN(bad_blobs_are_refused_with_a_reason);
     RUN(merge_rebuilds_from_both_rings_interleaved);
     RUN(a_merge_beyond_the_ring_keeps_a_decodable_snapshot);
