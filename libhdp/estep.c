@@ -70,32 +70,43 @@ void hdpi_category_expectations(hdp_model *m, const hdpi_category *c, const hdp_
     hdpi_expect_log_sticks(u, v, K, s->elog_top);
 }
 
-/* Columns summed per block: BLOCK accumulators stay in registers. */
+/* Columns summed per block: up to BLOCK accumulators stay in registers. */
 #define BLOCK 8u
 
 /* out[j] = init[j] (0 when init is NULL) + sum_{i < n} a[i] b[i stride + j]
- * for j < cols, each sum in i's order (the plain loop's rounding), BLOCK
- * columns at a time: the inner loop over a block vectorises. */
+ * for the `width` columns from j0 (a constant where it is called, so the
+ * inner loop vectorises), each sum in i's order: the plain loop's rounding. */
+static inline void block_sums(hdp_real *out, const hdp_real *init, const hdp_real *a, const hdp_real *b, uint32_t n,
+                              size_t stride, uint32_t j0, uint32_t width)
+{
+    hdp_real acc[BLOCK];
+    for (uint32_t j = 0; j < width; j++)
+        acc[j] = init ? init[j0 + j] : 0;
+    for (uint32_t i = 0; i < n; i++)
+        for (uint32_t j = 0; j < width; j++)
+            acc[j] += a[i] * b[i * stride + j0 + j];
+    for (uint32_t j = 0; j < width; j++)
+        out[j0 + j] = acc[j];
+}
+
+/* block_sums over columns j < cols: blocks of 8, then of 4, 2 and 1 (the
+ * view's T = 10 topics are a block of 8 and one of 2, both vectorised). */
 static void column_sums(hdp_real *out, const hdp_real *init, const hdp_real *a, const hdp_real *b, uint32_t n,
                         size_t stride, uint32_t cols)
 {
-    for (uint32_t j0 = 0; j0 < cols; j0 += BLOCK) {
-        const uint32_t width = cols - j0 < BLOCK ? cols - j0 : BLOCK;
-        hdp_real acc[BLOCK];
-        for (uint32_t j = 0; j < BLOCK; j++)
-            acc[j] = init && j < width ? init[j0 + j] : 0;
-        if (width == BLOCK) {
-            for (uint32_t i = 0; i < n; i++)
-                for (uint32_t j = 0; j < BLOCK; j++)
-                    acc[j] += a[i] * b[i * stride + j0 + j];
-        } else {
-            for (uint32_t i = 0; i < n; i++)
-                for (uint32_t j = 0; j < width; j++)
-                    acc[j] += a[i] * b[i * stride + j0 + j];
-        }
-        for (uint32_t j = 0; j < width; j++)
-            out[j0 + j] = acc[j];
+    uint32_t j0 = 0;
+    for (; cols - j0 >= BLOCK; j0 += BLOCK)
+        block_sums(out, init, a, b, n, stride, j0, BLOCK);
+    if (cols - j0 >= 4) {
+        block_sums(out, init, a, b, n, stride, j0, 4);
+        j0 += 4;
     }
+    if (cols - j0 >= 2) {
+        block_sums(out, init, a, b, n, stride, j0, 2);
+        j0 += 2;
+    }
+    if (cols - j0 == 1)
+        block_sums(out, init, a, b, n, stride, j0, 1);
 }
 
 /* log varphi_tk = [E log sigma_k] + sum_n zeta_nt count_n E[log beta_{k, w_n}] */
@@ -109,9 +120,10 @@ static void update_varphi(hdp_model *m, const hdp_bow *view, bool with_prior)
     for (uint32_t t = 0; t < T; t++) {
         hdp_real *row = &s->log_varphi[t * K];
         column_sums(row, with_prior ? s->elog_top : NULL, &s->zeta_w[t * N], s->elogbeta, N, K, KE);
-        hdpi_log_normalize(row, KE);
+        hdp_real *varphi = &s->varphi[t * K];
+        hdpi_log_normalize(row, KE, varphi);
         for (uint32_t k = 0; k < KE; k++)
-            s->varphi[t * K + k] = s->varphi_t[k * T + t] = (hdp_real)hdpi_exp(row[k]);
+            s->varphi_t[k * T + t] = varphi[k];
     }
 }
 
@@ -125,9 +137,7 @@ static void update_zeta(hdp_model *m, const hdp_bow *view, bool with_prior)
         column_sums(dot, NULL, &s->elogbeta[(size_t)n * K], s->varphi_t, KE, T, T);
         for (uint32_t t = 0; t < T; t++)
             lz[t] = dot[t] + (with_prior ? s->elog_view[t] : 0);
-        hdpi_log_normalize(lz, T);
-        for (uint32_t t = 0; t < T; t++)
-            s->zeta[n * T + t] = (hdp_real)hdpi_exp(lz[t]);
+        hdpi_log_normalize(lz, T, &s->zeta[n * T]);
     }
 }
 

@@ -45,11 +45,30 @@ double hdpi_logsumexp(const hdp_real *x, uint32_t n)
     return top + log(sum);
 }
 
-hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n)
+hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n, hdp_real *p)
 {
-    const hdp_real norm = (hdp_real)hdpi_logsumexp(x, n);
+    if (!p) {
+        const hdp_real norm = (hdp_real)hdpi_logsumexp(x, n);
+        for (uint32_t i = 0; i < n; i++)
+            x[i] -= norm;
+        return norm;
+    }
+    double top = -INFINITY;
     for (uint32_t i = 0; i < n; i++)
+        if (x[i] > top)
+            top = x[i];
+    double sum = 0.0;
+    for (uint32_t i = 0; i < n; i++) {
+        const double e = isfinite(top) ? hdpi_exp(x[i] - top) : NAN;
+        p[i] = (hdp_real)e;
+        sum += e;
+    }
+    const hdp_real norm = (hdp_real)(top + log(sum));
+    const double inv = 1.0 / sum;
+    for (uint32_t i = 0; i < n; i++) {
         x[i] -= norm;
+        p[i] = (hdp_real)(p[i] * inv);
+    }
     return norm;
 }
 

@@ -70,11 +70,17 @@ static void logsumexp_is_stable_and_exact(void)
 static void log_normalize_gives_a_distribution(void)
 {
     hdp_real x[4] = {-700, -701, -699.5, -720};
-    hdpi_log_normalize(x, 4);
+    hdpi_log_normalize(x, 4, NULL);
     double sum = 0;
     for (int i = 0; i < 4; i++)
         sum += exp(x[i]);
     CHECK_MSG(fabs(sum - 1.0) < REAL_TOL(1e-12, 1e-3), "sum %.17g", sum); /* ulp(700) limits it */
+    /* and the distribution itself, from the same exponentials */
+    hdp_real y[4] = {-700, -701, -699.5, -720}, p[4];
+    hdpi_log_normalize(y, 4, p);
+    for (int i = 0; i < 4; i++)
+        CHECK_MSG(fabs(p[i] - exp(x[i])) < REAL_TOL(1e-12, 1e-3) && y[i] == x[i], "p[%d] %.17g, exp(x) %.17g", i,
+                  p[i], exp(x[i]));
 }
 
 static void stick_expectations_match_definition(void)
