@@ -9,7 +9,7 @@ $(FIELD_DIR)/can_field: $(FIELD_DIR)/can_field.o $(CTL_LIB) $(SIM_LIB) $(ARM_LIB
 
 $(FIELD_DIR)/power_teacher.o: CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS)
 $(FIELD_DIR)/power_teacher.o: | $(LCMTYPES_STAMP)
-$(FIELD_DIR)/power_teacher: $(FIELD_DIR)/power_teacher.o $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(FIELD_DIR)/power_teacher: $(FIELD_DIR)/power_teacher.o $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	$(CXX) -o $@ $< $(LIBTEACHER) $(REC_LIBS)
 
 # The user and the eyes of the guest's pick by hdp_sim and hdp_controller.

@@ -11,7 +11,7 @@ $(RT_TEST_OBJS): CFLAGS_ALL += $(REC_CFLAGS) $(TEACHER_CFLAGS) -DREC_BIN='"$(REC
     -DKEYS_BIN='"$(KEYS_BIN)"'
 $(RT_TEST_OBJS): | $(LCMTYPES_STAMP)
 
-$(RT_TEST_DIR)/%: $(RT_TEST_DIR)/%.o $(RT_SUPPORT) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(RT_TEST_DIR)/%: $(RT_TEST_DIR)/%.o $(RT_SUPPORT) $(LIBTEACHER) $(LIBREC) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	$(CXX) -o $@ $(filter %.o,$^) $(LIBTEACHER) $(REC_LIBS)
 
 # The unit test counts allocations on the serving path with the core tests'

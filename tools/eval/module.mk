@@ -16,14 +16,14 @@ EVAL_OBJS := $(EVAL_LIB_OBJS) $(BUILD)/tools/eval/offline.o $(BUILD)/tools/eval/
 $(EVAL_OBJS): CFLAGS_ALL += $(EVAL_CFLAGS)
 $(EVAL_OBJS): | $(LCMTYPES_STAMP)
 
-$(EVAL_OFFLINE): $(BUILD)/tools/eval/offline.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(EVAL_OFFLINE): $(BUILD)/tools/eval/offline.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
-$(EVAL_OPEN): $(BUILD)/tools/eval/open_ended.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(EVAL_OPEN): $(BUILD)/tools/eval/open_ended.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
 # hdp-eval-open-set: unknown-detection with classes held out (docs/evaluation.md).
-$(EVAL_OPENSET): $(BUILD)/tools/eval/open_set.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP)
+$(EVAL_OPENSET): $(BUILD)/tools/eval/open_set.o $(EVAL_LIB_OBJS) $(LIBTEACHER) $(LIBHDPMSG) $(LIBHDP_FEATURES) $(LIBHDP) $(AUTH_LIB)
 	$(CXX) -o $@ $(filter %.o,$^) $(EVAL_LIBS)
 
 ALL_TARGETS += $(EVAL_OFFLINE) $(EVAL_OPEN) $(EVAL_OPENSET)
