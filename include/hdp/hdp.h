@@ -216,7 +216,7 @@ typedef struct hdp_config {
     double estep_prune_weight; /* teach's E-step truncates after the last topic with
                                   E[sigma_k] >= this (used ones and spares); 0 = all K */
     uint32_t replay_views;     /* stored views of the category replayed after each teach */
-    uint64_t seed;             /* seeds the random initialisation of each category slot */
+    uint64_t seed;             /* with a category's label, seeds its random start (any slot, any robot) */
     hdp_method method;         /* HDP_METHOD_LOCAL_HDP unless comparing with a baseline */
     uint32_t gibbs_sweeps;     /* LDA baselines: Gibbs sweeps per teach over the new view
                                   and the replayed ones, and per ask over the view */
