@@ -52,8 +52,10 @@ static void layout_category(cursor *c, const hdp_config *cfg, hdpi_category *cat
         d->active = TAKE(c, uint32_t, K);
         d->lda_beta_t = TAKE(c, hdp_real, V * K);
         d->lda_log_top = TAKE(c, double, V);
-        if (!shared_slot)
+        if (!shared_slot) {
             d->ring_top = TAKE(c, hdp_real, V);
+            d->self_scores = TAKE(c, hdp_real, S);
+        }
     }
     if (is_lda(cfg->method, shared_slot) && !(cfg->method == HDP_METHOD_SHARED_LDA && !shared_slot)) {
         d->nkw = TAKE(c, uint32_t, K * V);
@@ -160,6 +162,7 @@ void hdpi_slot_copy(const hdp_config *cfg, hdpi_category *dst, const hdpi_catego
     COPY(lda_beta_t, V * K);
     COPY(lda_log_top, V);
     COPY(ring_top, V);
+    COPY(self_scores, S);
     COPY(nkw, K * V);
     COPY(nk, K);
     COPY(z, S * Z);
@@ -173,6 +176,7 @@ void hdpi_slot_copy(const hdp_config *cfg, hdpi_category *dst, const hdpi_catego
     dst->ring_next = src->ring_next;
     dst->n_active = src->n_active;
     dst->topics_used = src->topics_used;
+    dst->self_fresh = src->self_fresh;
     dst->rng = src->rng;
     dst->prov = src->prov;
 }

@@ -66,6 +66,11 @@ typedef struct hdpi_category {
     hdp_real *lda_beta_t;   /* [V][n_active]: beta of active topic a for word w at w*n_active + a */
     double *lda_log_top;    /* [V]: log(max_a beta_aw + floor), the pruned ask's bound */
     uint32_t topics_used;
+    /* Local-HDP: [S] the stored views' leave-one-out scores, oldest first
+     * (hdp_score_stored_view), kept for the open-set reading of every ask;
+     * valid while self_fresh, which hdpi_refresh() clears */
+    hdp_real *self_scores;
+    bool self_fresh;
     /* the baselines (baselines.c); NULL where the method has no use for them */
     uint64_t rng;           /* LDA: the category's (or shared model's) Gibbs stream */
     uint16_t *z;            /* LDA: [S][max_view_tokens] topic of each token of each stored view */

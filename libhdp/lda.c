@@ -38,6 +38,7 @@ void hdpi_refresh(const hdp_model *m, hdpi_category *c)
 {
     const uint32_t V = m->cfg.vocab_size;
     const double eta = m->cfg.eta;
+    c->self_fresh = false; /* the topics, the ring or the ask's options changed */
     lda_alpha(m, c);
     select_topics(m, c);
     const uint32_t na = c->n_active;

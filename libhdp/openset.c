@@ -72,6 +72,22 @@ typedef struct self_stats {
     uint32_t n;     /* stored views */
 } self_stats;
 
+/* Category index's stored views' leave-one-out scores, from its cache or
+ * computed into it: they change only when the category does, so an ask's
+ * open-set reading costs one pass over S numbers, not S scores. */
+static hdp_status self_scores_of(hdp_model *m, uint32_t index, const hdp_real **scores)
+{
+    hdpi_category *c = &m->cat[index];
+    for (uint32_t j = 0; !c->self_fresh && j < c->ring_count; j++) {
+        const hdp_status st = hdp_score_stored_view(m, index, j, &c->self_scores[j]);
+        if (st != HDP_OK)
+            return st;
+    }
+    c->self_fresh = true;
+    *scores = c->self_scores;
+    return HDP_OK;
+}
+
 static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, self_stats *out)
 {
     hdp_status st = check_index(m, index);
@@ -82,12 +98,13 @@ static hdp_status self_stats_of(hdp_model *m, uint32_t index, hdp_real score, se
     if (!isfinite(score))
         return HDP_ERR_NUMERIC;
     const uint32_t n = m->cat[index].ring_count;
+    const hdp_real *self = NULL;
+    st = self_scores_of(m, index, &self);
+    if (st != HDP_OK)
+        return st;
     double sum = 0.0, sq = 0.0, above = 0.0;
     for (uint32_t j = 0; j < n; j++) {
-        hdp_real s;
-        st = hdp_score_stored_view(m, index, j, &s);
-        if (st != HDP_OK)
-            return st;
+        const hdp_real s = self[j];
         sum += s;
         sq += (double)s * s;
         /* a Gaussian kernel of width HDP_NOVELTY_BANDWIDTH: Phi((s - score) / h) */

@@ -2,6 +2,7 @@
  * category gets a high unknown score, a taught view a low one; the
  * leave-one-out scores of stored views; bad input. */
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -253,6 +254,55 @@ static void open_set_agrees_with_its_parts(void)
     free(f.arena);
 }
 
+/* The open-set reading of m and of a model decoded from m's snapshot (every
+ * cache fresh) for view b: the same answer, bit for bit. */
+static bool reads_as_fresh(hdp_model *m, const hdp_bow *b, hdp_open_answer *o)
+{
+    const hdp_config *cfg = hdp_model_config(m);
+    fixture g;
+    const size_t bytes = hdp_encoded_bytes(m);
+    unsigned char *snap = malloc(bytes);
+    bool ok = snap && fixture_init(&g, cfg) == 0 && hdp_encode(m, snap, bytes, NULL) == HDP_OK &&
+              hdp_decode(g.m, snap, bytes) == HDP_OK && hdp_set_ask(g.m, &cfg->ask) == HDP_OK;
+    uint32_t ranked[2][8];
+    hdp_real scores[2][8];
+    hdp_answer a = {ranked[0], scores[0], 8, 0, 0}, fa = {ranked[1], scores[1], 8, 0, 0};
+    hdp_open_answer fo;
+    ok = ok && hdp_ask(m, b, &a) == HDP_OK && hdp_open_set(m, &a, o) == HDP_OK && hdp_ask(g.m, b, &fa) == HDP_OK &&
+         hdp_open_set(g.m, &fa, &fo) == HDP_OK;
+    ok = ok && o->novelty == fo.novelty && o->unknown_z == fo.unknown_z && o->confidence == fo.confidence;
+    free(snap);
+    free(g.arena);
+    return ok;
+}
+
+/* The stored views' scores are kept between asks: a teach, an undo and new
+ * ask options each make the reading what a fresh model's is. */
+static void the_kept_stored_scores_follow_every_change(void)
+{
+    const hdp_config cfg = small_config();
+    fixture f;
+    synth_world w;
+    CHECK(fixture_init(&f, &cfg) == 0 && synth_world_init(&w, 90, 10, 0.2, 1, 9) == 0);
+    CHECK(teach_three(f.m, &w) == 0);
+    const hdp_bow b = synth_bow(&views[2][1]), more = synth_bow(&views[2][4]);
+    hdp_open_answer before, taught, undone, asked;
+    CHECK(reads_as_fresh(f.m, &b, &before) && reads_as_fresh(f.m, &b, &before));
+    CHECK(hdp_teach(f.m, "c2", &more) == HDP_OK);
+    CHECK_MSG(reads_as_fresh(f.m, &b, &taught), "after a teach");
+    CHECK(taught.novelty != before.novelty);
+    CHECK(hdp_category_undo(f.m, "c2") == HDP_OK);
+    CHECK_MSG(reads_as_fresh(f.m, &b, &undone), "after an undo");
+    CHECK(undone.novelty == before.novelty && undone.unknown_z == before.unknown_z);
+    hdp_ask_options ask = hdp_model_config(f.m)->ask;
+    ask.nearest_weight *= 2;
+    CHECK(hdp_set_ask(f.m, &ask) == HDP_OK);
+    CHECK_MSG(reads_as_fresh(f.m, &b, &asked), "after new ask options");
+    CHECK(asked.unknown_z != before.unknown_z);
+    synth_world_free(&w);
+    free(f.arena);
+}
+
 int main(void)
 {
     RUN(far_view_is_unknown_and_a_taught_view_is_not);
@@ -261,5 +311,6 @@ int main(void)
     RUN(untaught_category_is_more_novel_than_new_views_of_taught_ones);
     RUN(confidence_is_monotone_in_margin_and_novelty);
     RUN(open_set_agrees_with_its_parts);
+    RUN(the_kept_stored_scores_follow_every_change);
     CHECK_EXIT();
 }
