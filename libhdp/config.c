@@ -17,7 +17,7 @@ void hdp_config_default(hdp_config *cfg)
         .eta = 0.01,
         .tau0 = 64.0,
         .kappa = 1.0,
-        .estep_tolerance = 1e-4,
+        .estep_tolerance = 3e-4, /* gensim: 1e-4; same accuracy, teach 4x faster (docs/core.md) */
         .estep_max_iter = 100,
         .estep_prune_weight = 1e-5,
         .replay_views = 2,
