@@ -65,6 +65,19 @@ static bool same(bytes a, bytes b)
     return a.n == b.n && a.n > 0 && memcmp(a.p, b.p, a.n) == 0;
 }
 
+/* small_config()'s sizes with method's own defaults. */
+static hdp_config small_method_config(hdp_method method)
+{
+    hdp_config cfg = small_config();
+    hdp_config_method_default(&cfg, method);
+    const hdp_config small = small_config();
+    cfg.max_categories = small.max_categories;
+    cfg.max_topics = small.max_topics;
+    cfg.vocab_size = cfg.max_view_words = small.vocab_size;
+    cfg.max_stored_views = small.max_stored_views;
+    return cfg;
+}
+
 static synth_world world;
 static synth_shape shapes[4];
 static synth_view view; /* large: kept off the stack */
@@ -167,13 +180,7 @@ static void every_portable_method_round_trips(void)
 {
     const hdp_method methods[] = {HDP_METHOD_LOCAL_HDP, HDP_METHOD_LOCAL_LDA, HDP_METHOD_BOW, HDP_METHOD_BOW_CATEGORY};
     for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++) {
-        hdp_config cfg = small_config();
-        hdp_config_method_default(&cfg, methods[k]);
-        const hdp_config small = small_config();
-        cfg.max_categories = small.max_categories;
-        cfg.max_topics = small.max_topics;
-        cfg.vocab_size = cfg.max_view_words = small.vocab_size;
-        cfg.max_stored_views = small.max_stored_views;
+        const hdp_config cfg = small_method_config(methods[k]);
         fixture a, b;
         CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
         world_init(19);
@@ -210,13 +217,7 @@ static void a_category_learns_the_same_in_any_slot(void)
 {
     const hdp_method methods[] = {HDP_METHOD_LOCAL_HDP, HDP_METHOD_LOCAL_LDA};
     for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++) {
-        hdp_config cfg = small_config();
-        hdp_config_method_default(&cfg, methods[k]);
-        const hdp_config small = small_config();
-        cfg.max_categories = small.max_categories;
-        cfg.max_topics = small.max_topics;
-        cfg.vocab_size = cfg.max_view_words = small.vocab_size;
-        cfg.max_stored_views = small.max_stored_views;
+        const hdp_config cfg = small_method_config(methods[k]);
         fixture a, b;
         CHECK(fixture_init(&a, &cfg) == 0 && fixture_init(&b, &cfg) == 0);
         world_init(7);
