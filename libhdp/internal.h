@@ -126,6 +126,8 @@ typedef struct hdp_scratch {
     hdp_real *keep_sums;  /* [2K]: lambda_sum, then stick_ss */
     uint32_t keep_updates;
     double view_tokens;   /* the asked view's total count (HDP_SCORE_LDA_NEAREST) */
+    const hdpi_category *chi2_of; /* NULL, or the category whose nearest distance to the */
+    double chi2;                  /* asked view refine() has just computed (Local-HDP) */
 } hdp_scratch;
 
 struct hdp_model {
@@ -163,6 +165,10 @@ typedef struct hdpi_method_ops {
     /* NULL or an upper bound of score() (after prepare), cheaper than it: the
      * pruned ask scores categories in bound order until no bound can win. */
     double (*bound)(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
+    /* NULL or a tighter upper bound of score() than bound() and dearer, asked
+     * only of categories bound() did not exclude; what it computes may serve
+     * the score() of the same category that follows it. */
+    double (*refine)(hdp_model *m, const hdpi_category *c, const hdp_bow *view);
     void (*rebuild)(hdp_model *m); /* NULL or the derived state, after a decode or hdp_set_ask */
     bool tokens;                   /* views are Gibbs tokens: max_view_tokens applies */
 } hdpi_method_ops;

@@ -115,8 +115,10 @@ static hdp_real score(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
 {
     if (m->cfg.ask.score == HDP_SCORE_LDA)
         return hdpi_lda_score(m, c, view, NULL);
-    if (m->cfg.ask.score == HDP_SCORE_LDA_NEAREST)
-        return (hdp_real)hdpi_nearest_score(m, hdpi_lda_score(m, c, view, NULL), hdpi_nearest_chi2(m, c));
+    if (m->cfg.ask.score == HDP_SCORE_LDA_NEAREST) {
+        const double chi2 = m->s.chi2_of == c ? m->s.chi2 : hdpi_nearest_chi2(m, c);
+        return (hdp_real)hdpi_nearest_score(m, hdpi_lda_score(m, c, view, NULL), chi2);
+    }
     hdpi_category_expectations(m, c, view);
     return hdpi_view_estep(m, view, NULL).bound;
 }
@@ -132,6 +134,17 @@ static double bound(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
     return m->cfg.ask.score == HDP_SCORE_LDA ? lda : hdpi_nearest_score(m, lda, hdpi_nearest_lower(m, c, view));
 }
 
+/* The shipped score's bound with its nearest-view term exact (kept for the
+ * score() that may follow): only the LDA term is bounded. */
+static double refine(hdp_model *m, const hdpi_category *c, const hdp_bow *view)
+{
+    if (m->cfg.ask.score != HDP_SCORE_LDA_NEAREST)
+        return INFINITY;
+    m->s.chi2_of = c;
+    m->s.chi2 = hdpi_nearest_chi2(m, c);
+    return hdpi_nearest_score(m, hdpi_lda_upper(c, view), m->s.chi2);
+}
+
 hdp_real hdpi_local_hdp_score_but(hdp_model *m, const hdpi_category *c, const hdp_bow *view, uint32_t skip)
 {
     if (m->cfg.ask.score != HDP_SCORE_LDA_NEAREST)
@@ -142,6 +155,7 @@ hdp_real hdpi_local_hdp_score_but(hdp_model *m, const hdpi_category *c, const hd
 /* The view's histogram and token count for HDP_SCORE_LDA_NEAREST. */
 static void prepare(hdp_model *m, const hdp_bow *view)
 {
+    m->s.chi2_of = NULL;
     if (m->cfg.ask.score != HDP_SCORE_LDA_NEAREST)
         return;
     double tokens = 0.0;
@@ -165,5 +179,6 @@ const hdpi_method_ops hdpi_local_hdp_ops = {
     .prepare = prepare,
     .score = score,
     .bound = bound,
+    .refine = refine,
     .rebuild = rebuild,
 };

@@ -197,17 +197,20 @@ static hdp_status ask_pruned(hdp_model *m, const hdp_bow *view, uint32_t want, h
     const hdpi_method_ops *ops = hdpi_ops(m);
     hdp_scratch *s = &m->s;
     order_by_bound(m, ops, view);
-    uint32_t kept = 0, j = 0;
-    for (; j < m->n_categories; j++) {
+    uint32_t kept = 0, scored = 0;
+    for (uint32_t j = 0; j < m->n_categories; j++) {
         const uint32_t i = s->order[j];
         if (kept == want && s->scores[s->top[want - 1]] > s->bounds[i])
             break;
+        if (kept == want && ops->refine && s->scores[s->top[want - 1]] > ops->refine(m, &m->cat[i], view))
+            continue;
         s->scores[i] = ops->score(m, &m->cat[i], view);
+        scored++;
         if (!isfinite(s->scores[i]))
             return HDP_ERR_NUMERIC;
         kept = keep_best(s, kept, want, i);
     }
-    s->evaluated = j;
+    s->evaluated = scored;
     for (uint32_t r = 0; r < want; r++) {
         ans->ranked[r] = s->top[r];
         ans->scores[r] = s->scores[s->top[r]];
