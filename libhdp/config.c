@@ -75,6 +75,10 @@ void hdp_config_method_default(hdp_config *cfg, hdp_method method)
     cfg->method = method;
     if (method == HDP_METHOD_BOW_CATEGORY)
         cfg->eta = 1.0; /* Laplace smoothing of the word counts */
+    /* gensim's E-step tolerance: 3e-4 was chosen for Local-HDP's category
+     * models; the shared model's views lose 3 points by it (docs/core.md) */
+    if (method == HDP_METHOD_SHARED_HDP)
+        cfg->estep_tolerance = 1e-4;
 }
 
 hdp_status hdp_config_check(const hdp_config *c)

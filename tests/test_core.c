@@ -101,6 +101,10 @@ static void method_defaults_differ_only_where_documented(void)
             CHECK(c.eta == 1.0);
             expect.eta = 1.0;
         }
+        if (method == HDP_METHOD_SHARED_HDP) {
+            CHECK(c.estep_tolerance == 1e-4 && base.estep_tolerance == 3e-4);
+            expect.estep_tolerance = 1e-4;
+        }
         bool same = true;
         CONFIG_FIELDS(SAME_FIELD)
         CHECK_MSG(same, "method %d", method);

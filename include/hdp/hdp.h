@@ -240,7 +240,8 @@ typedef struct hdp_config {
 void hdp_config_default(hdp_config *cfg);
 
 /* The defaults for one method: hdp_config_default() with cfg->method set,
- * except the category BoW, whose eta is 1 (Laplace smoothing of word counts). */
+ * except the category BoW, whose eta is 1 (Laplace smoothing of word counts),
+ * and the shared HDP, whose E-step stops at gensim's tolerance of 1e-4. */
 void hdp_config_method_default(hdp_config *cfg, hdp_method method);
 
 /* HDP_OK, or the status naming the first invalid field (cfg->ask included). */
