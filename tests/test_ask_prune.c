@@ -1,8 +1,9 @@
 /* The pruned ask (hdp_answer capacity below the categories): on random
  * models and views its n entries are the exhaustive ask's first n, the same
  * categories, order and scores; it scores fewer categories than there are;
- * and every category's upper bound is at least its exact score (white-box:
- * the method's bound and score, libhdp/internal.h). */
+ * and every category's upper bounds (the first and the refined one) are at
+ * least its exact score (white-box: the method's bound, refine and score,
+ * libhdp/internal.h). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -146,6 +147,13 @@ static void bound_is_a_bound(void)
                     const double exact = ops->score(m, c, &view), upper = ops->bound(m, c, &view);
                     CHECK_MSG(isfinite(upper) && exact <= upper, "model %u, %s, view %u, category %u: score %.17g > bound %.17g",
                               seed, hdp_score_names[sc], a, i, exact, upper);
+                    /* the second bound: between the score and the first, and the score
+                     * after it (from the distance it kept) the same to the bit */
+                    const double refined = ops->refine(m, c, &view), after = ops->score(m, c, &view);
+                    CHECK_MSG(exact <= refined && (sc != HDP_SCORE_LDA_NEAREST || refined <= upper) && after == exact,
+                              "model %u, %s, view %u, category %u: score %.17g, refined %.17g, bound %.17g, "
+                              "score after refine %.17g",
+                              seed, hdp_score_names[sc], a, i, exact, refined, upper, after);
                     const double chi2 = hdpi_nearest_chi2(m, c), lower = hdpi_nearest_lower(m, c, &view);
                     CHECK_MSG(sc != HDP_SCORE_LDA_NEAREST || lower <= chi2,
                               "category %u: nearest distance %.17g < its lower bound %.17g", i, chi2, lower);
