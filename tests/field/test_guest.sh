@@ -133,7 +133,10 @@ build/sim/hdp_sim --camera-hz 0 --size 16x12 --can socketcan:vcan0 --inventory /
 S=$!
 build/runtime/hdp_controller --can socketcan:vcan0 --stats /tmp/ctl2.json --key /job/controller.key > /tmp/ctl2.log 2>&1 &
 C=$!
-sleep 5
+# both sides up: a drive's STATE answers the controller's SYNC (emulation
+# starts them in seconds; a fixed wait was a guess)
+timeout 120 candump -n 1 vcan0,181:7FF > /dev/null
+sleep 1
 build/bench/security/can_attacker --bus socketcan:vcan0 --n 1000 --rate 400 --recorded-with /job > /tmp/attack.json 2> /tmp/attack.err
 sleep 1
 kill $C; wait $C; kill $S; wait $S
