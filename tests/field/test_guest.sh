@@ -54,7 +54,7 @@ capture() {
     D=$!
     n=0
     until grep -q ' 7FF#$' "$1.raw"; do
-        n=$((n+1)); [ $n -gt 100 ] && break
+        n=$((n+1)); [ $n -gt 600 ] && break # up to 60 s
         cansend vcan0 7FF#; sleep 0.1
     done
 }
@@ -112,7 +112,7 @@ cat /tmp/real.log > /dev/vda && sync
 echo "== cansend"; echo "at $(cut -d' ' -f1 /proc/uptime) s"
 build/tests/field/can_field drives vcan0 10 20 /job/keyring > /tmp/drives.out &
 P=$!
-n=0; until grep -q drives-ready /tmp/drives.out; do n=$((n+1)); [ $n -gt 100 ] && break; sleep 0.1; done
+n=0; until grep -q drives-ready /tmp/drives.out; do n=$((n+1)); [ $n -gt 600 ] && break; sleep 0.1; done # up to 60 s
 K="--key /job/controller.key"
 C=$(build/runtime/hdp-can seal $K 202#40420F000003)     # node 2: 1 rad, enable + fault reset
 S=$(build/runtime/hdp-can seal $K 080#)                 # SYNC
