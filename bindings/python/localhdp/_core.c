@@ -275,6 +275,22 @@ static PyObject *model_correct(model_object *self, PyObject *args)
     return learn(self, args, hdp_correct);
 }
 
+/* [(category index, score), ...] of an answer, best first; NULL with an
+ * exception set when Python runs out of memory. */
+static PyObject *ranked_list(const hdp_answer *ans)
+{
+    PyObject *out = PyList_New(ans->n);
+    for (uint32_t i = 0; out && i < ans->n; i++) {
+        PyObject *pair = Py_BuildValue("(Id)", ans->ranked[i], (double)ans->scores[i]);
+        if (!pair) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, pair);
+    }
+    return out;
+}
+
 /* ask(ids, counts) -> [(category index, score), ...] best first */
 static PyObject *model_ask(model_object *self, PyObject *args)
 {
@@ -291,15 +307,7 @@ static PyObject *model_ask(model_object *self, PyObject *args)
     Py_BEGIN_ALLOW_THREADS
     st = hdp_ask(self->m, &bow, &ans);
     Py_END_ALLOW_THREADS
-    PyObject *out = st == HDP_OK ? PyList_New(ans.n) : NULL;
-    for (uint32_t i = 0; out && i < ans.n; i++) {
-        PyObject *pair = Py_BuildValue("(Id)", ans.ranked[i], (double)ans.scores[i]);
-        if (!pair) {
-            Py_CLEAR(out);
-            break;
-        }
-        PyList_SET_ITEM(out, i, pair);
-    }
+    PyObject *out = st == HDP_OK ? ranked_list(&ans) : NULL;
     model_unlock(self);
     release_bow(&bi, &bc);
     return st == HDP_OK ? out : raise_status(st);
@@ -325,15 +333,7 @@ static PyObject *model_answer(model_object *self, PyObject *args)
     if (st == HDP_OK)
         st = hdp_open_set(self->m, &ans, &o);
     Py_END_ALLOW_THREADS
-    PyObject *ranked = st == HDP_OK ? PyList_New(ans.n) : NULL;
-    for (uint32_t i = 0; ranked && i < ans.n; i++) {
-        PyObject *pair = Py_BuildValue("(Id)", ans.ranked[i], (double)ans.scores[i]);
-        if (!pair) {
-            Py_CLEAR(ranked);
-            break;
-        }
-        PyList_SET_ITEM(ranked, i, pair);
-    }
+    PyObject *ranked = st == HDP_OK ? ranked_list(&ans) : NULL;
     model_unlock(self);
     release_bow(&bi, &bc);
     if (st != HDP_OK)
