@@ -190,7 +190,16 @@ static void the_fused_answer_is_the_argmax_of_the_summed_scores(void)
               k >= 0 ? f.label[k] : "-", m);
 }
 
-/* A label one view did not rank is not answered; bad views change nothing. */
+/* Two views fused: cup first in one, bottle in the other; bottle leads the
+ * summed scores by 1 nat. */
+static int bottle_by_one_nat(scene_fusion *f)
+{
+    scene_fusion_reset(f);
+    const label_t a[3] = {"cup", "bottle", "cube"}, b[3] = {"bottle", "cube", "cup"};
+    const double sa[3] = {-410.0, -412.0, -430.0}, sb[3] = {-388.0, -391.0, -391.0};
+    return scene_fusion_add(f, a, sa, 3) == 0 && scene_fusion_add(f, b, sb, 3) == 0 ? 0 : -1;
+}
+
 /* What the robot says: the fused answer (bottle by 1 nat over two views) is
  * named at a commit margin of 1 nat and under, unsure above it; with every
  * view answered "unknown" the track is novel whatever the margin; with one of
@@ -198,10 +207,7 @@ static void the_fused_answer_is_the_argmax_of_the_summed_scores(void)
 static void the_robot_names_only_an_answer_leading_by_the_commit_margin(void)
 {
     scene_fusion f;
-    scene_fusion_reset(&f);
-    const label_t a[3] = {"cup", "bottle", "cube"}, b[3] = {"bottle", "cube", "cup"};
-    const double sa[3] = {-410.0, -412.0, -430.0}, sb[3] = {-388.0, -391.0, -391.0};
-    CHECK(scene_fusion_add(&f, a, sa, 3) == 0 && scene_fusion_add(&f, b, sb, 3) == 0);
+    CHECK(bottle_by_one_nat(&f) == 0);
     int best = -2;
     double m = 0;
     CHECK(scene_fusion_say(&f, 0, 0.0, &best, &m) == SCENE_SAY_NAME && best >= 0 && !strcmp(f.label[best], "bottle"));
@@ -220,10 +226,7 @@ static void the_robot_names_only_an_answer_leading_by_the_commit_margin(void)
 static void the_robot_names_only_an_answer_a_view_was_sure_of(void)
 {
     scene_fusion f;
-    scene_fusion_reset(&f);
-    const label_t a[3] = {"cup", "bottle", "cube"}, b[3] = {"bottle", "cube", "cup"};
-    const double sa[3] = {-410.0, -412.0, -430.0}, sb[3] = {-388.0, -391.0, -391.0};
-    CHECK(scene_fusion_add(&f, a, sa, 3) == 0 && scene_fusion_add(&f, b, sb, 3) == 0);
+    CHECK(bottle_by_one_nat(&f) == 0);
     int best = -2;
     double m = 0;
     CHECK(scene_fusion_say_sure(&f, 0, 5.0, 0.9, &best, &m) == SCENE_SAY_UNSURE); /* margin rule: 1 < 5 */
