@@ -11,13 +11,8 @@ set -u
 build=${1:-build}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-if [ -z "${HDP_TEST_NETNS:-}" ]; then
-    flags=-n
-    unshare -n true 2>/dev/null || flags=-rn
-    unshare $flags true 2>/dev/null || { echo "SKIP fleet_lcm: cannot make a private network namespace"; exit 0; }
-    exec unshare $flags -- sh -c 'ip link set lo up && ip link set lo multicast on &&
-        ip route add 224.0.0.0/4 dev lo && HDP_TEST_NETNS=1 exec "$0" "$@"' "$0" "$build"
-fi
+. "$root/tests/netns.sh"
+in_private_netns fleet_lcm "$0" "$build"
 bin=$build/runtime
 dir=$(mktemp -d /tmp/hdp-fleet-lcm-XXXXXX)
 pids=()

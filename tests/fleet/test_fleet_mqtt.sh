@@ -14,15 +14,10 @@ set -u
 build=${1:-build}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-if [ -z "${HDP_TEST_NETNS:-}" ]; then
-    command -v mosquitto >/dev/null || [ -x /usr/sbin/mosquitto ] ||
-        { echo "SKIP fleet_mqtt: mosquitto is not installed (make deps: tools/apt/fleet.txt)"; exit 0; }
-    flags=-n
-    unshare -n true 2>/dev/null || flags=-rn
-    unshare $flags true 2>/dev/null || { echo "SKIP fleet_mqtt: cannot make a private network namespace"; exit 0; }
-    exec unshare $flags -- sh -c 'ip link set lo up && ip link set lo multicast on &&
-        ip route add 224.0.0.0/4 dev lo && HDP_TEST_NETNS=1 exec "$0" "$@"' "$0" "$build"
-fi
+command -v mosquitto >/dev/null || [ -x /usr/sbin/mosquitto ] ||
+    { echo "SKIP fleet_mqtt: mosquitto is not installed (make deps: tools/apt/fleet.txt)"; exit 0; }
+. "$root/tests/netns.sh"
+in_private_netns fleet_mqtt "$0" "$build"
 PATH=$PATH:/usr/sbin
 bin=$build/runtime
 dir=$(mktemp -d /tmp/hdp-fleet-mqtt-XXXXXX)

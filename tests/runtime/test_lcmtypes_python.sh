@@ -5,16 +5,8 @@
 # Usage: tests/runtime/test_lcmtypes_python.sh [BUILD]
 set -u
 build=${1:-build}
-if [ -z "${HDP_TEST_NETNS:-}" ]; then
-    flags=-n
-    unshare -n true 2>/dev/null || flags=-rn
-    if ! unshare $flags true 2>/dev/null; then
-        echo "SKIP lcmtypes_python: cannot make a private network namespace"
-        exit 0
-    fi
-    exec unshare $flags -- sh -c 'ip link set lo up && ip link set lo multicast on &&
-        ip route add 224.0.0.0/4 dev lo && HDP_TEST_NETNS=1 exec "$0" "$@"' "$0" "$build"
-fi
+. "$(dirname "$0")/../netns.sh"
+in_private_netns lcmtypes_python "$0" "$build"
 dir=$(mktemp -d /tmp/hdp-rt-py-XXXXXX)
 # A fresh cell of the test's own: the recognizer's key, and the teacher's for
 # the Python client, which takes it as the C tools do ($HDP_KEY).
