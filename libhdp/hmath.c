@@ -47,12 +47,6 @@ double hdpi_logsumexp(const hdp_real *x, uint32_t n)
 
 hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n, hdp_real *p)
 {
-    if (!p) {
-        const hdp_real norm = (hdp_real)hdpi_logsumexp(x, n);
-        for (uint32_t i = 0; i < n; i++)
-            x[i] -= norm;
-        return norm;
-    }
     double top = -INFINITY;
     for (uint32_t i = 0; i < n; i++)
         if (x[i] > top)

@@ -29,9 +29,9 @@ static inline double hdpi_exp(double x)
 double hdpi_digamma(double x);              /* x > 0 */
 double hdpi_lgamma(double x);               /* x > 0 */
 double hdpi_logsumexp(const hdp_real *x, uint32_t n);
-/* x <- x - logsumexp(x) in place (log of a normalised distribution); returns
- * the log normaliser. p, when not NULL, gets the distribution exp(x) itself,
- * from the exponentials the normaliser sums (one exp a term, not two). */
+/* x <- x - logsumexp(x) in place (log of a normalised distribution) and p <-
+ * the distribution exp(x) itself, from the exponentials the normaliser sums
+ * (one exp a term, not two); returns the log normaliser. */
 hdp_real hdpi_log_normalize(hdp_real *x, uint32_t n, hdp_real *p);
 /* Stick expectations of Beta(p_i, q_i), i < n-1, into elog[n]:
  * E[log sigma_i] = E[log W_i] + sum_{l<i} E[log(1-W_l)], W_{n-1} = 1. */

@@ -69,8 +69,8 @@ static void logsumexp_is_stable_and_exact(void)
 
 static void log_normalize_gives_a_distribution(void)
 {
-    hdp_real x[4] = {-700, -701, -699.5, -720};
-    hdpi_log_normalize(x, 4, NULL);
+    hdp_real x[4] = {-700, -701, -699.5, -720}, px[4];
+    hdpi_log_normalize(x, 4, px);
     double sum = 0;
     for (int i = 0; i < 4; i++)
         sum += exp(x[i]);
