@@ -61,7 +61,9 @@ static size_t encode(int8_t op, const char *label, const hdp_bow *v, int64_t req
     req.header.request_id = request_id;
     req.header.op = op;
     snprintf((char *)req.header.label, sizeof req.header.label, "%s", label);
-    req.view.n = (int32_t)v->n;
+    static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
+    static double counts[HDPMSG_BOW_T_MAX_WORDS];
+    req.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
     for (uint32_t i = 0; i < v->n; i++) {
         req.view.ids[i] = (int32_t)v->ids[i];
         req.view.counts[i] = v->counts[i];

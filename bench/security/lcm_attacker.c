@@ -88,7 +88,9 @@ static int encode_kind(int k, uint64_t i)
     bow.header.request_id = (int64_t)i + 1;
     bow.header.op = k == K_CORRECT ? HDPMSG_REQUEST_HEADER_T_OP_CORRECT : HDPMSG_REQUEST_HEADER_T_OP_TEACH;
     memcpy(bow.header.label, "cup", 3);
-    bow.view.n = 3;
+    static int32_t ids[3];
+    static double counts[3];
+    bow.view = (hdpmsg_bow_t){3, ids, counts};
     for (int w = 0; w < 3; w++) {
         bow.view.ids[w] = w * 7 + (int32_t)(i % 5);
         bow.view.counts[w] = 4;

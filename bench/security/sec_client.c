@@ -121,7 +121,9 @@ static int plain_ask(const hdp_bow *v, int64_t request_id)
     m.header.client_id = S.c.client_id;
     m.header.request_id = request_id;
     m.header.op = HDPMSG_REQUEST_HEADER_T_OP_ASK;
-    m.view.n = (int32_t)v->n;
+    static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
+    static double counts[HDPMSG_BOW_T_MAX_WORDS];
+    m.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
     for (uint32_t i = 0; i < v->n; i++) {
         m.view.ids[i] = (int32_t)v->ids[i];
         m.view.counts[i] = (double)v->counts[i];

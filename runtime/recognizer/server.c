@@ -124,7 +124,7 @@ static const known_type known_types[] = {
     {__hdpmsg_model_status_t_get_hash, "hdpmsg_model_status_t"},
 };
 
-/* Checks fingerprint then size of a fixed-size request; 0 when the bytes can
+/* Checks fingerprint then size (want) of a request; 0 when the bytes can
  * be decoded, else -1 with r filled. When the fingerprint matches, the ids
  * are read from the header's fixed offsets even if the rest is broken. */
 static int check_frame(const uint8_t *b, size_t bytes, int64_t hash, size_t want,
@@ -196,13 +196,33 @@ static int check_sender(rec_server *s, const rec_sender *from, rec_change *c, hd
     return 0;
 }
 
-static int check_bow(const hdpmsg_bow_t *v, rec_change *c, hdpmsg_result_t *r)
+/* A request_bow_t's view decoded in place, after its header (the header's
+ * own decoder allocates nothing): n, then ids[n] and counts[n] straight into
+ * the server's arrays, where LCM's generated decoder would allocate both. The
+ * size was checked against n (bow_request_bytes). 0, or -1 with r filled. */
+static int decode_view(rec_server *s, const uint8_t *b, size_t bytes, hdpmsg_result_t *r)
 {
+    hdpmsg_bow_t *v = &s->bow_msg.view;
+    const int at = (int)s->bow_fixed_bytes - 4, max = (int)bytes;
+    __int32_t_decode_array(b, at, max - at, &v->n, 1);
     if (v->n < 1 || v->n > HDPMSG_BOW_T_MAX_WORDS) {
         result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED, "out of range: view.n = %d, want 1..%d",
                    v->n, HDPMSG_BOW_T_MAX_WORDS);
         return -1;
     }
+    v->ids = s->bow_ids;
+    v->counts = s->bow_counts;
+    const int ids_at = at + 4, counts_at = ids_at + 4 * v->n;
+    if (__int32_t_decode_array(b, ids_at, max - ids_at, v->ids, v->n) < 0 ||
+        __double_decode_array(b, counts_at, max - counts_at, v->counts, v->n) < 0) {
+        result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
+        return -1;
+    }
+    return 0;
+}
+
+static int check_bow(const hdpmsg_bow_t *v, rec_change *c, hdpmsg_result_t *r)
+{
     for (int32_t i = 0; i < v->n; i++) {
         if (v->ids[i] < 0) {
             result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED,
@@ -340,18 +360,30 @@ static void finish(rec_server *s, hdpmsg_result_t *r, int64_t recv_ns)
     r->elapsed_us = (rec_now_ns() - recv_ns) / 1000;
 }
 
+/* The size a request_bow_t must have for the view.n it carries at its fixed
+ * offset: the fixed part when it is too short to carry one; its own size when
+ * n is out of range, which decode_view then refuses by name. */
+static size_t bow_request_bytes(const rec_server *s, const uint8_t *b, size_t bytes)
+{
+    if (bytes < s->bow_fixed_bytes)
+        return s->bow_fixed_bytes;
+    int32_t n;
+    __int32_t_decode_array(b, (int)s->bow_fixed_bytes - 4, 4, &n, 1);
+    return n >= 0 && n <= HDPMSG_BOW_T_MAX_WORDS ? s->bow_fixed_bytes + 12u * (size_t)n : bytes;
+}
+
 void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, const rec_sender *from,
                            int64_t recv_ns, hdpmsg_result_t *out)
 {
     hdpmsg_request_bow_t *m = &s->bow_msg;
     result_begin(out, 0, 0, 0);
-    if (check_frame(data, bytes, __hdpmsg_request_bow_t_get_hash(), s->bow_bytes,
+    if (check_frame(data, bytes, __hdpmsg_request_bow_t_get_hash(), bow_request_bytes(s, data, bytes),
                     "hdpmsg_request_bow_t", out) == 0) {
-        if (hdpmsg_request_bow_t_decode(data, 0, (int)bytes, m) < 0)
+        if (__hdpmsg_request_header_t_decode_array(data, 8, (int)bytes - 8, &m->header, 1) < 0)
             result_set(out, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
         else if (check_header(&m->header, &s->change, out) == 0 &&
                  check_sender(s, from, &s->change, out) == 0 &&
-                 check_bow(&m->view, &s->change, out) == 0)
+                 decode_view(s, data, bytes, out) == 0 && check_bow(&m->view, &s->change, out) == 0)
             serve(s, out);
     }
     finish(s, out, recv_ns);
@@ -543,7 +575,7 @@ static void measure_types(rec_server *s)
     memset(&s->bow_msg, 0, sizeof s->bow_msg);
     memset(&s->cloud_msg, 0, sizeof s->cloud_msg);
     hdpmsg_status_request_t q = {0, 0, 0};
-    s->bow_bytes = (size_t)hdpmsg_request_bow_t_encoded_size(&s->bow_msg);
+    s->bow_fixed_bytes = (size_t)hdpmsg_request_bow_t_encoded_size(&s->bow_msg); /* view.n = 0 */
     s->cloud_bytes = (size_t)hdpmsg_request_cloud_t_encoded_size(&s->cloud_msg);
     s->status_req_bytes = (size_t)hdpmsg_status_request_t_encoded_size(&q);
     hdpmsg_fleet_request_t fq;

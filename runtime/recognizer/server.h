@@ -56,8 +56,8 @@ typedef struct rec_server {
     int64_t rejected;        /* of which not OK */
     int64_t forbidden;       /* of which teaches or corrects from a sender that may not */
     char last_refusal[200];  /* "client C request R: reason" of the last not OK */
-    size_t bow_bytes;        /* encoded size of the fixed-size request types */
-    size_t cloud_bytes;
+    size_t bow_fixed_bytes;  /* encoded size of a request_bow_t less its view's arrays */
+    size_t cloud_bytes;      /* encoded size of the fixed-size request types */
     size_t status_req_bytes;
     rec_log_fn log;
     void *log_user;
@@ -65,7 +65,9 @@ typedef struct rec_server {
     rec_change change;
     uint32_t *ranked;        /* [max_categories] */
     hdp_real *scores;        /* [max_categories] */
-    hdpmsg_request_bow_t bow_msg;
+    hdpmsg_request_bow_t bow_msg; /* its view's arrays point at bow_ids, bow_counts */
+    int32_t bow_ids[REC_MAX_WORDS];
+    double bow_counts[REC_MAX_WORDS];
     hdpmsg_request_cloud_t cloud_msg;
     hdpmsg_category_status_t *cat_status; /* [max_categories] */
     uint8_t *model_buf;      /* status: the encoded model, for its CRC */

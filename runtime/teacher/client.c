@@ -165,11 +165,16 @@ static void fill_header(tc_client *c, hdpmsg_request_header_t *h, int8_t op, con
 static int encode_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view, int64_t request_id)
 {
     hdpmsg_request_bow_t *m = &c->bow;
-    uint32_t n = view->n < HDPMSG_BOW_T_MAX_WORDS ? view->n : HDPMSG_BOW_T_MAX_WORDS;
+    if (view->n > HDPMSG_BOW_T_MAX_WORDS) {
+        snprintf(c->why, sizeof c->why, "a view of %u words: bow_t carries at most %d", view->n,
+                 HDPMSG_BOW_T_MAX_WORDS);
+        return -1;
+    }
     fill_header(c, &m->header, op, label, request_id);
-    memset(&m->view, 0, sizeof m->view);
-    m->view.n = (int32_t)view->n; /* an oversize n is the recognizer's to reject */
-    for (uint32_t i = 0; i < n; i++) {
+    m->view.n = (int32_t)view->n;
+    m->view.ids = c->bow_ids;
+    m->view.counts = c->bow_counts;
+    for (uint32_t i = 0; i < view->n; i++) {
         m->view.ids[i] = (int32_t)view->ids[i];
         m->view.counts[i] = (double)view->counts[i];
     }

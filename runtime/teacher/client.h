@@ -34,11 +34,13 @@ typedef struct tc_client {
     hdpmsg_model_status_t *status; /* last status received, owned */
     robot_auth_sub *list_sub;
     hdpmsg_fleet_list_t *list;     /* last list received, owned */
-    hdpmsg_request_bow_t bow;
+    hdpmsg_request_bow_t bow;      /* its view's arrays point at bow_ids, bow_counts */
+    int32_t bow_ids[HDPMSG_BOW_T_MAX_WORDS];
+    double bow_counts[HDPMSG_BOW_T_MAX_WORDS];
     hdpmsg_request_cloud_t cloud;
     uint8_t *buf;           /* encoded request, then room for its trailer */
     size_t buf_cap;
-    char why[200];          /* why tc_open failed */
+    char why[200];          /* why tc_open failed, or why a view could not be sent */
     /* when set, every result of this client id heard (tc_send_bow's included) */
     void (*on_any)(const hdpmsg_result_t *r, void *user);
     void *on_any_user;

@@ -36,10 +36,12 @@ static void bow_seed(int8_t op, const char *label, uint32_t k, const char *name)
     hdp_real counts[FUZZ_VOCAB];
     hdp_bow v;
     fuzz_view(k, 4 + k, ids, counts, &v);
-    m.view.n = (int32_t)v.n;
+    int32_t wire_ids[FUZZ_VOCAB];
+    double wire_counts[FUZZ_VOCAB];
+    m.view = (hdpmsg_bow_t){(int32_t)v.n, wire_ids, wire_counts};
     for (uint32_t i = 0; i < v.n; i++) {
-        m.view.ids[i] = (int32_t)ids[i];
-        m.view.counts[i] = (double)counts[i];
+        wire_ids[i] = (int32_t)ids[i];
+        wire_counts[i] = (double)counts[i];
     }
     SEED(request_bow_t, 0, name, &m);
 }

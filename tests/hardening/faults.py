@@ -356,8 +356,8 @@ class Teacher:
         r.header.op = 1
         r.header.label = [b for b in label.encode()] + [0] * (32 - len(label))
         r.view.n = len(words)
-        for i, (w, c) in enumerate(words):
-            r.view.ids[i], r.view.counts[i] = w, float(c)
+        r.view.ids = [w for w, _ in words]
+        r.view.counts = [float(c) for _, c in words]
         return r.encode()
 
     def _seal(self, payload):

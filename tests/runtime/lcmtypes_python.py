@@ -99,9 +99,8 @@ def request(op, label, request_id, words):
     r.header.op = op
     r.header.label = label_bytes(label)
     r.view.n = len(words)
-    for i, (w, c) in enumerate(words):
-        r.view.ids[i] = w
-        r.view.counts[i] = float(c)
+    r.view.ids = [w for w, _ in words]
+    r.view.counts = [float(c) for _, c in words]
     return r.encode()
 
 

@@ -527,14 +527,14 @@ static void bad_messages_over_lcm_get_reasons_and_change_nothing(void)
     req.header.request_id = 901;
     req.header.op = TEACH;
     strcpy((char *)req.header.label, "syn00");
-    req.view.n = 1;
-    req.view.ids[0] = 3;
-    req.view.counts[0] = 1;
+    int32_t id = 3;
+    double count = 1;
+    req.view = (hdpmsg_bow_t){1, &id, &count};
     n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
     CHECK(tc_call_raw(&c, "HDP_REQUEST_BOW", buf, (size_t)n + 100, 901, &r) == 0);
     CHECK(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && strstr((char *)r.reason, "oversize"));
     req.header.request_id = 902;
-    req.view.ids[0] = 1000;
+    id = 1000;
     n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &req);
     CHECK(tc_call_raw(&c, "HDP_REQUEST_BOW", buf, (size_t)n, 902, &r) == 0);
     CHECK(r.status == HDPMSG_RESULT_T_STATUS_REJECTED && r.core_status == HDP_ERR_WORD_ID);
@@ -812,7 +812,9 @@ static void publish_teach(tc_client *c, robot_auth *sealer, const char *channel,
     m.header.request_id = (int64_t)(counter % 100000) + 1;
     m.header.op = TEACH;
     memcpy(m.header.label, "forged", 6);
-    m.view.n = (int32_t)v->n;
+    static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
+    static double counts[HDPMSG_BOW_T_MAX_WORDS];
+    m.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
     for (uint32_t i = 0; i < v->n; i++) {
         m.view.ids[i] = (int32_t)v->ids[i];
         m.view.counts[i] = (double)v->counts[i];

@@ -372,6 +372,8 @@ static int open_server(const char *dir, uint32_t snapshot_every)
 
 static uint8_t msg_buf[65536];
 static hdpmsg_request_bow_t req;
+static int32_t req_ids[5000]; /* room for an oversize view.n */
+static double req_counts[5000];
 
 static size_t encode_request(int8_t op, const char *label, const hdp_bow *v, int64_t request_id)
 {
@@ -380,7 +382,7 @@ static size_t encode_request(int8_t op, const char *label, const hdp_bow *v, int
     req.header.request_id = request_id;
     req.header.op = op;
     strncpy((char *)req.header.label, label, HDP_LABEL_MAX - 1);
-    req.view.n = (int32_t)v->n;
+    req.view = (hdpmsg_bow_t){(int32_t)v->n, req_ids, req_counts};
     for (uint32_t i = 0; i < v->n; i++) {
         req.view.ids[i] = (int32_t)v->ids[i];
         req.view.counts[i] = v->counts[i];
