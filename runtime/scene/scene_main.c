@@ -8,7 +8,7 @@
  * camera too (0: the main camera's only);
  * --commit-margin: a fused answer leading the second category by less is not
  * given: the object is unknown and the robot asks (0: always named);
- * --commit-confidence: the rule that replaces it (default 0.6528): an answer no
+ * --commit-confidence: the rule that replaces it (default 0.6461): an answer no
  * view was this sure of (result_t.confidence, a calibrated probability) is
  * not given, and a first view less sure gets a second look (0: the margin
  * rule). */

@@ -63,11 +63,11 @@ typedef struct scene_track {
 /* The default of commit_confidence: the robot names an object only when the
  * recognizer's calibrated confidence (result_t.confidence) is at least this,
  * else it asks "what is this?". Chosen on the selection scenes
- * (bench/control_bench seeds 101-110, a fresh model each, both rules off;
+ * (bench/control_bench seeds 101-120, a fresh model each, both rules off;
  * bench/control_calibrate --confidence): the most right names with at most
  * 5 % wrong and at most 10 % of the never-taught category's objects named
  * (docs/robot.md "When the robot asks"). */
-#define SCENE_COMMIT_CONFIDENCE 0.6528
+#define SCENE_COMMIT_CONFIDENCE 0.6461
 /* A segment of the side camera is a track's object when its box centre is
  * within this of the track's, horizontally, and its height within
  * SCENE_LOOK_HEIGHT_TOL_M (tests/robot/test_fusion.c). */
