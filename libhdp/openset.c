@@ -151,11 +151,13 @@ hdp_status hdp_open_set(hdp_model *m, const hdp_answer *a, hdp_open_answer *out)
     if (st != HDP_OK)
         return st;
     const double novelty = s.above / (s.n + 1);
-    const double margin = a->n > 1 ? (double)(a->scores[0] - a->scores[1]) : HDP_CONFIDENCE_MARGIN_MAX;
-    hdp_real p;
-    st = hdp_confidence((hdp_real)margin, (hdp_real)novelty, &p);
-    if (st != HDP_OK)
-        return st;
+    hdp_real p = (hdp_real)NAN; /* a top-1 answer of several categories: no runner-up, no margin */
+    if (a->n > 1 || m->n_categories == 1) {
+        const double margin = a->n > 1 ? (double)(a->scores[0] - a->scores[1]) : HDP_CONFIDENCE_MARGIN_MAX;
+        st = hdp_confidence((hdp_real)margin, (hdp_real)novelty, &p);
+        if (st != HDP_OK)
+            return st;
+    }
     *out = (hdp_open_answer){(hdp_real)s.z, (hdp_real)novelty, p, novelty > HDP_NOVELTY_THRESHOLD};
     return HDP_OK;
 }

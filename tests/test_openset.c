@@ -225,7 +225,9 @@ static void confidence_is_monotone_in_margin_and_novelty(void)
 }
 
 /* hdp_open_set's unknown_z is hdp_unknown_score's; its novelty is the
- * smoothed share of the stored views scoring above; bad answers are refused. */
+ * smoothed share of the stored views scoring above; its confidence
+ * hdp_confidence's of the top two's margin, NaN from a top-1 answer; bad
+ * answers are refused. */
 static void open_set_agrees_with_its_parts(void)
 {
     const hdp_config cfg = small_config();
@@ -247,6 +249,14 @@ static void open_set_agrees_with_its_parts(void)
     }
     CHECK_MSG(fabs(o.novelty - above / 7.0) < 1e-6, "novelty %g, %g of 6 above", (double)o.novelty, above);
     CHECK(o.unknown == (o.novelty > HDP_NOVELTY_THRESHOLD));
+    hdp_real p;
+    CHECK(hdp_confidence(a.scores[0] - a.scores[1], o.novelty, &p) == HDP_OK && o.confidence == p);
+    /* a top-1 answer has no runner-up: no margin, so no confidence; the rest is the same */
+    hdp_answer top1 = {ranked, scores, 1, 0, 0};
+    hdp_open_answer o1;
+    CHECK(hdp_ask(f.m, &b, &top1) == HDP_OK && hdp_open_set(f.m, &top1, &o1) == HDP_OK);
+    CHECK_MSG(isnan(o1.confidence) && o1.novelty == o.novelty && o1.unknown_z == o.unknown_z,
+              "top-1 confidence %g", (double)o1.confidence);
     CHECK(hdp_open_set(f.m, NULL, &o) == HDP_ERR_NULL && hdp_open_set(f.m, &a, NULL) == HDP_ERR_NULL);
     hdp_answer empty = {ranked, scores, 8, 0, 0};
     CHECK(hdp_open_set(f.m, &empty, &o) == HDP_ERR_CATEGORY_INDEX);

@@ -62,6 +62,9 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
  *   from hdp_confidence(margin, novelty), margin = scores[0] - scores[1]
  *   (HDP_CONFIDENCE_MARGIN_MAX with one category). A view of a category never
  *   taught has no right label, so a novel view gets a low confidence too.
+ *   NaN for an answer of one entry when there are several categories (an
+ *   ask of capacity 1): the margin needs the runner-up, and its exact score
+ *   costs about what a top-2 ask costs, not a top-1.
  * The constants below were fitted by `make open-set` on its selection seeds
  * (101-103, the first half of the classes held out); the report seeds
  * (1-3, the other half) never chose them. */
@@ -89,7 +92,7 @@ hdp_status hdp_unknown_score(hdp_model *m, uint32_t index, hdp_real score, hdp_r
 typedef struct hdp_open_answer {
     hdp_real unknown_z;  /* hdp_unknown_score of the best category (standard deviations) */
     hdp_real novelty;    /* 0..1, higher is more novel (above) */
-    hdp_real confidence; /* 0..1: the probability that the best label is right */
+    hdp_real confidence; /* 0..1: the probability that the best label is right; NaN without a runner-up */
     int unknown;         /* 1: novelty > HDP_NOVELTY_THRESHOLD */
 } hdp_open_answer;
 

@@ -505,7 +505,8 @@ static void server_answers_unknown_far_from_every_category(void)
 }
 
 /* With recognizer.ask_ranked N an ask answers the first N entries of the
- * exhaustive ask of the same model, to the bit, and the same unknown score. */
+ * exhaustive ask of the same model, to the bit, and the same unknown score;
+ * the same confidence from N = 2, none (NaN: no runner-up) at N = 1. */
 static void server_ask_ranked_answers_the_exhaustive_top_n(void)
 {
     static const uint32_t tops[] = {1, 2, 5};
@@ -530,8 +531,11 @@ static void server_ask_ranked_answers_the_exhaustive_top_n(void)
                 hdpmsg_result_t r = send(HDPMSG_REQUEST_HEADER_T_OP_ASK, "", view, 100 + asked++);
                 CHECK(hdp_ask(ref.m, view, &a) == HDP_OK && a.n == 6);
                 CHECK(hdp_unknown_score(ref.m, a.best, scores[0], &u) == HDP_OK);
+                hdp_open_answer o;
+                CHECK(hdp_open_set(ref.m, &a, &o) == HDP_OK);
                 same &= r.status == HDPMSG_RESULT_T_STATUS_OK && r.n_ranked == (int32_t)tops[t] &&
-                        r.unknown_score == (double)u;
+                        r.unknown_score == (double)u &&
+                        (tops[t] == 1 ? isnan(r.confidence) : r.confidence == (double)o.confidence);
                 for (uint32_t i = 0; same && i < tops[t]; i++) {
                     hdp_category_info info;
                     hdp_category(ref.m, ranked[i], &info);
