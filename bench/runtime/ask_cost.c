@@ -63,11 +63,7 @@ static size_t encode(int8_t op, const char *label, const hdp_bow *v, int64_t req
     snprintf((char *)req.header.label, sizeof req.header.label, "%s", label);
     static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
     static double counts[HDPMSG_BOW_T_MAX_WORDS];
-    req.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
-    for (uint32_t i = 0; i < v->n; i++) {
-        req.view.ids[i] = (int32_t)v->ids[i];
-        req.view.counts[i] = v->counts[i];
-    }
+    tc_bow_message(&req.view, ids, counts, v);
     return (size_t)hdpmsg_request_bow_t_encode(buf, 0, (int)(sizeof buf - ROBOT_AUTH_TRAILER_BYTES), &req);
 }
 

@@ -123,11 +123,7 @@ static int plain_ask(const hdp_bow *v, int64_t request_id)
     m.header.op = HDPMSG_REQUEST_HEADER_T_OP_ASK;
     static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
     static double counts[HDPMSG_BOW_T_MAX_WORDS];
-    m.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
-    for (uint32_t i = 0; i < v->n; i++) {
-        m.view.ids[i] = (int32_t)v->ids[i];
-        m.view.counts[i] = (double)v->counts[i];
-    }
+    tc_bow_message(&m.view, ids, counts, v);
     int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf, &m);
     S.got = 0;
     S.want_request = request_id;

@@ -196,15 +196,16 @@ static int check_sender(rec_server *s, const rec_sender *from, rec_change *c, hd
     return 0;
 }
 
-/* A request_bow_t's view decoded in place, after its header (the header's
- * own decoder allocates nothing): n, then ids[n] and counts[n] straight into
- * the server's arrays, where LCM's generated decoder would allocate both. The
- * size was checked against n (bow_request_bytes). 0, or -1 with r filled. */
-static int decode_view(rec_server *s, const uint8_t *b, size_t bytes, hdpmsg_result_t *r)
+/* A request_bow_t's view of n words (view_words) decoded in place, after its
+ * header (the header's own decoder allocates nothing): ids[n] and counts[n]
+ * straight into the server's arrays, where LCM's generated decoder would
+ * allocate both. The size was checked against n (bow_request_bytes). 0, or
+ * -1 with r filled. */
+static int decode_view(rec_server *s, const uint8_t *b, size_t bytes, int32_t n, hdpmsg_result_t *r)
 {
     hdpmsg_bow_t *v = &s->bow_msg.view;
-    const int at = (int)s->bow_fixed_bytes - 4, max = (int)bytes;
-    __int32_t_decode_array(b, at, max - at, &v->n, 1);
+    const int max = (int)bytes;
+    v->n = n;
     if (v->n < 1 || v->n > HDPMSG_BOW_T_MAX_WORDS) {
         result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED, "out of range: view.n = %d, want 1..%d",
                    v->n, HDPMSG_BOW_T_MAX_WORDS);
@@ -212,7 +213,7 @@ static int decode_view(rec_server *s, const uint8_t *b, size_t bytes, hdpmsg_res
     }
     v->ids = s->bow_ids;
     v->counts = s->bow_counts;
-    const int ids_at = at + 4, counts_at = ids_at + 4 * v->n;
+    const int ids_at = (int)s->bow_fixed_bytes, counts_at = ids_at + 4 * v->n;
     if (__int32_t_decode_array(b, ids_at, max - ids_at, v->ids, v->n) < 0 ||
         __double_decode_array(b, counts_at, max - counts_at, v->counts, v->n) < 0) {
         result_set(r, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
@@ -360,15 +361,20 @@ static void finish(rec_server *s, hdpmsg_result_t *r, int64_t recv_ns)
     r->elapsed_us = (rec_now_ns() - recv_ns) / 1000;
 }
 
-/* The size a request_bow_t must have for the view.n it carries at its fixed
- * offset: the fixed part when it is too short to carry one; its own size when
- * n is out of range, which decode_view then refuses by name. */
-static size_t bow_request_bytes(const rec_server *s, const uint8_t *b, size_t bytes)
+/* The view.n a request_bow_t carries at its fixed offset (the last field
+ * before the arrays); 0 when it is too short to carry one. */
+static int32_t view_words(const rec_server *s, const uint8_t *b, size_t bytes)
 {
-    if (bytes < s->bow_fixed_bytes)
-        return s->bow_fixed_bytes;
-    int32_t n;
-    __int32_t_decode_array(b, (int)s->bow_fixed_bytes - 4, 4, &n, 1);
+    int32_t n = 0;
+    if (bytes >= s->bow_fixed_bytes)
+        __int32_t_decode_array(b, (int)s->bow_fixed_bytes - 4, 4, &n, 1);
+    return n;
+}
+
+/* The size a request_bow_t of n words must have; its own size when n is out
+ * of range, which decode_view then refuses by name. */
+static size_t bow_request_bytes(const rec_server *s, int32_t n, size_t bytes)
+{
     return n >= 0 && n <= HDPMSG_BOW_T_MAX_WORDS ? s->bow_fixed_bytes + 12u * (size_t)n : bytes;
 }
 
@@ -376,14 +382,15 @@ void rec_server_handle_bow(rec_server *s, const void *data, size_t bytes, const 
                            int64_t recv_ns, hdpmsg_result_t *out)
 {
     hdpmsg_request_bow_t *m = &s->bow_msg;
+    const int32_t n = view_words(s, data, bytes);
     result_begin(out, 0, 0, 0);
-    if (check_frame(data, bytes, __hdpmsg_request_bow_t_get_hash(), bow_request_bytes(s, data, bytes),
+    if (check_frame(data, bytes, __hdpmsg_request_bow_t_get_hash(), bow_request_bytes(s, n, bytes),
                     "hdpmsg_request_bow_t", out) == 0) {
         if (__hdpmsg_request_header_t_decode_array(data, 8, (int)bytes - 8, &m->header, 1) < 0)
             result_set(out, HDPMSG_RESULT_T_STATUS_REJECTED, "malformed: LCM decode failed");
         else if (check_header(&m->header, &s->change, out) == 0 &&
                  check_sender(s, from, &s->change, out) == 0 &&
-                 decode_view(s, data, bytes, out) == 0 && check_bow(&m->view, &s->change, out) == 0)
+                 decode_view(s, data, bytes, n, out) == 0 && check_bow(&m->view, &s->change, out) == 0)
             serve(s, out);
     }
     finish(s, out, recv_ns);

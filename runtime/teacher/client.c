@@ -161,6 +161,15 @@ static void fill_header(tc_client *c, hdpmsg_request_header_t *h, int8_t op, con
         memcpy(h->label, label, strnlen(label, HDP_LABEL_MAX - 1));
 }
 
+void tc_bow_message(hdpmsg_bow_t *m, int32_t *ids, double *counts, const hdp_bow *view)
+{
+    *m = (hdpmsg_bow_t){(int32_t)view->n, ids, counts};
+    for (uint32_t i = 0; i < view->n; i++) {
+        ids[i] = (int32_t)view->ids[i];
+        counts[i] = (double)view->counts[i];
+    }
+}
+
 /* Encodes a bag-of-words request into c->buf; its size, or -1. */
 static int encode_bow(tc_client *c, int8_t op, const char *label, const hdp_bow *view, int64_t request_id)
 {
@@ -171,13 +180,7 @@ static int encode_bow(tc_client *c, int8_t op, const char *label, const hdp_bow 
         return -1;
     }
     fill_header(c, &m->header, op, label, request_id);
-    m->view.n = (int32_t)view->n;
-    m->view.ids = c->bow_ids;
-    m->view.counts = c->bow_counts;
-    for (uint32_t i = 0; i < view->n; i++) {
-        m->view.ids[i] = (int32_t)view->ids[i];
-        m->view.counts[i] = (double)view->counts[i];
-    }
+    tc_bow_message(&m->view, c->bow_ids, c->bow_counts, view);
     return hdpmsg_request_bow_t_encode(c->buf, 0, (int)(c->buf_cap - ROBOT_AUTH_TRAILER_BYTES), m);
 }
 

@@ -46,6 +46,11 @@ typedef struct tc_client {
     void *on_any_user;
 } tc_client;
 
+/* m, the wire form of view: its ids and counts point at the arrays given
+ * (room for view->n entries each, at most HDPMSG_BOW_T_MAX_WORDS for a
+ * message the recognizer takes), filled from view. */
+void tc_bow_message(hdpmsg_bow_t *m, int32_t *ids, double *counts, const hdp_bow *view);
+
 /* url "" or NULL = LCM's default; client_id 0 = random; key and keyring as
  * robot_auth_paths takes them (NULL: $HDP_KEY, the keyring beside it). 0, or
  * -1 with c->why saying why. */

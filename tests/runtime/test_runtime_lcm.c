@@ -814,11 +814,7 @@ static void publish_teach(tc_client *c, robot_auth *sealer, const char *channel,
     memcpy(m.header.label, "forged", 6);
     static int32_t ids[HDPMSG_BOW_T_MAX_WORDS];
     static double counts[HDPMSG_BOW_T_MAX_WORDS];
-    m.view = (hdpmsg_bow_t){(int32_t)v->n, ids, counts};
-    for (uint32_t i = 0; i < v->n; i++) {
-        m.view.ids[i] = (int32_t)v->ids[i];
-        m.view.counts[i] = (double)v->counts[i];
-    }
+    tc_bow_message(&m.view, ids, counts, v);
     int n = hdpmsg_request_bow_t_encode(buf, 0, sizeof buf - ROBOT_AUTH_TRAILER_BYTES, &m);
     size_t sealed = (size_t)n;
     if (sealer)

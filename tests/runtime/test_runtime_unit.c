@@ -382,11 +382,7 @@ static size_t encode_request(int8_t op, const char *label, const hdp_bow *v, int
     req.header.request_id = request_id;
     req.header.op = op;
     strncpy((char *)req.header.label, label, HDP_LABEL_MAX - 1);
-    req.view = (hdpmsg_bow_t){(int32_t)v->n, req_ids, req_counts};
-    for (uint32_t i = 0; i < v->n; i++) {
-        req.view.ids[i] = (int32_t)v->ids[i];
-        req.view.counts[i] = v->counts[i];
-    }
+    tc_bow_message(&req.view, req_ids, req_counts, v);
     return (size_t)hdpmsg_request_bow_t_encode(msg_buf, 0, sizeof msg_buf, &req);
 }
 
