@@ -66,6 +66,7 @@ start a recognizer 7701
 start b recognizer-b 7702
 $TA teach cup "$dir/v1" >/dev/null && $TA teach cup "$dir/v2" >/dev/null && $TA teach box "$dir/v3" >/dev/null
 wait_for "$TB" cup "taught 2 "; check fleet_lcm_b_knows_what_a_was_taught $? "$(line "$TB" cup)"
+wait_for "$TB" box "taught 1 " # taught last: the ask below is about it
 [ "$($TB ask "$dir/v3" 2>/dev/null | head -1)" = box ]; check fleet_lcm_b_names_a_view_right $? "B named box's view wrongly"
 
 # undo, from hdp-teacher, then a kill -9 of A

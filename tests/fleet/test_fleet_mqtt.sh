@@ -82,6 +82,7 @@ sleep 0.5
 printf '1:3 5:2 7:4 9:1\n' >"$dir/v1"; printf '1:2 5:3 7:3 11:1\n' >"$dir/v2"; printf '40:3 41:2 45:4\n' >"$dir/v3"
 $TA teach cup "$dir/v1" >/dev/null && $TA teach cup "$dir/v2" >/dev/null && $TA teach box "$dir/v3" >/dev/null
 knows "$TB" cup taught; check fleet_mqtt_taught_at_a_known_at_b $? "site B never listed cup: $($TB list 2>&1 | tr '\n' '|')"
+knows "$TB" box taught # taught last: the ask below is about it
 got=$($TB ask "$dir/v3" 2>/dev/null | head -1)
 [ "$got" = box ]; check fleet_mqtt_b_names_a_view_right $? "site B named box's view '$got'"
 
